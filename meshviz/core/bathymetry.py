@@ -1,0 +1,542 @@
+"""Gridded bathymetry: find, read a lon/lat window of, and summarise a netCDF elevation grid.
+
+The reader accepts the common global and regional grids (ETOPO-5 as shipped by ferret, ETOPO 2022,
+GEBCO, GDAL ``Band1`` exports, generic CF grids) and always returns the same normal form: a
+:class:`Bathymetry` with strictly increasing longitude and latitude and elevation in metres,
+positive up, NaN where missing.
+
+Only the requested window is read from disk. A bbox that crosses the file's longitude seam (for
+example a 0..360 file and a bbox from 20°W to 13°E) is read as two slices and joined so that the
+longitudes stay continuous.
+"""
+
+from __future__ import annotations
+
+import math
+import pathlib
+import re
+from dataclasses import dataclass
+
+import netCDF4
+import numpy as np
+
+from meshviz.core.errors import BathymetryError, ParameterError, ReadError
+
+__all__ = ["Bathymetry", "load", "default_asset_path", "describe"]
+
+#: Tolerance in degrees (about 1 cm) for float noise when testing nodes against bbox edges. It is
+#: far below any real grid spacing, so a node just outside a bbox (ferret's ETOPO-5 has one at
+#: 13.0001°E) is never pulled in.
+_TOL = 1e-7
+
+#: The bundled ETOPO-5 cut of the paper's domain (see assets/README.md).
+_ASSET_PATH = pathlib.Path(__file__).resolve().parents[2] / "assets" / "etopo5_nw_europe.nc"
+
+#: Data-variable names tried in order (case-insensitive) when ``variable`` is not given.
+_DATA_NAMES = (
+    "elevation", "z", "rose", "topo", "topography", "bathymetry", "bathy", "depth",
+    "height", "altitude", "elev", "band1",
+)
+#: CF standard names of a depth (positive down) and of a height (positive up).
+_DOWN_STANDARD_NAMES = frozenset({
+    "sea_floor_depth_below_geoid", "sea_floor_depth_below_sea_surface",
+    "sea_floor_depth_below_mean_sea_level", "sea_floor_depth_below_reference_ellipsoid",
+    "sea_floor_depth", "depth",
+})
+_UP_STANDARD_NAMES = frozenset({
+    "height_above_reference_ellipsoid", "altitude", "height", "height_above_geoid",
+    "height_above_mean_sea_level", "surface_altitude", "bedrock_altitude",
+})
+#: Units (lower case, blanks and underscores removed) that make a coordinate lon or lat.
+_LON_UNITS = frozenset({"degreeseast", "degreeeast", "degreese", "degreee", "degeast", "dege"})
+_LAT_UNITS = frozenset({"degreesnorth", "degreenorth", "degreesn", "degreen", "degnorth", "degn"})
+#: Coordinate names, also as a suffix after "_" (ferret's ``ETOPO05_X`` / ``ETOPO05_Y``).
+_LON_NAME = re.compile(r"^(?:.*_)?(?:x|lons?|long|longitudes?)$", re.IGNORECASE)
+_LAT_NAME = re.compile(r"^(?:.*_)?(?:y|lats?|latitudes?)$", re.IGNORECASE)
+_KM_UNITS = frozenset({"km", "kilometer", "kilometers", "kilometre", "kilometres"})
+
+
+@dataclass(frozen=True, eq=False)
+class Bathymetry:
+    """Elevation on a lon/lat grid, in the normal form :func:`load` always returns.
+
+    Attributes
+    ----------
+    lon : (nx,) float64
+        Node longitudes in degrees east, strictly increasing. Continuous across the antimeridian
+        when the grid crosses it (e.g. 170..190), otherwise within [-180, 180].
+    lat : (ny,) float64
+        Node latitudes in degrees north, strictly increasing.
+    elevation : (ny, nx) float64
+        Elevation in metres, positive up (sea < 0), NaN where the file has no value.
+    source : str
+        The file path (or a description of where the grid came from).
+    variable : str
+        Name of the variable that was read.
+
+    Raises
+    ------
+    ParameterError
+        If the arrays have the wrong shape, fewer than 2 nodes along an axis, or coordinates
+        that are not finite and strictly increasing.
+    """
+
+    lon: np.ndarray
+    lat: np.ndarray
+    elevation: np.ndarray
+    source: str
+    variable: str
+
+    def __post_init__(self) -> None:
+        # Normalise dtypes once so every consumer can rely on float64 C-contiguous arrays.
+        lon = np.ascontiguousarray(self.lon, dtype=np.float64)
+        lat = np.ascontiguousarray(self.lat, dtype=np.float64)
+        elevation = np.ascontiguousarray(self.elevation, dtype=np.float64)
+        for name, axis in (("lon", lon), ("lat", lat)):
+            if axis.ndim != 1 or axis.size < 2:
+                raise ParameterError(f"Bathymetry.{name} must be 1-D with >= 2 nodes, "
+                                     f"got shape {axis.shape}")
+            if not (np.all(np.isfinite(axis)) and np.all(np.diff(axis) > 0)):
+                raise ParameterError(f"Bathymetry.{name} must be finite and strictly increasing")
+        if elevation.shape != (lat.size, lon.size):
+            raise ParameterError(f"Bathymetry.elevation has shape {elevation.shape}, "
+                                 f"expected (ny, nx) = {(lat.size, lon.size)}")
+        object.__setattr__(self, "lon", lon)
+        object.__setattr__(self, "lat", lat)
+        object.__setattr__(self, "elevation", elevation)
+        object.__setattr__(self, "source", str(self.source))
+        object.__setattr__(self, "variable", str(self.variable))
+
+    @property
+    def bbox(self) -> tuple[float, float, float, float]:
+        """``(west, east, south, north)`` of the grid nodes, in degrees."""
+        return (float(self.lon[0]), float(self.lon[-1]), float(self.lat[0]), float(self.lat[-1]))
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(ny, nx)``, the shape of :attr:`elevation`."""
+        return (int(self.lat.size), int(self.lon.size))
+
+    def subset(self, bbox) -> Bathymetry:
+        """The nodes inside ``bbox`` (edges inclusive, tolerant to float noise), as copies.
+
+        Parameters
+        ----------
+        bbox : (west, east, south, north)
+            Degrees; longitudes in -180..180 or 0..360 (``west < east``, ``south < north``).
+
+        Returns
+        -------
+        Bathymetry
+            With longitudes continuous over the bbox (see :func:`load`).
+
+        Raises
+        ------
+        ParameterError
+            If ``bbox`` is malformed.
+        BathymetryError
+            If fewer than 2 × 2 nodes of the grid fall inside ``bbox``.
+        """
+        west, east, south, north = _check_bbox(bbox)
+        rows = _window(self.lat, south, north)
+        runs = _lon_runs(self.lon, west, east)
+        _check_window(self.source, self.lat[rows], runs, bbox, self.bbox)
+        lon = np.concatenate([self.lon[lo:hi] + shift for lo, hi, shift in runs])
+        elev = np.concatenate([self.elevation[rows, lo:hi] for lo, hi, _ in runs], axis=1)
+        keep = _increasing_mask(lon)
+        return Bathymetry(lon[keep], self.lat[rows].copy(), elev[:, keep].copy(),
+                          self.source, self.variable)
+
+
+def load(path, bbox=None, *, variable: str | None = None,
+         positive: str | None = None) -> Bathymetry:
+    """Read the elevation grid of a netCDF file, or only the part of it inside ``bbox``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A netCDF-3 or netCDF-4 file with a 2-D elevation or depth variable on 1-D lon/lat
+        coordinates (other dimensions, if any, must have size 1).
+    bbox : (west, east, south, north), optional
+        Degrees. Longitudes may be given in -180..180 or 0..360; ``west < east`` and
+        ``south < north``. Nodes on the edges are included. Default: the whole grid.
+    variable : str, optional
+        Name of the data variable. Default: found by name (elevation, z, ROSE, topo, depth, ...),
+        then by CF ``standard_name``, then as the only variable with 2 or more dimensions.
+    positive : {"up", "down"}, optional
+        Direction the file's values are positive in. ``"down"`` means depth (elevation = -value).
+        Default: ``"down"`` if the variable's ``positive`` attribute says so or its
+        ``standard_name`` is a depth, else ``"up"``. Given explicitly, it overrides the file.
+
+    Returns
+    -------
+    Bathymetry
+        Longitudes strictly increasing and continuous over the bbox: in [-180, 180] unless the
+        bbox crosses the antimeridian (then e.g. 170..190). A whole global grid without bbox is
+        returned as [-180, 180). Latitudes strictly increasing (a descending file is flipped).
+        Elevation in metres (``km`` units are converted), positive up, NaN where missing.
+
+    Raises
+    ------
+    ParameterError
+        If ``bbox`` or ``positive`` is malformed.
+    ReadError
+        If the file is missing or not netCDF, has no elevation/depth variable, or no lon/lat
+        coordinates.
+    BathymetryError
+        If ``bbox`` holds fewer than 2 × 2 nodes of the grid, or only missing values.
+    """
+    if positive is not None and str(positive).lower() not in ("up", "down"):
+        raise ParameterError(f"positive must be 'up' or 'down', got {positive!r}")
+    window = None if bbox is None else _check_bbox(bbox)
+    path = pathlib.Path(path)
+    with _open(path) as ds:
+        var = _find_variable(ds, path, variable)
+        coords = _find_coordinates(ds, var, path)
+        (lon_dim, lon_coord), (lat_dim, lat_coord) = coords["lon"], coords["lat"]
+        lon_axis = _Axis.from_file(_coordinate_values(lon_coord, path), path, lon_coord.name,
+                                   wrap=True)
+        lat_axis = _Axis.from_file(_coordinate_values(lat_coord, path), path, lat_coord.name,
+                                   wrap=False)
+        west, east, south, north = window if window else (*lon_axis.whole(), -math.inf, math.inf)
+        rows = _window(lat_axis.values, south, north)
+        runs = _lon_runs(lon_axis.values, west, east)
+        _check_window(path, lat_axis.values[rows], runs, bbox, lon_axis.bbox + lat_axis.bbox)
+        values = _read_runs(var, path, lon_dim, lat_dim, lon_axis, lat_axis, rows, runs)
+        direction = str(positive).lower() if positive is not None else _direction(var)
+        scale = 1000.0 if _attr(var, "units").lower() in _KM_UNITS else 1.0
+        name = var.name
+    lon = np.concatenate([lon_axis.values[lo:hi] + shift for lo, hi, shift in runs])
+    keep = _increasing_mask(lon)
+    # "+ 0.0" turns the -0.0 of a negated zero depth into a plain 0.0.
+    elevation = (-scale if direction == "down" else scale) * values[:, keep] + 0.0
+    if np.isnan(elevation).all():
+        raise BathymetryError(f"{path}: variable {name!r} has only missing values "
+                              f"inside bbox {_fmt_bbox(bbox)}")
+    return Bathymetry(lon[keep], lat_axis.values[rows], elevation, str(path), name)
+
+
+def default_asset_path() -> pathlib.Path:
+    """Path of the bundled ETOPO-5 cut of the paper's domain, ``assets/etopo5_nw_europe.nc``.
+
+    Raises
+    ------
+    ReadError
+        If the file is not there (e.g. meshviz was installed without its assets).
+    """
+    if not _ASSET_PATH.is_file():
+        raise ReadError(f"bundled bathymetry {_ASSET_PATH} is missing; regenerate it with "
+                        f"'python assets/cut_etopo5.py' or pass a bathymetry file")
+    return _ASSET_PATH
+
+
+def describe(b: Bathymetry) -> dict:
+    """Summary of a grid for ``meshviz info``, as plain Python values.
+
+    Returns
+    -------
+    dict
+        ``source``, ``variable``; ``shape`` (ny, nx); ``bbox`` (west, east, south, north) in
+        degrees; ``resolution_deg`` (dlon, dlat), the mean node spacing in degrees;
+        ``elevation_min`` / ``elevation_max`` in metres (NaN if every node is missing);
+        ``nan_count``; ``sea_fraction``, the fraction of non-missing nodes with elevation < 0
+        (NaN if every node is missing).
+    """
+    ny, nx = b.shape
+    valid = b.elevation[~np.isnan(b.elevation)]
+    has_data = valid.size > 0
+    return {
+        "source": b.source,
+        "variable": b.variable,
+        "shape": (ny, nx),
+        "bbox": b.bbox,
+        "resolution_deg": (float((b.lon[-1] - b.lon[0]) / (nx - 1)),
+                           float((b.lat[-1] - b.lat[0]) / (ny - 1))),
+        "elevation_min": float(valid.min()) if has_data else math.nan,
+        "elevation_max": float(valid.max()) if has_data else math.nan,
+        "nan_count": int(b.elevation.size - valid.size),
+        "sea_fraction": float(np.mean(valid < 0)) if has_data else math.nan,
+    }
+
+
+# --------------------------------------------------------------------------------------------
+# bbox and windows
+
+
+def _check_bbox(bbox) -> tuple[float, float, float, float]:
+    """Validate ``bbox`` and return it with ``west`` in [-180, 180) and ``east`` continuous."""
+    try:
+        west, east, south, north = (float(v) for v in bbox)
+    except (TypeError, ValueError):
+        raise ParameterError(f"bbox must be 4 numbers (west, east, south, north), "
+                             f"got {bbox!r}") from None
+    if not all(math.isfinite(v) for v in (west, east, south, north)):
+        raise ParameterError(f"bbox must be finite, got {bbox!r}")
+    if not west < east:
+        raise ParameterError(f"bbox west ({west:g}) must be < east ({east:g})")
+    if east - west > 360.0:
+        raise ParameterError(f"bbox spans {east - west:g}° of longitude (> 360)")
+    if not south < north:
+        raise ParameterError(f"bbox south ({south:g}) must be < north ({north:g})")
+    if south < -90.0 or north > 90.0:
+        raise ParameterError(f"bbox latitudes must be within [-90, 90], got {south:g}..{north:g}")
+    shifted_west = (west + 180.0) % 360.0 - 180.0
+    return shifted_west, shifted_west + (east - west), south, north
+
+
+def _window(values: np.ndarray, low: float, high: float) -> slice:
+    """Slice of the increasing ``values`` within [low, high], edges widened by :data:`_TOL`."""
+    lo = int(np.searchsorted(values, low - _TOL, side="left"))
+    hi = int(np.searchsorted(values, high + _TOL, side="right"))
+    return slice(lo, max(lo, hi))
+
+
+def _lon_runs(lon: np.ndarray, west: float, east: float) -> list[tuple[int, int, float]]:
+    """Index runs of ``lon`` that, shifted by a multiple of 360°, fall within [west, east].
+
+    Parameters
+    ----------
+    lon : (n,) float64
+        Strictly increasing longitudes of the grid, in degrees.
+    west, east : float
+        Window in degrees, ``west < east <= west + 360``.
+
+    Returns
+    -------
+    list of (start, stop, shift)
+        ``lon[start:stop] + shift`` lies in the window; runs are sorted by shifted longitude,
+        so concatenating them gives increasing longitudes (a grid that itself spans 360° or
+        more can yield a repeated column, removed by :func:`_increasing_mask`).
+    """
+    runs = []
+    k_min = math.floor((west - lon[-1]) / 360.0)
+    k_max = math.ceil((east - lon[0]) / 360.0)
+    for k in range(k_min, k_max + 1):
+        part = _window(lon + 360.0 * k, west, east)
+        if part.stop > part.start:
+            runs.append((part.start, part.stop, 360.0 * k))
+    runs.sort(key=lambda run: lon[run[0]] + run[2])
+    return runs
+
+
+def _increasing_mask(lon: np.ndarray) -> np.ndarray:
+    """Columns to keep so that ``lon`` is strictly increasing and spans less than 360°.
+
+    A grid that repeats its seam column (e.g. both -180 and 180) gives the same meridian twice
+    when its runs are joined; the repeat is dropped so no meridian appears twice.
+    """
+    keep = np.ones(lon.size, dtype=bool)
+    keep[1:] = lon[1:] > np.maximum.accumulate(lon)[:-1] + _TOL
+    keep &= lon < lon[0] + 360.0 - _TOL
+    return keep
+
+
+def _check_window(source, lat: np.ndarray, runs, bbox, grid_bbox) -> None:
+    """Raise :class:`BathymetryError` unless the window has at least 2 × 2 nodes."""
+    nx = sum(hi - lo for lo, hi, _ in runs)
+    if lat.size >= 2 and nx >= 2:
+        return
+    where = "is outside" if lat.size == 0 or nx == 0 else "holds fewer than 2 x 2 nodes of"
+    raise BathymetryError(f"{source}: bbox {_fmt_bbox(bbox)} {where} the grid "
+                          f"(grid bbox {_fmt_bbox(grid_bbox)})")
+
+
+def _fmt_bbox(bbox) -> str:
+    if bbox is None:
+        return "(whole grid)"
+    return "(" + ", ".join(f"{float(v):g}" for v in bbox) + ")"
+
+
+# --------------------------------------------------------------------------------------------
+# netCDF discovery
+
+
+def _open(path: pathlib.Path) -> netCDF4.Dataset:
+    """Open ``path`` read-only, turning every failure into a one-line :class:`ReadError`."""
+    if not path.exists():
+        raise ReadError(f"bathymetry file not found: {path}")
+    if not path.is_file():
+        raise ReadError(f"bathymetry path is not a file: {path}")
+    try:
+        ds = netCDF4.Dataset(path, "r")
+    except (OSError, RuntimeError, ValueError) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ReadError(f"{path}: not a readable netCDF file ({reason})") from None
+    # Masked arrays (and scale_factor / add_offset) are turned into NaN float64 by _to_float.
+    ds.set_auto_maskandscale(True)
+    return ds
+
+
+def _attr(var, name: str) -> str:
+    """String attribute ``name`` of ``var``, stripped; ``""`` if absent."""
+    value = getattr(var, name, "")
+    return value.strip() if isinstance(value, str) else ""
+
+
+def _list_variables(ds) -> str:
+    items = [f"{v.name}{v.dimensions}".replace("'", "").replace(",)", ")")
+             for v in ds.variables.values()]
+    return ", ".join(items) if items else "none"
+
+
+def _find_variable(ds, path: pathlib.Path, name: str | None):
+    """The data variable: ``name`` if given, else found by name, standard_name or uniqueness."""
+    if name is not None:
+        if name not in ds.variables:
+            raise ReadError(f"{path}: no variable {name!r}; variables: {_list_variables(ds)}")
+        var = ds.variables[name]
+        if var.ndim < 2:
+            raise ReadError(f"{path}: variable {name!r} is {var.ndim}-D, expected a 2-D grid")
+        return var
+    grids = [v for v in ds.variables.values() if v.ndim >= 2]
+    by_name = {v.name.lower(): v for v in grids}
+    for candidate in _DATA_NAMES:
+        if candidate in by_name:
+            return by_name[candidate]
+    known = _DOWN_STANDARD_NAMES | _UP_STANDARD_NAMES
+    by_standard_name = [v for v in grids if _attr(v, "standard_name").lower() in known]
+    if len(by_standard_name) == 1:
+        return by_standard_name[0]
+    if len(grids) == 1:
+        return grids[0]
+    raise ReadError(f"{path}: no elevation/depth variable found (pass variable=...); "
+                    f"variables: {_list_variables(ds)}")
+
+
+def _coordinate_kind(var) -> str | None:
+    """``"lon"``, ``"lat"`` or None for a 1-D variable, from standard_name, units, axis, name."""
+    standard_name = _attr(var, "standard_name").lower()
+    if standard_name in ("longitude", "latitude"):
+        return standard_name[:3]
+    units = re.sub(r"[\s_]", "", _attr(var, "units").lower())
+    if units in _LON_UNITS:
+        return "lon"
+    if units in _LAT_UNITS:
+        return "lat"
+    # Units that are not some form of "degrees" (e.g. metres of a projected grid) rule out
+    # geographic coordinates, whatever the name or axis says.
+    if units and not units.startswith(("deg", "°")):
+        return None
+    axis = _attr(var, "axis").upper()
+    if axis == "X" or _LON_NAME.match(var.name):
+        return "lon"
+    if axis == "Y" or _LAT_NAME.match(var.name):
+        return "lat"
+    return None
+
+
+def _dimension_coordinates(ds, dim: str) -> list:
+    """1-D variables on dimension ``dim``, the one named like the dimension first."""
+    found = [v for v in ds.variables.values() if v.dimensions == (dim,)]
+    return sorted(found, key=lambda v: v.name != dim)
+
+
+def _find_coordinates(ds, var, path: pathlib.Path) -> dict[str, tuple[int, object]]:
+    """``{"lon": (position, coordinate variable), "lat": (...)}`` for the dims of ``var``."""
+    found = {}
+    for position, dim in enumerate(var.dimensions):
+        for coord in _dimension_coordinates(ds, dim):
+            kind = _coordinate_kind(coord)
+            if kind is not None and kind not in found:
+                found[kind] = (position, coord)
+                break
+    if "lon" not in found or "lat" not in found:
+        raise ReadError(f"{path}: no 1-D lon/lat coordinates found for variable {var.name!r} "
+                        f"on dimensions {var.dimensions}")
+    used = {position for position, _ in found.values()}
+    for position, dim in enumerate(var.dimensions):
+        if position not in used and var.shape[position] != 1:
+            raise ReadError(f"{path}: variable {var.name!r} has extra dimension {dim!r} of size "
+                            f"{var.shape[position]}; only lon/lat (and size-1 dims) are supported")
+    return found
+
+
+def _coordinate_values(coord, path: pathlib.Path) -> np.ndarray:
+    """Values of a lon or lat coordinate variable, float64 degrees."""
+    values = _to_float(coord[:])
+    if values.size < 2 or not np.all(np.isfinite(values)):
+        raise ReadError(f"{path}: coordinate {coord.name!r} has missing values or < 2 nodes")
+    return values
+
+
+def _direction(var) -> str:
+    """``"down"`` if the file says its values are depths, else ``"up"``."""
+    positive = _attr(var, "positive").lower()
+    if positive in ("up", "down"):
+        return positive
+    return "down" if _attr(var, "standard_name").lower() in _DOWN_STANDARD_NAMES else "up"
+
+
+# --------------------------------------------------------------------------------------------
+# reading
+
+
+@dataclass(frozen=True, eq=False)
+class _Axis:
+    """A file coordinate made strictly increasing, with the map back to file indices.
+
+    ``values`` are increasing; ``values[i]`` is file index ``i`` or, if ``flipped``, index
+    ``n - 1 - i``.
+    """
+
+    values: np.ndarray
+    flipped: bool
+
+    @classmethod
+    def from_file(cls, raw: np.ndarray, path, name: str, *, wrap: bool) -> _Axis:
+        # Decide the direction by the majority of steps, not the ends: a rolled longitude
+        # axis (350, 355, 0, 5, ...) ends lower than it starts but is ascending.
+        steps = np.diff(raw)
+        flipped = bool(np.count_nonzero(steps < 0) > np.count_nonzero(steps > 0))
+        values = raw[::-1].copy() if flipped else raw.copy()
+        if wrap:
+            # A longitude axis stored as e.g. 340..359, 0..13 jumps back by 360°: unwrap it.
+            values += 360.0 * np.concatenate([[0], np.cumsum(np.diff(values) < -180.0)])
+        if not np.all(np.diff(values) > 0):
+            raise ReadError(f"{path}: coordinate {name!r} is not strictly monotonic")
+        return cls(values, flipped)
+
+    @property
+    def bbox(self) -> tuple[float, float]:
+        return (float(self.values[0]), float(self.values[-1]))
+
+    def whole(self) -> tuple[float, float]:
+        """Longitude window covering the whole axis: [-180, 180] if global, else its span."""
+        span = self.values[-1] - self.values[0]
+        spacing = span / (self.values.size - 1)
+        if span + spacing > 360.0 - 0.5 * spacing:
+            return -180.0, 180.0
+        west = (self.values[0] + 180.0) % 360.0 - 180.0
+        return west, west + span
+
+    def file_slice(self, lo: int, hi: int) -> slice:
+        """File-index slice holding increasing indices ``lo:hi`` (reversed if flipped)."""
+        n = self.values.size
+        return slice(n - hi, n - lo) if self.flipped else slice(lo, hi)
+
+
+def _to_float(data) -> np.ndarray:
+    """A plain float64 array with NaN where ``data`` is masked (fill / missing values)."""
+    return np.ma.filled(np.ma.asanyarray(data).astype(np.float64), np.nan)
+
+
+def _read_runs(var, path, lon_dim: int, lat_dim: int, lon_axis: _Axis, lat_axis: _Axis,
+               rows: slice, runs) -> np.ndarray:
+    """Read ``rows`` × each lon run from disk; returns (ny, nx) float64 in increasing order."""
+    parts = []
+    for lo, hi, _ in runs:
+        index = [0] * var.ndim  # the extra dimensions have size 1
+        index[lat_dim] = lat_axis.file_slice(rows.start, rows.stop)
+        index[lon_dim] = lon_axis.file_slice(lo, hi)
+        try:
+            block = _to_float(var[tuple(index)])
+        except (OSError, RuntimeError, ValueError, IndexError) as exc:
+            raise ReadError(f"{path}: cannot read variable {var.name!r} ({exc})") from None
+        if lon_dim < lat_dim:
+            block = block.T
+        if lat_axis.flipped:
+            block = block[::-1]
+        if lon_axis.flipped:
+            block = block[:, ::-1]
+        parts.append(block)
+    return np.concatenate(parts, axis=1)

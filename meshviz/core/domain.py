@@ -1,0 +1,184 @@
+"""The sea: water connected to the open ocean inside the bbox, bounded by the 0 m isobath.
+
+The 0 m isobath is contoured (contourpy, filled, marching squares on the geographic grid, as the
+paper took its coastline from ETOPO-5 too). The largest water body is the sea; every other body
+(the Mediterranean corner at 43°N, lakes) is dropped. Islands are holes; islands smaller than a
+threshold are dropped. Ring segments lying on the bbox edge are the open boundary, the rest coast.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import contourpy
+import numpy as np
+import shapely
+
+from .bathymetry import Bathymetry
+from .errors import DomainError
+from .mesh import COAST, OPEN
+from .projection import Projector, geodesic_area
+
+
+_ISOBATH = 1e-3  # metres; see extract_domain
+
+
+@dataclass(frozen=True, eq=False)
+class Ring:
+    """A closed boundary ring (first point not repeated).
+
+    Attributes
+    ----------
+    lonlat : (p, 2) float64 degrees
+    xy : (p, 2) float64 projected metres
+    tags : (p,) int8
+        Tag of segment i → i+1 (:data:`~meshviz.core.mesh.COAST` or ``OPEN``).
+    area : float
+        True (geodesic) enclosed area, m².
+    """
+
+    lonlat: np.ndarray
+    xy: np.ndarray
+    tags: np.ndarray
+    area: float
+
+
+@dataclass(frozen=True, eq=False)
+class Domain:
+    """The sea polygon in projected coordinates, with its islands.
+
+    Attributes
+    ----------
+    exterior : Ring
+        Outer boundary of the sea (coast and open segments), counter-clockwise.
+    islands : tuple of Ring
+        Every island (hole) found, clockwise, largest first; :meth:`with_min_island_area`
+        drops small ones.
+    projector : Projector
+    dropped_bodies : int
+        Water bodies not connected to the main sea (Mediterranean corner, lakes).
+    dropped_bodies_area : float
+        Their true area, m².
+    dropped_islands : int
+        Islands removed by the area threshold.
+    """
+
+    exterior: Ring
+    islands: tuple[Ring, ...]
+    projector: Projector
+    dropped_bodies: int = 0
+    dropped_bodies_area: float = 0.0
+    dropped_islands: int = 0
+    min_island_area: float = 0.0
+    _all_islands: tuple[Ring, ...] = field(default=(), repr=False)
+
+    @property
+    def crs(self):
+        return self.projector.crs
+
+    @property
+    def area(self) -> float:
+        """True sea area, m² (exterior minus kept islands)."""
+        return self.exterior.area - sum(r.area for r in self.islands)
+
+    @property
+    def rings(self) -> tuple[Ring, ...]:
+        return (self.exterior, *self.islands)
+
+    @cached_property
+    def polygon(self) -> shapely.Polygon:
+        """The sea as a shapely Polygon in projected metres."""
+        return shapely.Polygon(self.exterior.xy, [r.xy for r in self.islands])
+
+    def with_min_island_area(self, area: float) -> "Domain":
+        """The same sea with islands below ``area`` (true m²) dropped (they become sea)."""
+        every = self._all_islands or self.islands
+        kept = tuple(r for r in every if r.area >= area)
+        return Domain(
+            self.exterior, kept, self.projector, self.dropped_bodies, self.dropped_bodies_area,
+            len(every) - len(kept), area, every,
+        )
+
+    def contains(self, xy: np.ndarray) -> np.ndarray:
+        """Boolean (n,) whether points (n, 2) projected metres lie in the sea."""
+        shapely.prepare(self.polygon)
+        return shapely.contains_xy(self.polygon, xy[:, 0], xy[:, 1])
+
+
+def _ring_tags(lonlat: np.ndarray, bbox: tuple[float, float, float, float]) -> np.ndarray:
+    """OPEN for segments lying along one bbox edge, COAST otherwise."""
+    w, e, s, n = bbox
+    lon, lat = lonlat[:, 0], lonlat[:, 1]
+    tol = 1e-7 * max(e - w, n - s)
+    nxt = np.roll(np.arange(len(lon)), -1)
+    tags = np.full(len(lon), COAST, np.int8)
+    for on in (np.abs(lon - w) < tol, np.abs(lon - e) < tol, np.abs(lat - s) < tol, np.abs(lat - n) < tol):
+        tags[on & on[nxt]] = OPEN
+    return tags
+
+
+def _oriented(ring: np.ndarray, ccw: bool) -> np.ndarray:
+    x, y = ring[:, 0], ring[:, 1]
+    signed = 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)
+    return ring if (signed > 0) == ccw else ring[::-1]
+
+
+def extract_domain(bathy: Bathymetry, projector: Projector, min_island_area: float = 0.0) -> Domain:
+    """Cut the sea out of ``bathy`` and project it.
+
+    Parameters
+    ----------
+    bathy : Bathymetry
+        Geographic grid, elevation positive up (NaN treated as land).
+    projector : Projector
+        Target CRS.
+    min_island_area : float
+        Islands with a smaller true area (m²) are dropped.
+
+    Raises
+    ------
+    DomainError
+        If the bbox holds no water at all.
+    """
+    z = np.where(np.isfinite(bathy.elevation), bathy.elevation, 1.0)
+    if not (z < 0).any():
+        raise DomainError(f"{bathy.source}: the bbox {bathy.bbox} holds no sea (all land)")
+    gen = contourpy.contour_generator(
+        bathy.lon, bathy.lat, z, fill_type=contourpy.FillType.OuterOffset, name="serial"
+    )
+    # Contour at +1 mm, not 0: ETOPO-style integer grids have many nodes exactly at 0 m (397 in the
+    # asset), where a level-0 contour passes through the node and rings touch (pinch points the
+    # mesher cannot use). +1 mm counts 0 m nodes as water; that choice gives 26 islands ≥ 36 km²
+    # and 45 in all, the hole counts implied by Euler's formula on Table 1 (−1 mm gives 31 / 68).
+    polys, offsets = gen.filled(-1e12, _ISOBATH)
+    # Snap the tiny bbox tolerance away and clean touching rings (saddles of marching squares).
+    geoms = [shapely.Polygon(p[o[0]:o[1]], [p[a:b] for a, b in zip(o[1:-1], o[2:])]) for p, o in zip(polys, offsets)]
+    cleaned = []
+    for g in geoms:
+        g = shapely.make_valid(g) if not g.is_valid else g
+        cleaned.extend(getattr(g, "geoms", [g]))
+    cleaned = [g for g in cleaned if isinstance(g, shapely.Polygon) and not g.is_empty]
+    if not cleaned:
+        raise DomainError(f"{bathy.source}: no sea polygon could be formed from the 0 m isobath")
+    areas = [geodesic_area(*np.asarray(g.exterior.coords)[:-1].T) for g in cleaned]
+    main = int(np.argmax(areas))
+    sea = cleaned[main]
+    bbox = bathy.bbox
+
+    def ring(coords: np.ndarray, ccw: bool) -> Ring:
+        ll = _oriented(np.asarray(coords, float)[:-1], ccw)
+        x, y = projector.forward(ll[:, 0], ll[:, 1])
+        return Ring(ll, np.column_stack([x, y]), _ring_tags(ll, bbox), geodesic_area(ll[:, 0], ll[:, 1]))
+
+    exterior = ring(sea.exterior.coords, ccw=True)
+    holes = sorted((ring(h.coords, ccw=False) for h in sea.interiors), key=lambda r: -r.area)
+    for h in holes:
+        h.tags[:] = COAST  # an island never touches the bbox edge (it would not be a hole)
+    dom = Domain(
+        exterior, tuple(holes), projector,
+        dropped_bodies=len(cleaned) - 1,
+        dropped_bodies_area=float(sum(areas) - areas[main]),
+        _all_islands=tuple(holes),
+    )
+    return dom.with_min_island_area(min_island_area)

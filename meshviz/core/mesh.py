@@ -1,0 +1,63 @@
+"""The triangulation value produced by the mesher and consumed by quality, writers and the GUI."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import pyproj
+
+#: Boundary edge tags (also the Gmsh physical-group tags and the UGRID flag values).
+COAST = 1
+OPEN = 2
+TAG_NAMES = {COAST: "coast", OPEN: "open"}
+
+
+@dataclass(frozen=True, eq=False)
+class Mesh:
+    """A conforming 2-D triangulation of the sea in projected coordinates.
+
+    Attributes
+    ----------
+    points : (n, 2) float64
+        Vertex coordinates in metres of ``crs`` (projected, e.g. UTM).
+    triangles : (m, 3) int64
+        Vertex indices of each triangle, counter-clockwise in ``crs`` coordinates.
+    boundary_edges : (k, 2) int64
+        Vertex indices of every boundary edge (coastline, island and open-sea edges).
+    boundary_tags : (k,) int8
+        :data:`COAST` (1) or :data:`OPEN` (2) for each boundary edge.
+    crs : pyproj.CRS
+        The projected CRS of ``points``.
+    lonlat : (n, 2) float64
+        Vertex longitude / latitude in degrees (WGS 84 geographic), for writers and display.
+    """
+
+    points: np.ndarray
+    triangles: np.ndarray
+    boundary_edges: np.ndarray
+    boundary_tags: np.ndarray
+    crs: pyproj.CRS
+    lonlat: np.ndarray = field(repr=False)
+
+    @property
+    def n_vertices(self) -> int:
+        return int(self.points.shape[0])
+
+    @property
+    def n_elements(self) -> int:
+        return int(self.triangles.shape[0])
+
+    def edges(self) -> np.ndarray:
+        """All unique edges, (e, 2) int64 with ``edges[:, 0] < edges[:, 1]``, sorted."""
+        t = self.triangles
+        e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+        e.sort(axis=1)
+        return np.unique(e, axis=0)
+
+    def areas(self) -> np.ndarray:
+        """Signed triangle areas in m² of ``crs`` (positive when counter-clockwise), shape (m,)."""
+        p = self.points[self.triangles]
+        d1 = p[:, 1] - p[:, 0]
+        d2 = p[:, 2] - p[:, 0]
+        return 0.5 * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])

@@ -1,0 +1,208 @@
+"""The metric tensor of section 2: eqs (2), (3), (5), (6), (7), with named safeguards.
+
+Sizes (h_par, h_perp, length scale) are **true** lengths on the ellipsoid, metres. The tensor
+handed to the mesher is expressed in projected coordinates: a true size h is ``k * h`` projected
+metres (k = point scale factor), so ``M_proj = M_true / k**2``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from .grid import ProjectedGrid
+from .params import MetricParams
+
+
+@dataclass(frozen=True, eq=False)
+class MetricSample:
+    """The metric and the quantities behind it at a set of points (any leading shape ``S``).
+
+    Attributes
+    ----------
+    depth : S float64
+        Water depth D, metres (0 on land).
+    lengthscale : S float64
+        ‖∇D / D‖⁻¹ with D floored at ``depth_min``, true metres (inf where ∇D = 0). Fig. 3.
+    h_par, h_perp : S float64
+        Target sizes along and across isobaths, true metres (eqs 6, 7 + safeguards).
+    direction : S + (2,) float64
+        Unit privileged direction (v_x, v_y) along the isobaths, normal to ∇D (section 2.3);
+        (1, 0) where ∇D = 0 (the metric is isotropic there).
+    tensor : S + (3,) float64
+        [m11, m12, m22] of eq. (2) in projected coordinates, m⁻².
+    """
+
+    depth: np.ndarray
+    lengthscale: np.ndarray
+    h_par: np.ndarray
+    h_perp: np.ndarray
+    direction: np.ndarray
+    tensor: np.ndarray
+
+    @property
+    def anisotropy(self) -> np.ndarray:
+        """r = h_par / h_perp ≥ 1."""
+        return self.h_par / self.h_perp
+
+
+def evaluate(depth: np.ndarray, grad: np.ndarray, scale: np.ndarray, p: MetricParams) -> MetricSample:
+    """Apply eqs (2)–(7) pointwise.
+
+    Parameters
+    ----------
+    depth : S float64
+        D, metres, ≥ 0.
+    grad : S + (2,) float64
+        ∇D per true metre.
+    scale : S float64
+        Projection point scale factor k.
+    p : MetricParams
+    """
+    # eq. (6) (eq. 3 bounded by h_min, h_max), on the true depth
+    h_par = np.clip(p.h_star * np.sqrt(np.maximum(depth, 0.0) / p.D_star), p.h_min, p.h_max)
+    # The depth floor enters eq. (5) only: it bounds ‖∇D/D‖ where D → 0 at the coast.
+    d_eff = np.maximum(depth, p.depth_min)
+    gnorm = np.hypot(grad[..., 0], grad[..., 1])
+    with np.errstate(divide="ignore"):
+        lengthscale = np.where(gnorm > 0, d_eff / np.where(gnorm > 0, gnorm, 1.0), np.inf)
+    # eq. (7) with eq. (5), then the anisotropy cap
+    h_perp = np.minimum(h_par, p.s * lengthscale)
+    h_perp = np.maximum(h_perp, h_par / p.max_anisotropy)
+    safe = np.where(gnorm > 0, gnorm, 1.0)
+    nx = np.where(gnorm > 0, grad[..., 0] / safe, 0.0)
+    ny = np.where(gnorm > 0, grad[..., 1] / safe, 1.0)
+    vx, vy = -ny, nx  # along the isobaths, normal to ∇D
+    a = 1.0 / (scale * h_par) ** 2
+    b = 1.0 / (scale * h_perp) ** 2
+    tensor = np.stack([vx * vx * a + nx * nx * b, vx * vy * a + nx * ny * b, vy * vy * a + ny * ny * b], axis=-1)
+    return MetricSample(
+        depth=np.asarray(depth, float),
+        lengthscale=lengthscale,
+        h_par=h_par,
+        h_perp=h_perp,
+        direction=np.stack([vx, vy], axis=-1),
+        tensor=tensor,
+    )
+
+
+def _eig(t: np.ndarray):
+    """Eigen-decomposition of symmetric 2×2 [m11, m12, m22] (..., 3): λ1 ≥ λ2, angle of λ1's axis."""
+    a, b, c = t[..., 0], t[..., 1], t[..., 2]
+    mid = 0.5 * (a + c)
+    rad = np.hypot(0.5 * (a - c), b)
+    return mid + rad, mid - rad, 0.5 * np.arctan2(2.0 * b, a - c)
+
+
+def _compose(l1: np.ndarray, l2: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    c, s = np.cos(theta), np.sin(theta)
+    return np.stack([l1 * c * c + l2 * s * s, (l1 - l2) * c * s, l1 * s * s + l2 * c * c], axis=-1)
+
+
+def spd_log(t: np.ndarray) -> np.ndarray:
+    """Matrix logarithm of SPD tensors [m11, m12, m22] (..., 3)."""
+    l1, l2, th = _eig(t)
+    return _compose(np.log(l1), np.log(np.maximum(l2, 1e-300)), th)
+
+
+def spd_exp(t: np.ndarray) -> np.ndarray:
+    """Matrix exponential of symmetric tensors [m11, m12, m22] (..., 3)."""
+    l1, l2, th = _eig(t)
+    return _compose(np.exp(l1), np.exp(l2), th)
+
+
+def _from_tensor(true_tensor: np.ndarray, scale: np.ndarray, depth: np.ndarray, lengthscale: np.ndarray) -> MetricSample:
+    """A MetricSample from a tensor in true metres (sizes and direction from its eigenvectors)."""
+    l1, l2, th = _eig(true_tensor)  # l1 = 1/h_perp², along ∇D
+    h_perp = 1.0 / np.sqrt(l1)
+    h_par = 1.0 / np.sqrt(np.maximum(l2, 1e-300))
+    direction = np.stack([-np.sin(th), np.cos(th)], axis=-1)
+    return MetricSample(depth, lengthscale, h_par, h_perp, direction, true_tensor / scale[..., None] ** 2)
+
+
+@dataclass(frozen=True, eq=False)
+class MetricField:
+    """The metric as a field: evaluable on the projected grid and at arbitrary points.
+
+    Point values are computed from D and ∇D sampled bilinearly from ``grid`` (the bathymetry),
+    never from a previous mesh, so remeshing passes see the same field.
+    """
+
+    grid: ProjectedGrid
+    params: MetricParams
+
+    def at(self, xy: np.ndarray) -> MetricSample:
+        """The metric at points ``xy`` (n, 2), projected metres."""
+        depth, grad, k = self.grid.sample(xy)
+        raw = evaluate(depth, grad, k, self.params)
+        if not self.params.smoothing:
+            return raw
+        logt = self.grid.sample_field(self._smoothed_log, xy)
+        return _from_tensor(spd_exp(logt), k, depth, raw.lengthscale)
+
+    @cached_property
+    def _smoothed_log(self) -> np.ndarray:
+        """log of the true-metre tensor on the grid, Gaussian-averaged at the element scale.
+
+        **Safeguard** ``smoothing`` (not in the paper): ∇D differenced at the source grid scale
+        (5′ ≈ 4–9 km) rotates and jumps from node to node, while elements are 6–38 km; no mesh can
+        be equilateral in a metric that varies inside its elements. We average log M
+        (log-Euclidean mean, which keeps it positive definite) over a Gaussian of standard
+        deviation ``smoothing · h_par`` (sea nodes only), interpolating between a few scales.
+        """
+        from scipy.ndimage import gaussian_filter
+
+        g = self.grid
+        raw = evaluate(g.depth, g.grad, np.ones_like(g.scale), self.params)
+        logt = spd_log(raw.tensor)
+        w = (g.depth > 0).astype(float)
+        target = self.params.smoothing * raw.h_par / g.dx  # sigma in cells, per node
+        sigmas = [0.0]
+        while sigmas[-1] < target.max():
+            sigmas.append(max(0.5, 2 * sigmas[-1]))
+        levels = []
+        for sg in sigmas:
+            if sg == 0:
+                levels.append(logt)
+                continue
+            ws = gaussian_filter(w, sg, mode="nearest")
+            lv = np.stack([gaussian_filter(logt[..., c] * w, sg, mode="nearest") for c in range(3)], -1)
+            # normalised convolution over sea nodes; fall back to the unsmoothed value on land
+            levels.append(np.where(ws[..., None] > 1e-6, lv / np.maximum(ws, 1e-6)[..., None], logt))
+        levels = np.stack(levels)  # (L, ny, nx, 3)
+        pos = np.interp(target, sigmas, np.arange(len(sigmas)))
+        lo = np.floor(pos).astype(int)
+        hi = np.minimum(lo + 1, len(sigmas) - 1)
+        f = (pos - lo)[..., None]
+        jj, ii = np.indices(target.shape)
+        return np.ascontiguousarray(levels[lo, jj, ii] * (1 - f) + levels[hi, jj, ii] * f)
+
+    def tensor_at(self, xy: np.ndarray) -> np.ndarray:
+        """(n, 3) C-contiguous [m11, m12, m22], m⁻² — the layout mmgpy reads correctly."""
+        return np.ascontiguousarray(self.at(xy).tensor, dtype=np.float64)
+
+    @cached_property
+    def on_grid(self) -> MetricSample:
+        """The metric at every node of ``grid``, arrays of shape (ny, nx[, c])."""
+        g = self.grid
+        raw = evaluate(g.depth, g.grad, g.scale, self.params)
+        if not self.params.smoothing:
+            return raw
+        return _from_tensor(spd_exp(self._smoothed_log), g.scale, g.depth, raw.lengthscale)
+
+    def with_params(self, params: MetricParams) -> "MetricField":
+        """The same bathymetry with other design parameters (cheap: the grid is shared)."""
+        return MetricField(self.grid, params)
+
+    def density(self, mask: np.ndarray | None = None) -> float:
+        """Predicted number of triangles, N ≈ (4/√3) ∫ dA / (h_par h_perp) over ``mask``.
+
+        A triangle equilateral with unit edges in the metric has area √3/4 there; the integral
+        is taken in true area (projected cell area / k²) on grid nodes where ``mask`` is True.
+        """
+        m = self.on_grid
+        cell = self.grid.dx * self.grid.dy / self.grid.scale**2
+        dens = (4.0 / np.sqrt(3.0)) * cell / (m.h_par * m.h_perp)
+        return float(dens[mask].sum() if mask is not None else dens.sum())

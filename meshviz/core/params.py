@@ -1,0 +1,189 @@
+"""Parameters as frozen, validated dataclasses, and the presets of Table 1.
+
+All lengths are in **metres** here (the CLI and GUI show km). Every safeguard that the paper's
+formulas do not print is a named parameter with its reason given in its docstring.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field, fields, replace
+
+from .errors import ParameterError
+
+
+def _positive(name: str, value: float) -> None:
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        raise ParameterError(f"{name} must be a positive finite number, got {value!r}")
+
+
+@dataclass(frozen=True)
+class MetricParams:
+    """Design parameters of the metric, section 2 and Table 1.
+
+    Attributes
+    ----------
+    D_star : float
+        Reference depth D* of eq. (3), metres.
+    h_star : float
+        Target size h* at depth D* (eq. 3), metres.
+    s : float
+        Hydrostatic-consistency factor of eq. (5), dimensionless, 0 < s (the paper: s < δσ at the
+        seabed; 0.3 coarse, 0.05 fine).
+    h_min, h_max : float
+        Bounds of h_par in eq. (6), metres.
+    depth_min : float
+        **Safeguard** (not in the paper): the depth D in the length scale of eq. (5) is
+        ``max(D, depth_min)``, metres (eq. 6 keeps the true D). At the 0 m isobath D → 0 while ∇D does not, so eq. (5) gives h_perp → 0 along every
+        coast; the paper's ETOPO-5 meshes have no such collapse, so some floor was implied.
+    max_anisotropy : float
+        **Safeguard** (not in the paper): h_perp is raised to at least ``h_par / max_anisotropy``.
+        The paper reports a largest anisotropy factor r = h_par/h_perp of "about 10" (section 4).
+    smoothing : float
+        **Safeguard** (not in the paper): the metric is averaged (log-Euclidean) over a Gaussian
+        of standard deviation ``smoothing · h_par`` so that it does not vary inside one element;
+        0 switches it off. See :meth:`meshviz.core.metric.MetricField._smoothed_log`.
+    """
+
+    D_star: float = 25.0
+    h_star: float = 6_000.0
+    s: float = 0.3
+    h_min: float = 6_000.0
+    h_max: float = 38_000.0
+    depth_min: float = 25.0
+    max_anisotropy: float = 10.0
+    smoothing: float = 1.0
+
+    def __post_init__(self) -> None:
+        for f in fields(self):
+            if f.name != "smoothing":
+                _positive(f.name, getattr(self, f.name))
+        if not (math.isfinite(self.smoothing) and 0 <= self.smoothing <= 4):
+            raise ParameterError(f"smoothing must be in [0, 4], got {self.smoothing!r}")
+        if self.h_min > self.h_max:
+            raise ParameterError(
+                f"h_min ({self.h_min / 1e3:g} km) must not exceed h_max ({self.h_max / 1e3:g} km)"
+            )
+        if self.max_anisotropy < 1:
+            raise ParameterError(f"max_anisotropy must be ≥ 1, got {self.max_anisotropy!r}")
+
+    def raw(self) -> "MetricParams":
+        """The paper's formulas with the safeguards switched off (for honest gauges)."""
+        return replace(self, depth_min=1e-3, max_anisotropy=1e9, smoothing=0.0)
+
+
+@dataclass(frozen=True)
+class DomainParams:
+    """How the sea is cut out of the bathymetry (section 4: coastline from ETOPO-5's 0 m isobath).
+
+    Attributes
+    ----------
+    crs : str or None
+        Target CRS ("EPSG:32630", a PROJ string, WKT); None picks the UTM zone of the bbox centre.
+    grid_spacing : float or None
+        Spacing of the projected grid on which D is resampled and ∇D differenced, metres; None
+        uses the source grid's finest spacing over the bbox.
+    island_area_factor : float
+        Islands smaller than ``island_area_factor * h_min**2`` are dropped (merged into the sea):
+        an island narrower than about one element cannot be resolved by the mesh anyway.
+    """
+
+    crs: str | None = None
+    grid_spacing: float | None = None
+    island_area_factor: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.grid_spacing is not None:
+            _positive("grid_spacing", self.grid_spacing)
+        if not (math.isfinite(self.island_area_factor) and self.island_area_factor >= 0):
+            raise ParameterError(
+                f"island_area_factor must be ≥ 0, got {self.island_area_factor!r}"
+            )
+
+
+@dataclass(frozen=True)
+class MesherParams:
+    """Controls of the MMG2D loop.
+
+    Attributes
+    ----------
+    hgrad : float or None
+        **Safeguard**: MMG2D's metric gradation (ratio of sizes of neighbouring edges); None
+        switches gradation off so the mesh follows the paper's metric as given.
+    max_passes : int
+        Remeshing passes at most (metric re-evaluated from the bathymetry at each pass).
+    tolerance : float
+        Stop when the vertex count changes by less than this fraction between passes.
+    hausdorff : float
+        The discrete coastline stays within ``hausdorff * h`` of the 0 m isobath polyline, with h
+        the local boundary edge length (0.25 = a quarter of the local size).
+    max_elements : int
+        Element budget: a request whose predicted size exceeds it is refused before meshing.
+    """
+
+    hgrad: float | None = None
+    max_passes: int = 4
+    tolerance: float = 0.01
+    hausdorff: float = 0.25
+    max_elements: int = 6_000_000
+
+    def __post_init__(self) -> None:
+        if self.hgrad is not None and not (math.isfinite(self.hgrad) and self.hgrad > 1):
+            raise ParameterError(f"hgrad must be > 1 or None (off), got {self.hgrad!r}")
+        if not (isinstance(self.max_passes, int) and 1 <= self.max_passes <= 20):
+            raise ParameterError(f"max_passes must be an integer in 1..20, got {self.max_passes!r}")
+        _positive("tolerance", self.tolerance)
+        _positive("hausdorff", self.hausdorff)
+        if not (isinstance(self.max_elements, int) and self.max_elements > 0):
+            raise ParameterError(f"max_elements must be a positive integer, got {self.max_elements!r}")
+
+
+@dataclass(frozen=True)
+class Params:
+    """Everything one run needs besides the bathymetry."""
+
+    metric: MetricParams = field(default_factory=MetricParams)
+    domain: DomainParams = field(default_factory=DomainParams)
+    mesher: MesherParams = field(default_factory=MesherParams)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "Params":
+        """Build from a nested dict (TOML / JSON); unknown keys are errors, missing keep defaults."""
+        parts = {}
+        for name, klass in (("metric", MetricParams), ("domain", DomainParams), ("mesher", MesherParams)):
+            sub = dict(d.get(name, {}))
+            known = {f.name for f in fields(klass)}
+            unknown = set(sub) - known
+            if unknown:
+                raise ParameterError(f"unknown {name} parameter(s): {', '.join(sorted(unknown))}")
+            try:
+                parts[name] = klass(**sub)
+            except TypeError as exc:  # wrong type reaching a comparison
+                raise ParameterError(f"bad {name} parameters: {exc}") from None
+        unknown = set(d) - {"metric", "domain", "mesher", "preset"}
+        if unknown:
+            raise ParameterError(f"unknown parameter section(s): {', '.join(sorted(unknown))}")
+        return cls(**parts)
+
+
+#: Table 1, coarse column (safeguards chosen to reproduce its counts; see README).
+COARSE = Params(metric=MetricParams())
+
+#: Table 1, fine column.
+FINE = Params(
+    metric=MetricParams(
+        D_star=10.0, h_star=500.0, s=0.05, h_min=500.0, h_max=5_000.0,
+        depth_min=10.0, max_anisotropy=10.0,
+    ),
+)
+
+PRESETS = {"coarse": COARSE, "fine": FINE}
+
+#: Table 1's printed results, for comparison in reports.
+TABLE1 = {
+    "coarse": {"vertices": 29_121, "elements": 55_209, "edges": 84_355, "beta": 0.83, "gamma": 0.87},
+    "fine": {"vertices": 865_754, "elements": 1_714_057, "edges": 2_579_855, "beta": 0.87, "gamma": 0.89},
+}

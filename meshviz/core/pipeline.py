@@ -1,0 +1,140 @@
+"""The whole job as small cached steps: bathymetry → projection → sea → metric → mesh → gauges.
+
+:class:`Prepared` holds what depends only on the bathymetry and the domain parameters (the
+projected grid, the sea); a :class:`~meshviz.core.metric.MetricField` for any design parameters is
+then cheap (``prepared.metric(params)``), which is what the GUI's live sliders need.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Callable, Generator
+
+import numpy as np
+
+from .bathymetry import Bathymetry
+from .domain import Domain, extract_domain
+from .errors import BudgetError
+from .grid import ProjectedGrid
+from .mesher import MeshResult, Progress, iter_mesh
+from .metric import MetricField
+from .params import MetricParams, Params
+from .projection import Projector, resolve_crs
+from .quality import QualityReport, assess
+
+
+@dataclass(frozen=True, eq=False)
+class Prepared:
+    """Bathymetry projected and the sea extracted (independent of the metric parameters).
+
+    Attributes
+    ----------
+    bathymetry : Bathymetry
+    grid : ProjectedGrid
+        D and ∇D on the projected grid.
+    sea : Domain
+        The sea with **all** islands; :meth:`domain` applies the island-area threshold.
+    seconds : dict
+        Timings of the steps, s.
+    """
+
+    bathymetry: Bathymetry
+    grid: ProjectedGrid
+    sea: Domain
+    island_area_factor: float = 1.0
+    seconds: dict = field(default_factory=dict)
+
+    @property
+    def projector(self) -> Projector:
+        return self.grid.projector
+
+    def metric(self, params: MetricParams) -> MetricField:
+        return MetricField(self.grid, params)
+
+    def domain(self, params: MetricParams) -> Domain:
+        """The sea with islands smaller than ``island_area_factor · h_min²`` dropped."""
+        return self.sea.with_min_island_area(self.island_area_factor * params.h_min**2)
+
+    @cached_property
+    def sea_mask(self) -> np.ndarray:
+        """(ny, nx) bool: grid nodes inside the sea polygon (all islands as holes)."""
+        g = self.grid
+        X, Y = np.meshgrid(g.x, g.y)
+        return self.sea.contains(np.column_stack([X.ravel(), Y.ravel()])).reshape(g.shape)
+
+    def predicted_elements(self, params: MetricParams) -> int:
+        """Density integral (4/√3)∫dA/(h_par h_perp) over the sea: the ideal element count."""
+        return int(round(self.metric(params).density(self.sea_mask)))
+
+
+def prepare(bathy: Bathymetry, params: Params) -> Prepared:
+    """Project ``bathy`` and extract the sea (see :mod:`~meshviz.core.domain`)."""
+    t0 = time.perf_counter()
+    projector = Projector(resolve_crs(params.domain.crs, bathy.bbox))
+    grid = ProjectedGrid.from_bathymetry(bathy, projector, params.domain.grid_spacing)
+    t1 = time.perf_counter()
+    sea = extract_domain(bathy, projector, 0.0)
+    t2 = time.perf_counter()
+    return Prepared(bathy, grid, sea, params.domain.island_area_factor,
+                    {"grid": t1 - t0, "domain": t2 - t1})
+
+
+@dataclass(frozen=True, eq=False)
+class RunResult:
+    """A finished run: the mesh, its gauges against both metrics, and timings."""
+
+    prepared: Prepared
+    params: Params
+    domain: Domain
+    metric: MetricField
+    meshed: MeshResult
+    quality: QualityReport
+    quality_raw: QualityReport
+    predicted_elements: int
+    seconds: dict
+
+    @property
+    def mesh(self):
+        return self.meshed.mesh
+
+
+def iter_run(
+    prepared: Prepared, params: Params, cancel: Callable[[], bool] | None = None
+) -> Generator[Progress, None, RunResult]:
+    """Mesh and assess; yields :class:`Progress`, returns :class:`RunResult`.
+
+    Raises :class:`BudgetError` before meshing when the density integral predicts more than
+    ``params.mesher.max_elements`` elements.
+    """
+    t0 = time.perf_counter()
+    metric = prepared.metric(params.metric)
+    predicted = prepared.predicted_elements(params.metric)
+    if predicted > params.mesher.max_elements:
+        raise BudgetError(
+            f"these parameters predict about {predicted:,} elements, over the budget of "
+            f"{params.mesher.max_elements:,} (raise max_elements or coarsen h_min / h*)"
+        )
+    domain = prepared.domain(params.metric)
+    meshed = yield from iter_mesh(domain, metric, params.mesher, cancel)
+    t1 = time.perf_counter()
+    yield Progress("quality", meshed.seconds.get("total", 0), 0, meshed.mesh.n_vertices,
+                   meshed.mesh.n_elements, t1 - t0, "measuring gauges")
+    quality = assess(meshed.mesh, metric, "mesher")
+    quality_raw = assess(meshed.mesh, metric.with_params(params.metric.raw()), "raw")
+    t2 = time.perf_counter()
+    seconds = {**prepared.seconds, "mesh": meshed.seconds, "quality": t2 - t1, "run": t2 - t0}
+    return RunResult(prepared, params, domain, metric, meshed, quality, quality_raw, predicted, seconds)
+
+
+def run(bathy: Bathymetry, params: Params, on_progress=None, cancel=None) -> RunResult:
+    """Everything, to the end; ``on_progress(Progress)`` is called at each step."""
+    gen = iter_run(prepare(bathy, params), params, cancel)
+    while True:
+        try:
+            p = next(gen)
+        except StopIteration as stop:
+            return stop.value
+        if on_progress is not None:
+            on_progress(p)

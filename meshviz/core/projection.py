@@ -1,0 +1,103 @@
+"""Projection to metres: CRS choice (UTM zone of the domain centre), transformers, scale factors.
+
+Lengths measured in a projected CRS are not true lengths: a conformal projection such as UTM
+stretches every direction at a point by its point scale factor k (0.9996 on the central
+meridian of UTM, about 1.04 at 17° from it, as at 20°W in zone 30). meshviz works in projected
+coordinates but wants element sizes that are true on the ellipsoid, so every size is multiplied
+by k before it reaches the mesher (see :mod:`meshviz.core.metric`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import pyproj
+
+from .errors import ParameterError
+
+WGS84 = pyproj.CRS.from_epsg(4326)
+
+
+def utm_crs(lon: float, lat: float) -> pyproj.CRS:
+    """The WGS 84 / UTM CRS of the zone containing (lon, lat) degrees (EPSG 326zz / 327zz)."""
+    lon = (lon + 180.0) % 360.0 - 180.0
+    zone = min(int((lon + 180.0) // 6.0) + 1, 60)
+    return pyproj.CRS.from_epsg((32600 if lat >= 0 else 32700) + zone)
+
+
+def resolve_crs(spec: str | None, bbox: tuple[float, float, float, float]) -> pyproj.CRS:
+    """The CRS named by ``spec`` (any pyproj input), or UTM of the bbox centre when None."""
+    if spec is None:
+        w, e, s, n = bbox
+        return utm_crs(0.5 * (w + e), 0.5 * (s + n))
+    try:
+        crs = pyproj.CRS.from_user_input(spec)
+    except pyproj.exceptions.CRSError as exc:
+        raise ParameterError(f"unknown CRS {spec!r}: {exc}") from None
+    if not crs.is_projected:
+        raise ParameterError(f"CRS {spec!r} is not projected (lengths must be in metres)")
+    unit = crs.axis_info[0].unit_name if crs.axis_info else "metre"
+    if unit not in ("metre", "meter", "m"):
+        raise ParameterError(f"CRS {spec!r} has axis unit {unit!r}; meshviz needs metres")
+    return crs
+
+
+@dataclass(frozen=True, eq=False)
+class Projector:
+    """Forward / inverse transforms between WGS 84 lon/lat (degrees) and ``crs`` (metres)."""
+
+    crs: pyproj.CRS
+
+    @cached_property
+    def _fwd(self) -> pyproj.Transformer:
+        return pyproj.Transformer.from_crs(WGS84, self.crs, always_xy=True)
+
+    @cached_property
+    def _inv(self) -> pyproj.Transformer:
+        return pyproj.Transformer.from_crs(self.crs, WGS84, always_xy=True)
+
+    @cached_property
+    def _proj(self) -> pyproj.Proj:
+        return pyproj.Proj(self.crs)
+
+    def forward(self, lon: np.ndarray, lat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """lon, lat (degrees, any shape) -> x, y (metres), same shape."""
+        return self._fwd.transform(np.asarray(lon, float), np.asarray(lat, float))
+
+    def inverse(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """x, y (metres) -> lon, lat (degrees)."""
+        return self._inv.transform(np.asarray(x, float), np.asarray(y, float))
+
+    def scale_factor(self, lon: np.ndarray, lat: np.ndarray) -> np.ndarray:
+        """Point scale factor k ≥ 0 (projected length / true length on the ellipsoid).
+
+        For a conformal CRS (UTM, Mercator, stereographic, Lambert conformal) k is the same in
+        every direction; for other projections the square root of the areal scale is returned,
+        which is the mean stretch (documented approximation).
+        """
+        f = self._proj.get_factors(np.asarray(lon, float), np.asarray(lat, float), errcheck=False)
+        k = np.asarray(f.meridional_scale, float)
+        if not self.is_conformal:
+            k = np.sqrt(np.asarray(f.areal_scale, float))
+        return k
+
+    @cached_property
+    def is_conformal(self) -> bool:
+        op = self.crs.coordinate_operation
+        method = (op.method_name if op is not None else "").lower()
+        return any(w in method for w in ("transverse mercator", "mercator", "stereographic", "lambert conic conformal"))
+
+
+def geodesic_area(lon: np.ndarray, lat: np.ndarray) -> float:
+    """Area of a closed lon/lat ring on the WGS 84 ellipsoid, m² (absolute value)."""
+    area, _ = pyproj.Geod(ellps="WGS84").polygon_area_perimeter(lon, lat)
+    return abs(float(area))
+
+
+def degrees_to_metres(dlon: float, dlat: float, lat: float) -> tuple[float, float]:
+    """Approximate east / north lengths (m) of a (dlon, dlat) degree step at latitude ``lat``."""
+    r = 6_371_008.8
+    return (math.radians(dlon) * r * math.cos(math.radians(lat)), math.radians(dlat) * r)

@@ -1,0 +1,134 @@
+"""Mesh quality gauges of section 3: shape gauge β_e (eq. 8) and edge gauge γ_f (eq. 10).
+
+Edge lengths in the metric, eq. (9), are integrated along each straight edge by 3-point
+Gauss–Legendre quadrature (exact for quadratic variation of √(eᵀ g e) along the edge) with the
+metric evaluated from the bathymetry at the quadrature points — not one midpoint sample and not
+interpolated from the vertices.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .boundary import metric_length
+from .mesh import Mesh
+from .metric import MetricField
+
+SQRT2 = float(np.sqrt(2.0))
+
+#: Gauge table: one source for CLI reports and GUI histograms (name, symbol, range, ideal, eq.).
+GAUGES = {
+    "beta": {"symbol": "β", "long_name": "shape gauge", "range": (0.0, 1.0), "ideal": 1.0, "equation": 8},
+    "gamma": {"symbol": "γ", "long_name": "edge gauge", "range": (-np.inf, 1.0), "ideal": 1.0, "equation": 10},
+}
+
+HIST_BINS = np.linspace(0.0, 1.0, 51)
+
+
+def edge_lengths(mesh: Mesh, metric: MetricField, edges: np.ndarray | None = None) -> np.ndarray:
+    """b_f of eq. (9) for each edge (e, 2) of ``mesh`` (all unique edges by default), shape (e,)."""
+    edges = mesh.edges() if edges is None else edges
+    xy = np.stack([mesh.points[edges[:, 0]], mesh.points[edges[:, 1]]], axis=1)  # (e, 2, 2)
+    # metric_length works on polylines; here every edge is its own 2-point polyline
+    return _edge_lengths_batch(xy, metric)
+
+
+def _edge_lengths_batch(xy: np.ndarray, metric: MetricField, chunk: int = 1_000_000) -> np.ndarray:
+    out = np.empty(len(xy))
+    for s in range(0, len(xy), chunk):
+        seg = xy[s:s + chunk]
+        # Interleave as one polyline a0 b0 a1 b1 … and keep the even segments (the edges).
+        poly = seg.reshape(-1, 2)
+        out[s:s + chunk] = metric_length(poly, metric)[::2]
+    return out
+
+
+def shape_gauge(b: np.ndarray) -> np.ndarray:
+    """β_e of eq. (8) from the three metric edge lengths ``b`` (m, 3) of each element → (m,).
+
+    β = √(3 b Π(b − 2 b_i)) / (b max_i b_i), b the perimeter; 1 for an equilateral triangle,
+    0 for a degenerate one. A product < 0 (edge lengths violating the triangle inequality, possible
+    in a varying metric) gives 0.
+    """
+    per = b.sum(axis=1)
+    prod = np.prod(per[:, None] - 2.0 * b, axis=1)
+    return np.sqrt(np.maximum(3.0 * per * prod, 0.0)) / (per * b.max(axis=1))
+
+
+def edge_gauge(b: np.ndarray) -> np.ndarray:
+    """γ_f = 1 − |b_f − 1| of eq. (10); 1 for a unit edge, may be negative for long edges."""
+    return 1.0 - np.abs(b - 1.0)
+
+
+def summary(values: np.ndarray) -> dict:
+    """Mean, min, percentiles 1 / 5 / 50 and a histogram normalised to unit area on [0, 1]."""
+    hist, _ = np.histogram(np.clip(values, 0.0, 1.0), bins=HIST_BINS, density=True)
+    p1, p5, p50 = np.percentile(values, [1, 5, 50])
+    return {
+        "mean": float(values.mean()), "min": float(values.min()),
+        "p1": float(p1), "p5": float(p5), "p50": float(p50),
+        "below_0.5": int((values < 0.5).sum()),
+        "histogram": hist.round(5).tolist(),
+    }
+
+
+@dataclass(frozen=True, eq=False)
+class QualityReport:
+    """Gauges of one mesh against one metric.
+
+    Attributes
+    ----------
+    beta : (m,) float64
+        Shape gauge per element (eq. 8).
+    gamma : (e,) float64
+        Edge gauge per edge (eq. 10), edges in the order of ``edges``.
+    lengths : (e,) float64
+        Metric edge lengths b_f (eq. 9).
+    edges : (e, 2) int64
+        Unique edges of the mesh.
+    element_edges : (m, 3) int64
+        Index into ``edges`` of each element's edges (opposite vertices 2, 0, 1).
+    """
+
+    beta: np.ndarray
+    gamma: np.ndarray
+    lengths: np.ndarray
+    edges: np.ndarray
+    element_edges: np.ndarray
+    label: str = ""
+    extra: dict = field(default_factory=dict)
+
+    def summary(self) -> dict:
+        inside = (self.lengths >= 1 / SQRT2) & (self.lengths <= SQRT2)
+        return {
+            "metric": self.label,
+            "beta": summary(self.beta),
+            "gamma": summary(self.gamma),
+            "edges_in_unit_band": float(inside.mean()),
+            "edge_length": {"mean": float(self.lengths.mean()), "p50": float(np.median(self.lengths)),
+                            "max": float(self.lengths.max())},
+        }
+
+
+def element_edge_index(mesh: Mesh, edges: np.ndarray) -> np.ndarray:
+    """(m, 3) index into sorted unique ``edges`` of edges (v0 v1), (v1 v2), (v2 v0) per element."""
+    t = mesh.triangles
+    n = mesh.n_vertices
+    key = edges[:, 0] * n + edges[:, 1]
+    out = np.empty(t.shape, np.int64)
+    for k, (a, b) in enumerate(((0, 1), (1, 2), (2, 0))):
+        lo = np.minimum(t[:, a], t[:, b])
+        hi = np.maximum(t[:, a], t[:, b])
+        out[:, k] = np.searchsorted(key, lo * n + hi)
+    return out
+
+
+def assess(mesh: Mesh, metric: MetricField, label: str = "") -> QualityReport:
+    """β_e, γ_f and edge lengths of ``mesh`` measured in ``metric`` (eqs 8–10)."""
+    edges = mesh.edges()
+    lengths = edge_lengths(mesh, metric, edges)
+    ee = element_edge_index(mesh, edges)
+    beta = shape_gauge(lengths[ee])
+    return QualityReport(beta, edge_gauge(lengths), lengths, edges, ee, label)

@@ -1,0 +1,62 @@
+"""Named camera bookmarks (``--camera``) as lon/lat boxes, and zoom-to-box for a plan view."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import KM
+
+#: name → (west, east, south, north) degrees; ``full`` is the whole sea.
+BOOKMARKS: dict[str, tuple[float, float, float, float] | None] = {
+    "full": None,
+    "hebrides": (-10.0, -5.0, 55.5, 58.5),        # Inner/Outer Hebrides, ~7.5°W 57°N
+    "anton-dohrn": (-12.5, -9.5, 56.7, 58.3),     # Anton Dohrn seamount, ~11°W 57.5°N
+    "irish-sea": (-7.5, -2.5, 51.3, 54.8),        # St George's Channel / Irish Sea, ~5°W 53°N
+}
+
+
+def lonlat_box_to_xy(projector, box) -> tuple[float, float, float, float]:
+    """Projected bbox (xmin, xmax, ymin, ymax) in metres of a lon/lat box (its edges sampled)."""
+    w, e, s, n = box
+    t = np.linspace(0.0, 1.0, 21)
+    lon = np.concatenate([w + (e - w) * t, np.full_like(t, e), e - (e - w) * t, np.full_like(t, w)])
+    lat = np.concatenate([np.full_like(t, s), s + (n - s) * t, np.full_like(t, n), n - (n - s) * t])
+    x, y = projector.forward(lon, lat)
+    return float(np.min(x)), float(np.max(x)), float(np.min(y)), float(np.max(y))
+
+
+def bookmark_box(name: str, prepared) -> tuple[float, float, float, float]:
+    """Projected box (metres) of a bookmark; ``full`` is the bounding box of the sea rings."""
+    if name not in BOOKMARKS:
+        raise KeyError(f"unknown camera {name!r} (known: {', '.join(BOOKMARKS)})")
+    box = BOOKMARKS[name]
+    if box is None:
+        xy = np.concatenate([r.xy for r in prepared.sea.rings])
+        return float(xy[:, 0].min()), float(xy[:, 0].max()), float(xy[:, 1].min()), float(xy[:, 1].max())
+    return lonlat_box_to_xy(prepared.projector, box)
+
+
+def zoom_to_box(plotter, box_m, margin: float = 0.03) -> None:
+    """Plan view (z up, parallel projection) framing ``box_m`` (xmin, xmax, ymin, ymax) metres."""
+    x0, x1, y0, y1 = (v * KM for v in box_m)
+    cx, cy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+    w, h = (x1 - x0) * (1 + 2 * margin), (y1 - y0) * (1 + 2 * margin)
+    cam = plotter.camera
+    cam.SetParallelProjection(True)
+    cam.SetFocalPoint(cx, cy, 0.0)
+    cam.SetPosition(cx, cy, 10.0 * max(w, h) + 1.0)
+    cam.SetViewUp(0.0, 1.0, 0.0)
+    width, height = plotter.window_size
+    aspect = max(width, 1) / max(height, 1)
+    cam.SetParallelScale(max(h / 2.0, w / 2.0 / aspect))
+    plotter.renderer.ResetCameraClippingRange()
+
+
+def view_box(plotter) -> tuple[float, float, float, float]:
+    """Currently visible box (xmin, xmax, ymin, ymax) in metres (parallel projection)."""
+    cam = plotter.camera
+    fx, fy, _ = cam.GetFocalPoint()
+    half_h = cam.GetParallelScale()
+    width, height = plotter.window_size
+    half_w = half_h * max(width, 1) / max(height, 1)
+    return ((fx - half_w) / KM, (fx + half_w) / KM, (fy - half_h) / KM, (fy + half_h) / KM)

@@ -1,0 +1,241 @@
+"""Dock panels: design parameters (slider ⇄ spinbox), layers, element info."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+from qtpy import QtCore, QtWidgets
+
+from meshviz.core.errors import ParameterError
+from meshviz.core.params import MetricParams
+
+from .colormaps import CHOICES
+from .layers import LAYER_NAMES
+
+SLIDER_STEPS = 1000
+
+
+@dataclass(frozen=True)
+class Knob:
+    """A design parameter in display units: value_display = value_core × scale."""
+
+    field: str
+    label: str
+    unit: str
+    scale: float
+    lo: float
+    hi: float
+    log: bool
+    decimals: int
+
+
+KNOBS = (
+    Knob("D_star", "D*", "m", 1.0, 1.0, 500.0, True, 2),
+    Knob("h_star", "h*", "km", 1e-3, 0.1, 100.0, True, 3),
+    Knob("s", "s", "", 1.0, 0.01, 1.0, True, 3),
+    Knob("h_min", "h_min", "km", 1e-3, 0.1, 100.0, True, 3),
+    Knob("h_max", "h_max", "km", 1e-3, 0.5, 300.0, True, 3),
+    Knob("depth_min", "depth_min", "m", 1.0, 0.1, 200.0, True, 2),
+    Knob("max_anisotropy", "max anisotropy", "", 1.0, 1.0, 50.0, True, 2),
+)
+
+
+def to_slider(k: Knob, v: float) -> int:
+    v = min(max(v, k.lo), k.hi)
+    if k.log:
+        f = (math.log(v) - math.log(k.lo)) / (math.log(k.hi) - math.log(k.lo))
+    else:
+        f = (v - k.lo) / (k.hi - k.lo)
+    return int(round(f * SLIDER_STEPS))
+
+
+def from_slider(k: Knob, i: int) -> float:
+    f = i / SLIDER_STEPS
+    if k.log:
+        return math.exp(math.log(k.lo) + f * (math.log(k.hi) - math.log(k.lo)))
+    return k.lo + f * (k.hi - k.lo)
+
+
+class ParameterPanel(QtWidgets.QWidget):
+    """Slider + spinbox per parameter, bound both ways; emits valid :class:`MetricParams` only.
+
+    An invalid combination (ParameterError from MetricParams, e.g. h_min > h_max) turns the
+    message line red and emits ``invalid(message)``; nothing is applied.
+    """
+
+    params_changed = QtCore.Signal(object)  # MetricParams
+    invalid = QtCore.Signal(str)
+    preset_requested = QtCore.Signal(str)
+    remesh_requested = QtCore.Signal()
+
+    def __init__(self, params: MetricParams, parent=None):
+        super().__init__(parent)
+        self._params = params
+        self.values = {k.field: getattr(params, k.field) * k.scale for k in KNOBS}
+        self.sliders: dict[str, QtWidgets.QSlider] = {}
+        self.spins: dict[str, QtWidgets.QDoubleSpinBox] = {}
+        outer = QtWidgets.QVBoxLayout(self)
+        form = QtWidgets.QGridLayout()
+        for row, k in enumerate(KNOBS):
+            lab = QtWidgets.QLabel(f"{k.label}" + (f" ({k.unit})" if k.unit else ""))
+            sl = QtWidgets.QSlider(QtCore.Qt.Horizontal)
+            sl.setRange(0, SLIDER_STEPS)
+            sl.setObjectName(f"slider_{k.field}")
+            sp = QtWidgets.QDoubleSpinBox()
+            sp.setObjectName(f"spin_{k.field}")
+            sp.setDecimals(k.decimals)
+            sp.setRange(k.lo, k.hi)
+            sp.setSingleStep(10 ** -(k.decimals - 1) if k.decimals > 1 else 0.1)
+            sp.setKeyboardTracking(False)
+            sl.valueChanged.connect(lambda i, k=k: self._slider_moved(k, i))
+            sp.valueChanged.connect(lambda v, k=k: self._spin_changed(k, v))
+            self.sliders[k.field], self.spins[k.field] = sl, sp
+            form.addWidget(lab, row, 0)
+            form.addWidget(sl, row, 1)
+            form.addWidget(sp, row, 2)
+        outer.addLayout(form)
+        buttons = QtWidgets.QHBoxLayout()
+        self.coarse_button = QtWidgets.QPushButton("Coarse")
+        self.fine_button = QtWidgets.QPushButton("Fine")
+        self.remesh_button = QtWidgets.QPushButton("Remesh")
+        self.coarse_button.setToolTip("Table 1, coarse column")
+        self.fine_button.setToolTip("Table 1, fine column (≈ 1.7 M elements: slow)")
+        self.coarse_button.clicked.connect(lambda: self.preset_requested.emit("coarse"))
+        self.fine_button.clicked.connect(lambda: self.preset_requested.emit("fine"))
+        self.remesh_button.clicked.connect(self.remesh_requested.emit)
+        for b in (self.coarse_button, self.fine_button, self.remesh_button):
+            buttons.addWidget(b)
+        outer.addLayout(buttons)
+        self.auto = QtWidgets.QCheckBox("remesh automatically on change")
+        self.auto.setChecked(True)
+        outer.addWidget(self.auto)
+        self.message = QtWidgets.QLabel("")
+        self.message.setObjectName("paramMessage")
+        self.message.setWordWrap(True)
+        outer.addWidget(self.message)
+        outer.addStretch(1)
+        self.set_params(params, emit=False)
+
+    # -- public ------------------------------------------------------------------------------------
+    @property
+    def params(self) -> MetricParams:
+        """The last valid parameters."""
+        return self._params
+
+    def set_params(self, params: MetricParams, emit: bool = True) -> None:
+        self._params = params
+        for k in KNOBS:
+            self.values[k.field] = getattr(params, k.field) * k.scale
+            self._show(k)
+        self._set_message("")
+        if emit:
+            self.params_changed.emit(params)
+
+    def set_value(self, field: str, display_value: float) -> None:
+        """Set one parameter in display units (as the user would); validates and emits."""
+        k = next(k for k in KNOBS if k.field == field)
+        self.values[field] = display_value
+        self._show(k)
+        self._apply()
+
+    # -- internals ---------------------------------------------------------------------------------
+    def _show(self, k: Knob) -> None:
+        sl, sp = self.sliders[k.field], self.spins[k.field]
+        for w in (sl, sp):
+            w.blockSignals(True)
+        sl.setValue(to_slider(k, self.values[k.field]))
+        sp.setValue(self.values[k.field])
+        for w in (sl, sp):
+            w.blockSignals(False)
+
+    def _slider_moved(self, k: Knob, i: int) -> None:
+        v = round(from_slider(k, i), k.decimals)
+        self.values[k.field] = v
+        sp = self.spins[k.field]
+        sp.blockSignals(True)
+        sp.setValue(v)
+        sp.blockSignals(False)
+        self._apply()
+
+    def _spin_changed(self, k: Knob, v: float) -> None:
+        self.values[k.field] = v
+        sl = self.sliders[k.field]
+        sl.blockSignals(True)
+        sl.setValue(to_slider(k, v))
+        sl.blockSignals(False)
+        self._apply()
+
+    def _apply(self) -> None:
+        kw = {k.field: self.values[k.field] / k.scale for k in KNOBS}
+        try:
+            p = replace(self._params, **kw)
+        except ParameterError as exc:
+            self._set_message(str(exc), error=True)
+            self.invalid.emit(str(exc))
+            return
+        self._set_message("")
+        if p != self._params:
+            self._params = p
+            self.params_changed.emit(p)
+
+    def _set_message(self, text: str, error: bool = False) -> None:
+        self.message.setText(text)
+        self.message.setStyleSheet("color: #c00000; font-weight: bold;" if error else "")
+        for k in KNOBS:
+            bad = error and (k.field in text or k.label in text)
+            self.spins[k.field].setStyleSheet("background: #ffd0d0;" if bad else "")
+
+
+class LayerPanel(QtWidgets.QWidget):
+    """One row per layer: visible checkbox, opacity slider, colormap box."""
+
+    visibility_changed = QtCore.Signal(str, bool)
+    opacity_changed = QtCore.Signal(str, float)
+    cmap_changed = QtCore.Signal(str, str)
+
+    def __init__(self, layers: dict, parent=None):
+        super().__init__(parent)
+        grid = QtWidgets.QGridLayout(self)
+        self.checks, self.opacities, self.cmaps = {}, {}, {}
+        for row, name in enumerate(LAYER_NAMES):
+            layer = layers[name]
+            cb = QtWidgets.QCheckBox(name)
+            cb.setObjectName(f"layer_{name}")
+            cb.setToolTip(layer.label)
+            cb.setChecked(layer.visible)
+            cb.toggled.connect(lambda on, n=name: self.visibility_changed.emit(n, on))
+            op = QtWidgets.QSlider(QtCore.Qt.Horizontal)
+            op.setRange(0, 100)
+            op.setValue(int(layer.opacity * 100))
+            op.setToolTip("opacity")
+            op.valueChanged.connect(lambda v, n=name: self.opacity_changed.emit(n, v / 100.0))
+            grid.addWidget(cb, row, 0)
+            grid.addWidget(op, row, 1)
+            self.checks[name], self.opacities[name] = cb, op
+            if layer.has_cmap:
+                box = QtWidgets.QComboBox()
+                box.addItems(CHOICES if layer.cmap in CHOICES else [layer.cmap, *CHOICES])
+                box.setCurrentText(layer.cmap)
+                box.currentTextChanged.connect(lambda t, n=name: self.cmap_changed.emit(n, t))
+                grid.addWidget(box, row, 2)
+                self.cmaps[name] = box
+        grid.setRowStretch(len(LAYER_NAMES), 1)
+
+    def set_checked(self, name: str, on: bool) -> None:
+        cb = self.checks[name]
+        cb.blockSignals(True)
+        cb.setChecked(on)
+        cb.blockSignals(False)
+
+
+class InfoPanel(QtWidgets.QLabel):
+    """Text about the picked element."""
+
+    def __init__(self, parent=None):
+        super().__init__("click an element of the mesh", parent)
+        self.setObjectName("infoPanel")
+        self.setWordWrap(True)
+        self.setAlignment(QtCore.Qt.AlignTop | QtCore.Qt.AlignLeft)
+        self.setTextInteractionFlags(QtCore.Qt.TextSelectableByMouse)
+        self.setMargin(6)

@@ -1,0 +1,68 @@
+"""Find the triangle under a point (display km → mesh element) and describe it."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+
+class TriangleLocator:
+    """Point location in a triangle mesh: nearest centroids, then a barycentric test."""
+
+    def __init__(self, points: np.ndarray, triangles: np.ndarray):
+        self.points = points
+        self.triangles = triangles
+        self.centroids = points[triangles].mean(axis=1)
+        self.tree = cKDTree(self.centroids)
+
+    def locate(self, xy, k: int = 16) -> int | None:
+        """Index of the triangle containing ``xy`` (metres), or None outside the mesh."""
+        k = min(k, len(self.triangles))
+        _, cand = self.tree.query(np.asarray(xy, float), k=k)
+        cand = np.atleast_1d(cand)
+        p = self.points[self.triangles[cand]]  # (k, 3, 2)
+        a, b, c = p[:, 0], p[:, 1], p[:, 2]
+        v0, v1, v2 = c - a, b - a, np.asarray(xy) - a
+        d00 = (v0 * v0).sum(1); d01 = (v0 * v1).sum(1); d11 = (v1 * v1).sum(1)
+        d20 = (v2 * v0).sum(1); d21 = (v2 * v1).sum(1)
+        den = d00 * d11 - d01 * d01
+        u = (d11 * d20 - d01 * d21) / den
+        v = (d00 * d21 - d01 * d20) / den
+        inside = (u >= -1e-9) & (v >= -1e-9) & (u + v <= 1 + 1e-9)
+        hit = cand[inside]
+        return int(hit[0]) if hit.size else None
+
+
+def element_info(result, element: int) -> dict:
+    """β_e, metric edge lengths b_i, γ of its edges and the metric at the centroid."""
+    q = result.quality
+    m = result.mesh
+    ee = q.element_edges[element]
+    centroid = m.points[m.triangles[element]].mean(axis=0)
+    s = result.metric.at(centroid[None, :])
+    lon, lat = result.prepared.projector.inverse(np.array([centroid[0]]), np.array([centroid[1]]))
+    return {
+        "element": int(element),
+        "vertices": m.triangles[element].tolist(),
+        "beta": float(q.beta[element]),
+        "b": q.lengths[ee].tolist(),
+        "gamma": q.gamma[ee].tolist(),
+        "centroid_xy": centroid.tolist(),
+        "lonlat": (float(lon[0]), float(lat[0])),
+        "depth": float(s.depth[0]),
+        "h_par": float(s.h_par[0]),
+        "h_perp": float(s.h_perp[0]),
+    }
+
+
+def format_info(info: dict) -> str:
+    b = ", ".join(f"{v:.3f}" for v in info["b"])
+    g = ", ".join(f"{v:.3f}" for v in info["gamma"])
+    lon, lat = info["lonlat"]
+    return (f"<b>element {info['element']}</b> (vertices {info['vertices']})<br>"
+            f"centroid {lon:.3f}°E {lat:.3f}°N<br>"
+            f"β_e = <b>{info['beta']:.3f}</b><br>"
+            f"metric edge lengths b_i: {b}<br>"
+            f"γ of its edges: {g}<br>"
+            f"depth D = {info['depth']:.1f} m<br>"
+            f"h_par = {info['h_par'] / 1e3:.2f} km, h_perp = {info['h_perp'] / 1e3:.2f} km")

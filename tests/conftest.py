@@ -1,0 +1,36 @@
+"""Shared fixtures: a small analytic shelf–slope–ocean sea, and the bundled ETOPO-5 asset."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from meshviz.core.bathymetry import Bathymetry, default_asset_path, load
+
+
+def shelf_profile(x_km: np.ndarray) -> np.ndarray:
+    """Depth (m) of Fig. 2's idealised profile: 100 m shelf, linear slope 50–150 km, 4000 m ocean."""
+    return np.interp(x_km, [0.0, 50.0, 150.0, 1e9], [100.0, 100.0, 4000.0, 4000.0])
+
+
+@pytest.fixture(scope="session")
+def synthetic_bathymetry() -> Bathymetry:
+    """A 4° × 3° box at 55°N: ocean to the west, a shelf, a coast to the east, one island.
+
+    Coast at lon −4.5 (land east of it), slope around lon −7, an island at (−5.5°, 55.5°).
+    """
+    lon = np.linspace(-9.0, -4.0, 121)
+    lat = np.linspace(54.0, 57.0, 73)
+    LON, LAT = np.meshgrid(lon, lat)
+    x_km = (-4.5 - LON) * 111.32 * np.cos(np.radians(55.0))  # distance west of the coast
+    depth = np.interp(x_km, [0.0, 60.0, 150.0, 250.0, 1e9], [0.0, 80.0, 150.0, 3000.0, 3000.0])
+    elev = np.where(x_km > 0, -np.maximum(depth, 1.0), 50.0)
+    island = np.hypot((LON + 5.5) * np.cos(np.radians(55.5)), LAT - 55.5) < 0.12
+    elev = np.where(island, 30.0, elev)
+    return Bathymetry(lon=lon, lat=lat, elevation=elev, source="synthetic", variable="elevation")
+
+
+@pytest.fixture(scope="session")
+def asset() -> Bathymetry:
+    """The bundled ETOPO-5 subset of the paper's domain (20°W–13°E, 43°–63°N)."""
+    return load(default_asset_path())

@@ -1,0 +1,411 @@
+"""The ``meshviz`` command line: one full coarse run (subprocess) and fast in-process checks."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import netCDF4
+import numpy as np
+import pytest
+
+from meshviz.cli import main
+from meshviz.core.params import PRESETS, TABLE1
+
+ROOT = Path(__file__).resolve().parents[2]
+SMALL = ["--bbox", "-8", "-4", "55", "58"]
+MESH_FILES = ("mesh.nc", "mesh.msh", "mesh.vtu", "report.json")
+
+
+def _env():
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
+    return env
+
+
+# --------------------------------------------------------------------------------------------
+# the full coarse job, once
+
+
+@pytest.fixture(scope="module")
+def coarse(tmp_path_factory):
+    out = tmp_path_factory.mktemp("coarse") / "out"  # does not exist yet: must be created
+    proc = subprocess.run(
+        [sys.executable, "-m", "meshviz", "mesh", "--preset", "coarse", "--out", str(out)],
+        capture_output=True, text=True, env=_env(), cwd=str(ROOT), timeout=300,
+    )
+    assert proc.returncode == 0, proc.stderr
+    report = json.loads((out / "report.json").read_text(encoding="utf-8"))
+    return out, proc, report
+
+
+def test_coarse_files_and_output(coarse):
+    out, proc, report = coarse
+    for name in MESH_FILES:
+        assert (out / name).is_file() and (out / name).stat().st_size > 0
+    assert not [p for p in out.iterdir() if p.name.startswith(".")], "temporary files left"
+    assert "Traceback" not in proc.stderr
+    # not a TTY: plain progress lines, with passes, vertices, elements, seconds
+    lines = proc.stderr.splitlines()
+    assert "\r" not in proc.stderr
+    assert any("pass 1/" in ln and "vertices" in ln and "elements" in ln and ln.endswith(" s")
+               for ln in lines)
+    # summary on stdout
+    assert "Table 1" in proc.stdout and "mesh.nc" in proc.stdout and "β" in proc.stdout
+    assert f"{report['counts']['vertices']:,}" in proc.stdout
+
+
+def test_coarse_report_structure(coarse):
+    out, _, r = coarse
+    assert set(r) >= {"report_version", "versions", "command", "parameters", "input", "counts",
+                      "gauges", "table1", "boundary", "passes", "timings", "files"}
+    v = r["versions"]
+    for key in ("meshviz", "python", "numpy", "mmgpy", "mmg", "pyproj"):
+        assert key in v
+    assert r["command"]["argv"][:3] == ["mesh", "--preset", "coarse"]
+    assert r["parameters"] == json.loads(json.dumps(PRESETS["coarse"].to_dict()))
+    assert r["preset"] == "coarse"
+    inp = r["input"]
+    assert inp["bathymetry"].endswith("etopo5_nw_europe.nc")
+    assert inp["bbox_requested"] is None and len(inp["bbox"]) == 4
+    assert inp["grid_shape"] == [241, 396]
+    assert inp["crs_epsg"] == 32630 and "UTM" in inp["crs"]
+    c = r["counts"]
+    assert c["boundary_edges"] == c["boundary_edges_coast"] + c["boundary_edges_open"]
+    assert c["boundary_edges_open"] > 0 and c["boundary_edges_coast"] > 0
+    assert c["islands_kept"] >= 1 and c["islands_dropped"] >= 0 and c["water_bodies_dropped"] >= 0
+    assert 1e6 < c["sea_area_km2"] < 1e7
+    assert c["uniform_grid_squares"] == round(c["sea_area_km2"] / 36.0)
+    assert 0.5 < c["elements"] / c["predicted_elements"] < 2
+    # Euler: V - E + F = 1 - (holes) for a planar triangulation with islands as holes
+    assert c["vertices"] - c["edges"] + c["elements"] == 1 - c["islands_kept"]
+    for which in ("mesher", "raw"):
+        g = r["gauges"][which]
+        for key in ("beta", "gamma"):
+            assert {"mean", "min", "p1", "p5", "p50", "histogram"} <= set(g[key])
+            assert len(g[key]["histogram"]) == 50
+    assert 0.7 < r["gauges"]["mesher"]["beta"]["mean"] <= 1
+    t1 = r["table1"]
+    assert t1["preset"] == "coarse" and t1["parameters_match_preset"] and t1["whole_grid"]
+    for key in ("vertices", "elements", "edges", "beta", "gamma"):
+        row = t1["rows"][key]
+        assert row["paper"] == TABLE1["coarse"][key]
+        assert math.isclose(row["rel_diff"], (row["ours"] - row["paper"]) / row["paper"])
+    assert abs(t1["rows"]["elements"]["rel_diff"]) < 0.5
+    b = r["boundary"]
+    assert b["hausdorff"] == 0.25 and 0 <= b["max_deviation"] <= b["hausdorff"] + 1e-9
+    assert r["passes"] and all({"pass", "vertices", "elements"} <= set(p) for p in r["passes"])
+    assert r["passes"][-1]["elements"] == c["elements"]
+    assert r["timings"]["total"] > 0 and "load" in r["timings"] and "write" in r["timings"]
+    assert {Path(p).name for p in r["files"].values()} == set(MESH_FILES)
+
+
+def test_coarse_netcdf_counts_match_report(coarse):
+    out, _, r = coarse
+    c = r["counts"]
+    with netCDF4.Dataset(out / "mesh.nc") as ds:
+        assert len(ds.dimensions["node"]) == c["vertices"]
+        assert len(ds.dimensions["face"]) == c["elements"]
+        assert len(ds.dimensions["edge"]) == c["boundary_edges"]
+        for name in ("node_metric", "node_depth", "node_h_par", "node_h_perp", "face_beta"):
+            assert f"mesh_{name}" in ds.variables, name
+        assert ds.variables["mesh_node_metric"].shape[0] == c["vertices"]
+        beta = ds.variables["mesh_face_beta"][:]
+        assert beta.shape == (c["elements"],)
+        assert math.isclose(float(np.mean(beta)), r["gauges"]["mesher"]["beta"]["mean"], rel_tol=1e-6)
+        assert json.loads(ds.getncattr("parameters")) == r["parameters"]
+
+
+def test_coarse_msh_physical_groups(coarse):
+    meshio = pytest.importorskip("meshio")
+    out, _, r = coarse
+    m = meshio.read(out / "mesh.msh")
+    assert {"coast", "open"} <= set(m.field_data)
+    assert len(m.points) == r["counts"]["vertices"]
+    tri = sum(len(b.data) for b in m.cells if b.type == "triangle")
+    lines = sum(len(b.data) for b in m.cells if b.type == "line")
+    assert tri == r["counts"]["elements"]
+    assert lines == r["counts"]["boundary_edges"]
+
+
+def test_info_on_outputs_and_asset(coarse, capsys):
+    out, _, r = coarse
+    assert main(["info", str(out / "mesh.nc"), "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["kind"] == "mesh" and info["n_vertices"] == r["counts"]["vertices"]
+    assert info["tag_counts"]["open"] == r["counts"]["boundary_edges_open"]
+    assert main(["info", str(out / "mesh.msh")]) == 0
+    text = capsys.readouterr().out
+    assert "kind: mesh" in text and f"n_elements: {r['counts']['elements']}" in text
+    assert main(["info", r["input"]["bathymetry"]]) == 0
+    text = capsys.readouterr().out
+    assert "kind: bathymetry" in text and "shape: 241, 396" in text
+
+
+# --------------------------------------------------------------------------------------------
+# fast in-process runs on a small bbox
+
+
+def test_small_run_in_process_and_overrides(tmp_path, capsys):
+    toml = tmp_path / "p.toml"
+    toml.write_text('[metric]\nh_min = 5000.0\n[mesher]\nhgrad = "off"\nmax_passes = 3\n')
+    out = tmp_path / "o"
+    rc = main(["mesh", *SMALL, "--params", str(toml), "--h-max", "30", "--max-passes", "2",
+               "--out", str(out)])
+    cap = capsys.readouterr()
+    assert rc == 0, cap.err
+    r = json.loads((out / "report.json").read_text())
+    p = r["parameters"]
+    assert p["metric"]["h_min"] == 5000.0           # from the TOML
+    assert p["metric"]["h_max"] == 30_000.0         # flag, km -> m
+    assert p["mesher"]["max_passes"] == 2           # flag beats TOML
+    assert p["metric"]["h_star"] == 6000.0          # preset
+    assert r["table1"]["parameters_match_preset"] is False
+    assert r["table1"]["whole_grid"] is False
+    assert r["input"]["bbox_requested"] == [-8.0, -4.0, 55.0, 58.0]
+    assert "sub-region" in cap.out and "vertices" in cap.out
+
+
+def test_toml_preset_key_and_quiet(tmp_path, capsys):
+    toml = tmp_path / "p.toml"
+    toml.write_text('preset = "fine"\n[metric]\nh_min = 3000.0\nh_star = 3000.0\n')
+    out = tmp_path / "o"
+    rc = main(["mesh", *SMALL, "--params", str(toml), "--max-passes", "1", "--quiet",
+               "--out", str(out)])
+    cap = capsys.readouterr()
+    assert rc == 0 and cap.err == ""
+    r = json.loads((out / "report.json").read_text())
+    assert r["preset"] == "fine" and r["parameters"]["metric"]["s"] == 0.05
+
+
+def test_write_failure_leaves_no_files(tmp_path, capsys, monkeypatch):
+    import meshviz.core.io as io
+    from meshviz.core.errors import WriteError
+
+    real = io.write_mesh
+
+    def failing(path, mesh, **kw):
+        if Path(path).suffix == ".vtu":
+            raise WriteError(f"cannot write {path}: disk full (simulated)")
+        return real(path, mesh, **kw)
+
+    monkeypatch.setattr(io, "write_mesh", failing)
+    out = tmp_path / "o"
+    out.mkdir()
+    rc = main(["mesh", *SMALL, "--quiet", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 1
+    assert err.count("\n") == 1 and err.startswith("meshviz: error: ") and "disk full" in err
+    assert list(out.iterdir()) == []
+
+
+def test_interrupt_exit_130(tmp_path, capsys, monkeypatch):
+    import meshviz.core.pipeline as pipeline
+
+    def interrupted(*a, **k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(pipeline, "prepare", interrupted)
+    out = tmp_path / "o"
+    rc = main(["mesh", *SMALL, "--quiet", "--out", str(out)])
+    assert rc == 130
+    assert capsys.readouterr().err == "meshviz: error: interrupted\n"
+    assert not out.exists() or not any(out.iterdir())
+
+
+# --------------------------------------------------------------------------------------------
+# bad inputs: exit 1, one line, no traceback, no mesh files
+
+
+def _nc(path: Path, *, variable="elevation", values=None, two_d=True):
+    with netCDF4.Dataset(path, "w") as ds:
+        ds.createDimension("lon", 5)
+        ds.createDimension("lat", 4)
+        lon = ds.createVariable("lon", "f8", ("lon",))
+        lon.units = "degrees_east"
+        lon[:] = np.linspace(-8, -4, 5)
+        lat = ds.createVariable("lat", "f8", ("lat",))
+        lat.units = "degrees_north"
+        lat[:] = np.linspace(55, 58, 4)
+        if two_d:
+            v = ds.createVariable(variable, "f4", ("lat", "lon"), fill_value=-9999.0)
+            v.units = "m"
+            v[:] = np.full((4, 5), -50.0) if values is None else values
+        else:
+            ds.createVariable("station", "f4", ("lon",))[:] = np.arange(5.0)
+    return path
+
+
+def _bad_cases(tmp: Path):
+    text = tmp / "text.nc"
+    text.write_text("this is not netCDF\n")
+    novar = _nc(tmp / "novar.nc", two_d=False)
+    nan = _nc(tmp / "nan.nc", values=np.ma.masked_all((4, 5)))
+    return {
+        "missing file": (["--bathymetry", str(tmp / "nope.nc")], "not found"),
+        "not netcdf": (["--bathymetry", str(text)], "not a readable netcdf"),
+        "no depth variable": (["--bathymetry", str(novar)], "no elevation/depth variable"),
+        "bbox outside grid": (["--bbox", "100", "110", "0", "10"], "bbox"),
+        "all land": (["--bbox", "8", "12", "45.5", "47.5"], "no sea"),
+        "nan only": (["--bathymetry", str(nan)], "missing values"),
+        "h_min > h_max": (["--h-min", "40", "--h-max", "20", *SMALL], "h_min (40 km) must not exceed h_max"),
+        "zero h*": (["--h-star", "0", *SMALL], "--h-star must be a positive"),
+        "negative h_min": (["--h-min", "-1", *SMALL], "--h-min must be a positive"),
+        "zero s": (["--s", "0", *SMALL], "--s must be a positive"),
+        "negative s": (["--s", "-0.1", *SMALL], "--s must be a positive"),
+        "nan D*": (["--D-star", "nan", *SMALL], "--d-star must be a positive"),
+        "hgrad <= 1": (["--hgrad", "0.5", *SMALL], "hgrad must be > 1"),
+        "max anisotropy < 1": (["--max-anisotropy", "0.5", *SMALL], "max_anisotropy"),
+        "bad crs": (["--crs", "EPSG:4326", *SMALL], "not projected"),
+        "unknown crs": (["--crs", "EPSG:999999", *SMALL], "unknown crs"),
+        "budget": (["--preset", "fine", "--max-elements", "100000"], "budget of 100,000"),
+        "missing params file": (["--params", str(tmp / "nope.toml"), *SMALL], "parameter file not found"),
+    }
+
+
+NAMES = ["missing file", "not netcdf", "no depth variable", "bbox outside grid", "all land",
+         "nan only", "h_min > h_max", "zero h*", "negative h_min", "zero s", "negative s",
+         "nan D*", "hgrad <= 1", "max anisotropy < 1", "bad crs", "unknown crs", "budget",
+         "missing params file"]
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_bad_input(name, tmp_path, capsys):
+    args, needle = _bad_cases(tmp_path)[name]
+    out = tmp_path / "out"
+    rc = main(["mesh", *args, "--quiet", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 1, err
+    assert err.count("\n") == 1 and err.startswith("meshviz: error: "), err
+    assert needle.lower() in err.lower(), err
+    assert "Traceback" not in err
+    assert not out.exists() or not [p for p in out.iterdir() if p.name in MESH_FILES]
+
+
+def test_budget_fails_fast_with_progress(tmp_path, capsys):
+    import time
+
+    out = tmp_path / "out"
+    t0 = time.perf_counter()
+    rc = main(["mesh", "--preset", "fine", "--max-elements", "100000", "--out", str(out)])
+    elapsed = time.perf_counter() - t0
+    err = capsys.readouterr().err
+    assert rc == 1 and elapsed < 5
+    lines = err.splitlines()
+    assert [ln for ln in lines if "error" in ln] == [lines[-1]]
+    assert "budget" in lines[-1] and "predict" in lines[-1]
+    assert not any("remesh" in ln for ln in lines)  # refused before meshing
+    assert not out.exists() or not any(out.iterdir())
+
+
+@pytest.mark.parametrize("content, needle", [
+    ("[metric\nh_min = 1", "not valid toml"),
+    ("[metric]\nh_minimum = 1.0\n", "unknown metric parameter"),
+    ("[mesh]\nx = 1\n", "unknown parameter section"),
+])
+def test_bad_params_file(tmp_path, capsys, content, needle):
+    toml = tmp_path / "p.toml"
+    toml.write_text(content)
+    rc = main(["mesh", *SMALL, "--params", str(toml), "--quiet", "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert rc == 1 and err.count("\n") == 1 and needle in err.lower(), err
+
+
+def test_out_is_a_file(tmp_path, capsys):
+    f = tmp_path / "file"
+    f.write_text("x")
+    rc = main(["mesh", *SMALL, "--quiet", "--out", str(f)])
+    err = capsys.readouterr().err
+    assert rc == 1 and err.count("\n") == 1 and "not a directory" in err
+
+
+def test_usage_errors_exit_2(capsys):
+    assert main(["mesh", "--preset", "medium", "--out", "x"]) == 2
+    assert main(["mesh"]) == 2  # --out is required
+    assert main([]) == 2
+    assert main(["mesh", "--h-min", "abc", "--out", "x"]) == 2
+    capsys.readouterr()
+
+
+def test_help_gives_units_and_defaults(capsys):
+    assert main(["mesh", "--help"]) == 0
+    text = " ".join(capsys.readouterr().out.split())
+    for needle in ("km", "--h-star KM", "6 coarse / 0.5 fine", "38 coarse / 5 fine",
+                   "0.3 coarse / 0.05 fine", "25 coarse / 10 fine", "off"):
+        assert needle in text, needle
+
+
+def test_info_errors(tmp_path, capsys):
+    assert main(["info", str(tmp_path / "nope.nc")]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no such file" in err
+    bad = tmp_path / "bad.msh"
+    bad.write_text("garbage\n")
+    assert main(["info", str(bad)]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("meshviz: error: ")
+
+
+def test_gui_without_gui_extra(capsys, monkeypatch):
+    # Make the GUI package unimportable whatever is installed.
+    monkeypatch.setitem(sys.modules, "meshviz.ui.app", None)
+    assert main(["gui", "--preset", "fine"]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "pip install 'meshviz[gui]'" in err
+
+
+def test_gui_passes_options(capsys, monkeypatch):
+    import types
+
+    seen = {}
+    mod = types.ModuleType("meshviz.ui.app")
+    mod.launch = lambda **kw: seen.update(kw) or 0
+    monkeypatch.setitem(sys.modules, "meshviz.ui.app", mod)
+    rc = main(["gui", "--preset", "fine", "--bbox", "-8", "-4", "55", "58", "--crs", "EPSG:32630",
+               "--layers", "metric,mesh", "--camera", "north", "--screenshot", "a.png",
+               "--scale", "2"])
+    assert rc == 0
+    assert seen == {"preset": "fine", "bathymetry": None, "bbox": [-8.0, -4.0, 55.0, 58.0],
+                    "params_file": None, "layers": ["metric", "mesh"], "camera": "north",
+                    "screenshot": "a.png", "scale": 2, "crs": "EPSG:32630"}
+
+
+def test_mesh_does_not_import_qt(tmp_path):
+    code = ("import sys; from meshviz.cli import main; "
+            f"rc = main(['mesh', '--bbox', '-8', '-4', '55', '58', '--quiet', "
+            f"'--out', {str(tmp_path / 'o')!r}]); "
+            "assert rc == 0, rc; "
+            "bad = [m for m in sys.modules if m.startswith(('PySide6', 'PyQt', 'meshviz.ui'))]; "
+            "assert not bad, bad")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=_env(),
+                          cwd=str(ROOT), timeout=120)
+    assert proc.returncode == 0, proc.stderr
+
+
+def test_progress_line_tty_and_plain():
+    import io
+
+    from meshviz.cli import ProgressLine
+    from meshviz.core.mesher import Progress
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    s = Tty()
+    p = ProgressLine(s)
+    p.progress(Progress("remesh", 2, 4, 30_000, 57_000, 6.5, ""))
+    p.progress(Progress("quality", 6.5, 0, 30_000, 57_000, 7.0, ""))  # float step, total 0
+    p.close()
+    text = s.getvalue()
+    assert text.startswith("\rmeshviz: remesh") and "pass 2/4" in text and "30,000 vertices" in text
+    assert text.count("\r") == 2 and text.endswith("\n") and text.count("\n") == 1
+    plain = io.StringIO()
+    q = ProgressLine(plain)
+    q.progress(Progress("remesh", 1, 4, 10, 12, 1.0, ""))
+    q.close()
+    assert "\r" not in plain.getvalue() and plain.getvalue().count("\n") == 1

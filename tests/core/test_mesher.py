@@ -1,0 +1,98 @@
+"""Mesh validity, boundary fidelity, progress and cancel, on a small synthetic sea."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+import shapely
+
+from meshviz.core.errors import BudgetError, Cancelled
+from meshviz.core.mesh import COAST, OPEN
+from meshviz.core.mesher import iter_mesh, mesh_domain
+from meshviz.core.params import COARSE, MesherParams, Params
+from meshviz.core.pipeline import iter_run, prepare
+
+PARAMS = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=4000.0, h_star=4000.0, h_max=20000.0))
+
+
+@pytest.fixture(scope="module")
+def prepared(synthetic_bathymetry):
+    return prepare(synthetic_bathymetry, PARAMS)
+
+
+@pytest.fixture(scope="module")
+def result(prepared):
+    gen = iter_run(prepared, PARAMS)
+    progress = []
+    while True:
+        try:
+            progress.append(next(gen))
+        except StopIteration as stop:
+            return stop.value, progress
+
+
+def test_mesh_is_valid_and_conforming(result):
+    r, _ = result
+    m = r.mesh
+    assert m.n_elements > 100
+    assert m.areas().min() > 0  # counter-clockwise, no inverted or zero-area triangle
+    t = np.sort(m.triangles, axis=1)
+    assert len(np.unique(t, axis=0)) == m.n_elements  # no duplicate
+    e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [0, 2]]])
+    edges, counts = np.unique(e, axis=0, return_counts=True)
+    assert counts.max() == 2  # conforming: an edge has at most two triangles
+    boundary = {tuple(x) for x in edges[counts == 1]}
+    tagged = {tuple(sorted(x)) for x in m.boundary_edges.tolist()}
+    assert boundary == tagged  # every boundary edge is tagged, and only those
+    assert set(np.unique(m.boundary_tags)) == {COAST, OPEN}
+    used = np.zeros(m.n_vertices, bool)
+    used[m.triangles.ravel()] = True
+    assert used.all()  # no orphan vertex
+    # total area equals the discrete boundary polygon's area
+    assert m.areas().sum() == pytest.approx(r.meshed.boundary.polygon().area, rel=1e-9)
+
+
+def test_island_is_a_hole_and_boundary_stays_on_the_isobath(result):
+    r, _ = result
+    m, domain = r.mesh, r.domain
+    assert len(domain.islands) == 1
+    c = m.points[m.triangles].mean(axis=1)
+    island = shapely.Polygon(domain.islands[0].xy)
+    assert not shapely.contains_xy(island, c[:, 0], c[:, 1]).any()
+    # boundary vertices lie on the 0 m isobath polyline (to round-off)
+    bv = np.unique(m.boundary_edges)
+    rings = shapely.MultiLineString([np.vstack([rg.xy, rg.xy[:1]]) for rg in domain.rings])
+    d = shapely.distance(shapely.points(m.points[bv]), rings)
+    assert d.max() < 1e-3
+    # and the discrete boundary deviates from it by at most hausdorff × local edge length
+    assert r.meshed.boundary.max_deviation <= PARAMS.mesher.hausdorff
+
+
+def test_progress_is_reported_and_gauges_are_good(result):
+    r, progress = result
+    stages = [p.stage for p in progress]
+    assert stages[0] == "boundary" and "remesh" in stages and "done" in stages
+    secs = [p.seconds for p in progress]
+    assert secs == sorted(secs)
+    s = r.quality.summary()
+    assert s["beta"]["mean"] > 0.8 and s["gamma"]["mean"] > 0.8
+    assert 0.5 < r.mesh.n_elements / r.predicted_elements < 1.5
+
+
+def test_cancel_between_passes(prepared):
+    calls = []
+
+    def cancel():
+        calls.append(1)
+        return len(calls) > 1
+
+    domain = prepared.domain(PARAMS.metric)
+    with pytest.raises(Cancelled):
+        mesh_domain(domain, prepared.metric(PARAMS.metric), PARAMS.mesher, cancel=cancel)
+
+
+def test_budget_is_checked_before_meshing(prepared):
+    small = dataclasses.replace(PARAMS, mesher=MesherParams(max_elements=100))
+    gen = iter_run(prepared, small)
+    with pytest.raises(BudgetError, match="budget"):
+        next(gen)

@@ -1,0 +1,73 @@
+"""Gauges of section 3: β = 1 for a triangle equilateral in the metric, γ = 1 for unit edges."""
+
+import numpy as np
+import pytest
+
+from meshviz.core.boundary import metric_length
+from meshviz.core.quality import edge_gauge, shape_gauge
+
+
+class ConstantMetric:
+    """Duck-typed metric with one tensor everywhere."""
+
+    def __init__(self, m11, m12, m22):
+        self.t = np.array([m11, m12, m22])
+
+    def tensor_at(self, xy):
+        return np.tile(self.t, (len(xy), 1))
+
+
+class LinearMetric:
+    """Isotropic metric 1/h(x)² with h = h0 (1 + x / L): edge length has a closed form."""
+
+    def __init__(self, h0, L):
+        self.h0, self.L = h0, L
+
+    def tensor_at(self, xy):
+        h = self.h0 * (1 + xy[:, 0] / self.L)
+        t = np.zeros((len(xy), 3))
+        t[:, 0] = t[:, 2] = 1 / h**2
+        return t
+
+
+def test_beta_is_one_for_a_triangle_equilateral_in_an_anisotropic_metric():
+    # metric with h_par = 10 km along 30°, h_perp = 1 km: map a unit equilateral triangle back
+    th = np.radians(30)
+    R = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+    M = R @ np.diag([1 / 10_000.0**2, 1 / 1_000.0**2]) @ R.T
+    metric = ConstantMetric(M[0, 0], M[0, 1], M[1, 1])
+    tri = np.array([[0, 0], [1, 0], [0.5, np.sqrt(3) / 2]])
+    phys = tri @ (R @ np.diag([10_000.0, 1_000.0])).T  # x = R diag(h) x'
+    b = np.array([metric_length(phys[[i, (i + 1) % 3]], metric)[0] for i in range(3)])
+    assert b == pytest.approx([1, 1, 1], rel=1e-12)
+    assert shape_gauge(b[None])[0] == pytest.approx(1.0, abs=1e-12)
+    assert edge_gauge(b) == pytest.approx([1, 1, 1])
+    # the same triangle, not rotated into the metric, is poor
+    b2 = np.array([metric_length(tri[[i, (i + 1) % 3]] * 10_000.0, metric)[0] for i in range(3)])
+    assert shape_gauge(b2[None])[0] < 0.5
+
+
+def test_shape_gauge_hand_values():
+    assert shape_gauge(np.array([[1.0, 1.0, 2.0]]))[0] == 0.0  # degenerate
+    # right isosceles 1, 1, √2: β = √(3 b Π(b − 2 b_i)) / (b max b_i)
+    b = np.array([1.0, 1.0, np.sqrt(2)])
+    per = b.sum()
+    expected = np.sqrt(3 * per * np.prod(per - 2 * b)) / (per * b.max())
+    assert shape_gauge(b[None])[0] == pytest.approx(expected)
+    assert 0.0 < expected < 1.0
+    assert shape_gauge(np.array([[1.0, 1.0, 3.0]]))[0] == 0.0  # triangle inequality broken
+
+
+def test_edge_gauge_hand_values():
+    assert edge_gauge(np.array([1.0, 0.5, 1.5, 3.0])) == pytest.approx([1.0, 0.5, 0.5, -1.0])
+
+
+def test_quadrature_integrates_eq9_along_the_edge():
+    h0, L = 1000.0, 5000.0
+    metric = LinearMetric(h0, L)
+    a, b = 0.0, 10_000.0
+    exact = L / h0 * np.log((1 + b / L) / (1 + a / L))  # ∫ dx / (h0 (1 + x/L))
+    got = metric_length(np.array([[a, 0.0], [b, 0.0]]), metric)[0]
+    midpoint = (b - a) / (h0 * (1 + 0.5 * (a + b) / L))
+    assert got == pytest.approx(exact, rel=2e-3)
+    assert abs(got - exact) < abs(midpoint - exact) / 10  # far better than one midpoint sample

@@ -149,6 +149,20 @@ def build_parser() -> argparse.ArgumentParser:
                    default=None,
                    help=f"safeguard: largest h_par/h_perp, ≥ 1, dimensionless (default: "
                         f"{_preset_default(lambda p: p.metric.max_anisotropy)})")
+    g.add_argument("--smoothing", type=float, metavar="F", default=None,
+                   help=f"safeguard: the metric is averaged over a Gaussian of σ = F·h_par, "
+                        f"dimensionless, 0 = off (default: "
+                        f"{_preset_default(lambda p: p.metric.smoothing)})")
+    g = m.add_argument_group("sea (coastline from the 0 m isobath)")
+    g.add_argument("--island-area-factor", dest="island_area_factor", type=float, metavar="F",
+                   default=None,
+                   help=f"islands smaller than F·h_min² are dropped, dimensionless (default: "
+                        f"{_preset_default(lambda p: p.domain.island_area_factor)})")
+    g.add_argument("--channel-factor", dest="channel_factor", type=float, metavar="F",
+                   default=None,
+                   help=f"safeguard: sea channels and spikes narrower than F·h_min are removed, "
+                        f"dimensionless, 0 = keep all (default: "
+                        f"{_preset_default(lambda p: p.domain.channel_factor)})")
     g = m.add_argument_group("mesher (MMG2D)")
     g.add_argument("--hgrad", type=_hgrad, metavar="G|off", default=argparse.SUPPRESS,
                    help=f"metric gradation, > 1, or 'off' (default: "
@@ -270,6 +284,15 @@ def resolve_params(args: argparse.Namespace):
             raise ParameterError(f"{flag} must be a positive number{' of' + unit_text if unit else ''}, "
                                  f"got {v:g}")
         merged[section][key] = v * factor
+    for dest, section, flag in (("smoothing", "metric", "--smoothing"),
+                                ("island_area_factor", "domain", "--island-area-factor"),
+                                ("channel_factor", "domain", "--channel-factor")):
+        v = getattr(args, dest, None)
+        if v is None:
+            continue
+        if not (math.isfinite(v) and v >= 0):
+            raise ParameterError(f"{flag} must be a number ≥ 0, got {v:g}")
+        merged[section][dest] = v
     if hasattr(args, "hgrad"):
         merged["mesher"]["hgrad"] = args.hgrad
     for dest, flag in (("max_passes", "--max-passes"), ("max_elements", "--max-elements")):
@@ -603,7 +626,17 @@ def cmd_info(args: argparse.Namespace, argv: Sequence[str]) -> int:
 # meshviz gui
 
 
+def _has_display() -> bool:
+    if sys.platform in ("win32", "darwin"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
 def cmd_gui(args: argparse.Namespace, argv: Sequence[str]) -> int:
+    if not os.environ.get("QT_QPA_PLATFORM") and not _has_display():
+        # Qt would abort the whole process (core dump) when no display is reachable.
+        raise MeshvizError("no display available for the GUI (DISPLAY / WAYLAND_DISPLAY unset); "
+                           "run it under xvfb-run for --screenshot, or set QT_QPA_PLATFORM")
     try:
         from meshviz.ui.app import launch
     except ImportError as exc:

@@ -54,7 +54,15 @@ class Boundary:
 
 def metric_length(xy: np.ndarray, metric: MetricField) -> np.ndarray:
     """Metric length of each segment of a polyline ``xy`` (m, 2) → (m - 1,), eq. (9), 3-point Gauss."""
-    a, b = xy[:-1], xy[1:]
+    return segment_lengths(xy[:-1], xy[1:], metric)
+
+
+def segment_lengths(a: np.ndarray, b: np.ndarray, metric: MetricField) -> np.ndarray:
+    """Metric length ∫ √(dx·g·dx) of straight segments a → b, (s, 2) each → (s,), eq. (9).
+
+    3-point Gauss–Legendre quadrature in the segment parameter, the metric evaluated from the
+    bathymetry at the quadrature points (exact when √(eᵀ g e) varies quadratically).
+    """
     e = b - a
     q = a[:, None, :] + _GL_T[None, :, None] * e[:, None, :]
     t = metric.tensor_at(q.reshape(-1, 2)).reshape(len(e), 3, 3)

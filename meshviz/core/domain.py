@@ -100,6 +100,44 @@ class Domain:
             len(every) - len(kept), area, every,
         )
 
+    def opened(self, radius: float) -> "Domain":
+        """The sea after a morphological opening of ``radius`` (projected metres).
+
+        Sea features narrower than 2·radius — the one-cell spikes and slivers that marching
+        squares leaves in fjords, channels no element could fit in — are removed; the rest of
+        the boundary is unchanged (mitre joins restore straight edges and corners exactly).
+        Where the opening splits the sea, the largest part is kept. Segments lying on the
+        original open boundary stay OPEN.
+        """
+        if radius <= 0:
+            return self
+        poly = self.polygon
+        out = poly.buffer(-radius, join_style="mitre", mitre_limit=4.0)
+        out = out.buffer(radius, join_style="mitre", mitre_limit=4.0)
+        parts = [g for g in getattr(out, "geoms", [out]) if isinstance(g, shapely.Polygon) and not g.is_empty]
+        if not parts:
+            raise DomainError(f"no sea is left after removing channels narrower than {2 * radius / 1e3:g} km")
+        sea = max(parts, key=lambda g: g.area)
+        ext = self.exterior
+        open_idx = np.flatnonzero(ext.tags == OPEN)
+        open_lines = shapely.MultiLineString(
+            [np.vstack([ext.xy[i], ext.xy[(i + 1) % len(ext.xy)]]) for i in open_idx]
+        ) if len(open_idx) else None
+        tol = 1e-6 * radius + 1e-6
+
+        def ring(coords, ccw: bool) -> Ring:
+            xy = _oriented(np.asarray(coords, float)[:-1], ccw)
+            lon, lat = self.projector.inverse(xy[:, 0], xy[:, 1])
+            tags = np.full(len(xy), COAST, np.int8)
+            if open_lines is not None and ccw:
+                on = shapely.distance(shapely.points(xy), open_lines) <= tol
+                tags[on & np.roll(on, -1)] = OPEN
+            return Ring(np.column_stack([lon, lat]), xy, tags, geodesic_area(lon, lat))
+
+        islands = tuple(sorted((ring(h.coords, False) for h in sea.interiors), key=lambda r: -r.area))
+        return Domain(ring(sea.exterior.coords, True), islands, self.projector, self.dropped_bodies,
+                      self.dropped_bodies_area, self.dropped_islands, self.min_island_area, islands)
+
     def contains(self, xy: np.ndarray) -> np.ndarray:
         """Boolean (n,) whether points (n, 2) projected metres lie in the sea."""
         shapely.prepare(self.polygon)

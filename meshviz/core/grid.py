@@ -84,18 +84,24 @@ class ProjectedGrid:
         return v[:, 0], v[:, 1:3], v[:, 3]
 
     def sample_field(self, field: np.ndarray, xy: np.ndarray) -> np.ndarray:
-        """Bilinear sample of any (ny, nx, c) node field at points (n, 2) → (n, c)."""
+        """Bilinear sample of any (ny, nx, c) node field at points (n, 2) → (n, c).
+
+        Points outside the grid take the value of the nearest edge node.
+        """
         xy = np.asarray(xy, float).reshape(-1, 2)
-        fx = np.clip((xy[:, 0] - self.x[0]) / self.dx, 0.0, len(self.x) - 1.000001)
-        fy = np.clip((xy[:, 1] - self.y[0]) / self.dy, 0.0, len(self.y) - 1.000001)
+        ny, nx = field.shape[:2]
+        fx = np.clip((xy[:, 0] - self.x[0]) / self.dx, 0.0, nx - 1.000001)
+        fy = np.clip((xy[:, 1] - self.y[0]) / self.dy, 0.0, ny - 1.000001)
         i = fx.astype(np.int64)
         j = fy.astype(np.int64)
         tx = (fx - i)[:, None]
         ty = (fy - j)[:, None]
-        s = field
-        return (s[j, i] * (1 - tx) + s[j, i + 1] * tx) * (1 - ty) + (
-            s[j + 1, i] * (1 - tx) + s[j + 1, i + 1] * tx
-        ) * ty
+        flat = field.reshape(ny * nx, -1)
+        k = j * nx + i
+        # np.take on a 2-D (nodes, c) array is several times faster than 3-D fancy indexing.
+        v00, v01 = np.take(flat, k, axis=0), np.take(flat, k + 1, axis=0)
+        v10, v11 = np.take(flat, k + nx, axis=0), np.take(flat, k + nx + 1, axis=0)
+        return (v00 + (v01 - v00) * tx) * (1 - ty) + (v10 + (v11 - v10) * tx) * ty
 
     @classmethod
     def from_bathymetry(

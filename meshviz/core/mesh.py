@@ -52,8 +52,36 @@ class Mesh:
         """All unique edges, (e, 2) int64 with ``edges[:, 0] < edges[:, 1]``, sorted."""
         t = self.triangles
         e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-        e.sort(axis=1)
-        return np.unique(e, axis=0)
+        lo, hi = e.min(axis=1), e.max(axis=1)
+        key = np.unique(lo * self.n_vertices + hi)  # 1-D keys sort far faster than unique(axis=0)
+        return np.column_stack([key // self.n_vertices, key % self.n_vertices])
+
+    def validate(self) -> None:
+        """Check validity (costly, O(m log m)); raise MeshingError naming the first problem.
+
+        Every triangle counter-clockwise with positive area; conforming (an edge belongs to one
+        or two triangles, never more); the edges of a single triangle are exactly the tagged
+        boundary edges; every tag is COAST or OPEN; every vertex is used.
+        """
+        from .errors import MeshingError
+
+        a = self.areas()
+        if not (a > 0).all():
+            raise MeshingError(f"{int((a <= 0).sum())} inverted or zero-area triangle(s)")
+        n = self.n_vertices
+        t = self.triangles
+        e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+        key, count = np.unique(e.min(1) * n + e.max(1), return_counts=True)
+        if count.max() > 2:
+            raise MeshingError(f"non-conforming mesh: an edge is shared by {count.max()} triangles")
+        b = self.boundary_edges
+        bkey = np.unique(b.min(1) * n + b.max(1))
+        if len(bkey) != len(b) or not np.array_equal(bkey, key[count == 1]):
+            raise MeshingError("the tagged boundary edges differ from the mesh's boundary")
+        if not np.isin(self.boundary_tags, list(TAG_NAMES)).all():
+            raise MeshingError("a boundary edge has no coast/open tag")
+        if np.bincount(t.ravel(), minlength=n).min() == 0:
+            raise MeshingError("a vertex belongs to no triangle")
 
     def areas(self) -> np.ndarray:
         """Signed triangle areas in m² of ``crs`` (positive when counter-clockwise), shape (m,)."""

@@ -24,6 +24,9 @@ from .mesh import Mesh
 from .metric import MetricField
 from .params import MesherParams
 
+#: Density of the seeding pass relative to the predicted final density (see iter_mesh).
+SEED_FRACTION = 1.0 / 16.0
+
 
 @dataclass(frozen=True)
 class Progress:
@@ -144,13 +147,15 @@ def iter_mesh(
     timings["triangulate"] = time.perf_counter() - t0 - timings["boundary"]
     yield Progress("triangulate", 0, p.max_passes, len(pts), len(tri), time.perf_counter() - t0,
                    f"initial triangulation: {len(tri)} triangles")
-    # Seeding pass: an isotropic mesh at ~1/4 of the predicted density puts interior vertices
-    # where the metric can be sampled; without it pass 1 sees the metric only at the coast and
-    # over-refines the whole interior (measured: 88 k vertices, 3 s, for a 29 k-vertex result).
+    # Seeding pass: an isotropic mesh at SEED_FRACTION of the predicted density (capped at
+    # h_max) puts interior vertices where the metric can be sampled; without it pass 1 sees the
+    # metric only at the coast and over-refines the interior (measured on coarse: 88 k vertices
+    # and 3 s for a 29 k-vertex result, then 2 more passes). 1/16 and 1/4 gave the same mesh
+    # size and gauges on coarse; 1/16 is 4× cheaper on fine.
     g = metric.grid
     predicted = metric.density(g.depth > 0)
     area = float(np.sum(g.depth > 0) * g.dx * g.dy)
-    h0 = np.sqrt((4.0 / np.sqrt(3.0)) * area / max(predicted / 4.0, 1.0))
+    h0 = np.sqrt((4.0 / np.sqrt(3.0)) * area / max(predicted * SEED_FRACTION, 1.0))
     h0 = min(h0, metric.params.h_max * float(np.median(g.scale)))
     iso = np.zeros((len(pts), 3))
     iso[:, 0] = iso[:, 2] = 1.0 / h0**2
@@ -179,6 +184,7 @@ def iter_mesh(
         prev_n = len(pts)
     lon, lat = domain.projector.inverse(pts[:, 0], pts[:, 1])
     mesh = Mesh(pts, _ccw(pts, tri).astype(np.int64), edges, tags, domain.crs, np.column_stack([lon, lat]))
+    mesh.validate()
     timings["total"] = time.perf_counter() - t0
     yield Progress("done", len(passes), p.max_passes, mesh.n_vertices, mesh.n_elements, timings["total"],
                    f"mesh: {mesh.n_vertices} vertices, {mesh.n_elements} elements")

@@ -122,6 +122,27 @@ def _from_tensor(true_tensor: np.ndarray, scale: np.ndarray, depth: np.ndarray, 
     return MetricSample(depth, lengthscale, h_par, h_perp, direction, true_tensor / scale[..., None] ** 2)
 
 
+def _blur(a: np.ndarray, sigma: float) -> np.ndarray:
+    """Gaussian blur of a (c, ny, nx) C-contiguous array over its last two axes, σ in cells.
+
+    Small σ: a true Gaussian; large σ: three box filters, whose cost does not grow with σ
+    (a 3-box cascade matches a Gaussian's variance with w² = 4σ² + 1).
+    """
+    from scipy.ndimage import gaussian_filter, uniform_filter1d
+
+    out = np.empty_like(a)
+    for c in range(a.shape[0]):
+        if sigma <= 2.0:
+            out[c] = gaussian_filter(a[c], sigma, mode="nearest", truncate=3.0)
+            continue
+        w = int(round(np.sqrt(4 * sigma**2 + 1)))
+        x = a[c]
+        for _ in range(3):
+            x = uniform_filter1d(uniform_filter1d(x, w, axis=0, mode="nearest"), w, axis=1, mode="nearest")
+        out[c] = x
+    return out
+
+
 @dataclass(frozen=True, eq=False)
 class MetricField:
     """The metric as a field: evaluable on the projected grid and at arbitrary points.
@@ -152,8 +173,6 @@ class MetricField:
         (log-Euclidean mean, which keeps it positive definite) over a Gaussian of standard
         deviation ``smoothing · h_par`` (sea nodes only), interpolating between a few scales.
         """
-        from scipy.ndimage import gaussian_filter
-
         g = self.grid
         raw = evaluate(g.depth, g.grad, np.ones_like(g.scale), self.params)
         logt = spd_log(raw.tensor)
@@ -162,22 +181,23 @@ class MetricField:
         sigmas = [0.0]
         while sigmas[-1] < target.max():
             sigmas.append(max(0.5, 2 * sigmas[-1]))
-        levels = []
-        for sg in sigmas:
-            if sg == 0:
-                levels.append(logt)
-                continue
-            ws = gaussian_filter(w, sg, mode="nearest")
-            lv = np.stack([gaussian_filter(logt[..., c] * w, sg, mode="nearest") for c in range(3)], -1)
-            # normalised convolution over sea nodes; fall back to the unsmoothed value on land
-            levels.append(np.where(ws[..., None] > 1e-6, lv / np.maximum(ws, 1e-6)[..., None], logt))
-        levels = np.stack(levels)  # (L, ny, nx, 3)
+        lt = np.ascontiguousarray(np.moveaxis(logt, -1, 0))  # (3, ny, nx)
+        stack = np.concatenate([lt * w, w[None]])  # (4, ny, nx)
+        # Per node, blend the two pyramid levels whose σ brackets the node's target σ.
         pos = np.interp(target, sigmas, np.arange(len(sigmas)))
-        lo = np.floor(pos).astype(int)
-        hi = np.minimum(lo + 1, len(sigmas) - 1)
-        f = (pos - lo)[..., None]
-        jj, ii = np.indices(target.shape)
-        return np.ascontiguousarray(levels[lo, jj, ii] * (1 - f) + levels[hi, jj, ii] * f)
+        out = np.zeros_like(lt)
+        for k, sg in enumerate(sigmas):
+            wt = np.clip(1.0 - np.abs(pos - k), 0.0, 1.0)
+            if not wt.any():
+                continue
+            if sg == 0:
+                level = lt
+            else:
+                sm = _blur(stack, sg)
+                # normalised convolution over sea nodes; the unsmoothed value where no sea is near
+                level = np.where(sm[3] > 1e-6, sm[:3] / np.maximum(sm[3], 1e-6), lt)
+            out += wt * level
+        return np.ascontiguousarray(np.moveaxis(out, 0, -1))
 
     def tensor_at(self, xy: np.ndarray) -> np.ndarray:
         """(n, 3) C-contiguous [m11, m12, m22], m⁻² — the layout mmgpy reads correctly."""

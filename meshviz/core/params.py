@@ -86,19 +86,24 @@ class DomainParams:
     island_area_factor : float
         Islands smaller than ``island_area_factor * h_min**2`` are dropped (merged into the sea):
         an island narrower than about one element cannot be resolved by the mesh anyway.
+    channel_factor : float
+        **Safeguard** (not in the paper): sea channels, spikes and slivers narrower than
+        ``channel_factor * h_min`` are removed (morphological opening of the sea polygon). The 5′
+        isobath has one-cell spikes in fjords that only degenerate elements can fill; 0 keeps all.
     """
 
     crs: str | None = None
     grid_spacing: float | None = None
     island_area_factor: float = 1.0
+    channel_factor: float = 0.5
 
     def __post_init__(self) -> None:
         if self.grid_spacing is not None:
             _positive("grid_spacing", self.grid_spacing)
-        if not (math.isfinite(self.island_area_factor) and self.island_area_factor >= 0):
-            raise ParameterError(
-                f"island_area_factor must be ≥ 0, got {self.island_area_factor!r}"
-            )
+        for name in ("island_area_factor", "channel_factor"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise ParameterError(f"{name} must be ≥ 0, got {v!r}")
 
 
 @dataclass(frozen=True)

@@ -44,6 +44,7 @@ class Prepared:
     grid: ProjectedGrid
     sea: Domain
     island_area_factor: float = 1.0
+    channel_factor: float = 0.0
     seconds: dict = field(default_factory=dict)
 
     @property
@@ -54,8 +55,11 @@ class Prepared:
         return MetricField(self.grid, params)
 
     def domain(self, params: MetricParams) -> Domain:
-        """The sea with islands smaller than ``island_area_factor · h_min²`` dropped."""
-        return self.sea.with_min_island_area(self.island_area_factor * params.h_min**2)
+        """The sea with islands smaller than ``island_area_factor · h_min²`` dropped and
+        channels narrower than ``channel_factor · h_min`` removed (see DomainParams)."""
+        dom = self.sea.with_min_island_area(self.island_area_factor * params.h_min**2)
+        k = float(np.median(self.grid.scale))  # projected metres per true metre, for the radius
+        return dom.opened(0.5 * self.channel_factor * params.h_min * k)
 
     @cached_property
     def sea_mask(self) -> np.ndarray:
@@ -78,7 +82,7 @@ def prepare(bathy: Bathymetry, params: Params) -> Prepared:
     sea = extract_domain(bathy, projector, 0.0)
     t2 = time.perf_counter()
     return Prepared(bathy, grid, sea, params.domain.island_area_factor,
-                    {"grid": t1 - t0, "domain": t2 - t1})
+                    params.domain.channel_factor, {"grid": t1 - t0, "domain": t2 - t1})
 
 
 @dataclass(frozen=True, eq=False)
@@ -119,8 +123,9 @@ def iter_run(
     domain = prepared.domain(params.metric)
     meshed = yield from iter_mesh(domain, metric, params.mesher, cancel)
     t1 = time.perf_counter()
-    yield Progress("quality", meshed.seconds.get("total", 0), 0, meshed.mesh.n_vertices,
-                   meshed.mesh.n_elements, t1 - t0, "measuring gauges")
+    npass = len(meshed.passes)
+    yield Progress("quality", npass, npass, meshed.mesh.n_vertices, meshed.mesh.n_elements,
+                   t1 - t0, "measuring gauges")
     quality = assess(meshed.mesh, metric, "mesher")
     quality_raw = assess(meshed.mesh, metric.with_params(params.metric.raw()), "raw")
     t2 = time.perf_counter()

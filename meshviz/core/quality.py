@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .boundary import metric_length
+from .boundary import segment_lengths
 from .mesh import Mesh
 from .metric import MetricField
 
@@ -27,21 +27,14 @@ GAUGES = {
 HIST_BINS = np.linspace(0.0, 1.0, 51)
 
 
-def edge_lengths(mesh: Mesh, metric: MetricField, edges: np.ndarray | None = None) -> np.ndarray:
+def edge_lengths(mesh: Mesh, metric: MetricField, edges: np.ndarray | None = None,
+                 chunk: int = 500_000) -> np.ndarray:
     """b_f of eq. (9) for each edge (e, 2) of ``mesh`` (all unique edges by default), shape (e,)."""
     edges = mesh.edges() if edges is None else edges
-    xy = np.stack([mesh.points[edges[:, 0]], mesh.points[edges[:, 1]]], axis=1)  # (e, 2, 2)
-    # metric_length works on polylines; here every edge is its own 2-point polyline
-    return _edge_lengths_batch(xy, metric)
-
-
-def _edge_lengths_batch(xy: np.ndarray, metric: MetricField, chunk: int = 1_000_000) -> np.ndarray:
-    out = np.empty(len(xy))
-    for s in range(0, len(xy), chunk):
-        seg = xy[s:s + chunk]
-        # Interleave as one polyline a0 b0 a1 b1 … and keep the even segments (the edges).
-        poly = seg.reshape(-1, 2)
-        out[s:s + chunk] = metric_length(poly, metric)[::2]
+    out = np.empty(len(edges))
+    for s in range(0, len(edges), chunk):  # bounded memory on multi-million-edge meshes
+        e = edges[s:s + chunk]
+        out[s:s + chunk] = segment_lengths(mesh.points[e[:, 0]], mesh.points[e[:, 1]], metric)
     return out
 
 

@@ -68,7 +68,7 @@ class MainWindow(QtWidgets.QMainWindow):
         self._highlight = None
         self.last_metric_seconds = None
 
-        self.plotter = QtInteractor(self, auto_update=False)
+        self.plotter = QtInteractor(self, auto_update=False, multi_samples=0)
         self.plotter.set_background("white")
         self.plotter.enable_parallel_projection()
         self.plotter.enable_2d_style()
@@ -177,6 +177,7 @@ class MainWindow(QtWidgets.QMainWindow):
         try:
             bathy = load(path, bbox)
             prepared = prepare(bathy, self.params)
+            _warm_projector(prepared.projector)
         except (MeshvizError, OSError, ValueError) as exc:
             if raise_errors and self.prepared is None:
                 raise
@@ -223,7 +224,7 @@ class MainWindow(QtWidgets.QMainWindow):
 
     def _layout_bars(self) -> None:
         # stack the visible scalar bars along the right edge
-        slots = [(0.92, 0.06), (0.92, 0.53), (0.84, 0.06), (0.84, 0.53), (0.76, 0.06), (0.76, 0.53)]
+        slots = [(0.86, 0.06), (0.86, 0.53), (0.72, 0.06), (0.72, 0.53), (0.58, 0.06), (0.58, 0.53)]
         i = 0
         for n in LAYER_NAMES:
             bar = self.layers[n]._bar()
@@ -246,7 +247,7 @@ class MainWindow(QtWidgets.QMainWindow):
         self._update_layers(names)
         self.plotter.render()
         self.last_metric_seconds = time.perf_counter() - t0
-        pred = self.prepared.predicted_elements(mp)
+        pred = int(round(self.metric_field.density(self.prepared.sea_mask)))
         self.status(f"metric updated in {1e3 * self.last_metric_seconds:.0f} ms; "
                     f"predicted ≈ {pred:,} elements")
         self.metric_shown.emit(self.last_metric_seconds)
@@ -525,6 +526,22 @@ class MainWindow(QtWidgets.QMainWindow):
             layer.close()
         self.plotter.close()
         super().closeEvent(event)
+
+
+def _warm_projector(projector) -> None:
+    """Create the projector's cached pyproj transformers on the GUI thread.
+
+    Creating a pyproj Transformer for the first time on a QThreadPool thread crashed inside
+    PROJ's ``proj_create`` (segfault, pyproj.libs libproj 9.5); built here once, the worker only
+    uses them.
+    """
+    projector.forward(np.array([0.0]), np.array([50.0]))
+    x, y = projector.forward(np.array([0.0]), np.array([50.0]))
+    projector.inverse(x, y)
+    try:
+        projector.scale_factor(np.array([0.0]), np.array([50.0]))
+    except Exception:  # noqa: BLE001 (best effort)
+        pass
 
 
 def _write_png(path, img: np.ndarray) -> None:

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import pyvista as pv
+from vtkmodules.vtkRenderingAnnotation import vtkScalarBarActor
+from vtkmodules.vtkRenderingCore import vtkImageActor
 
 from . import KM
 from .colormaps import resolve
@@ -114,8 +116,8 @@ class Layer:
 
 
 def _bar_args(title: str, **kw) -> dict:
-    args = dict(title=title, vertical=True, height=0.42, width=0.05, position_x=0.92,
-                position_y=0.06, n_labels=5, fmt="%.3g", title_font_size=14, label_font_size=12,
+    args = dict(title=title, vertical=True, height=0.40, width=0.035, position_x=0.86,
+                position_y=0.06, n_labels=5, fmt="%.3g", title_font_size=13, label_font_size=11,
                 color="black")
     args.update(kw)
     return args
@@ -123,15 +125,23 @@ def _bar_args(title: str, **kw) -> dict:
 
 # ======================================================================= grid layers =============
 class GridLayer(Layer):
-    """A field on the projected grid, land (outside the sea polygon) masked."""
+    """A field on the projected grid, land (outside the sea polygon) masked.
+
+    Drawn as a ``vtkImageActor`` (one texture, nearest-neighbour), which renders in a few ms
+    even with a software OpenGL; a scalar update only rewrites the point array and the lookup
+    table range.
+    """
 
     units = ""
     log_scale = False
     land_colour = None  # None: land transparent
+    bar_fmt = "%.3g"
 
     def __init__(self, plotter):
         super().__init__(plotter)
         self.grid: pv.ImageData | None = None
+        self.lut = None
+        self.bar = None
         self.bar_title = self.label
 
     def values(self, scene: Scene) -> np.ndarray:
@@ -141,16 +151,15 @@ class GridLayer(Layer):
         f = v[np.isfinite(v)]
         if f.size == 0:
             return (0.0, 1.0)
-        lo, hi = np.percentile(f, [1, 99]) if not self.log_scale else (f.min(), f.max())
+        lo, hi = np.percentile(f, [1, 99])
         return (float(lo), float(hi if hi > lo else lo + 1e-9))
 
     def _build(self, scene: Scene):
         g = scene.prepared.grid
         ny, nx = g.shape
-        img = pv.ImageData(dimensions=(nx + 1, ny + 1, 1),
-                           spacing=(g.dx * KM, g.dy * KM, 1.0),
-                           origin=((g.x[0] - g.dx / 2) * KM, (g.y[0] - g.dy / 2) * KM, Z_GRID))
-        img.cell_data["values"] = np.zeros(nx * ny)
+        img = pv.ImageData(dimensions=(nx, ny, 1), spacing=(g.dx * KM, g.dy * KM, 1.0),
+                           origin=(g.x[0] * KM, g.y[0] * KM, Z_GRID))
+        img.point_data["values"] = np.zeros(nx * ny)
         self.grid = img
         self._mask = scene.prepared.sea_mask.ravel()
 
@@ -160,55 +169,87 @@ class GridLayer(Layer):
         v[~np.isfinite(v)] = np.nan
         return v
 
+    def _make_lut(self, clim):
+        lut = pv.LookupTable(cmap=resolve(self.cmap))
+        if self.log_scale:
+            lut.log_scale = True
+        lut.scalar_range = clim
+        if self.land_colour is None:
+            lut.nan_color = (1.0, 1.0, 1.0)
+            lut.nan_opacity = 0.0
+        else:
+            lut.nan_color = self.land_colour
+        return lut
+
     def update(self, scene: Scene) -> None:
         if self.grid is None:
             self._build(scene)
         v = self._values_masked(scene)
         clim = self.clim(v, scene)
         if not self.actors:
-            self.grid.cell_data["values"] = v
-            kw = {}
-            if self.land_colour is None:
-                kw.update(nan_opacity=0.0)
-            else:
-                kw.update(nan_color=self.land_colour)
-            actor = self.plotter.add_mesh(
-                self.grid, scalars="values", cmap=resolve(self.cmap), clim=clim,
-                log_scale=self.log_scale, show_scalar_bar=True, name=self.name,
-                scalar_bar_args=_bar_args(self.label), lighting=False, reset_camera=False,
-                render=False, **kw)
+            self.grid.point_data["values"] = v
+            self.grid.point_data.active_scalars_name = "values"
+            self.lut = self._make_lut(clim)
+            actor = vtkImageActor()
+            actor.GetMapper().SetInputData(self.grid)
+            prop = actor.GetProperty()
+            prop.SetLookupTable(self.lut)
+            prop.UseLookupTableScalarRangeOn()
+            prop.SetInterpolationTypeToNearest()
+            self.plotter.add_actor(actor, reset_camera=False, name=self.name, render=False)
+            self._add_bar()
             self._finish(actor)
         else:
-            self.grid.cell_data["values"][:] = v
-            self.grid.cell_data["values"].Modified() if hasattr(self.grid.cell_data["values"], "Modified") else None
+            self.grid.point_data["values"][:] = v
             self.grid.Modified()
-            self.actors[0].mapper.scalar_range = clim
+            self.lut.scalar_range = clim
+            self.lut.Modified()
+
+    def _add_bar(self):
+        bar = vtkScalarBarActor()
+        bar.SetLookupTable(self.lut)
+        bar.SetTitle(self.label)
+        bar.SetNumberOfLabels(5)
+        bar.SetLabelFormat(self.bar_fmt)
+        bar.SetOrientationToVertical()
+        bar.SetPosition(0.86, 0.06)
+        bar.SetWidth(0.06)
+        bar.SetHeight(0.40)
+        bar.UnconstrainedFontSizeOn()
+        for tp, size in ((bar.GetTitleTextProperty(), 13), (bar.GetLabelTextProperty(), 11)):
+            tp.SetColor(0, 0, 0)
+            tp.SetFontSize(size)
+            tp.SetBold(False)
+            tp.SetItalic(False)
+            tp.SetShadow(False)
+        self.plotter.renderer.AddViewProp(bar)
+        self.bar = bar
+
+    def _bar(self):
+        return self.bar
+
+    def _remove_bar(self):
+        if self.bar is not None:
+            self.plotter.renderer.RemoveViewProp(self.bar)
+            self.bar = None
 
     def set_cmap(self, name: str) -> None:
         super().set_cmap(name)
         if self.actors:
-            lut = pv.LookupTable(cmap=resolve(name))
-            m = self.actors[0].mapper
-            lo, hi = m.scalar_range
-            lut.scalar_range = (lo, hi)
-            if self.log_scale:
-                lut.log_scale = True
-            old = m.lookup_table
-            lut.nan_color = old.nan_color
-            lut.nan_opacity = old.nan_opacity if hasattr(old, "nan_opacity") else 1.0
-            m.lookup_table = lut
-            m.scalar_range = (lo, hi)
-            bar = self._bar()
-            if bar is not None:
-                bar.SetLookupTable(lut)
+            lut = self._make_lut(tuple(self.lut.scalar_range))
+            self.lut = lut
+            self.actors[0].GetProperty().SetLookupTable(lut)
+            if self.bar is not None:
+                self.bar.SetLookupTable(lut)
 
     def scalars(self):
-        return None if self.grid is None else np.array(self.grid.cell_data["values"])
+        return None if self.grid is None else np.array(self.grid.point_data["values"])
 
 
 class BathymetryLayer(GridLayer):
     name = "bathymetry"
     label = "depth D (m)"
+    bar_fmt = "%.0f"
     default_cmap = "deep"
     default_visible = True
     land_colour = LAND_GREY
@@ -303,7 +344,7 @@ class MeshLayer(Layer):
     label = "mesh"
     has_cmap = False
     default_visible = True
-    colour = (0.05, 0.05, 0.05)
+    colour = (0.15, 0.15, 0.15)
 
     def __init__(self, plotter):
         super().__init__(plotter)
@@ -387,8 +428,7 @@ class GammaLayer(Layer):
         actor = self.plotter.add_mesh(self.poly, scalars="gamma", cmap=resolve(self.cmap),
                                       clim=(0.0, 1.0), name=self.name, line_width=2,
                                       lighting=False,
-                                      scalar_bar_args=_bar_args(self.label, position_x=0.84,
-                                                                position_y=0.52),
+                                      scalar_bar_args=_bar_args(self.label, position_y=0.52),
                                       reset_camera=False, render=False)
         self._finish(actor)
 

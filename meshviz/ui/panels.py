@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 
 from qtpy import QtCore, QtWidgets
 
@@ -39,6 +39,9 @@ KNOBS = (
     Knob("depth_min", "depth_min", "m", 1.0, 0.1, 200.0, True, 2),
     Knob("max_anisotropy", "max anisotropy", "", 1.0, 1.0, 50.0, True, 2),
 )
+# The metric smoothing safeguard, when the core has it (σ = smoothing · h_par, 0 = off).
+if "smoothing" in {f.name for f in fields(MetricParams)}:
+    KNOBS = KNOBS + (Knob("smoothing", "smoothing", "× h_par", 1.0, 0.0, 4.0, False, 2),)
 
 
 def to_slider(k: Knob, v: float) -> int:

@@ -1,13 +1,18 @@
-"""Background meshing: a QRunnable consuming :func:`meshviz.core.pipeline.iter_run`.
+"""Background meshing: a worker thread consuming :func:`meshviz.core.pipeline.iter_run`.
 
-The job runs on a QThreadPool thread and only emits signals (queued to the GUI thread, where
-all rendering happens). Each job carries a generation number; :class:`MeshRunner` bumps it on
-every new request and cancels the running job (``cancel`` is polled by the core between passes),
-and results of an older generation are dropped, so a stale mesh is never shown.
+The job runs on a plain Python thread (a QThreadPool/QRunnable worker crashed PySide6 6.12
+with a refcount error, "deallocating None") and never touches Qt objects: it puts
+``(generation, kind, payload)`` messages on a :class:`queue.Queue` that :class:`MeshRunner`
+drains on the GUI thread with a QTimer (cross-thread signals carrying Python objects crashed
+PySide6 6.12 with a refcount error), and the GUI thread does all rendering. Each job carries a
+generation number; :class:`MeshRunner` bumps it on every new request and on cancel, asks the
+running job to stop (``cancel`` is polled by the core between passes), and drops messages of an
+older generation, so a stale mesh is never shown.
 """
 
 from __future__ import annotations
 
+import queue
 import threading
 import traceback
 
@@ -16,27 +21,26 @@ from qtpy import QtCore
 from meshviz.core.errors import Cancelled, MeshvizError
 from meshviz.core.pipeline import iter_run
 
-
-class JobSignals(QtCore.QObject):
-    progress = QtCore.Signal(int, object)   # generation, Progress
-    finished = QtCore.Signal(int, object)   # generation, RunResult
-    failed = QtCore.Signal(int, str)        # generation, message
-    cancelled = QtCore.Signal(int)
+POLL_MS = 40
 
 
-class MeshJob(QtCore.QRunnable):
-    def __init__(self, generation: int, prepared, params, signals: JobSignals):
-        super().__init__()
-        self.setAutoDelete(True)
+class MeshJob:
+    """One meshing run on its own daemon thread (:meth:`start`)."""
+
+    def __init__(self, generation: int, prepared, params, out: queue.Queue):
         self.generation = generation
         self.prepared = prepared
         self.params = params
-        self.signals = signals
+        self.out = out
         self.cancel_event = threading.Event()
         self.done = threading.Event()
+        self.thread = threading.Thread(target=self.run, name=f"meshviz-mesh-{generation}", daemon=True)
+
+    def start(self):
+        self.thread.start()
 
     def run(self):
-        gen = self.generation
+        gen, put = self.generation, self.out.put
         try:
             it = iter_run(self.prepared, self.params, cancel=self.cancel_event.is_set)
             while True:
@@ -47,23 +51,23 @@ class MeshJob(QtCore.QRunnable):
                     break
                 if self.cancel_event.is_set():
                     raise Cancelled("meshing cancelled")
-                self.signals.progress.emit(gen, prog)
+                put((gen, "progress", prog))
             if self.cancel_event.is_set():
                 raise Cancelled("meshing cancelled")
-            self.signals.finished.emit(gen, result)
+            put((gen, "finished", result))
         except Cancelled:
-            self.signals.cancelled.emit(gen)
+            put((gen, "cancelled", None))
         except MeshvizError as exc:
-            self.signals.failed.emit(gen, f"{type(exc).__name__}: {exc}")
+            put((gen, "failed", f"{type(exc).__name__}: {exc}"))
         except Exception as exc:  # a bug or a library failure: report, never kill the GUI
-            self.signals.failed.emit(gen, f"unexpected {type(exc).__name__}: {exc}\n"
-                                          + traceback.format_exc(limit=4))
+            put((gen, "failed", f"unexpected {type(exc).__name__}: {exc}\n"
+                                + traceback.format_exc(limit=4)))
         finally:
             self.done.set()
 
 
 class MeshRunner(QtCore.QObject):
-    """Starts jobs, keeps the generation counter, forwards only current-generation signals."""
+    """Starts jobs, keeps the generation counter, forwards only current-generation messages."""
 
     progress = QtCore.Signal(object)
     finished = QtCore.Signal(object)
@@ -73,66 +77,74 @@ class MeshRunner(QtCore.QObject):
 
     def __init__(self, parent=None):
         super().__init__(parent)
-        self.pool = QtCore.QThreadPool(self)
-        self.pool.setMaxThreadCount(1)  # one mesh at a time; a cancelled one ends within a pass
         self.generation = 0
         self.job: MeshJob | None = None
-        self.signals = JobSignals(self)
-        self.signals.progress.connect(self._on_progress)
-        self.signals.finished.connect(self._on_finished)
-        self.signals.failed.connect(self._on_failed)
-        self.signals.cancelled.connect(self._on_cancelled)
+        self.messages: queue.Queue = queue.Queue()
+        self.timer = QtCore.QTimer(self)
+        self.timer.setInterval(POLL_MS)
+        self.timer.timeout.connect(self.drain)
         self.stale_dropped = 0
+        self._jobs: list[MeshJob] = []
 
     @property
     def busy(self) -> bool:
         return self.job is not None
 
     def start(self, prepared, params) -> int:
-        self.cancel()
+        self._cancel(emit=False)
         self.generation += 1
-        self.job = MeshJob(self.generation, prepared, params, self.signals)
-        self.pool.start(self.job)
+        # A cancelled job ends at its next poll (within one MMG pass); the new one starts now
+        # (at most one pass of overlap, both threads mostly in C code without the GIL).
+        self.job = MeshJob(self.generation, prepared, params, self.messages)
+        self._jobs = [j for j in self._jobs if not j.done.is_set()] + [self.job]
+        self.job.start()
+        self.timer.start()
         self.busy_changed.emit(True)
         return self.generation
 
     def cancel(self) -> None:
-        """Ask the running job to stop; its late signals are then stale and dropped."""
+        """Ask the running job to stop; its late messages are then stale and dropped."""
+        self._cancel(emit=True)
+
+    def _cancel(self, emit: bool) -> None:
         if self.job is not None:
             self.job.cancel_event.set()
             self.job = None
             self.generation += 1
             self.busy_changed.emit(False)
-            self.cancelled.emit()
+            if emit:
+                self.cancelled.emit()
 
     def wait(self, msecs: int = 60_000) -> bool:
-        return self.pool.waitForDone(msecs)
+        """Join every job thread (cancelled ones too); True when all ended in time."""
+        import time
 
-    def _current(self, gen: int) -> bool:
-        if gen != self.generation:
-            self.stale_dropped += 1
-            return False
-        return True
+        end = time.monotonic() + msecs / 1e3
+        for j in list(self._jobs):
+            j.thread.join(max(0.0, end - time.monotonic()))
+        self.drain()
+        return all(j.done.is_set() for j in self._jobs)
 
-    def _on_progress(self, gen, prog):
-        if self._current(gen):
-            self.progress.emit(prog)
-
-    def _on_finished(self, gen, result):
-        if self._current(gen):
+    def drain(self) -> None:
+        """Handle the queued messages (GUI thread)."""
+        while True:
+            try:
+                gen, kind, payload = self.messages.get_nowait()
+            except queue.Empty:
+                break
+            if gen != self.generation:
+                self.stale_dropped += 1
+                continue
+            if kind == "progress":
+                self.progress.emit(payload)
+                continue
             self.job = None
             self.busy_changed.emit(False)
-            self.finished.emit(result)
-
-    def _on_failed(self, gen, msg):
-        if self._current(gen):
-            self.job = None
-            self.busy_changed.emit(False)
-            self.failed.emit(msg)
-
-    def _on_cancelled(self, gen):
-        # cancel() already reported it; a job cancelled by the core for its own reasons:
-        if gen == self.generation and self.job is not None:
-            self.job = None
-            self.busy_changed.emit(False)
-            self.cancelled.emit()
+            if kind == "finished":
+                self.finished.emit(payload)
+            elif kind == "failed":
+                self.failed.emit(payload)
+            else:
+                self.cancelled.emit()
+        if all(j.done.is_set() for j in self._jobs) and self.messages.empty():
+            self.timer.stop()

@@ -353,6 +353,7 @@ def test_info_errors(tmp_path, capsys):
 def test_gui_without_gui_extra(capsys, monkeypatch):
     # Make the GUI package unimportable whatever is installed.
     monkeypatch.setitem(sys.modules, "meshviz.ui.app", None)
+    monkeypatch.setenv("QT_QPA_PLATFORM", "offscreen")
     assert main(["gui", "--preset", "fine"]) == 1
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "pip install 'meshviz[gui]'" in err
@@ -365,6 +366,7 @@ def test_gui_passes_options(capsys, monkeypatch):
     mod = types.ModuleType("meshviz.ui.app")
     mod.launch = lambda **kw: seen.update(kw) or 0
     monkeypatch.setitem(sys.modules, "meshviz.ui.app", mod)
+    monkeypatch.setenv("QT_QPA_PLATFORM", "offscreen")
     rc = main(["gui", "--preset", "fine", "--bbox", "-8", "-4", "55", "58", "--crs", "EPSG:32630",
                "--layers", "metric,mesh", "--camera", "north", "--screenshot", "a.png",
                "--scale", "2"])

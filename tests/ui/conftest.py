@@ -1,0 +1,42 @@
+"""GUI tests: a real window under Xvfb (``xvfb-run -a -s "-screen 0 1280x1024x24"``).
+
+One window is shared by the module (``win``), so the coarse mesh is computed only a few times.
+The fine preset is never meshed here.
+"""
+
+import os
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+os.environ.setdefault("QT_API", "pyside6")
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "gui: needs a display (run under xvfb-run)")
+
+
+@pytest.fixture(scope="module")
+def win(qapp):
+    if os.environ.get("QT_QPA_PLATFORM") == "offscreen":
+        pytest.skip("the VTK view is blank offscreen: run under xvfb-run")
+    from meshviz.ui.app import MainWindow
+
+    w = MainWindow(interactive_errors=True)
+    w.show()
+    qapp.processEvents()
+    w.set_camera("full")
+    yield w
+    w.close()
+    qapp.processEvents()
+
+
+def wait_mesh(qtbot, win, timeout=90_000):
+    """Wait until no mesh is pending and a result is shown."""
+    qtbot.waitUntil(lambda: not win.debounce.isActive() and not win.runner.busy
+                    and win.result is not None, timeout=timeout)

@@ -1,0 +1,264 @@
+"""The main window on the bundled asset: layers, sliders, worker, errors, picking, files."""
+
+import time
+
+import numpy as np
+import pytest
+from qtpy import QtCore, QtWidgets
+
+from meshviz.core.params import COARSE
+from meshviz.ui.layers import LAYER_NAMES
+from meshviz.ui.panels import KNOBS
+
+from .conftest import wait_mesh
+
+pytestmark = pytest.mark.gui
+
+# Slider → the grid layer that must change when it moves
+KNOB_LAYER = {"D_star": "hpar", "h_star": "hpar", "s": "hperp", "h_min": "hpar",
+              "h_max": "hpar", "depth_min": "lengthscale", "max_anisotropy": "anisotropy",
+              "smoothing": "hperp"}
+
+_state = {}
+
+
+def test_window_opens_and_first_mesh(win, qtbot):
+    assert set(win.layers) == set(LAYER_NAMES)
+    d = win.layers["bathymetry"].scalars()
+    assert np.isfinite(d).sum() > 1000
+    assert win.layers["boundary"].scalars()["coast"] > 100
+    wait_mesh(qtbot, win)
+    r = win.result
+    assert r.mesh.n_elements > 10_000
+    assert win.hist_panel.beta.current is not None
+    assert "vertices" in win.hist_panel.stats.text()
+    assert win.layers["mesh"].scalars().shape[0] == r.mesh.n_vertices
+    _state["first"] = r
+    _state["first_hist"] = win.hist_panel.beta.current.copy()
+    _state["img_first"] = win.map_image()
+
+
+@pytest.mark.parametrize("knob", [k.field for k in KNOBS])
+def test_slider_updates_metric_layer(win, qtbot, knob):
+    layer = KNOB_LAYER[knob]
+    win.set_layer_visible(layer, True)
+    before = win.layers[layer].scalars().copy()
+    slider = win.param_panel.sliders[knob]
+    old = slider.value()
+    slider.setFocus()
+    t0 = time.perf_counter()
+    qtbot.keyClick(slider, QtCore.Qt.Key_PageUp)
+    dt = time.perf_counter() - t0
+    assert slider.value() > old
+    spin = win.param_panel.spins[knob]
+    assert abs(spin.value() - win.param_panel.values[knob]) < 1e-9
+    after = win.layers[layer].scalars()
+    changed = ~np.isclose(before, after, equal_nan=True)
+    assert changed.any(), f"{knob}: {layer} did not change"
+    assert win.last_metric_seconds < 3.0  # core on_grid cost dominates (see report)
+    _state.setdefault("metric_seconds", []).append(win.last_metric_seconds)
+    assert win.debounce.isActive() or win.runner.busy
+    win.set_layer_visible(layer, False)
+
+
+def test_mesh_and_histogram_follow_sliders(win, qtbot):
+    wait_mesh(qtbot, win)
+    qtbot.waitUntil(lambda: win.result is not _state["first"], timeout=90_000)
+    r = win.result
+    assert r.params.metric == win.param_panel.params
+    assert r.mesh.n_vertices != _state["first"].mesh.n_vertices
+    assert win.hist_panel.beta.previous is not None
+    assert not np.allclose(win.hist_panel.beta.current, _state["first_hist"])
+    img = win.map_image()
+    assert np.abs(img.astype(int) - _state["img_first"].astype(int)).sum() > 0
+    print("metric update seconds per slider:", [f"{s:.3f}" for s in _state["metric_seconds"]])
+
+
+def test_invalid_parameters_not_applied(win, qtbot):
+    good = win.param_panel.params
+    n_before = win.runner.generation
+    win.param_panel.spins["h_min"].setValue(150.0)  # > h_max
+    assert win.param_panel.params == good
+    assert "h_min" in win.param_panel.message.text()
+    assert "c00000" in win.param_panel.message.styleSheet()
+    assert "invalid" in win.status_label.text()
+    assert win.runner.generation == n_before and not win.debounce.isActive()
+    # back to a valid value: the message clears
+    win.param_panel.spins["h_min"].setValue(good.h_min * 1e-3)
+    assert win.param_panel.message.text() == ""
+    win.cancel_mesh()
+
+
+def test_cancel_mid_run_and_stale_result(win, qtbot):
+    shown = []
+    win.mesh_shown.connect(shown.append)
+    old = win.result
+    win.param_panel.auto.setChecked(False)
+    try:
+        win.param_panel.set_params(COARSE.metric)  # back to Table 1 (no auto remesh)
+        win.start_mesh()
+        qtbot.waitUntil(lambda: "boundary" in win.status_label.text()
+                        or "triangulation" in win.status_label.text()
+                        or "pass" in win.status_label.text(), timeout=30_000)
+        assert win.cancel_button.isVisible()
+        qtbot.mouseClick(win.cancel_button, QtCore.Qt.LeftButton)
+        assert not win.runner.busy
+        assert "cancelled" in win.status_label.text()
+        # the cancelled job ends within one pass; its result must never be shown
+        assert win.runner.wait(60_000)
+        qtbot.wait(200)
+        assert shown == [] and win.result is old
+        # a new request supersedes a running one (generation counter)
+        gen_a = win.start_mesh()
+        qtbot.wait(100)
+        win.param_panel.set_params(COARSE.metric.__class__(**{**COARSE.metric.__dict__, "h_min": 8000.0}), emit=False)
+        win.set_metric_params(win.param_panel.params)
+        gen_b = win.start_mesh()
+        assert gen_b > gen_a
+        wait_mesh(qtbot, win)
+        qtbot.waitUntil(lambda: len(shown) == 1, timeout=90_000)
+        assert win.result.params.metric.h_min == 8000.0
+        assert len(shown) == 1
+    finally:
+        win.param_panel.auto.setChecked(True)
+        win.mesh_shown.disconnect(shown.append)
+    _state["img_second"] = win.map_image()
+
+
+def test_bad_bathymetry_file_dialog(win, qtbot, tmp_path, monkeypatch):
+    bad = tmp_path / "bad.nc"
+    bad.write_text("this is not netCDF\n")
+    calls = []
+    monkeypatch.setattr(QtWidgets.QMessageBox, "critical",
+                        lambda *a, **k: calls.append(a) or QtWidgets.QMessageBox.Ok)
+    prepared = win.prepared
+    assert win.open_bathymetry(bad) is False
+    assert len(calls) == 1 and "bad.nc" in calls[0][2]
+    assert "Cannot open bathymetry" in win.status_label.text()
+    assert win.prepared is prepared
+    # still works: a slider moves the metric layer
+    win.set_layer_visible("hpar", True)
+    before = win.layers["hpar"].scalars().copy()
+    win.param_panel.auto.setChecked(False)
+    try:
+        qtbot.keyClick(win.param_panel.sliders["h_star"], QtCore.Qt.Key_PageDown)
+        assert not np.allclose(before, win.layers["hpar"].scalars(), equal_nan=True)
+    finally:
+        win.param_panel.auto.setChecked(True)
+        win.cancel_mesh()
+        win.set_layer_visible("hpar", False)
+
+
+def test_pick_element(win, qtbot):
+    r = win.result
+    e = 1234
+    c = r.mesh.points[r.mesh.triangles[e]].mean(axis=0)
+    info = win.pick_xy(*c)
+    assert info["element"] == e
+    assert info["beta"] == pytest.approx(r.quality.beta[e])
+    assert len(info["b"]) == 3 and len(info["gamma"]) == 3
+    assert "β_e" in win.info_panel.text()
+    # through the interactor: a click (press + release) at the centroid's display position
+    ren = win.plotter.renderer
+    win.set_camera("full")
+    e2 = 4321
+    c2 = r.mesh.points[r.mesh.triangles[e2]].mean(axis=0) * 1e-3
+    ren.SetWorldPoint(c2[0], c2[1], 0.0, 1.0)
+    ren.WorldToDisplay()
+    dx, dy, _ = ren.GetDisplayPoint()
+    iren = win.plotter.iren.interactor
+    iren.SetEventPosition(int(round(dx)), int(round(dy)))
+    win._on_press(None, None)
+    win._on_release(None, None)
+    assert win.picked is not None
+    p = r.mesh.points[r.mesh.triangles[win.picked["element"]]].mean(axis=0)
+    assert np.hypot(*(p - c2 * 1e3)) < 50e3  # within a pixel or two at full view
+
+
+def test_camera_bookmarks(win):
+    from meshviz.ui.cameras import BOOKMARKS, view_box
+
+    proj = win.prepared.projector
+    for name, box in BOOKMARKS.items():
+        win.set_camera(name)
+        x0, x1, y0, y1 = view_box(win.plotter)
+        if box is None:
+            continue
+        cx, cy = proj.forward(0.5 * (box[0] + box[1]), 0.5 * (box[2] + box[3]))
+        assert x0 < cx < x1 and y0 < cy < y1
+        assert (x1 - x0) < 1_000_000
+    win.set_camera("full")
+
+
+def test_layers_toggle_opacity_cmap(win):
+    for name in LAYER_NAMES:
+        win.set_layer_visible(name, True)
+        layer = win.layers[name]
+        assert layer.actors and all(a.GetVisibility() for a in layer.actors), name
+        win.set_layer_opacity(name, 0.5)
+        assert all(abs(a.GetProperty().GetOpacity() - 0.5) < 1e-9 for a in layer.actors)
+        win.set_layer_opacity(name, 1.0)
+        if layer.has_cmap:
+            win.set_layer_cmap(name, "viridis")
+            assert layer.actors
+        win.set_layer_visible(name, False)
+        assert not any(a.GetVisibility() for a in layer.actors), name
+    assert win.layers["ellipses"].n_drawn > 1000
+    for name in ("bathymetry", "mesh", "boundary"):
+        win.set_layer_visible(name, True)
+    win.set_layer_cmap("bathymetry", "deep")
+
+
+def test_screenshots_pixels(win, tmp_path):
+    from meshviz.ui.layers import COAST_COLOUR, OPEN_COLOUR
+
+    win.show_only(["bathymetry", "boundary"])
+    win.set_camera("full")
+    img = win.map_image()
+    assert img.std() > 10
+    px = img.reshape(-1, 3).astype(int)
+
+    def present(rgb, tol=40, n=50):
+        target = (np.array(rgb) * 255).astype(int)
+        return int((np.abs(px - target).sum(axis=1) < tol).sum()) >= n
+
+    assert present(COAST_COLOUR) and present(OPEN_COLOUR)
+    # the deep-ocean end of cmocean 'deep' (dark blue-purple) is there
+    import cmocean
+
+    assert present(cmocean.cm.deep(0.95)[:3], tol=60)
+    # the map differs between two parameter sets (first vs second mesh, mesh layer shown)
+    diff = np.abs(_state["img_first"].astype(int) - _state["img_second"].astype(int))
+    assert diff.sum() > 1000
+    # PNG files at 1x / 2x and of the whole window
+    assert win.save_map_screenshot(tmp_path / "m1.png", 1)
+    assert win.save_map_screenshot(tmp_path / "m2.png", 2)
+    from qtpy import QtGui
+
+    a, b = QtGui.QImage(str(tmp_path / "m1.png")), QtGui.QImage(str(tmp_path / "m2.png"))
+    assert b.width() == 2 * a.width() and b.height() == 2 * a.height()
+    assert win.save_window_screenshot(tmp_path / "w.png")
+    w = QtGui.QImage(str(tmp_path / "w.png"))
+    assert w.width() > a.width()
+    win.show_only(["bathymetry", "mesh", "boundary"])
+
+
+def test_params_toml_and_export(win, tmp_path, monkeypatch):
+    from meshviz.core.io import read_mesh
+
+    p = tmp_path / "p.toml"
+    assert win.save_params_file(p)
+    from meshviz.ui.paramsio import load_params
+
+    assert load_params(p) == win.params
+    for suffix in (".vtu", ".msh", ".nc"):
+        assert win.export_mesh(tmp_path / f"mesh{suffix}")
+        assert read_mesh(tmp_path / f"mesh{suffix}")["n_elements"] == win.result.mesh.n_elements
+    calls = []
+    monkeypatch.setattr(QtWidgets.QMessageBox, "critical", lambda *a, **k: calls.append(a))
+    assert not win.export_mesh(tmp_path / "mesh.xyz")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[metric]\nh_min = 50000.0\nh_max = 1000.0\n")
+    assert not win.load_params_file(bad)
+    assert len(calls) == 2
+    assert win.param_panel.params == win.params.metric

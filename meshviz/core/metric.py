@@ -122,24 +122,55 @@ def _from_tensor(true_tensor: np.ndarray, scale: np.ndarray, depth: np.ndarray, 
     return MetricSample(depth, lengthscale, h_par, h_perp, direction, true_tensor / scale[..., None] ** 2)
 
 
+def _box_widths(sigma: float, n: int = 3) -> list[int]:
+    """Odd widths of ``n`` box filters whose cascade has variance σ² (Kovesi's two-width rule)."""
+    wl = int(np.floor(np.sqrt(12 * sigma**2 / n + 1)))
+    wl -= 1 - wl % 2
+    m = int(round((12 * sigma**2 - n * wl**2 - 4 * n * wl - 3 * n) / (-4 * wl - 4)))
+    return [wl if i < m else wl + 2 for i in range(n)]
+
+
+def _upsample_index(n: int, f: int, nc: int) -> tuple[np.ndarray, np.ndarray]:
+    """Lower coarse index k (n,) and weight t (n,) of each of ``n`` fine nodes, for linear
+    interpolation from ``nc`` ≥ 2 coarse cells, cell k being centred at fine k·f + (f − 1)/2."""
+    u = np.clip((np.arange(n) - (f - 1) / 2) / f, 0.0, nc - 1.0)
+    k = np.minimum(u.astype(np.int64), nc - 2)
+    return k, u - k
+
+
 def _blur(a: np.ndarray, sigma: float) -> np.ndarray:
     """Gaussian blur of a (c, ny, nx) C-contiguous array over its last two axes, σ in cells.
 
-    Small σ: a true Gaussian; large σ: three box filters, whose cost does not grow with σ
-    (a 3-box cascade matches a Gaussian's variance with w² = 4σ² + 1).
+    σ < 2: a true Gaussian. Larger σ: the array is box-averaged and decimated by f = 2^k ≤ σ/2,
+    blurred there by three box filters (a 3-box cascade matches a Gaussian's variance with
+    w² = 4σ² + 1) and interpolated back bilinearly, so the cost stays O(N) whatever σ.
     """
     from scipy.ndimage import gaussian_filter, uniform_filter1d
 
     out = np.empty_like(a)
+    if sigma < 2.0:
+        for c in range(a.shape[0]):
+            gaussian_filter(a[c], sigma, output=out[c], mode="nearest", truncate=3.0)
+        return out
+    ny, nx = a.shape[1:]
+    f = 2 ** int(np.floor(np.log2(sigma / 2.0)))
+    while f > 1 and min(ny, nx) < 2 * f:  # keep at least two coarse cells per axis
+        f //= 2
+    s = np.sqrt(max(sigma**2 - (f**2 - 1) / 12.0, 0.25)) / f  # σ left after the f-box, coarse cells
+    widths = _box_widths(s)
+    (j0, tj), (i0, ti) = _upsample_index(ny, f, -(-ny // f)), _upsample_index(nx, f, -(-nx // f))
     for c in range(a.shape[0]):
-        if sigma <= 2.0:
-            out[c] = gaussian_filter(a[c], sigma, mode="nearest", truncate=3.0)
-            continue
-        w = int(round(np.sqrt(4 * sigma**2 + 1)))
         x = a[c]
-        for _ in range(3):
+        if f > 1:
+            x = np.pad(x, ((0, (-ny) % f), (0, (-nx) % f)), mode="edge")
+            x = x.reshape(x.shape[0] // f, f, x.shape[1] // f, f).mean(axis=(1, 3))  # block means
+        for w in widths:
             x = uniform_filter1d(uniform_filter1d(x, w, axis=0, mode="nearest"), w, axis=1, mode="nearest")
-        out[c] = x
+        if f == 1:
+            out[c] = x
+            continue
+        rows = x[j0] * (1 - tj[:, None]) + x[j0 + 1] * tj[:, None]  # separable bilinear back
+        out[c] = rows[:, i0] * (1 - ti) + rows[:, i0 + 1] * ti
     return out
 
 

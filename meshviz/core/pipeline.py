@@ -8,6 +8,7 @@ then cheap (``prepared.metric(params)``), which is what the GUI's live sliders n
 from __future__ import annotations
 
 import time
+from collections import OrderedDict
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Callable, Generator
@@ -46,13 +47,19 @@ class Prepared:
     island_area_factor: float = 1.0
     channel_factor: float = 0.0
     seconds: dict = field(default_factory=dict)
+    _metrics: OrderedDict = field(default_factory=OrderedDict, repr=False)
 
     @property
     def projector(self) -> Projector:
         return self.grid.projector
 
     def metric(self, params: MetricParams) -> MetricField:
-        return MetricField(self.grid, params)
+        """The metric field for ``params`` (the last few are kept: their grids are costly)."""
+        mf = self._metrics.pop(params, None) or MetricField(self.grid, params)
+        self._metrics[params] = mf
+        while len(self._metrics) > 4:
+            self._metrics.popitem(last=False)
+        return mf
 
     def domain(self, params: MetricParams) -> Domain:
         """The sea with islands smaller than ``island_area_factor · h_min²`` dropped and

@@ -16,7 +16,7 @@ from meshviz.core.errors import MeshvizError, ParameterError
 from meshviz.core.params import PRESETS, Params
 from meshviz.core.pipeline import prepare
 
-from . import KM
+from . import KM, qtcompat  # noqa: F401 (PySide6 6.12 None-refcount workaround, first)
 from .cameras import BOOKMARKS, bookmark_box, view_box, zoom_to_box
 from .histogram import HistogramPanel
 from .layers import GRID_LAYERS, LAYER_NAMES, MESH_LAYERS, Scene, create_layers
@@ -109,6 +109,11 @@ class MainWindow(QtWidgets.QMainWindow):
         self.layer_panel.cmap_changed.connect(self.set_layer_cmap)
         self.hist_panel = HistogramPanel()
         self.info_panel = InfoPanel()
+        # fixed dock widths: the map view keeps its size when the panels' texts change
+        for w in (self.hist_panel, self.info_panel):
+            w.setFixedWidth(320)
+        for w in (self.param_panel, self.layer_panel):
+            w.setFixedWidth(340)
         self.docks = {}
         for title, w, area in (("Parameters", self.param_panel, QtCore.Qt.LeftDockWidgetArea),
                                ("Layers", self.layer_panel, QtCore.Qt.LeftDockWidgetArea),

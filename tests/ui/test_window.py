@@ -22,6 +22,11 @@ KNOB_LAYER = {"D_star": "hpar", "h_star": "hpar", "s": "hperp", "h_min": "hpar",
 _state = {}
 
 
+def _diff(a, b):
+    h, w = min(a.shape[0], b.shape[0]), min(a.shape[1], b.shape[1])
+    return np.abs(a[:h, :w].astype(int) - b[:h, :w].astype(int))
+
+
 def test_window_opens_and_first_mesh(win, qtbot):
     assert set(win.layers) == set(LAYER_NAMES)
     d = win.layers["bathymetry"].scalars()
@@ -70,7 +75,8 @@ def test_mesh_and_histogram_follow_sliders(win, qtbot):
     assert win.hist_panel.beta.previous is not None
     assert not np.allclose(win.hist_panel.beta.current, _state["first_hist"])
     img = win.map_image()
-    assert np.abs(img.astype(int) - _state["img_first"].astype(int)).sum() > 0
+    assert img.shape == _state["img_first"].shape  # the map view keeps its size
+    assert _diff(img, _state["img_first"]).sum() > 0
     print("metric update seconds per slider:", [f"{s:.3f}" for s in _state["metric_seconds"]])
 
 
@@ -228,7 +234,7 @@ def test_screenshots_pixels(win, tmp_path):
 
     assert present(cmocean.cm.deep(0.95)[:3], tol=60)
     # the map differs between two parameter sets (first vs second mesh, mesh layer shown)
-    diff = np.abs(_state["img_first"].astype(int) - _state["img_second"].astype(int))
+    diff = _diff(_state["img_first"], _state["img_second"])
     assert diff.sum() > 1000
     # PNG files at 1x / 2x and of the whole window
     assert win.save_map_screenshot(tmp_path / "m1.png", 1)

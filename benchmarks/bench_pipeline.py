@@ -26,6 +26,7 @@ from meshviz.core.io import write_mesh
 from meshviz.core.mesher import mmg_pass
 from meshviz.core.params import PRESETS
 from meshviz.core.pipeline import iter_run, prepare
+from meshviz.core.progress import drain
 
 
 def one_run(preset: str, out: Path) -> dict:
@@ -36,13 +37,7 @@ def one_run(preset: str, out: Path) -> dict:
     t["load"] = time.perf_counter() - t0
     prepared = prepare(bathy, params)
     t["prepare"] = time.perf_counter() - t0 - t["load"]
-    gen = iter_run(prepared, params)
-    while True:
-        try:
-            next(gen)
-        except StopIteration as stop:
-            result = stop.value
-            break
+    result = drain(iter_run(prepared, params))
     t1 = time.perf_counter()
     m = result.mesh
     tensor = result.metric.tensor_at(m.points)

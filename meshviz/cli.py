@@ -491,14 +491,9 @@ def cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
 
 def _run(prepared, params, progress: ProgressLine):
     from meshviz.core.pipeline import iter_run
+    from meshviz.core.progress import drain
 
-    gen = iter_run(prepared, params)
-    while True:
-        try:
-            p = next(gen)
-        except StopIteration as stop:
-            return stop.value
-        progress.progress(p)
+    return drain(iter_run(prepared, params), progress.progress)
 
 
 def _move_all(tmpdir: Path, out: Path) -> None:

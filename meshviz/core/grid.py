@@ -137,6 +137,10 @@ class ProjectedGrid:
         y = by.min() + spacing * np.arange(ny)
         X, Y = np.meshgrid(x, y)
         lon, lat = projector.inverse(X, Y)
+        # pyproj answers in [-180, 180); bring longitudes next to the grid's (which may run
+        # continuously across the antimeridian, e.g. 170..190).
+        c = 0.5 * (w + e)
+        lon = c + ((lon - c + 180.0) % 360.0 - 180.0)
         # Outside the bbox, clamp to its edge: constant extension keeps gradients at the open
         # boundary one-sided instead of polluted by missing values.
         lon = np.clip(lon, w, e)

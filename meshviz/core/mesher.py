@@ -23,36 +23,10 @@ from .errors import BudgetError, Cancelled, MeshingError
 from .mesh import Mesh
 from .metric import MetricField
 from .params import MesherParams
+from .progress import Progress, drain
 
 #: Density of the seeding pass relative to the predicted final density (see iter_mesh).
 SEED_FRACTION = 1.0 / 16.0
-
-
-@dataclass(frozen=True)
-class Progress:
-    """One step of a long computation.
-
-    Attributes
-    ----------
-    stage : str
-        "boundary", "triangulate", "remesh" or "done".
-    step, total : int
-        Pass number (1-based) and the pass limit.
-    vertices, elements : int
-        Current mesh size.
-    seconds : float
-        Wall time since the start.
-    message : str
-        One human line.
-    """
-
-    stage: str
-    step: int
-    total: int
-    vertices: int
-    elements: int
-    seconds: float
-    message: str = ""
 
 
 @dataclass(frozen=True, eq=False)
@@ -193,11 +167,4 @@ def iter_mesh(
 
 def mesh_domain(domain, metric, params=None, cancel=None, on_progress=None) -> MeshResult:
     """Run :func:`iter_mesh` to the end, calling ``on_progress(Progress)`` at each step."""
-    gen = iter_mesh(domain, metric, params, cancel)
-    while True:
-        try:
-            prog = next(gen)
-        except StopIteration as stop:
-            return stop.value
-        if on_progress is not None:
-            on_progress(prog)
+    return drain(iter_mesh(domain, metric, params, cancel), on_progress)

@@ -19,9 +19,10 @@ from .bathymetry import Bathymetry
 from .domain import Domain, extract_domain
 from .errors import BudgetError
 from .grid import ProjectedGrid
-from .mesher import MeshResult, Progress, iter_mesh
+from .mesher import MeshResult, iter_mesh
 from .metric import MetricField
 from .params import MetricParams, Params
+from .progress import Progress, drain
 from .projection import Projector, resolve_crs
 from .quality import QualityReport, assess
 
@@ -142,11 +143,4 @@ def iter_run(
 
 def run(bathy: Bathymetry, params: Params, on_progress=None, cancel=None) -> RunResult:
     """Everything, to the end; ``on_progress(Progress)`` is called at each step."""
-    gen = iter_run(prepare(bathy, params), params, cancel)
-    while True:
-        try:
-            p = next(gen)
-        except StopIteration as stop:
-            return stop.value
-        if on_progress is not None:
-            on_progress(p)
+    return drain(iter_run(prepare(bathy, params), params, cancel), on_progress)

@@ -216,6 +216,7 @@ class GridLayer(Layer):
         bar.SetWidth(0.06)
         bar.SetHeight(0.40)
         bar.UnconstrainedFontSizeOn()
+        bar.SetVerticalTitleSeparation(10)
         for tp, size in ((bar.GetTitleTextProperty(), 13), (bar.GetLabelTextProperty(), 11)):
             tp.SetColor(0, 0, 0)
             tp.SetFontSize(size)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, fields, replace
 
 from qtpy import QtCore, QtWidgets
@@ -116,6 +117,8 @@ class ParameterPanel(QtWidgets.QWidget):
         self.message = QtWidgets.QLabel("")
         self.message.setObjectName("paramMessage")
         self.message.setWordWrap(True)
+        self.message.setMinimumHeight(48)
+        self.message.setAlignment(QtCore.Qt.AlignTop | QtCore.Qt.AlignLeft)
         outer.addWidget(self.message)
         outer.addStretch(1)
         self.set_params(params, emit=False)
@@ -186,7 +189,7 @@ class ParameterPanel(QtWidgets.QWidget):
         self.message.setText(text)
         self.message.setStyleSheet("color: #c00000; font-weight: bold;" if error else "")
         for k in KNOBS:
-            bad = error and (k.field in text or k.label in text)
+            bad = error and re.search(rf"(?<![\w*]){re.escape(k.field)}(?![\w*])", text) is not None
             self.spins[k.field].setStyleSheet("background: #ffd0d0;" if bad else "")
 
 
@@ -242,3 +245,4 @@ class InfoPanel(QtWidgets.QLabel):
         self.setAlignment(QtCore.Qt.AlignTop | QtCore.Qt.AlignLeft)
         self.setTextInteractionFlags(QtCore.Qt.TextSelectableByMouse)
         self.setMargin(6)
+        self.setMinimumHeight(170)

@@ -8,9 +8,10 @@ import shapely
 
 from meshviz.core.errors import BudgetError, Cancelled
 from meshviz.core.mesh import COAST, OPEN
-from meshviz.core.mesher import iter_mesh, mesh_domain
+from meshviz.core.mesher import mesh_domain
 from meshviz.core.params import COARSE, MesherParams, Params
 from meshviz.core.pipeline import iter_run, prepare
+from meshviz.core.progress import drain
 
 PARAMS = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=4000.0, h_star=4000.0, h_max=20000.0))
 
@@ -22,13 +23,8 @@ def prepared(synthetic_bathymetry):
 
 @pytest.fixture(scope="module")
 def result(prepared):
-    gen = iter_run(prepared, PARAMS)
     progress = []
-    while True:
-        try:
-            progress.append(next(gen))
-        except StopIteration as stop:
-            return stop.value, progress
+    return drain(iter_run(prepared, PARAMS), progress.append), progress
 
 
 def test_mesh_is_valid_and_conforming(result):

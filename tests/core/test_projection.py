@@ -24,3 +24,22 @@ def test_crs_choice_errors():
     with pytest.raises(ParameterError, match="unknown CRS"):
         resolve_crs("EPSG:999999", (0, 1, 0, 1))
     assert resolve_crs("EPSG:3035", (0, 1, 50, 51)).to_epsg() == 3035
+
+
+def test_projected_grid_across_the_antimeridian():
+    from meshviz.core.bathymetry import Bathymetry
+    from meshviz.core.grid import ProjectedGrid
+
+    lon = np.linspace(178.0, 182.0, 49)  # continuous across 180°
+    lat = np.linspace(-18.0, -15.0, 37)
+    LON, LAT = np.meshgrid(lon, lat)
+    elev = -1000.0 - 100.0 * (LON - 178.0)  # deepens eastwards by 100 m per degree
+    b = Bathymetry(lon, lat, elev, "synthetic", "z")
+    crs = resolve_crs(None, b.bbox)
+    assert crs.to_epsg() == 32701  # zone 1 south (centre 180°)
+    g = ProjectedGrid.from_bathymetry(b, Projector(crs))
+    inner = g.depth[5:-5, 5:-5]
+    assert inner.min() > 1000.0 and inner.max() < 1400.0
+    # the gradient points east with ~100 m per degree of longitude at ~16.5°S
+    gx = np.median(g.grad[10:-10, 10:-10, 0])
+    assert gx == pytest.approx(100.0 / (111_320 * np.cos(np.radians(16.5))), rel=0.1)

@@ -6,6 +6,7 @@ import pytest
 from meshviz.core.mesh import OPEN
 from meshviz.core.params import COARSE, FINE, TABLE1
 from meshviz.core.pipeline import iter_run, prepare
+from meshviz.core.progress import drain
 
 
 @pytest.fixture(scope="module")
@@ -15,12 +16,7 @@ def prepared(asset):
 
 @pytest.fixture(scope="module")
 def coarse(prepared):
-    gen = iter_run(prepared, COARSE)
-    while True:
-        try:
-            next(gen)
-        except StopIteration as stop:
-            return stop.value
+    return drain(iter_run(prepared, COARSE))
 
 
 def test_sea_area_islands_and_open_boundary(prepared):

@@ -18,6 +18,7 @@ import json
 import math
 import os
 import shutil
+import subprocess
 import sys
 import tempfile
 import time
@@ -629,9 +630,17 @@ def _has_display() -> bool:
 
 def cmd_gui(args: argparse.Namespace, argv: Sequence[str]) -> int:
     if not os.environ.get("QT_QPA_PLATFORM") and not _has_display():
-        # Qt would abort the whole process (core dump) when no display is reachable.
+        # Qt would abort the whole process (core dump) when no display is reachable. A headless
+        # --screenshot runs itself under a private virtual X server instead (Xvfb: the VTK view
+        # needs a real GL context, which QT_QPA_PLATFORM=offscreen does not give).
+        xvfb = shutil.which("xvfb-run")
+        if args.screenshot and xvfb and not os.environ.get("MESHVIZ_UNDER_XVFB"):
+            env = dict(os.environ, MESHVIZ_UNDER_XVFB="1")
+            cmd = [xvfb, "-a", "-s", "-screen 0 1920x1200x24", sys.executable, "-m", "meshviz", *argv]
+            return subprocess.run(cmd, env=env).returncode
         raise MeshvizError("no display available for the GUI (DISPLAY / WAYLAND_DISPLAY unset); "
-                           "run it under xvfb-run for --screenshot, or set QT_QPA_PLATFORM")
+                           + ("install xvfb for headless --screenshot" if args.screenshot
+                              else "run it on a desktop, or under xvfb-run with --screenshot"))
     try:
         from meshviz.ui.app import launch
     except ImportError as exc:

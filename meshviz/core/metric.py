@@ -88,37 +88,60 @@ def evaluate(depth: np.ndarray, grad: np.ndarray, scale: np.ndarray, p: MetricPa
     )
 
 
-def _eig(t: np.ndarray):
-    """Eigen-decomposition of symmetric 2×2 [m11, m12, m22] (..., 3): λ1 ≥ λ2, angle of λ1's axis."""
+def _split(t: np.ndarray):
+    """Symmetric 2×2 [a, b, c] (..., 3) as m·I + B with B traceless: m, r (B's eigenvalues ±r)."""
     a, b, c = t[..., 0], t[..., 1], t[..., 2]
-    mid = 0.5 * (a + c)
-    rad = np.hypot(0.5 * (a - c), b)
-    return mid + rad, mid - rad, 0.5 * np.arctan2(2.0 * b, a - c)
+    return 0.5 * (a + c), np.hypot(0.5 * (a - c), b)
 
 
-def _compose(l1: np.ndarray, l2: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    c, s = np.cos(theta), np.sin(theta)
-    return np.stack([l1 * c * c + l2 * s * s, (l1 - l2) * c * s, l1 * s * s + l2 * c * c], axis=-1)
+def _apply(t: np.ndarray, f_mid: np.ndarray, f_b: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """f(T) = f_mid·I + f_b·(T − m·I), componentwise, for the closed forms below."""
+    out = np.empty_like(t)
+    out[..., 0] = f_mid + f_b * (t[..., 0] - m)
+    out[..., 1] = f_b * t[..., 1]
+    out[..., 2] = f_mid + f_b * (t[..., 2] - m)
+    return out
 
 
 def spd_log(t: np.ndarray) -> np.ndarray:
-    """Matrix logarithm of SPD tensors [m11, m12, m22] (..., 3)."""
-    l1, l2, th = _eig(t)
-    return _compose(np.log(l1), np.log(np.maximum(l2, 1e-300)), th)
+    """Matrix logarithm of SPD tensors [m11, m12, m22] (..., 3), in closed form (no trig).
+
+    With eigenvalues λ = m ± r: log T = ½ log(λ1 λ2) I + (log λ1 − log λ2) / (2r) · (T − m I).
+    """
+    m, r = _split(t)
+    l1, l2 = np.log(m + r), np.log(np.maximum(m - r, 1e-300))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        k = np.where(r > 1e-12 * m, (l1 - l2) / (2.0 * r), 1.0 / m)
+    return _apply(t, 0.5 * (l1 + l2), k, m)
 
 
 def spd_exp(t: np.ndarray) -> np.ndarray:
-    """Matrix exponential of symmetric tensors [m11, m12, m22] (..., 3)."""
-    l1, l2, th = _eig(t)
-    return _compose(np.exp(l1), np.exp(l2), th)
+    """Matrix exponential of symmetric tensors [m11, m12, m22] (..., 3), in closed form.
+
+    exp T = e^m (cosh r · I + sinh r / r · (T − m I)).
+    """
+    m, r = _split(t)
+    em = np.exp(m)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        k = np.where(r > 1e-12, np.sinh(r) / r, 1.0)
+    return _apply(t, em * np.cosh(r), em * k, m)
 
 
 def _from_tensor(true_tensor: np.ndarray, scale: np.ndarray, depth: np.ndarray, lengthscale: np.ndarray) -> MetricSample:
     """A MetricSample from a tensor in true metres (sizes and direction from its eigenvectors)."""
-    l1, l2, th = _eig(true_tensor)  # l1 = 1/h_perp², along ∇D
+    m, r = _split(true_tensor)
+    l1, l2 = m + r, np.maximum(m - r, 1e-300)  # l1 = 1/h_perp² (across), l2 = 1/h_par² (along)
     h_perp = 1.0 / np.sqrt(l1)
-    h_par = 1.0 / np.sqrt(np.maximum(l2, 1e-300))
-    direction = np.stack([-np.sin(th), np.cos(th)], axis=-1)
+    h_par = 1.0 / np.sqrt(l2)
+    # eigenvector of l2: (b, l2 − a) or (l2 − c, b), whichever is longer; (1, 0) if isotropic
+    a, b, c = true_tensor[..., 0], true_tensor[..., 1], true_tensor[..., 2]
+    v1 = np.stack([b, l2 - a], axis=-1)
+    v2 = np.stack([l2 - c, b], axis=-1)
+    n1, n2 = np.hypot(v1[..., 0], v1[..., 1]), np.hypot(v2[..., 0], v2[..., 1])
+    v = np.where((n1 >= n2)[..., None], v1, v2)
+    n = np.maximum(n1, n2)
+    iso = n <= 1e-12 * m
+    direction = np.where(iso[..., None], np.array([1.0, 0.0]), v / np.where(iso, 1.0, n)[..., None])
     return MetricSample(depth, lengthscale, h_par, h_perp, direction, true_tensor / scale[..., None] ** 2)
 
 
@@ -205,17 +228,19 @@ class MetricField:
         deviation ``smoothing · h_par`` (sea nodes only), interpolating between a few scales.
         """
         g = self.grid
-        raw = evaluate(g.depth, g.grad, np.ones_like(g.scale), self.params)
-        logt = spd_log(raw.tensor)
+        raw = self._raw_on_grid
+        logt = spd_log(raw.tensor * g.scale[..., None] ** 2)  # back to true metres
         w = (g.depth > 0).astype(float)
         target = self.params.smoothing * raw.h_par / g.dx  # sigma in cells, per node
         sigmas = [0.0]
         while sigmas[-1] < target.max():
             sigmas.append(max(0.5, 2 * sigmas[-1]))
-        lt = np.ascontiguousarray(np.moveaxis(logt, -1, 0))  # (3, ny, nx)
+        # float32 halves the memory traffic of the filters; log M is ~ −20 ± 5, so 7 digits are ample
+        lt = np.ascontiguousarray(np.moveaxis(logt, -1, 0), dtype=np.float32)  # (3, ny, nx)
+        w = w.astype(np.float32)
         stack = np.concatenate([lt * w, w[None]])  # (4, ny, nx)
         # Per node, blend the two pyramid levels whose σ brackets the node's target σ.
-        pos = np.interp(target, sigmas, np.arange(len(sigmas)))
+        pos = np.interp(target, sigmas, np.arange(len(sigmas))).astype(np.float32)
         out = np.zeros_like(lt)
         for k, sg in enumerate(sigmas):
             wt = np.clip(1.0 - np.abs(pos - k), 0.0, 1.0)
@@ -228,17 +253,22 @@ class MetricField:
                 # normalised convolution over sea nodes; the unsmoothed value where no sea is near
                 level = np.where(sm[3] > 1e-6, sm[:3] / np.maximum(sm[3], 1e-6), lt)
             out += wt * level
-        return np.ascontiguousarray(np.moveaxis(out, 0, -1))
+        return np.ascontiguousarray(np.moveaxis(out, 0, -1), dtype=np.float64)
 
     def tensor_at(self, xy: np.ndarray) -> np.ndarray:
         """(n, 3) C-contiguous [m11, m12, m22], m⁻² — the layout mmgpy reads correctly."""
         return np.ascontiguousarray(self.at(xy).tensor, dtype=np.float64)
 
     @cached_property
+    def _raw_on_grid(self) -> MetricSample:
+        g = self.grid
+        return evaluate(g.depth, g.grad, g.scale, self.params)
+
+    @cached_property
     def on_grid(self) -> MetricSample:
         """The metric at every node of ``grid``, arrays of shape (ny, nx[, c])."""
         g = self.grid
-        raw = evaluate(g.depth, g.grad, g.scale, self.params)
+        raw = self._raw_on_grid
         if not self.params.smoothing:
             return raw
         return _from_tensor(spd_exp(self._smoothed_log), g.scale, g.depth, raw.lengthscale)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import sys
 import time
 from dataclasses import replace
@@ -500,7 +499,6 @@ class MainWindow(QtWidgets.QMainWindow):
                             QtGui.QImage.Format_RGB888)
         painter = QtGui.QPainter(pix)
         geo = self.plotter.geometry()
-        dpr = pix.devicePixelRatio()
         painter.drawImage(QtCore.QRectF(geo.x(), geo.y(), geo.width(), geo.height()), qimg)
         painter.end()
         ok = pix.save(str(path), "PNG")

@@ -4,10 +4,14 @@ For a vertex v with metric M (projected coordinates, m⁻²) the drawn ellipse i
 
     E(v) = {x : (x − v)ᵀ M (x − v) = 1/4},
 
-i.e. the points at metric ("dual") distance ½ from v. Overlap criterion: two vertices joined by
-a mesh edge of metric length b (eq. 9) have ellipses that each reach ½ along the edge, so the
-two half-lengths overlap exactly when ``b < 1`` (½ + ½ > b). Both end vertices of such an edge
-are flagged. In a unit mesh (all b = 1) neighbouring ellipses just touch.
+i.e. the points at metric ("dual") distance ½ from v. Two vertices joined by a mesh edge of
+metric length b (eq. 9) have ellipses that each reach ½ along the edge, so they overlap as soon
+as b < 1 (½ + ½ > b) and just touch in a perfect unit mesh. Every real mesh has about half its
+edges a little below 1, so flagging all of them would colour half the map. The highlight rule
+is therefore b < :data:`OVERLAP_LENGTH` = 1/√2, the lower end of the accepted edge-length band:
+the ellipses then overlap by more than 29 % of their reach, which singles out the elements that
+break the metric (the paper's narrow passage between Anton Dohrn and the Hebridean shelf).
+Both end vertices of such an edge are flagged.
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 N_POINTS = 24  #: outline points per ellipse
+OVERLAP_LENGTH = 2.0**-0.5  #: edges shorter than this in the metric flag their end ellipses
 
 
 def ellipse_outlines(centres: np.ndarray, tensor: np.ndarray, n: int = N_POINTS,
@@ -38,9 +43,9 @@ def ellipse_outlines(centres: np.ndarray, tensor: np.ndarray, n: int = N_POINTS,
 
 
 def overlapping_vertices(n_vertices: int, edges: np.ndarray, lengths: np.ndarray) -> np.ndarray:
-    """(n,) bool: vertices with at least one mesh edge of metric length < 1 (see module doc)."""
+    """(n,) bool: vertices with a mesh edge of metric length < OVERLAP_LENGTH (module doc)."""
     flag = np.zeros(n_vertices, bool)
-    short = np.asarray(lengths) < 1.0
+    short = np.asarray(lengths) < OVERLAP_LENGTH
     e = np.asarray(edges)[short]
     flag[e[:, 0]] = True
     flag[e[:, 1]] = True

@@ -248,23 +248,25 @@ class GridLayer(Layer):
 
 
 class BathymetryLayer(GridLayer):
+    """Depth D on a log scale (5 m to the deepest): a shelf sea's structure lies in its first
+    200 m, which a linear 0–5700 m scale paints in one colour. Land stays grey (outside the
+    sea mask)."""
+
     name = "bathymetry"
     label = "depth D (m)"
     bar_fmt = "%.0f"
     default_cmap = "deep"
     default_visible = True
     land_colour = LAND_GREY
-
-    def update(self, scene):
-        # land stays grey: land cells are outside the sea mask
-        super().update(scene)
+    log_scale = True
+    MIN_DEPTH = 5.0
 
     def values(self, scene):
-        return scene.prepared.grid.depth
+        return np.maximum(scene.prepared.grid.depth, self.MIN_DEPTH)
 
     def clim(self, v, scene):
         f = v[np.isfinite(v)]
-        return (0.0, float(f.max()) if f.size else 1.0)
+        return (self.MIN_DEPTH, float(max(f.max(), 2 * self.MIN_DEPTH)) if f.size else 10.0)
 
 
 class LengthscaleLayer(GridLayer):

@@ -20,6 +20,7 @@ from qtpy import QtCore
 
 from meshviz.core.errors import Cancelled, MeshvizError
 from meshviz.core.pipeline import iter_run
+from meshviz.core.progress import drain
 
 POLL_MS = 40
 
@@ -41,17 +42,14 @@ class MeshJob:
 
     def run(self):
         gen, put = self.generation, self.out.put
+
+        def forward(prog):
+            if self.cancel_event.is_set():
+                raise Cancelled("meshing cancelled")
+            put((gen, "progress", prog))
+
         try:
-            it = iter_run(self.prepared, self.params, cancel=self.cancel_event.is_set)
-            while True:
-                try:
-                    prog = next(it)
-                except StopIteration as stop:
-                    result = stop.value
-                    break
-                if self.cancel_event.is_set():
-                    raise Cancelled("meshing cancelled")
-                put((gen, "progress", prog))
+            result = drain(iter_run(self.prepared, self.params, cancel=self.cancel_event.is_set), forward)
             if self.cancel_event.is_set():
                 raise Cancelled("meshing cancelled")
             put((gen, "finished", result))

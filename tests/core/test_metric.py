@@ -103,3 +103,26 @@ def test_presets_are_table1():
     c, f = COARSE.metric, FINE.metric
     assert (c.D_star, c.h_star, c.s, c.h_min, c.h_max) == (25.0, 6000.0, 0.3, 6000.0, 38000.0)
     assert (f.D_star, f.h_star, f.s, f.h_min, f.h_max) == (10.0, 500.0, 0.05, 500.0, 5000.0)
+
+
+def test_closed_form_log_exp_match_eigendecomposition():
+    rng = np.random.default_rng(1)
+    A = rng.normal(size=(200, 2, 2))
+    S = A @ A.transpose(0, 2, 1) + 0.01 * np.eye(2)
+    S[0] = np.diag([3.0, 3.0])  # isotropic: the closed forms' r = 0 branch
+    lam, vec = np.linalg.eigh(S)
+    L = np.einsum("kij,kj,klj->kil", vec, np.log(lam), vec)
+    t = np.stack([S[:, 0, 0], S[:, 0, 1], S[:, 1, 1]], axis=-1)
+    assert np.allclose(spd_log(t), np.stack([L[:, 0, 0], L[:, 0, 1], L[:, 1, 1]], -1), atol=1e-10)
+
+
+def test_sizes_and_direction_recovered_from_a_tensor():
+    from meshviz.core.metric import _from_tensor
+
+    depth = np.array([500.0, 100.0])
+    grad = np.array([[0.03, 0.04], [0.0, 0.0]])
+    m = evaluate(depth, grad, np.ones(2), P)
+    back = _from_tensor(m.tensor, np.ones(2), depth, m.lengthscale)
+    assert np.allclose(back.h_par, m.h_par) and np.allclose(back.h_perp, m.h_perp)
+    assert abs(abs(back.direction[0] @ m.direction[0]) - 1) < 1e-12  # same axis (sign free)
+    assert np.allclose(back.direction[1], [1.0, 0.0])  # isotropic

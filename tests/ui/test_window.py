@@ -268,3 +268,21 @@ def test_params_toml_and_export(win, tmp_path, monkeypatch):
     assert not win.load_params_file(bad)
     assert len(calls) == 2
     assert win.param_panel.params == win.params.metric
+
+
+def test_worker_error_dialog(win, qtbot, monkeypatch):
+    from dataclasses import replace
+
+    calls = []
+    monkeypatch.setattr(QtWidgets.QMessageBox, "critical", lambda *a, **k: calls.append(a))
+    good = win.params
+    old = win.result
+    win.params = replace(good, mesher=replace(good.mesher, max_elements=1000))
+    try:
+        win.start_mesh()
+        qtbot.waitUntil(lambda: len(calls) == 1, timeout=30_000)
+    finally:
+        win.params = good
+    assert "BudgetError" in calls[0][2]
+    assert "Meshing failed" in win.status_label.text()
+    assert not win.runner.busy and win.result is old

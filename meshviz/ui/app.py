@@ -26,6 +26,9 @@ from .worker import MeshRunner
 
 DEFAULT_LAYERS = ("bathymetry", "mesh", "boundary")
 DEBOUNCE_MS = 300
+#: Above this predicted size a parameter change does not start meshing by itself: the fine
+#: preset (≈ 4.4 M elements from ETOPO-5) takes minutes and 2 GB; the user presses Remesh.
+AUTO_MESH_LIMIT = 400_000
 
 
 def parse_layers(layers) -> tuple[str, ...]:
@@ -252,11 +255,16 @@ class MainWindow(QtWidgets.QMainWindow):
         self.plotter.render()
         self.last_metric_seconds = time.perf_counter() - t0
         pred = int(round(self.metric_field.density(self.prepared.sea_mask)))
+        big = pred > AUTO_MESH_LIMIT
         self.status(f"metric updated in {1e3 * self.last_metric_seconds:.0f} ms; "
-                    f"predicted ≈ {pred:,} elements")
+                    f"predicted ≈ {pred:,} elements"
+                    + ("; too large to remesh automatically — press Remesh" if big else ""))
         self.metric_shown.emit(self.last_metric_seconds)
         if self.param_panel.auto.isChecked():
-            self.schedule_mesh()
+            if big:
+                self.cancel_mesh()
+            else:
+                self.schedule_mesh()
 
     def apply_preset(self, name: str) -> None:
         self.set_params(PRESETS[name])

@@ -271,7 +271,7 @@ class BathymetryLayer(GridLayer):
 
 class LengthscaleLayer(GridLayer):
     name = "lengthscale"
-    label = "||grad D / D||^-1 (km, log)"
+    label = "D/|grad D| (km)"
     default_cmap = "thermal"
     log_scale = True
 

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from qtpy import QtCore, QtWidgets
 
-from meshviz.core.params import COARSE
+from meshviz.core.params import COARSE, FINE
+from meshviz.ui.app import DEBOUNCE_MS
 from meshviz.ui.layers import LAYER_NAMES
 from meshviz.ui.panels import KNOBS
 
@@ -93,6 +94,23 @@ def test_invalid_parameters_not_applied(win, qtbot):
     win.param_panel.spins["h_min"].setValue(good.h_min * 1e-3)
     assert win.param_panel.message.text() == ""
     win.cancel_mesh()
+
+
+def test_fine_preset_is_not_meshed_automatically(win, qtbot):
+    from meshviz.ui.app import AUTO_MESH_LIMIT
+
+    win.param_panel.auto.setChecked(True)
+    try:
+        win.apply_preset("fine")
+        assert win.metric_field.params == FINE.metric
+        assert "Remesh" in win.status_label.text()
+        qtbot.wait(2 * DEBOUNCE_MS)
+        assert not win.runner.busy and not win.debounce.isActive()
+        assert win.metric_field.density(win.prepared.sea_mask) > AUTO_MESH_LIMIT
+    finally:
+        win.param_panel.auto.setChecked(False)
+        win.apply_preset("coarse")
+        win.cancel_mesh()
 
 
 def test_cancel_mid_run_and_stale_result(win, qtbot):

@@ -1,6 +1,6 @@
 """Not a test: timings of the GUI (run under xvfb-run with the venv python).
 
-    xvfb-run -a -s "-screen 0 1280x1024x24" .venv/bin/python tests/ui/bench_render.py [--big]
+    xvfb-run -a -s "-screen 0 1280x1024x24" .venv/bin/python benchmarks/bench_gui.py [--big]
 
 Prints the metric-layer update time after a parameter change, the frame time of panning the
 map with the coarse mesh shown, and with ``--big`` the same for a ~1.7 M triangle synthetic mesh.
@@ -12,7 +12,7 @@ from dataclasses import replace
 from pathlib import Path
 from types import SimpleNamespace
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2]))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
 

@@ -61,7 +61,8 @@ def segment_lengths(a: np.ndarray, b: np.ndarray, metric: MetricField) -> np.nda
     """Metric length ∫ √(dx·g·dx) of straight segments a → b, (s, 2) each → (s,), eq. (9).
 
     3-point Gauss–Legendre quadrature in the segment parameter, the metric evaluated from the
-    bathymetry at the quadrature points (exact when √(eᵀ g e) varies quadratically).
+    bathymetry at the quadrature points (exact when √(eᵀ g e) is a polynomial of degree ≤ 5
+    along the edge).
     """
     e = b - a
     q = a[:, None, :] + _GL_T[None, :, None] * e[:, None, :]

@@ -256,8 +256,20 @@ class MetricField:
         return np.ascontiguousarray(np.moveaxis(out, 0, -1), dtype=np.float64)
 
     def tensor_at(self, xy: np.ndarray) -> np.ndarray:
-        """(n, 3) C-contiguous [m11, m12, m22], m⁻² — the layout mmgpy reads correctly."""
-        return np.ascontiguousarray(self.at(xy).tensor, dtype=np.float64)
+        """(n, 3) C-contiguous [m11, m12, m22], m⁻² — the layout mmgpy reads correctly.
+
+        The same values as ``at(xy).tensor``, without the sizes and directions (the mesher
+        and the gauges call this on millions of points).
+        """
+        if not self.params.smoothing:
+            return np.ascontiguousarray(self.at(xy).tensor, dtype=np.float64)
+        v = self.grid.sample_field(self._log_and_scale, xy)
+        return np.ascontiguousarray(spd_exp(v[:, :3]) / v[:, 3:] ** 2, dtype=np.float64)
+
+    @cached_property
+    def _log_and_scale(self) -> np.ndarray:
+        """(ny, nx, 4): smoothed log tensor (true metres) and k, gathered in one pass."""
+        return np.ascontiguousarray(np.concatenate([self._smoothed_log, self.grid.scale[..., None]], -1))
 
     @cached_property
     def _raw_on_grid(self) -> MetricSample:

@@ -1,7 +1,7 @@
 """Mesh quality gauges of section 3: shape gauge β_e (eq. 8) and edge gauge γ_f (eq. 10).
 
 Edge lengths in the metric, eq. (9), are integrated along each straight edge by 3-point
-Gauss–Legendre quadrature (exact for quadratic variation of √(eᵀ g e) along the edge) with the
+Gauss–Legendre quadrature (exact when √(eᵀ g e) is a polynomial of degree ≤ 5 along the edge), the
 metric evaluated from the bathymetry at the quadrature points — not one midpoint sample and not
 interpolated from the vertices.
 """
@@ -18,12 +18,7 @@ from .metric import MetricField
 
 SQRT2 = float(np.sqrt(2.0))
 
-#: Gauge table: one source for CLI reports and GUI histograms (name, symbol, range, ideal, eq.).
-GAUGES = {
-    "beta": {"symbol": "β", "long_name": "shape gauge", "range": (0.0, 1.0), "ideal": 1.0, "equation": 8},
-    "gamma": {"symbol": "γ", "long_name": "edge gauge", "range": (-np.inf, 1.0), "ideal": 1.0, "equation": 10},
-}
-
+#: Histogram bins on [0, 1] (values outside are clipped into the end bins).
 HIST_BINS = np.linspace(0.0, 1.0, 51)
 
 

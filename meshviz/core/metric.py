@@ -253,7 +253,27 @@ class MetricField:
                 # normalised convolution over sea nodes; the unsmoothed value where no sea is near
                 level = np.where(sm[3] > 1e-6, sm[:3] / np.maximum(sm[3], 1e-6), lt)
             out += wt * level
-        return np.ascontiguousarray(np.moveaxis(out, 0, -1), dtype=np.float64)
+        return np.ascontiguousarray(np.moveaxis(self._bounded(out), 0, -1), dtype=np.float64)
+
+    def _bounded(self, log_t: np.ndarray) -> np.ndarray:
+        """Re-impose eq. (6)'s h_min ≤ h_par ≤ h_max and the anisotropy cap on log tensors.
+
+        Averaging tensors of different orientations shortens their long axis (a mean of crossed
+        ellipses is rounder and smaller), so a smoothed h_par could fall below h_min. With
+        log T = μ I + C, C traceless with eigenvalues ±ρ: log(1/h_par²) = μ − ρ is clamped to
+        [−2 ln h_max, −2 ln h_min], ρ = ln r to [0, ln max_anisotropy]. ``log_t`` is
+        (3, ny, nx) [l11, l12, l22] of true-metre tensors.
+        """
+        p = self.params
+        l11, l12, l22 = log_t
+        mu = 0.5 * (l11 + l22)
+        rho = np.hypot(0.5 * (l11 - l22), l12)
+        lam_par = np.clip(mu - rho, -2.0 * np.log(p.h_max), -2.0 * np.log(p.h_min))
+        rho_b = np.minimum(rho, np.log(p.max_anisotropy))
+        mu_b = lam_par + rho_b
+        with np.errstate(invalid="ignore", divide="ignore"):
+            f = np.where(rho > 0, rho_b / rho, 0.0)
+        return np.stack([mu_b + f * (l11 - mu), f * l12, mu_b + f * (l22 - mu)])
 
     def tensor_at(self, xy: np.ndarray) -> np.ndarray:
         """(n, 3) C-contiguous [m11, m12, m22], m⁻² — the layout mmgpy reads correctly.

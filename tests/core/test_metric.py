@@ -126,3 +126,28 @@ def test_sizes_and_direction_recovered_from_a_tensor():
     assert np.allclose(back.h_par, m.h_par) and np.allclose(back.h_perp, m.h_perp)
     assert abs(abs(back.direction[0] @ m.direction[0]) - 1) < 1e-12  # same axis (sign free)
     assert np.allclose(back.direction[1], [1.0, 0.0])  # isotropic
+
+
+def test_smoothed_metric_keeps_the_bounds(synthetic_bathymetry):
+    from meshviz.core.pipeline import prepare
+    from meshviz.core.params import Params
+
+    p = dataclasses.replace(COARSE.metric, h_min=3000.0, h_star=3000.0, h_max=20000.0, smoothing=2.0)
+    mf = prepare(synthetic_bathymetry, Params(metric=p)).metric(p)
+    m = mf.on_grid
+    tol = 1e-5  # the smoothed log tensor is stored in float32
+    assert m.h_par.min() >= p.h_min * (1 - tol) and m.h_par.max() <= p.h_max * (1 + tol)
+    assert (m.h_par / m.h_perp).max() <= p.max_anisotropy * (1 + tol)
+    assert (m.h_perp <= m.h_par * (1 + tol)).all()
+    # smoothing changes the field where it varies (the slope) ...
+    raw = dataclasses.replace(p, smoothing=0.0)
+    r = prepare(synthetic_bathymetry, Params(metric=raw)).metric(raw).on_grid
+    assert np.abs(m.h_perp / r.h_perp - 1).max() > 0.1
+    # ... and not where it is uniform
+    from meshviz.core.bathymetry import Bathymetry
+
+    lon, lat = np.linspace(-9, -4, 41), np.linspace(54, 57, 31)
+    flat = Bathymetry(lon, lat, np.full((31, 41), -500.0), "flat", "z")
+    fm = prepare(flat, Params(metric=p)).metric(p).on_grid
+    assert np.allclose(fm.h_par, p.h_star * np.sqrt(500 / p.D_star), rtol=tol)
+    assert np.allclose(fm.h_perp, fm.h_par, rtol=tol)

@@ -19,10 +19,6 @@ os.environ.setdefault("QT_API", "pyside6")
 import meshviz.ui.qtcompat  # noqa: E402,F401  (PySide6 6.12 None-refcount workaround)
 
 
-def pytest_configure(config):
-    config.addinivalue_line("markers", "gui: needs a display (run under xvfb-run)")
-
-
 @pytest.fixture(scope="module")
 def win(qapp):
     if os.environ.get("QT_QPA_PLATFORM") == "offscreen":

@@ -315,7 +315,12 @@ class MetricField:
         A triangle equilateral with unit edges in the metric has area √3/4 there; the integral
         is taken in true area (projected cell area / k²) on grid nodes where ``mask`` is True.
         """
-        m = self.on_grid
         cell = self.grid.dx * self.grid.dy / self.grid.scale**2
-        dens = (4.0 / np.sqrt(3.0)) * cell / (m.h_par * m.h_perp)
+        if self.params.smoothing:
+            # 1/(h_par h_perp) = √det M = exp(tr(log M) / 2): no eigen-decomposition needed
+            inv_area = np.exp(0.5 * (self._smoothed_log[..., 0] + self._smoothed_log[..., 2]))
+        else:
+            m = self.on_grid
+            inv_area = 1.0 / (m.h_par * m.h_perp)
+        dens = (4.0 / np.sqrt(3.0)) * cell * inv_area
         return float(dens[mask].sum() if mask is not None else dens.sum())

@@ -532,7 +532,7 @@ class MainWindow(QtWidgets.QMainWindow):
     def closeEvent(self, event):  # noqa: N802
         self.debounce.stop()
         self.runner.cancel()
-        self.runner.wait(30_000)
+        self.runner.wait(5_000)  # a job inside a long MMG pass is a daemon thread: exit anyway
         for layer in self.layers.values():
             layer.close()
         self.plotter.close()

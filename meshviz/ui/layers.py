@@ -369,80 +369,70 @@ class MeshLayer(Layer):
         return None if self.poly is None else np.asarray(self.poly.points)
 
 
-class BetaLayer(Layer):
+class GaugeLayer(Layer):
+    """A mesh gauge on 0..1 (faces or edges), rebuilt for each new mesh."""
+
+    key = ""
+    mesh_kwargs: dict = {}
+
+    def __init__(self, plotter):
+        super().__init__(plotter)
+        self.poly = None
+        self._result = None
+        self.bar_title = self.label
+
+    def _polydata(self, r):
+        raise NotImplementedError
+
+    def update(self, scene):
+        r = scene.result
+        if r is None or r is self._result:
+            return
+        self._result = r
+        self.close()
+        self.poly = self._polydata(r)
+        actor = self.plotter.add_mesh(self.poly, scalars=self.key, cmap=resolve(self.cmap),
+                                      clim=(0.0, 1.0), name=self.name, lighting=False,
+                                      scalar_bar_args=_bar_args(self.label, position_y=0.52),
+                                      reset_camera=False, render=False, **self.mesh_kwargs)
+        self._finish(actor)
+
+    def set_cmap(self, name):
+        super().set_cmap(name)
+        if self.actors:
+            # rebuild the actor with the new colormap on the next update
+            self._result = None
+            self.close()
+
+    def scalars(self):
+        return None if self.poly is None else np.array(self.poly.cell_data[self.key])
+
+
+class BetaLayer(GaugeLayer):
     """Triangles coloured by the shape gauge β_e (eq. 8), 0..1."""
 
-    name = "beta"
+    name = key = "beta"
     label = "shape gauge beta_e"
     default_cmap = "RdYlGn"
 
-    def __init__(self, plotter):
-        super().__init__(plotter)
-        self.poly = None
-        self._result = None
-        self.bar_title = self.label
-
-    def update(self, scene):
-        r = scene.result
-        if r is None or r is self._result:
-            return
-        self._result = r
-        self.close()
-        self.poly = _tri_polydata(r.mesh.points, r.mesh.triangles, Z_FACES)
-        self.poly.cell_data["beta"] = r.quality.beta
-        actor = self.plotter.add_mesh(self.poly, scalars="beta", cmap=resolve(self.cmap),
-                                      clim=(0.0, 1.0), name=self.name, lighting=False,
-                                      scalar_bar_args=_bar_args(self.label, position_y=0.52),
-                                      reset_camera=False, render=False)
-        self._finish(actor)
-
-    def set_cmap(self, name):
-        super().set_cmap(name)
-        if self.actors:
-            self._result = None
-            # rebuild the actor with the new colormap on the next update
-            self.close()
-
-    def scalars(self):
-        return None if self.poly is None else np.array(self.poly.cell_data["beta"])
+    def _polydata(self, r):
+        poly = _tri_polydata(r.mesh.points, r.mesh.triangles, Z_FACES)
+        poly.cell_data["beta"] = r.quality.beta
+        return poly
 
 
-class GammaLayer(Layer):
+class GammaLayer(GaugeLayer):
     """Edges coloured by the edge gauge γ_f (eq. 10), shown clipped to 0..1."""
 
-    name = "gamma"
+    name = key = "gamma"
     label = "edge gauge gamma_f"
     default_cmap = "plasma"
+    mesh_kwargs = {"line_width": 2}
 
-    def __init__(self, plotter):
-        super().__init__(plotter)
-        self.poly = None
-        self._result = None
-        self.bar_title = self.label
-
-    def update(self, scene):
-        r = scene.result
-        if r is None or r is self._result:
-            return
-        self._result = r
-        self.close()
-        self.poly = _line_polydata(r.mesh.points, r.quality.edges, Z_LINES + 0.01)
-        self.poly.cell_data["gamma"] = np.clip(r.quality.gamma, 0.0, 1.0)
-        actor = self.plotter.add_mesh(self.poly, scalars="gamma", cmap=resolve(self.cmap),
-                                      clim=(0.0, 1.0), name=self.name, line_width=2,
-                                      lighting=False,
-                                      scalar_bar_args=_bar_args(self.label, position_y=0.52),
-                                      reset_camera=False, render=False)
-        self._finish(actor)
-
-    def set_cmap(self, name):
-        super().set_cmap(name)
-        if self.actors:
-            self._result = None
-            self.close()
-
-    def scalars(self):
-        return None if self.poly is None else np.array(self.poly.cell_data["gamma"])
+    def _polydata(self, r):
+        poly = _line_polydata(r.mesh.points, r.quality.edges, Z_LINES + 0.01)
+        poly.cell_data["gamma"] = np.clip(r.quality.gamma, 0.0, 1.0)
+        return poly
 
 
 class BoundaryLayer(Layer):

@@ -271,7 +271,7 @@ class BathymetryLayer(GridLayer):
 
 class LengthscaleLayer(GridLayer):
     name = "lengthscale"
-    label = "D/|grad D| (km)"
+    label = "D/grad D (km)"
     default_cmap = "thermal"
     log_scale = True
 

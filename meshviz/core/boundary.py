@@ -17,10 +17,8 @@ import shapely
 
 from .domain import Domain, Ring
 from .errors import DomainError
-from .metric import MetricField
+from .metric import Metric, segment_lengths
 
-_GL_T = np.array([0.5 - np.sqrt(15) / 10, 0.5, 0.5 + np.sqrt(15) / 10])
-_GL_W = np.array([5.0, 8.0, 5.0]) / 18.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -52,24 +50,9 @@ class Boundary:
         return shapely.Polygon(rings[0], rings[1:])
 
 
-def metric_length(xy: np.ndarray, metric: MetricField) -> np.ndarray:
+def metric_length(xy: np.ndarray, metric: Metric) -> np.ndarray:
     """Metric length of each segment of a polyline ``xy`` (m, 2) → (m - 1,), eq. (9), 3-point Gauss."""
     return segment_lengths(xy[:-1], xy[1:], metric)
-
-
-def segment_lengths(a: np.ndarray, b: np.ndarray, metric: MetricField) -> np.ndarray:
-    """Metric length ∫ √(dx·g·dx) of straight segments a → b, (s, 2) each → (s,), eq. (9).
-
-    3-point Gauss–Legendre quadrature in the segment parameter, the metric evaluated from the
-    bathymetry at the quadrature points (exact when √(eᵀ g e) is a polynomial of degree ≤ 5
-    along the edge).
-    """
-    e = b - a
-    q = a[:, None, :] + _GL_T[None, :, None] * e[:, None, :]
-    t = metric.tensor_at(q.reshape(-1, 2)).reshape(len(e), 3, 3)
-    ex, ey = e[:, None, 0], e[:, None, 1]
-    quad = t[..., 0] * ex * ex + 2 * t[..., 1] * ex * ey + t[..., 2] * ey * ey
-    return np.sqrt(np.maximum(quad, 0.0)) @ _GL_W
 
 
 def _at(poly: np.ndarray, u: np.ndarray) -> np.ndarray:
@@ -110,7 +93,7 @@ def _split(poly: np.ndarray, u: np.ndarray, chords: np.ndarray) -> np.ndarray:
     return np.unique(np.concatenate([u, new]))
 
 
-def _run_params(poly: np.ndarray, metric: MetricField, hausdorff: float, min_edges: int) -> np.ndarray:
+def _run_params(poly: np.ndarray, metric: Metric, hausdorff: float, min_edges: int) -> np.ndarray:
     """Parameters along ``poly`` (float vertex index) of the run's discrete points, ends included."""
     seg = metric_length(poly, metric)
     cum = np.concatenate([[0.0], np.cumsum(seg)])
@@ -145,7 +128,7 @@ def _runs(ring: Ring) -> list[tuple[np.ndarray, int]]:
     return out
 
 
-def discretise(domain: Domain, metric: MetricField, hausdorff: float = 0.25) -> Boundary:
+def discretise(domain: Domain, metric: Metric, hausdorff: float = 0.25) -> Boundary:
     """Discretise every ring of ``domain`` to the metric (see module docstring)."""
     per_run = []  # (ring index, poly, tag, params)
     for r, ring in enumerate(domain.rings):

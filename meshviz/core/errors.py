@@ -41,3 +41,8 @@ class MeshingError(MeshvizError):
 
 class Cancelled(MeshvizError):
     """A long computation was cancelled between two of its steps."""
+
+
+def one_line(text) -> str:
+    """``text`` (an exception or any object) as one line: whitespace runs become one space."""
+    return " ".join(str(text).split())

@@ -8,8 +8,10 @@ import numpy as np
 import pyproj
 
 #: Boundary edge tags (also the Gmsh physical-group tags and the UGRID flag values).
+#: INTERFACE marks a cut between tiles of a decomposed mesh (never in a finished mesh).
 COAST = 1
 OPEN = 2
+INTERFACE = 3
 TAG_NAMES = {COAST: "coast", OPEN: "open"}
 
 

@@ -21,7 +21,7 @@ from .boundary import Boundary, discretise
 from .domain import Domain
 from .errors import BudgetError, Cancelled, MeshingError
 from .mesh import Mesh
-from .metric import MetricField
+from .metric import Metric
 from .params import MesherParams
 from .progress import Progress, drain
 
@@ -94,7 +94,7 @@ def mmg_pass(points, triangles, edges, tags, tensor, hgrad=None, hausd=None):
 
 def iter_mesh(
     domain: Domain,
-    metric: MetricField,
+    metric: Metric,
     params: MesherParams | None = None,
     cancel: Callable[[], bool] | None = None,
 ) -> Generator[Progress, None, MeshResult]:
@@ -130,7 +130,7 @@ def iter_mesh(
     predicted = metric.density(g.depth > 0)
     area = float(np.sum(g.depth > 0) * g.dx * g.dy)
     h0 = np.sqrt((4.0 / np.sqrt(3.0)) * area / max(predicted * SEED_FRACTION, 1.0))
-    h0 = min(h0, metric.params.h_max * float(np.median(g.scale)))
+    h0 = min(h0, metric.size_bounds[1] * float(np.median(g.scale)))
     iso = np.zeros((len(pts), 3))
     iso[:, 0] = iso[:, 2] = 1.0 / h0**2
     pts, tri, edges, tags = mmg_pass(pts, tri, edges, tags, iso, None)

@@ -9,11 +9,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 
 from .grid import ProjectedGrid
 from .params import MetricParams
+from .spd import sizes, spd_exp, spd_log  # noqa: F401 (spd_exp / spd_log re-exported)
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,6 +48,60 @@ class MetricSample:
     def anisotropy(self) -> np.ndarray:
         """r = h_par / h_perp ≥ 1."""
         return self.h_par / self.h_perp
+
+
+@runtime_checkable
+class Metric(Protocol):
+    """What the mesher, the gauges, tiling and the GUI need of a metric field.
+
+    The bathymetric metric (:class:`MetricField`), a tidal metric and their intersection all
+    provide this; no caller reads their private state. Coordinates are projected metres of
+    ``grid.crs``; sizes are true metres on the ellipsoid.
+
+    Attributes
+    ----------
+    grid : ProjectedGrid
+        The projected grid the field is defined on (its extent, CRS and node spacing).
+    size_bounds : (float, float)
+        Smallest and largest target size anywhere (true metres): h_min and h_max of eq. (6).
+    """
+
+    grid: ProjectedGrid
+
+    @property
+    def size_bounds(self) -> tuple[float, float]: ...
+
+    def at(self, xy: np.ndarray) -> "MetricSample":
+        """Sizes, direction and tensor at points ``xy`` (n, 2)."""
+
+    def tensor_at(self, xy: np.ndarray) -> np.ndarray:
+        """(n, 3) C-contiguous projected tensor [m11, m12, m22], m⁻², at points (n, 2)."""
+
+    def density_on_grid(self) -> np.ndarray:
+        """(ny, nx) predicted triangles per grid cell: (4/√3) · cell true area / (h_par h_perp)."""
+
+    def density(self, mask: np.ndarray | None = None) -> float:
+        """Predicted triangle count over the grid nodes where ``mask`` (ny, nx) is True."""
+
+
+#: 3-point Gauss–Legendre nodes and weights on [0, 1].
+GL_T = np.array([0.5 - np.sqrt(15) / 10, 0.5, 0.5 + np.sqrt(15) / 10])
+GL_W = np.array([5.0, 8.0, 5.0]) / 18.0
+
+
+def segment_lengths(a: np.ndarray, b: np.ndarray, metric: Metric) -> np.ndarray:
+    """Metric length ∫ √(dx·g·dx) of straight segments a → b, (s, 2) each → (s,), eq. (9).
+
+    3-point Gauss–Legendre quadrature in the segment parameter, the metric evaluated from the
+    bathymetry at the quadrature points (exact when √(eᵀ g e) is a polynomial of degree ≤ 5
+    along the edge).
+    """
+    e = b - a
+    q = a[:, None, :] + GL_T[None, :, None] * e[:, None, :]
+    t = metric.tensor_at(q.reshape(-1, 2)).reshape(len(e), 3, 3)
+    ex, ey = e[:, None, 0], e[:, None, 1]
+    quad = t[..., 0] * ex * ex + 2 * t[..., 1] * ex * ey + t[..., 2] * ey * ey
+    return np.sqrt(np.maximum(quad, 0.0)) @ GL_W
 
 
 def evaluate(depth: np.ndarray, grad: np.ndarray, scale: np.ndarray, p: MetricParams) -> MetricSample:
@@ -88,60 +144,9 @@ def evaluate(depth: np.ndarray, grad: np.ndarray, scale: np.ndarray, p: MetricPa
     )
 
 
-def _split(t: np.ndarray):
-    """Symmetric 2×2 [a, b, c] (..., 3) as m·I + B with B traceless: m, r (B's eigenvalues ±r)."""
-    a, b, c = t[..., 0], t[..., 1], t[..., 2]
-    return 0.5 * (a + c), np.hypot(0.5 * (a - c), b)
-
-
-def _apply(t: np.ndarray, f_mid: np.ndarray, f_b: np.ndarray, m: np.ndarray) -> np.ndarray:
-    """f(T) = f_mid·I + f_b·(T − m·I), componentwise, for the closed forms below."""
-    out = np.empty_like(t)
-    out[..., 0] = f_mid + f_b * (t[..., 0] - m)
-    out[..., 1] = f_b * t[..., 1]
-    out[..., 2] = f_mid + f_b * (t[..., 2] - m)
-    return out
-
-
-def spd_log(t: np.ndarray) -> np.ndarray:
-    """Matrix logarithm of SPD tensors [m11, m12, m22] (..., 3), in closed form (no trig).
-
-    With eigenvalues λ = m ± r: log T = ½ log(λ1 λ2) I + (log λ1 − log λ2) / (2r) · (T − m I).
-    """
-    m, r = _split(t)
-    l1, l2 = np.log(m + r), np.log(np.maximum(m - r, 1e-300))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        k = np.where(r > 1e-12 * m, (l1 - l2) / (2.0 * r), 1.0 / m)
-    return _apply(t, 0.5 * (l1 + l2), k, m)
-
-
-def spd_exp(t: np.ndarray) -> np.ndarray:
-    """Matrix exponential of symmetric tensors [m11, m12, m22] (..., 3), in closed form.
-
-    exp T = e^m (cosh r · I + sinh r / r · (T − m I)).
-    """
-    m, r = _split(t)
-    em = np.exp(m)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        k = np.where(r > 1e-12, np.sinh(r) / r, 1.0)
-    return _apply(t, em * np.cosh(r), em * k, m)
-
-
 def _from_tensor(true_tensor: np.ndarray, scale: np.ndarray, depth: np.ndarray, lengthscale: np.ndarray) -> MetricSample:
     """A MetricSample from a tensor in true metres (sizes and direction from its eigenvectors)."""
-    m, r = _split(true_tensor)
-    l1, l2 = m + r, np.maximum(m - r, 1e-300)  # l1 = 1/h_perp² (across), l2 = 1/h_par² (along)
-    h_perp = 1.0 / np.sqrt(l1)
-    h_par = 1.0 / np.sqrt(l2)
-    # eigenvector of l2: (b, l2 − a) or (l2 − c, b), whichever is longer; (1, 0) if isotropic
-    a, b, c = true_tensor[..., 0], true_tensor[..., 1], true_tensor[..., 2]
-    v1 = np.stack([b, l2 - a], axis=-1)
-    v2 = np.stack([l2 - c, b], axis=-1)
-    n1, n2 = np.hypot(v1[..., 0], v1[..., 1]), np.hypot(v2[..., 0], v2[..., 1])
-    v = np.where((n1 >= n2)[..., None], v1, v2)
-    n = np.maximum(n1, n2)
-    iso = n <= 1e-12 * m
-    direction = np.where(iso[..., None], np.array([1.0, 0.0]), v / np.where(iso, 1.0, n)[..., None])
+    h_par, h_perp, direction = sizes(true_tensor)
     return MetricSample(depth, lengthscale, h_par, h_perp, direction, true_tensor / scale[..., None] ** 2)
 
 
@@ -309,11 +314,15 @@ class MetricField:
         """The same bathymetry with other design parameters (cheap: the grid is shared)."""
         return MetricField(self.grid, params)
 
-    def density(self, mask: np.ndarray | None = None) -> float:
-        """Predicted number of triangles, N ≈ (4/√3) ∫ dA / (h_par h_perp) over ``mask``.
+    @property
+    def size_bounds(self) -> tuple[float, float]:
+        return self.params.h_min, self.params.h_max
 
-        A triangle equilateral with unit edges in the metric has area √3/4 there; the integral
-        is taken in true area (projected cell area / k²) on grid nodes where ``mask`` is True.
+    def density_on_grid(self) -> np.ndarray:
+        """(ny, nx) predicted triangles per grid cell, (4/√3) · A_cell / (h_par h_perp).
+
+        A triangle equilateral with unit edges in the metric has area √3/4 there; the cell area
+        is true area (projected cell area / k²).
         """
         cell = self.grid.dx * self.grid.dy / self.grid.scale**2
         if self.params.smoothing:
@@ -322,5 +331,9 @@ class MetricField:
         else:
             m = self.on_grid
             inv_area = 1.0 / (m.h_par * m.h_perp)
-        dens = (4.0 / np.sqrt(3.0)) * cell * inv_area
+        return (4.0 / np.sqrt(3.0)) * cell * inv_area
+
+    def density(self, mask: np.ndarray | None = None) -> float:
+        """Predicted number of triangles, N ≈ (4/√3) ∫ dA / (h_par h_perp) over ``mask``."""
+        dens = self.density_on_grid()
         return float(dens[mask].sum() if mask is not None else dens.sum())

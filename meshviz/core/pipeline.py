@@ -7,6 +7,7 @@ then cheap (``prepared.metric(params)``), which is what the GUI's live sliders n
 
 from __future__ import annotations
 
+import threading
 import time
 from collections import OrderedDict
 from dataclasses import dataclass, field
@@ -49,6 +50,8 @@ class Prepared:
     channel_factor: float = 0.0
     seconds: dict = field(default_factory=dict)
     _metrics: OrderedDict = field(default_factory=OrderedDict, repr=False)
+    # The GUI thread and the meshing worker both ask for metrics: guard the LRU cache.
+    _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
     @property
     def projector(self) -> Projector:
@@ -56,10 +59,11 @@ class Prepared:
 
     def metric(self, params: MetricParams) -> MetricField:
         """The metric field for ``params`` (the last few are kept: their grids are costly)."""
-        mf = self._metrics.pop(params, None) or MetricField(self.grid, params)
-        self._metrics[params] = mf
-        while len(self._metrics) > 4:
-            self._metrics.popitem(last=False)
+        with self._lock:
+            mf = self._metrics.pop(params, None) or MetricField(self.grid, params)
+            self._metrics[params] = mf
+            while len(self._metrics) > 4:
+                self._metrics.popitem(last=False)
         return mf
 
     def domain(self, params: MetricParams) -> Domain:

@@ -12,9 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .boundary import segment_lengths
 from .mesh import Mesh
-from .metric import MetricField
+from .metric import Metric, segment_lengths
 
 SQRT2 = float(np.sqrt(2.0))
 
@@ -22,7 +21,7 @@ SQRT2 = float(np.sqrt(2.0))
 HIST_BINS = np.linspace(0.0, 1.0, 51)
 
 
-def edge_lengths(mesh: Mesh, metric: MetricField, edges: np.ndarray | None = None,
+def edge_lengths(mesh: Mesh, metric: Metric, edges: np.ndarray | None = None,
                  chunk: int = 500_000) -> np.ndarray:
     """b_f of eq. (9) for each edge (e, 2) of ``mesh`` (all unique edges by default), shape (e,)."""
     edges = mesh.edges() if edges is None else edges
@@ -113,7 +112,7 @@ def element_edge_index(mesh: Mesh, edges: np.ndarray) -> np.ndarray:
     return out
 
 
-def assess(mesh: Mesh, metric: MetricField, label: str = "") -> QualityReport:
+def assess(mesh: Mesh, metric: Metric, label: str = "") -> QualityReport:
     """β_e, γ_f and edge lengths of ``mesh`` measured in ``metric`` (eqs 8–10)."""
     edges = mesh.edges()
     lengths = edge_lengths(mesh, metric, edges)

@@ -570,14 +570,15 @@ def _application() -> QtWidgets.QApplication:
     return app
 
 
-def launch(preset="coarse", bathymetry=None, bbox=None, params_file=None, layers=None,
+def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=None,
            camera=None, screenshot=None, scale=1, crs=None) -> int:
     """Open the meshviz window, or render one screenshot of the map view and return.
 
     Parameters
     ----------
-    preset : {"coarse", "fine"}
-        Starting parameters (Table 1); ``params_file`` (TOML) overrides them.
+    preset : {"coarse", "fine"}, optional
+        Starting parameters (Table 1); ``params_file`` (TOML) overrides them. Default: the
+        file's ``preset`` key, else coarse.
     bathymetry : path, optional
         netCDF bathymetry; default: the bundled ETOPO-5 cut.
     bbox : (west, east, south, north), optional
@@ -606,9 +607,9 @@ def launch(preset="coarse", bathymetry=None, bbox=None, params_file=None, layers
     MeshvizError
         Bad preset, parameters, layers, camera or bathymetry; in screenshot mode also a failed mesh.
     """
-    if preset not in PRESETS:
+    if preset is not None and preset not in PRESETS:
         raise ParameterError(f"unknown preset {preset!r} (known: {', '.join(PRESETS)})")
-    params = load_params(params_file) if params_file else PRESETS[preset]
+    params = load_params(params_file, preset) if params_file else PRESETS[preset or "coarse"]
     if crs:
         params = replace(params, domain=replace(params.domain, crs=crs))
     shown = parse_layers(layers)

@@ -1,34 +1,18 @@
-"""Parameters ⇄ TOML (tomllib to read, tomli_w to write)."""
+"""Parameters ⇄ TOML: the core's reader, tomli_w to write."""
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 
-from meshviz.core.errors import ParameterError, ReadError, WriteError
-from meshviz.core.params import PRESETS, Params
+from meshviz.core import paramfile
+from meshviz.core.errors import WriteError
+from meshviz.core.params import Params
 
 
-def load_params(path) -> Params:
-    """Params from a TOML file: sections [metric], [domain], [mesher]; optional ``preset`` key
-    (``"coarse"``/``"fine"``) gives the starting values that the sections then override."""
-    path = Path(path)
-    try:
-        with open(path, "rb") as f:
-            d = tomllib.load(f)
-    except FileNotFoundError:
-        raise ReadError(f"cannot read {path}: no such file") from None
-    except (OSError, tomllib.TOMLDecodeError) as exc:
-        raise ReadError(f"cannot read {path}: {exc}") from None
-    preset = d.get("preset")
-    if preset is not None:
-        if preset not in PRESETS:
-            raise ParameterError(f"{path}: unknown preset {preset!r} (known: {', '.join(PRESETS)})")
-        base = PRESETS[preset].to_dict()
-        for sec in ("metric", "domain", "mesher"):
-            base[sec].update(d.get(sec, {}))
-        d = base
-    return Params.from_dict(d)
+def load_params(path, preset: str | None = None) -> Params:
+    """Params from a TOML file, read as the CLI reads it (:mod:`meshviz.core.paramfile`):
+    ``preset`` (else the file's ``preset`` key, else coarse) overridden by its sections."""
+    return paramfile.load_params(path, preset)[1]
 
 
 def save_params(path, params: Params) -> Path:

@@ -38,6 +38,7 @@ import numpy as np
 import pyproj
 
 from meshviz.core.errors import ReadError, WriteError
+from meshviz.core.errors import one_line as _one_line
 from meshviz.core.mesh import COAST, OPEN, TAG_NAMES, Mesh
 
 __all__ = ["SUFFIXES", "DEFAULT_ATTRS", "Payload", "prepare_payload", "read_mesh", "write_mesh"]
@@ -257,8 +258,8 @@ def prepare_payload(
 
 
 def one_line(exc: BaseException) -> str:
-    """``str(exc)`` squeezed onto one line (parsers and netCDF can produce multi-line text)."""
-    return " ".join(str(exc).split()) or type(exc).__name__
+    """``str(exc)`` on one line (parsers and netCDF can produce multi-line text), else its type."""
+    return _one_line(exc) or type(exc).__name__
 
 
 def _supported() -> str:

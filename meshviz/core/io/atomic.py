@@ -8,7 +8,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-from meshviz.core.errors import MeshvizError, WriteError
+from meshviz.core.errors import MeshvizError, WriteError, one_line
 
 
 @contextmanager
@@ -58,16 +58,12 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
         except OSError:
             pass  # nothing better to do; the original error is the one worth reporting
         if isinstance(exc, OSError):
-            raise WriteError(f"cannot write {path}: {exc.strerror or _one_line(exc)}") from exc
+            raise WriteError(f"cannot write {path}: {exc.strerror or one_line(exc)}") from exc
         if isinstance(exc, Exception) and not isinstance(exc, MeshvizError):
             # e.g. netCDF4 RuntimeError, encoding errors: callers only need to handle WriteError.
-            msg = f"{type(exc).__name__}: {_one_line(exc)}"
+            msg = f"{type(exc).__name__}: {one_line(exc)}"
             raise WriteError(f"cannot write {path}: {msg}") from exc
         raise  # WriteError, Cancelled and other MeshvizErrors, KeyboardInterrupt, SystemExit
-
-
-def _one_line(exc: BaseException) -> str:
-    return " ".join(str(exc).split())
 
 
 def _fsync(path: Path) -> None:

@@ -1,0 +1,115 @@
+"""What every ``meshviz`` subcommand shares: messages, argument types and the progress line."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from meshviz.core.errors import one_line
+from meshviz.core.params import PRESETS
+
+PROG = "meshviz"
+
+
+def err(message: str) -> None:
+    """Print ``meshviz: error: <message>`` on one line of stderr."""
+    print(f"{PROG}: error: {one_line(message)}", file=sys.stderr, flush=True)
+
+
+def os_message(exc: OSError) -> str:
+    what = exc.strerror or one_line(exc) or type(exc).__name__
+    return f"{exc.filename}: {what}" if exc.filename else what
+
+
+def preset_default(getter, fmt=lambda v: f"{v:g}") -> str:
+    """'6 coarse / 0.5 fine' — a default shown for every preset."""
+    return " / ".join(f"{fmt(getter(p))} {name}" for name, p in PRESETS.items())
+
+
+def hgrad_type(text: str) -> float | None:
+    if text.strip().lower() in ("off", "none", "no", "false"):
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number > 1 or 'off', got {text!r}") from None
+
+
+def positive_int(text: str) -> int:
+    try:
+        value = float(text.replace("_", ""))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if not value.is_integer():
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}")
+    return int(value)
+
+
+def list_type(text: str) -> list[str]:
+    """'a,b, c' → ['a', 'b', 'c']."""
+    return [t.strip() for t in text.split(",") if t.strip()]
+
+
+def scale_type(text: str) -> int | float:
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    return int(v) if v.is_integer() else v
+
+
+class ProgressLine:
+    """One progress line on ``stream``: rewritten with ``\\r`` on a TTY, plain lines otherwise."""
+
+    def __init__(self, stream=None, enabled: bool = True):
+        self.stream = stream if stream is not None else sys.stderr
+        self.enabled = enabled
+        try:
+            self.tty = bool(self.stream.isatty())
+        except (AttributeError, ValueError):
+            self.tty = False
+        self._width = 0
+        self._open = False
+        self.t0 = time.perf_counter()
+
+    def show(self, stage: str, *, step: int | None = None, total: int | None = None,
+             vertices: int | None = None, elements: int | None = None) -> None:
+        if not self.enabled:
+            return
+        parts = [f"{PROG}: {stage:<11}"]
+        if step is not None and total:
+            parts.append(f"pass {step}/{total}")
+        if vertices is not None:
+            parts.append(f"{vertices:,} vertices")
+        if elements is not None:
+            parts.append(f"{elements:,} elements")
+        parts.append(f"{time.perf_counter() - self.t0:.1f} s")
+        text = "  ".join(parts)
+        try:
+            if self.tty:
+                pad = max(self._width - len(text), 0)
+                self.stream.write("\r" + text + " " * pad)
+                self._width = len(text)
+                self._open = True
+            else:
+                self.stream.write(text + "\n")
+            self.stream.flush()
+        except (OSError, ValueError):
+            self.enabled = False
+
+    def progress(self, p) -> None:
+        """Show a :class:`~meshviz.core.mesher.Progress`."""
+        passes = p.stage in ("remesh", "done")
+        self.show(p.stage, step=int(p.step) if passes else None, total=p.total if passes else None,
+                  vertices=p.vertices, elements=p.elements or None)
+
+    def close(self) -> None:
+        if self._open:
+            try:
+                self.stream.write("\n")
+                self.stream.flush()
+            except (OSError, ValueError):
+                pass
+            self._open = False
+

@@ -1,0 +1,70 @@
+"""``meshviz gui``: open the explorer (Qt is imported only here, and only when run)."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import subprocess
+import sys
+from typing import Sequence
+
+from meshviz.core.errors import MeshvizError, one_line
+from meshviz.core.params import PRESETS
+
+from .common import err, list_type, scale_type
+
+
+def add_parser(sub) -> None:
+    u = sub.add_parser("gui", help="open the interactive designer (needs meshviz[gui])",
+                       description="Open the interactive mesh designer (PySide6; install with "
+                                   "pip install 'meshviz[gui]').")
+    u.add_argument("--preset", choices=sorted(PRESETS), default=None,
+                   help="Table 1 column to start from (default: the 'preset' key of --params, "
+                        "else coarse)")
+    u.add_argument("--bathymetry", metavar="FILE", default=None,
+                   help="netCDF bathymetry (default: the bundled ETOPO-5 cut)")
+    u.add_argument("--bbox", nargs=4, type=float, metavar=("W", "E", "S", "N"), default=None,
+                   help="region in degrees (default: the whole grid)")
+    u.add_argument("--crs", default=None, help="projected CRS (default: UTM of the bbox centre)")
+    u.add_argument("--params", metavar="FILE.toml", default=None, help="parameter file (metres)")
+    u.add_argument("--layers", type=list_type, metavar="a,b,c", default=None,
+                   help="comma-separated layers to show")
+    u.add_argument("--camera", metavar="NAME", default=None, help="named camera view")
+    u.add_argument("--screenshot", metavar="PNG", default=None,
+                   help="render, save a screenshot to PNG and quit")
+    u.add_argument("--scale", type=scale_type, metavar="N", default=1,
+                   help="screenshot scale factor (default: 1)")
+    u.set_defaults(handler=cmd_gui)
+
+
+def _has_display() -> bool:
+    if sys.platform in ("win32", "darwin"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def cmd_gui(args: argparse.Namespace, argv: Sequence[str]) -> int:
+    if not os.environ.get("QT_QPA_PLATFORM") and not _has_display():
+        # Qt would abort the whole process (core dump) when no display is reachable. A headless
+        # --screenshot runs itself under a private virtual X server instead (Xvfb: the VTK view
+        # needs a real GL context, which QT_QPA_PLATFORM=offscreen does not give).
+        xvfb = shutil.which("xvfb-run")
+        if args.screenshot and xvfb and not os.environ.get("MESHVIZ_UNDER_XVFB"):
+            env = dict(os.environ, MESHVIZ_UNDER_XVFB="1")
+            cmd = [xvfb, "-a", "-s", "-screen 0 1920x1200x24", sys.executable, "-m", "meshviz", *argv]
+            return subprocess.run(cmd, env=env).returncode
+        raise MeshvizError("no display available for the GUI (DISPLAY / WAYLAND_DISPLAY unset); "
+                           + ("install xvfb for headless --screenshot" if args.screenshot
+                              else "run it on a desktop, or under xvfb-run with --screenshot"))
+    try:
+        from meshviz.ui.app import launch
+    except ImportError as exc:
+        err(f"the GUI is not installed ({one_line(exc)}); install it with: pip install 'meshviz[gui]'")
+        return 1
+    return int(launch(
+        preset=args.preset, bathymetry=args.bathymetry, bbox=args.bbox, params_file=args.params,
+        layers=args.layers, camera=args.camera, screenshot=args.screenshot, scale=args.scale,
+        crs=args.crs,
+    ) or 0)
+

@@ -110,7 +110,8 @@ def test_coarse_netcdf_counts_match_report(coarse):
     with netCDF4.Dataset(out / "mesh.nc") as ds:
         assert len(ds.dimensions["node"]) == c["vertices"]
         assert len(ds.dimensions["face"]) == c["elements"]
-        assert len(ds.dimensions["edge"]) == c["boundary_edges"]
+        assert len(ds.dimensions["edge"]) == c["edges"]
+        assert len(ds.dimensions["boundary"]) == c["boundary_edges"]
         for name in ("node_metric", "node_depth", "node_h_par", "node_h_perp", "face_beta"):
             assert f"mesh_{name}" in ds.variables, name
         assert ds.variables["mesh_node_metric"].shape[0] == c["vertices"]

@@ -95,9 +95,17 @@ def test_ugrid_round_trip(tmp_path, mesh, data):
         assert faces.dtype == np.int32 and faces.start_index == 0
         assert faces.dimensions == ("face", "three")
         np.testing.assert_array_equal(faces[:], mesh.triangles)
-        np.testing.assert_array_equal(ds["mesh_edge_nodes"][:], mesh.boundary_edges)
-        tag = ds["mesh_edge_tag"]
-        assert tag.dtype == np.int8
+        # Every edge (Euler, one face: V - E + F = 1, so E = 9 + 8 - 1 = 16), sorted, each once
+        edges = ds["mesh_edge_nodes"][:]
+        assert edges.shape == (16, 2) and (edges[:, 0] < edges[:, 1]).all()
+        assert len({tuple(e) for e in edges.tolist()}) == 16
+        sides = {tuple(sorted(t[[i, (i + 1) % 3]])) for t in mesh.triangles for i in range(3)}
+        assert sides == {tuple(e) for e in edges.tolist()}
+        # The boundary in UGRID's boundary_node_connectivity, with its tags
+        assert topo.boundary_node_connectivity == "mesh_boundary_nodes"
+        np.testing.assert_array_equal(ds["mesh_boundary_nodes"][:], mesh.boundary_edges)
+        tag = ds["mesh_boundary_tag"]
+        assert tag.dtype == np.int8 and tag.location == "boundary"
         np.testing.assert_array_equal(tag[:], mesh.boundary_tags)
         assert list(tag.flag_values) == [1, 2] and tag.flag_meanings == "coast open"
 
@@ -108,13 +116,14 @@ def test_ugrid_round_trip(tmp_path, mesh, data):
 
         metric = ds["mesh_node_metric"]
         assert metric.dimensions == ("node", "three")
-        assert metric.units == "m-2" and metric.long_name == "metric tensor [m11, m12, m22]"
-        assert metric.location == "node" and metric.mesh == "mesh"
+        assert metric.units == "m-2" and metric.long_name.startswith("metric tensor [m11, m12, m22]")
+        assert metric.location == "node" and metric.mesh == "mesh" and metric.grid_mapping == "crs"
         assert "mesh_node_lon mesh_node_lat" in metric.coordinates
         np.testing.assert_array_equal(metric[:], data["node_data"]["metric"])
         np.testing.assert_array_equal(ds["mesh_node_depth"][:], data["node_data"]["depth"])
         beta = ds["mesh_face_beta"]
         assert beta.location == "face" and beta.dimensions == ("face",)
+        assert beta.grid_mapping == "crs"
         np.testing.assert_array_equal(beta[:], data["face_data"]["beta"])
         # Compressed, as promised.
         assert faces.filters()["zlib"] and metric.filters()["zlib"]
@@ -240,7 +249,7 @@ def test_vtu_readable_by_vtk(tmp_path, mesh, data):
 
 # Per format: a writer internal that runs after the temporary file exists, and the data that
 # makes the writer reach it.
-MID_WRITE = {"nc": (ugrid_mod, "_data_var"), "msh": (msh_mod, "_elements"),
+MID_WRITE = {"nc": (ugrid_mod, "_data_var"), "msh": (msh_mod, "write_rows"),
              "vtu": (vtu_mod, "quoteattr")}
 
 
@@ -370,19 +379,20 @@ def test_read_mesh_summary(tmp_path, mesh, data, fmt):
     path = tmp_path / f"mesh.{fmt}"
     write_mesh(path, mesh, **data)
     s = read_mesh(path)
-    assert s["format"] == {"nc": "ugrid", "msh": "msh", "vtu": "vtu"}[fmt]
+    assert s["format"] == fmt
     assert s["path"] == str(path)
     assert (s["n_vertices"], s["n_elements"], s["n_boundary_edges"]) == (9, 8, 8)
     assert s["tag_counts"] == {"coast": 6, "open": 2}
     lo, hi = mesh.points.min(axis=0), mesh.points.max(axis=0)
-    assert s["bbox"] == (lo[0], lo[1], hi[0], hi[1])
+    assert s["bbox"] == (lo[0], hi[0], lo[1], hi[1])  # W E S N
     assert s["crs"] == "WGS 84 / UTM zone 30N"
     if fmt == "msh":
-        assert s["node_data"] == [] and s["face_data"] == [] and s["lonlat_bbox"] is None
+        assert s["node_data"] == ["depth"] and s["face_data"] == [] and s["lonlat_bbox"] is None
     else:
         assert s["node_data"] == ["metric", "depth"] and s["face_data"] == ["beta"]
         ll_lo, ll_hi = mesh.lonlat.min(axis=0), mesh.lonlat.max(axis=0)
-        assert s["lonlat_bbox"] == (ll_lo[0], ll_lo[1], ll_hi[0], ll_hi[1])
+        assert s["lonlat_bbox"] == (ll_lo[0], ll_hi[0], ll_lo[1], ll_hi[1])
+    assert s["n_edges"] == (16 if fmt == "nc" else None)
     if fmt == "nc":
         assert s["global_attrs"]["Conventions"] == "CF-1.8 UGRID-1.0"
 

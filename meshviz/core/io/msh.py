@@ -1,26 +1,27 @@
-"""Gmsh MSH 4.1 ASCII mesh files (``mesh.msh``), written by hand (no gmsh dependency).
+"""Gmsh MSH 4.1 mesh files (``mesh.msh``), ASCII or binary, written by hand (no gmsh dependency).
 
 Layout::
 
-    $MeshFormat     4.1 0 8
+    $MeshFormat     4.1 0 8 (ASCII) or 4.1 1 8 (binary, native little-endian, size_t = 8)
     $PhysicalNames  1 1 "coast", 1 2 "open", 2 3 "sea"
     $Entities       curve 1 (physical 1, coast), curve 2 (physical 2, open),
                     surface 1 (physical 3, sea, bounded by curves 1 and 2); bounding boxes
     $Nodes          one block on surface 1 with every vertex; tag = vertex index + 1
     $Elements       triangles (type 2) on surface 1, tags 1..m in mesh order; then coast lines
                     (type 1) on curve 1 and open lines on curve 2, tags m+1.. in mesh order
+    $NodeData       "depth": water depth at each node, metres, positive down (when given)
     $MeshvizCRS     one line: the CRS as WKT (Gmsh and meshio skip unknown sections)
 
-Coordinates are ``x y 0`` in metres of the mesh CRS, printed with ``repr`` so they read back
-bit-exactly. A curve whose tag does not occur (e.g. a closed basin without open boundary) is
-left out of every section. Node and face data are not stored: MSH views would need 1, 3 or 9
-components and a 3-component metric would read as a vector.
+Coordinates are ``x y 0`` in metres of the mesh CRS, printed in their shortest round-trip form
+(or as raw doubles in binary), so they read back bit-exactly. A curve whose tag does not occur
+(e.g. a closed basin without open boundary) is left out of every section. Other node and face
+data are not stored: a MSH view has 1, 3 or 9 components, so the 3-component metric would read
+back as a vector, and every extra view would add tens of MB at the fine size.
 """
 
 from __future__ import annotations
 
-import os
-from collections.abc import Iterator
+import mmap
 from pathlib import Path
 from typing import IO, Any
 
@@ -28,226 +29,388 @@ import numpy as np
 import pyproj
 
 from meshviz.core.errors import ReadError
-from meshviz.core.io import Payload, prepare_payload, tag_name
 from meshviz.core.io.atomic import atomic_path
-from meshviz.core.mesh import COAST, OPEN, TAG_NAMES, Mesh
+from meshviz.core.io.payload import Payload, tag_name
+from meshviz.core.io.textfmt import write_rows
+from meshviz.core.mesh import COAST, OPEN, TAG_NAMES
 
 #: Physical tag of the sea surface (the curve physical tags are the boundary tags 1 and 2).
 SEA = 3
-_CHUNK = 100_000  # rows formatted per write: bounded memory, few Python-level calls
+_SIZE_T = np.dtype("<u8")
+_INT = np.dtype("<i4")
+_DOUBLE = np.dtype("<f8")
 
 
-def write(
-    path: str | os.PathLike,
-    mesh: Mesh,
-    *,
-    node_data=None,
-    face_data=None,
-    attrs=None,
-) -> Path:
-    """Write ``mesh`` as Gmsh MSH 4.1 ASCII (see the module docstring for the layout).
+def write(p: Payload, binary: bool = False) -> Path:
+    """Write a Mesh payload as Gmsh MSH 4.1 (see the module docstring for the layout).
 
-    Parameters are those of :func:`meshviz.core.io.write_mesh`; ``node_data``, ``face_data``
-    and ``attrs`` are validated (so every format rejects the same input) but not stored.
-    Returns ``path``.
+    Parameters
+    ----------
+    p : Payload
+        From :func:`meshviz.core.io.payload.prepare_payload`; ``node_data["depth"]`` (m,
+        positive down), if present, is stored as the ``depth`` node view.
+    binary : bool
+        MSH 4.1 binary instead of ASCII.
 
     Raises
     ------
     WriteError
         Invalid input or an I/O failure.
     """
-    path = Path(path)
-    p = prepare_payload(path, mesh, node_data, face_data, attrs)
-    with atomic_path(path) as tmp:
-        with open(tmp, "w", encoding="utf-8", newline="\n") as f:
-            _write_sections(f, p)
-    return path
+    with atomic_path(p.path) as tmp:
+        with open(tmp, "wb") as f:
+            _Writer(f, p, binary).all()
+    return p.path
 
 
-def _write_sections(f: IO[str], p: Payload) -> None:
-    curves = [t for t in (COAST, OPEN) if np.any(p.tags == t)]  # curve entity tag == boundary tag
-    f.write("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n")
-    _physical_names(f, curves)
-    _entities(f, p, curves)
-    _nodes(f, p)
-    _elements(f, p, curves)
-    # The WKT of pyproj is one line; keep it so in case a future pyproj pretty-prints. It may
-    # hold non-ASCII text (e.g. "°" in remarks), hence the UTF-8 file encoding.
-    wkt = " ".join(p.crs.to_wkt().split())
-    f.write(f"$MeshvizCRS\n{wkt}\n$EndMeshvizCRS\n")
+class _Writer:
+    def __init__(self, f: IO[bytes], p: Payload, binary: bool):
+        self.f, self.p, self.binary = f, p, binary
+        # curve entity tag == boundary tag
+        self.curves = [t for t in (COAST, OPEN) if np.any(p.tags == t)]
+
+    def text(self, s: str) -> None:
+        self.f.write(s.encode("utf-8"))
+
+    def raw(self, values, dtype: np.dtype) -> None:
+        self.f.write(np.asarray(values, dtype=dtype).tobytes())
+
+    def all(self) -> None:
+        self.text("$MeshFormat\n")
+        if self.binary:
+            self.text("4.1 1 8\n")
+            self.raw([1], _INT)  # endianness check: the reader sees 1 in its own byte order
+            self.text("\n$EndMeshFormat\n")
+        else:
+            self.text("4.1 0 8\n$EndMeshFormat\n")
+        self.physical_names()
+        self.entities()
+        self.nodes()
+        self.elements()
+        if "depth" in self.p.node_data and self.p.node_data["depth"].ndim == 1:
+            self.node_data("depth", self.p.node_data["depth"])
+        # The WKT of pyproj is one line; keep it so in case a future pyproj pretty-prints. It
+        # may hold non-ASCII text (e.g. "°" in remarks), hence UTF-8.
+        wkt = " ".join(self.p.crs.to_wkt().split())
+        self.text(f"$MeshvizCRS\n{wkt}\n$EndMeshvizCRS\n")
+
+    def physical_names(self) -> None:
+        self.text(f"$PhysicalNames\n{len(self.curves) + 1}\n")
+        for t in self.curves:
+            self.text(f'1 {t} "{TAG_NAMES[t]}"\n')
+        self.text(f'2 {SEA} "sea"\n$EndPhysicalNames\n')
+
+    def entities(self) -> None:
+        p, curves = self.p, self.curves
+        boxes = {t: _bbox(p.points[np.unique(p.edges[p.tags == t])]) for t in curves}
+        box = _bbox(p.points)
+        self.text("$Entities\n")
+        if not self.binary:
+            self.text(f"0 {len(curves)} 1 0\n")
+            for t in curves:
+                # curveTag bbox numPhysicalTags physicalTag numBoundingPoints (no points)
+                self.text(f"{t} {_fmt(boxes[t])} 1 {t} 0\n")
+            bounding = " ".join(str(t) for t in curves)
+            self.text(f"1 {_fmt(box)} 1 {SEA} {len(curves)} {bounding}\n$EndEntities\n")
+            return
+        self.raw([0, len(curves), 1, 0], _SIZE_T)
+        for t in curves:
+            self.raw([t], _INT)
+            self.raw(boxes[t], _DOUBLE)
+            self.raw([1], _SIZE_T)
+            self.raw([t], _INT)
+            self.raw([0], _SIZE_T)
+        self.raw([1], _INT)
+        self.raw(box, _DOUBLE)
+        self.raw([1], _SIZE_T)
+        self.raw([SEA], _INT)
+        self.raw([len(curves)], _SIZE_T)
+        self.raw(curves, _INT)
+        self.text("\n$EndEntities\n")
+
+    def nodes(self) -> None:
+        n = self.p.n
+        tags = np.arange(1, n + 1)
+        x, y = self.p.points[:, 0], self.p.points[:, 1]
+        self.text("$Nodes\n")
+        if self.binary:
+            self.raw([1, n, 1, n], _SIZE_T)
+            self.raw([2, 1, 0], _INT)
+            self.raw([n], _SIZE_T)
+            self.raw(tags, _SIZE_T)
+            self.raw(np.column_stack([x, y, np.zeros(n)]), _DOUBLE)
+            self.text("\n$EndNodes\n")
+            return
+        self.text(f"1 {n} 1 {n}\n2 1 0 {n}\n")
+        write_rows(self.f, [tags])
+        write_rows(self.f, [x, y, np.zeros(n, np.uint8)])
+        self.text("$EndNodes\n")
+
+    def elements(self) -> None:
+        p = self.p
+        blocks = [(2, 1, 2, p.triangles)]
+        blocks += [(1, t, 1, p.edges[p.tags == t]) for t in self.curves]
+        total = sum(len(b[3]) for b in blocks)
+        self.text("$Elements\n")
+        if self.binary:
+            self.raw([len(blocks), total, 1, total], _SIZE_T)
+        else:
+            self.text(f"{len(blocks)} {total} 1 {total}\n")
+        first = 1
+        for dim, entity, etype, conn in blocks:
+            tags = np.arange(first, first + len(conn))
+            if self.binary:
+                self.raw([dim, entity, etype], _INT)
+                self.raw([len(conn)], _SIZE_T)
+                self.raw(np.column_stack([tags, conn + 1]), _SIZE_T)
+            else:
+                self.text(f"{dim} {entity} {etype} {len(conn)}\n")
+                write_rows(self.f, [tags, *(conn + 1).T])
+            first += len(conn)
+        self.text("\n$EndElements\n" if self.binary else "$EndElements\n")
+
+    def node_data(self, name: str, values: np.ndarray) -> None:
+        n = self.p.n
+        # string tag: view name; real tag: time; integer tags: time step, components, count
+        self.text(f'$NodeData\n1\n"{name}"\n1\n0.0\n3\n0\n1\n{n}\n')
+        if self.binary:
+            rec = np.empty(n, dtype=[("tag", _INT), ("value", _DOUBLE)])
+            rec["tag"] = np.arange(1, n + 1)
+            rec["value"] = values
+            self.f.write(rec.tobytes())
+            self.text("\n$EndNodeData\n")
+        else:
+            write_rows(self.f, [np.arange(1, n + 1), values])
+            self.text("$EndNodeData\n")
 
 
-def _physical_names(f: IO[str], curves: list[int]) -> None:
-    f.write(f"$PhysicalNames\n{len(curves) + 1}\n")
-    for t in curves:
-        f.write(f'1 {t} "{TAG_NAMES[t]}"\n')
-    f.write(f'2 {SEA} "sea"\n$EndPhysicalNames\n')
+def _bbox(xy: np.ndarray) -> list[float]:
+    lo, hi = xy.min(axis=0), xy.max(axis=0)
+    return [float(lo[0]), float(lo[1]), 0.0, float(hi[0]), float(hi[1]), 0.0]
 
 
-def _bbox_text(xy: np.ndarray) -> str:
-    lo, hi = xy.min(axis=0).tolist(), xy.max(axis=0).tolist()  # Python floats: repr is plain
-    return f"{lo[0]!r} {lo[1]!r} 0 {hi[0]!r} {hi[1]!r} 0"
-
-
-def _entities(f: IO[str], p: Payload, curves: list[int]) -> None:
-    f.write(f"$Entities\n0 {len(curves)} 1 0\n")
-    for t in curves:
-        used = np.unique(p.edges[p.tags == t])
-        # curveTag bbox numPhysicalTags physicalTag numBoundingPoints (no point entities)
-        f.write(f"{t} {_bbox_text(p.points[used])} 1 {t} 0\n")
-    bounding = " ".join(str(t) for t in curves)
-    f.write(f"1 {_bbox_text(p.points)} 1 {SEA} {len(curves)} {bounding}\n$EndEntities\n")
-
-
-def _nodes(f: IO[str], p: Payload) -> None:
-    n = p.n
-    f.write(f"$Nodes\n1 {n} 1 {n}\n2 1 0 {n}\n")
-    tags = np.arange(1, n + 1)
-    for lo in range(0, n, _CHUNK):
-        f.write("".join(f"{t}\n" for t in tags[lo:lo + _CHUNK].tolist()))
-    for lo in range(0, n, _CHUNK):
-        rows = p.points[lo:lo + _CHUNK].tolist()
-        f.write("".join(f"{x!r} {y!r} 0\n" for x, y in rows))
-    f.write("$EndNodes\n")
-
-
-def _elements(f: IO[str], p: Payload, curves: list[int]) -> None:
-    blocks: list[tuple[int, int, int, np.ndarray]] = [(2, 1, 2, p.triangles)]
-    blocks += [(1, t, 1, p.edges[p.tags == t]) for t in curves]
-    total = sum(len(b[3]) for b in blocks)
-    f.write(f"$Elements\n{len(blocks)} {total} 1 {total}\n")
-    first = 1
-    for dim, entity, etype, conn in blocks:
-        f.write(f"{dim} {entity} {etype} {len(conn)}\n")
-        for row in _element_rows(conn, first):
-            f.write(row)
-        first += len(conn)
-    f.write("$EndElements\n")
-
-
-def _element_rows(conn: np.ndarray, first: int) -> Iterator[str]:
-    """Text of ``elementTag nodeTag...`` lines, in chunks; node tags are 1-based."""
-    width = conn.shape[1]
-    fmt = " ".join(["{}"] * (width + 1)) + "\n"
-    for lo in range(0, len(conn), _CHUNK):
-        block = np.column_stack([np.arange(first + lo, first + lo + len(conn[lo:lo + _CHUNK])),
-                                 conn[lo:lo + _CHUNK] + 1])
-        yield "".join(fmt.format(*r) for r in block.tolist())
+def _fmt(values: list[float]) -> str:
+    return " ".join(repr(v) if v else "0" for v in values)  # Python floats: repr is plain
 
 
 # --------------------------------------------------------------------------------------------
-# Summary reader (MSH 4.1 ASCII; enough of the format for files from meshviz and from Gmsh)
+# Summary reader (MSH 4.1, ASCII or binary, files from meshviz and from Gmsh). It reads the
+# section headers, the node coordinates and the element block headers, not the connectivity.
 
 
 def summarize(path: Path) -> dict[str, Any]:
-    """Summary of an MSH 4.1 ASCII file for :func:`meshviz.core.io.read_mesh`."""
-    sections = _read_sections(path)
-    fmt = sections.get("MeshFormat")
-    if not fmt:
-        raise ReadError(f"cannot read {path}: no $MeshFormat section (not a Gmsh MSH file)")
-    version, file_type = fmt[0].split()[:2]
-    if not version.startswith("4.1") or file_type != "0":
-        kind = "binary" if file_type != "0" else "ASCII"
-        raise ReadError(f"cannot read {path}: MSH {version} {kind}; "
-                        "only MSH 4.1 ASCII is supported")
-    for required in ("Entities", "Nodes", "Elements"):
-        if required not in sections:
-            raise ReadError(f"cannot read {path}: missing ${required} section")
-
-    names = {}  # (dim, physical tag) -> name
-    for line in sections.get("PhysicalNames", [])[1:]:
-        dim, tag, name = line.split(maxsplit=2)
-        names[(int(dim), int(tag))] = name.strip('"')
-    curve_phys = _curve_physicals(sections["Entities"])
-    xy = _node_coordinates(sections["Nodes"])
-
-    n_tri = n_lines = 0
-    counts = {name: 0 for name in TAG_NAMES.values()}
-    lines = iter(sections["Elements"])
-    n_blocks = int(next(lines).split()[0])
-    for _ in range(n_blocks):
-        dim, entity, etype, count = (int(v) for v in next(lines).split())
-        for _ in range(count):
-            next(lines)
-        if etype == 2:
-            n_tri += count
-        elif etype == 1:
-            n_lines += count
-            for phys in curve_phys.get(entity, []):
-                key = names.get((1, phys), tag_name(phys))
-                counts[key] = counts.get(key, 0) + count
-
-    crs = None
-    if sections.get("MeshvizCRS"):
-        try:
-            crs = pyproj.CRS.from_wkt(sections["MeshvizCRS"][0]).name
-        except pyproj.exceptions.CRSError:
-            crs = None
-    return {
-        "n_vertices": int(xy.shape[0]),
-        "n_elements": n_tri,
-        "n_boundary_edges": n_lines,
-        "tag_counts": counts,
-        "bbox": (tuple(float(v) for v in (*xy.min(axis=0), *xy.max(axis=0)))
-                 if len(xy) else None),
-        "lonlat_bbox": None,
-        "crs": crs,
-        "node_data": [],
-        "face_data": [],
-        "global_attrs": {},
-    }
+    """Summary of an MSH 4.1 file for :func:`meshviz.core.io.read_mesh`."""
+    with open(path, "rb") as fh:
+        if fh.read(12) != b"$MeshFormat\n":
+            raise ReadError(f"cannot read {path}: does not start with $MeshFormat "
+                            "(not a Gmsh MSH file)")
+        fh.seek(0)
+        if not fh.seek(0, 2):
+            raise ReadError(f"cannot read {path}: empty file")
+        with mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as mm:
+            return _Reader(path, mm).summary()
 
 
-def _read_sections(path: Path) -> dict[str, list[str]]:
-    """``{"Nodes": [non-empty lines between $Nodes and $EndNodes], ...}``."""
-    sections: dict[str, list[str]] = {}
-    current: list[str] | None = None
-    name = ""
-    with open(path, encoding="utf-8", errors="strict") as f:
-        first = True
-        for raw in f:
-            line = raw.strip()
-            if first and line and line != "$MeshFormat":
-                raise ReadError(f"cannot read {path}: does not start with $MeshFormat "
-                                "(not a Gmsh MSH ASCII file)")
-            first = first and not line
-            if line.startswith("$End"):
-                if current is None or line[4:] != name:
-                    raise ReadError(f"cannot read {path}: unexpected {line}")
-                sections[name] = current
-                current = None
-            elif line.startswith("$") and current is None:
-                name, current = line[1:], []
-            elif current is not None and line:
-                current.append(line)
-    if current is not None:
-        raise ReadError(f"cannot read {path}: section ${name} is not closed (truncated file?)")
-    return sections
+class _Reader:
+    def __init__(self, path: Path, mm: mmap.mmap):
+        self.path, self.mm = path, mm
+        end = mm.find(b"\n", 12)
+        version, file_type, data_size = mm[12:end].decode("ascii", "replace").split()[:3]
+        if not version.startswith("4.1"):
+            raise ReadError(f"cannot read {path}: MSH {version}; only MSH 4.1 is supported")
+        self.binary = file_type == "1"
+        if self.binary and data_size != "8":
+            raise ReadError(f"cannot read {path}: binary MSH with {data_size}-byte size_t")
+
+    def section(self, name: str, required: bool = True) -> tuple[int, int] | None:
+        """(start, end) byte offsets of the body of ``$name`` (after its header line)."""
+        head = self.mm.find(f"\n${name}\n".encode())
+        if head < 0:
+            if required:
+                raise ReadError(f"cannot read {self.path}: missing ${name} section")
+            return None
+        start = head + len(name) + 3
+        end = self.mm.find(f"$End{name}".encode(), start)
+        if end < 0:
+            raise ReadError(f"cannot read {self.path}: section ${name} is not closed "
+                            "(truncated file?)")
+        return start, end
+
+    def summary(self) -> dict[str, Any]:
+        names = {}  # (dim, physical tag) -> name
+        span = self.section("PhysicalNames", required=False)
+        if span:
+            for line in self.mm[span[0]:span[1]].decode("utf-8").splitlines()[1:]:
+                if line.strip():
+                    dim, tag, name = line.split(maxsplit=2)
+                    names[(int(dim), int(tag))] = name.strip('"')
+        curve_phys = self.curve_physicals(self.section("Entities"))
+        xy = self.node_coordinates(self.section("Nodes"))
+        blocks = self.element_blocks(self.section("Elements"))
+
+        n_tri = n_lines = 0
+        counts = {name: 0 for name in TAG_NAMES.values()}
+        for dim, entity, etype, count in blocks:
+            if etype == 2:
+                n_tri += count
+            elif etype == 1:
+                n_lines += count
+                for phys in curve_phys.get(entity, []):
+                    key = names.get((1, phys), tag_name(phys))
+                    counts[key] = counts.get(key, 0) + count
+        crs = None
+        span = self.section("MeshvizCRS", required=False)
+        if span:
+            try:
+                crs = pyproj.CRS.from_wkt(self.mm[span[0]:span[1]].decode("utf-8").strip()).name
+            except (pyproj.exceptions.CRSError, UnicodeDecodeError):
+                crs = None
+        node_data = []
+        pos = 0
+        while (pos := self.mm.find(b"\n$NodeData\n", pos)) >= 0:
+            pos += 11
+            line = self.mm[pos + 2:self.mm.find(b"\n", pos + 2)]
+            node_data.append(line.decode("utf-8", "replace").strip().strip('"'))
+        return {
+            "n_vertices": int(xy.shape[0]),
+            "n_elements": n_tri,
+            "n_edges": None,
+            "n_boundary_edges": n_lines,
+            "tag_counts": counts,
+            "bbox": (tuple(float(v) for v in (xy[:, 0].min(), xy[:, 0].max(), xy[:, 1].min(),
+                                              xy[:, 1].max())) if len(xy) else None),
+            "lonlat_bbox": None,
+            "crs": crs,
+            "node_data": node_data,
+            "face_data": [],
+            "global_attrs": {},
+        }
+
+    def curve_physicals(self, span: tuple[int, int]) -> dict[int, list[int]]:
+        """Curve entity tag -> physical tags, from $Entities."""
+        start, _ = span
+        out: dict[int, list[int]] = {}
+        if not self.binary:
+            lines = self.mm[span[0]:span[1]].decode("utf-8").splitlines()
+            n_points, n_curves = (int(v) for v in lines[0].split()[:2])
+            for line in lines[1 + n_points:1 + n_points + n_curves]:
+                v = line.split()
+                n_phys = int(v[7])
+                out[int(v[0])] = [int(t) for t in v[8:8 + n_phys]]
+            return out
+        pos = start
+        counts = np.frombuffer(self.mm, _SIZE_T, 4, pos)
+        pos += 32
+        for _ in range(int(counts[0])):  # points: tag, xyz, physicals
+            pos += 4 + 24
+            k = int(np.frombuffer(self.mm, _SIZE_T, 1, pos)[0])
+            pos += 8 + 4 * k
+        for _ in range(int(counts[1])):
+            tag = int(np.frombuffer(self.mm, _INT, 1, pos)[0])
+            pos += 4 + 48
+            k = int(np.frombuffer(self.mm, _SIZE_T, 1, pos)[0])
+            out[tag] = np.frombuffer(self.mm, _INT, k, pos + 8).tolist()
+            pos += 8 + 4 * k
+            k = int(np.frombuffer(self.mm, _SIZE_T, 1, pos)[0])
+            pos += 8 + 4 * k
+        return out
+
+    def node_coordinates(self, span: tuple[int, int]) -> np.ndarray:
+        """(n, 2) x, y of every node, from $Nodes."""
+        pos, end = span
+        if self.binary:
+            n_blocks, n_nodes = (int(v) for v in np.frombuffer(self.mm, _SIZE_T, 2, pos))
+            pos += 32
+            parts = []
+            for _ in range(n_blocks):
+                parametric = int(np.frombuffer(self.mm, _INT, 3, pos)[2])
+                count = int(np.frombuffer(self.mm, _SIZE_T, 1, pos + 12)[0])
+                pos += 20 + 8 * count
+                width = 3 + (0 if not parametric else 3)  # ignore parametric coordinates
+                xyz = np.frombuffer(self.mm, _DOUBLE, width * count, pos).reshape(count, width)
+                parts.append(xyz[:, :2])
+                pos += 8 * width * count
+        else:
+            lines = _Lines(self.mm, pos, end)
+            n_blocks, n_nodes = (int(v) for v in lines.next().split()[:2])
+            parts = []
+            for _ in range(n_blocks):
+                _dim, _entity, parametric, count = (int(v) for v in lines.next().split())
+                lines.skip(count)  # node tags
+                block = np.array(lines.take(count).split(), dtype=float)
+                parts.append(block.reshape(count, -1)[:, :2])
+        xy = np.concatenate(parts) if parts else np.zeros((0, 2))
+        if xy.shape[0] != n_nodes:
+            raise ValueError(f"$Nodes announces {n_nodes} nodes but holds {xy.shape[0]}")
+        return xy
+
+    def element_blocks(self, span: tuple[int, int]) -> list[tuple[int, int, int, int]]:
+        """(dim, entity, element type, count) of each block of $Elements."""
+        pos, end = span
+        out = []
+        if self.binary:
+            n_blocks = int(np.frombuffer(self.mm, _SIZE_T, 1, pos)[0])
+            pos += 32
+            for _ in range(n_blocks):
+                dim, entity, etype = (int(v) for v in np.frombuffer(self.mm, _INT, 3, pos))
+                count = int(np.frombuffer(self.mm, _SIZE_T, 1, pos + 12)[0])
+                pos += 20
+                out.append((dim, entity, etype, count))
+                pos += 8 * count * (1 + _NODES_PER_TYPE.get(etype, 0))
+                if etype not in _NODES_PER_TYPE:
+                    raise ValueError(f"element type {etype} is not supported")
+            return out
+        lines = _Lines(self.mm, pos, end)
+        n_blocks = int(lines.next().split()[0])
+        for _ in range(n_blocks):
+            dim, entity, etype, count = (int(v) for v in lines.next().split())
+            lines.skip(count)
+            out.append((dim, entity, etype, count))
+        return out
 
 
-def _curve_physicals(lines: list[str]) -> dict[int, list[int]]:
-    """Curve entity tag -> physical tags, from the $Entities lines."""
-    n_points, n_curves = (int(v) for v in lines[0].split()[:2])
-    out = {}
-    for line in lines[1 + n_points:1 + n_points + n_curves]:
-        v = line.split()
-        n_phys = int(v[7])
-        out[int(v[0])] = [int(t) for t in v[8:8 + n_phys]]
-    return out
+#: Nodes of the Gmsh element types a 2-D mesh holds (point, line, triangle, quadrangle).
+_NODES_PER_TYPE = {15: 1, 1: 2, 2: 3, 3: 4}
 
 
-def _node_coordinates(lines: list[str]) -> np.ndarray:
-    """(n, 2) x, y of every node, from the $Nodes lines."""
-    it = iter(lines)
-    n_blocks, n_nodes = (int(v) for v in next(it).split()[:2])
-    xy = []
-    for _ in range(n_blocks):
-        _dim, _entity, _parametric, count = (int(v) for v in next(it).split())
-        for _ in range(count):
-            next(it)  # node tags
-        for _ in range(count):
-            xy.append(next(it).split()[:2])  # parametric coordinates follow x y z; ignored
-    a = np.array(xy, dtype=float).reshape(-1, 2)
-    if a.shape[0] != n_nodes:
-        raise ValueError(f"$Nodes announces {n_nodes} nodes but holds {a.shape[0]}")
-    return a
+class _Lines:
+    """Line access to a byte range of the file; skipping lines costs one vectorised scan."""
+
+    def __init__(self, mm: mmap.mmap, start: int, end: int):
+        self.mm, self.pos, self.end = mm, start, end
+        self._nl: np.ndarray | None = None
+        self._i = 0
+
+    def _newlines(self) -> np.ndarray:
+        if self._nl is None:
+            self._nl = self.pos + np.flatnonzero(
+                np.frombuffer(self.mm, np.uint8, self.end - self.pos, self.pos) == 10)
+            self._i = 0
+        return self._nl
+
+    def _advance(self, k: int) -> tuple[int, int]:
+        nl = self._newlines()
+        while self._i < len(nl) and nl[self._i] < self.pos:
+            self._i += 1
+        j = self._i + k - 1
+        if k <= 0:
+            return self.pos, self.pos
+        if j >= len(nl):
+            raise ValueError("section ends early (truncated file?)")
+        start, self.pos = self.pos, int(nl[j]) + 1
+        self._i = j + 1
+        return start, self.pos
+
+    def next(self) -> str:
+        while True:
+            a, b = self._advance(1)
+            line = self.mm[a:b].decode("utf-8").strip()
+            if line:
+                return line
+
+    def skip(self, k: int) -> None:
+        self._advance(k)
+
+    def take(self, k: int) -> bytes:
+        a, b = self._advance(k)
+        return self.mm[a:b]

@@ -1,28 +1,41 @@
-"""VTK XML UnstructuredGrid mesh files (``mesh.vtu``), written by hand (no vtk/meshio dependency).
+"""VTK XML UnstructuredGrid files (``.vtu``), written by hand (no vtk/meshio dependency).
 
-Each DataArray is inline binary (``format="binary"``): base64 of its UInt64 byte count followed
-by the little-endian data (``header_type="UInt64"``, no compression). Not appended raw: the file
-stays well-formed XML, and meshio 5.3.5 mis-reads raw appended files whenever its re-encoded
-offsets collide with raw ones. ParaView, VTK, pyvista and meshio read this.
+Layout, as VTK itself writes it: every DataArray is ``format="appended"`` and its bytes follow
+the XML in one ``<AppendedData encoding="raw">`` section, zlib-compressed
+(``compressor="vtkZLibDataCompressor"``, ``header_type="UInt64"``): per array a header
+``[number of blocks, block size, size of the last block, compressed size of each block]`` then
+the compressed blocks of :data:`BLOCK` bytes. ParaView, VTK, pyvista and meshio read it.
 
-Cells: the ``m`` triangles first (VTK_TRIANGLE = 5, cell ``i`` is triangle ``i``), then the
-``k`` boundary edges as VTK_LINE = 3 cells in mesh order, so coast/open edges can be shown and
-thresholded in ParaView. Points are ``(x, y, 0)`` in metres of the mesh CRS.
+The arrays are laid out in the appended section in the reverse of their order in the XML.
+VTK does not care (it follows the offsets); meshio 5.3.5 re-encodes raw appended data and looks
+arrays up by offset as it goes, which picks the wrong array when a re-encoded offset equals a
+later raw one, unless the arrays come in this order.
 
-Point data: ``lon``, ``lat`` (degrees), then every ``node_data`` array (``metric`` as a
-3-component array [m11, m12, m22] in m⁻²). Cell data: ``boundary_tag`` (Int8: 0 on triangles,
-1 coast / 2 open on lines), then every ``face_data`` array stored as Float64 with NaN on the line
-cells (a line has no shape gauge; NaN is what VTK colours as "no value"). The CRS is stored as an
-XML comment ``<!-- crs_wkt: ... -->`` that VTK ignores and :func:`summarize` reads back.
-``attrs`` (units, long names) have no place in VTK XML and are not stored.
+Two entry points:
+
+- :func:`write_vtu` for any points and cell blocks (e.g. the prisms of an extruded mesh);
+- :func:`write` for a :class:`~meshviz.core.mesh.Mesh` payload (the ``vtu`` format of
+  :func:`meshviz.core.io.write_mesh`): the ``m`` triangles first (cell ``i`` is triangle ``i``),
+  then the ``k`` boundary edges as VTK_LINE cells in mesh order, so coast/open edges can be
+  shown and thresholded in ParaView. Points are ``(x, y, 0)`` in metres of the mesh CRS.
+  Point data: ``lon``, ``lat`` (degrees), then every ``node_data`` array (``metric`` as a
+  3-component array [m11, m12, m22] in m⁻²). Cell data: ``boundary_tag`` (Int8: 0 on triangles,
+  1 coast / 2 open on lines), then every ``face_data`` array, NaN on the line cells (a line has
+  no shape gauge; NaN is what VTK colours as "no value").
+
+The CRS and the attributes (units, long names) have no place in VTK XML; they are kept in two
+XML comments, ``<!-- crs_wkt: ... -->`` and ``<!-- meshviz_attrs: {json} -->``, which VTK
+ignores and :func:`summarize` reads back.
 """
 
 from __future__ import annotations
 
-import base64
+import json
 import os
 import re
 import xml.etree.ElementTree as ET
+import zlib
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import IO, Any
 from xml.sax.saxutils import quoteattr
@@ -31,12 +44,20 @@ import numpy as np
 import pyproj
 
 from meshviz.core.errors import ReadError
-from meshviz.core.io import Payload, one_line, prepare_payload, tag_name
 from meshviz.core.io.atomic import atomic_path
-from meshviz.core.mesh import TAG_NAMES, Mesh
+from meshviz.core.io.payload import Payload, one_line, payload_from_arrays, tag_name
+from meshviz.core.mesh import TAG_NAMES
 
-VTK_LINE = 3
-VTK_TRIANGLE = 5
+#: VTK cell type of each cell-block name (vtkCellType.h).
+VTK_CELL_TYPES = {"vertex": 1, "line": 3, "triangle": 5, "quad": 9, "tetra": 10,
+                  "hexahedron": 12, "wedge": 13, "pyramid": 14}
+VTK_LINE = VTK_CELL_TYPES["line"]
+VTK_TRIANGLE = VTK_CELL_TYPES["triangle"]
+#: Uncompressed bytes per zlib block (VTK's default is 32 KiB; larger blocks compress a little
+#: better and keep the block table short).
+BLOCK = 1 << 20
+#: zlib level: 1 compresses float64 mesh data within 2 % of level 6, 3-4 times faster.
+LEVEL = 1
 _VTK_TYPES = {
     "int8": "Int8", "uint8": "UInt8", "int16": "Int16", "uint16": "UInt16",
     "int32": "Int32", "uint32": "UInt32", "int64": "Int64", "uint64": "UInt64",
@@ -44,110 +65,209 @@ _VTK_TYPES = {
 }
 _NUMPY_TYPES = {v: k for k, v in _VTK_TYPES.items()}
 _CRS_COMMENT = re.compile(rb"<!-- crs_wkt: (.*?) -->", re.S)
+_ATTRS_COMMENT = re.compile(rb"<!-- meshviz_attrs: (.*?) -->", re.S)
 
 
-def write(
+def write_vtu(
     path: str | os.PathLike,
-    mesh: Mesh,
+    points: np.ndarray,
+    cells: dict[str, np.ndarray],
+    point_data: dict[str, np.ndarray] | None = None,
+    cell_data: dict[str, Any] | None = None,
+    attrs: dict[str, dict[str, Any]] | None = None,
     *,
-    node_data=None,
-    face_data=None,
-    attrs=None,
+    crs=None,
 ) -> Path:
-    """Write ``mesh`` as a VTK XML UnstructuredGrid (see the module docstring for the layout).
+    """Write points and cell blocks as a zlib-compressed binary VTU file, atomically.
 
-    Parameters are those of :func:`meshviz.core.io.write_mesh` (``attrs`` is validated but not
-    stored). Returns ``path``.
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Output file.
+    points : (n, 3) or (n, 2) float
+        Vertex coordinates, metres (z = 0 is added to 2-D points).
+    cells : dict of str to (m_b, k_b) int
+        Cell blocks in file order: ``{"triangle": (m, 3), "wedge": (m, 6), "line": (m, 2), ...}``
+        (names of :data:`VTK_CELL_TYPES`), 0-based vertex indices. A VTK wedge is the prism
+        (0, 1, 2) below (3, 4, 5), with vertex ``i + 3`` above vertex ``i``, and (0, 1, 2)
+        clockwise seen from the top face.
+    point_data : dict of str to (n,) or (n, c) array, optional
+    cell_data : dict, optional
+        Per cell: each value is either a list of per-block arrays, one per entry of ``cells``,
+        or one array over all cells (blocks concatenated in the order of ``cells``).
+    attrs : dict of dict, optional
+        ``{"global": {...}, name: {"units": ..., ...}}``, kept in an XML comment.
+    crs : pyproj.CRS or str, optional
+        The CRS of ``points``, kept in an XML comment.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
 
     Raises
     ------
     WriteError
-        Invalid input or an I/O failure.
+        Invalid arrays (the message names the array) or an I/O failure; nothing is left behind.
     """
-    path = Path(path)
-    p = prepare_payload(path, mesh, node_data, face_data, attrs)
-    arrays = _arrays(p)
-    with atomic_path(path) as tmp:
-        with open(tmp, "wb") as f:
-            _write_file(f, p, arrays)
-    return path
+    p = payload_from_arrays(Path(path), points, cells, point_data, cell_data, attrs, crs)
+    blocks = [(VTK_CELL_TYPES[name], conn) for name, conn in p.cells.items()]
+    cell_arrays = [(name, np.concatenate(parts)) for name, parts in p.cell_data.items()]
+    _write(p, blocks, list(p.node_data.items()), cell_arrays)
+    return p.path
 
 
-def _arrays(p: Payload) -> dict[str, list[tuple[str, np.ndarray]]]:
-    """The arrays of each XML section, in file order, as little-endian 1-D or 2-D arrays."""
-    m, k = p.m, p.edges.shape[0]
-    points = np.column_stack([p.points, np.zeros(p.n)])
-    connectivity = np.concatenate([p.triangles.ravel(), p.edges.ravel()])
-    offsets = np.concatenate([3 * np.arange(1, m + 1), 3 * m + 2 * np.arange(1, k + 1)])
-    types = np.concatenate([np.full(m, VTK_TRIANGLE), np.full(k, VTK_LINE)]).astype(np.uint8)
-
-    point_data = [("lon", p.lonlat[:, 0]), ("lat", p.lonlat[:, 1]), *p.node_data.items()]
-    cell_data = [("boundary_tag", np.concatenate([np.zeros(m, np.int8), p.tags]))]
+def write(p: Payload) -> Path:
+    """Write a Mesh payload (see the module docstring); the ``vtu`` format's writer."""
+    k = p.edges.shape[0]
+    triangles = p.triangles
+    m = len(triangles)
+    point_arrays = [("lon", p.lonlat[:, 0]), ("lat", p.lonlat[:, 1]), *p.node_data.items()]
+    cell_arrays = [("boundary_tag", np.concatenate([np.zeros(m, np.int8), p.tags]))]
     for name, a in p.face_data.items():
-        pad = np.full((k, *a.shape[1:]), np.nan)
-        cell_data.append((name, np.concatenate([a.astype(np.float64), pad])))
-    return {
-        "PointData": point_data,
-        "CellData": cell_data,
-        "Points": [("Points", points)],
-        "Cells": [("connectivity", connectivity.astype(np.int64)),
-                  ("offsets", offsets.astype(np.int64)), ("types", types)],
-    }
+        a = a if a.dtype.kind == "f" else a.astype(np.float64)
+        pad = np.full((k, *a.shape[1:]), np.nan, dtype=a.dtype)
+        cell_arrays.append((name, np.concatenate([a, pad])))
+    _write(p, [(VTK_TRIANGLE, triangles), (VTK_LINE, p.edges)], point_arrays, cell_arrays)
+    return p.path
 
 
-def _write_file(f: IO[bytes], p: Payload, arrays: dict[str, list[tuple[str, np.ndarray]]]) -> None:
-    f.write(b'<?xml version="1.0"?>\n'
-            b'<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" '
-            b'header_type="UInt64">\n')
-    # "--" may not occur inside an XML comment; WKT never needs it but stay well-formed anyway.
-    wkt = " ".join(p.crs.to_wkt().split()).replace("--", "- -")
-    f.write(f"<!-- crs_wkt: {wkt} -->\n<UnstructuredGrid>\n".encode("utf-8"))
-    f.write(f'<Piece NumberOfPoints="{p.n}" NumberOfCells="{p.m + p.edges.shape[0]}">\n'.encode())
-    for section, items in arrays.items():
-        f.write(f"<{section}>\n".encode())
+def _write(p: Payload, blocks, point_arrays, cell_arrays) -> None:
+    points = p.points if p.points.shape[1] == 3 else np.column_stack([p.points, np.zeros(p.n)])
+    ncells = sum(len(c) for _, c in blocks)
+    connectivity = np.concatenate([c.ravel() for _, c in blocks])
+    offsets = np.cumsum(np.concatenate([np.full(len(c), c.shape[1]) for _, c in blocks]))
+    # Int32 indices when they fit (VTK reads either); half the bytes of Int64.
+    index = np.int32 if max(p.n, len(connectivity)) < 2**31 else np.int64
+    types = np.concatenate([np.full(len(c), t, np.uint8) for t, c in blocks])
+    sections = [
+        ("PointData", point_arrays),
+        ("CellData", cell_arrays),
+        ("Points", [("Points", points)]),
+        ("Cells", [("connectivity", connectivity.astype(index)),
+                   ("offsets", offsets.astype(index)), ("types", types)]),
+    ]
+    arrays = [a for _, items in sections for _, a in items]
+    encoded = _encode_all(arrays)
+    # Appended section in reverse XML order (see the module docstring): offsets follow suit.
+    offsets_of, pos = {}, 0
+    for i in reversed(range(len(arrays))):
+        offsets_of[i] = pos
+        pos += len(encoded[i])
+    comments = []
+    if p.crs is not None:
+        # "--" may not occur inside an XML comment; WKT never needs it but stay well-formed.
+        comments.append("crs_wkt: " + " ".join(p.crs.to_wkt().split()).replace("--", "- -"))
+    meta = {"global": p.global_attrs, **p.var_attrs}
+    if any(meta.values()):
+        text = json.dumps(meta, ensure_ascii=False, default=_json_default)
+        comments.append("meshviz_attrs: " + text.replace("--", "-\\u002d"))  # valid JSON escape
+    with atomic_path(p.path) as tmp:
+        with open(tmp, "wb") as f:
+            _xml(f, p.n, ncells, sections, offsets_of, comments)
+            f.write(b'<AppendedData encoding="raw">\n_')
+            for i in reversed(range(len(arrays))):
+                f.write(encoded[i])
+            # meshio cuts the data at the last newline before </AppendedData>: end with one.
+            f.write(b"\n</AppendedData>\n</VTKFile>\n")
+
+
+def _xml(f: IO[bytes], n: int, ncells: int, sections, offsets_of: dict[int, int],
+         comments: list[str]) -> None:
+    out = ['<?xml version="1.0"?>\n'
+           '<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian" '
+           'header_type="UInt64" compressor="vtkZLibDataCompressor">\n']
+    out += [f"<!-- {c} -->\n" for c in comments]
+    out.append(f'<UnstructuredGrid>\n<Piece NumberOfPoints="{n}" NumberOfCells="{ncells}">\n')
+    i = 0
+    for section, items in sections:
+        out.append(f"<{section}>\n")
         for name, a in items:
-            a = np.ascontiguousarray(a, dtype=a.dtype.newbyteorder("<"))
             # NumberOfComponents only for 2-D arrays: 1 is VTK's default, and stating it makes
             # meshio read 1-D arrays back as (n, 1).
             ncomp = "" if a.ndim == 1 else f' NumberOfComponents="{a.shape[1]}"'
-            f.write(f'<DataArray type="{_VTK_TYPES[a.dtype.name]}" Name={quoteattr(name)}'
-                    f'{ncomp} format="binary">'.encode())
-            # One base64 stream of UInt64 byte count + data, as VTK itself writes it.
-            f.write(base64.b64encode(np.uint64(a.nbytes).astype("<u8").tobytes() + a.tobytes()))
-            f.write(b"</DataArray>\n")
-        f.write(f"</{section}>\n".encode())
-    f.write(b"</Piece>\n</UnstructuredGrid>\n</VTKFile>\n")
+            out.append(f'<DataArray type="{_VTK_TYPES[a.dtype.name]}" Name={quoteattr(name)}'
+                       f'{ncomp} format="appended" offset="{offsets_of[i]}"/>\n')
+            i += 1
+        out.append(f"</{section}>\n")
+    out.append("</Piece>\n</UnstructuredGrid>\n")
+    f.write("".join(out).encode("utf-8"))
+
+
+def _encode_all(arrays: list[np.ndarray]) -> list[bytes]:
+    """Each array as VTK's compressed-block header + zlib blocks; blocks in parallel threads
+    (zlib releases the GIL)."""
+    raw = [np.ascontiguousarray(a, dtype=a.dtype.newbyteorder("<")).tobytes() for a in arrays]
+    jobs = [(i, lo) for i, r in enumerate(raw) for lo in range(0, len(r), BLOCK)]
+    workers = max(1, min(4, os.cpu_count() or 1))
+    with ThreadPoolExecutor(workers) as pool:
+        done = list(pool.map(lambda j: zlib.compress(raw[j[0]][j[1]:j[1] + BLOCK], LEVEL), jobs))
+    per_array: list[list[bytes]] = [[] for _ in arrays]
+    for (i, _), c in zip(jobs, done):
+        per_array[i].append(c)
+    out = []
+    for r, comp in zip(raw, per_array):
+        last = len(r) - (len(comp) - 1) * BLOCK if comp else 0
+        header = np.array([len(comp), BLOCK, last, *(len(c) for c in comp)], dtype="<u8")
+        out.append(header.tobytes() + b"".join(comp))
+    return out
+
+
+def _json_default(v):
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    if isinstance(v, np.generic):
+        return v.item()
+    raise TypeError(f"{type(v).__name__} is not JSON serialisable")
 
 
 # --------------------------------------------------------------------------------------------
-# Summary reader (VTK XML UnstructuredGrid, single piece, ascii or uncompressed base64 arrays)
+# Summary reader: single-piece VTU, arrays ascii, inline binary (uncompressed) or raw appended
+# (compressed or not). Only the arrays the summary needs are decoded.
 
 
 def summarize(path: Path) -> dict[str, Any]:
     """Summary of a ``.vtu`` file for :func:`meshviz.core.io.read_mesh`."""
-    data = path.read_bytes()
+    with open(path, "rb") as fh:
+        data = fh.read()
+    start = data.find(b"<AppendedData")
     try:
-        root = ET.fromstring(data)
+        if start < 0:
+            root = ET.fromstring(data)
+            appended = None
+        else:
+            root = ET.fromstring(data[:start] + b"</VTKFile>")
+            tag_end = data.index(b">", start)
+            if b'encoding="raw"' not in data[start:tag_end]:
+                raise ReadError(f"cannot read {path}: base64 appended VTU data is not supported")
+            appended = data.index(b"_", tag_end) + 1
     except ET.ParseError as exc:
-        # Also what appended raw binary VTU files (valid for VTK, not XML) end up as.
-        raise ReadError(f"cannot read {path}: not a VTK XML file, or one with raw appended "
-                        f"data, which is not supported ({one_line(exc)})") from exc
+        raise ReadError(f"cannot read {path}: not a VTK XML file ({one_line(exc)})") from exc
     if root.tag != "VTKFile" or root.get("type") != "UnstructuredGrid":
         raise ReadError(f"cannot read {path}: not a VTK XML UnstructuredGrid file")
-    if root.get("compressor") or root.find("AppendedData") is not None:
-        raise ReadError(f"cannot read {path}: compressed or appended VTU data is not supported")
     pieces = root.findall("./UnstructuredGrid/Piece")
     if len(pieces) != 1:
         raise ReadError(
             f"cannot read {path}: {len(pieces)} pieces; only single-piece VTU is supported")
     piece = pieces[0]
+    compressor = root.get("compressor")
+    if compressor not in (None, "vtkZLibDataCompressor"):
+        raise ReadError(f"cannot read {path}: compressor {compressor} is not supported")
     endian = ">" if root.get("byte_order") == "BigEndian" else "<"
     header = np.dtype(endian + ("u8" if root.get("header_type") == "UInt64" else "u4"))
 
     def read(el: ET.Element) -> np.ndarray:
         dtype = np.dtype(_NUMPY_TYPES[el.get("type")]).newbyteorder(endian)
         fmt = el.get("format", "ascii")
-        if fmt == "binary":
+        if fmt == "appended":
+            if appended is None:
+                raise ValueError(f"DataArray {el.get('Name')!r} is appended but there is no "
+                                 "AppendedData")
+            raw = _decode(data, appended + int(el.get("offset")), header, compressor is not None)
+            a = np.frombuffer(raw, dtype)
+        elif fmt == "binary" and compressor is None:
+            import base64
+
             raw = base64.b64decode("".join((el.text or "").split()))
             nbytes = int(np.frombuffer(raw, header, 1)[0])
             a = np.frombuffer(raw, dtype, nbytes // dtype.itemsize, header.itemsize)
@@ -172,26 +292,56 @@ def summarize(path: Path) -> dict[str, Any]:
     lonlat_bbox = None
     if "lon" in point_arrays and "lat" in point_arrays:
         lon, lat = read(point_arrays["lon"]), read(point_arrays["lat"])
-        lonlat_bbox = (float(lon.min()), float(lat.min()), float(lon.max()), float(lat.max()))
-
+        lonlat_bbox = (float(lon.min()), float(lon.max()), float(lat.min()), float(lat.max()))
+    head = data[:data.find(b"<UnstructuredGrid")]
     crs = None
-    match = _CRS_COMMENT.search(data, 0, data.find(b"<UnstructuredGrid"))
+    match = _CRS_COMMENT.search(head)
     if match:
         try:
             crs = pyproj.CRS.from_wkt(match.group(1).decode("utf-8")).name
         except (pyproj.exceptions.CRSError, UnicodeDecodeError):
             crs = None
+    global_attrs = {}
+    match = _ATTRS_COMMENT.search(head)
+    if match:
+        try:
+            global_attrs = json.loads(match.group(1).decode("utf-8")).get("global", {})
+        except (ValueError, UnicodeDecodeError, AttributeError):
+            global_attrs = {}
     xy = points.reshape(-1, 3)[:, :2]
     return {
         "n_vertices": int(xy.shape[0]),
         "n_elements": int(np.count_nonzero(types == VTK_TRIANGLE)),
+        "n_edges": None,
         "n_boundary_edges": int(np.count_nonzero(lines)),
         "tag_counts": counts,
-        "bbox": (tuple(float(v) for v in (*xy.min(axis=0), *xy.max(axis=0)))
-                 if len(xy) else None),
+        "bbox": (tuple(float(v) for v in (xy[:, 0].min(), xy[:, 0].max(), xy[:, 1].min(),
+                                          xy[:, 1].max())) if len(xy) else None),
         "lonlat_bbox": lonlat_bbox,
         "crs": crs,
         "node_data": [n for n in point_arrays if n not in ("lon", "lat")],
         "face_data": [n for n in cell_arrays if n != "boundary_tag"],
-        "global_attrs": {},
+        "global_attrs": global_attrs,
     }
+
+
+def _decode(data: bytes, pos: int, header: np.dtype, compressed: bool) -> bytes:
+    """The bytes of one raw appended array starting at ``pos``."""
+    size = header.itemsize
+    if not compressed:
+        nbytes = int(np.frombuffer(data, header, 1, pos)[0])
+        out = data[pos + size:pos + size + nbytes]
+        if len(out) != nbytes:
+            raise ValueError("appended array is truncated")
+        return out
+    nblocks = int(np.frombuffer(data, header, 1, pos)[0])
+    table = np.frombuffer(data, header, 3 + nblocks, pos).astype(np.int64)
+    at = pos + (3 + nblocks) * size
+    parts = []
+    for c in table[3:]:
+        chunk = data[at:at + int(c)]
+        if len(chunk) != c:
+            raise ValueError("appended array is truncated")
+        parts.append(zlib.decompress(chunk))
+        at += int(c)
+    return b"".join(parts)

@@ -29,7 +29,7 @@ from meshviz.core.bathymetry import load  # noqa: E402
 from meshviz.core.errors import MeshvizError  # noqa: E402
 
 DEFAULT_SOURCE = pathlib.Path("/usr/share/ferret-vis/data/etopo5.cdf")
-DEFAULT_OUTPUT = HERE / "etopo5_nw_europe.nc"
+DEFAULT_OUTPUT = HERE.parent / "meshviz" / "data" / "etopo5_nw_europe.nc"
 #: Legrand et al. (2007): (west, east, south, north) in degrees.
 BBOX = (-20.0, 13.0, 43.0, 63.0)
 #: Grid size the paper reports for this box, (ny, nx).

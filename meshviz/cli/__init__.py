@@ -1,32 +1,32 @@
 """The ``meshviz`` command: ``meshviz mesh``, ``meshviz info``, ``meshviz gui``.
 
-One module per subcommand, each with ``add_parser(subparsers)`` and its handler. Sizes are given
-in **km** on the command line (the core works in metres); depths in metres. Parameters are
-resolved in this order, later winning: the preset (Table 1 of Legrand et al. 2007), the
-``--params`` TOML file (same nested layout as :meth:`Params.to_dict`, metres), the flags.
+One module per subcommand, each with ``add_parser(subparsers)`` and its handler, listed in
+:func:`subcommands`. Sizes are given in **km** on the command line (the core works in metres);
+depths in metres. Parameters are resolved in this order, later winning: the preset (Table 1 of
+Legrand et al. 2007), the ``--params`` TOML file (same nested layout as :meth:`Params.to_dict`,
+metres unless a unit is written), the flags.
 
 Every error meshviz anticipates (:class:`~meshviz.core.errors.MeshvizError`, :class:`OSError`)
-is printed as one line ``meshviz: error: <message>`` on stderr with exit code 1; an interrupt
-prints ``meshviz: error: interrupted`` and exits with 130; argparse usage errors exit with 2.
-Nothing here imports Qt except inside ``meshviz gui``.
+is printed as one line ``meshviz: error: <message>`` on stderr with exit code 1; Ctrl-C at any
+moment, start-up included, prints ``meshviz: interrupted`` and exits with 130; argparse usage
+errors exit with 2. Nothing is imported at module level beyond the standard library, so that an
+interrupt during the (slow) imports of numpy, netCDF4 or mmgpy is caught like any other. Nothing
+here imports Qt except inside ``meshviz gui``.
 """
 
 from __future__ import annotations
 
-import argparse
 import sys
 from typing import Sequence
 
-from meshviz.core.errors import MeshvizError
-from meshviz.core.params import TABLE1
+PROG = "meshviz"
 
-from . import gui, info, mesh
-from .common import PROG, ProgressLine, err, os_message
-from .params import resolve_params
-from .summary import print_summary
 
-#: The subcommands, in the order ``--help`` lists them.
-SUBCOMMANDS = (mesh, info, gui)
+def subcommands() -> tuple:
+    """The subcommand modules, in the order ``--help`` lists them."""
+    from . import gui, info, mesh
+
+    return (mesh, info, gui)
 
 
 def _version() -> str:
@@ -35,21 +35,37 @@ def _version() -> str:
     return meshviz_version()
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser():
+    import argparse
+
     parser = argparse.ArgumentParser(
         prog=PROG,
         description="Anisotropic meshes of shelf seas following Legrand et al. (2007).",
     )
     parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for module in SUBCOMMANDS:
+    for module in subcommands():
         module.add_parser(sub)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``meshviz`` command line; returns the exit code (0, 1 error, 2 usage, 130 interrupt)."""
-    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        return _main(list(sys.argv[1:] if argv is None else argv))
+    except KeyboardInterrupt:
+        try:
+            print(f"{PROG}: interrupted", file=sys.stderr, flush=True)
+        except (OSError, ValueError, KeyboardInterrupt):
+            pass
+        return 130
+
+
+def _main(argv: list[str]) -> int:
+    from meshviz.core.errors import MeshvizError
+
+    from .common import err, os_message
+
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -57,9 +73,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(exc.code or 0) if not isinstance(exc.code, str) else 2
     try:
         return args.handler(args, argv)
-    except KeyboardInterrupt:
-        err("interrupted")
-        return 130
     except MeshvizError as exc:
         err(str(exc) or type(exc).__name__)
         return 1
@@ -68,4 +81,28 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 1
 
 
-__all__ = ["main", "build_parser", "resolve_params", "print_summary", "ProgressLine", "TABLE1"]
+def __getattr__(name: str):
+    # The helpers this package re-exports, imported on first use (see the module docstring).
+    if name == "SUBCOMMANDS":
+        return subcommands()
+    if name == "ProgressLine":
+        from .common import ProgressLine
+
+        return ProgressLine
+    if name == "resolve_params":
+        from .params import resolve_params
+
+        return resolve_params
+    if name == "print_summary":
+        from .summary import print_summary
+
+        return print_summary
+    if name == "TABLE1":
+        from meshviz.core.params import TABLE1
+
+        return TABLE1
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+__all__ = ["main", "build_parser", "subcommands", "resolve_params", "print_summary",
+           "ProgressLine", "TABLE1", "SUBCOMMANDS"]

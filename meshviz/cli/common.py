@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 import time
+import warnings
 
 from meshviz.core.errors import one_line
 from meshviz.core.params import PRESETS
@@ -14,7 +16,34 @@ PROG = "meshviz"
 
 def err(message: str) -> None:
     """Print ``meshviz: error: <message>`` on one line of stderr."""
+    ProgressLine.break_line()
     print(f"{PROG}: error: {one_line(message)}", file=sys.stderr, flush=True)
+
+
+def warn(message: str) -> None:
+    """Print ``meshviz: warning: <message>`` on one line of stderr."""
+    ProgressLine.break_line()
+    print(f"{PROG}: warning: {one_line(message)}", file=sys.stderr, flush=True)
+
+
+@contextlib.contextmanager
+def warnings_as_lines():
+    """Show :class:`~meshviz.core.errors.MeshvizWarning` s as ``meshviz: warning:`` lines
+    (each once); other warnings as Python shows them."""
+    from meshviz.core.errors import MeshvizWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", MeshvizWarning)
+        default = warnings.showwarning
+
+        def show(message, category, filename, lineno, file=None, line=None):
+            if issubclass(category, MeshvizWarning):
+                warn(str(message))
+            else:
+                default(message, category, filename, lineno, file, line)
+
+        warnings.showwarning = show
+        yield
 
 
 def os_message(exc: OSError) -> str:
@@ -62,6 +91,14 @@ def scale_type(text: str) -> int | float:
 class ProgressLine:
     """One progress line on ``stream``: rewritten with ``\\r`` on a TTY, plain lines otherwise."""
 
+    #: The line being rewritten on a TTY, if any (a warning or error first ends it).
+    active: "ProgressLine | None" = None
+
+    @classmethod
+    def break_line(cls) -> None:
+        if cls.active is not None:
+            cls.active.close()
+
     def __init__(self, stream=None, enabled: bool = True):
         self.stream = stream if stream is not None else sys.stderr
         self.enabled = enabled
@@ -92,6 +129,7 @@ class ProgressLine:
                 self.stream.write("\r" + text + " " * pad)
                 self._width = len(text)
                 self._open = True
+                ProgressLine.active = self
             else:
                 self.stream.write(text + "\n")
             self.stream.flush()
@@ -105,6 +143,8 @@ class ProgressLine:
                   vertices=p.vertices, elements=p.elements or None)
 
     def close(self) -> None:
+        if ProgressLine.active is self:
+            ProgressLine.active = None
         if self._open:
             try:
                 self.stream.write("\n")
@@ -112,4 +152,5 @@ class ProgressLine:
             except (OSError, ValueError):
                 pass
             self._open = False
+            self._width = 0
 

@@ -1,25 +1,61 @@
-"""``meshviz mesh``: design a mesh and write mesh.nc, mesh.msh, mesh.vtu and report.json."""
+"""``meshviz mesh``: design a mesh and write it (mesh.nc, mesh.msh, mesh.vtu by default) with
+report.json.
+
+The inputs are checked before any meshing: the parameters, the bathymetry (its variable, units
+and sign), the formats, and that ``--out`` can be written. The files are written into a private
+directory inside ``--out`` and renamed together at the end, so an error or Ctrl-C at any moment
+leaves ``--out`` as it was.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
 import os
-import shutil
+import signal
 import sys
-import tempfile
 import time
 from pathlib import Path
 from typing import Sequence
 
-from meshviz.core.errors import WriteError, one_line
+import numpy as np
+
+from meshviz.core.errors import BudgetError, WriteError, one_line
+from meshviz.core.io import FORMATS
 from meshviz.core.params import PRESETS
-from .common import ProgressLine, hgrad_type, positive_int, preset_default
+from .common import ProgressLine, hgrad_type, list_type, positive_int, preset_default, warnings_as_lines
 from .params import resolve_params
 from .summary import print_summary
 
-#: Output file names inside ``--out``.
-OUTPUT_FILES = {"nc": "mesh.nc", "msh": "mesh.msh", "vtu": "mesh.vtu", "report": "report.json"}
+#: Formats written when --format is not given.
+DEFAULT_FORMATS = ("nc", "msh", "vtu")
+#: The formats --format takes (``ll`` comes with ``gr3``).
+CLI_FORMATS = tuple(name for name in FORMATS if name != "ll")
+REPORT = "report.json"
+#: Output file names inside ``--out`` for the default formats, and the report.
+OUTPUT_FILES = {**{k: FORMATS[k].filename for k in DEFAULT_FORMATS}, "report": REPORT}
+
+
+def format_list(text: str) -> list[str]:
+    """``--format nc,fort14,gr3`` → the format names to write, companions added (gr3 → ll)."""
+    names = list_type(text)
+    unknown = [n for n in names if n not in CLI_FORMATS]
+    if unknown or not names:
+        raise argparse.ArgumentTypeError(
+            f"unknown format {', '.join(unknown) or repr(text)} (choose from "
+            f"{', '.join(CLI_FORMATS)})")
+    out: list[str] = []
+    for name in names:
+        for n in (name, *FORMATS[name].companions):
+            if n not in out:
+                out.append(n)
+    files = [FORMATS[n].filename for n in out]
+    clash = {f for f in files if files.count(f) > 1}
+    if clash:
+        raise argparse.ArgumentTypeError(
+            f"formats {', '.join(n for n in out if FORMATS[n].filename in clash)} would both "
+            f"write {', '.join(sorted(clash))}; choose one")
+    return out
 
 
 def add_parser(sub) -> None:
@@ -42,9 +78,17 @@ def add_parser(sub) -> None:
     m.add_argument("--crs", default=None,
                    help="projected CRS in metres, e.g. EPSG:32630 (default: UTM zone of the "
                         "bbox centre)")
+    m.add_argument("--variable", metavar="NAME", default=None,
+                   help="the elevation or depth variable of the file (default: found by CF "
+                        "standard_name, then by name, among variables whose units are a length)")
     m.add_argument("--positive", choices=("up", "down"), default=None,
-                   help="direction the file's values are positive in; 'down' = depths "
-                        "(default: from the variable's attributes, else up)")
+                   help="direction the file's values are positive in; 'down' = depths; refused "
+                        "if the variable says otherwise (default: from the variable's "
+                        "attributes, else up)")
+    m.add_argument("--coastline", metavar="FILE", default=None,
+                   help="land polygons or coastline lines (Shapefile, GeoPackage, GeoJSON, GMT "
+                        "multi-segment, in lon/lat) to cut the sea with: the sea is the "
+                        "bathymetry's water that the file does not call land")
     g = m.add_argument_group("metric (section 2, Table 1)")
     g.add_argument("--D-star", dest="D_star", type=float, metavar="M", default=None,
                    help=f"reference depth D* of eq. 3, m (default: "
@@ -98,29 +142,57 @@ def add_parser(sub) -> None:
                    help="TOML file with [metric] [domain] [mesher] tables in metres (the layout "
                         "of report.json's 'parameters'); overrides the preset, overridden by flags")
     m.add_argument("--out", metavar="DIR", required=True,
-                   help="output directory (created if missing)")
+                   help="output directory (created if missing; checked before meshing)")
+    m.add_argument("--format", dest="formats", type=format_list, metavar="LIST",
+                   default=list(DEFAULT_FORMATS),
+                   help=f"comma-separated formats to write, from {', '.join(CLI_FORMATS)}: "
+                        + "; ".join(f"{n} = {FORMATS[n].filename}" for n in CLI_FORMATS)
+                        + " (gr3 also writes hgrid.ll in lon/lat; default: "
+                        + ",".join(DEFAULT_FORMATS) + ")")
     m.add_argument("--quiet", action="store_true",
                    help="no progress indicator on stderr (the summary is still printed)")
     m.set_defaults(handler=cmd_mesh)
 
 
-def _load_bathymetry(path, bbox, positive=None):
+def _load_bathymetry(args):
     from meshviz.core import bathymetry
 
-    src = Path(path) if path else bathymetry.default_asset_path()
-    return bathymetry.load(src, bbox, positive=positive)
+    src = Path(args.bathymetry) if args.bathymetry else bathymetry.default_asset_path()
+    return bathymetry.load(src, args.bbox, variable=args.variable, positive=args.positive)
 
 
-def _prepare_outdir(out: Path) -> bool:
-    """Create ``out`` if needed; returns whether it was created here."""
+def _load_coastline(path, bathy):
+    from meshviz.core.coastline import load_coastline
+
+    return load_coastline(path, bathy.bbox, bathy)
+
+
+def check_out(out: Path) -> bool:
+    """Create ``out`` if needed and make sure files can be written in it, before any meshing.
+
+    Returns whether it was created here. Raises WriteError naming ``--out``.
+    """
     if out.exists() and not out.is_dir():
-        raise WriteError(f"output path {out} exists and is not a directory")
+        raise WriteError(f"--out {out} exists and is not a directory")
     created = not out.exists()
     try:
         out.mkdir(parents=True, exist_ok=True)
+        probe = out / f".meshviz-probe-{os.getpid()}"
+        probe.write_bytes(b"")
+        probe.unlink()
     except OSError as exc:
-        raise WriteError(f"cannot create output directory {out}: {exc.strerror or one_line(exc)}") from None
+        if created:
+            _remove_if_empty(out)
+        raise WriteError(f"cannot write to --out {out}: "
+                         f"{exc.strerror or one_line(exc)}") from None
     return created
+
+
+def _remove_if_empty(out: Path) -> None:
+    try:
+        out.rmdir()  # only if still empty
+    except OSError:
+        pass
 
 
 def _write_json(path: Path, data: dict) -> None:
@@ -132,18 +204,23 @@ def _write_json(path: Path, data: dict) -> None:
 
 
 def mesh_data(result) -> tuple[dict, dict, dict]:
-    """(node_data, face_data, attrs) written with the mesh."""
+    """(node_data, face_data, attrs) written with the mesh.
+
+    The metric is sampled once at the vertices. Derived fields are float32: 7 significant
+    digits, far below their own accuracy (depths from whole-metre ETOPO-5), at half the bytes;
+    coordinates stay float64 and bit-exact.
+    """
     from meshviz.core.report import meshviz_version, plain
 
     mesh = result.mesh
     sample = result.metric.at(mesh.points)
     node_data = {
-        "metric": result.metric.tensor_at(mesh.points),
-        "depth": sample.depth,
-        "h_par": sample.h_par,
-        "h_perp": sample.h_perp,
+        "metric": np.asarray(sample.tensor, np.float32),
+        "depth": np.asarray(sample.depth, np.float32),
+        "h_par": np.asarray(sample.h_par, np.float32),
+        "h_perp": np.asarray(sample.h_perp, np.float32),
     }
-    face_data = {"beta": result.quality.beta}
+    face_data = {"beta": np.asarray(result.quality.beta, np.float32)}
     attrs = {
         "global": {
             "title": "meshviz anisotropic mesh (Legrand et al. 2007)",
@@ -151,59 +228,68 @@ def mesh_data(result) -> tuple[dict, dict, dict]:
             "bathymetry": str(result.prepared.bathymetry.source),
             "parameters": json.dumps(plain(result.params.to_dict())),
         },
-        "depth": {"long_name": "water depth D at the vertex", "units": "m"},
-        "h_par": {"long_name": "target size along the isobaths h_par (eq. 6)", "units": "m"},
-        "h_perp": {"long_name": "target size across the isobaths h_perp (eq. 7)", "units": "m"},
     }
     return node_data, face_data, attrs
 
 
 def cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
+    with warnings_as_lines():
+        return _cmd_mesh(args, argv)
+
+
+def _cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
+    from meshviz.core.bathymetry import is_default_asset
     from meshviz.core.io import write_mesh
+    from meshviz.core.io.atomic import staged_directory
+    from meshviz.core.paramfile import BARE_METRES
     from meshviz.core.pipeline import prepare
     from meshviz.core.report import build_report
 
     progress = ProgressLine(sys.stderr, enabled=not args.quiet)
+    out = Path(args.out)
+    created = False
     try:
         preset, params = resolve_params(args)
+        created = check_out(out)
         t0 = time.perf_counter()
         progress.show("load")
-        bathy = _load_bathymetry(args.bathymetry, args.bbox, args.positive)
+        bathy = _load_bathymetry(args)
+        coastline = _load_coastline(args.coastline, bathy) if args.coastline else None
         t_load = time.perf_counter() - t0
         progress.show("prepare")
-        prepared = prepare(bathy, params)
-
-        out = Path(args.out)
-        created = _prepare_outdir(out)
+        prepared = prepare(bathy, params, coastline=coastline)
         try:
             result = _run(prepared, params, progress)
-            tmpdir = Path(tempfile.mkdtemp(prefix=".meshviz-", dir=out))
-            try:
-                progress.show("write", vertices=result.mesh.n_vertices,
-                              elements=result.mesh.n_elements)
-                tw = time.perf_counter()
-                node_data, face_data, attrs = mesh_data(result)
-                for kind in ("nc", "msh", "vtu"):
-                    write_mesh(tmpdir / OUTPUT_FILES[kind], result.mesh, node_data=node_data,
-                               face_data=face_data, attrs=attrs)
-                t_write = time.perf_counter() - tw
-                finals = {kind: out / name for kind, name in OUTPUT_FILES.items()}
-                report = build_report(
-                    result, list(argv), finals, preset=preset, requested_bbox=args.bbox,
-                    seconds={"load": t_load, "write": t_write,
-                             "total": time.perf_counter() - t0},
-                )
-                _write_json(tmpdir / OUTPUT_FILES["report"], report)
-                _move_all(tmpdir, out)
-            finally:
-                shutil.rmtree(tmpdir, ignore_errors=True)
-        except BaseException:
-            if created:
-                try:
-                    out.rmdir()  # only if still empty
-                except OSError:
-                    pass
+        except BudgetError as exc:
+            if args.params:
+                raise BudgetError(f"{exc}; {BARE_METRES}") from None
             raise
+        # MMG2D installs its own C signal handlers (SIGINT kills the process without any
+        # clean-up); give Ctrl-C back to Python before writing, so it unwinds and cleans up.
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        with staged_directory(out) as stage:
+            tw = time.perf_counter()
+            node_data, face_data, attrs = mesh_data(result)
+            files = {}
+            for name in args.formats:
+                f = FORMATS[name]
+                progress.show(f"write {f.filename}", vertices=result.mesh.n_vertices,
+                              elements=result.mesh.n_elements)
+                write_mesh(stage / f.filename, result.mesh, node_data=node_data,
+                           face_data=face_data, attrs=attrs, fmt=name)
+                files[name] = out / f.filename
+            t_write = time.perf_counter() - tw
+            report = build_report(
+                result, list(argv), {**files, "report": out / REPORT}, preset=preset,
+                requested_bbox=args.bbox, bundled=is_default_asset(bathy.source),
+                coastline=args.coastline,
+                seconds={"load": t_load, "write": t_write, "total": time.perf_counter() - t0},
+            )
+            _write_json(stage / REPORT, report)
+    except BaseException:
+        if created:
+            _remove_if_empty(out)
+        raise
     finally:
         progress.close()
     print_summary(report, sys.stdout)
@@ -215,20 +301,3 @@ def _run(prepared, params, progress: ProgressLine):
     from meshviz.core.progress import drain
 
     return drain(iter_run(prepared, params), progress.progress)
-
-
-def _move_all(tmpdir: Path, out: Path) -> None:
-    """Rename every output from ``tmpdir`` into ``out``; undo the renames done if one fails."""
-    moved = []
-    try:
-        for name in OUTPUT_FILES.values():
-            os.replace(tmpdir / name, out / name)
-            moved.append(out / name)
-    except BaseException:
-        for p in moved:
-            try:
-                p.unlink()
-            except OSError:
-                pass
-        raise
-

@@ -1,15 +1,20 @@
-"""Parameters of ``meshviz mesh`` / ``gui``: the preset, then ``--params``, then the flags."""
+"""Parameters of ``meshviz mesh`` / ``gui``: the preset, then ``--params``, then the flags.
+
+The flags only convert units (km on the command line, metres in the core); every check is the
+parameter dataclasses' own (:mod:`meshviz.core.params`). When a check fails on a value that
+came from a flag, its message is re-worded with the flag and the unit the user typed.
+"""
 
 from __future__ import annotations
 
 import argparse
-import math
 
 from meshviz.core.errors import ParameterError
 from meshviz.core.paramfile import merged_dict, params_from_dict, read_toml
+from meshviz.core.params import FieldError, Params
 
-#: flag dest -> (section, key, factor to metres, shown name, unit); values must be > 0.
-POSITIVE_FLAGS = {
+#: flag dest -> (section, key, factor to core units, flag as typed, CLI unit).
+FLAGS = {
     "D_star": ("metric", "D_star", 1.0, "--D-star", "m"),
     "h_star": ("metric", "h_star", 1e3, "--h-star", "km"),
     "s": ("metric", "s", 1.0, "--s", ""),
@@ -17,45 +22,44 @@ POSITIVE_FLAGS = {
     "h_max": ("metric", "h_max", 1e3, "--h-max", "km"),
     "depth_min": ("metric", "depth_min", 1.0, "--depth-min", "m"),
     "max_anisotropy": ("metric", "max_anisotropy", 1.0, "--max-anisotropy", ""),
-}
-#: flag dest -> (section, shown name); values must be ≥ 0.
-NONNEGATIVE_FLAGS = {
-    "smoothing": ("metric", "--smoothing"),
-    "island_area_factor": ("domain", "--island-area-factor"),
-    "channel_factor": ("domain", "--channel-factor"),
+    "smoothing": ("metric", "smoothing", 1.0, "--smoothing", ""),
+    "island_area_factor": ("domain", "island_area_factor", 1.0, "--island-area-factor", ""),
+    "channel_factor": ("domain", "channel_factor", 1.0, "--channel-factor", ""),
+    "hgrad": ("mesher", "hgrad", 1.0, "--hgrad", ""),
+    "max_passes": ("mesher", "max_passes", 1, "--max-passes", ""),
+    "max_elements": ("mesher", "max_elements", 1, "--max-elements", ""),
+    "crs": ("domain", "crs", None, "--crs", ""),
 }
 
 
-def resolve_params(args: argparse.Namespace):
+def resolve_params(args: argparse.Namespace) -> tuple[str, Params]:
     """(preset name, Params) from the preset, ``--params`` and the flags (later wins)."""
     path = getattr(args, "params", None)
     where = path or ""
     toml = read_toml(path) if path else {}
     preset, merged = merged_dict(toml, getattr(args, "preset", None), where)
-    for dest, (section, key, factor, flag, unit) in POSITIVE_FLAGS.items():
-        v = getattr(args, dest, None)
-        if v is None:
+    given = {}
+    for dest, (section, key, factor, flag, unit) in FLAGS.items():
+        if not hasattr(args, dest):
+            continue  # --hgrad is SUPPRESSed when absent
+        v = getattr(args, dest)
+        if v is None and dest != "hgrad":
             continue
-        if not (math.isfinite(v) and v > 0):
-            raise ParameterError(f"{flag} must be a positive number{' of ' + unit if unit else ''}, "
-                                 f"got {v:g}")
-        merged[section][key] = v * factor
-    for dest, (section, flag) in NONNEGATIVE_FLAGS.items():
-        v = getattr(args, dest, None)
-        if v is None:
-            continue
-        if not (math.isfinite(v) and v >= 0):
-            raise ParameterError(f"{flag} must be a number ≥ 0, got {v:g}")
-        merged[section][dest] = v
-    if hasattr(args, "hgrad"):
-        merged["mesher"]["hgrad"] = args.hgrad
-    for dest, flag in (("max_passes", "--max-passes"), ("max_elements", "--max-elements")):
-        v = getattr(args, dest, None)
-        if v is None:
-            continue
-        if v <= 0:
-            raise ParameterError(f"{flag} must be a positive integer, got {v}")
-        merged["mesher"][dest] = v
-    if getattr(args, "crs", None):
-        merged["domain"]["crs"] = args.crs
-    return preset, params_from_dict(merged, where)
+        merged[section][key] = v if (factor in (None, 1) or v is None) else v * factor
+        given[(section, key)] = (flag, unit, factor)
+    try:
+        return preset, Params.from_dict(merged)
+    except FieldError as exc:
+        hit = given.get((exc.section, exc.field))
+        if hit is None:
+            return preset, params_from_dict(merged, where)  # raises, naming the file
+        flag, unit, factor = hit
+        value = exc.value
+        if isinstance(value, (int, float)) and not isinstance(value, bool) and \
+                factor not in (None, 1):
+            value = value / factor
+        shown_value = f"{value:g}" if isinstance(value, float) else str(value)
+        raise ParameterError(f"{flag} {exc.rule}{f' ({unit})' if unit else ''}, "
+                             f"got {shown_value}") from None
+    except ParameterError:
+        return preset, params_from_dict(merged, where)  # raises, naming the file

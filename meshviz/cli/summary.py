@@ -19,13 +19,16 @@ def print_summary(report: dict, stream) -> None:
     c = report["counts"]
     g = report["gauges"]
     t1 = report.get("table1") or {}
-    rows = t1.get("rows", {})
+    # Table 1's percentages only for Table 1's run (preset, bundled asset, whole grid,
+    # parameters unchanged); otherwise say why they are not shown.
+    rows = t1.get("rows", {}) if t1.get("comparable") else {}
     inp = report["input"]
     epsg = f"EPSG:{inp['crs_epsg']}" if inp.get("crs_epsg") else "custom CRS"
+    why = t1.get("not_comparable_because") or []
     lines = [f"{PROG}: mesh of {Path(inp['bathymetry']).name} "
              f"(preset {report.get('preset') or 'custom'}"
              + ("" if t1.get("parameters_match_preset", True) else ", modified")
-             + ("" if t1.get("whole_grid", True) else ", sub-region: Table 1 counts not comparable")
+             + (f"; not Table 1's run: {'; '.join(why)}" if why else "")
              + f"; {inp['crs']}, {epsg})"]
 
     def vs(key, fmt):

@@ -12,25 +12,29 @@ longitudes stay continuous.
 
 from __future__ import annotations
 
+import importlib.resources
 import math
 import pathlib
 import re
+import warnings
 from dataclasses import dataclass
 
 import netCDF4
 import numpy as np
 
-from meshviz.core.errors import BathymetryError, ParameterError, ReadError
+from meshviz.core.errors import BathymetryError, MeshvizWarning, ParameterError, ReadError
 
-__all__ = ["Bathymetry", "load", "default_asset_path", "describe"]
+__all__ = ["Bathymetry", "load", "default_asset_path", "describe", "format_bbox",
+           "is_default_asset"]
 
 #: Tolerance in degrees (about 1 cm) for float noise when testing nodes against bbox edges. It is
 #: far below any real grid spacing, so a node just outside a bbox (ferret's ETOPO-5 has one at
 #: 13.0001°E) is never pulled in.
 _TOL = 1e-7
 
-#: The bundled ETOPO-5 cut of the paper's domain (see assets/README.md).
-_ASSET_PATH = pathlib.Path(__file__).resolve().parents[2] / "assets" / "etopo5_nw_europe.nc"
+#: The bundled ETOPO-5 cut of the paper's domain: package data of ``meshviz.data`` (its
+#: provenance and cut script are in assets/ of the source tree).
+ASSET_PACKAGE, ASSET_NAME = "meshviz.data", "etopo5_nw_europe.nc"
 
 #: Data-variable names tried in order (case-insensitive) when ``variable`` is not given.
 _DATA_NAMES = (
@@ -54,6 +58,8 @@ _LAT_UNITS = frozenset({"degreesnorth", "degreenorth", "degreesn", "degreen", "d
 _LON_NAME = re.compile(r"^(?:.*_)?(?:x|lons?|long|longitudes?)$", re.IGNORECASE)
 _LAT_NAME = re.compile(r"^(?:.*_)?(?:y|lats?|latitudes?)$", re.IGNORECASE)
 _KM_UNITS = frozenset({"km", "kilometer", "kilometers", "kilometre", "kilometres"})
+#: First word of the units of a length (lower case): what an elevation or depth may be in.
+_LENGTH_UNITS = frozenset({"m", "meter", "meters", "metre", "metres"}) | _KM_UNITS
 
 
 @dataclass(frozen=True, eq=False)
@@ -187,7 +193,7 @@ def load(path, bbox=None, *, variable: str | None = None,
         If ``bbox`` holds fewer than 2 × 2 nodes of the grid, or only missing values.
     """
     if positive is not None and str(positive).lower() not in ("up", "down"):
-        raise ParameterError(f"positive must be 'up' or 'down', got {positive!r}")
+        raise ParameterError(f'positive must be "up" or "down", got "{positive}"')
     window = None if bbox is None else _check_bbox(bbox)
     path = pathlib.Path(path)
     with _open(path) as ds:
@@ -202,9 +208,9 @@ def load(path, bbox=None, *, variable: str | None = None,
         rows = _window(lat_axis.values, south, north)
         runs = _lon_runs(lon_axis.values, west, east)
         _check_window(path, lat_axis.values[rows], runs, bbox, lon_axis.bbox + lat_axis.bbox)
+        direction = _direction(var, path, positive)
         values = _read_runs(var, path, lon_dim, lat_dim, lon_axis, lat_axis, rows, runs)
-        direction = str(positive).lower() if positive is not None else _direction(var)
-        scale = 1000.0 if _attr(var, "units").lower() in _KM_UNITS else 1.0
+        scale = 1000.0 if _unit_word(var) in _KM_UNITS else 1.0
         name = var.name
     lon = np.concatenate([lon_axis.values[lo:hi] + shift for lo, hi, shift in runs])
     keep = _increasing_mask(lon)
@@ -213,21 +219,62 @@ def load(path, bbox=None, *, variable: str | None = None,
     if np.isnan(elevation).all():
         raise BathymetryError(f"{path}: variable {name!r} has only missing values "
                               f"inside bbox {_fmt_bbox(bbox)}")
-    return Bathymetry(lon[keep], lat_axis.values[rows], elevation, str(path), name)
+    out = Bathymetry(lon[keep], lat_axis.values[rows], elevation, str(path), name)
+    if window is not None:
+        _warn_if_clipped(path, window, out)
+    return out
+
+
+def _warn_if_clipped(path, window, b: Bathymetry) -> None:
+    """Warn (:class:`MeshvizWarning`) when the bbox reaches beyond the grid by more than one
+    node spacing on any side, giving the bbox actually used."""
+    w, e, s, n = window
+    dlon = float(np.median(np.diff(b.lon)))
+    dlat = float(np.median(np.diff(b.lat)))
+    gaps = (b.lon[0] - w > dlon * 1.001, e - b.lon[-1] > dlon * 1.001,
+            b.lat[0] - s > dlat * 1.001, n - b.lat[-1] > dlat * 1.001)
+    if any(gaps):
+        sides = ", ".join(name for name, gap in zip(("west", "east", "south", "north"), gaps)
+                          if gap)
+        warnings.warn(f"{path}: the bbox {format_bbox(window)} reaches beyond the grid "
+                      f"({sides}); using the grid inside it: {format_bbox(b.bbox)}",
+                      MeshvizWarning, stacklevel=3)
 
 
 def default_asset_path() -> pathlib.Path:
-    """Path of the bundled ETOPO-5 cut of the paper's domain, ``assets/etopo5_nw_europe.nc``.
+    """Path of the bundled ETOPO-5 cut of the paper's domain (package data of meshviz).
 
     Raises
     ------
     ReadError
-        If the file is not there (e.g. meshviz was installed without its assets).
+        If the file is not there (a broken installation).
     """
-    if not _ASSET_PATH.is_file():
-        raise ReadError(f"bundled bathymetry {_ASSET_PATH} is missing; regenerate it with "
-                        f"'python assets/cut_etopo5.py' or pass a bathymetry file")
-    return _ASSET_PATH
+    res = importlib.resources.files(ASSET_PACKAGE).joinpath(ASSET_NAME)
+    if not res.is_file():
+        raise ReadError(f"the bundled bathymetry {ASSET_NAME} is missing from the meshviz "
+                        f"installation ({res}); reinstall meshviz, or pass --bathymetry FILE")
+    return pathlib.Path(str(res))  # setuptools installs package data as plain files
+
+
+def is_default_asset(path) -> bool:
+    """Whether ``path`` is the bundled ETOPO-5 cut (the input of Table 1)."""
+    try:
+        return pathlib.Path(path).resolve() == default_asset_path().resolve()
+    except (ReadError, OSError):
+        return False
+
+
+def format_bbox(bbox, unit: str = "°") -> str:
+    """``"W -20° E 13° S 43° N 63°"`` from (west, east, south, north): the one bbox order of
+    every message and of ``meshviz info``; 6 significant digits (metres: whole metres)."""
+    if bbox is None:
+        return "the whole grid"
+    w, e, s, n = (float(v) for v in bbox)
+    if unit == "°":
+        text = [f"{v:.6g}°" for v in (w, e, s, n)]
+    else:
+        text = [f"{v:.0f} {unit}" for v in (w, e, s, n)]
+    return "W {} E {} S {} N {}".format(*text)
 
 
 def describe(b: Bathymetry) -> dict:
@@ -342,9 +389,7 @@ def _check_window(source, lat: np.ndarray, runs, bbox, grid_bbox) -> None:
 
 
 def _fmt_bbox(bbox) -> str:
-    if bbox is None:
-        return "(whole grid)"
-    return "(" + ", ".join(f"{float(v):g}" for v in bbox) + ")"
+    return format_bbox(bbox)
 
 
 # --------------------------------------------------------------------------------------------
@@ -379,28 +424,52 @@ def _list_variables(ds) -> str:
     return ", ".join(items) if items else "none"
 
 
+def _unit_word(var) -> str:
+    """First word of the variable's units, lower case ("" if none): "m", "km", "degc", ..."""
+    words = re.split(r"[\s(),;]+", _attr(var, "units").lower())
+    return next((w for w in words if w), "")
+
+
+def _is_length(var) -> bool:
+    """Units absent or a length: what an elevation or depth may carry."""
+    word = _unit_word(var)
+    return word == "" or word in _LENGTH_UNITS
+
+
+def _not_length(var) -> str:
+    return f"{var.name} is in {_attr(var, 'units')!r}"
+
+
 def _find_variable(ds, path: pathlib.Path, name: str | None):
-    """The data variable: ``name`` if given, else found by name, standard_name or uniqueness."""
+    """The data variable: ``name`` if given, else by CF standard_name, then by name, then the
+    only 2-D grid left; only variables whose units are a length (or absent) qualify."""
     if name is not None:
         if name not in ds.variables:
             raise ReadError(f"{path}: no variable {name!r}; variables: {_list_variables(ds)}")
         var = ds.variables[name]
         if var.ndim < 2:
             raise ReadError(f"{path}: variable {name!r} is {var.ndim}-D, expected a 2-D grid")
+        if not _is_length(var):
+            raise ReadError(f"{path}: variable {name!r} is in {_attr(var, 'units')!r}, not a "
+                            "length: it cannot be an elevation or a depth")
         return var
-    grids = [v for v in ds.variables.values() if v.ndim >= 2]
-    by_name = {v.name.lower(): v for v in grids}
+    coords = {d for v in ds.variables.values() for d in v.dimensions}
+    grids = [v for v in ds.variables.values() if v.ndim >= 2 and v.name not in coords]
+    lengths = [v for v in grids if _is_length(v)]
+    known = _DOWN_STANDARD_NAMES | _UP_STANDARD_NAMES
+    by_standard_name = [v for v in lengths if _attr(v, "standard_name").lower() in known]
+    if len(by_standard_name) == 1:
+        return by_standard_name[0]
+    by_name = {v.name.lower(): v for v in (by_standard_name or lengths)}
     for candidate in _DATA_NAMES:
         if candidate in by_name:
             return by_name[candidate]
-    known = _DOWN_STANDARD_NAMES | _UP_STANDARD_NAMES
-    by_standard_name = [v for v in grids if _attr(v, "standard_name").lower() in known]
-    if len(by_standard_name) == 1:
-        return by_standard_name[0]
-    if len(grids) == 1:
-        return grids[0]
-    raise ReadError(f"{path}: no elevation/depth variable found (pass variable=...); "
-                    f"variables: {_list_variables(ds)}")
+    if len(lengths) == 1 and not _attr(lengths[0], "standard_name"):
+        return lengths[0]
+    refused = [v for v in grids if not _is_length(v)]
+    why = (f"; not a length: {', '.join(_not_length(v) for v in refused)}" if refused else "")
+    raise ReadError(f"{path}: no elevation/depth variable found (choose one with --variable "
+                    f"NAME){why}; variables: {_list_variables(ds)}")
 
 
 def _coordinate_kind(var) -> str | None:
@@ -459,12 +528,32 @@ def _coordinate_values(coord, path: pathlib.Path) -> np.ndarray:
     return values
 
 
-def _direction(var) -> str:
-    """``"down"`` if the file says its values are depths, else ``"up"``."""
-    positive = _attr(var, "positive").lower()
-    if positive in ("up", "down"):
-        return positive
-    return "down" if _attr(var, "standard_name").lower() in _DOWN_STANDARD_NAMES else "up"
+def _direction(var, path, positive: str | None) -> str:
+    """``"down"`` if the values are depths, else ``"up"``: ``positive`` if given, else the
+    variable's ``positive`` attribute, else its standard_name.
+
+    Raises
+    ------
+    BathymetryError
+        ``positive`` contradicts what the variable says of itself (meshing the land instead of
+        the sea would follow).
+    """
+    said = _attr(var, "positive").lower()
+    standard_name = _attr(var, "standard_name").lower()
+    own = said if said in ("up", "down") else (
+        "down" if standard_name in _DOWN_STANDARD_NAMES else
+        "up" if standard_name in _UP_STANDARD_NAMES else None)
+    if positive is None:
+        return own or "up"
+    positive = str(positive).lower()
+    if own is not None and positive != own:
+        because = (f'positive = "{said}"' if said in ("up", "down")
+                   else f'standard_name = "{standard_name}"')
+        raise BathymetryError(
+            f"{path}: --positive {positive} contradicts variable {var.name!r}, whose "
+            f"{because} says its values are positive {own}; drop --positive (the file's "
+            "attributes are used) or fix the file")
+    return positive
 
 
 # --------------------------------------------------------------------------------------------

@@ -162,7 +162,23 @@ def _oriented(ring: np.ndarray, ccw: bool) -> np.ndarray:
     return ring if (signed > 0) == ccw else ring[::-1]
 
 
-def extract_domain(bathy: Bathymetry, projector: Projector, min_island_area: float = 0.0) -> Domain:
+def _minus_land(polygons: list, land) -> list:
+    """The water polygons minus ``land``, as valid polygons (slivers of the cut dropped)."""
+    shapely.prepare(land)
+    out = []
+    for g in polygons:
+        if not land.intersects(g):
+            out.append(g)
+            continue
+        cut = shapely.make_valid(g.difference(land))
+        parts = shapely.get_parts(shapely.get_parts(cut))  # collections of multi-parts, flat
+        out.extend(p for p in parts
+                   if isinstance(p, shapely.Polygon) and not p.is_empty and p.area > 0)
+    return out
+
+
+def extract_domain(bathy: Bathymetry, projector: Projector, min_island_area: float = 0.0,
+                   land: shapely.Geometry | None = None) -> Domain:
     """Cut the sea out of ``bathy`` and project it.
 
     Parameters
@@ -173,6 +189,9 @@ def extract_domain(bathy: Bathymetry, projector: Projector, min_island_area: flo
         Target CRS.
     min_island_area : float
         Islands with a smaller true area (m²) are dropped.
+    land : shapely geometry, optional
+        Land polygons in lon/lat degrees (a coastline file's): the sea is the bathymetry's
+        water minus this land, so its coast follows the file where the file has more land.
 
     Raises
     ------
@@ -197,8 +216,11 @@ def extract_domain(bathy: Bathymetry, projector: Projector, min_island_area: flo
         g = shapely.make_valid(g) if not g.is_valid else g
         cleaned.extend(getattr(g, "geoms", [g]))
     cleaned = [g for g in cleaned if isinstance(g, shapely.Polygon) and not g.is_empty]
+    if land is not None:
+        cleaned = _minus_land(cleaned, land)
     if not cleaned:
-        raise DomainError(f"{bathy.source}: no sea polygon could be formed from the 0 m isobath")
+        raise DomainError(f"{bathy.source}: no sea polygon could be formed from the 0 m isobath"
+                          + (" outside the coastline's land" if land is not None else ""))
     areas = [geodesic_area(*np.asarray(g.exterior.coords)[:-1].T) for g in cleaned]
     main = int(np.argmax(areas))
     sea = cleaned[main]

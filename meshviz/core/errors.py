@@ -43,6 +43,11 @@ class Cancelled(MeshvizError):
     """A long computation was cancelled between two of its steps."""
 
 
+class MeshvizWarning(UserWarning):
+    """Something the user should know that does not stop the run (e.g. a clipped bbox); the
+    CLI prints it as one ``meshviz: warning: ...`` line."""
+
+
 def one_line(text) -> str:
     """``text`` (an exception or any object) as one line: whitespace runs become one space."""
     return " ".join(str(text).split())

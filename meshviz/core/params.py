@@ -12,9 +12,64 @@ from dataclasses import asdict, dataclass, field, fields, replace
 from .errors import ParameterError
 
 
-def _positive(name: str, value: float) -> None:
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-        raise ParameterError(f"{name} must be a positive finite number, got {value!r}")
+class FieldError(ParameterError):
+    """A single parameter breaks its own rule; carries what a front end needs to re-word it.
+
+    Attributes
+    ----------
+    field : str
+        The parameter's name (e.g. ``"h_min"``).
+    rule : str
+        What it must be, e.g. ``"must be a positive number"``.
+    value : object
+        The value given.
+    """
+
+    def __init__(self, field: str, rule: str, value):
+        self.field, self.rule, self.value = field, rule, value
+        self.section: str | None = None  # set by Params.from_dict
+        super().__init__(f"{field} {rule}, got {shown(value)}")
+
+
+def shown(value) -> str:
+    """A value as a user wrote it: TOML words for booleans and "nothing" for a missing value,
+    numbers with up to 6 significant digits, text in quotes."""
+    if value is None:
+        return "nothing"
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, str):
+        return f'"{value}"'
+    return str(value)
+
+
+def _number(name: str, value, *, low: float = 0.0, low_open: bool = True,
+            high: float | None = None) -> None:
+    """``value`` must be a real number (not a boolean), finite, > low (or ≥ low), ≤ high."""
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    ok = ok and (value > low if low_open else value >= low) and (high is None or value <= high)
+    if not ok:
+        if high is not None:
+            rule = f"must be a number in [{low:g}, {high:g}]"
+        elif low == 0:
+            rule = "must be a positive number" if low_open else "must be a number ≥ 0"
+        else:
+            rule = f"must be a number {'>' if low_open else '≥'} {low:g}"
+        raise FieldError(name, rule, value)
+
+
+def _integer(name: str, value, low: int, high: int | None = None) -> None:
+    if not (isinstance(value, int) and not isinstance(value, bool) and value >= low
+            and (high is None or value <= high)):
+        rule = (f"must be an integer in {low}..{high}" if high is not None
+                else "must be a positive integer" if low == 1 else f"must be an integer ≥ {low}")
+        raise FieldError(name, rule, value)
+
+
+def _positive(name: str, value) -> None:
+    _number(name, value)
 
 
 @dataclass(frozen=True)
@@ -56,16 +111,14 @@ class MetricParams:
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            if f.name != "smoothing":
+            if f.name not in ("smoothing", "max_anisotropy"):
                 _positive(f.name, getattr(self, f.name))
-        if not (math.isfinite(self.smoothing) and 0 <= self.smoothing <= 4):
-            raise ParameterError(f"smoothing must be in [0, 4], got {self.smoothing!r}")
+        _number("max_anisotropy", self.max_anisotropy, low=1.0, low_open=False)
+        _number("smoothing", self.smoothing, low=0.0, low_open=False, high=4.0)
         if self.h_min > self.h_max:
             raise ParameterError(
                 f"h_min ({self.h_min / 1e3:g} km) must not exceed h_max ({self.h_max / 1e3:g} km)"
             )
-        if self.max_anisotropy < 1:
-            raise ParameterError(f"max_anisotropy must be ≥ 1, got {self.max_anisotropy!r}")
 
     def raw(self) -> "MetricParams":
         """The paper's formulas with the safeguards switched off (for honest gauges)."""
@@ -98,12 +151,12 @@ class DomainParams:
     channel_factor: float = 0.5
 
     def __post_init__(self) -> None:
+        if self.crs is not None and not isinstance(self.crs, str):
+            raise FieldError("crs", "must be text such as \"EPSG:32630\"", self.crs)
         if self.grid_spacing is not None:
             _positive("grid_spacing", self.grid_spacing)
         for name in ("island_area_factor", "channel_factor"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-                raise ParameterError(f"{name} must be ≥ 0, got {v!r}")
+            _number(name, getattr(self, name), low=0.0, low_open=False)
 
 
 @dataclass(frozen=True)
@@ -133,14 +186,15 @@ class MesherParams:
     max_elements: int = 6_000_000
 
     def __post_init__(self) -> None:
-        if self.hgrad is not None and not (math.isfinite(self.hgrad) and self.hgrad > 1):
-            raise ParameterError(f"hgrad must be > 1 or None (off), got {self.hgrad!r}")
-        if not (isinstance(self.max_passes, int) and 1 <= self.max_passes <= 20):
-            raise ParameterError(f"max_passes must be an integer in 1..20, got {self.max_passes!r}")
+        if self.hgrad is not None:
+            try:
+                _number("hgrad", self.hgrad, low=1.0)
+            except FieldError as exc:
+                raise FieldError("hgrad", 'must be a number > 1 or "off"', exc.value) from None
+        _integer("max_passes", self.max_passes, 1, 20)
         _positive("tolerance", self.tolerance)
         _positive("hausdorff", self.hausdorff)
-        if not (isinstance(self.max_elements, int) and self.max_elements > 0):
-            raise ParameterError(f"max_elements must be a positive integer, got {self.max_elements!r}")
+        _integer("max_elements", self.max_elements, 1)
 
 
 @dataclass(frozen=True)
@@ -159,13 +213,19 @@ class Params:
         """Build from a nested dict (TOML / JSON); unknown keys are errors, missing keep defaults."""
         parts = {}
         for name, klass in (("metric", MetricParams), ("domain", DomainParams), ("mesher", MesherParams)):
-            sub = dict(d.get(name, {}))
+            sub = d.get(name, {})
+            if not isinstance(sub, dict):
+                raise ParameterError(f"[{name}] must be a table of parameters, got {shown(sub)}")
+            sub = dict(sub)
             known = {f.name for f in fields(klass)}
             unknown = set(sub) - known
             if unknown:
                 raise ParameterError(f"unknown {name} parameter(s): {', '.join(sorted(unknown))}")
             try:
                 parts[name] = klass(**sub)
+            except FieldError as exc:
+                exc.section = name
+                raise
             except TypeError as exc:  # wrong type reaching a comparison
                 raise ParameterError(f"bad {name} parameters: {exc}") from None
         unknown = set(d) - {"metric", "domain", "mesher", "preset"}

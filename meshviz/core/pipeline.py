@@ -85,13 +85,18 @@ class Prepared:
         return int(round(self.metric(params).density(self.sea_mask)))
 
 
-def prepare(bathy: Bathymetry, params: Params) -> Prepared:
-    """Project ``bathy`` and extract the sea (see :mod:`~meshviz.core.domain`)."""
+def prepare(bathy: Bathymetry, params: Params, coastline=None) -> Prepared:
+    """Project ``bathy`` and extract the sea (see :mod:`~meshviz.core.domain`).
+
+    ``coastline`` (:class:`~meshviz.core.coastline.Coastline`, optional): land that cuts the
+    sea out of the bathymetry's water (GSHHG, OSM land polygons, ...).
+    """
     t0 = time.perf_counter()
     projector = Projector(resolve_crs(params.domain.crs, bathy.bbox))
     grid = ProjectedGrid.from_bathymetry(bathy, projector, params.domain.grid_spacing)
     t1 = time.perf_counter()
-    sea = extract_domain(bathy, projector, 0.0)
+    land = None if coastline is None else coastline.land
+    sea = extract_domain(bathy, projector, 0.0, land=land)
     t2 = time.perf_counter()
     return Prepared(bathy, grid, sea, params.domain.island_area_factor,
                     params.domain.channel_factor, {"grid": t1 - t0, "domain": t2 - t1})

@@ -105,11 +105,14 @@ def _rel(ours: float | None, paper: float) -> float | None:
 
 
 def table1_comparison(preset: str | None, counts: dict, gauges: dict, params,
-                      whole_grid: bool = True) -> dict | None:
+                      whole_grid: bool = True, bundled: bool = True,
+                      coastline: str | None = None) -> dict | None:
     """Table 1's column for ``preset`` beside our figures, with relative differences (ours − paper) / paper.
 
-    The counts are comparable only for the paper's domain (``whole_grid`` of the bundled asset,
-    ``parameters_match_preset``); the gauges are comparable for any region.
+    The comparison is Table 1's only for Table 1's run: the preset's parameters unchanged, on
+    the bundled ETOPO-5 asset, over its whole grid, with its own 0 m coastline. Otherwise
+    ``comparable`` is False and ``not_comparable_because`` says why (the rows stay in the
+    report for the record; the CLI does not print them).
     """
     if preset not in TABLE1:
         return None
@@ -122,10 +125,19 @@ def table1_comparison(preset: str | None, counts: dict, gauges: dict, params,
         raw = gauges["raw"][key]["mean"]
         rows[key] = {"paper": paper[key], "ours": ours, "rel_diff": _rel(ours, paper[key]),
                      "ours_raw": raw, "rel_diff_raw": _rel(raw, paper[key])}
+    unchanged = params.to_dict() == PRESETS[preset].to_dict()
+    because = [why for ok, why in ((unchanged, "parameters differ from the preset"),
+                                   (bundled, "bathymetry is not the bundled ETOPO-5 asset"),
+                                   (whole_grid, "a sub-region (--bbox) was meshed"),
+                                   (coastline is None, "the coastline comes from a file"))
+               if not ok]
     return {
         "preset": preset,
         "whole_grid": whole_grid,
-        "parameters_match_preset": params.to_dict() == PRESETS[preset].to_dict(),
+        "bundled_asset": bundled,
+        "parameters_match_preset": unchanged,
+        "comparable": not because,
+        "not_comparable_because": because,
         "rows": rows,
     }
 
@@ -138,6 +150,8 @@ def build_report(
     preset: str | None = None,
     requested_bbox: Sequence[float] | None = None,
     seconds: Mapping[str, Any] | None = None,
+    bundled: bool = True,
+    coastline: str | None = None,
 ) -> dict:
     """The report of one finished run.
 
@@ -156,6 +170,10 @@ def build_report(
         The bbox asked for (None = the whole file); ``input.bbox`` is the grid's actual extent.
     seconds : mapping, optional
         Extra timings (e.g. the CLI's load and write times), merged into ``timings``.
+    bundled : bool
+        Whether the bathymetry is the bundled ETOPO-5 asset (Table 1's input).
+    coastline : str, optional
+        The coastline file that cut the sea, if any.
 
     Returns
     -------
@@ -210,6 +228,7 @@ def build_report(
         "input": {
             "bathymetry": bathy.source,
             "variable": bathy.variable,
+            "coastline": coastline,
             "bbox_requested": None if requested_bbox is None else [float(v) for v in requested_bbox],
             "bbox": list(bathy.bbox),
             "grid_shape": list(bathy.shape),
@@ -222,7 +241,8 @@ def build_report(
         },
         "counts": counts,
         "gauges": gauges,
-        "table1": table1_comparison(preset, counts, gauges, params, requested_bbox is None),
+        "table1": table1_comparison(preset, counts, gauges, params, requested_bbox is None,
+                                    bundled, coastline),
         "boundary": {
             "max_deviation": float(result.meshed.boundary.max_deviation),
             "hausdorff": float(params.mesher.hausdorff),

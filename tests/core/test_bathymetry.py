@@ -243,9 +243,63 @@ def test_depth_positive_down_from_file_attributes(tmp_path, small_grid, attrs):
     depth = -values  # positive down
     b = load(write_grid(tmp_path / "depth.nc", lon, lat, depth, var="depth", var_attrs=attrs))
     np.testing.assert_allclose(b.elevation, values, atol=1e-3)
-    # An explicit positive="up" overrides what the file says.
-    up = load(tmp_path / "depth.nc", positive="up")
-    np.testing.assert_allclose(up.elevation, depth, atol=1e-3)
+    # Agreeing with the file is fine; contradicting it is refused (it would mesh the land).
+    np.testing.assert_allclose(load(tmp_path / "depth.nc", positive="down").elevation, values,
+                               atol=1e-3)
+    with pytest.raises(BathymetryError, match=r"depth\.nc.*--positive up contradicts.*'depth'"):
+        load(tmp_path / "depth.nc", positive="up")
+
+
+@pytest.mark.parametrize("attrs", [{"positive": "up"}, {"standard_name": "altitude"}])
+def test_positive_down_on_a_positive_up_file_is_refused(tmp_path, small_grid, attrs):
+    lon, lat, values = small_grid
+    path = write_grid(tmp_path / "up.nc", lon, lat, values, var_attrs={"units": "m", **attrs})
+    with pytest.raises(BathymetryError) as exc_info:
+        load(path, positive="down")
+    _assert_one_line_naming(exc_info, "up.nc")
+    said = attrs.get("positive") or attrs["standard_name"]
+    assert f'"{said}"' in str(exc_info.value) and "positive up" in str(exc_info.value)
+
+
+def test_non_length_units_are_refused(tmp_path, small_grid):
+    lon, lat, values = small_grid
+
+    def add_sst(ds):
+        v = ds.createVariable("sst", "f4", ("lat", "lon"))
+        v.units = "K"
+        v[:] = values + 1300.0
+
+    path = write_grid(tmp_path / "ocean.nc", lon, lat, values / 100.0, var="temperature",
+                      var_attrs={"units": "degC"}, extra=add_sst)
+    with pytest.raises(ReadError) as exc_info:
+        load(path)
+    _assert_one_line_naming(exc_info, "ocean.nc")
+    msg = str(exc_info.value)
+    assert "--variable NAME" in msg and "temperature is in 'degC'" in msg and "sst is in 'K'" in msg
+    with pytest.raises(ReadError, match=r"'sst' is in 'K', not a length"):
+        load(path, variable="sst")
+
+
+def test_a_single_grid_in_degrees_celsius_is_not_taken(tmp_path, small_grid):
+    lon, lat, values = small_grid
+    path = write_grid(tmp_path / "t.nc", lon, lat, values, var="t", var_attrs={"units": "degC"})
+    with pytest.raises(ReadError, match="no elevation/depth variable.*t is in 'degC'"):
+        load(path)
+
+
+def test_depth_is_chosen_among_non_length_grids(tmp_path, small_grid):
+    lon, lat, values = small_grid
+
+    def add_temperature(ds):
+        v = ds.createVariable("temperature", "f4", ("lat", "lon"))
+        v.units = "degC"
+        v[:] = np.full(values.shape, 12.0)
+
+    path = write_grid(tmp_path / "both.nc", lon, lat, -values, var="h",
+                      var_attrs={"units": "metres", "positive": "down"}, extra=add_temperature)
+    b = load(path)
+    assert b.variable == "h"
+    np.testing.assert_allclose(b.elevation, values, atol=1e-3)
 
 
 def test_depth_positive_down_from_argument(tmp_path, small_grid):
@@ -552,10 +606,35 @@ def test_bbox_outside_grid(tmp_path, small_grid):
         load(path, (-5.0, 5.0, 50.0, 60.0))
 
 
-def test_bbox_partly_outside_grid_gives_the_overlap(tmp_path, small_grid):
+def test_bbox_partly_outside_grid_gives_the_overlap_with_a_warning(tmp_path, small_grid):
+    from meshviz.core.errors import MeshvizWarning
+
     lon, lat, values = small_grid
-    b = load(write_grid(tmp_path / "regional.nc", lon, lat, values), (0.0, 30.0, 44.0, 60.0))
+    path = write_grid(tmp_path / "regional.nc", lon, lat, values)
+    with pytest.warns(MeshvizWarning) as record:
+        b = load(path, (0.0, 30.0, 44.0, 60.0))
     assert b.bbox == (0.0, 5.0, 44.0, 45.0)
+    (w,) = record
+    assert str(w.message) == (f"{path}: the bbox W 0° E 30° S 44° N 60° reaches beyond the grid "
+                              "(east, north); using the grid inside it: W 0° E 5° S 44° N 45°")
+
+
+def test_bbox_inside_grid_gives_no_warning(tmp_path, small_grid):
+    import warnings
+
+    lon, lat, values = small_grid
+    path = write_grid(tmp_path / "regional.nc", lon, lat, values)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        # edges between nodes (4.9 is inside the last cell): not a clip
+        assert load(path, (-4.9, 4.9, 40.1, 44.9)).bbox == (-4.5, 4.5, 40.25, 44.75)
+
+
+def test_format_bbox():
+    assert bm.format_bbox((-20, 13, 43, 63)) == "W -20° E 13° S 43° N 63°"
+    assert bm.format_bbox((-19.996850000001, 12.9, 43, 63.0)) == "W -19.9969° E 12.9° S 43° N 63°"
+    assert bm.format_bbox((166021.4, 833978.6, 0, 9329005.2), "m") == \
+        "W 166021 m E 833979 m S 0 m N 9329005 m"
 
 
 def test_all_nan_window(tmp_path, small_grid):
@@ -582,15 +661,19 @@ def asset():
     return load(default_asset_path())
 
 
-def test_default_asset_path_points_into_assets():
+def test_default_asset_is_package_data():
+    import meshviz.data
+
     path = default_asset_path()
-    assert path.name == "etopo5_nw_europe.nc" and path.parent.name == "assets"
+    assert path.name == "etopo5_nw_europe.nc"
+    assert path.parent == pathlib.Path(meshviz.data.__file__).parent
     assert path.is_file() and path.stat().st_size < 1_000_000
+    assert bm.is_default_asset(path) and not bm.is_default_asset(path.parent / "other.nc")
 
 
-def test_default_asset_missing_raises(tmp_path, monkeypatch):
-    monkeypatch.setattr(bm, "_ASSET_PATH", tmp_path / "etopo5_nw_europe.nc")
-    with pytest.raises(ReadError, match="etopo5_nw_europe.nc"):
+def test_default_asset_missing_raises(monkeypatch):
+    monkeypatch.setattr(bm, "ASSET_NAME", "absent.nc")
+    with pytest.raises(ReadError, match="absent.nc.*reinstall meshviz"):
         default_asset_path()
 
 

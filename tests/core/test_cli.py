@@ -214,7 +214,7 @@ def test_interrupt_exit_130(tmp_path, capsys, monkeypatch):
     out = tmp_path / "o"
     rc = main(["mesh", *SMALL, "--quiet", "--out", str(out)])
     assert rc == 130
-    assert capsys.readouterr().err == "meshviz: error: interrupted\n"
+    assert capsys.readouterr().err == "meshviz: interrupted\n"
     assert not out.exists() or not any(out.iterdir())
 
 
@@ -254,13 +254,14 @@ def _bad_cases(tmp: Path):
         "all land": (["--bbox", "8", "12", "45.5", "47.5"], "no sea"),
         "nan only": (["--bathymetry", str(nan)], "missing values"),
         "h_min > h_max": (["--h-min", "40", "--h-max", "20", *SMALL], "h_min (40 km) must not exceed h_max"),
-        "zero h*": (["--h-star", "0", *SMALL], "--h-star must be a positive"),
-        "negative h_min": (["--h-min", "-1", *SMALL], "--h-min must be a positive"),
+        "zero h*": (["--h-star", "0", *SMALL], "--h-star must be a positive number (km), got 0"),
+        "negative h_min": (["--h-min", "-1", *SMALL], "--h-min must be a positive number (km), got -1"),
         "zero s": (["--s", "0", *SMALL], "--s must be a positive"),
         "negative s": (["--s", "-0.1", *SMALL], "--s must be a positive"),
         "nan D*": (["--D-star", "nan", *SMALL], "--d-star must be a positive"),
-        "hgrad <= 1": (["--hgrad", "0.5", *SMALL], "hgrad must be > 1"),
-        "max anisotropy < 1": (["--max-anisotropy", "0.5", *SMALL], "max_anisotropy"),
+        "hgrad <= 1": (["--hgrad", "0.5", *SMALL], '--hgrad must be a number > 1 or "off", got 0.5'),
+        "max anisotropy < 1": (["--max-anisotropy", "0.5", *SMALL],
+                               "--max-anisotropy must be a number ≥ 1, got 0.5"),
         "bad crs": (["--crs", "EPSG:4326", *SMALL], "not projected"),
         "unknown crs": (["--crs", "EPSG:999999", *SMALL], "unknown crs"),
         "budget": (["--preset", "fine", "--max-elements", "100000"], "budget of 100,000"),

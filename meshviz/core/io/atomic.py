@@ -1,9 +1,13 @@
-"""Write-to-temp-then-rename, so a failed write never leaves a half-written output file."""
+"""Write-to-temp-then-rename, so a failed or interrupted write never leaves a half-written file,
+for one file (:func:`atomic_path`) or a set of them (:func:`staged_directory`)."""
 
 from __future__ import annotations
 
 import os
 import secrets
+import shutil
+import signal
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -73,3 +77,103 @@ def _fsync(path: Path) -> None:
         os.fsync(fd)
     finally:
         os.close(fd)
+
+
+#: Prefix of the private directories :func:`staged_directory` writes into.
+STAGE_PREFIX = ".meshviz-"
+
+
+@contextmanager
+def staged_directory(out: str | os.PathLike) -> Iterator[Path]:
+    """Yield a private directory inside ``out``; on success move every file in it into ``out``.
+
+    A set of output files (mesh.nc, mesh.msh, ..., report.json) is written into the directory
+    and renamed into ``out`` together at the end, so a failure or an interrupt at any moment
+    leaves ``out`` as it was: the directory is removed on the way out, whatever happens
+    (further Ctrl-C are ignored while it is cleaned up). A directory left by a process that was
+    killed outright (SIGKILL, power loss) is removed by the next call on the same ``out``: its
+    name holds the writer's process id.
+
+    Raises
+    ------
+    WriteError
+        Naming the file in ``out`` (never the private directory).
+    """
+    out = Path(out)
+    remove_stale_stages(out)
+    stage = out / f"{STAGE_PREFIX}{os.getpid()}-{secrets.token_hex(4)}"
+    try:
+        stage.mkdir()
+    except OSError as exc:
+        raise WriteError(f"cannot write to {out}: {exc.strerror or one_line(exc)}") from None
+    try:
+        yield stage
+        with _interrupts_held():
+            _move_all(stage, out)
+    except WriteError as exc:
+        raise WriteError(str(exc).replace(str(stage) + os.sep, str(out) + os.sep)) from exc
+    except OSError as exc:
+        raise WriteError(f"cannot write to {out}: {exc.strerror or one_line(exc)}") from exc
+    finally:
+        with _interrupts_held():
+            shutil.rmtree(stage, ignore_errors=True)
+
+
+def remove_stale_stages(out: Path) -> list[Path]:
+    """Remove the private directories of writers that no longer run; returns them."""
+    removed = []
+    try:
+        entries = list(out.iterdir())
+    except OSError:
+        return removed
+    for p in entries:
+        if not (p.name.startswith(STAGE_PREFIX) and p.is_dir()):
+            continue
+        pid = p.name[len(STAGE_PREFIX):].split("-", 1)[0]
+        if pid.isdigit() and _alive(int(pid)):
+            continue  # another meshviz is writing there right now
+        shutil.rmtree(p, ignore_errors=True)
+        removed.append(p)
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True  # exists, owned by someone else
+    return True
+
+
+def _move_all(stage: Path, out: Path) -> None:
+    """Rename every file of ``stage`` into ``out``; undo the renames done if one fails."""
+    moved = []
+    try:
+        for src in sorted(stage.iterdir()):
+            dst = out / src.name
+            os.replace(src, dst)
+            moved.append(dst)
+    except BaseException:
+        for p in moved:
+            try:
+                p.unlink()
+            except OSError:
+                pass
+        raise
+
+
+@contextmanager
+def _interrupts_held() -> Iterator[None]:
+    """Ignore SIGINT for the duration (main thread only): clean-up must not be cut short."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)

@@ -34,3 +34,44 @@ def synthetic_bathymetry() -> Bathymetry:
 def asset() -> Bathymetry:
     """The bundled ETOPO-5 subset of the paper's domain (20°W–13°E, 43°–63°N)."""
     return load(default_asset_path())
+
+
+def make_island_mesh():
+    """A 5 km × 5 km sea of 1 km cells in UTM 30N with a one-cell island in the middle.
+
+    Vertices ``j * 6 + i`` at (500 km + i km, 6000 km + j km), i, j = 0..5; two CCW triangles per
+    cell, none in the cell (2..3) × (2..3), which is the island. The west side (x = 500 km) is
+    open sea, the rest of the outer boundary and the island are coast. Depth at a vertex is
+    10 m + 1 m × its index.
+    """
+    import pyproj
+
+    from meshviz.core.mesh import COAST, OPEN, Mesh
+
+    crs = pyproj.CRS.from_epsg(32630)
+    ij = np.array([(i, j) for j in range(6) for i in range(6)], dtype=float)
+    points = 1000.0 * ij + [500_000.0, 6_000_000.0]
+    tri = []
+    for j in range(5):
+        for i in range(5):
+            if (i, j) == (2, 2):
+                continue
+            a = 6 * j + i
+            tri += [(a, a + 1, a + 7), (a, a + 7, a + 6)]
+    outer = ([(i, i + 1) for i in range(5)] + [(6 * j + 5, 6 * j + 11) for j in range(5)]
+             + [(35 - i, 34 - i) for i in range(5)] + [(30 - 6 * j, 24 - 6 * j) for j in range(5)])
+    island = [(14, 15), (15, 21), (21, 20), (20, 14)]
+    edges = np.array(outer + island)
+    west = [(30 - 6 * j, 24 - 6 * j) for j in range(5)]
+    tags = np.array([OPEN if e in west else COAST for e in outer + island], np.int8)
+    to_ll = pyproj.Transformer.from_crs(crs, 4326, always_xy=True)
+    lonlat = np.column_stack(to_ll.transform(points[:, 0], points[:, 1]))
+    mesh = Mesh(points, np.array(tri, np.int64), edges.astype(np.int64), tags, crs, lonlat)
+    mesh.validate()
+    return mesh, 10.0 + np.arange(36.0)
+
+
+@pytest.fixture
+def island_mesh():
+    """``(mesh, depth)`` of :func:`make_island_mesh`."""
+    return make_island_mesh()

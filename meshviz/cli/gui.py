@@ -27,6 +27,8 @@ def add_parser(sub) -> None:
     u.add_argument("--bbox", nargs=4, type=float, metavar=("W", "E", "S", "N"), default=None,
                    help="region in degrees (default: the whole grid)")
     u.add_argument("--crs", default=None, help="projected CRS (default: UTM of the bbox centre)")
+    u.add_argument("--coastline", metavar="FILE", default=None,
+                   help="land polygons or coastline lines cutting the sea (as meshviz mesh)")
     u.add_argument("--params", metavar="FILE.toml", default=None, help="parameter file (metres)")
     u.add_argument("--layers", type=list_type, metavar="a,b,c", default=None,
                    help="comma-separated layers to show")
@@ -65,6 +67,6 @@ def cmd_gui(args: argparse.Namespace, argv: Sequence[str]) -> int:
     return int(launch(
         preset=args.preset, bathymetry=args.bathymetry, bbox=args.bbox, params_file=args.params,
         layers=args.layers, camera=args.camera, screenshot=args.screenshot, scale=args.scale,
-        crs=args.crs,
+        crs=args.crs, coastline=args.coastline,
     ) or 0)
 

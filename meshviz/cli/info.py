@@ -1,4 +1,9 @@
-"""``meshviz info``: summarise a bathymetry grid or a mesh file."""
+"""``meshviz info``: summarise a bathymetry grid or a mesh file.
+
+Only what is printed is read (for a mesh: the counts from the file's dimensions or section
+headers, the coordinates for the extents, the boundary tags). Every bbox is printed in one
+order, W E S N, with its unit.
+"""
 
 from __future__ import annotations
 
@@ -30,6 +35,8 @@ def _is_ugrid(path: Path) -> bool:
 
 
 def cmd_info(args: argparse.Namespace, argv: Sequence[str]) -> int:
+    from meshviz.core.report import plain
+
     path = Path(args.file)
     if not path.exists():
         raise ReadError(f"cannot read {path}: no such file")
@@ -39,33 +46,71 @@ def cmd_info(args: argparse.Namespace, argv: Sequence[str]) -> int:
     if suffix in (".msh", ".vtu") or (suffix == ".nc" and _is_ugrid(path)):
         from meshviz.core.io import read_mesh
 
-        kind, info = "mesh", read_mesh(path)
+        info = plain({"kind": "mesh", **read_mesh(path)})
+        lines = _mesh_lines(info)
     else:
         from meshviz.core.bathymetry import describe, load
 
-        kind, info = "bathymetry", describe(load(path))
-    from meshviz.core.report import plain
-
-    info = plain({"kind": kind, **info})
+        info = plain({"kind": "bathymetry", **describe(load(path))})
+        lines = _bathymetry_lines(info)
     if args.json:
         print(json.dumps(info, indent=2, ensure_ascii=False))
-        return 0
-    for key, value in info.items():
-        if isinstance(value, dict):
-            if not value:
-                continue
-            print(f"{key}:")
-            for k, v in value.items():
-                text = v if isinstance(v, str) else json.dumps(v, ensure_ascii=False)
-                print(f"  {k}: {text if len(text) <= 100 else text[:97] + '...'}")
-        elif isinstance(value, list) and value and all(isinstance(v, (int, float)) or v is None
-                                                       for v in value):
-            print(f"{key}: " + ", ".join("nan" if v is None else f"{v:g}" for v in value))
-        elif isinstance(value, list):
-            print(f"{key}: " + (", ".join(map(str, value)) or "-"))
-        elif isinstance(value, float):
-            print(f"{key}: {value:g}")
-        else:
-            print(f"{key}: {'n/a' if value is None else value}")
+    else:
+        print("\n".join(lines))
     return 0
 
+
+def _bbox(values, unit: str) -> str:
+    from meshviz.core.bathymetry import format_bbox
+
+    return "n/a" if values is None else format_bbox(values, unit)
+
+
+def _mesh_lines(s: dict) -> list[str]:
+    tags = s.get("tag_counts") or {}
+    tag_text = ", ".join(f"{k} {v:,}" for k, v in tags.items())
+    lines = [
+        "kind: mesh",
+        f"file: {s['path']} ({s['format']})",
+        f"vertices: {s['n_vertices']:,}",
+        f"elements: {s['n_elements']:,} triangles",
+    ]
+    if s.get("n_edges") is not None:
+        lines.append(f"edges: {s['n_edges']:,}")
+    lines.append(f"boundary edges: {s['n_boundary_edges']:,}" + (f" ({tag_text})" if tag_text else ""))
+    lines.append(f"crs: {s['crs'] or 'not stored'}")
+    lines.append(f"bbox (W E S N): {_bbox(s['bbox'], 'm')} (metres of the CRS)")
+    if s.get("lonlat_bbox") is not None:
+        lines.append(f"lon/lat bbox (W E S N): {_bbox(s['lonlat_bbox'], '°')}")
+    lines.append("node data: " + (", ".join(s["node_data"]) or "none"))
+    lines.append("face data: " + (", ".join(s["face_data"]) or "none"))
+    attrs = s.get("global_attrs") or {}
+    if attrs:
+        lines.append("attributes:")
+        for k, v in attrs.items():
+            text = v if isinstance(v, str) else json.dumps(v, ensure_ascii=False)
+            lines.append(f"  {k}: {text if len(text) <= 100 else text[:97] + '...'}")
+    return lines
+
+
+def _num(v, unit: str = "") -> str:
+    return "n/a" if v is None else f"{v:g}{unit}"
+
+
+def _bathymetry_lines(s: dict) -> list[str]:
+    ny, nx = s["shape"]
+    dlon, dlat = s["resolution_deg"]
+    sea = s["sea_fraction"]
+    return [
+        "kind: bathymetry",
+        f"file: {s['source']}",
+        f"variable: {s['variable']}",
+        f"shape: {ny} × {nx} (lat × lon)",
+        f"bbox (W E S N): {_bbox(s['bbox'], '°')}",
+        f"spacing: {dlon:.6g}° lon, {dlat:.6g}° lat ({dlon * 60:.4g}′ × {dlat * 60:.4g}′)",
+        f"elevation: {_num(s['elevation_min'], ' m')} to {_num(s['elevation_max'], ' m')} "
+        "(positive up)",
+        f"missing nodes: {s['nan_count']:,}",
+        f"sea (elevation < 0): {'n/a' if sea is None else f'{100 * sea:.1f} %'} of the nodes "
+        "with data",
+    ]

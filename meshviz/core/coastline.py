@@ -98,8 +98,11 @@ def load_coastline(path, bbox, bathymetry=None) -> Coastline:
         polygons nor lines, lines without a bathymetry to orient them, or lines that end
         inside the bbox (the file does not cover it, or its pieces are not joined).
     """
-    import pyogrio  # only needed here: keep it out of `import meshviz.core`
-
+    try:
+        import pyogrio  # only needed here: keep it out of `import meshviz.core`
+    except ImportError:
+        raise ReadError("reading a coastline file needs pyogrio: pip install "
+                        "'meshviz[coastline]'") from None
     path = Path(path)
     if not path.exists():
         raise ReadError(f"coastline file not found: {path}")

@@ -51,7 +51,7 @@ class MainWindow(QtWidgets.QMainWindow):
     metric_shown = QtCore.Signal(float)  # seconds the metric-layer update took
 
     def __init__(self, params: Params | None = None, bathymetry=None, bbox=None, layers=None,
-                 auto_mesh: bool = True, interactive_errors: bool = True):
+                 auto_mesh: bool = True, interactive_errors: bool = True, coastline=None):
         super().__init__()
         from pyvistaqt import QtInteractor
 
@@ -59,6 +59,7 @@ class MainWindow(QtWidgets.QMainWindow):
         self.resize(1400, 900)
         self.params = params or PRESETS["coarse"]
         self.bbox = bbox
+        self.coastline_path = None if coastline is None else str(coastline)
         self.interactive_errors = interactive_errors
         self.errors: list[str] = []
         self.prepared = None
@@ -144,6 +145,7 @@ class MainWindow(QtWidgets.QMainWindow):
         mb = self.menuBar()
         fm = mb.addMenu("&File")
         for text, slot in (("Open bathymetry…", self._ask_open_bathymetry),
+                           ("Open coastline…", self._ask_open_coastline),
                            ("Load parameters…", self._ask_load_params),
                            ("Save parameters…", self._ask_save_params),
                            ("Export mesh…", self._ask_export_mesh),
@@ -183,7 +185,12 @@ class MainWindow(QtWidgets.QMainWindow):
         QtWidgets.QApplication.setOverrideCursor(QtCore.Qt.WaitCursor)
         try:
             bathy = load(path, bbox)
-            prepared = prepare(bathy, self.params)
+            coastline = None
+            if self.coastline_path:
+                from meshviz.core.coastline import load_coastline
+
+                coastline = load_coastline(self.coastline_path, bathy.bbox, bathy)
+            prepared = prepare(bathy, self.params, coastline=coastline)
             _warm_projector(prepared.projector)
         except (MeshvizError, OSError, ValueError) as exc:
             if raise_errors and self.prepared is None:
@@ -417,6 +424,23 @@ class MainWindow(QtWidgets.QMainWindow):
         if path:
             self.open_bathymetry(path)
 
+    def _ask_open_coastline(self):
+        path, _ = QtWidgets.QFileDialog.getOpenFileName(
+            self, "Open coastline (land polygons or coastline lines, lon/lat)", "",
+            "Vector files (*.shp *.gpkg *.geojson *.json *.gmt);;All files (*)")
+        if path:
+            self.open_coastline(path)
+
+    def open_coastline(self, path) -> bool:
+        """Cut the sea with the land of a coastline file (None: back to the 0 m isobath);
+        on failure keep the current sea (False)."""
+        previous = self.coastline_path
+        self.coastline_path = None if path is None else str(path)
+        if self.open_bathymetry(self.bathymetry_path):
+            return True
+        self.coastline_path = previous
+        return False
+
     def _ask_load_params(self):
         path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Load parameters", "", "TOML (*.toml)")
         if path:
@@ -571,7 +595,7 @@ def _application() -> QtWidgets.QApplication:
 
 
 def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=None,
-           camera=None, screenshot=None, scale=1, crs=None) -> int:
+           camera=None, screenshot=None, scale=1, crs=None, coastline=None) -> int:
     """Open the meshviz window, or render one screenshot of the map view and return.
 
     Parameters
@@ -596,6 +620,8 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
         Screenshot magnification (1, 2, 4).
     crs : str, optional
         Target CRS (overrides the parameters').
+    coastline : path, optional
+        Land polygons or coastline lines cutting the sea (see :mod:`meshviz.core.coastline`).
 
     Returns
     -------
@@ -621,7 +647,7 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
     headless = screenshot is not None
     needs_mesh = bool(set(shown) & set(MESH_LAYERS))
     win = MainWindow(params, bathymetry, bbox, shown, auto_mesh=not headless or needs_mesh,
-                     interactive_errors=not headless)
+                     interactive_errors=not headless, coastline=coastline)
     win.show()
     app.processEvents()
     win.set_camera(camera or "full")

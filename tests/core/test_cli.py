@@ -141,10 +141,11 @@ def test_info_on_outputs_and_asset(coarse, capsys):
     assert info["tag_counts"]["open"] == r["counts"]["boundary_edges_open"]
     assert main(["info", str(out / "mesh.msh")]) == 0
     text = capsys.readouterr().out
-    assert "kind: mesh" in text and f"n_elements: {r['counts']['elements']}" in text
+    assert "kind: mesh" in text and f"elements: {r['counts']['elements']:,} triangles" in text
     assert main(["info", r["input"]["bathymetry"]]) == 0
     text = capsys.readouterr().out
-    assert "kind: bathymetry" in text and "shape: 241, 396" in text
+    assert "kind: bathymetry" in text and "shape: 241 × 396 (lat × lon)" in text
+    assert "bbox (W E S N): W -19.9969° E 12.9168° S 43° N 63°" in text
 
 
 # --------------------------------------------------------------------------------------------
@@ -375,7 +376,7 @@ def test_gui_passes_options(capsys, monkeypatch):
     assert rc == 0
     assert seen == {"preset": "fine", "bathymetry": None, "bbox": [-8.0, -4.0, 55.0, 58.0],
                     "params_file": None, "layers": ["metric", "mesh"], "camera": "north",
-                    "screenshot": "a.png", "scale": 2, "crs": "EPSG:32630"}
+                    "screenshot": "a.png", "scale": 2, "crs": "EPSG:32630", "coastline": None}
 
 
 def test_mesh_does_not_import_qt(tmp_path):

@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Read meshviz's fort.14 and hgrid.gr3 back with adcircpy and pyschism, in an environment of
+# their own (.venv-readers): they do not install into the main one (see
+# tests/ecosystem/test_model_readers.py). Needs the udunits2 C library (Debian libudunits2-0).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+if ! dpkg -s libudunits2-0 >/dev/null 2>&1; then
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends libudunits2-0
+fi
+[ -x .venv-readers/bin/python ] || python3 -m venv .venv-readers
+.venv-readers/bin/python -m pip install -q --upgrade pip
+.venv-readers/bin/python -m pip install -q -e . "adcircpy==1.2.7" "pyschism==0.1.15" "ocsmesh==2.2.0" "pandas<3" pytest
+exec .venv-readers/bin/python -m pytest -p no:cacheprovider -q tests/ecosystem "$@"

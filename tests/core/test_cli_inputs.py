@@ -1,0 +1,268 @@
+"""The inputs a new user tripped on (issue 8, part 5): each checked before meshing, one line,
+nothing left behind."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import netCDF4
+import numpy as np
+import pytest
+
+from meshviz.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+SMALL = ["--bbox", "-8", "-4", "55", "58"]
+
+
+def _env():
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
+    return env
+
+
+def _grid(path: Path, name="elevation", values=None, **attrs) -> Path:
+    """A 1/12° grid over 10°W–2°W, 54°–59°N: sea west of 5°W (100 m deep), land east."""
+    lon = np.arange(-10.0, -2.0 + 1e-9, 1 / 12)
+    lat = np.arange(54.0, 59.0 + 1e-9, 1 / 12)
+    with netCDF4.Dataset(path, "w") as ds:
+        ds.createDimension("lon", lon.size)
+        ds.createDimension("lat", lat.size)
+        for n, v, u in (("lon", lon, "degrees_east"), ("lat", lat, "degrees_north")):
+            var = ds.createVariable(n, "f8", (n,))
+            var.units = u
+            var[:] = v
+        z = ds.createVariable(name, "f4", ("lat", "lon"))
+        z.setncatts({"units": "m", **attrs})
+        z[:] = np.where(lon[None, :] < -5, -100.0, 50.0) * np.ones((lat.size, 1)) \
+            if values is None else values
+    return path
+
+
+def _one_error(capsys) -> str:
+    err = capsys.readouterr().err
+    lines = err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("meshviz: error: "), err
+    assert "Traceback" not in err and "None" not in err
+    assert not re.search(r"\d\.\d{7,}", err), f"raw float in {err!r}"
+    return lines[0]
+
+
+# ------------------------------------------------------------------------- unwritable --out
+
+
+def test_unwritable_out_is_found_before_meshing(tmp_path, capsys):
+    # /proc/self exists and is a directory, and nobody (root included) can create files in it
+    rc = main(["mesh", *SMALL, "--out", "/proc/self"])
+    line = _one_error(capsys)
+    assert rc == 1 and line.startswith("meshviz: error: cannot write to --out /proc/self: ")
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only directories")
+def test_read_only_out_directory(tmp_path, capsys):
+    out = tmp_path / "ro"
+    out.mkdir()
+    out.chmod(0o500)
+    try:
+        assert main(["mesh", *SMALL, "--out", str(out)]) == 1
+        assert "cannot write to --out" in _one_error(capsys) and list(out.iterdir()) == []
+    finally:
+        out.chmod(0o700)
+
+
+def test_bad_out_check_comes_before_loading(tmp_path, capsys, monkeypatch):
+    import meshviz.cli.mesh as cli_mesh
+
+    def boom(*a, **k):
+        raise AssertionError("the bathymetry was loaded before --out was checked")
+
+    monkeypatch.setattr(cli_mesh, "_load_bathymetry", boom)
+    assert main(["mesh", *SMALL, "--out", "/proc/self/nothing/here"]) == 1
+    assert "--out /proc/self/nothing/here" in _one_error(capsys)
+
+
+# -------------------------------------------------------------------------------- Ctrl-C
+
+
+INTERRUPT_DURING_WRITE = """
+import os, signal, sys
+import meshviz.core.io.msh as msh
+real = msh.write_rows
+def write_rows(f, columns):
+    real(f, columns)
+    os.kill(os.getpid(), signal.SIGINT)   # Ctrl-C in the middle of mesh.msh, after MMG2D ran
+msh.write_rows = write_rows
+from meshviz.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_ctrl_c_during_writing_leaves_nothing(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "keep.txt").write_text("mine")
+    proc = subprocess.run([sys.executable, "-c", INTERRUPT_DURING_WRITE, "mesh", *SMALL,
+                           "--quiet", "--out", str(out)],
+                          capture_output=True, text=True, env=_env(), timeout=300)
+    assert proc.returncode == 130, proc.stderr
+    assert proc.stderr == "meshviz: interrupted\n" and proc.stdout == ""
+    assert sorted(p.name for p in out.iterdir()) == ["keep.txt"]  # no .meshviz-*, no mesh.*
+
+
+INTERRUPT_DURING_START_UP = """
+import sys
+class CtrlC:  # the user presses Ctrl-C while netCDF4 is being imported
+    def find_spec(self, name, path=None, target=None):
+        if name == "netCDF4":
+            raise KeyboardInterrupt
+sys.meta_path.insert(0, CtrlC())
+from meshviz.cli import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def test_ctrl_c_during_start_up(tmp_path):
+    proc = subprocess.run([sys.executable, "-c", INTERRUPT_DURING_START_UP, "mesh", "--out",
+                           str(tmp_path / "o")],
+                          capture_output=True, text=True, env=_env(), timeout=120)
+    assert proc.returncode == 130
+    assert proc.stderr == "meshviz: interrupted\n"
+    assert not (tmp_path / "o").exists()
+
+
+def test_stale_stage_of_a_killed_run_is_removed(tmp_path, capsys):
+    out = tmp_path / "out"
+    out.mkdir()
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True).stdout.strip()
+    stale = out / f".meshviz-{dead}-0123abcd"
+    stale.mkdir()
+    (stale / "mesh.nc").write_text("half")
+    assert main(["mesh", *SMALL, "--quiet", "--max-passes", "1", "--format", "nc",
+                 "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["mesh.nc", "report.json"]
+
+
+# ------------------------------------------------------------------------------ bathymetry
+
+
+def test_positive_down_on_a_positive_up_file_is_refused(tmp_path, capsys):
+    path = _grid(tmp_path / "up.nc", positive="up")
+    out = tmp_path / "o"
+    assert main(["mesh", "--bathymetry", str(path), "--positive", "down", "--quiet",
+                 "--out", str(out)]) == 1
+    line = _one_error(capsys)
+    assert '--positive down contradicts variable \'elevation\', whose positive = "up"' in line
+    assert not out.exists()
+
+
+def test_temperature_and_sst_are_not_bathymetry(tmp_path, capsys):
+    path = tmp_path / "sst.nc"
+    _grid(path, name="temperature", values=np.full((61, 97), 12.0), units="degC")
+    with netCDF4.Dataset(path, "a") as ds:
+        v = ds.createVariable("sst", "f4", ("lat", "lon"))
+        v.units = "K"
+        v[:] = 285.0
+    assert main(["mesh", "--bathymetry", str(path), "--quiet", "--out", str(tmp_path / "o")]) == 1
+    line = _one_error(capsys)
+    assert "--variable NAME" in line and "temperature is in 'degC'" in line
+
+
+def test_variable_flag_picks_among_grids(tmp_path, capsys):
+    path = _grid(tmp_path / "two.nc", name="depth_a", positive="up")
+    with netCDF4.Dataset(path, "a") as ds:
+        v = ds.createVariable("depth_b", "f4", ("lat", "lon"))
+        v.units = "m"
+        v[:] = ds["depth_a"][:]
+    out = tmp_path / "o"
+    assert main(["mesh", "--bathymetry", str(path), "--variable", "depth_b", "--quiet",
+                 "--max-passes", "1", "--format", "nc", "--out", str(out)]) == 0
+    assert json.loads((out / "report.json").read_text())["input"]["variable"] == "depth_b"
+
+
+def test_bbox_partly_outside_the_data_is_warned(tmp_path, capsys):
+    path = _grid(tmp_path / "g.nc")
+    out = tmp_path / "o"
+    rc = main(["mesh", "--bathymetry", str(path), "--bbox", "-12", "-3", "55", "58",
+               "--quiet", "--max-passes", "1", "--format", "nc", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 0, err
+    assert err == (f"meshviz: warning: {path}: the bbox W -12° E -3° S 55° N 58° reaches "
+                   "beyond the grid (west); using the grid inside it: W -10° E -3° S 55° N 58°\n")
+
+
+# ------------------------------------------------------------------------------ parameters
+
+
+@pytest.mark.parametrize("text, needle", [
+    ("[metric]\nh_min = true\n", "h_min must be a positive number, got true"),
+    ("[mesher]\nmax_passes = true\n", "max_passes must be an integer in 1..20, got true"),
+    ("[metric]\nh_min = \"6 furlongs\"\n", 'got "6 furlongs"'),
+    ("metric = 5\n", "[metric] must be a table, got 5"),
+])
+def test_bad_parameter_files(tmp_path, capsys, text, needle):
+    toml = tmp_path / "p.toml"
+    toml.write_text(text)
+    assert main(["mesh", *SMALL, "--params", str(toml), "--out", str(tmp_path / "o")]) == 1
+    line = _one_error(capsys)
+    assert line.startswith(f"meshviz: error: {toml}: ") and needle in line
+
+
+def test_toml_unit_strings(tmp_path, capsys):
+    toml = tmp_path / "p.toml"
+    toml.write_text('[metric]\nh_min = "7 km"\nh_max = "30km"\nD_star = "25 m"\n')
+    out = tmp_path / "o"
+    assert main(["mesh", *SMALL, "--params", str(toml), "--quiet", "--max-passes", "1",
+                 "--format", "nc", "--out", str(out)]) == 0
+    p = json.loads((out / "report.json").read_text())["parameters"]["metric"]
+    assert (p["h_min"], p["h_max"], p["D_star"]) == (7000.0, 30000.0, 25.0)
+
+
+def test_km_written_as_bare_numbers_is_explained(tmp_path, capsys):
+    toml = tmp_path / "km.toml"
+    toml.write_text("[metric]\nh_min = 6\nh_star = 6\n")  # meant km, read as metres
+    assert main(["mesh", "--params", str(toml), "--quiet", "--out", str(tmp_path / "o")]) == 1
+    line = _one_error(capsys)
+    assert "over the budget" in line
+    assert 'bare numbers in a parameter file are metres: write h_min = "6 km"' in line
+
+
+# ------------------------------------------------------------------------------- Table 1
+
+
+def test_table1_only_for_table1s_run(tmp_path, capsys):
+    path = _grid(tmp_path / "mab.nc")  # not the bundled asset, whole grid, preset unchanged
+    out = tmp_path / "o"
+    assert main(["mesh", "--bathymetry", str(path), "--preset", "coarse", "--quiet",
+                 "--format", "nc", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "Table 1:" not in text and "%" not in text.split("\n", 1)[1]
+    assert "not Table 1's run: bathymetry is not the bundled ETOPO-5 asset" in text
+    t1 = json.loads((out / "report.json").read_text())["table1"]
+    assert t1["comparable"] is False and t1["bundled_asset"] is False
+
+
+# -------------------------------------------------------------------------------- formats
+
+
+def test_format_list(tmp_path, capsys):
+    out = tmp_path / "o"
+    assert main(["mesh", *SMALL, "--quiet", "--max-passes", "1", "--format", "fort14,gr3,2dm",
+                 "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == [
+        "fort.14", "hgrid.gr3", "hgrid.ll", "mesh.2dm", "report.json"]
+    files = json.loads((out / "report.json").read_text())["files"]
+    assert list(files) == ["fort14", "gr3", "ll", "2dm", "report"]
+
+
+@pytest.mark.parametrize("value, needle", [("nc,stl", "unknown format stl"),
+                                           ("msh,msh-bin", "would both write mesh.msh")])
+def test_bad_format_list_is_a_usage_error(tmp_path, capsys, value, needle):
+    assert main(["mesh", "--format", value, "--out", str(tmp_path / "o")]) == 2
+    assert needle in capsys.readouterr().err

@@ -1,0 +1,40 @@
+"""mesh.nc read by xugrid, a UGRID client, as a modeller would: counts, CRS, data on the mesh."""
+
+from __future__ import annotations
+
+import numpy as np
+import pyproj
+import pytest
+
+from meshviz.core.io import write_mesh
+
+xugrid = pytest.importorskip("xugrid")
+pytestmark = pytest.mark.filterwarnings("ignore::DeprecationWarning",
+                                        "ignore:numba is not installed")
+
+
+def test_xugrid_reads_counts_crs_and_data(tmp_path, island_mesh):
+    mesh, depth = island_mesh
+    beta = np.linspace(0.5, 1.0, mesh.n_elements).astype(np.float32)
+    write_mesh(tmp_path / "mesh.nc", mesh, node_data={"depth": depth.astype(np.float32)},
+               face_data={"beta": beta})
+    uds = xugrid.open_dataset(tmp_path / "mesh.nc")
+    grid = uds.ugrid.grid
+    # Every edge: one hole, so Euler gives V - E + F = 1 - 1, E = 36 + 48 = 84
+    assert (grid.n_node, grid.n_face, grid.n_edge) == (36, 48, 84)
+    assert pyproj.CRS.from_user_input(grid.crs) == pyproj.CRS.from_epsg(32630)
+    np.testing.assert_array_equal(grid.node_x, mesh.points[:, 0])
+    np.testing.assert_array_equal(grid.face_node_connectivity, mesh.triangles)
+    # xugrid finds the boundary from the topology: the same edges as the file's boundary
+    assert {tuple(sorted(e)) for e in grid.boundary_node_connectivity.tolist()} == \
+        {tuple(sorted(e)) for e in mesh.boundary_edges.tolist()}
+    # Data located on the nodes and on the faces of that grid
+    d = uds["mesh_node_depth"]
+    assert d.dims == (grid.node_dimension,) and d.dtype == np.float32
+    np.testing.assert_array_equal(d.values, depth)
+    b = uds["mesh_face_beta"]
+    assert b.dims == (grid.face_dimension,)
+    np.testing.assert_array_equal(b.values, beta)
+    tags = uds["mesh_boundary_tag"]
+    assert tags.attrs["flag_meanings"] == "coast open"
+    assert int((tags.values == 2).sum()) == 5  # the open west side

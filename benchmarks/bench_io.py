@@ -101,21 +101,25 @@ def mesh_data(mesh: Mesh, dtype=np.float32) -> dict:
             "face_data": {"beta": beta.astype(dtype)}}
 
 
-def time_write(mesh, data, fmt: str, path: Path, repeat: int) -> tuple[float, int]:
-    times = []
+def time_write(mesh, data, fmt: str, path: Path, repeat: int) -> tuple[float, float, int]:
+    """(median wall s, median CPU s of all threads, bytes) of writing ``fmt``."""
+    wall, cpu = [], []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         write_mesh(path, mesh, **data, fmt=fmt)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), path.stat().st_size
+        wall.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    return statistics.median(wall), statistics.median(cpu), path.stat().st_size
 
 
 def time_info(path: Path) -> tuple[float, float]:
     """Wall time and peak RSS (MB) of `meshviz info FILE` in a fresh process."""
-    code = ("import resource, sys, time; t = time.perf_counter(); from meshviz.cli import main; "
+    # VmHWM, not ru_maxrss: the latter survives exec and would report this (large) process.
+    code = ("import sys, time; t = time.perf_counter(); from meshviz.cli import main; "
             "import io, contextlib; buf = io.StringIO()\n"
             "with contextlib.redirect_stdout(buf): rc = main(['info', sys.argv[1]])\n"
-            "print(time.perf_counter() - t, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)")
+            "hwm = [l for l in open('/proc/self/status') if l.startswith('VmHWM')][0].split()[1]\n"
+            "print(time.perf_counter() - t, hwm)")
     out = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True,
                          text=True, check=True).stdout.split()
     return float(out[0]), float(out[1]) / 1024
@@ -138,20 +142,32 @@ def main() -> None:
     data = mesh_data(mesh)
     out = args.out or Path(tempfile.mkdtemp(prefix="meshviz-bench-"))
     results = {}
-    print(f"{'format':<8} {'file':<10} {'MB':>8} {'write s':>8}")
+    print(f"# load average {os.getloadavg()[0]:.1f} (wall times grow with it; CPU times less)")
+    print(f"{'format':<8} {'file':<10} {'MB':>8} {'wall s':>8} {'CPU s':>8}")
     for name in args.formats.split(","):
         path = out / (name.replace("-", "_") + "_" + FORMATS[name].filename)
-        seconds, size = time_write(mesh, data, name, path, args.repeat)
-        results[name] = (seconds, size, path)
-        print(f"{name:<8} {FORMATS[name].filename:<10} {size / 1e6:8.1f} {seconds:8.2f}",
+        wall, cpu, size = time_write(mesh, data, name, path, args.repeat)
+        results[name] = (wall, cpu, size, path)
+        print(f"{name:<8} {FORMATS[name].filename:<10} {size / 1e6:8.1f} {wall:8.2f} {cpu:8.2f}",
               flush=True)
     default = [n for n in ("nc", "msh", "vtu") if n in results]
-    total_mb = sum(results[n][1] for n in default) / 1e6
-    total_s = sum(results[n][0] for n in default)
+    total_mb = sum(results[n][2] for n in default) / 1e6
+    total_wall = sum(results[n][0] for n in default)
+    total_cpu = sum(results[n][1] for n in default)
     print(f"default formats ({', '.join(default)}): {total_mb:.1f} MB (target ≤ 350), written "
-          f"in {total_s:.1f} s (target ≤ 10)")
+          f"in {total_wall:.1f} s wall, {total_cpu:.1f} s CPU (target ≤ 10 s)")
+    if len(default) > 1:
+        from meshviz.core.io.many import write_many
+
+        both = out / "together"
+        both.mkdir(exist_ok=True)
+        t0, c0 = time.perf_counter(), time.process_time()
+        write_many(both, mesh, default, **data)
+        print(f"write_many({', '.join(default)}) as `meshviz mesh` writes them, in "
+              f"{min(len(default), os.cpu_count() or 1)} processes: "
+              f"{time.perf_counter() - t0:.1f} s wall (parent CPU {time.process_time() - c0:.1f} s)")
     for name in default:
-        seconds, rss = time_info(results[name][2])
+        seconds, rss = time_info(results[name][3])
         print(f"meshviz info {FORMATS[name].filename}: {seconds:.2f} s, peak RSS {rss:.0f} MB")
     if args.compare:
         compare(mesh, out)
@@ -167,17 +183,20 @@ def compare(mesh: Mesh, out: Path) -> None:
         data = mesh_data(mesh, dtype)
         for level in (1, 4, 9):
             ugrid.LEVEL = level
-            s, size = time_write(mesh, data, "nc", out / "cmp.nc", 1)
-            print(f"nc   data {np.dtype(dtype).name} zlib {level}: {size / 1e6:7.1f} MB {s:6.2f} s")
+            s, c, size = time_write(mesh, data, "nc", out / "cmp.nc", 1)
+            print(f"nc   data {np.dtype(dtype).name} zlib {level}: {size / 1e6:7.1f} MB "
+                  f"{s:6.2f} s wall {c:6.2f} s CPU")
         ugrid.LEVEL = 1
         for level in (1, 6):
             vtu.LEVEL = level
-            s, size = time_write(mesh, data, "vtu", out / "cmp.vtu", 1)
-            print(f"vtu  data {np.dtype(dtype).name} zlib {level}: {size / 1e6:7.1f} MB {s:6.2f} s")
+            s, c, size = time_write(mesh, data, "vtu", out / "cmp.vtu", 1)
+            print(f"vtu  data {np.dtype(dtype).name} zlib {level}: {size / 1e6:7.1f} MB "
+                  f"{s:6.2f} s wall {c:6.2f} s CPU")
         vtu.LEVEL = 1
         for fmt in ("msh", "msh-bin"):
-            s, size = time_write(mesh, data, fmt, out / "cmp.msh", 1)
-            print(f"{fmt:<7} data {np.dtype(dtype).name}: {size / 1e6:7.1f} MB {s:6.2f} s")
+            s, c, size = time_write(mesh, data, fmt, out / "cmp.msh", 1)
+            print(f"{fmt:<7} data {np.dtype(dtype).name}: {size / 1e6:7.1f} MB "
+                  f"{s:6.2f} s wall {c:6.2f} s CPU")
 
 
 if __name__ == "__main__":

@@ -239,8 +239,8 @@ def cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
 
 def _cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
     from meshviz.core.bathymetry import is_default_asset
-    from meshviz.core.io import write_mesh
     from meshviz.core.io.atomic import staged_directory
+    from meshviz.core.io.many import write_many
     from meshviz.core.paramfile import BARE_METRES
     from meshviz.core.pipeline import prepare
     from meshviz.core.report import build_report
@@ -270,14 +270,11 @@ def _cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
         with staged_directory(out) as stage:
             tw = time.perf_counter()
             node_data, face_data, attrs = mesh_data(result)
-            files = {}
-            for name in args.formats:
-                f = FORMATS[name]
-                progress.show(f"write {f.filename}", vertices=result.mesh.n_vertices,
-                              elements=result.mesh.n_elements)
-                write_mesh(stage / f.filename, result.mesh, node_data=node_data,
-                           face_data=face_data, attrs=attrs, fmt=name)
-                files[name] = out / f.filename
+            progress.show("write", vertices=result.mesh.n_vertices,
+                          elements=result.mesh.n_elements)
+            write_many(stage, result.mesh, args.formats, node_data=node_data,
+                       face_data=face_data, attrs=attrs)
+            files = {name: out / FORMATS[name].filename for name in args.formats}
             t_write = time.perf_counter() - tw
             report = build_report(
                 result, list(argv), {**files, "report": out / REPORT}, preset=preset,

@@ -315,10 +315,10 @@ def _check_bbox(bbox) -> tuple[float, float, float, float]:
     try:
         west, east, south, north = (float(v) for v in bbox)
     except (TypeError, ValueError):
-        raise ParameterError(f"bbox must be 4 numbers (west, east, south, north), "
-                             f"got {bbox!r}") from None
+        raise ParameterError("bbox must be 4 numbers: west east south north, in degrees") \
+            from None
     if not all(math.isfinite(v) for v in (west, east, south, north)):
-        raise ParameterError(f"bbox must be finite, got {bbox!r}")
+        raise ParameterError(f"bbox must be finite numbers, got {format_bbox(bbox)}")
     if not west < east:
         raise ParameterError(f"bbox west ({west:g}) must be < east ({east:g})")
     if east - west > 360.0:

@@ -15,7 +15,7 @@ import contourpy
 import numpy as np
 import shapely
 
-from .bathymetry import Bathymetry
+from .bathymetry import Bathymetry, format_bbox
 from .errors import DomainError
 from .mesh import COAST, OPEN
 from .projection import Projector, geodesic_area
@@ -200,7 +200,8 @@ def extract_domain(bathy: Bathymetry, projector: Projector, min_island_area: flo
     """
     z = np.where(np.isfinite(bathy.elevation), bathy.elevation, 1.0)
     if not (z < 0).any():
-        raise DomainError(f"{bathy.source}: the bbox {bathy.bbox} holds no sea (all land)")
+        raise DomainError(f"{bathy.source}: the bbox {format_bbox(bathy.bbox)} holds no sea "
+                          "(all land)")
     gen = contourpy.contour_generator(
         bathy.lon, bathy.lat, z, fill_type=contourpy.FillType.OuterOffset, name="serial"
     )

@@ -96,20 +96,24 @@ import meshviz.core.io.msh as msh
 real = msh.write_rows
 def write_rows(f, columns):
     real(f, columns)
-    os.kill(os.getpid(), signal.SIGINT)   # Ctrl-C in the middle of mesh.msh, after MMG2D ran
+    # Ctrl-C in the middle of mesh.msh, after MMG2D ran: the terminal sends SIGINT to the
+    # whole process group (meshviz and its writer processes)
+    os.killpg(os.getpgid(0), signal.SIGINT)
 msh.write_rows = write_rows
 from meshviz.cli import main
 sys.exit(main(sys.argv[1:]))
 """
 
 
-def test_ctrl_c_during_writing_leaves_nothing(tmp_path):
+@pytest.mark.parametrize("workers", ["1", "2"])
+def test_ctrl_c_during_writing_leaves_nothing(tmp_path, workers):
     out = tmp_path / "out"
     out.mkdir()
     (out / "keep.txt").write_text("mine")
+    env = {**_env(), "MESHVIZ_WRITERS": workers}
     proc = subprocess.run([sys.executable, "-c", INTERRUPT_DURING_WRITE, "mesh", *SMALL,
-                           "--quiet", "--out", str(out)],
-                          capture_output=True, text=True, env=_env(), timeout=300)
+                           "--quiet", "--out", str(out)], start_new_session=True,
+                          capture_output=True, text=True, env=env, timeout=300)
     assert proc.returncode == 130, proc.stderr
     assert proc.stderr == "meshviz: interrupted\n" and proc.stdout == ""
     assert sorted(p.name for p in out.iterdir()) == ["keep.txt"]  # no .meshviz-*, no mesh.*

@@ -110,9 +110,13 @@ def load_coastline(path, bbox, bathymetry=None) -> Coastline:
     margin = _margin(bathymetry)
     region = (w - margin, e + margin, s - margin, n + margin)
     try:
-        meta, _, wkb, _ = pyogrio.raw.read(os.fspath(path), read_geometry=True,
-                                           bbox=(region[0], region[2], region[1], region[3]))
-    except Exception as exc:  # pyogrio / GDAL raise their own error types
+        crs = pyogrio.read_info(os.fspath(path)).get("crs")
+        # The bbox filter is in the layer's CRS: only filter files in lon/lat (or none).
+        lonlat = not crs or pyproj.CRS.from_user_input(crs).is_geographic
+        meta, _, wkb, _ = pyogrio.raw.read(
+            os.fspath(path), read_geometry=True,
+            bbox=(region[0], region[2], region[1], region[3]) if lonlat else None)
+    except Exception as exc:  # pyogrio / GDAL / pyproj raise their own error types
         raise ReadError(f"{path}: not a readable vector file ({one_line(exc)})") from None
     geoms = shapely.from_wkb([g for g in wkb if g is not None])
     geoms = geoms[~shapely.is_empty(geoms)]
@@ -131,7 +135,8 @@ def load_coastline(path, bbox, bathymetry=None) -> Coastline:
         kind = "lines"
         if bathymetry is None:
             raise ReadError(f"{path}: coastline lines need a bathymetry to tell land from water")
-        land = land_from_lines(geoms, region, bathymetry, str(path))
+        # No margin: a file cut at the bbox itself (``gmt coast -R``) ends its lines there.
+        land = land_from_lines(geoms, (w, e, s, n), bathymetry, str(path))
     else:
         raise ReadError(f"{path}: geometries must be land polygons or coastline lines, got "
                         f"{', '.join(sorted(shapely.GeometryType(t).name for t in types))}")
@@ -152,9 +157,7 @@ def land_from_lines(lines, region, bathymetry, where: str = "coastline") -> shap
     region's edge, cut the region into faces of two alternating classes. Which class is land is
     decided by ``bathymetry``: the class whose grid nodes lie more often at or above 0 m.
     """
-    # A file cut to the bbox itself (``gmt coast -R``) ends its lines there: clip no wider.
-    lw, ls, le, ln = shapely.total_bounds(lines)
-    w, e, s, n = max(region[0], lw), min(region[1], le), max(region[2], ls), min(region[3], ln)
+    w, e, s, n = region
     box = shapely.box(w, s, e, n)
     tol = _EDGE_TOL * max(e - w, n - s)
     edge = box.boundary
@@ -172,14 +175,8 @@ def land_from_lines(lines, region, bathymetry, where: str = "coastline") -> shap
         parts = np.concatenate([parts[~loose], joined])
         closed = shapely.is_closed(parts) & (shapely.get_num_coordinates(parts) >= 4)
     rings, opens = parts[closed], parts[~closed]
-
-    for line in opens:
-        for end in (shapely.get_point(line, 0), shapely.get_point(line, -1)):
-            if shapely.distance(end, edge) > tol:
-                lon, lat = shapely.get_coordinates(end)[0]
-                raise ReadError(f"{where}: a coastline line ends inside the bbox at "
-                                f"{lon:.5f}°E {lat:.5f}°N: the file does not cover the bbox, "
-                                "or its pieces are not joined")
+    opens = np.array([_ends_on_edge(line, (w, e, s, n), tol, where) for line in opens],
+                     dtype=object)
     # Faces of the region cut by the open lines, in two classes.
     if len(opens):
         faces = shapely.get_parts(shapely.polygonize([shapely.union_all([*opens, edge])]))
@@ -192,6 +189,23 @@ def land_from_lines(lines, region, bathymetry, where: str = "coastline") -> shap
     other = shapely.difference(box, candidate)
     return candidate if _land_fraction(candidate, bathymetry) >= \
         _land_fraction(other, bathymetry) else other
+
+
+def _ends_on_edge(line, box, tol: float, where: str):
+    """``line`` with its two ends put exactly on the bbox edge they lie within ``tol`` of
+    (so that noding joins them); ReadError if an end is inside the bbox."""
+    w, e, s, n = box
+    xy = shapely.get_coordinates(line)
+    for i in (0, -1):
+        x, y = xy[i]
+        hits = [(abs(x - w), 0, w), (abs(x - e), 0, e), (abs(y - s), 1, s), (abs(y - n), 1, n)]
+        gap, axis, value = min(hits)
+        if gap > tol:
+            raise ReadError(f"{where}: a coastline line ends inside the bbox at {x:.5f}°E "
+                            f"{y:.5f}°N: the file does not cover the bbox, or its pieces are "
+                            "not joined")
+        xy[i, axis] = value
+    return shapely.LineString(xy)
 
 
 def _two_colours(faces, opens, tol: float, where: str) -> np.ndarray:

@@ -431,3 +431,83 @@ def test_read_netcdf_without_mesh(tmp_path):
         ds.createVariable("elevation", "f4", ("lon",))[:] = [1.0, 2.0]
     with pytest.raises(ReadError, match="bathy.nc.*mesh_topology"):
         read_mesh(path)
+
+
+# ------------------------------------------------------------------- formats added for modellers
+
+
+def test_vtu_is_zlib_compressed_raw_appended(tmp_path, mesh, data):
+    path = write_mesh(tmp_path / "mesh.vtu", mesh, **data)
+    head = path.read_bytes()[:4000]
+    assert b'compressor="vtkZLibDataCompressor"' in head
+    assert b'<AppendedData encoding="raw">' in path.read_bytes()
+    assert b'format="binary"' not in head and b'format="appended"' in head
+
+
+def test_write_vtu_prisms_read_by_vtk_and_meshio(tmp_path):
+    vtk = pytest.importorskip("vtk")
+    from vtk.util.numpy_support import vtk_to_numpy
+
+    from meshviz.core.io.vtu import write_vtu
+
+    # one prism on a right triangle, 0..2 below 3..5, and its top face as a triangle
+    pts = np.array([[0, 0, -10], [1000, 0, -10], [0, 1000, -10],
+                    [0, 0, 0], [1000, 0, 0], [0, 1000, 0]], float)
+    cells = {"wedge": np.array([[0, 2, 1, 3, 5, 4]]), "triangle": np.array([[3, 4, 5]])}
+    path = write_vtu(tmp_path / "prisms.vtu", pts, cells, {"z": pts[:, 2]},
+                     {"layer": [np.array([1]), np.array([0])]}, attrs={"z": {"units": "m"}},
+                     crs="EPSG:32630")
+    reader = vtk.vtkXMLUnstructuredGridReader()
+    reader.SetFileName(str(path))
+    reader.Update()
+    grid = reader.GetOutput()
+    assert reader.GetErrorCode() == 0
+    assert [grid.GetCellType(i) for i in range(2)] == [13, 5]  # VTK_WEDGE, VTK_TRIANGLE
+    np.testing.assert_array_equal(vtk_to_numpy(grid.GetCellData().GetArray("layer")), [1, 0])
+    np.testing.assert_array_equal(vtk_to_numpy(grid.GetPointData().GetArray("z")), pts[:, 2])
+    m = meshio.read(path)
+    assert [c.type for c in m.cells] == ["wedge", "triangle"]
+    # meshio's wedge numbers the triangles the other way round from VTK's
+    np.testing.assert_array_equal(m.cells[0].data, cells["wedge"][:, [0, 2, 1, 3, 5, 4]])
+    assert read_mesh(path)["crs"] == "WGS 84 / UTM zone 30N"
+
+
+def test_write_vtu_rejects_bad_blocks(tmp_path):
+    from meshviz.core.io.vtu import write_vtu
+
+    pts = np.zeros((6, 3))
+    with pytest.raises(WriteError, match=r"cells\['wedge'\] has shape \(1, 5\)"):
+        write_vtu(tmp_path / "a.vtu", pts, {"wedge": np.array([[0, 1, 2, 3, 4]])})
+    with pytest.raises(WriteError, match="unknown cell block 'prism'"):
+        write_vtu(tmp_path / "a.vtu", pts, {"prism": np.array([[0, 1, 2, 3, 4, 5]])})
+    with pytest.raises(WriteError, match=r"cell_data\['layer'\] has 1 blocks, expected 2"):
+        write_vtu(tmp_path / "a.vtu", pts, {"wedge": np.array([[0, 1, 2, 3, 4, 5]]),
+                                            "triangle": np.array([[0, 1, 2]])},
+                  cell_data={"layer": [np.array([1])]})
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("fmt", ["msh", "msh-bin"])
+def test_msh_node_depth_and_binary(tmp_path, mesh, data, fmt):
+    path = write_mesh(tmp_path / "mesh.msh", mesh, **data, fmt=fmt)
+    assert path.read_bytes().startswith(b"$MeshFormat\n4.1 " + (b"1" if fmt == "msh-bin" else b"0"))
+    m = meshio.read(path)
+    np.testing.assert_array_equal(m.points[:, :2], mesh.points)
+    np.testing.assert_array_equal(m.cells_dict["triangle"], mesh.triangles)
+    np.testing.assert_array_equal(m.point_data["depth"], data["node_data"]["depth"])
+    s = read_mesh(path)
+    assert (s["n_vertices"], s["n_elements"], s["n_boundary_edges"]) == (9, 8, 8)
+    assert s["tag_counts"] == {"coast": 6, "open": 2} and s["node_data"] == ["depth"]
+    assert s["crs"] == "WGS 84 / UTM zone 30N"
+
+
+def test_registry_by_name_and_suffix():
+    from meshviz.core.io import FORMATS, format_for_path, format_named
+
+    assert format_for_path("out/fort.14").name == "fort14"
+    assert format_for_path("hgrid.ll").name == "ll"
+    assert format_for_path("mesh.MSH").name == "msh"  # ASCII unless msh-bin is asked for
+    assert format_named("msh-bin").options == {"binary": True}
+    assert FORMATS["gr3"].companions == ("ll",)
+    with pytest.raises(WriteError, match="unknown mesh format 'stl'"):
+        format_named("stl")

@@ -21,6 +21,7 @@ back as a vector, and every extra view would add tens of MB at the fine size.
 
 from __future__ import annotations
 
+import io
 import mmap
 from pathlib import Path
 from typing import IO, Any
@@ -337,8 +338,11 @@ class _Reader:
             for _ in range(n_blocks):
                 _dim, _entity, parametric, count = (int(v) for v in lines.next().split())
                 lines.skip(count)  # node tags
-                block = np.array(lines.take(count).split(), dtype=float)
-                parts.append(block.reshape(count, -1)[:, :2])
+                # numpy's C parser, x and y only; no Python object per number
+                block = np.loadtxt(io.BytesIO(lines.take(count)), usecols=(0, 1), ndmin=2)
+                if block.shape[0] != count:
+                    raise ValueError(f"a $Nodes block announces {count} nodes")
+                parts.append(block)
         xy = np.concatenate(parts) if parts else np.zeros((0, 2))
         if xy.shape[0] != n_nodes:
             raise ValueError(f"$Nodes announces {n_nodes} nodes but holds {xy.shape[0]}")

@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -34,3 +40,25 @@ def synthetic_bathymetry() -> Bathymetry:
 def asset() -> Bathymetry:
     """The bundled ETOPO-5 subset of the paper's domain (20°W–13°E, 43°–63°N)."""
     return load(default_asset_path())
+
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="session")
+def coarse_job(tmp_path_factory):
+    """``meshviz mesh --preset coarse`` run once for the whole session, as a user runs it.
+
+    Returns (output directory, CompletedProcess, report dict). Shared by the CLI tests and the
+    Table 1 reproduction, so the ~10 s job runs once.
+    """
+    out = tmp_path_factory.mktemp("coarse") / "out"  # does not exist yet: must be created
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
+    proc = subprocess.run(
+        [sys.executable, "-m", "meshviz", "mesh", "--preset", "coarse", "--out", str(out)],
+        capture_output=True, text=True, env=env, cwd=str(ROOT), timeout=600,
+    )
+    assert proc.returncode == 0, proc.stderr
+    report = json.loads((out / "report.json").read_text(encoding="utf-8"))
+    return out, proc, report

@@ -14,6 +14,8 @@ from typing import Sequence
 
 from meshviz.core.errors import WriteError, one_line
 from meshviz.core.params import PRESETS
+from meshviz.core.anisotropy import REGIONS
+
 from .common import ProgressLine, hgrad_type, positive_int, preset_default
 from .params import resolve_params
 from .summary import print_summary
@@ -68,10 +70,6 @@ def add_parser(sub) -> None:
                    default=None,
                    help=f"safeguard: largest h_par/h_perp, ≥ 1, dimensionless (default: "
                         f"{preset_default(lambda p: p.metric.max_anisotropy)})")
-    g.add_argument("--smoothing", type=float, metavar="F", default=None,
-                   help=f"safeguard: the metric is averaged over a Gaussian of σ = F·h_par, "
-                        f"dimensionless, 0 = off (default: "
-                        f"{preset_default(lambda p: p.metric.smoothing)})")
     g = m.add_argument_group("sea (coastline from the 0 m isobath)")
     g.add_argument("--island-area-factor", dest="island_area_factor", type=float, metavar="F",
                    default=None,
@@ -94,6 +92,14 @@ def add_parser(sub) -> None:
                    default=None,
                    help=f"element budget; a larger predicted mesh is refused before meshing "
                         f"(default: {preset_default(lambda p: p.mesher.max_elements, lambda v: f'{v:,}')})")
+    g.add_argument("--fixed-coast", dest="move_coast", action="store_false", default=None,
+                   help="keep the coast at its first discretisation (required edges) instead of "
+                        "letting MMG2D move it within the Hausdorff bound (default: moved)")
+    m.add_argument("--region", dest="regions", nargs=5, action="append", default=None,
+                   metavar=("NAME", "W", "E", "S", "N"),
+                   help="also report the realised anisotropy on the slope (depth 200–2500 m) of "
+                        "this lon/lat box, degrees; repeatable (default regions: "
+                        + ", ".join(r.name for r in REGIONS) + ")")
     m.add_argument("--params", metavar="FILE.toml", default=None,
                    help="TOML file with [metric] [domain] [mesher] tables in metres (the layout "
                         "of report.json's 'parameters'); overrides the preset, overridden by flags")
@@ -166,6 +172,7 @@ def cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
     progress = ProgressLine(sys.stderr, enabled=not args.quiet)
     try:
         preset, params = resolve_params(args)
+        regions = _regions(args.regions)
         t0 = time.perf_counter()
         progress.show("load")
         bathy = _load_bathymetry(args.bathymetry, args.bbox, args.positive)
@@ -176,7 +183,7 @@ def cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
         out = Path(args.out)
         created = _prepare_outdir(out)
         try:
-            result = _run(prepared, params, progress)
+            result = _run(prepared, params, progress, regions)
             tmpdir = Path(tempfile.mkdtemp(prefix=".meshviz-", dir=out))
             try:
                 progress.show("write", vertices=result.mesh.n_vertices,
@@ -210,11 +217,27 @@ def cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
     return 0
 
 
-def _run(prepared, params, progress: ProgressLine):
+def _regions(specs) -> tuple:
+    """REGIONS plus the ``--region NAME W E S N`` boxes."""
+    from meshviz.core.anisotropy import Region
+    from meshviz.core.errors import ParameterError
+
+    extra = []
+    for name, *box in specs or []:
+        try:
+            bbox = tuple(float(v) for v in box)
+        except ValueError:
+            raise ParameterError(f"--region {name}: W E S N must be numbers in degrees, "
+                                 f"got {' '.join(box)}") from None
+        extra.append(Region(name, bbox))
+    return (*REGIONS, *extra)
+
+
+def _run(prepared, params, progress: ProgressLine, regions=REGIONS):
     from meshviz.core.pipeline import iter_run
     from meshviz.core.progress import drain
 
-    return drain(iter_run(prepared, params), progress.progress)
+    return drain(iter_run(prepared, params, regions=regions), progress.progress)
 
 
 def _move_all(tmpdir: Path, out: Path) -> None:

@@ -20,7 +20,6 @@ POSITIVE_FLAGS = {
 }
 #: flag dest -> (section, shown name); values must be ≥ 0.
 NONNEGATIVE_FLAGS = {
-    "smoothing": ("metric", "--smoothing"),
     "island_area_factor": ("domain", "--island-area-factor"),
     "channel_factor": ("domain", "--channel-factor"),
 }
@@ -47,6 +46,8 @@ def resolve_params(args: argparse.Namespace):
         if not (math.isfinite(v) and v >= 0):
             raise ParameterError(f"{flag} must be a number ≥ 0, got {v:g}")
         merged[section][dest] = v
+    if getattr(args, "move_coast", None) is not None:
+        merged["mesher"]["move_coast"] = args.move_coast
     if hasattr(args, "hgrad"):
         merged["mesher"]["hgrad"] = args.hgrad
     for dest, flag in (("max_passes", "--max-passes"), ("max_elements", "--max-elements")):

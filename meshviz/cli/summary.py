@@ -37,17 +37,37 @@ def print_summary(report: dict, stream) -> None:
     lines.append(f"  {'boundary':<10} {c['boundary_edges']:>12,} edges ({c['boundary_edges_coast']:,} coast, "
                  f"{c['boundary_edges_open']:,} open); islands {c['islands_kept']} kept, "
                  f"{c['islands_dropped']} dropped; {c['water_bodies_dropped']} water bodies dropped")
+    gp = g["paper"]
     for key, sym in (("beta", "β"), ("gamma", "γ")):
         r = rows.get(key)
         paper = f"   Table 1: {r['paper']:.2f} ({_pct(r['rel_diff'])})" if r else ""
-        lines.append(f"  {sym + ' (' + key + ')':<10} mesher {_num(g['mesher'][key]['mean'])}  "
-                     f"raw {_num(g['raw'][key]['mean'])}{paper}")
+        mesher = f"  (mesher's metric {_num(g['mesher'][key]['mean'])})" if g.get("mesher") else ""
+        lines.append(f"  {sym + ' (' + key + ')':<10} {_num(gp[key]['mean']):>12}{paper}{mesher}")
+    lines.append(f"  {'quality':<10} against the paper's metric: worst β {_num(gp['beta']['min'])}, "
+                 f"{gp['beta']['below_0.5']:,} elements with β < 0.5, "
+                 f"{100 * gp['edges_in_unit_band']:.1f} % of edges in [1/√2, √2]")
+    regions = [a for a in report.get("anisotropy", []) if a["mesh"].get("count")]
+    if regions:
+        lines.append(f"  {'slope':<10} h⊥ min km / r p99, mesh (metric): " + "; ".join(
+            f"{a['name']} {a['mesh']['h_perp_min_km']:.1f} / {a['mesh']['r_p99']:.1f} "
+            f"({a['metric']['h_perp_min_km']:.1f} / {a['metric']['r_p99']:.1f})"
+            if a["metric"].get("count") else
+            f"{a['name']} {a['mesh']['h_perp_min_km']:.1f} / {a['mesh']['r_p99']:.1f}"
+            for a in regions))
+    h = report.get("hydrostatic")
+    if h:
+        lines.append(f"  {'eq. 4':<10} HC ≤ s in {100 * h['share_le_s']:.1f} % of elements, ≤ 2s in "
+                     f"{100 * h['share_le_2s']:.1f} %; worst HC/s {h['hc_max'] / h['s']:.2f}; "
+                     f"rx0 max {h['rx0_max']:.2f}, p99 {h['rx0_p99']:.2f}")
     lines.append(f"  {'predicted':<10} {c['predicted_elements']:>12,} elements (density integral); "
                  f"uniform {c['uniform_grid_h_km']:g} km grid: {c['uniform_grid_squares']:,} squares")
     lines.append(f"  {'sea area':<10} {c['sea_area_km2']:>12,.0f} km²")
     b = report["boundary"]
+    fit = b.get("coast_fit") or {}
+    off = (f"; {fit['off_isobath']} vertices off the isobath, up to {fit['off_isobath_max_m']:.0f} m"
+           if fit.get("off_isobath") else "")
     lines.append(f"  {'coastline':<10} max deviation {_num(b['max_deviation'])} × h "
-                 f"(bound {b['hausdorff']:g})")
+                 f"(bound {b['hausdorff']:g}){off}")
     lines.append(f"  {'passes':<10} {len(report['passes']):>12}   time {report['timings'].get('total', 0):.1f} s")
     lines.append(f"  {'files':<10} " + ", ".join(report["files"].values()))
     try:

@@ -1,9 +1,19 @@
-"""Depth resampled onto a regular projected grid, and its gradient in true metres.
+"""Depth, its gradient and the projection's Jacobian on a regular projected grid.
 
-∇D is needed in metres (eqs 5, 7). We resample the geographic grid bilinearly onto a regular grid
-of the projected CRS, take central differences there (``numpy.gradient``), and convert the
-gradient from per projected metre to per true metre by multiplying by the point scale factor k
-(a conformal projection stretches all directions by k, so directions are unchanged).
+The gradient scheme
+-------------------
+∇D is needed in true metres (eqs 5, 7). It is differenced **on the source lon/lat grid**, where
+the data are: second-order central differences in λ and φ (one-sided second-order at the grid's
+edges, so a slope crossing the open boundary keeps its value there), converted to true east and
+north metres with the ellipsoid's radii of curvature (∂D/∂E = ∂D/∂λ / (N cos φ),
+∂D/∂N = ∂D/∂φ / M). D is max(−elevation, 0) (land and missing data count as 0 m).
+
+D and ∇D are then interpolated bilinearly, in lon/lat, onto the nodes of a regular grid of the
+target CRS, which serves as a fast sampling cache: any point is sampled bilinearly from it. Nodes
+beyond the data (the projected grid covers the bbox's projected extent) take the nearest edge
+value. The projection's Jacobian J (projected metres per true metre, :meth:`Projector.jacobian`)
+is stored per node too, so that the metric can be built in true east/north metres and carried
+into the projection exactly, for any CRS, conformal or not.
 """
 
 from __future__ import annotations
@@ -17,27 +27,43 @@ from scipy.interpolate import RegularGridInterpolator
 
 from .bathymetry import Bathymetry
 from .errors import BathymetryError, ParameterError
-from .projection import Projector, degrees_to_metres
+from .projection import Projector, degrees_to_metres, radii_of_curvature
 
 #: Largest projected grid we build (nodes); about 100 MB of float64 fields.
 MAX_GRID_NODES = 6_000_000
 
 
-def _scale_on_grid(projector: Projector, lon: np.ndarray, lat: np.ndarray, step: int = 8) -> np.ndarray:
-    """Point scale factor on the (ny, nx) node lon/lat, evaluated on every ``step``-th node and
-    interpolated bilinearly: k varies on the scale of the whole projection (for UTM by 1e-4 over
-    100 km): measured within 4e-6 of pyproj over the paper's box, at 1/64 of the cost."""
+def _subsampled(fn, lon: np.ndarray, lat: np.ndarray, step: int = 8) -> np.ndarray:
+    """``fn(lon, lat)`` → S + (c,) on every ``step``-th node of the (ny, nx) arrays, interpolated
+    bilinearly to all nodes. For fields that vary on the scale of the projection (the Jacobian:
+    for UTM by 1e-4 over 100 km), measured within 4e-6 of the full evaluation, at 1/64 the cost."""
     ny, nx = lon.shape
     jj = np.unique(np.r_[np.arange(0, ny, step), ny - 1])
     ii = np.unique(np.r_[np.arange(0, nx, step), nx - 1])
-    coarse = projector.scale_factor(lon[np.ix_(jj, ii)], lat[np.ix_(jj, ii)])
-    rows = np.stack([np.interp(np.arange(ny), jj, coarse[:, c]) for c in range(len(ii))], axis=1)
-    return np.stack([np.interp(np.arange(nx), ii, rows[r]) for r in range(ny)])
+    coarse = fn(lon[np.ix_(jj, ii)], lat[np.ix_(jj, ii)]).reshape(len(jj), len(ii), -1)
+    interp = RegularGridInterpolator((jj.astype(float), ii.astype(float)), coarse)
+    J, I = np.meshgrid(np.arange(ny, dtype=float), np.arange(nx, dtype=float), indexing="ij")
+    return interp(np.stack([J.ravel(), I.ravel()], axis=-1)).reshape(ny, nx, -1)
+
+
+def source_gradient(bathy: Bathymetry) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """D (ny, nx) m and ∇D per true metre, east and north components (ny, nx) each, on the
+    source grid (see the module docstring)."""
+    elev = bathy.elevation
+    depth = np.where(np.isfinite(elev), np.maximum(-elev, 0.0), 0.0)
+    lam = np.radians(bathy.lon)
+    phi = np.radians(bathy.lat)
+    order = 2 if min(depth.shape) >= 3 else 1
+    d_dphi, d_dlam = np.gradient(depth, phi, lam, edge_order=order)
+    m, n = radii_of_curvature(bathy.lat)
+    east = d_dlam / (n * np.cos(phi))[:, None]
+    north = d_dphi / m[:, None]
+    return depth, east, north
 
 
 @dataclass(frozen=True, eq=False)
 class ProjectedGrid:
-    """Depth and its gradient on a regular grid of the projected CRS.
+    """Depth, its gradient and the projection's Jacobian on a regular grid of the projected CRS.
 
     Attributes
     ----------
@@ -50,9 +76,10 @@ class ProjectedGrid:
     depth : (ny, nx) float64
         D = max(−elevation, 0), metres (0 on land and where data is missing).
     grad : (ny, nx, 2) float64
-        ∇D per **true** metre (dimensionless slope), components along +x and +y.
-    scale : (ny, nx) float64
-        Point scale factor k of the projection at each node.
+        ∇D per **true** metre (dimensionless slope), components along true **east and north**.
+    jac : (ny, nx, 2, 2) float64
+        Jacobian J of the projection: projected metres per true metre, columns east and north
+        (:meth:`Projector.jacobian`).
     projector : Projector
     """
 
@@ -61,7 +88,7 @@ class ProjectedGrid:
     elevation: np.ndarray
     depth: np.ndarray
     grad: np.ndarray
-    scale: np.ndarray
+    jac: np.ndarray
     projector: Projector
 
     @property
@@ -81,19 +108,29 @@ class ProjectedGrid:
         return self.depth.shape
 
     @cached_property
+    def scale(self) -> np.ndarray:
+        """(ny, nx) √|det J|: the projection's mean linear scale (k for a conformal CRS); true
+        area = projected area / scale²."""
+        j = self.jac
+        return np.sqrt(np.abs(j[..., 0, 0] * j[..., 1, 1] - j[..., 0, 1] * j[..., 1, 0]))
+
+    @cached_property
+    def lonlat(self) -> tuple[np.ndarray, np.ndarray]:
+        """Node longitude and latitude, degrees, (ny, nx) each."""
+        X, Y = np.meshgrid(self.x, self.y)
+        return self.projector.inverse(X, Y)
+
+    @cached_property
     def _stack(self) -> np.ndarray:
-        # One contiguous (ny, nx, 4) array so point sampling gathers all fields in one pass.
-        return np.ascontiguousarray(
-            np.stack([self.depth, self.grad[..., 0], self.grad[..., 1], self.scale], axis=-1)
-        )
+        # One contiguous (ny, nx, 7) array so point sampling gathers all fields in one pass.
+        return np.ascontiguousarray(np.concatenate(
+            [self.depth[..., None], self.grad, self.jac.reshape(self.shape + (4,))], axis=-1))
 
     def sample(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Bilinear D (m), ∇D (n, 2) per true metre and k at points ``xy`` (n, 2) metres.
-
-        Points outside the grid take the value of the nearest edge node.
-        """
+        """Bilinear D (n,) m, ∇D (n, 2) per true metre (east, north) and J (n, 2, 2) at points
+        ``xy`` (n, 2), projected metres. Points outside the grid take the nearest edge node's."""
         v = self.sample_field(self._stack, xy)
-        return v[:, 0], v[:, 1:3], v[:, 3]
+        return v[:, 0], v[:, 1:3], v[:, 3:7].reshape(-1, 2, 2)
 
     def sample_field(self, field: np.ndarray, xy: np.ndarray) -> np.ndarray:
         """Bilinear sample of any (ny, nx, c) node field at points (n, 2) → (n, c).
@@ -153,16 +190,17 @@ class ProjectedGrid:
         # continuously across the antimeridian, e.g. 170..190).
         c = 0.5 * (w + e)
         lon = c + ((lon - c + 180.0) % 360.0 - 180.0)
-        k = _scale_on_grid(projector, lon, lat)  # at the nodes' true positions
-        # Outside the bbox, clamp to its edge: constant extension keeps gradients at the open
-        # boundary one-sided instead of polluted by missing values.
+        jac = _subsampled(lambda lo, la: projector.jacobian(lo, la), lon, lat).reshape(ny, nx, 2, 2)
+        # Beyond the data, the nearest edge value (the gradient was differenced one-sided there).
         lon = np.clip(lon, w, e)
         lat = np.clip(lat, s, n)
-        interp = RegularGridInterpolator((bathy.lat, bathy.lon), bathy.elevation, method="linear")
-        elev = interp(np.stack([lat.ravel(), lon.ravel()], axis=-1)).reshape(ny, nx)
+        depth_src, east, north = source_gradient(bathy)
+        pts = np.stack([lat.ravel(), lon.ravel()], axis=-1)
+        axes = (bathy.lat, bathy.lon)
+        elev = RegularGridInterpolator(axes, bathy.elevation)(pts).reshape(ny, nx)
         if not np.isfinite(elev).any():
             raise BathymetryError(f"{bathy.source}: no finite elevation inside the bbox")
-        depth = np.where(np.isfinite(elev), np.maximum(-elev, 0.0), 0.0)
-        gy, gx = np.gradient(depth, spacing, spacing)
-        grad = np.stack([gx * k, gy * k], axis=-1)
-        return cls(x=x, y=y, elevation=elev, depth=depth, grad=grad, scale=k, projector=projector)
+        fields = np.stack([depth_src, east, north], axis=-1)
+        d, ge, gn = np.moveaxis(RegularGridInterpolator(axes, fields)(pts).reshape(ny, nx, 3), -1, 0)
+        return cls(x=x, y=y, elevation=elev, depth=d, grad=np.stack([ge, gn], axis=-1), jac=jac,
+                   projector=projector)

@@ -18,9 +18,10 @@ import numpy as np
 import shapely
 
 from .boundary import Boundary, discretise
+from .coastfit import Isobath, close_coast, snap_coast
 from .domain import Domain
 from .errors import BudgetError, Cancelled, MeshingError
-from .mesh import Mesh
+from .mesh import COAST, Mesh
 from .metric import Metric
 from .params import MesherParams
 from .progress import Progress, drain
@@ -37,6 +38,7 @@ class MeshResult:
     boundary: Boundary
     passes: list[dict] = field(default_factory=list)
     seconds: dict = field(default_factory=dict)
+    coast_fit: dict | None = None
 
 
 def initial_triangulation(boundary: Boundary) -> tuple[np.ndarray, np.ndarray]:
@@ -67,18 +69,22 @@ def _ccw(points: np.ndarray, tri: np.ndarray) -> np.ndarray:
     return tri
 
 
-def mmg_pass(points, triangles, edges, tags, tensor, hgrad=None, hausd=None):
-    """One MMG2D remeshing pass with ``edges`` required; returns (points, triangles, edges, tags).
+def mmg_pass(points, triangles, edges, tags, tensor, hgrad=None, hausd=None, required=None):
+    """One MMG2D remeshing pass; returns (points, triangles, edges, tags).
 
-    ``tensor`` is (n, 3) [m11, m12, m22] per vertex; it is made C-contiguous here because mmgpy
-    silently misreads a Fortran-ordered array.
+    ``required`` (k,) bool marks the boundary edges MMG2D may not touch (default: all); the
+    others it may split, collapse and move within ``hausd`` (projected metres) of their input
+    polyline. ``tensor`` is (n, 3) [m11, m12, m22] per vertex; it is made C-contiguous here
+    because mmgpy silently misreads a Fortran-ordered array.
     """
     m = mmgpy.MmgMesh2D()
     m.set_mesh_size(vertices=len(points), triangles=len(triangles), edges=len(edges))
     m.set_vertices(np.ascontiguousarray(points, np.float64))
     m.set_triangles(np.ascontiguousarray(triangles, np.int32))
     m.set_edges(np.ascontiguousarray(edges, np.int32), np.ascontiguousarray(tags, np.int64))
-    m.set_required_edges(np.arange(len(edges), dtype=np.int32))
+    req = np.arange(len(edges)) if required is None else np.flatnonzero(required)
+    if len(req):
+        m.set_required_edges(np.ascontiguousarray(req, np.int32))
     m["tensor"] = np.ascontiguousarray(tensor, np.float64)
     opts = {"verbose": -1, "hgrad": -1.0 if hgrad is None else float(hgrad)}
     if hausd is not None:
@@ -89,7 +95,7 @@ def mmg_pass(points, triangles, edges, tags, tensor, hgrad=None, hausd=None):
     pts = np.asarray(m.get_vertices(), np.float64)
     tri = np.asarray(m.get_triangles(), np.int64)
     e, refs = m.get_edges_with_refs()
-    return pts, tri, np.asarray(e, np.int64), np.asarray(refs, np.int8)
+    return pts, _ccw(pts, tri), np.asarray(e, np.int64), np.asarray(refs, np.int8)
 
 
 def iter_mesh(
@@ -138,13 +144,21 @@ def iter_mesh(
                    f"seeding pass: {len(pts)} vertices at {h0 / 1e3:.1f} km")
     passes = []
     prev_n = None
+    isobath = Isobath(domain) if p.move_coast else None
+    # MMG2D's Hausdorff parameter is one absolute distance: a quarter of the smallest size.
+    hausd = p.hausdorff * metric.size_bounds[0] * float(np.median(g.scale))
     for k in range(1, p.max_passes + 1):
         check()
         ts = time.perf_counter()
         tensor = metric.tensor_at(pts)
         te = time.perf_counter()
-        pts, tri, edges, tags = mmg_pass(pts, tri, edges, tags, tensor, p.hgrad)
+        free = (tags == COAST) if p.move_coast else None
+        pts, tri, edges, tags = mmg_pass(pts, tri, edges, tags, tensor, p.hgrad,
+                                         hausd if p.move_coast else None,
+                                         None if free is None else ~free)
         tm = time.perf_counter()
+        if p.move_coast:
+            pts, _ = snap_coast(pts, tri, edges, tags, isobath)
         if len(tri) > p.max_elements:
             raise BudgetError(f"pass {k} produced {len(tri):,} elements, over the budget of {p.max_elements:,}")
         passes.append({"pass": k, "vertices": len(pts), "elements": len(tri),
@@ -156,13 +170,19 @@ def iter_mesh(
         if prev_n and change < p.tolerance:
             break
         prev_n = len(pts)
+    coast_fit = None
+    if p.move_coast:
+        # Back within the bound by local splits. No MMG2D pass follows: with the coast required
+        # it re-meshes the coastal band worse than the free passes left it (measured on coarse:
+        # β 0.848 → 0.842, elements with β < 0.5 1 316 → 1 706).
+        pts, tri, edges, tags, coast_fit = close_coast(pts, tri, edges, tags, isobath, p.hausdorff)
     lon, lat = domain.projector.inverse(pts[:, 0], pts[:, 1])
-    mesh = Mesh(pts, _ccw(pts, tri).astype(np.int64), edges, tags, domain.crs, np.column_stack([lon, lat]))
+    mesh = Mesh(pts, tri.astype(np.int64), edges, tags, domain.crs, np.column_stack([lon, lat]))
     mesh.validate()
     timings["total"] = time.perf_counter() - t0
     yield Progress("done", len(passes), p.max_passes, mesh.n_vertices, mesh.n_elements, timings["total"],
                    f"mesh: {mesh.n_vertices} vertices, {mesh.n_elements} elements")
-    return MeshResult(mesh, bnd, passes, timings)
+    return MeshResult(mesh, bnd, passes, timings, coast_fit)
 
 
 def mesh_domain(domain, metric, params=None, cancel=None, on_progress=None) -> MeshResult:

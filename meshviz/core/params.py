@@ -7,7 +7,7 @@ formulas do not print is a named parameter with its reason given in its docstrin
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, fields
 
 from .errors import ParameterError
 
@@ -33,16 +33,17 @@ class MetricParams:
     h_min, h_max : float
         Bounds of h_par in eq. (6), metres.
     depth_min : float
-        **Safeguard** (not in the paper): the depth D in the length scale of eq. (5) is
-        ``max(D, depth_min)``, metres (eq. 6 keeps the true D). At the 0 m isobath D → 0 while ∇D does not, so eq. (5) gives h_perp → 0 along every
-        coast; the paper's ETOPO-5 meshes have no such collapse, so some floor was implied.
+        **Safeguard** (not printed in the paper): the depth D in the length scale of eq. (5) is
+        ``max(D, depth_min)``, metres (eq. 6 keeps the true D). At the 0 m isobath D → 0 while
+        ∇D does not, so eq. (5) gives h_perp → 0 along every coast; the paper's ETOPO-5 meshes
+        have no such collapse, so some floor was implied. Default D*.
     max_anisotropy : float
-        **Safeguard** (not in the paper): h_perp is raised to at least ``h_par / max_anisotropy``.
-        The paper reports a largest anisotropy factor r = h_par/h_perp of "about 10" (section 4).
-    smoothing : float
-        **Safeguard** (not in the paper): the metric is averaged (log-Euclidean) over a Gaussian
-        of standard deviation ``smoothing · h_par`` so that it does not vary inside one element;
-        0 switches it off. See :meth:`meshviz.core.metric.MetricField._smoothed_log`.
+        **Safeguard** (not printed in the paper): h_perp is raised to at least
+        ``h_par / max_anisotropy``. Section 4 reports a largest anisotropy factor
+        r = h_par/h_perp of "about 10".
+
+    These two safeguards are the only departures from eqs (2)–(7): the metric built from these
+    parameters (:class:`~meshviz.core.metric.MetricField`) is the reference of every gauge.
     """
 
     D_star: float = 25.0
@@ -52,24 +53,16 @@ class MetricParams:
     h_max: float = 38_000.0
     depth_min: float = 25.0
     max_anisotropy: float = 10.0
-    smoothing: float = 1.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            if f.name != "smoothing":
-                _positive(f.name, getattr(self, f.name))
-        if not (math.isfinite(self.smoothing) and 0 <= self.smoothing <= 4):
-            raise ParameterError(f"smoothing must be in [0, 4], got {self.smoothing!r}")
+            _positive(f.name, getattr(self, f.name))
         if self.h_min > self.h_max:
             raise ParameterError(
                 f"h_min ({self.h_min / 1e3:g} km) must not exceed h_max ({self.h_max / 1e3:g} km)"
             )
         if self.max_anisotropy < 1:
             raise ParameterError(f"max_anisotropy must be ≥ 1, got {self.max_anisotropy!r}")
-
-    def raw(self) -> "MetricParams":
-        """The paper's formulas with the safeguards switched off (for honest gauges)."""
-        return replace(self, depth_min=1e-3, max_anisotropy=1e9, smoothing=0.0)
 
 
 @dataclass(frozen=True)
@@ -124,6 +117,11 @@ class MesherParams:
         the local boundary edge length (0.25 = a quarter of the local size).
     max_elements : int
         Element budget: a request whose predicted size exceeds it is refused before meshing.
+    move_coast : bool
+        Let MMG2D move the coast's vertices (within ``hausdorff`` × h_min of its input), putting
+        them back on the 0 m isobath after every pass and splitting edges that stray beyond the
+        bound before a last pass with the coast fixed (:mod:`meshviz.core.coastfit`). False
+        freezes the coast at its first discretisation (required edges throughout).
     """
 
     hgrad: float | None = None
@@ -131,8 +129,11 @@ class MesherParams:
     tolerance: float = 0.01
     hausdorff: float = 0.25
     max_elements: int = 6_000_000
+    move_coast: bool = True
 
     def __post_init__(self) -> None:
+        if not isinstance(self.move_coast, bool):
+            raise ParameterError(f"move_coast must be true or false, got {self.move_coast!r}")
         if self.hgrad is not None and not (math.isfinite(self.hgrad) and self.hgrad > 1):
             raise ParameterError(f"hgrad must be > 1 or None (off), got {self.hgrad!r}")
         if not (isinstance(self.max_passes, int) and 1 <= self.max_passes <= 20):

@@ -12,7 +12,7 @@ import time
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Callable, Generator
+from typing import Callable, Generator, Sequence
 
 import numpy as np
 
@@ -21,7 +21,9 @@ from .domain import Domain, extract_domain
 from .errors import BudgetError
 from .grid import ProjectedGrid
 from .mesher import MeshResult, iter_mesh
-from .metric import MetricField
+from . import hydrostatic
+from .anisotropy import REGIONS, Region, region_table
+from .metric import Metric, MetricField
 from .params import MetricParams, Params
 from .progress import Progress, drain
 from .projection import Projector, resolve_crs
@@ -99,15 +101,34 @@ def prepare(bathy: Bathymetry, params: Params) -> Prepared:
 
 @dataclass(frozen=True, eq=False)
 class RunResult:
-    """A finished run: the mesh, its gauges against both metrics, and timings."""
+    """A finished run: the mesh, how it meets the paper's metric, and timings.
+
+    Attributes
+    ----------
+    metric : Metric
+        The reference metric: the paper's (eqs 2–7 with the depth floor and the anisotropy cap).
+    mesher_metric : Metric
+        What MMG2D was handed; the same object as ``metric`` unless a conditioning was applied.
+    quality : QualityReport
+        β, γ of the mesh against ``metric`` (eqs 8–10): the headline gauges.
+    quality_mesher : QualityReport or None
+        The same against ``mesher_metric`` when it differs from ``metric``, else None.
+    anisotropy : list of dict
+        :func:`~meshviz.core.anisotropy.region_table` of the mesh against ``metric``.
+    hydrostatic : dict
+        :func:`~meshviz.core.hydrostatic.summary` of the mesh (eq. 4, rx0).
+    """
 
     prepared: Prepared
     params: Params
     domain: Domain
-    metric: MetricField
+    metric: Metric
+    mesher_metric: Metric
     meshed: MeshResult
     quality: QualityReport
-    quality_raw: QualityReport
+    quality_mesher: QualityReport | None
+    anisotropy: list
+    hydrostatic: dict
     predicted_elements: int
     seconds: dict
 
@@ -117,15 +138,21 @@ class RunResult:
 
 
 def iter_run(
-    prepared: Prepared, params: Params, cancel: Callable[[], bool] | None = None
+    prepared: Prepared, params: Params, cancel: Callable[[], bool] | None = None,
+    regions: Sequence[Region] = REGIONS,
 ) -> Generator[Progress, None, RunResult]:
     """Mesh and assess; yields :class:`Progress`, returns :class:`RunResult`.
 
-    Raises :class:`BudgetError` before meshing when the density integral predicts more than
-    ``params.mesher.max_elements`` elements.
+    ``regions`` are the lon/lat boxes whose realised anisotropy is reported
+    (:data:`~meshviz.core.anisotropy.REGIONS` by default). Raises :class:`BudgetError` before
+    meshing when the density integral predicts more than ``params.mesher.max_elements`` elements.
     """
     t0 = time.perf_counter()
     metric = prepared.metric(params.metric)
+    # Every conditioning tried (averaging along the isobaths, isotropic log-Euclidean Gaussians,
+    # smoothing D before differencing, MMG2D gradation) lowered the gauges against the paper's
+    # metric on coarse (README, "What the mesher is handed"), so MMG2D gets the paper's metric.
+    mesher_metric = metric
     predicted = prepared.predicted_elements(params.metric)
     if predicted > params.mesher.max_elements:
         raise BudgetError(
@@ -133,16 +160,21 @@ def iter_run(
             f"{params.mesher.max_elements:,} (raise max_elements or coarsen h_min / h*)"
         )
     domain = prepared.domain(params.metric)
-    meshed = yield from iter_mesh(domain, metric, params.mesher, cancel)
+    meshed = yield from iter_mesh(domain, mesher_metric, params.mesher, cancel)
     t1 = time.perf_counter()
     npass = len(meshed.passes)
-    yield Progress("quality", npass, npass, meshed.mesh.n_vertices, meshed.mesh.n_elements,
+    mesh = meshed.mesh
+    yield Progress("quality", npass, npass, mesh.n_vertices, mesh.n_elements,
                    t1 - t0, "measuring gauges")
-    quality = assess(meshed.mesh, metric, "mesher")
-    quality_raw = assess(meshed.mesh, metric.with_params(params.metric.raw()), "raw")
+    quality = assess(mesh, metric, "paper")
+    quality_mesher = None if mesher_metric is metric else assess(mesh, mesher_metric, "mesher")
+    anisotropy = region_table(mesh, metric, regions)
+    depth = prepared.grid.sample(mesh.points)[0]
+    hydro = hydrostatic.summary(mesh.triangles, depth, params.metric.s, params.metric.depth_min)
     t2 = time.perf_counter()
     seconds = {**prepared.seconds, "mesh": meshed.seconds, "quality": t2 - t1, "run": t2 - t0}
-    return RunResult(prepared, params, domain, metric, meshed, quality, quality_raw, predicted, seconds)
+    return RunResult(prepared, params, domain, metric, mesher_metric, meshed, quality,
+                     quality_mesher, anisotropy, hydro, predicted, seconds)
 
 
 def run(bathy: Bathymetry, params: Params, on_progress=None, cancel=None) -> RunResult:

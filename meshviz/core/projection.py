@@ -1,10 +1,13 @@
-"""Projection to metres: CRS choice (UTM zone of the domain centre), transformers, scale factors.
+"""Projection to metres: CRS choice (UTM zone of the domain centre), transformers, Jacobians.
 
-Lengths measured in a projected CRS are not true lengths: a conformal projection such as UTM
+Lengths measured in a projected CRS are not true lengths. A conformal projection such as UTM
 stretches every direction at a point by its point scale factor k (0.9996 on the central
-meridian of UTM, about 1.04 at 17° from it, as at 20°W in zone 30). meshviz works in projected
-coordinates but wants element sizes that are true on the ellipsoid, so every size is multiplied
-by k before it reaches the mesher (see :mod:`meshviz.core.metric`).
+meridian of UTM, about 1.04 at 17° from it, as at 20°W in zone 30) and turns north by the
+meridian convergence; a non-conformal one (equidistant cylindrical, LAEA) stretches east–west and
+north–south differently. meshviz works in projected coordinates but wants element sizes that are
+true on the ellipsoid, so every metric is built in true local east/north metres and carried into
+the projection by the full Jacobian J of :meth:`Projector.jacobian` (M_proj = J⁻ᵀ M_true J⁻¹; see
+:mod:`meshviz.core.metric`).
 """
 
 from __future__ import annotations
@@ -19,6 +22,18 @@ import pyproj
 from .errors import ParameterError
 
 WGS84 = pyproj.CRS.from_epsg(4326)
+_A, _F = 6_378_137.0, 1.0 / 298.257223563  # WGS 84 semi-major axis (m) and flattening
+_E2 = _F * (2.0 - _F)
+
+
+def radii_of_curvature(lat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Meridional (M) and prime-vertical (N) radii of curvature of WGS 84 at ``lat`` degrees, m.
+
+    A step dφ, dλ (radians) is M dφ metres north and N cos φ dλ metres east.
+    """
+    s2 = np.sin(np.radians(lat)) ** 2
+    w = np.sqrt(1.0 - _E2 * s2)
+    return _A * (1.0 - _E2) / w**3, _A / w
 
 
 def utm_crs(lon: float, lat: float) -> pyproj.CRS:
@@ -70,6 +85,28 @@ class Projector:
     def inverse(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """x, y (metres) -> lon, lat (degrees)."""
         return self._inv.transform(np.asarray(x, float), np.asarray(y, float))
+
+    def jacobian(self, lon: np.ndarray, lat: np.ndarray) -> np.ndarray:
+        """J at lon/lat (degrees, any shape S) → S + (2, 2): projected metres per true metre.
+
+        Columns are the projected images of a true metre east and a true metre north:
+        J = [[∂x/∂E, ∂x/∂N], [∂y/∂E, ∂y/∂N]]. For a conformal CRS, J = k R(convergence); det J is
+        the areal scale. Computed by central differences of the transformer over ±1e-4° (error
+        ~1e-9 relative), so it holds for any CRS pyproj knows.
+        """
+        lon = np.asarray(lon, float)
+        lat = np.asarray(lat, float)
+        d = 1e-4
+        xe1, ye1 = self.forward(lon + d, lat)
+        xe0, ye0 = self.forward(lon - d, lat)
+        xn1, yn1 = self.forward(lon, lat + d)
+        xn0, yn0 = self.forward(lon, lat - d)
+        m, n = radii_of_curvature(lat)
+        de = 2.0 * np.radians(d) * n * np.cos(np.radians(lat))  # true metres east
+        dn = 2.0 * np.radians(d) * m  # true metres north
+        col_e = np.stack([(xe1 - xe0) / de, (ye1 - ye0) / de], axis=-1)
+        col_n = np.stack([(xn1 - xn0) / dn, (yn1 - yn0) / dn], axis=-1)
+        return np.stack([col_e, col_n], axis=-1)
 
     def scale_factor(self, lon: np.ndarray, lat: np.ndarray) -> np.ndarray:
         """Point scale factor k ≥ 0 (projected length / true length on the ellipsoid).

@@ -1,9 +1,12 @@
 """Mesh quality gauges of section 3: shape gauge β_e (eq. 8) and edge gauge γ_f (eq. 10).
 
-Edge lengths in the metric, eq. (9), are integrated along each straight edge by 3-point
-Gauss–Legendre quadrature (exact when √(eᵀ g e) is a polynomial of degree ≤ 5 along the edge), the
-metric evaluated from the bathymetry at the quadrature points — not one midpoint sample and not
-interpolated from the vertices.
+Edge lengths in the metric, eq. (9), are integrated along each straight edge by a composite
+3-point Gauss–Legendre rule, pieces no longer than half a cell of the metric's grid
+(:func:`~meshviz.core.metric.segment_lengths`), the metric evaluated from the bathymetry at every
+quadrature point — not one midpoint sample and not interpolated from the vertices.
+
+In a metric that varies inside an element, the three metric edge lengths need not satisfy the
+triangle inequality; eq. (8) then gives β = 0 (the product under its root is negative).
 """
 
 from __future__ import annotations

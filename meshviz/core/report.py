@@ -24,7 +24,7 @@ from .mesh import COAST, OPEN
 from .params import PRESETS, TABLE1
 
 #: Version of the report layout; bump when a key changes meaning.
-REPORT_VERSION = 1
+REPORT_VERSION = 2
 
 
 def meshviz_version() -> str:
@@ -109,7 +109,8 @@ def table1_comparison(preset: str | None, counts: dict, gauges: dict, params,
     """Table 1's column for ``preset`` beside our figures, with relative differences (ours − paper) / paper.
 
     The counts are comparable only for the paper's domain (``whole_grid`` of the bundled asset,
-    ``parameters_match_preset``); the gauges are comparable for any region.
+    ``parameters_match_preset``); the gauges are comparable for any region. β and γ are the
+    means against the paper's metric (``gauges["paper"]``).
     """
     if preset not in TABLE1:
         return None
@@ -118,15 +119,30 @@ def table1_comparison(preset: str | None, counts: dict, gauges: dict, params,
     for key in ("vertices", "elements", "edges"):
         rows[key] = {"paper": paper[key], "ours": counts[key], "rel_diff": _rel(counts[key], paper[key])}
     for key in ("beta", "gamma"):
-        ours = gauges["mesher"][key]["mean"]
-        raw = gauges["raw"][key]["mean"]
-        rows[key] = {"paper": paper[key], "ours": ours, "rel_diff": _rel(ours, paper[key]),
-                     "ours_raw": raw, "rel_diff_raw": _rel(raw, paper[key])}
+        ours = gauges["paper"][key]["mean"]
+        rows[key] = {"paper": paper[key], "ours": ours, "rel_diff": _rel(ours, paper[key])}
     return {
         "preset": preset,
         "whole_grid": whole_grid,
         "parameters_match_preset": params.to_dict() == PRESETS[preset].to_dict(),
         "rows": rows,
+    }
+
+
+def _boundary(result, params) -> dict:
+    """The coastline's fit to the 0 m isobath: of the finished mesh when MMG2D moved the coast
+    (``coast_fit``), else of the first discretisation (which the mesh keeps exactly)."""
+    fit = result.meshed.coast_fit
+    first = float(result.meshed.boundary.max_deviation)
+    dev = first if fit is None else float(fit["max_deviation"])
+    off = 0 if fit is None else int(fit["off_isobath"])
+    return {
+        "max_deviation": dev,
+        "hausdorff": float(params.mesher.hausdorff),
+        "within_bound": bool(dev <= params.mesher.hausdorff + 1e-12 and off == 0),
+        "first_discretisation_max_deviation": first,
+        "discrete_boundary_edges": int(len(result.meshed.boundary.edges)),
+        "coast_fit": fit,
     }
 
 
@@ -161,8 +177,11 @@ def build_report(
     -------
     dict
         Top-level keys: ``report_version``, ``versions``, ``command``, ``parameters``, ``input``,
-        ``counts``, ``gauges`` (``mesher``, ``raw``: :meth:`QualityReport.summary`),
-        ``table1``, ``boundary``, ``passes``, ``timings``, ``files``.
+        ``counts``, ``gauges`` (``paper``: :meth:`QualityReport.summary` against the paper's
+        metric; ``mesher``: the same against the metric MMG2D was handed, or None when that is the
+        paper's), ``anisotropy`` (realised h⊥ and r on the named regions' slopes, beside the
+        metric's), ``hydrostatic`` (eq. 4 and rx0), ``table1``, ``boundary``, ``passes``,
+        ``timings``, ``files``.
     """
     params = result.params
     mesh = result.mesh
@@ -196,7 +215,9 @@ def build_report(
         "uniform_grid_squares": int(round(sea_area_km2 / h_min_km**2)),
         "uniform_grid_h_km": h_min_km,
     }
-    gauges = {"mesher": result.quality.summary(), "raw": result.quality_raw.summary()}
+    # Headline: against the paper's metric; "mesher" only when MMG2D was handed something else.
+    gauges = {"paper": result.quality.summary(),
+              "mesher": None if result.quality_mesher is None else result.quality_mesher.summary()}
     report = {
         "report_version": REPORT_VERSION,
         "versions": versions(),
@@ -222,13 +243,10 @@ def build_report(
         },
         "counts": counts,
         "gauges": gauges,
+        "anisotropy": result.anisotropy,
+        "hydrostatic": result.hydrostatic,
         "table1": table1_comparison(preset, counts, gauges, params, requested_bbox is None),
-        "boundary": {
-            "max_deviation": float(result.meshed.boundary.max_deviation),
-            "hausdorff": float(params.mesher.hausdorff),
-            "within_bound": bool(result.meshed.boundary.max_deviation <= params.mesher.hausdorff + 1e-12),
-            "discrete_boundary_edges": int(len(result.meshed.boundary.edges)),
-        },
+        "boundary": _boundary(result, params),
         "passes": list(result.meshed.passes),
         "timings": {**result.seconds, **(dict(seconds) if seconds else {})},
         "files": {} if paths is None else {k: str(v) for k, v in paths.items()},

@@ -91,11 +91,12 @@ class HistogramPanel(QtWidgets.QWidget):
         self.beta.set_values(q.beta)
         self.gamma.set_values(q.gamma)
         m = result.mesh
-        raw = result.quality_raw
+        h = result.hydrostatic
         self.stats.setText(
             f"vertices {m.n_vertices:,}   elements {m.n_elements:,}   edges {len(q.edges):,}\n"
             f"predicted elements {result.predicted_elements:,}\n"
+            f"against the paper's metric (eqs 2–7):\n"
             f"β  mean {q.beta.mean():.3f}   worst {q.beta.min():.3f}\n"
             f"γ  mean {q.gamma.mean():.3f}   worst {q.gamma.min():.3f}\n"
-            f"raw metric: β {raw.beta.mean():.3f}, γ {raw.gamma.mean():.3f}"
+            f"eq. 4: HC ≤ s in {100 * h['share_le_s']:.1f} % of elements"
         )

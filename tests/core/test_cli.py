@@ -32,15 +32,8 @@ def _env():
 
 
 @pytest.fixture(scope="module")
-def coarse(tmp_path_factory):
-    out = tmp_path_factory.mktemp("coarse") / "out"  # does not exist yet: must be created
-    proc = subprocess.run(
-        [sys.executable, "-m", "meshviz", "mesh", "--preset", "coarse", "--out", str(out)],
-        capture_output=True, text=True, env=_env(), cwd=str(ROOT), timeout=300,
-    )
-    assert proc.returncode == 0, proc.stderr
-    report = json.loads((out / "report.json").read_text(encoding="utf-8"))
-    return out, proc, report
+def coarse(coarse_job):
+    return coarse_job
 
 
 def test_coarse_files_and_output(coarse):
@@ -62,7 +55,8 @@ def test_coarse_files_and_output(coarse):
 def test_coarse_report_structure(coarse):
     out, _, r = coarse
     assert set(r) >= {"report_version", "versions", "command", "parameters", "input", "counts",
-                      "gauges", "table1", "boundary", "passes", "timings", "files"}
+                      "gauges", "anisotropy", "hydrostatic", "table1", "boundary", "passes",
+                      "timings", "files"}
     v = r["versions"]
     for key in ("meshviz", "python", "numpy", "mmgpy", "mmg", "pyproj"):
         assert key in v
@@ -83,12 +77,18 @@ def test_coarse_report_structure(coarse):
     assert 0.5 < c["elements"] / c["predicted_elements"] < 2
     # Euler: V - E + F = 1 - (holes) for a planar triangulation with islands as holes
     assert c["vertices"] - c["edges"] + c["elements"] == 1 - c["islands_kept"]
-    for which in ("mesher", "raw"):
-        g = r["gauges"][which]
-        for key in ("beta", "gamma"):
-            assert {"mean", "min", "p1", "p5", "p50", "histogram"} <= set(g[key])
-            assert len(g[key]["histogram"]) == 50
-    assert 0.7 < r["gauges"]["mesher"]["beta"]["mean"] <= 1
+    g = r["gauges"]["paper"]
+    for key in ("beta", "gamma"):
+        assert {"mean", "min", "p1", "p5", "p50", "histogram"} <= set(g[key])
+        assert len(g[key]["histogram"]) == 50
+    assert 0.7 < g["beta"]["mean"] <= 1
+    assert r["gauges"]["mesher"] is None  # MMG2D is handed the paper's metric itself
+    names = [a["name"] for a in r["anisotropy"]]
+    assert names[:5] == ["hebridean-slope", "anton-dohrn", "rockall", "porcupine-bank", "biscay-slope"]
+    for a in r["anisotropy"]:
+        assert {"h_perp_min_km", "h_perp_p5_km", "r_p90", "r_p99"} <= set(a["mesh"]) <= set(a["metric"]) | {"count"}
+    h = r["hydrostatic"]
+    assert 0 <= h["share_le_s"] <= h["share_le_2s"] <= 1 and h["s"] == 0.3 and len(h["bands"]) == 7
     t1 = r["table1"]
     assert t1["preset"] == "coarse" and t1["parameters_match_preset"] and t1["whole_grid"]
     for key in ("vertices", "elements", "edges", "beta", "gamma"):
@@ -97,9 +97,12 @@ def test_coarse_report_structure(coarse):
         assert math.isclose(row["rel_diff"], (row["ours"] - row["paper"]) / row["paper"])
     assert abs(t1["rows"]["elements"]["rel_diff"]) < 0.5
     b = r["boundary"]
-    assert b["hausdorff"] == 0.25 and 0 <= b["max_deviation"] <= b["hausdorff"] + 1e-9
+    assert b["hausdorff"] == 0.25 and 0 <= b["first_discretisation_max_deviation"] <= 0.25 + 1e-9
+    assert {"split", "refused", "max_deviation", "off_isobath"} <= set(b["coast_fit"])
     assert r["passes"] and all({"pass", "vertices", "elements"} <= set(p) for p in r["passes"])
-    assert r["passes"][-1]["elements"] == c["elements"]
+    # after the last pass the coast fit inserts isobath vertices: it gives the final counts
+    assert r["passes"][-1]["elements"] <= c["elements"] == b["coast_fit"]["elements"]
+    assert b["coast_fit"]["vertices"] == c["vertices"] and b["within_bound"]
     assert r["timings"]["total"] > 0 and "load" in r["timings"] and "write" in r["timings"]
     assert {Path(p).name for p in r["files"].values()} == set(MESH_FILES)
 
@@ -116,7 +119,7 @@ def test_coarse_netcdf_counts_match_report(coarse):
         assert ds.variables["mesh_node_metric"].shape[0] == c["vertices"]
         beta = ds.variables["mesh_face_beta"][:]
         assert beta.shape == (c["elements"],)
-        assert math.isclose(float(np.mean(beta)), r["gauges"]["mesher"]["beta"]["mean"], rel_tol=1e-6)
+        assert math.isclose(float(np.mean(beta)), r["gauges"]["paper"]["beta"]["mean"], rel_tol=1e-6)
         assert json.loads(ds.getncattr("parameters")) == r["parameters"]
 
 

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import shapely
 
+from meshviz.core.coastfit import boundary_loops
 from meshviz.core.errors import BudgetError, Cancelled
 from meshviz.core.mesh import COAST, OPEN
 from meshviz.core.mesher import mesh_domain
@@ -44,24 +45,34 @@ def test_mesh_is_valid_and_conforming(result):
     used = np.zeros(m.n_vertices, bool)
     used[m.triangles.ravel()] = True
     assert used.all()  # no orphan vertex
-    # total area equals the discrete boundary polygon's area
-    assert m.areas().sum() == pytest.approx(r.meshed.boundary.polygon().area, rel=1e-9)
+    # the elements tile the polygon of the mesh's own boundary loops exactly ...
+    loops = [m.points[lp] for lp in boundary_loops(m.boundary_edges)]
+    areas = sorted((abs(shapely.Polygon(lp).area) for lp in loops), reverse=True)
+    assert m.areas().sum() == pytest.approx(areas[0] - sum(areas[1:]), rel=1e-9)
+    # ... and that polygon is the sea to within the coastline's Hausdorff band
+    assert m.areas().sum() == pytest.approx(r.domain.polygon.area, rel=2e-3)
 
 
 def test_island_is_a_hole_and_boundary_stays_on_the_isobath(result):
     r, _ = result
     m, domain = r.mesh, r.domain
     assert len(domain.islands) == 1
+    assert len(boundary_loops(m.boundary_edges)) == len(domain.rings)  # the island is a hole
     c = m.points[m.triangles].mean(axis=1)
-    island = shapely.Polygon(domain.islands[0].xy)
+    # no element inside the island beyond the Hausdorff band of its coast (chords cut the arc)
+    band = PARAMS.mesher.hausdorff * PARAMS.metric.h_min
+    island = shapely.Polygon(domain.islands[0].xy).buffer(-band)
     assert not shapely.contains_xy(island, c[:, 0], c[:, 1]).any()
-    # boundary vertices lie on the 0 m isobath polyline (to round-off)
+    # the coast was moved by MMG2D, then put back: its vertices lie on the 0 m isobath polyline
+    fit = r.meshed.coast_fit
+    assert fit["off_isobath"] == 0
     bv = np.unique(m.boundary_edges)
     rings = shapely.MultiLineString([np.vstack([rg.xy, rg.xy[:1]]) for rg in domain.rings])
     d = shapely.distance(shapely.points(m.points[bv]), rings)
     assert d.max() < 1e-3
-    # and the discrete boundary deviates from it by at most hausdorff × local edge length
-    assert r.meshed.boundary.max_deviation <= PARAMS.mesher.hausdorff
+    # and every coast edge stays within hausdorff × its length of the isobath it spans
+    assert fit["max_deviation"] <= PARAMS.mesher.hausdorff
+    assert r.meshed.boundary.max_deviation <= PARAMS.mesher.hausdorff  # the first discretisation
 
 
 def test_progress_is_reported_and_gauges_are_good(result):

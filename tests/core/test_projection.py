@@ -43,3 +43,32 @@ def test_projected_grid_across_the_antimeridian():
     # the gradient points east with ~100 m per degree of longitude at ~16.5°S
     gx = np.median(g.grad[10:-10, 10:-10, 0])
     assert gx == pytest.approx(100.0 / (111_320 * np.cos(np.radians(16.5))), rel=0.1)
+
+
+def test_jacobian_of_a_conformal_crs_is_k_times_a_rotation():
+    p = Projector(utm_crs(-3.0, 50.0))
+    lon, lat = np.array([-3.0, -20.0]), np.array([50.0, 63.0])
+    J = p.jacobian(lon, lat)
+    k = p.scale_factor(lon, lat)
+    for j, kk in zip(J, k):
+        assert np.allclose(j.T @ j, kk**2 * np.eye(2), rtol=1e-6)  # conformal: J = k R
+    # 17° west of the central meridian at 63°N, grid north is turned by the meridian convergence
+    conv = np.degrees(np.arctan2(-J[1, 0, 1], J[1, 1, 1]))
+    assert abs(conv) == pytest.approx(15.24, abs=0.05)  # pyproj: meridian_convergence −15.238°
+
+
+def test_jacobian_of_a_non_conformal_crs_and_k_far_from_one():
+    """EPSG:4087 (equidistant cylindrical) at 63°N: x = a λ, y = a φ on the ellipsoid."""
+    p = Projector(resolve_crs("EPSG:4087", (0, 1, 0, 1)))
+    J = p.jacobian(np.array([-20.0]), np.array([63.0]))[0]
+    from meshviz.core.projection import radii_of_curvature
+
+    m, n = radii_of_curvature(np.array([63.0]))
+    a = 6_378_137.0
+    # hand values: ∂x/∂E = a / (N cos φ) = 2.1968, ∂y/∂N = a / M = 0.99872, no shear
+    assert J[0, 0] == pytest.approx(a / (n[0] * np.cos(np.radians(63.0))), rel=1e-7)
+    assert J[0, 0] == pytest.approx(2.1968, abs=1e-4)
+    assert J[1, 1] == pytest.approx(a / m[0], rel=1e-7)
+    assert abs(J[0, 1]) < 1e-9 and abs(J[1, 0]) < 1e-9
+    # the old isotropic correction √(areal scale) would be 1.48 in both directions
+    assert np.sqrt(J[0, 0] * J[1, 1]) == pytest.approx(1.4812, abs=1e-3)

@@ -1,5 +1,7 @@
 """Gauges of section 3: β = 1 for a triangle equilateral in the metric, γ = 1 for unit edges."""
 
+from types import SimpleNamespace
+
 import numpy as np
 import pytest
 
@@ -10,6 +12,8 @@ from meshviz.core.quality import edge_gauge, shape_gauge
 class ConstantMetric:
     """Duck-typed metric with one tensor everywhere."""
 
+    grid = SimpleNamespace(dx=1e9, dy=1e9)  # no cells: one quadrature piece per edge
+
     def __init__(self, m11, m12, m22):
         self.t = np.array([m11, m12, m22])
 
@@ -19,6 +23,8 @@ class ConstantMetric:
 
 class LinearMetric:
     """Isotropic metric 1/h(x)² with h = h0 (1 + x / L): edge length has a closed form."""
+
+    grid = SimpleNamespace(dx=4000.0, dy=4000.0)  # pieces of ≤ 2 km
 
     def __init__(self, h0, L):
         self.h0, self.L = h0, L
@@ -50,11 +56,11 @@ def test_beta_is_one_for_a_triangle_equilateral_in_an_anisotropic_metric():
 def test_shape_gauge_hand_values():
     assert shape_gauge(np.array([[1.0, 1.0, 2.0]]))[0] == 0.0  # degenerate
     # right isosceles 1, 1, √2: β = √(3 b Π(b − 2 b_i)) / (b max b_i)
+    # by hand: b = 2 + √2, Π(b − 2b_i) = √2 · √2 · (2 − √2) = 1.1716, so
+    # β = √(3 · 3.4142 · 1.1716) / (3.4142 · √2) = 3.4641 / 4.8284 = 0.7174
     b = np.array([1.0, 1.0, np.sqrt(2)])
-    per = b.sum()
-    expected = np.sqrt(3 * per * np.prod(per - 2 * b)) / (per * b.max())
-    assert shape_gauge(b[None])[0] == pytest.approx(expected)
-    assert 0.0 < expected < 1.0
+    assert shape_gauge(b[None])[0] == pytest.approx(0.71744, abs=1e-5)
+    assert shape_gauge(np.array([[2.0, 2.0, 2.0]]))[0] == pytest.approx(1.0)  # equilateral
     assert shape_gauge(np.array([[1.0, 1.0, 3.0]]))[0] == 0.0  # triangle inequality broken
 
 
@@ -69,5 +75,5 @@ def test_quadrature_integrates_eq9_along_the_edge():
     exact = L / h0 * np.log((1 + b / L) / (1 + a / L))  # ∫ dx / (h0 (1 + x/L))
     got = metric_length(np.array([[a, 0.0], [b, 0.0]]), metric)[0]
     midpoint = (b - a) / (h0 * (1 + 0.5 * (a + b) / L))
-    assert got == pytest.approx(exact, rel=2e-3)
-    assert abs(got - exact) < abs(midpoint - exact) / 10  # far better than one midpoint sample
+    assert got == pytest.approx(exact, rel=1e-6)  # composite rule: 5 pieces of 2 km
+    assert abs(got - exact) < abs(midpoint - exact) / 1000  # far better than one midpoint sample

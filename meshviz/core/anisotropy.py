@@ -1,0 +1,123 @@
+"""Realised anisotropy: each element's implied metric, and the named regions where it matters.
+
+The paper's point (section 4, Fig. 4) is that along the shelf break and around seamounts the
+elements are long along the isobaths and short across them: "the minimal transverse element size
+h⊥ is about 3 km at the shelf break", r = h∥/h⊥ "about 10" at most. A triangle's *implied metric*
+is the SPD tensor in which its three edges have unit length; its eigenvalues give the element's
+realised h⊥ (short axis), h∥ (long axis) and r. :func:`region_table` sets those beside the paper
+metric's own values on the continental slope of named lon/lat boxes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .metric import unproject
+from .spd import sizes
+
+
+@dataclass(frozen=True)
+class Region:
+    """A named lon/lat box (degrees, W E S N) and the depth band (m) that counts in it."""
+
+    name: str
+    bbox: tuple[float, float, float, float]
+    depth: tuple[float, float] = (200.0, 2500.0)  # the continental slope
+
+    def __post_init__(self) -> None:
+        from .errors import ParameterError
+
+        w, e, s, n = self.bbox
+        if not (w < e and s < n and -90 <= s and n <= 90):
+            raise ParameterError(f"region {self.name!r}: bbox must be W < E, S < N in degrees, "
+                                 f"got {self.bbox}")
+        if not (0 <= self.depth[0] < self.depth[1]):
+            raise ParameterError(f"region {self.name!r}: depth band must be 0 ≤ lo < hi m, "
+                                 f"got {self.depth}")
+
+
+#: The regions of Fig. 4 and 5 and the other slopes of the domain (slope = depth 200–2500 m).
+REGIONS = (
+    Region("hebridean-slope", (-10.5, -8.0, 55.5, 58.5)),
+    Region("anton-dohrn", (-12.5, -9.5, 56.7, 58.3)),
+    Region("rockall", (-15.5, -12.5, 56.5, 58.5)),
+    Region("porcupine-bank", (-15.0, -11.0, 50.5, 54.0)),
+    Region("biscay-slope", (-8.0, -1.5, 43.3, 47.5)),
+)
+
+
+def implied_metric(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """(m, 3) [m11, m12, m22]: the tensor in which each triangle's three edges have unit length.
+
+    Units: 1 / (unit of ``points``)². Solves eᵀ M e = 1 for the three edge vectors e of each
+    triangle (a 3×3 linear system per element); SPD for any non-degenerate triangle.
+    """
+    p = points[triangles]
+    e = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 1], p[:, 0] - p[:, 2]], axis=1)  # (m, 3, 2)
+    # solve in units of each triangle's mean edge length, for conditioning
+    L = np.hypot(e[..., 0], e[..., 1]).mean(axis=1)
+    ex, ey = e[..., 0] / L[:, None], e[..., 1] / L[:, None]
+    a = np.stack([ex * ex, 2 * ex * ey, ey * ey], axis=-1)  # (m, 3, 3)
+    return np.linalg.solve(a, np.ones(a.shape[:2] + (1,)))[..., 0] / (L * L)[:, None]
+
+
+def element_sizes(points: np.ndarray, triangles: np.ndarray, jac: np.ndarray | None = None):
+    """Realised (h_par, h_perp, r) per element from its implied metric, shape (m,) each.
+
+    ``jac`` (m, 2, 2) is the projection's Jacobian at the elements (projected metres per true
+    metre); with it the implied metric is taken back to true east/north metres first, so the sizes
+    are true metres like the metric's. Without it they are projected metres.
+    """
+    t = implied_metric(points, triangles)
+    if jac is not None:
+        t = unproject(t, jac)
+    h_long, h_short, _ = sizes(t)
+    return h_long, h_short, h_long / h_short
+
+
+def _stats(h_perp: np.ndarray, r: np.ndarray) -> dict:
+    if len(h_perp) == 0:
+        return {"count": 0}
+    return {
+        "count": int(len(h_perp)),
+        "h_perp_min_km": float(h_perp.min() / 1e3),
+        "h_perp_p5_km": float(np.percentile(h_perp, 5) / 1e3),
+        "r_p90": float(np.percentile(r, 90)),
+        "r_p99": float(np.percentile(r, 99)),
+    }
+
+
+def region_table(mesh, metric, regions=REGIONS) -> list[dict]:
+    """Realised anisotropy of ``mesh`` on each region's slope beside ``metric``'s own values.
+
+    Elements count when their centroid lies in the box and its depth (from the bathymetry) is in
+    the region's band; the metric's values are those of the sea grid nodes meeting the same test.
+
+    Returns
+    -------
+    list of dict
+        One per region: ``name``, ``bbox``, ``depth_m``, ``mesh`` and ``metric`` (each
+        ``count``, ``h_perp_min_km``, ``h_perp_p5_km``, ``r_p90``, ``r_p99``).
+    """
+    pts, tri = mesh.points, mesh.triangles
+    cxy = pts[tri].mean(axis=1)
+    cs = metric.at(cxy)
+    clon, clat = metric.grid.projector.inverse(cxy[:, 0], cxy[:, 1])
+    _, h_perp, r = element_sizes(pts, tri, metric.grid.sample(cxy)[2])
+    g = metric.grid
+    grid_m = metric.on_grid
+    glon, glat = g.lonlat
+    out = []
+    for reg in regions:
+        w, e, s, n = reg.bbox
+        lo, hi = reg.depth
+        sel = (clon >= w) & (clon <= e) & (clat >= s) & (clat <= n) & (cs.depth >= lo) & (cs.depth < hi)
+        gsel = (glon >= w) & (glon <= e) & (glat >= s) & (glat <= n) & (g.depth >= lo) & (g.depth < hi)
+        out.append({
+            "name": reg.name, "bbox": list(reg.bbox), "depth_m": list(reg.depth),
+            "mesh": _stats(h_perp[sel], r[sel]),
+            "metric": _stats(grid_m.h_perp[gsel], grid_m.anisotropy[gsel]),
+        })
+    return out

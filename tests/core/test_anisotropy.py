@@ -1,0 +1,58 @@
+"""Realised anisotropy: implied metrics on hand cases, and the shelf break of Fig. 2 kept."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from meshviz.core.anisotropy import REGIONS, Region, element_sizes, implied_metric
+from meshviz.core.errors import ParameterError
+from meshviz.core.params import COARSE
+from meshviz.core.pipeline import iter_run, prepare
+from meshviz.core.progress import drain
+from meshviz.core.spd import from_sizes
+
+
+def test_implied_metric_of_an_equilateral_triangle_is_the_metric_it_was_mapped_from():
+    th = np.radians(25.0)
+    R = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+    unit = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, np.sqrt(3) / 2]])
+    pts = 5e5 + unit @ (R @ np.diag([12_000.0, 1_500.0])).T  # h_par 12 km along 25°, h_perp 1.5 km
+    t = implied_metric(pts, np.array([[0, 1, 2]]))
+    expected = from_sizes(np.array([[np.cos(th), np.sin(th)]]), np.array([12_000.0]), np.array([1_500.0]))
+    assert t == pytest.approx(expected, rel=1e-9)
+    h_par, h_perp, r = element_sizes(pts, np.array([[0, 1, 2]]))
+    assert (h_par[0], h_perp[0], r[0]) == pytest.approx((12_000.0, 1_500.0, 8.0), rel=1e-9)
+    # through a Jacobian (projected metres per true metre) the sizes come back in true metres
+    jac = np.array([[[2.0, 0.0], [0.0, 2.0]]])
+    assert element_sizes(pts, np.array([[0, 1, 2]]), jac)[1][0] == pytest.approx(750.0)
+
+
+def test_regions_are_data_and_validated():
+    assert {r.name for r in REGIONS} >= {"hebridean-slope", "anton-dohrn", "rockall",
+                                         "porcupine-bank", "biscay-slope"}
+    with pytest.raises(ParameterError, match="W < E"):
+        Region("bad", (-8.0, -10.0, 55.0, 56.0))
+
+
+def test_the_slope_of_fig2_is_meshed_with_its_metric_anisotropy(synthetic_bathymetry):
+    """Fig. 2's shelf–slope–ocean: across the slope the elements have the metric's h⊥ and r."""
+    params = dataclasses.replace(COARSE, metric=dataclasses.replace(
+        COARSE.metric, h_min=4000.0, h_star=4000.0, h_max=20000.0, s=0.1))
+    prep = prepare(synthetic_bathymetry, params)
+    r = drain(iter_run(prep, params))
+    m = r.mesh
+    c = m.points[m.triangles].mean(axis=1)
+    target = r.metric.at(c)
+    _, h_perp, aniso = element_sizes(m.points, m.triangles, prep.grid.sample(c)[2])
+    slope = (target.depth > 300) & (target.depth < 2700) & (target.anisotropy > 1.5)
+    assert slope.sum() > 300
+    # h⊥ = s ‖∇D/D‖⁻¹ there (eq. 5; the cap of 10 reached only at the top of the slope)
+    assert np.allclose(target.h_perp[slope & (target.anisotropy < 9.9)],
+                       0.1 * target.lengthscale[slope & (target.anisotropy < 9.9)])
+    ratio_h = h_perp[slope] / target.h_perp[slope]
+    ratio_r = aniso[slope] / target.anisotropy[slope]
+    assert abs(np.median(ratio_h) - 1) < 0.1  # measured: 1.02
+    assert np.mean(np.abs(ratio_h - 1) < 0.2) > 0.7  # measured: 77 % of the slope's elements
+    assert abs(np.median(ratio_r) - 1) < 0.2  # measured: 0.93
+    assert aniso[slope].max() > 5  # elongated along the isobaths, as Fig. 4

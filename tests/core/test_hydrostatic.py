@@ -1,0 +1,45 @@
+"""Hydrostatic consistency on the mesh (eq. 4) and rx0, on hand cases."""
+
+import numpy as np
+import pytest
+
+from meshviz.core import hydrostatic
+
+TRI = np.array([[0, 1, 2]])
+PTS = np.array([[0.0, 0.0], [1000.0, 0.0], [0.0, 1000.0]])
+
+
+def test_hc_is_gradient_times_extent_over_mean_depth():
+    depth = np.array([100.0, 200.0, 300.0])
+    # by hand: ∇D_h = (0.1, 0.2) per metre, |∇D_h| = 0.2236; the extent along it is the spread
+    # of the vertices' projections on (0.447, 0.894): 0, 447.2, 894.4 m; D̄ = 200 m
+    g = np.array([0.1, 0.2])
+    n = g / np.linalg.norm(g)
+    extent = np.ptp(PTS @ n)
+    assert extent == pytest.approx(894.427, abs=1e-3)
+    expected = np.linalg.norm(g) * extent / depth.mean()
+    assert expected == pytest.approx(1.0, rel=1e-12)
+    assert hydrostatic.element_hc(TRI, depth)[0] == pytest.approx(1.0, rel=1e-12)
+    assert hydrostatic.element_hc(TRI, np.full(3, 50.0))[0] == 0.0  # flat: consistent
+
+
+def test_rx0_is_the_worst_edge():
+    depth = np.array([100.0, 200.0, 300.0])
+    # edges: |100−200|/300 = 1/3, |200−300|/500 = 0.2, |100−300|/400 = 0.5
+    assert hydrostatic.element_rx0(TRI, depth)[0] == pytest.approx(0.5)
+
+
+def test_summary_floors_the_coast_and_bands_by_depth():
+    tri = np.array([[0, 1, 2], [3, 4, 5]])
+    depth = np.array([0.0, 10.0, 30.0, 1000.0, 1010.0, 1020.0])
+    s = hydrostatic.summary(tri, depth, s=0.3, depth_min=25.0)
+    # coast element: floored depths 25, 25, 30 → HC = 5 / 26.667 = 0.1875 (unfloored: 30 / 13.3)
+    # deep element: 20 / 1010 = 0.0198
+    assert s["hc_max"] == pytest.approx(0.1875)
+    assert s["share_le_s"] == 1.0 and s["floored_share"] == 0.5
+    band = {tuple(b["depth_m"]): b for b in s["bands"]}
+    assert band[(25.0, 50.0)]["elements"] == 1 and band[(1000.0, 2500.0)]["elements"] == 1
+    steep = hydrostatic.summary(tri, np.array([100.0, 200.0, 300.0, 1000, 1000, 1000]), 0.3, 25.0)
+    # HC = 1.0 and 0: one element of two within s, and within 2s (1.0 > 0.6)
+    assert steep["share_le_s"] == 0.5 and steep["share_le_2s"] == 0.5
+    assert steep["hc_max"] == pytest.approx(1.0) and steep["rx0_max"] == pytest.approx(0.5)

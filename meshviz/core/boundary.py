@@ -82,15 +82,62 @@ def _deviation(poly: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     return worst, arg
 
 
-def _split(poly: np.ndarray, u: np.ndarray, chords: np.ndarray) -> np.ndarray:
+def _split(poly: np.ndarray, u: np.ndarray, chords: np.ndarray, arg: np.ndarray | None = None) -> np.ndarray:
     """Insert, in each chord of ``chords``, its farthest source vertex (or its mid-parameter).
 
     The farthest vertex (one Douglas–Peucker step) removes the deviation with the fewest new
     points; halving chords instead was tried and left more short coast edges (measured).
+    ``arg`` is :func:`_deviation`'s farthest vertex per chord, when the caller has it.
     """
-    _, arg = _deviation(poly, u)
+    if arg is None:
+        _, arg = _deviation(poly, u)
     new = np.where(arg[chords] >= 0, arg[chords], 0.5 * (u[chords] + u[chords + 1]))
     return np.unique(np.concatenate([u, new]))
+
+
+#: Metric lengths below which a boundary edge is merged with a neighbour, and the longest edge
+#: such a merge may make.
+SHORT, LONG = 0.5, 1.3
+
+
+def _merged(poly: np.ndarray, u: np.ndarray, metric: Metric, hausdorff: float, rounds: int = 8) -> np.ndarray:
+    """Drop discrete points next to edges shorter than :data:`SHORT` in the metric, where the
+    merged chord still meets the Hausdorff bound and is at most :data:`LONG` long.
+
+    One Douglas–Peucker step inserts the farthest source vertex wherever it lies, often next to
+    an existing point; MMG2D cannot lengthen a required edge, so such stubs became the coast's
+    β ≈ 0 elements. A run's two end points are never dropped. In each round the candidates are
+    pairwise non-adjacent, so every merged chord replaces exactly one point.
+    """
+    for _ in range(rounds):
+        if len(u) <= 3:
+            break
+        pts = _at(poly, u)
+        lengths = metric_length(pts, metric)
+        short = lengths < SHORT
+        cand = np.flatnonzero(short[:-1] | short[1:]) + 1  # interior points by a short edge
+        if not len(cand):
+            break
+        # shortest neighbouring edge first; keep a non-adjacent subset
+        cand = cand[np.argsort(np.minimum(lengths[cand - 1], lengths[cand]), kind="stable")]
+        taken = np.zeros(len(u), bool)
+        chosen = []
+        for i in cand.tolist():
+            if not (taken[i - 1] or taken[i] or taken[i + 1]):
+                chosen.append(i)
+                taken[i] = True
+        chosen = np.sort(chosen)
+        trial = np.delete(u, chosen)
+        worst, _ = _deviation(poly, trial)
+        # chord k of the trial spans the removed point chosen[j] when k = chosen[j] - 1 - j
+        k = chosen - 1 - np.arange(len(chosen))
+        tp = _at(poly, trial)
+        new_len = metric_length(tp, metric)
+        ok = (worst[k] <= hausdorff) & (new_len[k] <= LONG)
+        if not ok.any():
+            break
+        u = np.delete(u, chosen[ok])
+    return u
 
 
 def _run_params(poly: np.ndarray, metric: Metric, hausdorff: float, min_edges: int) -> np.ndarray:
@@ -104,12 +151,12 @@ def _run_params(poly: np.ndarray, metric: Metric, hausdorff: float, min_edges: i
     u = np.unique(np.clip(j + frac, 0, len(poly) - 1))
     u[0], u[-1] = 0.0, len(poly) - 1.0
     for _ in range(64):
-        worst, _ = _deviation(poly, u)
+        worst, arg = _deviation(poly, u)
         bad = np.flatnonzero(worst > hausdorff)
         if not len(bad):
             break
-        u = _split(poly, u, bad)
-    return u
+        u = _split(poly, u, bad, arg)
+    return _merged(poly, u, metric, hausdorff)
 
 
 def _runs(ring: Ring) -> list[tuple[np.ndarray, int]]:

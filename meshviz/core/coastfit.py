@@ -77,6 +77,22 @@ class Isobath:
         tree = shapely.STRtree(shapely.linestrings(np.stack([a, b], axis=1)))
         return a, b, ring, index, tree
 
+    @cached_property
+    def _ring_trees(self) -> list:
+        a, b, _, _, _ = self._segments
+        out, start = [], 0
+        for r in self.rings:
+            stop = start + len(r) - 1
+            out.append((start, shapely.STRtree(shapely.linestrings(np.stack([a[start:stop], b[start:stop]], axis=1)))))
+            start = stop
+        return out
+
+    @cached_property
+    def _vertices(self) -> tuple[np.ndarray, np.ndarray]:
+        """All source vertices (v, 2) and each ring's offset into them (r + 1,)."""
+        starts = np.concatenate([[0], np.cumsum([len(r) - 1 for r in self.rings])])
+        return np.vstack([r[:-1] for r in self.rings]), starts
+
     def nearest(self, xy: np.ndarray, ring: np.ndarray | None = None):
         """Nearest isobath point of each point (n, 2): (xy (n, 2), ring (n,), param (n,), dist).
 
@@ -88,33 +104,55 @@ class Isobath:
             _, seg = tree.query_nearest(shapely.points(xy), all_matches=False)
         else:
             seg = np.empty(len(xy), np.int64)
-            starts = np.concatenate([[0], np.cumsum([len(r) - 1 for r in self.rings])])
             for r in np.unique(ring):
                 sel = np.flatnonzero(ring == r)
-                sub = shapely.STRtree(shapely.linestrings(
-                    np.stack([a[starts[r]:starts[r + 1]], b[starts[r]:starts[r + 1]]], axis=1)))
+                start, sub = self._ring_trees[r]
                 _, s = sub.query_nearest(shapely.points(xy[sel]), all_matches=False)
-                seg[sel] = starts[r] + s
+                seg[sel] = start + s
         pa, pb = a[seg], b[seg]
         d = pb - pa
         t = np.clip(np.einsum("ij,ij->i", xy - pa, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0, 1)
         q = pa + t[:, None] * d
         return q, seg_ring[seg], seg_index[seg] + t, np.hypot(*(xy - q).T)
 
-    def span(self, ring: int, u0: float, u1: float) -> np.ndarray:
-        """Indices of the ring's source vertices strictly between params u0 and u1, the shorter
-        way round, in order along the ring."""
-        n = len(self.rings[ring]) - 1
-        lo, length = (u0, (u1 - u0) % n) if (u1 - u0) % n <= (u0 - u1) % n else (u1, (u0 - u1) % n)
-        first = int(np.floor(lo)) + 1
-        count = int(np.ceil(lo + length)) - first
-        return (first + np.arange(max(count, 0))) % n
+    def spans(self, ring: np.ndarray, u0: np.ndarray, u1: np.ndarray):
+        """The source vertices strictly between params u0 and u1 (the shorter way round) of
+        ``ring``, for k chords at once: (chord (s,), ring vertex index (s,), global index (s,)),
+        in order along each ring."""
+        verts, starts = self._vertices
+        n = starts[ring + 1] - starts[ring]
+        fwd, back = (u1 - u0) % n, (u0 - u1) % n
+        lo = np.where(fwd <= back, u0, u1)
+        first = np.floor(lo).astype(np.int64) + 1
+        count = np.maximum(np.ceil(lo + np.minimum(fwd, back)).astype(np.int64) - first, 0)
+        chord = np.repeat(np.arange(len(ring)), count)
+        offset = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+        idx = (first[chord] + offset) % n[chord]
+        return chord, idx, starts[ring[chord]] + idx
+
+    def chord_deviation(self, ring, u0, u1, a, b):
+        """Per chord a → b ((k, 2) each) over ``ring`` from u0 to u1 (see :meth:`spans`): the
+        largest distance of a source vertex it spans, divided by its length (k,), and that
+        vertex's index in its ring (−1 where the chord spans none)."""
+        chord, idx, g = self.spans(ring, u0, u1)
+        pts = self._vertices[0][g]
+        ab = b - a
+        ln2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+        ap = pts - a[chord]
+        t = np.clip(np.einsum("ij,ij->i", ap, ab[chord]) / ln2[chord], 0, 1)
+        ratio = np.hypot(*(ap - t[:, None] * ab[chord]).T) / np.sqrt(ln2[chord])
+        worst = np.zeros(len(ring))
+        np.maximum.at(worst, chord, ratio)
+        arg = np.full(len(ring), -1, np.int64)
+        hit = (ratio == worst[chord]) & (ratio > 0)
+        arg[chord[hit]] = idx[hit]
+        return worst, arg
 
     def span_deviation(self, ring: int, u0: float, u1: float, chord_a, chord_b):
-        """Distances of the span's source vertices (:meth:`span`) from the chord a → b, divided
-        by its length: (ratios (k,), vertex indices (k,))."""
-        idx = self.span(ring, u0, u1)
-        pts = self.rings[ring][idx]
+        """Distances of one chord's span vertices from the chord a → b, divided by its length:
+        (ratios (s,), ring vertex indices (s,)), in order along the ring."""
+        _, idx, g = self.spans(np.array([ring]), np.array([u0]), np.array([u1]))
+        pts = self._vertices[0][g]
         ab = chord_b - chord_a
         ln = float(np.hypot(*ab))
         t = np.clip((pts - chord_a) @ ab / max(ln * ln, 1e-300), 0, 1)
@@ -193,17 +231,70 @@ def deviation(points: np.ndarray, edges: np.ndarray, tags: np.ndarray, isobath: 
     tol = 1e-6 * (1.0 + np.abs(points).max())
     _, ring, u, dist = isobath.nearest(points[edges[coast].ravel()])
     ring, u, dist = ring.reshape(-1, 2), u.reshape(-1, 2), dist.reshape(-1, 2)
-    worst = 0.0
     length = np.hypot(*(points[edges[coast, 1]] - points[edges[coast, 0]]).T)
     off_ratio = (dist / length[:, None]).max(initial=0.0)
-    for k, e in enumerate(coast):
-        if (dist[k] < tol).all() and ring[k, 0] == ring[k, 1]:
-            a, b = edges[e]
-            dev, _ = isobath.span_deviation(int(ring[k, 0]), u[k, 0], u[k, 1], points[a], points[b])
-            worst = max(worst, float(dev.max(initial=0.0)))
+    on = (dist < tol).all(axis=1) & (ring[:, 0] == ring[:, 1])
+    e = edges[coast[on]]
+    dev, _ = isobath.chord_deviation(ring[on, 0], u[on, 0], u[on, 1], points[e[:, 0]], points[e[:, 1]])
+    worst = float(dev.max(initial=0.0))
     off = np.unique(edges[coast][dist >= tol])
     return {"max_deviation": worst, "off_isobath": int(len(off)),
             "off_isobath_max_m": float(dist.max(initial=0.0)), "off_isobath_max_ratio": float(off_ratio)}
+
+
+def violations(points: np.ndarray, edges: np.ndarray, tags: np.ndarray, isobath: Isobath,
+               hausdorff: float) -> np.ndarray:
+    """Coast edges beyond the bound — a spanned source vertex farther than ``hausdorff`` × the
+    chord from it, or an end off the isobath — as their end points (k, 2, 2)."""
+    coast = np.flatnonzero(tags == COAST)
+    tol = 1e-6 * (1.0 + np.abs(points).max())
+    _, ring, u, dist = isobath.nearest(points[edges[coast].ravel()])
+    ring, u, dist = ring.reshape(-1, 2), u.reshape(-1, 2), dist.reshape(-1, 2)
+    on = (dist < tol).all(axis=1) & (ring[:, 0] == ring[:, 1])
+    bad = ~on
+    e = edges[coast[on]]
+    dev, _ = isobath.chord_deviation(ring[on, 0], u[on, 0], u[on, 1], points[e[:, 0]], points[e[:, 1]])
+    bad[np.flatnonzero(on)[dev > hausdorff * (1 + 1e-9)]] = True
+    return points[edges[coast[bad]]]
+
+
+class CoastPins:
+    """Coast edges MMG2D must keep: those next to where a pass cut off a feature.
+
+    MMG2D sometimes collapses a whole inlet or neck in one pass (the Jade Bight, 53.3°N 8.3°E,
+    on coarse: a 20 km inlet behind a 5 km chord), which no local split can undo. The pass is then
+    run again from its input with the coast edges near the cut required; edges are remembered by
+    their end points' coordinates, which MMG2D keeps exactly for required edges.
+    """
+
+    def __init__(self) -> None:
+        self._pairs: set[tuple] = set()
+
+    def __len__(self) -> int:
+        return len(self._pairs)
+
+    @staticmethod
+    def _keys(points: np.ndarray, edges: np.ndarray) -> list[tuple]:
+        a = [tuple(r) for r in points[edges[:, 0]].tolist()]
+        b = [tuple(r) for r in points[edges[:, 1]].tolist()]
+        return [(x, y) if x <= y else (y, x) for x, y in zip(a, b)]
+
+    def required(self, points: np.ndarray, edges: np.ndarray, tags: np.ndarray) -> np.ndarray:
+        """(k,) bool: the edges MMG2D may not move — every non-coast edge and the pinned ones."""
+        req = tags != COAST
+        if self._pairs:
+            req |= np.array([k in self._pairs for k in self._keys(points, edges)])
+        return req
+
+    def pin_near(self, points: np.ndarray, edges: np.ndarray, tags: np.ndarray,
+                 chords: np.ndarray, factor: float = 2.0) -> None:
+        """Pin the coast edges of this mesh within ``factor`` × each chord's length of it."""
+        coast = np.flatnonzero(tags == COAST)
+        lines = shapely.linestrings(points[edges[coast]])
+        bad = shapely.linestrings(chords)
+        length = np.hypot(*(chords[:, 1] - chords[:, 0]).T)
+        _, hit = shapely.STRtree(lines).query(shapely.buffer(bad, factor * length), predicate="intersects")
+        self._pairs.update(self._keys(points, edges[coast[np.unique(hit)]]))
 
 
 def _owners(triangles: np.ndarray, edges: np.ndarray, n: int) -> dict[tuple[int, int], int]:
@@ -306,16 +397,19 @@ def close_coast(points: np.ndarray, triangles: np.ndarray, edges: np.ndarray, ta
         ring, u = ring.reshape(-1, 2), u.reshape(-1, 2)
         on = (dist.reshape(-1, 2) < tol).all(axis=1) & (ring[:, 0] == ring[:, 1])
         todo = []
-        for k, e in enumerate(coast):
-            if on[k]:
-                a, b = edges[e]
-                dev, idx = isobath.span_deviation(int(ring[k, 0]), u[k, 0], u[k, 1], points[a], points[b])
-                if len(dev) and dev.max() > hausdorff and (min(a, b), max(a, b)) not in refused:
-                    # candidates: the farthest source vertex first (one Douglas–Peucker step),
-                    # then the others from the middle of the span outwards
-                    mid = np.argsort(np.abs(np.arange(len(idx)) - 0.5 * (len(idx) - 1)), kind="stable")
-                    order = [int(np.argmax(dev))] + [int(i) for i in mid if i != np.argmax(dev)]
-                    todo.append((e, int(ring[k, 0]), [int(idx[i]) for i in order]))
+        e2 = edges[coast[on]]
+        dev, _ = isobath.chord_deviation(ring[on, 0], u[on, 0], u[on, 1], points[e2[:, 0]], points[e2[:, 1]])
+        for k in np.flatnonzero(on)[dev > hausdorff]:
+            e = coast[k]
+            a, b = edges[e]
+            if (min(a, b), max(a, b)) in refused:
+                continue
+            d, idx = isobath.span_deviation(int(ring[k, 0]), u[k, 0], u[k, 1], points[a], points[b])
+            # candidates: the farthest source vertex first (one Douglas–Peucker step), then the
+            # others from the middle of the span outwards
+            far = int(np.argmax(d))
+            mid = np.argsort(np.abs(np.arange(len(idx)) - 0.5 * (len(idx) - 1)), kind="stable")
+            todo.append((e, int(ring[k, 0]), [int(idx[far])] + [int(idx[i]) for i in mid if i != far]))
         if not todo:
             break
         owner = _owners(triangles, edges[[e for e, _, _ in todo]], len(points))

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-#: Depth bands (m) of the report: [lo, hi) of the element's mean (floored) depth.
+#: Depth bands (m) of the report: [lo, hi) of the element's mean true node depth.
 DEPTH_BANDS = ((0.0, 25.0), (25.0, 50.0), (50.0, 100.0), (100.0, 200.0), (200.0, 1000.0),
                (1000.0, 2500.0), (2500.0, np.inf))
 
@@ -74,12 +74,12 @@ def summary(triangles: np.ndarray, depth: np.ndarray, s: float, depth_min: float
     dict
         ``share_le_s``, ``share_le_2s`` (fractions of elements), ``hc_max``, ``hc_p99``,
         ``rx0_max``, ``rx0_p99``, ``floored_share`` and ``bands``: per depth band of the
-        element's mean floored depth, the same figures and the element count.
+        element's mean true node depth, the same figures and the element count.
     """
     d = floored(depth, depth_min)
     hc = element_hc(triangles, d)
     rx0 = element_rx0(triangles, d)
-    mean_d = d[triangles].mean(axis=1)
+    mean_d = depth[triangles].mean(axis=1)  # bands by the true depth, so the coast has its own
     touches_floor = (depth[triangles] < depth_min).any(axis=1)
 
     def figures(sel: np.ndarray) -> dict:

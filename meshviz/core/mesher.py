@@ -18,7 +18,7 @@ import numpy as np
 import shapely
 
 from .boundary import Boundary, discretise
-from .coastfit import Isobath, close_coast, snap_coast
+from .coastfit import CoastPins, Isobath, close_coast, snap_coast, violations
 from .domain import Domain
 from .errors import BudgetError, Cancelled, MeshingError
 from .mesh import COAST, Mesh
@@ -98,6 +98,27 @@ def mmg_pass(points, triangles, edges, tags, tensor, hgrad=None, hausd=None, req
     return pts, _ccw(pts, tri), np.asarray(e, np.int64), np.asarray(refs, np.int8)
 
 
+def _free_coast_pass(pts, tri, edges, tags, tensor, p: MesherParams, hausd: float,
+                     isobath: Isobath, pins: CoastPins, k: int, elapsed, attempts: int = 3):
+    """One MMG2D pass with the coast free, put back on the isobath and within the bound
+    (:mod:`meshviz.core.coastfit`). Where the pass cut off a feature that local splits cannot
+    restore, it is run again from the same input with the coast there pinned. A generator (it
+    yields a Progress line per retry, ``elapsed()`` seconds) returning (points, triangles,
+    edges, tags)."""
+    for attempt in range(1, attempts + 1):
+        out = mmg_pass(pts, tri, edges, tags, tensor, p.hgrad, hausd, pins.required(pts, edges, tags))
+        moved, _ = snap_coast(out[0], out[1], out[2], out[3], isobath)
+        out = close_coast(moved, out[1], out[2], out[3], isobath, p.hausdorff)[:4]
+        bad = violations(out[0], out[2], out[3], isobath, p.hausdorff)
+        if not len(bad) or attempt == attempts:
+            return out
+        pins.pin_near(pts, edges, tags, bad)
+        yield Progress("remesh", k, p.max_passes, len(out[0]), len(out[1]), elapsed(),
+                       f"pass {k}: the coast lost a feature at {len(bad)} edge(s); "
+                       f"again with {len(pins)} coast edges pinned")
+    return out
+
+
 def iter_mesh(
     domain: Domain,
     metric: Metric,
@@ -145,6 +166,7 @@ def iter_mesh(
     passes = []
     prev_n = None
     isobath = Isobath(domain) if p.move_coast else None
+    pins = CoastPins()
     # MMG2D's Hausdorff parameter is one absolute distance: a quarter of the smallest size.
     hausd = p.hausdorff * metric.size_bounds[0] * float(np.median(g.scale))
     for k in range(1, p.max_passes + 1):
@@ -152,13 +174,13 @@ def iter_mesh(
         ts = time.perf_counter()
         tensor = metric.tensor_at(pts)
         te = time.perf_counter()
-        free = (tags == COAST) if p.move_coast else None
-        pts, tri, edges, tags = mmg_pass(pts, tri, edges, tags, tensor, p.hgrad,
-                                         hausd if p.move_coast else None,
-                                         None if free is None else ~free)
-        tm = time.perf_counter()
         if p.move_coast:
-            pts, _ = snap_coast(pts, tri, edges, tags, isobath)
+            pts, tri, edges, tags = yield from _free_coast_pass(
+                pts, tri, edges, tags, tensor, p, hausd, isobath, pins, k,
+                lambda: time.perf_counter() - t0)
+        else:
+            pts, tri, edges, tags = mmg_pass(pts, tri, edges, tags, tensor, p.hgrad)
+        tm = time.perf_counter()
         if len(tri) > p.max_elements:
             raise BudgetError(f"pass {k} produced {len(tri):,} elements, over the budget of {p.max_elements:,}")
         passes.append({"pass": k, "vertices": len(pts), "elements": len(tri),

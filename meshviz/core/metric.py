@@ -100,18 +100,18 @@ def segment_lengths(a: np.ndarray, b: np.ndarray, metric: Metric) -> np.ndarray:
     The metric is bilinear inside each cell of ``metric.grid`` and kinks across cell lines, so
     one Gauss rule over a long edge misses what it crosses (on coarse, 3 points over the whole
     edge are 4 % off at p99 and 41 % at worst). The rule here is composite: each segment is cut
-    into pieces no longer than half the grid spacing and 3-point Gauss–Legendre is applied on
-    each, the metric evaluated from the bathymetry at every point. Halving the pieces again
-    changes the coarse gauges by < 1e-4. Cost: 3 metric samples per piece (one piece for edges
-    shorter than half a cell, the case of the fine preset's).
+    into pieces no longer than one grid spacing and 3-point Gauss–Legendre is applied on each,
+    the metric evaluated from the bathymetry at every point. Pieces of 1/2, 1/4 and 1/8 of a
+    cell change the coarse β and γ by < 1e-4. Cost: 3 metric samples per piece (one piece for
+    edges shorter than a cell, as almost all of the fine preset's are).
     """
     e = b - a
-    step = 0.5 * min(metric.grid.dx, metric.grid.dy)
+    step = min(metric.grid.dx, metric.grid.dy)
     pieces = np.maximum(1, np.ceil(np.hypot(e[:, 0], e[:, 1]) / step)).astype(np.int64)
     out = np.empty(len(e))
-    for k in np.unique(pieces):
+    for k in np.unique(pieces):  # one group per piece count: 3k points per segment
         sel = np.flatnonzero(pieces == k)
-        t = ((np.arange(k)[:, None] + GL_T[None, :]) / k).ravel()  # (3k,) on [0, 1]
+        t = ((np.arange(k)[:, None] + GL_T[None, :]) / k).ravel()
         w = np.tile(GL_W, k) / k
         es = e[sel]
         q = a[sel][:, None, :] + t[None, :, None] * es[:, None, :]

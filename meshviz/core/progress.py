@@ -19,9 +19,10 @@ class Progress:
     Attributes
     ----------
     stage : str
-        "boundary", "triangulate", "remesh" or "done".
+        One of "boundary", "triangulate", "seed", "remesh", "done" (meshing) and "quality"
+        (the gauges), in that order.
     step, total : int
-        Pass number (1-based) and the pass limit.
+        Pass number (1-based; 0 before the first pass) and the pass limit.
     vertices, elements : int
         Current mesh size.
     seconds : float

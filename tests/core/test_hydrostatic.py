@@ -38,7 +38,8 @@ def test_summary_floors_the_coast_and_bands_by_depth():
     assert s["hc_max"] == pytest.approx(0.1875)
     assert s["share_le_s"] == 1.0 and s["floored_share"] == 0.5
     band = {tuple(b["depth_m"]): b for b in s["bands"]}
-    assert band[(25.0, 50.0)]["elements"] == 1 and band[(1000.0, 2500.0)]["elements"] == 1
+    # banded by the true mean depth (13.3 m), not the floored one
+    assert band[(0.0, 25.0)]["elements"] == 1 and band[(1000.0, 2500.0)]["elements"] == 1
     steep = hydrostatic.summary(tri, np.array([100.0, 200.0, 300.0, 1000, 1000, 1000]), 0.3, 25.0)
     # HC = 1.0 and 0: one element of two within s, and within 2s (1.0 > 0.6)
     assert steep["share_le_s"] == 0.5 and steep["share_le_2s"] == 0.5

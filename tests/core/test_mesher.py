@@ -78,12 +78,18 @@ def test_island_is_a_hole_and_boundary_stays_on_the_isobath(result):
 def test_progress_is_reported_and_gauges_are_good(result):
     r, progress = result
     stages = [p.stage for p in progress]
-    assert stages[0] == "boundary" and "remesh" in stages and "done" in stages
+    k = stages.count("remesh")
+    # the sequence the generator promises: boundary, triangulate, seed, passes 1..k, done, gauges
+    assert stages == ["boundary", "triangulate", "seed"] + ["remesh"] * k + ["done", "quality"]
+    assert [p.step for p in progress if p.stage == "remesh"] == list(range(1, k + 1))
+    assert 2 <= k <= PARAMS.mesher.max_passes
     secs = [p.seconds for p in progress]
-    assert secs == sorted(secs)
+    assert all(b > a for a, b in zip(secs, secs[1:]))  # strictly later at every step
+    assert progress[-3].elements == r.meshed.passes[-1]["elements"]
     s = r.quality.summary()
     assert s["beta"]["mean"] > 0.8 and s["gamma"]["mean"] > 0.8
-    assert 0.5 < r.mesh.n_elements / r.predicted_elements < 1.5
+    # the density integral predicts the count (measured: 0.95 of it here, 0.995 on coarse)
+    assert 0.85 < r.mesh.n_elements / r.predicted_elements < 1.15
 
 
 def test_cancel_between_passes(prepared):

@@ -24,7 +24,7 @@ class ConstantMetric:
 class LinearMetric:
     """Isotropic metric 1/h(x)² with h = h0 (1 + x / L): edge length has a closed form."""
 
-    grid = SimpleNamespace(dx=4000.0, dy=4000.0)  # pieces of ≤ 2 km
+    grid = SimpleNamespace(dx=2000.0, dy=2000.0)  # pieces of ≤ 2 km
 
     def __init__(self, h0, L):
         self.h0, self.L = h0, L

@@ -1,0 +1,92 @@
+"""The coastline's discretisation (boundary.py) and the sea's opening (Domain.opened)."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+import shapely
+
+from meshviz.core.boundary import SHORT, _deviation, _merged, discretise
+from meshviz.core.domain import Domain, Ring
+from meshviz.core.mesh import COAST, OPEN
+from meshviz.core.metric import segment_lengths
+from meshviz.core.params import COARSE
+from meshviz.core.pipeline import prepare
+from meshviz.core.projection import Projector, utm_crs
+
+
+class Uniform:
+    """An isotropic metric of size h (m) everywhere."""
+
+    def __init__(self, h):
+        self.h = h
+        self.grid = SimpleNamespace(dx=1e9, dy=1e9)
+
+    def tensor_at(self, xy):
+        t = np.zeros((len(xy), 3))
+        t[:, 0] = t[:, 2] = 1.0 / self.h**2
+        return t
+
+
+def _square_domain(side=100_000.0, spike=None):
+    """A square sea (projected metres) with, optionally, a thin spike of width ``spike``."""
+    x0, y0 = 500_000.0, 6_000_000.0
+    pts = [(x0, y0), (x0 + side, y0), (x0 + side, y0 + side)]
+    if spike:
+        mid = x0 + side / 2
+        pts += [(mid + spike / 2, y0 + side), (mid + spike / 2, y0 + 1.5 * side),
+                (mid - spike / 2, y0 + 1.5 * side), (mid - spike / 2, y0 + side)]
+    pts += [(x0, y0 + side)]
+    xy = np.asarray(pts)
+    proj = Projector(utm_crs(-3.0, 55.0))
+    lon, lat = proj.inverse(xy[:, 0], xy[:, 1])
+    tags = np.full(len(xy), COAST, np.int8)
+    tags[0] = OPEN  # the south side is open sea
+    ring = Ring(np.column_stack([lon, lat]), xy, tags, 1.0)
+    return Domain(ring, (), proj)
+
+
+def test_a_straight_coast_is_cut_into_unit_edges():
+    dom = _square_domain()
+    bnd = discretise(dom, Uniform(10_000.0), 0.25)
+    L = segment_lengths(bnd.points[bnd.edges[:, 0]], bnd.points[bnd.edges[:, 1]], Uniform(10_000.0))
+    assert L == pytest.approx(np.ones(40), rel=1e-9)  # 4 sides of 100 km at h = 10 km
+    assert bnd.max_deviation == pytest.approx(0.0, abs=1e-12)
+    assert (bnd.tags == OPEN).sum() == 10 and (bnd.tags == COAST).sum() == 30
+    assert bnd.polygon().area == pytest.approx(1e10)
+
+
+def test_merging_drops_a_stub_only_within_the_bound():
+    poly = np.array([[0.0, 0.0], [1000.0, 0.0], [1100.0, 0.0], [3000.0, 0.0], [3100.0, 300.0]])
+    metric = Uniform(1000.0)
+    u = np.array([0.0, 1.0, 2.0, 3.0, 4.0])  # edges of 1, 0.1, 1.9, 0.32 in the metric
+    out = _merged(poly, u, metric, 0.25)
+    lengths = segment_lengths(poly[out[:-1].astype(int)], poly[out[1:].astype(int)], metric)
+    assert 2.0 in out.tolist() or 1.0 in out.tolist()  # one of the stub's points stays
+    assert len(out) < len(u)
+    assert (lengths[:-1] >= SHORT).all()  # the 0.1 stub is gone; collinear, so within the bound
+    assert _deviation(poly, out)[0].max() <= 0.25
+    # the corner at (3000, 0) may not be cut: 300 m off a 3.1 km chord is within 0.25 of it,
+    # but the merged edge would be longer than 1.3 in the metric
+    assert 3.0 in out.tolist()
+
+
+def test_opening_removes_a_spike_and_keeps_the_rest_exactly():
+    dom = _square_domain(spike=2_000.0)
+    opened = dom.opened(1_500.0)  # removes features narrower than 3 km
+    assert opened.polygon.area == pytest.approx(1e10, rel=1e-9)  # the 100 km square, exactly
+    assert shapely.equals_exact(shapely.normalize(opened.polygon),
+                                shapely.normalize(_square_domain().polygon), tolerance=1e-6)
+    assert (opened.exterior.tags == OPEN).sum() >= 1  # the open side stays open
+    assert dom.opened(0.0) is dom
+
+
+def test_asset_coast_has_few_short_edges_and_keeps_the_bound(asset):
+    prep = prepare(asset, COARSE)
+    metric = prep.metric(COARSE.metric)
+    bnd = discretise(prep.domain(COARSE.metric), metric, 0.25)
+    L = segment_lengths(bnd.points[bnd.edges[:, 0]], bnd.points[bnd.edges[:, 1]], metric)
+    assert bnd.max_deviation <= 0.25
+    # measured: 286 of 3 541 below 0.5 (343 before merging), 35 below 0.3 (63); the rest are
+    # forced by the Hausdorff bound on the 5′ contour's zig-zags
+    assert (L < 0.5).sum() < 300 and (L < 0.3).sum() < 40

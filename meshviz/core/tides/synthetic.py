@@ -1,0 +1,216 @@
+"""Synthetic tidal models written in every supported layout, for tests, demos and calibration.
+
+The files are written byte for byte as the real products are laid out (see each reader's
+docstring): OTIS big-endian Fortran records, TPXO atlas netCDF (int32 transports in cm²/s on the
+C-grid faces, (nx, ny) variables, 0–360° longitudes), FES netCDF (Ua/Ug and Va/Vg in cm/s and
+degrees, fill values on land) and the CF ellipse file. A model is a regular lon/lat grid of cell
+centres, a depth, and a function giving the complex velocity (u, v) in m/s anywhere.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from .ellipse import ellipse
+
+
+@dataclass(frozen=True, eq=False)
+class SyntheticModel:
+    """A tidal model to write.
+
+    Attributes
+    ----------
+    lon : (nx,) float64
+        Cell-centre longitudes, degrees east, regular spacing.
+    lat : (ny,) float64
+        Cell-centre latitudes, regular spacing.
+    depth : (ny, nx) float64
+        Model depth, m (≤ 0 = land).
+    current : callable
+        ``current(constituent, lon, lat) -> (u, v)`` complex velocity amplitudes, m/s.
+    constituents : tuple of str
+    """
+
+    lon: np.ndarray
+    lat: np.ndarray
+    depth: np.ndarray
+    current: Callable
+    constituents: tuple[str, ...] = ("m2", "s2")
+
+    @property
+    def dx(self) -> float:
+        return float(self.lon[1] - self.lon[0])
+
+    @property
+    def dy(self) -> float:
+        return float(self.lat[1] - self.lat[0])
+
+    def faces(self, con: str):
+        """Transports (m²/s) on the west (U) and south (V) faces, their depths and wet masks."""
+        wet = self.depth > 0
+        hz = np.where(wet, self.depth, 0.0)
+        hu = 0.5 * (hz + np.roll(hz, 1, axis=1))
+        hu[:, 0] = hz[:, 0]
+        mu = wet & np.roll(wet, 1, axis=1)
+        mu[:, 0] = wet[:, 0]
+        hv = 0.5 * (hz + np.roll(hz, 1, axis=0))
+        hv[0] = hz[0]
+        mv = wet & np.roll(wet, 1, axis=0)
+        mv[0] = wet[0]
+        LON, LAT = np.meshgrid(self.lon, self.lat)
+        u, _ = self.current(con, LON - self.dx / 2, LAT)
+        _, v = self.current(con, LON, LAT - self.dy / 2)
+        return np.where(mu, u * hu, 0), np.where(mv, v * hv, 0), hu * mu, hv * mv, mu, mv
+
+    def centres(self, con: str):
+        """(u, v) complex velocities at the cell centres, m/s, 0 on land."""
+        LON, LAT = np.meshgrid(self.lon, self.lat)
+        u, v = self.current(con, LON, LAT)
+        wet = self.depth > 0
+        return np.where(wet, u, 0), np.where(wet, v, 0)
+
+
+def _record(fh, *arrays) -> None:
+    """One Fortran sequential record (big-endian length markers around the data)."""
+    data = b"".join(np.ascontiguousarray(a).tobytes() for a in arrays)
+    marker = np.array([len(data)], ">i4").tobytes()
+    fh.write(marker + data + marker)
+
+
+def write_otis(model: SyntheticModel, directory, name: str = "synth") -> Path:
+    """grid_<name>, h_<name>, UV_<name> and the control file Model_<name> in ``directory``
+    (an OTPS model folder); returns the control file's path."""
+    d = Path(directory)
+    (d / "DATA").mkdir(parents=True, exist_ok=True)
+    nx, ny = len(model.lon), len(model.lat)
+    xlim = np.array([model.lon[0] - model.dx / 2, model.lon[-1] + model.dx / 2], ">f4")
+    ylim = np.array([model.lat[0] - model.dy / 2, model.lat[-1] + model.dy / 2], ">f4")
+    names = np.array([c.ljust(4)[:4].encode() for c in model.constituents], "S4")
+    nc = len(model.constituents)
+    with (d / "DATA" / f"grid_{name}").open("wb") as fh:
+        _record(fh, np.array([nx, ny], ">i4"), ylim, xlim, np.array([12.0], ">f4"), np.array([0], ">i4"))
+        _record(fh, np.array([0], ">i4"))  # no open-boundary nodes: one dummy integer
+        _record(fh, np.where(model.depth > 0, model.depth, 0).astype(">f4"))
+        _record(fh, (model.depth > 0).astype(">i4"))
+    header = (np.array([nx, ny, nc], ">i4"), ylim, xlim, names)
+    with (d / "DATA" / f"h_{name}").open("wb") as fh:
+        _record(fh, *header)
+        for _ in model.constituents:
+            _record(fh, np.zeros((ny, nx, 2), ">f4"))
+    with (d / "DATA" / f"UV_{name}").open("wb") as fh:
+        _record(fh, *header)
+        for con in model.constituents:
+            U, V, *_ = model.faces(con)
+            _record(fh, np.stack([U.real, U.imag, V.real, V.imag], axis=-1).astype(">f4"))
+    control = d / "DATA" / f"Model_{name}"
+    control.write_text(f"DATA/h_{name}\nDATA/UV_{name}\nDATA/grid_{name}\n")
+    return control
+
+
+def _lon360(lon):
+    return np.asarray(lon, float) % 360.0
+
+
+def write_atlas(model: SyntheticModel, directory, version: str = "tpxo10") -> Path:
+    """A TPXO atlas folder (grid + one u file per constituent, 0–360° longitudes); returns it."""
+    import netCDF4
+
+    d = Path(directory)
+    d.mkdir(parents=True, exist_ok=True)
+    tag = {"tpxo9": ("grid_tpxo9_atlas_30_v5.nc", "tpxo9_atlas_30_v5"),
+           "tpxo10": ("grid_tpxo10atlas_v2.nc", "tpxo10_atlas_30_v2")}[version]
+    lon_z, lat_z = _lon360(model.lon), model.lat
+    coords = {"lon_z": lon_z, "lat_z": lat_z, "lon_u": _lon360(model.lon - model.dx / 2), "lat_u": lat_z,
+              "lon_v": lon_z, "lat_v": lat_z - model.dy / 2}
+
+    def axes(ds, names):
+        for n in names:
+            v = ds.createVariable(n, "f8", ("nx",) if n.startswith("lon") else ("ny",))
+            v.units = "degree_east" if n.startswith("lon") else "degree_north"
+            v[:] = coords[n]
+
+    _, _, hu, hv, _, _ = model.faces(model.constituents[0])
+    with netCDF4.Dataset(d / tag[0], "w") as ds:
+        ds.createDimension("nx", len(lon_z))
+        ds.createDimension("ny", len(lat_z))
+        axes(ds, coords)
+        for n, h in (("hz", np.where(model.depth > 0, model.depth, 0)), ("hu", hu), ("hv", hv)):
+            v = ds.createVariable(n, "f4", ("nx", "ny"))
+            v.units = "meter"
+            v[:] = h.T
+    for con in model.constituents:
+        U, V, *_ = model.faces(con)
+        with netCDF4.Dataset(d / f"u_{con}_{tag[1]}.nc", "w") as ds:
+            ds.createDimension("nx", len(lon_z))
+            ds.createDimension("ny", len(lat_z))
+            ds.createDimension("nct", 4)
+            c = ds.createVariable("con", "S1", ("nct",))
+            c[:] = np.array(list(con.ljust(4)), "S1")
+            axes(ds, ("lon_u", "lat_u", "lon_v", "lat_v"))
+            for n, q in (("uRe", U.real), ("uIm", U.imag), ("vRe", V.real), ("vIm", V.imag)):
+                v = ds.createVariable(n, "i4", ("nx", "ny"))
+                v.units = "centimeter^2/sec"
+                v[:] = np.round(q * 1e4).astype(np.int32).T
+    return d
+
+
+def write_fes(model: SyntheticModel, directory, version: str = "fes2014") -> Path:
+    """An FES folder with eastward_velocity/ and northward_velocity/ (0–360° longitudes)."""
+    import netCDF4
+
+    d = Path(directory)
+    fill = np.float32(1.8446744e19)
+    order = np.argsort(_lon360(model.lon))
+    for con in model.constituents:
+        u, v = model.centres(con)
+        wet = model.depth > 0
+        fname = f"{con}.nc" if version == "fes2014" else f"{con}_{version}.nc"
+        for sub, (a, g), q in (("eastward_velocity", ("Ua", "Ug"), u), ("northward_velocity", ("Va", "Vg"), v)):
+            (d / sub).mkdir(parents=True, exist_ok=True)
+            with netCDF4.Dataset(d / sub / fname, "w") as ds:
+                ds.createDimension("lat", len(model.lat))
+                ds.createDimension("lon", len(model.lon))
+                la = ds.createVariable("lat", "f8", ("lat",))
+                la.units, la.long_name = "degrees_north", "latitude"
+                la[:] = model.lat
+                lo = ds.createVariable("lon", "f8", ("lon",))
+                lo.units, lo.long_name = "degrees_east", "longitude"
+                lo[:] = _lon360(model.lon)[order]
+                amp = ds.createVariable(a, "f4", ("lat", "lon"), fill_value=fill)
+                amp.units, amp.long_name = "cm/s", f"Tide amplitude at {con} frequency"
+                pha = ds.createVariable(g, "f4", ("lat", "lon"), fill_value=fill)
+                pha.units, pha.long_name = "degrees", f"Tide phase at {con} frequency"
+                amp[:] = np.ma.masked_where(~wet, 100.0 * np.abs(q))[:, order]
+                pha[:] = np.ma.masked_where(~wet, np.degrees(-np.angle(q)))[:, order]
+    return d
+
+
+def write_ellipses(model: SyntheticModel, path, constituent: str = "m2") -> Path:
+    """A CF netCDF of ``constituent``'s ellipse parameters at the cell centres (NaN on land)."""
+    import netCDF4
+
+    u, v = model.centres(constituent)
+    e = ellipse(u, v)
+    wet = model.depth > 0
+    p = Path(path)
+    with netCDF4.Dataset(p, "w") as ds:
+        ds.constituent = constituent
+        ds.Conventions = "CF-1.8"
+        ds.createDimension("lat", len(model.lat))
+        ds.createDimension("lon", len(model.lon))
+        la = ds.createVariable("lat", "f8", ("lat",))
+        la.units, la.standard_name = "degrees_north", "latitude"
+        la[:] = model.lat
+        lo = ds.createVariable("lon", "f8", ("lon",))
+        lo.units, lo.standard_name = "degrees_east", "longitude"
+        lo[:] = model.lon
+        for name, vals, units in (("semi_major_axis", e.major, "m s-1"), ("semi_minor_axis", e.minor, "m s-1"),
+                                  ("inclination", e.inclination, "degree"), ("phase", e.phase, "degree")):
+            var = ds.createVariable(name, "f4", ("lat", "lon"), fill_value=np.float32(np.nan))
+            var.units = units
+            var[:] = np.where(wet, vals, np.nan)
+    return p

@@ -144,12 +144,81 @@ class MesherParams:
 
 
 @dataclass(frozen=True)
+class TideParams:
+    """Tidal-ellipse anisotropy on the shelf (section 5, Fig. 6); off while ``path`` is None.
+
+    On the shelf the privileged direction is the constituent's current-ellipse major axis, h_par
+    is eq. (6)'s and h_perp = h_par / r with r = clip(tidal_fraction · major/minor, 1,
+    max_anisotropy); this tidal metric is intersected with the bathymetric one (see
+    :mod:`meshviz.core.tides.metric`).
+
+    Attributes
+    ----------
+    path : str or None
+        Tidal file or model directory (TPXO OTIS or atlas netCDF, FES, CF ellipse file).
+    format : str or None
+        ``"tpxo"``, ``"fes"`` or ``"ellipse"``; None detects it from the files.
+    constituent : str
+        Constituent whose ellipses steer the metric (the paper: M2).
+    tidal_depth : float
+        The shelf: tides act where D < tidal_depth, metres (the paper's shelf break, 200 m).
+    blend_width : float
+        The tidal anisotropy fades out smoothly (smoothstep of log r) as D goes from
+        ``tidal_depth − blend_width`` to ``tidal_depth``, metres; 0 = a sharp cut.
+    tidal_fraction : float
+        The "adequate fraction" of section 5: r = tidal_fraction · major/minor, dimensionless,
+        > 0. The default 0.25 is calibrated on an Irish-Sea-shaped synthetic case so that the
+        North and St George's Channels get a median element anisotropy of 3 (README, "Tidal
+        anisotropy").
+    isotropy_threshold : float
+        Where r < isotropy_threshold the tide is taken as rotary and the metric stays
+        isotropic (as the bathymetry makes it), dimensionless, ≥ 1.
+    min_speed : float
+        **Safeguard**: where the semi-major axis is slower than this, m/s, the tide gives no
+        direction (a weak current's axis is noise, and it does not channel the flow).
+    """
+
+    path: str | None = None
+    format: str | None = None
+    constituent: str = "m2"
+    tidal_depth: float = 200.0
+    blend_width: float = 50.0
+    tidal_fraction: float = 0.25
+    isotropy_threshold: float = 1.1
+    min_speed: float = 0.01
+
+    def __post_init__(self) -> None:
+        if self.path is not None and not (isinstance(self.path, str) and self.path.strip()):
+            raise ParameterError(f"tides path must be a non-empty string or None, got {self.path!r}")
+        if self.format is not None and not (isinstance(self.format, str) and self.format.isidentifier()):
+            raise ParameterError(f"tide format must be a name such as 'tpxo', got {self.format!r}")
+        if not (isinstance(self.constituent, str) and self.constituent.strip().isalnum()):
+            raise ParameterError(f"constituent must be a name such as 'm2', got {self.constituent!r}")
+        _positive("tidal_depth", self.tidal_depth)
+        _positive("tidal_fraction", self.tidal_fraction)
+        for name in ("blend_width", "min_speed"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise ParameterError(f"{name} must be ≥ 0, got {v!r}")
+        if self.blend_width > self.tidal_depth:
+            raise ParameterError(f"blend_width ({self.blend_width:g} m) must not exceed "
+                                 f"tidal_depth ({self.tidal_depth:g} m)")
+        if not (isinstance(self.isotropy_threshold, (int, float)) and self.isotropy_threshold >= 1):
+            raise ParameterError(f"isotropy_threshold must be ≥ 1, got {self.isotropy_threshold!r}")
+
+    @property
+    def enabled(self) -> bool:
+        return self.path is not None
+
+
+@dataclass(frozen=True)
 class Params:
     """Everything one run needs besides the bathymetry."""
 
     metric: MetricParams = field(default_factory=MetricParams)
     domain: DomainParams = field(default_factory=DomainParams)
     mesher: MesherParams = field(default_factory=MesherParams)
+    tides: TideParams = field(default_factory=TideParams)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -158,7 +227,8 @@ class Params:
     def from_dict(cls, d: dict) -> "Params":
         """Build from a nested dict (TOML / JSON); unknown keys are errors, missing keep defaults."""
         parts = {}
-        for name, klass in (("metric", MetricParams), ("domain", DomainParams), ("mesher", MesherParams)):
+        for name, klass in (("metric", MetricParams), ("domain", DomainParams), ("mesher", MesherParams),
+                            ("tides", TideParams)):
             sub = dict(d.get(name, {}))
             known = {f.name for f in fields(klass)}
             unknown = set(sub) - known
@@ -168,7 +238,7 @@ class Params:
                 parts[name] = klass(**sub)
             except TypeError as exc:  # wrong type reaching a comparison
                 raise ParameterError(f"bad {name} parameters: {exc}") from None
-        unknown = set(d) - {"metric", "domain", "mesher", "preset"}
+        unknown = set(d) - {"metric", "domain", "mesher", "tides", "preset"}
         if unknown:
             raise ParameterError(f"unknown parameter section(s): {', '.join(sorted(unknown))}")
         return cls(**parts)

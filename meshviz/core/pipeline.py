@@ -21,8 +21,8 @@ from .domain import Domain, extract_domain
 from .errors import BudgetError
 from .grid import ProjectedGrid
 from .mesher import MeshResult, iter_mesh
-from .metric import MetricField
-from .params import MetricParams, Params
+from .metric import Metric, MetricField
+from .params import MetricParams, Params, TideParams
 from .progress import Progress, drain
 from .projection import Projector, resolve_crs
 from .quality import QualityReport, assess
@@ -49,6 +49,8 @@ class Prepared:
     island_area_factor: float = 1.0
     channel_factor: float = 0.0
     seconds: dict = field(default_factory=dict)
+    #: Tidal ellipses on ``grid`` (section 5), read by :func:`prepare` when the tides are on.
+    tides: object = None
     _metrics: OrderedDict = field(default_factory=OrderedDict, repr=False)
     # The GUI thread and the meshing worker both ask for metrics: guard the LRU cache.
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
@@ -57,14 +59,23 @@ class Prepared:
     def projector(self) -> Projector:
         return self.grid.projector
 
-    def metric(self, params: MetricParams) -> MetricField:
-        """The metric field for ``params`` (the last few are kept: their grids are costly)."""
+    def metric(self, params: MetricParams, tides: TideParams | None = None) -> Metric:
+        """The metric field for ``params`` (the last few are kept: their grids are costly),
+        intersected with the tidal metric when ``tides`` is enabled (section 5)."""
+        key = (params, tides if tides is not None and tides.enabled else None)
         with self._lock:
-            mf = self._metrics.pop(params, None) or MetricField(self.grid, params)
-            self._metrics[params] = mf
+            mf = self._metrics.pop(key, None) or self._build_metric(*key)
+            self._metrics[key] = mf
             while len(self._metrics) > 4:
                 self._metrics.popitem(last=False)
         return mf
+
+    def _build_metric(self, params: MetricParams, tides: TideParams | None) -> Metric:
+        if tides is None:
+            return MetricField(self.grid, params)
+        from .tides.prepare import tidal_metric
+
+        return tidal_metric(self, params, tides)
 
     def domain(self, params: MetricParams) -> Domain:
         """The sea with islands smaller than ``island_area_factor · h_min²`` dropped and
@@ -80,9 +91,9 @@ class Prepared:
         X, Y = np.meshgrid(g.x, g.y)
         return self.sea.contains(np.column_stack([X.ravel(), Y.ravel()])).reshape(g.shape)
 
-    def predicted_elements(self, params: MetricParams) -> int:
+    def predicted_elements(self, params: MetricParams, tides: TideParams | None = None) -> int:
         """Density integral (4/√3)∫dA/(h_par h_perp) over the sea: the ideal element count."""
-        return int(round(self.metric(params).density(self.sea_mask)))
+        return int(round(self.metric(params, tides).density(self.sea_mask)))
 
 
 def prepare(bathy: Bathymetry, params: Params) -> Prepared:
@@ -93,8 +104,13 @@ def prepare(bathy: Bathymetry, params: Params) -> Prepared:
     t1 = time.perf_counter()
     sea = extract_domain(bathy, projector, 0.0)
     t2 = time.perf_counter()
-    return Prepared(bathy, grid, sea, params.domain.island_area_factor,
-                    params.domain.channel_factor, {"grid": t1 - t0, "domain": t2 - t1})
+    prepared = Prepared(bathy, grid, sea, params.domain.island_area_factor,
+                        params.domain.channel_factor, {"grid": t1 - t0, "domain": t2 - t1})
+    if params.tides.enabled:
+        from .tides.prepare import with_tides
+
+        prepared = with_tides(prepared, params.tides)
+    return prepared
 
 
 @dataclass(frozen=True, eq=False)
@@ -104,7 +120,7 @@ class RunResult:
     prepared: Prepared
     params: Params
     domain: Domain
-    metric: MetricField
+    metric: Metric
     meshed: MeshResult
     quality: QualityReport
     quality_raw: QualityReport
@@ -125,8 +141,8 @@ def iter_run(
     ``params.mesher.max_elements`` elements.
     """
     t0 = time.perf_counter()
-    metric = prepared.metric(params.metric)
-    predicted = prepared.predicted_elements(params.metric)
+    metric = prepared.metric(params.metric, params.tides)
+    predicted = prepared.predicted_elements(params.metric, params.tides)
     if predicted > params.mesher.max_elements:
         raise BudgetError(
             f"these parameters predict about {predicted:,} elements, over the budget of "

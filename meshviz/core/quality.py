@@ -119,3 +119,23 @@ def assess(mesh: Mesh, metric: Metric, label: str = "") -> QualityReport:
     ee = element_edge_index(mesh, edges)
     beta = shape_gauge(lengths[ee])
     return QualityReport(beta, edge_gauge(lengths), lengths, edges, ee, label)
+
+
+def implied_metric(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """Each triangle's implied metric, (m, 3) [m11, m12, m22] (units 1 / (unit of points)²).
+
+    The unique symmetric tensor M in which the triangle's three edges e have unit length,
+    eᵀ M e = 1 (it is positive definite for any non-degenerate triangle); its long-axis
+    eigenvector is the element's long axis and √(λmax/λmin) its anisotropy. NaN rows for
+    degenerate triangles.
+    """
+    p = np.asarray(points, float)[np.asarray(triangles)]
+    e = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 1], p[:, 0] - p[:, 2]], axis=1)  # (m, 3, 2)
+    A = np.stack([e[..., 0] ** 2, 2.0 * e[..., 0] * e[..., 1], e[..., 1] ** 2], axis=-1)  # (m, 3, 3)
+    det = np.linalg.det(A)
+    scale = np.max(np.abs(A), axis=(1, 2)) ** 3
+    ok = np.abs(det) > 1e-12 * np.maximum(scale, 1e-300)
+    out = np.full((len(A), 3), np.nan)
+    if ok.any():
+        out[ok] = np.linalg.solve(A[ok], np.ones((int(ok.sum()), 3, 1)))[..., 0]
+    return out

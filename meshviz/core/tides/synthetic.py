@@ -214,3 +214,56 @@ def write_ellipses(model: SyntheticModel, path, constituent: str = "m2") -> Path
             var.units = units
             var[:] = np.where(wet, vals, np.nan)
     return p
+
+
+def smoothstep(t):
+    t = np.clip(t, 0.0, 1.0)
+    return t * t * (3.0 - 2.0 * t)
+
+
+#: The test case's regions (degrees): rectilinear south of CHANNEL_LAT, rotary north of
+#: ROTARY_LAT, the slope between SLOPE_LON[0] and [1] (deep west of it), the coast at COAST_LON.
+CHANNEL_LAT, ROTARY_LAT = 54.2, 54.8
+SLOPE_LON, COAST_LON = (-8.2, -7.6), -3.5
+
+
+def channel_inclination(lon):
+    """Major-axis inclination of the test case's rectilinear flow, degrees counter-clockwise
+    from east: 30° at the shelf edge turning to 70° at the coast."""
+    return 30.0 + 40.0 * np.clip((lon - SLOPE_LON[1]) / (COAST_LON - SLOPE_LON[1]), 0.0, 1.0)
+
+
+def channel_case_current(con, lon, lat):
+    """Complex (u, v), m/s: rectilinear (major 1, minor 0.05) along :func:`channel_inclination`
+    in the south and over the deep ocean, rotary (0.5, 0.48) in the north."""
+    from .ellipse import from_ellipse
+
+    s = smoothstep((lat - CHANNEL_LAT) / (ROTARY_LAT - CHANNEL_LAT))
+    s = np.where(lon < SLOPE_LON[1], 0.0, s)  # the deep ocean is rectilinear too (and ignored)
+    major = 1.0 - 0.5 * s
+    minor = 0.05 * (1 - s) + 0.48 * s
+    scale = 1.0 if con == "m2" else 0.3
+    return from_ellipse(scale * major, scale * minor, channel_inclination(lon), 0.0)
+
+
+def channel_case(step: float = 1 / 15):
+    """(Bathymetry, SyntheticModel): a 6° × 3° box at 53–56°N, ocean to the west, a 200 m
+    shelf break, a coast to the east; the tide of :func:`channel_case_current`."""
+    from ..bathymetry import Bathymetry
+
+    lon = np.linspace(-9.0, -3.0, 121)
+    lat = np.linspace(53.0, 56.0, 61)
+    LON, LAT = np.meshgrid(lon, lat)
+    depth = _case_depth(LON)
+    bathy = Bathymetry(lon=lon, lat=lat, elevation=np.where(depth > 0, -depth, 20.0),
+                       source="synthetic channel case", variable="elevation")
+    mlon = np.arange(-9.5 + step / 2, -2.5, step)
+    mlat = np.arange(52.5 + step / 2, 56.5, step)
+    model = SyntheticModel(mlon, mlat, _case_depth(np.meshgrid(mlon, mlat)[0]), channel_case_current)
+    return bathy, model
+
+
+def _case_depth(lon):
+    d = np.interp(lon, [-9.5, SLOPE_LON[0], SLOPE_LON[1], COAST_LON - 1.0, COAST_LON],
+                  [2500.0, 2500.0, 120.0, 80.0, 0.0])
+    return np.where(lon < COAST_LON, np.maximum(d, 1.0), -1.0)

@@ -1,0 +1,111 @@
+"""Tidal ellipses on the projected grid, their axes in the grid's x/y frame.
+
+The current's second-moment tensor (:func:`~meshviz.core.tides.ellipse.covariance`) is what is
+averaged and interpolated: it has no 180° wrap, and its eigen-decomposition gives the ellipse's
+semi-axes and major axis back. Where the model is finer than the projected grid, the tensor is
+first box-averaged over about one grid cell (so the grid does not alias the model); then it is
+sampled bilinearly at each grid node's lon/lat (only over the model's wet nodes, so the model's
+coastline, which differs from the bathymetry's, does not pull speeds to zero), and rotated into
+the grid's frame with the projection's Jacobian (:mod:`~meshviz.core.tides.frame`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from ..grid import ProjectedGrid
+from .currents import TidalCurrents
+from .ellipse import axes_from_covariance
+from .frame import jacobian_on_grid
+
+#: Metres per degree of latitude (for the model's spacing in metres; only sets a filter width).
+M_PER_DEG = 111_195.0
+
+
+def _box_average(cov: np.ndarray, valid: np.ndarray, size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """Average (ny, nx, 3) ``cov`` over ``size`` (rows, cols) boxes of valid nodes."""
+    if size == (1, 1):
+        return cov, valid
+    from scipy.ndimage import uniform_filter
+
+    w = valid.astype(float)
+    den = uniform_filter(w, size, mode="nearest")
+    out = np.stack([uniform_filter(cov[..., c] * w, size, mode="nearest") for c in range(3)], -1)
+    ok = den > 0
+    return np.where(ok[..., None], out / np.where(ok, den, 1.0)[..., None], 0.0), ok & valid
+
+
+@dataclass(frozen=True, eq=False)
+class TidalField:
+    """One constituent's ellipses at the nodes of a projected grid.
+
+    Attributes
+    ----------
+    cov : (ny, nx, 3) float64
+        Second-moment tensor [c11, c12, c22] of the current in the grid's x/y frame, m²/s²
+        (rotated by the area-normalised Jacobian, so a conformal map only rotates it).
+    valid : (ny, nx) bool
+        Nodes with model data near them.
+    currents : TidalCurrents
+        What was read (source, format, how velocities were obtained).
+    """
+
+    cov: np.ndarray
+    valid: np.ndarray
+    currents: TidalCurrents
+
+    @classmethod
+    def from_currents(cls, currents: TidalCurrents, grid: ProjectedGrid) -> "TidalField":
+        from scipy.interpolate import RegularGridInterpolator
+
+        X, Y = np.meshgrid(grid.x, grid.y)
+        lon, lat = grid.projector.inverse(X, Y)
+        lon0 = float(currents.lon[0])
+        lon_c = lon0 + (lon - lon0) % 360.0  # the currents' continuous longitude convention
+        dlon = float(np.median(np.diff(currents.lon))) if len(currents.lon) > 1 else 1.0
+        dlat = float(np.median(np.diff(currents.lat))) if len(currents.lat) > 1 else 1.0
+        mid = np.radians(float(np.mean(currents.lat)))
+        size = (max(1, int(round(grid.dy / (dlat * M_PER_DEG)))),
+                max(1, int(round(grid.dx / (dlon * M_PER_DEG * np.cos(mid))))))
+        cov, valid = _box_average(currents.covariance(), currents.valid, size)
+        pts = np.stack([lat.ravel(), lon_c.ravel()], -1)
+        axes = (currents.lat, currents.lon)
+        w = valid.astype(float)
+        num = RegularGridInterpolator(axes, cov * w[..., None], bounds_error=False, fill_value=0.0)(pts)
+        den = RegularGridInterpolator(axes, w, bounds_error=False, fill_value=0.0)(pts)
+        ok = den > 1e-9
+        c = np.where(ok[:, None], num / np.where(ok, den, 1.0)[:, None], 0.0).reshape(grid.shape + (3,))
+        J = jacobian_on_grid(grid.crs, lon, lat)
+        J = J / np.sqrt(np.abs(np.linalg.det(J)))[..., None, None]
+        C = np.stack([np.stack([c[..., 0], c[..., 1]], -1), np.stack([c[..., 1], c[..., 2]], -1)], -2)
+        R = J @ C @ np.swapaxes(J, -1, -2)
+        cov_xy = np.stack([R[..., 0, 0], 0.5 * (R[..., 0, 1] + R[..., 1, 0]), R[..., 1, 1]], -1)
+        return cls(np.ascontiguousarray(cov_xy), ok.reshape(grid.shape), currents)
+
+    @cached_property
+    def _axes(self):
+        return axes_from_covariance(self.cov)
+
+    @property
+    def major(self) -> np.ndarray:
+        """(ny, nx) semi-major axis, m/s (0 where invalid)."""
+        return np.where(self.valid, self._axes[0], 0.0)
+
+    @property
+    def minor(self) -> np.ndarray:
+        """(ny, nx) |semi-minor axis|, m/s."""
+        return np.where(self.valid, self._axes[1], 0.0)
+
+    @property
+    def direction(self) -> np.ndarray:
+        """(ny, nx, 2) unit major axis in the grid's x/y frame."""
+        return self._axes[2]
+
+    @property
+    def ratio(self) -> np.ndarray:
+        """(ny, nx) major / |minor| (inf for a rectilinear current, 1 where invalid)."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(self.valid & (self.major > 0), self.major / self.minor, 1.0)

@@ -16,6 +16,7 @@ from meshviz.core.errors import WriteError, one_line
 from meshviz.core.params import PRESETS
 from .common import ProgressLine, hgrad_type, positive_int, preset_default
 from .params import resolve_params
+from .tides import add_arguments as add_tide_arguments
 from .summary import print_summary
 
 #: Output file names inside ``--out``.
@@ -94,6 +95,7 @@ def add_parser(sub) -> None:
                    default=None,
                    help=f"element budget; a larger predicted mesh is refused before meshing "
                         f"(default: {preset_default(lambda p: p.mesher.max_elements, lambda v: f'{v:,}')})")
+    add_tide_arguments(m)
     m.add_argument("--params", metavar="FILE.toml", default=None,
                    help="TOML file with [metric] [domain] [mesher] tables in metres (the layout "
                         "of report.json's 'parameters'); overrides the preset, overridden by flags")

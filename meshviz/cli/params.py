@@ -8,6 +8,8 @@ import math
 from meshviz.core.errors import ParameterError
 from meshviz.core.paramfile import merged_dict, params_from_dict, read_toml
 
+from .tides import apply as apply_tide_flags
+
 #: flag dest -> (section, key, factor to metres, shown name, unit); values must be > 0.
 POSITIVE_FLAGS = {
     "D_star": ("metric", "D_star", 1.0, "--D-star", "m"),
@@ -58,4 +60,5 @@ def resolve_params(args: argparse.Namespace):
         merged["mesher"][dest] = v
     if getattr(args, "crs", None):
         merged["domain"]["crs"] = args.crs
+    apply_tide_flags(args, merged)
     return preset, params_from_dict(merged, where)

@@ -232,5 +232,7 @@ def build_report(
         "passes": list(result.meshed.passes),
         "timings": {**result.seconds, **(dict(seconds) if seconds else {})},
         "files": {} if paths is None else {k: str(v) for k, v in paths.items()},
+        # section 5: what the tidal file gave (None without --tides)
+        "tides": result.metric.summary(prepared.sea_mask) if hasattr(result.metric, "tides") else None,
     }
     return plain(report)

@@ -1,0 +1,63 @@
+"""``meshviz mesh --tides``: the flags reach the metric and report.json; bad input is one line."""
+
+from __future__ import annotations
+
+import json
+
+import netCDF4
+import pytest
+
+from meshviz.cli import main
+from meshviz.core.tides import synthetic as syn
+
+SMALL = ["--h-min", "4", "--h-star", "4", "--h-max", "20", "--quiet"]
+
+
+@pytest.fixture(scope="module")
+def case(tmp_path_factory):
+    d = tmp_path_factory.mktemp("cli_tides")
+    bathy, model = syn.channel_case()
+    with netCDF4.Dataset(d / "bathy.nc", "w") as ds:
+        ds.createDimension("lat", len(bathy.lat))
+        ds.createDimension("lon", len(bathy.lon))
+        for name, vals, units in (("lat", bathy.lat, "degrees_north"), ("lon", bathy.lon, "degrees_east")):
+            v = ds.createVariable(name, "f8", (name,))
+            v.units = units
+            v[:] = vals
+        z = ds.createVariable("elevation", "f4", ("lat", "lon"))
+        z.units = "m"
+        z[:] = bathy.elevation
+    syn.write_atlas(model, d / "tpxo")
+    return d
+
+
+def test_mesh_with_tides_reports_them(case, capsys):
+    out = case / "out"
+    argv = ["mesh", "--bathymetry", str(case / "bathy.nc"), "--tides", str(case / "tpxo"),
+            "--tide-format", "tpxo", "--tidal-fraction", "0.5", *SMALL, "--out", str(out)]
+    assert main(argv) == 0
+    r = json.loads((out / "report.json").read_text())
+    assert r["parameters"]["tides"]["tidal_fraction"] == 0.5
+    assert r["tides"]["format"] == "tpxo-atlas"
+    assert "transport" in r["tides"]["read_as"]
+    assert r["tides"]["anisotropy_max"] == pytest.approx(10.0, rel=0.01)  # 0.5 · 20, the cap
+    plain = case / "plain"
+    assert main(["mesh", "--bathymetry", str(case / "bathy.nc"), *SMALL, "--out", str(plain)]) == 0
+    assert json.loads((plain / "report.json").read_text())["tides"] is None
+    assert r["counts"]["elements"] > 1.5 * json.loads((plain / "report.json").read_text())["counts"]["elements"]
+
+
+@pytest.mark.parametrize("extra, message", [
+    (["--tides", "no/such/dir"], "not found"),
+    (["--tides", "{tpxo}", "--tide-format", "fes"], "not a recognised tidal file"),
+    (["--tides", "{tpxo}", "--constituent", "k1"], "k1"),
+    (["--tides", "{tpxo}", "--tidal-fraction", "0"], "--tidal-fraction"),
+    (["--tides", "{tpxo}", "--tidal-blend", "500"], "blend_width"),
+])
+def test_bad_tide_input_is_one_line_and_writes_nothing(case, capsys, extra, message):
+    out = case / "bad"
+    extra = [a.replace("{tpxo}", str(case / "tpxo")) for a in extra]
+    assert main(["mesh", "--bathymetry", str(case / "bathy.nc"), *extra, *SMALL, "--out", str(out)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("meshviz: error:") and message in err[0]
+    assert not out.exists()

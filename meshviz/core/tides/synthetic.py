@@ -267,3 +267,68 @@ def _case_depth(lon):
     d = np.interp(lon, [-9.5, SLOPE_LON[0], SLOPE_LON[1], COAST_LON - 1.0, COAST_LON],
                   [2500.0, 2500.0, 120.0, 80.0, 0.0])
     return np.where(lon < COAST_LON, np.maximum(d, 1.0), -1.0)
+
+
+#: The Irish-Sea-shaped case: the channels' boxes (W, E, S, N degrees), where the default
+#: tidal_fraction is calibrated (README, "Tidal anisotropy").
+NORTH_CHANNEL = (-6.15, -5.55, 54.95, 55.35)
+ST_GEORGES_CHANNEL = (-6.3, -5.3, 51.85, 52.25)
+_IRL = ([52.1, 52.2, 53.0, 54.0, 54.55, 54.9, 55.25], [-7.6, -6.4, -6.05, -6.1, -5.45, -5.75, -6.05])
+_GB = ([51.2, 51.65, 51.9, 52.5, 53.2, 53.4, 54.0, 54.6, 54.7, 55.0, 55.3, 55.5, 56.0],
+       [-3.0, -4.9, -5.3, -4.3, -4.65, -3.1, -3.3, -4.85, -5.0, -5.1, -5.75, -5.7, -5.9])
+_AXIS = ([51.2, 52.0, 53.0, 54.0, 54.7, 55.25, 56.0], [-5.9, -5.8, -5.45, -5.25, -5.5, -5.9, -6.4])
+
+
+def _irish_land(lon, lat):
+    ireland = (lat >= _IRL[0][0]) & (lat <= _IRL[0][-1]) & (lon < np.interp(lat, *_IRL))
+    britain = lon > np.interp(lat, *_GB)
+    man = np.hypot((lon + 4.55) / 0.2, (lat - 54.22) / 0.14) < 1.0
+    return ireland | britain | man
+
+
+def _irish_depth(lon, lat, step):
+    from scipy.ndimage import distance_transform_edt
+
+    land = _irish_land(lon, lat)
+    km = step * 111.2 * np.array([1.0, np.cos(np.radians(54.0))])
+    dist = distance_transform_edt(~land, sampling=km)  # km to the nearest land
+    base = np.interp(lat, [51.2, 52.0, 53.0, 54.0, 55.2, 56.0], [110, 115, 90, 70, 150, 120])
+    base = np.where(lon > -4.9, base * 0.5, base)  # the shallow eastern Irish Sea
+    return np.where(land, -10.0, np.maximum(base * np.minimum(1.0, dist / 15.0), 2.0))
+
+
+def irish_sea_current(con, lon, lat):
+    """An M2-like current shaped like the Irish Sea's: rectilinear along the channels (ratio
+    ≈ 16, up to 1.6 m/s in the North Channel), weaker and rounder in the basin, near-rotary
+    around an amphidrome-like spot west of the Isle of Man."""
+    from .ellipse import from_ellipse
+
+    axis_lon = np.interp(lat, *_AXIS)
+    dlon = np.gradient(np.array(_AXIS[1])) / np.gradient(np.array(_AXIS[0]))
+    slope = np.interp(lat, _AXIS[0], dlon)  # d(lon)/d(lat) of the channel axis
+    incl = np.degrees(np.arctan2(1.0, slope * np.cos(np.radians(lat))))
+    incl = incl + 25.0 * np.tanh((lon - axis_lon) / 0.8) * np.exp(-((lat - 53.5) / 0.7) ** 2)
+    major = np.interp(lat, [51.2, 52.0, 52.6, 53.5, 54.0, 54.6, 55.2, 56.0], [0.6, 1.2, 0.8, 0.4, 0.5, 1.0, 1.6, 0.6])
+    ell = np.interp(lat, [51.2, 51.8, 52.4, 53.0, 54.2, 54.8, 56.0], [0.15, 0.06, 0.06, 0.25, 0.25, 0.06, 0.1])
+    rot = np.exp(-(np.hypot((lon + 5.9) * 0.6, lat - 53.6) / 0.5) ** 2)
+    minor = major * (ell + (0.85 - ell) * rot)
+    scale = 1.0 if con == "m2" else 0.33
+    return from_ellipse(scale * major, scale * minor, incl, 0.0)
+
+
+def irish_sea_case(step: float = 1 / 30):
+    """(Bathymetry, SyntheticModel) shaped like the Irish Sea, 7.5–2.5°W, 51.2–56°N, at
+    ``step`` degrees: Ireland, Britain and the Isle of Man as land, a North Channel ≈ 20 km and a
+    St George's Channel ≈ 75 km wide, 70–150 m deep, shoaling over 15 km at the coasts."""
+    from ..bathymetry import Bathymetry
+
+    lon = np.arange(-7.5, -2.5 + step / 2, step)
+    lat = np.arange(51.2, 56.0 + step / 2, step)
+    LON, LAT = np.meshgrid(lon, lat)
+    depth = _irish_depth(LON, LAT, step)
+    bathy = Bathymetry(lon=lon, lat=lat, elevation=np.where(depth > 0, -depth, 20.0),
+                       source="synthetic Irish Sea", variable="elevation")
+    mlon, mlat = lon[:-1] + step / 2, lat[:-1] + step / 2
+    M, L = np.meshgrid(mlon, mlat)
+    model = SyntheticModel(mlon, mlat, _irish_depth(M, L, step), irish_sea_current)
+    return bathy, model

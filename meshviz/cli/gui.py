@@ -13,6 +13,8 @@ from meshviz.core.errors import MeshvizError, one_line
 from meshviz.core.params import PRESETS
 
 from .common import err, list_type, scale_type
+from .tides import add_arguments as add_tide_arguments
+from .tides import tide_params
 
 
 def add_parser(sub) -> None:
@@ -35,6 +37,7 @@ def add_parser(sub) -> None:
                    help="render, save a screenshot to PNG and quit")
     u.add_argument("--scale", type=scale_type, metavar="N", default=1,
                    help="screenshot scale factor (default: 1)")
+    add_tide_arguments(u)
     u.set_defaults(handler=cmd_gui)
 
 
@@ -65,6 +68,6 @@ def cmd_gui(args: argparse.Namespace, argv: Sequence[str]) -> int:
     return int(launch(
         preset=args.preset, bathymetry=args.bathymetry, bbox=args.bbox, params_file=args.params,
         layers=args.layers, camera=args.camera, screenshot=args.screenshot, scale=args.scale,
-        crs=args.crs,
+        crs=args.crs, tides=tide_params(args) if args.tides else None,
     ) or 0)
 

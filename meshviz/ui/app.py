@@ -22,6 +22,7 @@ from .layers import GRID_LAYERS, LAYER_NAMES, MESH_LAYERS, Scene, create_layers
 from .panels import InfoPanel, LayerPanel, ParameterPanel
 from .paramsio import load_params, save_params
 from .picking import TriangleLocator, element_info, format_info
+from .tides_layer import TidesController
 from .worker import MeshRunner
 
 DEFAULT_LAYERS = ("bathymetry", "mesh", "boundary")
@@ -126,6 +127,7 @@ class MainWindow(QtWidgets.QMainWindow):
             dock.setWidget(w)
             self.addDockWidget(area, dock)
             self.docks[title] = dock
+        self.tides = TidesController(self)  # section 5: tidal_fraction, open a tidal file
 
     def _build_status(self):
         sb = self.statusBar()
@@ -144,6 +146,7 @@ class MainWindow(QtWidgets.QMainWindow):
         mb = self.menuBar()
         fm = mb.addMenu("&File")
         for text, slot in (("Open bathymetry…", self._ask_open_bathymetry),
+                           ("Open tidal file…", self.tides.ask_open),
                            ("Load parameters…", self._ask_load_params),
                            ("Save parameters…", self._ask_save_params),
                            ("Export mesh…", self._ask_export_mesh),
@@ -204,8 +207,8 @@ class MainWindow(QtWidgets.QMainWindow):
         self.hist_panel.beta.clear()
         self.hist_panel.gamma.clear()
         self.bathymetry_path = str(path)
-        self.metric_field = prepared.metric(self.params.metric)
-        self._update_layers(GRID_LAYERS + ("ellipses", "boundary"))
+        self.metric_field = prepared.metric(self.params.metric, self.params.tides)
+        self._update_layers(GRID_LAYERS + ("ellipses", "boundary", "tides"))
         self.set_camera("full", render=False)
         self.plotter.render()
         self.status(f"{Path(path).name}: grid {prepared.grid.shape[1]}×{prepared.grid.shape[0]}, "
@@ -249,7 +252,7 @@ class MainWindow(QtWidgets.QMainWindow):
         """Apply new metric parameters: metric layers now (GUI thread), the mesh debounced."""
         t0 = time.perf_counter()
         self.params = replace(self.params, metric=mp)
-        self.metric_field = self.prepared.metric(mp)
+        self.metric_field = self.prepared.metric(mp, self.params.tides)
         names = GRID_LAYERS + (("ellipses",) if self.result is None else ())
         self._update_layers(names)
         self.plotter.render()
@@ -571,7 +574,7 @@ def _application() -> QtWidgets.QApplication:
 
 
 def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=None,
-           camera=None, screenshot=None, scale=1, crs=None) -> int:
+           camera=None, screenshot=None, scale=1, crs=None, tides=None) -> int:
     """Open the meshviz window, or render one screenshot of the map view and return.
 
     Parameters
@@ -596,6 +599,8 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
         Screenshot magnification (1, 2, 4).
     crs : str, optional
         Target CRS (overrides the parameters').
+    tides : TideParams, optional
+        Tidal file and parameters (section 5; overrides the parameters').
 
     Returns
     -------
@@ -610,6 +615,8 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
     if preset is not None and preset not in PRESETS:
         raise ParameterError(f"unknown preset {preset!r} (known: {', '.join(PRESETS)})")
     params = load_params(params_file, preset) if params_file else PRESETS[preset or "coarse"]
+    if tides is not None:
+        params = replace(params, tides=tides)
     if crs:
         params = replace(params, domain=replace(params.domain, crs=crs))
     shown = parse_layers(layers)

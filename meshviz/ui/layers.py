@@ -19,11 +19,12 @@ from vtkmodules.vtkRenderingAnnotation import vtkScalarBarActor
 from vtkmodules.vtkRenderingCore import vtkImageActor
 
 from . import KM
+from . import tides_layer as _tides
 from .colormaps import resolve
 from .ellipses import N_POINTS, ellipse_outlines, overlapping_vertices, select
 
 LAYER_NAMES = ("bathymetry", "lengthscale", "hpar", "hperp", "anisotropy", "ellipses", "mesh",
-               "beta", "gamma", "boundary")
+               "beta", "gamma", "boundary", "tides")
 GRID_LAYERS = ("bathymetry", "lengthscale", "hpar", "hperp", "anisotropy")
 MESH_LAYERS = ("mesh", "beta", "gamma", "ellipses")
 
@@ -547,9 +548,17 @@ class EllipsesLayer(Layer):
         return None if self.poly is None else np.asarray(self.poly.points)
 
 
+class TidesLayer(_tides.TidesLayer, Layer):
+    """The M2 current ellipses (section 5), see :mod:`meshviz.ui.tides_layer`."""
+
+    def __init__(self, plotter):
+        Layer.__init__(self, plotter)
+        self.poly = None
+
+
 LAYER_CLASSES = {c.name: c for c in (BathymetryLayer, LengthscaleLayer, HparLayer, HperpLayer,
                                      AnisotropyLayer, EllipsesLayer, MeshLayer, BetaLayer,
-                                     GammaLayer, BoundaryLayer)}
+                                     GammaLayer, BoundaryLayer, TidesLayer)}
 assert tuple(LAYER_CLASSES) == LAYER_NAMES
 
 

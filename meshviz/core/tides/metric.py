@@ -139,6 +139,16 @@ class TidalMetric:
         return replace(b, h_par=h_long / k, h_perp=h_short / k, direction=direction, tensor=t)
 
     @cached_property
+    def on_grid(self) -> MetricSample:
+        """The combined metric at every node of ``grid``, arrays of shape (ny, nx[, c])."""
+        g = self.grid
+        X, Y = np.meshgrid(g.x, g.y)
+        s = self.at(np.column_stack([X.ravel(), Y.ravel()]))
+        shape = g.shape
+        return MetricSample(*(np.asarray(getattr(s, f)).reshape(shape + np.asarray(getattr(s, f)).shape[1:])
+                              for f in ("depth", "lengthscale", "h_par", "h_perp", "direction", "tensor")))
+
+    @cached_property
     def _density(self) -> np.ndarray:
         g = self.grid
         X, Y = np.meshgrid(g.x, g.y)

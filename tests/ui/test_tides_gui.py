@@ -1,0 +1,78 @@
+"""The tides layer, the tide panel and opening a tidal file, in a real window under Xvfb."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from meshviz.core.params import COARSE
+from meshviz.core.tides import synthetic as syn
+
+pytestmark = pytest.mark.gui
+
+
+@pytest.fixture
+def window(qtbot, tmp_path):
+    import netCDF4
+
+    from meshviz.ui.app import MainWindow
+
+    bathy, model = syn.channel_case()
+    path = tmp_path / "bathy.nc"
+    with netCDF4.Dataset(path, "w") as ds:
+        ds.createDimension("lat", len(bathy.lat))
+        ds.createDimension("lon", len(bathy.lon))
+        for name, vals, units in (("lat", bathy.lat, "degrees_north"), ("lon", bathy.lon, "degrees_east")):
+            v = ds.createVariable(name, "f8", (name,))
+            v.units = units
+            v[:] = vals
+        z = ds.createVariable("elevation", "f4", ("lat", "lon"))
+        z.units = "m"
+        z[:] = bathy.elevation
+    params = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=4000.0, h_star=4000.0, h_max=20000.0))
+    w = MainWindow(params, bathymetry=path, layers="bathymetry,tides,ellipses", auto_mesh=False,
+                   interactive_errors=False)
+    qtbot.addWidget(w)
+    w.show()
+    syn.write_fes(model, tmp_path / "fes")
+    return w, tmp_path / "fes"
+
+
+def test_open_tidal_file_shows_ellipses_and_slider_changes_the_metric(window, qtbot):
+    w, fes = window
+    assert w.layers["tides"].scalars() is None  # no tides yet
+    before = w.metric_field.density(w.prepared.sea_mask)
+    assert w.tides.open(fes)
+    speeds = w.layers["tides"].scalars()
+    assert speeds is not None and speeds.max() == pytest.approx(1.0, abs=0.02)  # m/s, coloured
+    assert type(w.metric_field).__name__ == "TidalMetric"
+    mid = w.metric_field.density(w.prepared.sea_mask)
+    assert mid > 1.5 * before  # r = 5 on the southern shelf
+    w.tides.panel.spin.setValue(0.5)  # through the spin box, as a user would
+    assert w.params.tides.tidal_fraction == pytest.approx(0.5)
+    assert w.tides.panel.slider.value() == w.tides.panel._to_slider(0.5)
+    assert w.metric_field.density(w.prepared.sea_mask) > 1.3 * mid
+    img = w.map_image()
+    assert img.std() > 5  # something is drawn
+
+
+def test_a_bad_tidal_file_is_reported_and_nothing_changes(window, tmp_path):
+    w, _ = window
+    bad = tmp_path / "bad.nc"
+    bad.write_text("not netcdf")
+    before = w.metric_field
+    assert not w.tides.open(bad)
+    assert w.errors and "bad.nc" in w.errors[-1]
+    assert w.metric_field is before
+
+
+def test_mesh_with_tides_in_the_worker(window, qtbot):
+    w, fes = window
+    assert w.tides.open(fes)
+    with qtbot.waitSignal(w.mesh_shown, timeout=120_000) as blocker:
+        w.start_mesh()
+    r = blocker.args[0]
+    assert type(r.metric).__name__ == "TidalMetric"
+    assert np.isfinite(w.layers["ellipses"].scalars()).all()

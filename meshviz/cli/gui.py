@@ -65,9 +65,10 @@ def cmd_gui(args: argparse.Namespace, argv: Sequence[str]) -> int:
     except ImportError as exc:
         err(f"the GUI is not installed ({one_line(exc)}); install it with: pip install 'meshviz[gui]'")
         return 1
+    extra = {"tides": tide_params(args)} if args.tides else {}
     return int(launch(
         preset=args.preset, bathymetry=args.bathymetry, bbox=args.bbox, params_file=args.params,
         layers=args.layers, camera=args.camera, screenshot=args.screenshot, scale=args.scale,
-        crs=args.crs, tides=tide_params(args) if args.tides else None,
+        crs=args.crs, **extra,
     ) or 0)
 

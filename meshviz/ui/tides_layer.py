@@ -56,7 +56,7 @@ class TidesLayer:
         poly = pv.PolyData(pts, lines=np.column_stack([np.full(k, N_POINTS + 1), conn, conn[:, :1]]).ravel())
         poly.cell_data["speed"] = major
         self.poly = poly
-        self.bar_title = "M2 semi-major axis (m/s)"
+        self.bar_title = "M2 major (m/s)"
         actor = self.plotter.add_mesh(poly, scalars="speed", cmap=self.cmap, clim=(0.0, float(major.max())),
                                       line_width=2.0, name=self.name, lighting=False, reset_camera=False,
                                       render=False, show_scalar_bar=True,

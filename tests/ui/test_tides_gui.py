@@ -56,6 +56,13 @@ def test_open_tidal_file_shows_ellipses_and_slider_changes_the_metric(window, qt
     assert w.metric_field.density(w.prepared.sea_mask) > 1.3 * mid
     img = w.map_image()
     assert img.std() > 5  # something is drawn
+    layer = w.layers["tides"]
+    w.set_layer_opacity("tides", 0.5)
+    assert all(abs(a.GetProperty().GetOpacity() - 0.5) < 1e-9 for a in layer.actors)
+    w.set_layer_cmap("tides", "viridis")
+    assert layer.cmap == "viridis"
+    w.set_layer_visible("tides", False)
+    assert not any(a.GetVisibility() for a in layer.actors)
 
 
 def test_a_bad_tidal_file_is_reported_and_nothing_changes(window, tmp_path):

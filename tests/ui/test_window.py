@@ -216,6 +216,8 @@ def test_camera_bookmarks(win):
 
 def test_layers_toggle_opacity_cmap(win):
     for name in LAYER_NAMES:
+        if name == "tides":
+            continue  # drawn only once a tidal file is open: tests/ui/test_tides_gui.py
         win.set_layer_visible(name, True)
         layer = win.layers[name]
         assert layer.actors and all(a.GetVisibility() for a in layer.actors), name

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 
-import netCDF4
 import pytest
 
 from meshviz.cli import main
@@ -17,16 +16,7 @@ SMALL = ["--h-min", "4", "--h-star", "4", "--h-max", "20", "--quiet"]
 def case(tmp_path_factory):
     d = tmp_path_factory.mktemp("cli_tides")
     bathy, model = syn.channel_case()
-    with netCDF4.Dataset(d / "bathy.nc", "w") as ds:
-        ds.createDimension("lat", len(bathy.lat))
-        ds.createDimension("lon", len(bathy.lon))
-        for name, vals, units in (("lat", bathy.lat, "degrees_north"), ("lon", bathy.lon, "degrees_east")):
-            v = ds.createVariable(name, "f8", (name,))
-            v.units = units
-            v[:] = vals
-        z = ds.createVariable("elevation", "f4", ("lat", "lon"))
-        z.units = "m"
-        z[:] = bathy.elevation
+    syn.write_bathymetry(bathy, d / "bathy.nc")
     syn.write_atlas(model, d / "tpxo")
     return d
 

@@ -15,22 +15,11 @@ pytestmark = pytest.mark.gui
 
 @pytest.fixture
 def window(qtbot, tmp_path):
-    import netCDF4
-
     from meshviz.ui.app import MainWindow
 
     bathy, model = syn.channel_case()
     path = tmp_path / "bathy.nc"
-    with netCDF4.Dataset(path, "w") as ds:
-        ds.createDimension("lat", len(bathy.lat))
-        ds.createDimension("lon", len(bathy.lon))
-        for name, vals, units in (("lat", bathy.lat, "degrees_north"), ("lon", bathy.lon, "degrees_east")):
-            v = ds.createVariable(name, "f8", (name,))
-            v.units = units
-            v[:] = vals
-        z = ds.createVariable("elevation", "f4", ("lat", "lon"))
-        z.units = "m"
-        z[:] = bathy.elevation
+    syn.write_bathymetry(bathy, path)
     params = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=4000.0, h_star=4000.0, h_max=20000.0))
     w = MainWindow(params, bathymetry=path, layers="bathymetry,tides,ellipses", auto_mesh=False,
                    interactive_errors=False)

@@ -332,3 +332,21 @@ def irish_sea_case(step: float = 1 / 30):
     M, L = np.meshgrid(mlon, mlat)
     model = SyntheticModel(mlon, mlat, _irish_depth(M, L, step), irish_sea_current)
     return bathy, model
+
+
+def write_bathymetry(bathy, path) -> Path:
+    """A CF netCDF elevation grid (lat, lon, elevation in m, positive up) of ``bathy``."""
+    import netCDF4
+
+    p = Path(path)
+    with netCDF4.Dataset(p, "w") as ds:
+        ds.createDimension("lat", len(bathy.lat))
+        ds.createDimension("lon", len(bathy.lon))
+        for name, vals, units in (("lat", bathy.lat, "degrees_north"), ("lon", bathy.lon, "degrees_east")):
+            v = ds.createVariable(name, "f8", (name,))
+            v.units = units
+            v[:] = vals
+        z = ds.createVariable("elevation", "f4", ("lat", "lon"))
+        z.units = "m"
+        z[:] = bathy.elevation
+    return p

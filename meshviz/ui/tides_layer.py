@@ -42,14 +42,12 @@ class TidesLayer:
         jj, ii = jj[keep], ii[keep]
         if not len(jj):
             return
-        major, minor = field.major[jj, ii], field.minor[jj, ii]
-        d = field.direction[jj, ii]
+        major = field.major[jj, ii]
         scale = 0.5 * step * g.dx / max(float(np.percentile(major, 98)), 1e-9)  # m per (m/s)
-        th = np.linspace(0.0, 2.0 * np.pi, N_POINTS, endpoint=False)
-        a = (major * scale)[:, None] * np.cos(th)[None]
-        b = (minor * scale)[:, None] * np.sin(th)[None]
-        x = g.x[ii][:, None] + a * d[:, 0:1] - b * d[:, 1:2]
-        y = g.y[jj][:, None] + a * d[:, 1:2] + b * d[:, 0:1]
+        # true east/north ellipses carried into the projection by the grid's Jacobian
+        off = field.outlines(g.jac, jj, ii, scale, N_POINTS)
+        x = g.x[ii][:, None] + off[..., 0]
+        y = g.y[jj][:, None] + off[..., 1]
         k = len(jj)
         pts = np.column_stack([x.ravel() * KM, y.ravel() * KM, np.full(k * N_POINTS, Z_TIDES)])
         conn = np.arange(k * N_POINTS).reshape(k, N_POINTS)

@@ -26,13 +26,20 @@ def test_mesh_with_tides_reports_them(case, capsys):
     argv = ["mesh", "--bathymetry", str(case / "bathy.nc"), "--tides", str(case / "tpxo"),
             "--tide-format", "tpxo", "--tidal-fraction", "0.5", *SMALL, "--out", str(out)]
     assert main(argv) == 0
+    printed = capsys.readouterr().out
+    # with tides the gauges' reference is the intersection, and the summary says so
+    assert "against the paper's metric ∩ the tidal metric" in printed
+    assert "tides      m2 from tpxo-atlas" in printed
     r = json.loads((out / "report.json").read_text())
+    assert r["gauges"]["mesher"] is None  # MMG2D got the reference itself
+    assert r["tides"]["reference_metric"].startswith("paper ∩ tidal")
     assert r["parameters"]["tides"]["tidal_fraction"] == 0.5
     assert r["tides"]["format"] == "tpxo-atlas"
     assert "transport" in r["tides"]["read_as"]
     assert r["tides"]["anisotropy_max"] == pytest.approx(10.0, rel=0.01)  # 0.5 · 20, the cap
     plain = case / "plain"
     assert main(["mesh", "--bathymetry", str(case / "bathy.nc"), *SMALL, "--out", str(plain)]) == 0
+    assert "against the paper's metric:" in capsys.readouterr().out
     assert json.loads((plain / "report.json").read_text())["tides"] is None
     assert r["counts"]["elements"] > 1.5 * json.loads((plain / "report.json").read_text())["counts"]["elements"]
 

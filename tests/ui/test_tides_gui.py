@@ -20,7 +20,7 @@ def window(qtbot, tmp_path):
     bathy, model = syn.channel_case()
     path = tmp_path / "bathy.nc"
     syn.write_bathymetry(bathy, path)
-    params = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=4000.0, h_star=4000.0, h_max=20000.0))
+    params = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, **syn.CHANNEL_CASE_SIZES))
     w = MainWindow(params, bathymetry=path, layers="bathymetry,tides,ellipses", auto_mesh=False,
                    interactive_errors=False)
     qtbot.addWidget(w)

@@ -1,12 +1,17 @@
-"""Tidal ellipses on the projected grid, their axes in the grid's x/y frame.
+"""Tidal ellipses at the projected grid's nodes, their axes in true east/north.
 
 The current's second-moment tensor (:func:`~meshviz.core.tides.ellipse.covariance`) is what is
 averaged and interpolated: it has no 180° wrap, and its eigen-decomposition gives the ellipse's
 semi-axes and major axis back. Where the model is finer than the projected grid, the tensor is
 first box-averaged over about one grid cell (so the grid does not alias the model); then it is
 sampled bilinearly at each grid node's lon/lat (only over the model's wet nodes, so the model's
-coastline, which differs from the bathymetry's, does not pull speeds to zero), and rotated into
-the grid's frame with the projection's Jacobian (:mod:`~meshviz.core.tides.frame`).
+coastline, which differs from the bathymetry's, does not pull speeds to zero).
+
+The tensor stays in true east/north components, the frame of the models' u/v and of the
+bathymetric metric (:mod:`meshviz.core.metric`): the tidal metric is built there and carried into
+the projection by the grid's Jacobian, with the paper's metric (M_proj = J⁻ᵀ M J⁻¹). That one
+step turns true north into grid north by the meridian convergence (−2.4° at 6°W, 53.5°N and
+−14.8° at 20°W, 60°N in UTM zone 30) and also handles a non-conformal CRS.
 """
 
 from __future__ import annotations
@@ -19,7 +24,6 @@ import numpy as np
 from ..grid import ProjectedGrid
 from .currents import TidalCurrents
 from .ellipse import axes_from_covariance
-from .frame import jacobian_on_grid
 
 #: Metres per degree of latitude (for the model's spacing in metres; only sets a filter width).
 M_PER_DEG = 111_195.0
@@ -45,8 +49,8 @@ class TidalField:
     Attributes
     ----------
     cov : (ny, nx, 3) float64
-        Second-moment tensor [c11, c12, c22] of the current in the grid's x/y frame, m²/s²
-        (rotated by the area-normalised Jacobian, so a conformal map only rotates it).
+        Second-moment tensor [⟨uu⟩, ⟨uv⟩, ⟨vv⟩] of the current, u true east and v true north,
+        m²/s².
     valid : (ny, nx) bool
         Nodes with model data near them.
     currents : TidalCurrents
@@ -61,8 +65,7 @@ class TidalField:
     def from_currents(cls, currents: TidalCurrents, grid: ProjectedGrid) -> "TidalField":
         from scipy.interpolate import RegularGridInterpolator
 
-        X, Y = np.meshgrid(grid.x, grid.y)
-        lon, lat = grid.projector.inverse(X, Y)
+        lon, lat = grid.lonlat
         lon0 = float(currents.lon[0])
         lon_c = lon0 + (lon - lon0) % 360.0  # the currents' continuous longitude convention
         dlon = float(np.median(np.diff(currents.lon))) if len(currents.lon) > 1 else 1.0
@@ -78,12 +81,7 @@ class TidalField:
         den = RegularGridInterpolator(axes, w, bounds_error=False, fill_value=0.0)(pts)
         ok = den > 1e-9
         c = np.where(ok[:, None], num / np.where(ok, den, 1.0)[:, None], 0.0).reshape(grid.shape + (3,))
-        J = jacobian_on_grid(grid.crs, lon, lat)
-        J = J / np.sqrt(np.abs(np.linalg.det(J)))[..., None, None]
-        C = np.stack([np.stack([c[..., 0], c[..., 1]], -1), np.stack([c[..., 1], c[..., 2]], -1)], -2)
-        R = J @ C @ np.swapaxes(J, -1, -2)
-        cov_xy = np.stack([R[..., 0, 0], 0.5 * (R[..., 0, 1] + R[..., 1, 0]), R[..., 1, 1]], -1)
-        return cls(np.ascontiguousarray(cov_xy), ok.reshape(grid.shape), currents)
+        return cls(np.ascontiguousarray(c), ok.reshape(grid.shape), currents)
 
     @cached_property
     def _axes(self):
@@ -101,7 +99,7 @@ class TidalField:
 
     @property
     def direction(self) -> np.ndarray:
-        """(ny, nx, 2) unit major axis in the grid's x/y frame."""
+        """(ny, nx, 2) unit major axis, true (east, north) components."""
         return self._axes[2]
 
     @property
@@ -109,3 +107,17 @@ class TidalField:
         """(ny, nx) major / |minor| (inf for a rectilinear current, 1 where invalid)."""
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.where(self.valid & (self.major > 0), self.major / self.minor, 1.0)
+
+    def outlines(self, jac: np.ndarray, jj: np.ndarray, ii: np.ndarray, scale: float,
+                 n: int = 32) -> np.ndarray:
+        """(k, n, 2) the ellipses at nodes (jj, ii) (k,) as projected offsets from the node, m.
+
+        ``scale`` is metres drawn per m/s of current; each true-metre offset is carried into the
+        projection by ``jac`` (ny, nx, 2, 2), the grid's Jacobian, as the metric is.
+        """
+        th = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
+        a = self.direction[jj, ii]
+        b = np.stack([-a[:, 1], a[:, 0]], -1)
+        off = ((self.major[jj, ii] * scale)[:, None, None] * np.cos(th)[None, :, None] * a[:, None]
+               + (self.minor[jj, ii] * scale)[:, None, None] * np.sin(th)[None, :, None] * b[:, None])
+        return np.einsum("kij,knj->kni", jac[jj, ii], off)

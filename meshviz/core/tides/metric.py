@@ -12,30 +12,39 @@ Choices (each a named parameter of :class:`~meshviz.core.params.TideParams`):
   ``min_speed`` gives r = 1: the metric stays as the bathymetry makes it.
 - Over ``blend_width`` metres below ``tidal_depth``, log r fades to 0 with a smoothstep, so the
   metric has no jump at the shelf break; at and beyond ``tidal_depth`` r = 1.
-- h_par is the **bathymetric metric's own** h_par at the point (eq. 6, after its safeguards):
-  where r = 1 the tidal ellipse is the circle of radius h_par, which contains the bathymetric
-  ellipse, so the intersection is the bathymetric metric unchanged.
+- h_par is the **paper metric's own** h_par at the point (eq. 6 with its depth floor): where
+  r = 1 the tidal ellipse is the circle of radius h_par, which contains the bathymetric ellipse,
+  so the intersection is the bathymetric metric unchanged.
 - The two are combined by metric intersection (simultaneous reduction,
   :func:`meshviz.core.spd.intersect`): the largest ellipse inside both, so the
   hydrostatic-consistency h_perp (eq. 7) still holds at the shelf break and along the slope.
 
-The tidal part is stored on the projected grid as the log of a unit shape tensor
-``S = a aᵀ + r² b bᵀ`` (a the major axis, b ⊥ a; log S = 2 ln r · b bᵀ) and sampled bilinearly
-(log-Euclidean, no angle wrap); at a point ``T_tide = S / h_par²``.
+Frames: the tidal metric is built, like the paper's, in **true east/north metres**
+(the ellipses' major axis is in the models' east/north components) and carried into the
+projection by the grid's Jacobian, ``M_proj = J⁻ᵀ M_true J⁻¹``
+(:func:`meshviz.core.metric.project`); this alone turns true north into grid north by the
+meridian convergence. Intersection commutes with that congruence, so intersecting the two
+projected tensors is intersecting the true ones. The tidal part is stored on the grid as the log
+of a unit shape tensor in true east/north, ``S = a aᵀ + r² b bᵀ`` (a the major axis, b ⊥ a;
+log S = 2 ln r · b bᵀ), sampled bilinearly (log-Euclidean, no angle wrap); at a point the true
+tidal tensor is ``S / h_par²``.
+
+With the tides on, this intersection is the reference metric of the gauges (section 5 is part of
+the paper's strategy) and it is what MMG2D is handed.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 
 from ..errors import ParameterError
 from ..grid import ProjectedGrid
-from ..metric import MetricSample
+from ..metric import MetricField, MetricSample, evaluate, project, unproject
 from ..params import MetricParams, TideParams
-from ..spd import intersect, sizes, spd_exp, split
+from ..spd import intersect, sizes, spd_exp
 from .field import TidalField
 
 
@@ -58,13 +67,13 @@ def tidal_anisotropy(field: TidalField, depth: np.ndarray, p: TideParams, max_an
 
 @dataclass(frozen=True, eq=False)
 class TidalMetric:
-    """The bathymetric metric intersected with the tidal one; implements the Metric protocol.
+    """The paper's metric intersected with the tidal one; implements the Metric protocol.
 
     Attributes
     ----------
     bathymetric : MetricField
-        Eqs (2)–(7) from the bathymetry (anything with ``at``, ``tensor_at``, ``grid``,
-        ``size_bounds``, ``params`` and ``with_params``).
+        The paper's metric, eqs (2)–(7): its ``grid`` (D, ∇D, J) and ``params`` are evaluated
+        with :func:`meshviz.core.metric.evaluate` at the same points as the tidal part.
     tides : TidalField
         The constituent's ellipses on the same projected grid.
     params : TideParams
@@ -97,7 +106,7 @@ class TidalMetric:
 
     @cached_property
     def _log_shape(self) -> np.ndarray:
-        """(ny, nx, 3) log S = 2 ln r · b bᵀ, b the unit minor-axis direction (grid frame)."""
+        """(ny, nx, 3) log S = 2 ln r · b bᵀ, b the unit minor axis (true east/north)."""
         a = self.tides.direction
         bx, by = -a[..., 1], a[..., 0]
         lr2 = 2.0 * np.log(self.anisotropy_on_grid)
@@ -108,62 +117,46 @@ class TidalMetric:
         ls = self.grid.sample_field(self._log_shape, xy)
         return np.exp(0.5 * np.hypot(ls[:, 0] - ls[:, 2], 2.0 * ls[:, 1]))
 
-    def tidal_tensor_at(self, xy: np.ndarray, bathy_tensor: np.ndarray | None = None) -> np.ndarray:
-        """(n, 3) projected tidal tensor: h_par along the major axis, h_par / r across (m⁻²)."""
-        tb = self.bathymetric.tensor_at(xy) if bathy_tensor is None else bathy_tensor
-        m, rr = split(tb)
-        lam_long = m - rr  # 1 / h_par² (projected), the bathymetric ellipse's long axis
-        return spd_exp(self.grid.sample_field(self._log_shape, xy)) * lam_long[:, None]
-
-    def tensor_at(self, xy: np.ndarray) -> np.ndarray:
-        """(n, 3) C-contiguous projected [m11, m12, m22], m⁻²: bathymetric ∩ tidal."""
-        xy = np.asarray(xy, float).reshape(-1, 2)
-        tb = self.bathymetric.tensor_at(xy)
-        ls = self.grid.sample_field(self._log_shape, xy)
-        active = np.abs(ls).max(axis=1) > 1e-9
-        out = tb.copy()
-        if active.any():
-            m, rr = split(tb[active])
-            tt = spd_exp(ls[active]) * (m - rr)[:, None]
-            out[active] = intersect(tb[active], tt)
-        return np.ascontiguousarray(out, dtype=np.float64)
+    def _combined(self, depth, grad, jac, log_shape) -> MetricSample:
+        """The paper's metric from D, ∇D, J (arrays S, S + (2,), S + (2, 2)) intersected with the
+        tidal one of ``log_shape`` (S + (3,)); sizes in true metres, tensor projected."""
+        b = evaluate(depth, grad, jac, self.metric_params)
+        active = np.abs(log_shape).max(axis=-1) > 1e-9
+        if not active.any():
+            return b
+        tensor = b.tensor.copy()
+        tide = project(spd_exp(log_shape[active]) / b.h_par[active][:, None] ** 2, jac[active])
+        tensor[active] = intersect(b.tensor[active], tide)
+        true = unproject(tensor[active], jac[active])
+        h_long, h_short, d_true = sizes(true)
+        h_par, h_perp, direction = b.h_par.copy(), b.h_perp.copy(), b.direction.copy()
+        h_par[active], h_perp[active] = h_long, h_short
+        d = np.einsum("...ij,...j->...i", jac[active], d_true)
+        direction[active] = d / np.hypot(d[..., 0], d[..., 1])[..., None]
+        return MetricSample(depth=b.depth, lengthscale=b.lengthscale, h_par=h_par, h_perp=h_perp,
+                            direction=direction, tensor=tensor)
 
     def at(self, xy: np.ndarray) -> MetricSample:
-        """Sizes (true metres), long-axis direction and tensor of the combined metric."""
+        """Sizes (true metres), long-axis direction (projected) and projected tensor of the
+        combined metric at points ``xy`` (n, 2)."""
         xy = np.asarray(xy, float).reshape(-1, 2)
-        b = self.bathymetric.at(xy)
-        t = self.tensor_at(xy)
-        h_long_b, _, _ = sizes(b.tensor)
-        k = h_long_b / b.h_par  # projected metres per true metre, as the bathymetric metric has it
-        h_long, h_short, direction = sizes(t)
-        return replace(b, h_par=h_long / k, h_perp=h_short / k, direction=direction, tensor=t)
+        depth, grad, jac = self.grid.sample(xy)
+        return self._combined(depth, grad, jac, self.grid.sample_field(self._log_shape, xy))
+
+    def tensor_at(self, xy: np.ndarray) -> np.ndarray:
+        """(n, 3) C-contiguous projected [m11, m12, m22], m⁻²: paper ∩ tidal."""
+        return np.ascontiguousarray(self.at(xy).tensor, dtype=np.float64)
 
     @cached_property
     def on_grid(self) -> MetricSample:
         """The combined metric at every node of ``grid``, arrays of shape (ny, nx[, c])."""
         g = self.grid
-        X, Y = np.meshgrid(g.x, g.y)
-        s = self.at(np.column_stack([X.ravel(), Y.ravel()]))
-        shape = g.shape
-        return MetricSample(*(np.asarray(getattr(s, f)).reshape(shape + np.asarray(getattr(s, f)).shape[1:])
-                              for f in ("depth", "lengthscale", "h_par", "h_perp", "direction", "tensor")))
+        return self._combined(g.depth, g.grad, g.jac, self._log_shape)
 
-    @cached_property
-    def _density(self) -> np.ndarray:
-        g = self.grid
-        X, Y = np.meshgrid(g.x, g.y)
-        t = self.tensor_at(np.column_stack([X.ravel(), Y.ravel()]))
-        det = np.maximum(t[:, 0] * t[:, 2] - t[:, 1] ** 2, 0.0)
-        # (4/√3) · true area / (h_par h_perp) = (4/√3) · projected area · √det(projected tensor)
-        return ((4.0 / np.sqrt(3.0)) * g.dx * g.dy * np.sqrt(det)).reshape(g.shape)
-
-    def density_on_grid(self) -> np.ndarray:
-        """(ny, nx) predicted triangles per grid cell of the combined metric."""
-        return self._density
-
-    def density(self, mask: np.ndarray | None = None) -> float:
-        d = self.density_on_grid()
-        return float(d[mask].sum() if mask is not None else d.sum())
+    # (4/√3) · true cell area / (h_par h_perp) of ``on_grid``, and its sum over a mask: the paper
+    # metric's own formulas, which read only ``on_grid`` and ``grid``.
+    density_on_grid = MetricField.density_on_grid
+    density = MetricField.density
 
     def with_params(self, params: MetricParams) -> "TidalMetric":
         """The same tides over the bathymetric metric with other design parameters."""
@@ -179,6 +172,7 @@ class TidalMetric:
         sel = (self.grid.depth > 0) if mask is None else mask
         active = sel & (r > 1.0)
         return {
+            "reference_metric": "paper ∩ tidal (section 5): the gauges' reference and what MMG2D got",
             "format": c.format, "source": c.source, "constituent": c.constituent, "read_as": c.read_as,
             "grid_nodes_with_tides": int((sel & self.tides.valid).sum()),
             "grid_nodes_anisotropic": int(active.sum()),

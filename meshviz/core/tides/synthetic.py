@@ -158,6 +158,17 @@ def write_atlas(model: SyntheticModel, directory, version: str = "tpxo10") -> Pa
     return d
 
 
+def _lat_lon(ds, lat, lon, name_attr: str) -> None:
+    """1-D ``lat`` and ``lon`` dimensions and coordinate variables, degrees; ``name_attr`` is the
+    attribute naming them (FES files use long_name, CF files standard_name)."""
+    for dim, vals, units in (("lat", lat, "degrees_north"), ("lon", lon, "degrees_east")):
+        ds.createDimension(dim, len(vals))
+        v = ds.createVariable(dim, "f8", (dim,))
+        v.units = units
+        setattr(v, name_attr, {"lat": "latitude", "lon": "longitude"}[dim])
+        v[:] = vals
+
+
 def write_fes(model: SyntheticModel, directory, version: str = "fes2014") -> Path:
     """An FES folder with eastward_velocity/ and northward_velocity/ (0–360° longitudes)."""
     import netCDF4
@@ -172,14 +183,7 @@ def write_fes(model: SyntheticModel, directory, version: str = "fes2014") -> Pat
         for sub, (a, g), q in (("eastward_velocity", ("Ua", "Ug"), u), ("northward_velocity", ("Va", "Vg"), v)):
             (d / sub).mkdir(parents=True, exist_ok=True)
             with netCDF4.Dataset(d / sub / fname, "w") as ds:
-                ds.createDimension("lat", len(model.lat))
-                ds.createDimension("lon", len(model.lon))
-                la = ds.createVariable("lat", "f8", ("lat",))
-                la.units, la.long_name = "degrees_north", "latitude"
-                la[:] = model.lat
-                lo = ds.createVariable("lon", "f8", ("lon",))
-                lo.units, lo.long_name = "degrees_east", "longitude"
-                lo[:] = _lon360(model.lon)[order]
+                _lat_lon(ds, model.lat, _lon360(model.lon)[order], "long_name")
                 amp = ds.createVariable(a, "f4", ("lat", "lon"), fill_value=fill)
                 amp.units, amp.long_name = "cm/s", f"Tide amplitude at {con} frequency"
                 pha = ds.createVariable(g, "f4", ("lat", "lon"), fill_value=fill)
@@ -200,14 +204,7 @@ def write_ellipses(model: SyntheticModel, path, constituent: str = "m2") -> Path
     with netCDF4.Dataset(p, "w") as ds:
         ds.constituent = constituent
         ds.Conventions = "CF-1.8"
-        ds.createDimension("lat", len(model.lat))
-        ds.createDimension("lon", len(model.lon))
-        la = ds.createVariable("lat", "f8", ("lat",))
-        la.units, la.standard_name = "degrees_north", "latitude"
-        la[:] = model.lat
-        lo = ds.createVariable("lon", "f8", ("lon",))
-        lo.units, lo.standard_name = "degrees_east", "longitude"
-        lo[:] = model.lon
+        _lat_lon(ds, model.lat, model.lon, "standard_name")
         for name, vals, units in (("semi_major_axis", e.major, "m s-1"), ("semi_minor_axis", e.minor, "m s-1"),
                                   ("inclination", e.inclination, "degree"), ("phase", e.phase, "degree")):
             var = ds.createVariable(name, "f4", ("lat", "lon"), fill_value=np.float32(np.nan))
@@ -225,6 +222,12 @@ def smoothstep(t):
 #: ROTARY_LAT, the slope between SLOPE_LON[0] and [1] (deep west of it), the coast at COAST_LON.
 CHANNEL_LAT, ROTARY_LAT = 54.2, 54.8
 SLOPE_LON, COAST_LON = (-8.2, -7.6), -3.5
+#: Sizes (m) the test case is meshed with, over the coarse preset's other metric parameters.
+#: MMG2D's element count in a region varies with the rest of the mesh even where the metric is
+#: the same: in the deep region, the isotropic seeding pass gave 470 vs 450 elements at
+#: h_max = 20 km with and without tides (4 %), 1 768 vs 1 788 at 10 km (1 %). At 10 km the
+#: issue's ±2 % on that count can be resolved.
+CHANNEL_CASE_SIZES = {"h_min": 4000.0, "h_star": 4000.0, "h_max": 10000.0}
 
 
 def channel_inclination(lon):
@@ -247,24 +250,26 @@ def channel_case_current(con, lon, lat):
 
 
 def channel_case(step: float = 1 / 15):
-    """(Bathymetry, SyntheticModel): a 6° × 3° box at 53–56°N, ocean to the west, a 200 m
-    shelf break, a coast to the east; the tide of :func:`channel_case_current`."""
+    """(Bathymetry, SyntheticModel): a 9° × 3° box at 12–3°W, 53–56°N: 3.8° of deep ocean to
+    the west (wide enough to hold several hundred elements of h_max, so that a ±2 % change in
+    its element count is above the mesher's own pass-to-pass variation), a 200 m shelf break,
+    a coast to the east; the tide of :func:`channel_case_current`."""
     from ..bathymetry import Bathymetry
 
-    lon = np.linspace(-9.0, -3.0, 121)
+    lon = np.linspace(-12.0, -3.0, 181)
     lat = np.linspace(53.0, 56.0, 61)
     LON, LAT = np.meshgrid(lon, lat)
     depth = _case_depth(LON)
     bathy = Bathymetry(lon=lon, lat=lat, elevation=np.where(depth > 0, -depth, 20.0),
                        source="synthetic channel case", variable="elevation")
-    mlon = np.arange(-9.5 + step / 2, -2.5, step)
+    mlon = np.arange(-12.5 + step / 2, -2.5, step)
     mlat = np.arange(52.5 + step / 2, 56.5, step)
     model = SyntheticModel(mlon, mlat, _case_depth(np.meshgrid(mlon, mlat)[0]), channel_case_current)
     return bathy, model
 
 
 def _case_depth(lon):
-    d = np.interp(lon, [-9.5, SLOPE_LON[0], SLOPE_LON[1], COAST_LON - 1.0, COAST_LON],
+    d = np.interp(lon, [-12.5, SLOPE_LON[0], SLOPE_LON[1], COAST_LON - 1.0, COAST_LON],
                   [2500.0, 2500.0, 120.0, 80.0, 0.0])
     return np.where(lon < COAST_LON, np.maximum(d, 1.0), -1.0)
 

@@ -13,6 +13,8 @@ from meshviz.core.errors import MeshvizError, one_line
 from meshviz.core.params import PRESETS
 
 from .common import err, list_type, scale_type
+from .tides import add_arguments as add_tide_arguments
+from .tides import tide_params
 
 
 def add_parser(sub) -> None:
@@ -35,6 +37,7 @@ def add_parser(sub) -> None:
                    help="render, save a screenshot to PNG and quit")
     u.add_argument("--scale", type=scale_type, metavar="N", default=1,
                    help="screenshot scale factor (default: 1)")
+    add_tide_arguments(u)
     u.set_defaults(handler=cmd_gui)
 
 
@@ -62,9 +65,10 @@ def cmd_gui(args: argparse.Namespace, argv: Sequence[str]) -> int:
     except ImportError as exc:
         err(f"the GUI is not installed ({one_line(exc)}); install it with: pip install 'meshviz[gui]'")
         return 1
+    extra = {"tides": tide_params(args)} if args.tides else {}
     return int(launch(
         preset=args.preset, bathymetry=args.bathymetry, bbox=args.bbox, params_file=args.params,
         layers=args.layers, camera=args.camera, screenshot=args.screenshot, scale=args.scale,
-        crs=args.crs,
+        crs=args.crs, **extra,
     ) or 0)
 

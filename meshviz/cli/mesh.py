@@ -18,6 +18,7 @@ from meshviz.core.anisotropy import REGIONS
 
 from .common import ProgressLine, hgrad_type, positive_int, preset_default
 from .params import resolve_params
+from .tides import add_arguments as add_tide_arguments
 from .summary import print_summary
 
 #: Output file names inside ``--out``.
@@ -100,6 +101,7 @@ def add_parser(sub) -> None:
                    help="also report the realised anisotropy on the slope (depth 200–2500 m) of "
                         "this lon/lat box, degrees; repeatable (default regions: "
                         + ", ".join(r.name for r in REGIONS) + ")")
+    add_tide_arguments(m)
     m.add_argument("--params", metavar="FILE.toml", default=None,
                    help="TOML file with [metric] [domain] [mesher] tables in metres (the layout "
                         "of report.json's 'parameters'); overrides the preset, overridden by flags")

@@ -43,7 +43,10 @@ def print_summary(report: dict, stream) -> None:
         paper = f"   Table 1: {r['paper']:.2f} ({_pct(r['rel_diff'])})" if r else ""
         mesher = f"  (mesher's metric {_num(g['mesher'][key]['mean'])})" if g.get("mesher") else ""
         lines.append(f"  {sym + ' (' + key + ')':<10} {_num(gp[key]['mean']):>12}{paper}{mesher}")
-    lines.append(f"  {'quality':<10} against the paper's metric: worst β {_num(gp['beta']['min'])}, "
+    tides = report.get("tides")
+    # with --tides the reference (and what MMG2D got) is the paper's metric ∩ the tidal one
+    reference = "the paper's metric ∩ the tidal metric" if tides else "the paper's metric"
+    lines.append(f"  {'quality':<10} against {reference}: worst β {_num(gp['beta']['min'])}, "
                  f"{gp['beta']['below_0.5']:,} elements with β < 0.5, "
                  f"{100 * gp['edges_in_unit_band']:.1f} % of edges in [1/√2, √2]")
     regions = [a for a in report.get("anisotropy", []) if a["mesh"].get("count")]
@@ -54,6 +57,11 @@ def print_summary(report: dict, stream) -> None:
             if a["metric"].get("count") else
             f"{a['name']} {a['mesh']['h_perp_min_km']:.1f} / {a['mesh']['r_p99']:.1f}"
             for a in regions))
+    if tides:
+        lines.append(f"  {'tides':<10} {tides['constituent']} from {tides['format']}: tidal r median "
+                     f"{tides['anisotropy_median']:.2f}, max {tides['anisotropy_max']:.2f} on "
+                     f"{tides['grid_nodes_anisotropic']:,} grid nodes; fastest "
+                     f"{tides['major_axis_max_m_s']:.2f} m/s")
     h = report.get("hydrostatic")
     if h:
         lines.append(f"  {'eq. 4':<10} HC ≤ s in {100 * h['share_le_s']:.1f} % of elements, ≤ 2s in "

@@ -24,7 +24,7 @@ from .mesher import MeshResult, iter_mesh
 from . import hydrostatic
 from .anisotropy import REGIONS, Region, region_table
 from .metric import Metric, MetricField
-from .params import MetricParams, Params
+from .params import MetricParams, Params, TideParams
 from .progress import Progress, drain
 from .projection import Projector, resolve_crs
 from .quality import QualityReport, assess
@@ -51,6 +51,8 @@ class Prepared:
     island_area_factor: float = 1.0
     channel_factor: float = 0.0
     seconds: dict = field(default_factory=dict)
+    #: Tidal ellipses on ``grid`` (section 5), read by :func:`prepare` when the tides are on.
+    tides: object = None
     _metrics: OrderedDict = field(default_factory=OrderedDict, repr=False)
     # The GUI thread and the meshing worker both ask for metrics: guard the LRU cache.
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
@@ -59,14 +61,23 @@ class Prepared:
     def projector(self) -> Projector:
         return self.grid.projector
 
-    def metric(self, params: MetricParams) -> MetricField:
-        """The metric field for ``params`` (the last few are kept: their grids are costly)."""
+    def metric(self, params: MetricParams, tides: TideParams | None = None) -> Metric:
+        """The metric field for ``params`` (the last few are kept: their grids are costly),
+        intersected with the tidal metric when ``tides`` is enabled (section 5)."""
+        key = (params, tides if tides is not None and tides.enabled else None)
         with self._lock:
-            mf = self._metrics.pop(params, None) or MetricField(self.grid, params)
-            self._metrics[params] = mf
+            mf = self._metrics.pop(key, None) or self._build_metric(*key)
+            self._metrics[key] = mf
             while len(self._metrics) > 4:
                 self._metrics.popitem(last=False)
         return mf
+
+    def _build_metric(self, params: MetricParams, tides: TideParams | None) -> Metric:
+        if tides is None:
+            return MetricField(self.grid, params)
+        from .tides.prepare import tidal_metric
+
+        return tidal_metric(self, params, tides)
 
     def domain(self, params: MetricParams) -> Domain:
         """The sea with islands smaller than ``island_area_factor · h_min²`` dropped and
@@ -82,9 +93,9 @@ class Prepared:
         X, Y = np.meshgrid(g.x, g.y)
         return self.sea.contains(np.column_stack([X.ravel(), Y.ravel()])).reshape(g.shape)
 
-    def predicted_elements(self, params: MetricParams) -> int:
+    def predicted_elements(self, params: MetricParams, tides: TideParams | None = None) -> int:
         """Density integral (4/√3)∫dA/(h_par h_perp) over the sea: the ideal element count."""
-        return int(round(self.metric(params).density(self.sea_mask)))
+        return int(round(self.metric(params, tides).density(self.sea_mask)))
 
 
 def prepare(bathy: Bathymetry, params: Params) -> Prepared:
@@ -95,8 +106,13 @@ def prepare(bathy: Bathymetry, params: Params) -> Prepared:
     t1 = time.perf_counter()
     sea = extract_domain(bathy, projector, 0.0)
     t2 = time.perf_counter()
-    return Prepared(bathy, grid, sea, params.domain.island_area_factor,
-                    params.domain.channel_factor, {"grid": t1 - t0, "domain": t2 - t1})
+    prepared = Prepared(bathy, grid, sea, params.domain.island_area_factor,
+                        params.domain.channel_factor, {"grid": t1 - t0, "domain": t2 - t1})
+    if params.tides.enabled:
+        from .tides.prepare import with_tides
+
+        prepared = with_tides(prepared, params.tides)
+    return prepared
 
 
 @dataclass(frozen=True, eq=False)
@@ -106,7 +122,8 @@ class RunResult:
     Attributes
     ----------
     metric : Metric
-        The reference metric: the paper's (eqs 2–7 with the depth floor and the anisotropy cap).
+        The reference metric: the paper's (eqs 2–7 with the depth floor and the anisotropy cap),
+        intersected with the tidal metric of section 5 when ``params.tides`` is enabled.
     mesher_metric : Metric
         What MMG2D was handed; the same object as ``metric`` unless a conditioning was applied.
     quality : QualityReport
@@ -148,12 +165,14 @@ def iter_run(
     meshing when the density integral predicts more than ``params.mesher.max_elements`` elements.
     """
     t0 = time.perf_counter()
-    metric = prepared.metric(params.metric)
+    # The reference: the paper's metric, intersected with the tidal one when the tides are on
+    # (section 5 is part of the paper's strategy); MMG2D gets the reference itself.
+    metric = prepared.metric(params.metric, params.tides)
     # Every conditioning tried (averaging along the isobaths, isotropic log-Euclidean Gaussians,
     # smoothing D before differencing, MMG2D gradation) lowered the gauges against the paper's
     # metric on coarse (README, "What the mesher is handed"), so MMG2D gets the paper's metric.
     mesher_metric = metric
-    predicted = prepared.predicted_elements(params.metric)
+    predicted = prepared.predicted_elements(params.metric, params.tides)
     if predicted > params.mesher.max_elements:
         raise BudgetError(
             f"these parameters predict about {predicted:,} elements, over the budget of "

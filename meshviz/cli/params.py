@@ -13,6 +13,8 @@ from meshviz.core.errors import ParameterError
 from meshviz.core.paramfile import merged_dict, params_from_dict, read_toml
 from meshviz.core.params import FieldError, Params
 
+from .tides import apply as apply_tide_flags
+
 #: flag dest -> (section, key, factor to core units, flag as typed, CLI unit).
 FLAGS = {
     "D_star": ("metric", "D_star", 1.0, "--D-star", "m"),
@@ -22,10 +24,10 @@ FLAGS = {
     "h_max": ("metric", "h_max", 1e3, "--h-max", "km"),
     "depth_min": ("metric", "depth_min", 1.0, "--depth-min", "m"),
     "max_anisotropy": ("metric", "max_anisotropy", 1.0, "--max-anisotropy", ""),
-    "smoothing": ("metric", "smoothing", 1.0, "--smoothing", ""),
     "island_area_factor": ("domain", "island_area_factor", 1.0, "--island-area-factor", ""),
     "channel_factor": ("domain", "channel_factor", 1.0, "--channel-factor", ""),
     "hgrad": ("mesher", "hgrad", 1.0, "--hgrad", ""),
+    "move_coast": ("mesher", "move_coast", None, "--fixed-coast", ""),
     "max_passes": ("mesher", "max_passes", 1, "--max-passes", ""),
     "max_elements": ("mesher", "max_elements", 1, "--max-elements", ""),
     "crs": ("domain", "crs", None, "--crs", ""),
@@ -47,6 +49,7 @@ def resolve_params(args: argparse.Namespace) -> tuple[str, Params]:
             continue
         merged[section][key] = v if (factor in (None, 1) or v is None) else v * factor
         given[(section, key)] = (flag, unit, factor)
+    apply_tide_flags(args, merged)  # the tide flags check their own values (meshviz.cli.tides)
     try:
         return preset, Params.from_dict(merged)
     except FieldError as exc:

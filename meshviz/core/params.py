@@ -7,7 +7,7 @@ formulas do not print is a named parameter with its reason given in its docstrin
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, fields
 
 from .errors import ParameterError
 
@@ -88,16 +88,17 @@ class MetricParams:
     h_min, h_max : float
         Bounds of h_par in eq. (6), metres.
     depth_min : float
-        **Safeguard** (not in the paper): the depth D in the length scale of eq. (5) is
-        ``max(D, depth_min)``, metres (eq. 6 keeps the true D). At the 0 m isobath D → 0 while ∇D does not, so eq. (5) gives h_perp → 0 along every
-        coast; the paper's ETOPO-5 meshes have no such collapse, so some floor was implied.
+        **Safeguard** (not printed in the paper): the depth D in the length scale of eq. (5) is
+        ``max(D, depth_min)``, metres (eq. 6 keeps the true D). At the 0 m isobath D → 0 while
+        ∇D does not, so eq. (5) gives h_perp → 0 along every coast; the paper's ETOPO-5 meshes
+        have no such collapse, so some floor was implied. Default D*.
     max_anisotropy : float
-        **Safeguard** (not in the paper): h_perp is raised to at least ``h_par / max_anisotropy``.
-        The paper reports a largest anisotropy factor r = h_par/h_perp of "about 10" (section 4).
-    smoothing : float
-        **Safeguard** (not in the paper): the metric is averaged (log-Euclidean) over a Gaussian
-        of standard deviation ``smoothing · h_par`` so that it does not vary inside one element;
-        0 switches it off. See :meth:`meshviz.core.metric.MetricField._smoothed_log`.
+        **Safeguard** (not printed in the paper): h_perp is raised to at least
+        ``h_par / max_anisotropy``. Section 4 reports a largest anisotropy factor
+        r = h_par/h_perp of "about 10".
+
+    These two safeguards are the only departures from eqs (2)–(7): the metric built from these
+    parameters (:class:`~meshviz.core.metric.MetricField`) is the reference of every gauge.
     """
 
     D_star: float = 25.0
@@ -107,22 +108,16 @@ class MetricParams:
     h_max: float = 38_000.0
     depth_min: float = 25.0
     max_anisotropy: float = 10.0
-    smoothing: float = 1.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
-            if f.name not in ("smoothing", "max_anisotropy"):
+            if f.name != "max_anisotropy":
                 _positive(f.name, getattr(self, f.name))
         _number("max_anisotropy", self.max_anisotropy, low=1.0, low_open=False)
-        _number("smoothing", self.smoothing, low=0.0, low_open=False, high=4.0)
         if self.h_min > self.h_max:
             raise ParameterError(
                 f"h_min ({self.h_min / 1e3:g} km) must not exceed h_max ({self.h_max / 1e3:g} km)"
             )
-
-    def raw(self) -> "MetricParams":
-        """The paper's formulas with the safeguards switched off (for honest gauges)."""
-        return replace(self, depth_min=1e-3, max_anisotropy=1e9, smoothing=0.0)
 
 
 @dataclass(frozen=True)
@@ -171,21 +166,31 @@ class MesherParams:
     max_passes : int
         Remeshing passes at most (metric re-evaluated from the bathymetry at each pass).
     tolerance : float
-        Stop when the vertex count changes by less than this fraction between passes.
+        Stop when the vertex count changes by less than this fraction between passes. 0.03:
+        on coarse a third pass (tolerance 0.01) moves β by +0.001 and γ by +0.004 against the
+        paper's metric for 1.5× the meshing time.
     hausdorff : float
         The discrete coastline stays within ``hausdorff * h`` of the 0 m isobath polyline, with h
         the local boundary edge length (0.25 = a quarter of the local size).
     max_elements : int
         Element budget: a request whose predicted size exceeds it is refused before meshing.
+    move_coast : bool
+        Let MMG2D move the coast's vertices (within ``hausdorff`` × h_min of its input), putting
+        them back on the 0 m isobath after every pass and splitting edges that stray beyond the
+        bound before a last pass with the coast fixed (:mod:`meshviz.core.coastfit`). False
+        freezes the coast at its first discretisation (required edges throughout).
     """
 
     hgrad: float | None = None
     max_passes: int = 4
-    tolerance: float = 0.01
+    tolerance: float = 0.03
     hausdorff: float = 0.25
     max_elements: int = 6_000_000
+    move_coast: bool = True
 
     def __post_init__(self) -> None:
+        if not isinstance(self.move_coast, bool):
+            raise FieldError("move_coast", "must be true or false", self.move_coast)
         if self.hgrad is not None:
             try:
                 _number("hgrad", self.hgrad, low=1.0)
@@ -198,12 +203,81 @@ class MesherParams:
 
 
 @dataclass(frozen=True)
+class TideParams:
+    """Tidal-ellipse anisotropy on the shelf (section 5, Fig. 6); off while ``path`` is None.
+
+    On the shelf the privileged direction is the constituent's current-ellipse major axis, h_par
+    is eq. (6)'s and h_perp = h_par / r with r = clip(tidal_fraction · major/minor, 1,
+    max_anisotropy); this tidal metric is intersected with the bathymetric one (see
+    :mod:`meshviz.core.tides.metric`).
+
+    Attributes
+    ----------
+    path : str or None
+        Tidal file or model directory (TPXO OTIS or atlas netCDF, FES, CF ellipse file).
+    format : str or None
+        ``"tpxo"``, ``"fes"`` or ``"ellipse"``; None detects it from the files.
+    constituent : str
+        Constituent whose ellipses steer the metric (the paper: M2).
+    tidal_depth : float
+        The shelf: tides act where D < tidal_depth, metres (the paper's shelf break, 200 m).
+    blend_width : float
+        The tidal anisotropy fades out smoothly (smoothstep of log r) as D goes from
+        ``tidal_depth − blend_width`` to ``tidal_depth``, metres; 0 = a sharp cut.
+    tidal_fraction : float
+        The "adequate fraction" of section 5: r = tidal_fraction · major/minor, dimensionless,
+        > 0. The default 0.25 is calibrated on an Irish-Sea-shaped synthetic case so that the
+        North and St George's Channels each get a median element anisotropy closest to 3
+        (README, "Tidal anisotropy").
+    isotropy_threshold : float
+        Where r < isotropy_threshold the tide is taken as rotary and the metric stays
+        isotropic (as the bathymetry makes it), dimensionless, ≥ 1.
+    min_speed : float
+        **Safeguard**: where the semi-major axis is slower than this, m/s, the tide gives no
+        direction (a weak current's axis is noise, and it does not channel the flow).
+    """
+
+    path: str | None = None
+    format: str | None = None
+    constituent: str = "m2"
+    tidal_depth: float = 200.0
+    blend_width: float = 50.0
+    tidal_fraction: float = 0.25
+    isotropy_threshold: float = 1.1
+    min_speed: float = 0.01
+
+    def __post_init__(self) -> None:
+        if self.path is not None and not (isinstance(self.path, str) and self.path.strip()):
+            raise ParameterError(f"tides path must be a non-empty string or None, got {self.path!r}")
+        if self.format is not None and not (isinstance(self.format, str) and self.format.isidentifier()):
+            raise ParameterError(f"tide format must be a name such as 'tpxo', got {self.format!r}")
+        if not (isinstance(self.constituent, str) and self.constituent.strip().isalnum()):
+            raise ParameterError(f"constituent must be a name such as 'm2', got {self.constituent!r}")
+        _positive("tidal_depth", self.tidal_depth)
+        _positive("tidal_fraction", self.tidal_fraction)
+        for name in ("blend_width", "min_speed"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise ParameterError(f"{name} must be ≥ 0, got {v!r}")
+        if self.blend_width > self.tidal_depth:
+            raise ParameterError(f"blend_width ({self.blend_width:g} m) must not exceed "
+                                 f"tidal_depth ({self.tidal_depth:g} m)")
+        if not (isinstance(self.isotropy_threshold, (int, float)) and self.isotropy_threshold >= 1):
+            raise ParameterError(f"isotropy_threshold must be ≥ 1, got {self.isotropy_threshold!r}")
+
+    @property
+    def enabled(self) -> bool:
+        return self.path is not None
+
+
+@dataclass(frozen=True)
 class Params:
     """Everything one run needs besides the bathymetry."""
 
     metric: MetricParams = field(default_factory=MetricParams)
     domain: DomainParams = field(default_factory=DomainParams)
     mesher: MesherParams = field(default_factory=MesherParams)
+    tides: TideParams = field(default_factory=TideParams)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -212,7 +286,8 @@ class Params:
     def from_dict(cls, d: dict) -> "Params":
         """Build from a nested dict (TOML / JSON); unknown keys are errors, missing keep defaults."""
         parts = {}
-        for name, klass in (("metric", MetricParams), ("domain", DomainParams), ("mesher", MesherParams)):
+        for name, klass in (("metric", MetricParams), ("domain", DomainParams), ("mesher", MesherParams),
+                            ("tides", TideParams)):
             sub = d.get(name, {})
             if not isinstance(sub, dict):
                 raise ParameterError(f"[{name}] must be a table of parameters, got {shown(sub)}")
@@ -228,7 +303,7 @@ class Params:
                 raise
             except TypeError as exc:  # wrong type reaching a comparison
                 raise ParameterError(f"bad {name} parameters: {exc}") from None
-        unknown = set(d) - {"metric", "domain", "mesher", "preset"}
+        unknown = set(d) - {"metric", "domain", "mesher", "tides", "preset"}
         if unknown:
             raise ParameterError(f"unknown parameter section(s): {', '.join(sorted(unknown))}")
         return cls(**parts)

@@ -24,7 +24,7 @@ from .mesh import COAST, OPEN
 from .params import PRESETS, TABLE1
 
 #: Version of the report layout; bump when a key changes meaning.
-REPORT_VERSION = 1
+REPORT_VERSION = 2
 
 
 def meshviz_version() -> str:
@@ -112,7 +112,8 @@ def table1_comparison(preset: str | None, counts: dict, gauges: dict, params,
     The comparison is Table 1's only for Table 1's run: the preset's parameters unchanged, on
     the bundled ETOPO-5 asset, over its whole grid, with its own 0 m coastline. Otherwise
     ``comparable`` is False and ``not_comparable_because`` says why (the rows stay in the
-    report for the record; the CLI does not print them).
+    report for the record; the CLI does not print them). β and γ are the means against the
+    paper's metric (``gauges["paper"]``).
     """
     if preset not in TABLE1:
         return None
@@ -121,10 +122,8 @@ def table1_comparison(preset: str | None, counts: dict, gauges: dict, params,
     for key in ("vertices", "elements", "edges"):
         rows[key] = {"paper": paper[key], "ours": counts[key], "rel_diff": _rel(counts[key], paper[key])}
     for key in ("beta", "gamma"):
-        ours = gauges["mesher"][key]["mean"]
-        raw = gauges["raw"][key]["mean"]
-        rows[key] = {"paper": paper[key], "ours": ours, "rel_diff": _rel(ours, paper[key]),
-                     "ours_raw": raw, "rel_diff_raw": _rel(raw, paper[key])}
+        ours = gauges["paper"][key]["mean"]
+        rows[key] = {"paper": paper[key], "ours": ours, "rel_diff": _rel(ours, paper[key])}
     unchanged = params.to_dict() == PRESETS[preset].to_dict()
     because = [why for ok, why in ((unchanged, "parameters differ from the preset"),
                                    (bundled, "bathymetry is not the bundled ETOPO-5 asset"),
@@ -139,6 +138,23 @@ def table1_comparison(preset: str | None, counts: dict, gauges: dict, params,
         "comparable": not because,
         "not_comparable_because": because,
         "rows": rows,
+    }
+
+
+def _boundary(result, params) -> dict:
+    """The coastline's fit to the 0 m isobath: of the finished mesh when MMG2D moved the coast
+    (``coast_fit``), else of the first discretisation (which the mesh keeps exactly)."""
+    fit = result.meshed.coast_fit
+    first = float(result.meshed.boundary.max_deviation)
+    dev = first if fit is None else float(fit["max_deviation"])
+    off = 0 if fit is None else int(fit["off_isobath"])
+    return {
+        "max_deviation": dev,
+        "hausdorff": float(params.mesher.hausdorff),
+        "within_bound": bool(dev <= params.mesher.hausdorff + 1e-12 and off == 0),
+        "first_discretisation_max_deviation": first,
+        "discrete_boundary_edges": int(len(result.meshed.boundary.edges)),
+        "coast_fit": fit,
     }
 
 
@@ -179,8 +195,11 @@ def build_report(
     -------
     dict
         Top-level keys: ``report_version``, ``versions``, ``command``, ``parameters``, ``input``,
-        ``counts``, ``gauges`` (``mesher``, ``raw``: :meth:`QualityReport.summary`),
-        ``table1``, ``boundary``, ``passes``, ``timings``, ``files``.
+        ``counts``, ``gauges`` (``paper``: :meth:`QualityReport.summary` against the paper's
+        metric; ``mesher``: the same against the metric MMG2D was handed, or None when that is the
+        paper's), ``anisotropy`` (realised h⊥ and r on the named regions' slopes, beside the
+        metric's), ``hydrostatic`` (eq. 4 and rx0), ``table1``, ``boundary``, ``passes``,
+        ``timings``, ``files``.
     """
     params = result.params
     mesh = result.mesh
@@ -214,7 +233,9 @@ def build_report(
         "uniform_grid_squares": int(round(sea_area_km2 / h_min_km**2)),
         "uniform_grid_h_km": h_min_km,
     }
-    gauges = {"mesher": result.quality.summary(), "raw": result.quality_raw.summary()}
+    # Headline: against the paper's metric; "mesher" only when MMG2D was handed something else.
+    gauges = {"paper": result.quality.summary(),
+              "mesher": None if result.quality_mesher is None else result.quality_mesher.summary()}
     report = {
         "report_version": REPORT_VERSION,
         "versions": versions(),
@@ -241,16 +262,15 @@ def build_report(
         },
         "counts": counts,
         "gauges": gauges,
+        "anisotropy": result.anisotropy,
+        "hydrostatic": result.hydrostatic,
         "table1": table1_comparison(preset, counts, gauges, params, requested_bbox is None,
                                     bundled, coastline),
-        "boundary": {
-            "max_deviation": float(result.meshed.boundary.max_deviation),
-            "hausdorff": float(params.mesher.hausdorff),
-            "within_bound": bool(result.meshed.boundary.max_deviation <= params.mesher.hausdorff + 1e-12),
-            "discrete_boundary_edges": int(len(result.meshed.boundary.edges)),
-        },
+        "boundary": _boundary(result, params),
         "passes": list(result.meshed.passes),
         "timings": {**result.seconds, **(dict(seconds) if seconds else {})},
         "files": {} if paths is None else {k: str(v) for k, v in paths.items()},
+        # section 5: what the tidal file gave (None without --tides)
+        "tides": result.metric.summary(prepared.sea_mask) if hasattr(result.metric, "tides") else None,
     }
     return plain(report)

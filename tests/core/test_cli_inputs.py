@@ -246,7 +246,8 @@ def test_table1_only_for_table1s_run(tmp_path, capsys):
     assert main(["mesh", "--bathymetry", str(path), "--preset", "coarse", "--quiet",
                  "--format", "nc", "--out", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "Table 1:" not in text and "%" not in text.split("\n", 1)[1]
+    assert "Table 1:" not in text
+    assert not re.search(r"\([+-]\d+\.\d %\)", text)  # no "(−71.5 %)" against Table 1
     assert "not Table 1's run: bathymetry is not the bundled ETOPO-5 asset" in text
     t1 = json.loads((out / "report.json").read_text())["table1"]
     assert t1["comparable"] is False and t1["bundled_asset"] is False

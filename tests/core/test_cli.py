@@ -312,6 +312,11 @@ def test_budget_fails_fast_with_progress(tmp_path, capsys):
     ("[metric\nh_min = 1", "not valid toml"),
     ("[metric]\nh_minimum = 1.0\n", "unknown metric parameter"),
     ("[mesh]\nx = 1\n", "unknown parameter section"),
+    # booleans are not numbers; units must be lengths; sections must be tables
+    ("[metric]\nh_min = true\n", "h_min must be a positive number, got true"),
+    ("[mesher]\nmax_passes = true\n", "max_passes must be an integer in 1..20, got true"),
+    ("[metric]\nh_min = \"6 furlongs\"\n", 'got "6 furlongs"'),
+    ("metric = 5\n", "[metric] must be a table, got 5"),
 ])
 def test_bad_params_file(tmp_path, capsys, content, needle):
     toml = tmp_path / "p.toml"

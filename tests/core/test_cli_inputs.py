@@ -204,20 +204,6 @@ def test_bbox_partly_outside_the_data_is_warned(tmp_path, capsys):
 # ------------------------------------------------------------------------------ parameters
 
 
-@pytest.mark.parametrize("text, needle", [
-    ("[metric]\nh_min = true\n", "h_min must be a positive number, got true"),
-    ("[mesher]\nmax_passes = true\n", "max_passes must be an integer in 1..20, got true"),
-    ("[metric]\nh_min = \"6 furlongs\"\n", 'got "6 furlongs"'),
-    ("metric = 5\n", "[metric] must be a table, got 5"),
-])
-def test_bad_parameter_files(tmp_path, capsys, text, needle):
-    toml = tmp_path / "p.toml"
-    toml.write_text(text)
-    assert main(["mesh", *SMALL, "--params", str(toml), "--out", str(tmp_path / "o")]) == 1
-    line = _one_error(capsys)
-    assert line.startswith(f"meshviz: error: {toml}: ") and needle in line
-
-
 def test_toml_unit_strings(tmp_path, capsys):
     toml = tmp_path / "p.toml"
     toml.write_text('[metric]\nh_min = "7 km"\nh_max = "30km"\nD_star = "25 m"\n')

@@ -30,10 +30,9 @@ from pathlib import Path
 
 import numpy as np
 
-from meshviz.core.io.atomic import atomic_path
+from meshviz.core.io.grd import write_grd
 from meshviz.core.io.nodestrings import node_strings
 from meshviz.core.io.payload import Payload
-from meshviz.core.io.textfmt import write_rows
 
 #: IBTYPE of mainland and island land boundaries (zero normal flow, natural, with slip).
 IBTYPE_MAINLAND = 20
@@ -46,29 +45,10 @@ def write(p: Payload) -> Path:
     """Write a Mesh payload as an ADCIRC fort.14; ``node_data["depth"]`` (m, positive down)
     is required."""
     depth = p.require_node_data("depth", "fort.14")
-    tri = p.triangles
-    strings = node_strings(p.points, tri, p.edges, p.tags)
+    strings = node_strings(p.points, p.triangles, p.edges, p.tags)
+    lands = [(np.append(s.nodes, s.nodes[0]) if s.closed else s.nodes,
+              IBTYPE_ISLAND if s.island else IBTYPE_MAINLAND) for s in strings.land]
     title = f"meshviz {p.global_attrs.get('source', '')}".strip()[:80]
-    with atomic_path(p.path) as tmp:
-        with open(tmp, "wb") as f:
-            f.write(f"{title}\n{len(tri)} {p.n}\n".encode())
-            write_rows(f, [np.arange(1, p.n + 1), p.lonlat[:, 0], p.lonlat[:, 1], depth])
-            write_rows(f, [np.arange(1, len(tri) + 1), np.full(len(tri), 3), *(tri + 1).T])
-            opens = strings.open
-            f.write(f"{len(opens)} = Number of open boundaries\n"
-                    f"{sum(len(s.nodes) for s in opens)} = Total number of open boundary "
-                    "nodes\n".encode())
-            for k, s in enumerate(opens, 1):
-                f.write(f"{len(s.nodes)} {IBTYPEE_OPEN} = Number of nodes for open boundary "
-                        f"{k}\n".encode())
-                write_rows(f, [s.nodes + 1])
-            lands = [(np.append(s.nodes, s.nodes[0]) if s.closed else s.nodes,
-                      IBTYPE_ISLAND if s.island else IBTYPE_MAINLAND) for s in strings.land]
-            f.write(f"{len(lands)} = Number of land boundaries\n"
-                    f"{sum(len(nodes) for nodes, _ in lands)} = Total number of land boundary "
-                    "nodes\n".encode())
-            for k, (nodes, ibtype) in enumerate(lands, 1):
-                f.write(f"{len(nodes)} {ibtype} = Number of nodes for land boundary {k}\n"
-                        .encode())
-                write_rows(f, [nodes + 1])
+    write_grd(p.path, title, p.lonlat, depth, p.triangles,
+              [(s.nodes, IBTYPEE_OPEN) for s in strings.open], lands)
     return p.path

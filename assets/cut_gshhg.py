@@ -24,6 +24,7 @@ import pathlib
 import shutil
 import subprocess
 import sys
+import tempfile
 
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))  # run from a checkout without installing meshviz
@@ -44,7 +45,9 @@ def cut(resolution: str, min_area: float) -> tuple[str, list[str]]:
     w, e, s, n = BBOX
     cmd = ["gmt", "coast", f"-R{w:g}/{e:g}/{s:g}/{n:g}", f"-D{resolution}",
            f"-A{min_area:g}/1/1", "-M", "-W", "--FORMAT_FLOAT_OUT=%.5f"]
-    return subprocess.run(cmd, check=True, capture_output=True, text=True).stdout, cmd
+    with tempfile.TemporaryDirectory() as scratch:  # GMT leaves a gmt.history in its cwd
+        out = subprocess.run(cmd, check=True, capture_output=True, text=True, cwd=scratch)
+    return out.stdout, cmd
 
 
 def main(argv: list[str] | None = None) -> int:

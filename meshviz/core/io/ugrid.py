@@ -38,8 +38,8 @@ from meshviz.core.io.payload import Payload, one_line, tag_name
 from meshviz.core.mesh import COAST, OPEN, TAG_NAMES
 
 TOPOLOGY = "mesh"
-#: zlib level with the shuffle filter. Level 1 is within a few % of level 4 in size and much
-#: faster (benchmarks/bench_io.py).
+#: zlib level with the shuffle filter. At the fine size level 4 is 1.9 % smaller for 24 % more
+#: CPU, level 9 2.9 % smaller for 4.6 times the CPU (benchmarks/bench_io.py --compare).
 LEVEL = 1
 _WIDTH_NAMES = {1: "one", 2: "two", 3: "three", 4: "four", 5: "five", 6: "six"}
 # Attributes the writer owns: a caller's attrs must not break the UGRID/CF structure.

@@ -56,7 +56,8 @@ VTK_TRIANGLE = VTK_CELL_TYPES["triangle"]
 #: Uncompressed bytes per zlib block (VTK's default is 32 KiB; larger blocks compress a little
 #: better and keep the block table short).
 BLOCK = 1 << 20
-#: zlib level: 1 compresses float64 mesh data within 2 % of level 6, 3-4 times faster.
+#: zlib level: at the fine size level 6 is 0.4 % smaller for twice the CPU
+#: (benchmarks/bench_io.py --compare).
 LEVEL = 1
 _VTK_TYPES = {
     "int8": "Int8", "uint8": "UInt8", "int16": "Int16", "uint16": "UInt16",

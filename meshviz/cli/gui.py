@@ -40,6 +40,10 @@ def add_parser(sub) -> None:
     u.add_argument("--scale", type=scale_type, metavar="N", default=1,
                    help="screenshot scale factor (default: 1)")
     add_tide_arguments(u)
+    u.add_argument("--caption", action="store_true",
+                   help="add a caption line (layers, parameters, counts, beta, gamma) under the screenshot")
+    u.add_argument("--view-bbox", nargs=4, type=float, metavar=("W", "E", "S", "N"), default=None,
+                   help="mesh only this region of the map, degrees (as 'Mesh this view' does)")
     u.set_defaults(handler=cmd_gui)
 
 
@@ -63,7 +67,7 @@ def cmd_gui(args: argparse.Namespace, argv: Sequence[str]) -> int:
                            + ("install xvfb for headless --screenshot" if args.screenshot
                               else "run it on a desktop, or under xvfb-run with --screenshot"))
     try:
-        from meshviz.ui.app import launch
+        from meshviz.ui.launch import launch
     except ImportError as exc:
         err(f"the GUI is not installed ({one_line(exc)}); install it with: pip install 'meshviz[gui]'")
         return 1
@@ -71,6 +75,7 @@ def cmd_gui(args: argparse.Namespace, argv: Sequence[str]) -> int:
     return int(launch(
         preset=args.preset, bathymetry=args.bathymetry, bbox=args.bbox, params_file=args.params,
         layers=args.layers, camera=args.camera, screenshot=args.screenshot, scale=args.scale,
-        crs=args.crs, coastline=args.coastline, **extra,
+        crs=args.crs, coastline=args.coastline, caption=args.caption, view_bbox=args.view_bbox,
+        **extra,
     ) or 0)
 

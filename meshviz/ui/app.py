@@ -1,35 +1,57 @@
-"""The meshviz main window and :func:`launch` (the ``meshviz gui`` entry point)."""
+"""The meshviz main window: map, docks, status bar; the wiring between panels, workers and layers.
+
+Threads: everything heavy runs off the GUI thread — loading a bathymetry, the metric after a
+slider move (:func:`_metric_job`), meshing (:mod:`meshviz.ui.worker`), the level of detail and
+ellipses of each layer (:meth:`Layer.job`) — and only its arrays come back; the GUI thread wraps
+them into VTK objects and renders (:mod:`meshviz.ui.tasks`).
+"""
 
 from __future__ import annotations
 
-import sys
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
-from qtpy import QtCore, QtGui, QtWidgets
+from qtpy import QtCore, QtWidgets
 
 from meshviz.core.bathymetry import default_asset_path, load
-from meshviz.core.errors import MeshvizError, ParameterError
-from meshviz.core.params import PRESETS, Params
-from meshviz.core.pipeline import prepare
+from meshviz.core.errors import MeshvizError, ParameterError, one_line
+from meshviz.core.grid import ProjectedGrid
+from meshviz.core.metric import MetricField
+from meshviz.core.params import FINE, PRESETS, Params
+from meshviz.core.pipeline import iter_run, prepare
+from meshviz.core.projection import resolve_crs
 
 from . import KM, qtcompat  # noqa: F401 (PySide6 6.12 None-refcount workaround, first)
 from .cameras import BOOKMARKS, bookmark_box, view_box, zoom_to_box
+from .compare import ComparePanel
+from .files import FileActions
+from .geometry import Piece, around, build_geometry, gauges_of
 from .histogram import HistogramPanel
-from .layers import GRID_LAYERS, LAYER_NAMES, MESH_LAYERS, Scene, create_layers
+from .layers import GRID_LAYERS, LAYER_NAMES, Scene, create_layers
+from .legend import scale_bar_length
+from .mapframe import Decorations, MapFrame
 from .panels import InfoPanel, LayerPanel, ParameterPanel
-from .paramsio import load_params, save_params
-from .picking import TriangleLocator, element_info, format_info
-from .tides_layer import TidesController
+from .picking import element_info, format_info, format_readout, readout
+from .region import iter_region_run, region_density, view_region
+from .tasks import TaskRunner
 from .worker import MeshRunner
 
-DEFAULT_LAYERS = ("bathymetry", "mesh", "boundary")
+DEFAULT_LAYERS = ("bathymetry", "mesh", "boundary", "graticule")
 DEBOUNCE_MS = 300
-#: Above this predicted size a parameter change does not start meshing by itself: the fine
-#: preset (≈ 4.4 M elements from ETOPO-5) takes minutes and 2 GB; the user presses Remesh.
+#: The view is taken as settled this long after the camera last moved (level of detail,
+#: ellipses and graticule are then refreshed for it).
+VIEW_SETTLE_MS = 150
+#: Above this predicted size a parameter change does not start meshing by itself (the fine
+#: preset over the whole box takes minutes); the user presses Remesh or "Mesh this view".
 AUTO_MESH_LIMIT = 400_000
+#: Show a half-resolution preview of the metric layers first when the last full metric took
+#: longer than this (s).
+PREVIEW_ABOVE = 0.12
+#: Layers that depend on the view (refreshed when it settles).
+VIEW_LAYERS = ("mesh", "beta", "gamma", "boundary", "ellipses", "graticule")
 
 
 def parse_layers(layers) -> tuple[str, ...]:
@@ -45,59 +67,136 @@ def parse_layers(layers) -> tuple[str, ...]:
     return layers
 
 
-class MainWindow(QtWidgets.QMainWindow):
-    """Map view (pyvistaqt), parameter / layer / histogram / info docks, status bar."""
+@dataclass(frozen=True)
+class MetricUpdate:
+    """What the metric worker returns (see :func:`_metric_job`)."""
+
+    prepared: object
+    params: object
+    metric: object
+    values: dict
+    predicted: int
+    region_predicted: int | None
+    seconds: float
+    preview: bool = False
+
+
+def _coarse(prepared, f: int = 2):
+    """A stand-in for ``prepared`` on every ``f``-th grid node (for a quick preview)."""
+    g = prepared.grid
+    sl = (slice(None, None, f), slice(None, None, f))
+    g2 = ProjectedGrid(x=g.x[::f], y=g.y[::f], elevation=g.elevation[sl], depth=g.depth[sl],
+                       grad=g.grad[sl], scale=g.scale[sl], projector=g.projector)
+    return SimpleNamespace(grid=g2, sea_mask=prepared.sea_mask[sl])
+
+
+def _metric_job(post, prepared, mp, classes, preview: bool, region):
+    """Worker: the metric of ``mp`` and the values of the visible grid layers ``classes``.
+
+    With ``preview``, the layers are first computed on a half-resolution grid (4× fewer nodes)
+    and posted, then at full resolution.
+    """
+    t0 = time.perf_counter()
+    ny, nx = prepared.grid.shape
+    if preview and classes:
+        small = _coarse(prepared)
+        mf2 = MetricField(small.grid, mp)
+        vals = {}
+        for cls in classes:
+            v, clim = cls.compute(small, mf2)
+            up = np.repeat(np.repeat(v.reshape(small.grid.shape), 2, 0), 2, 1)[:ny, :nx].ravel()
+            up = up.copy()
+            up[~prepared.sea_mask.ravel()] = np.nan
+            vals[cls.name] = (up, clim)
+        post(MetricUpdate(prepared, mp, None, vals, 0, None, time.perf_counter() - t0, True))
+    mf = prepared.metric(mp)
+    mf.on_grid  # noqa: B018 (computed here, off the GUI thread)
+    vals = {cls.name: cls.compute(prepared, mf) for cls in classes}
+    predicted = int(round(mf.density(prepared.sea_mask)))
+    rp = int(round(region_density(prepared, mf, region))) if region is not None else None
+    return MetricUpdate(prepared, mp, mf, vals, predicted, rp, time.perf_counter() - t0)
+
+
+def _open_job(post, path, bbox, params):
+    """Worker: load and prepare a bathymetry file."""
+    bathy = load(path, bbox)
+    prepared = prepare(bathy, params)
+    prepared.sea_mask  # noqa: B018
+    return path, prepared
+
+
+def _fine_prediction_job(post, prepared):
+    """Worker: the fine preset's predicted size on this bathymetry (not cached: one number)."""
+    return prepared, int(round(MetricField(prepared.grid, FINE.metric).density(prepared.sea_mask)))
+
+
+class MainWindow(FileActions, QtWidgets.QMainWindow):
+    """Map view (pyvistaqt in a :class:`MapFrame`), parameter / layer / histogram / compare /
+    element docks, status bar with the cursor readout."""
 
     mesh_shown = QtCore.Signal(object)   # RunResult just drawn
-    metric_shown = QtCore.Signal(float)  # seconds the metric-layer update took
+    metric_shown = QtCore.Signal(float)  # seconds from a parameter change to its metric layers
 
     def __init__(self, params: Params | None = None, bathymetry=None, bbox=None, layers=None,
-                 auto_mesh: bool = True, interactive_errors: bool = True, coastline=None):
+                 auto_mesh: bool = True, interactive_errors: bool = True):
         super().__init__()
-        from pyvistaqt import QtInteractor
-
         self.setWindowTitle("meshviz")
         self.resize(1400, 900)
         self.params = params or PRESETS["coarse"]
         self.bbox = bbox
-        self.coastline_path = None if coastline is None else str(coastline)
         self.interactive_errors = interactive_errors
         self.errors: list[str] = []
         self.prepared = None
         self.metric_field = None
-        self.result = None
-        self.previous_result = None
-        self.locator = None
+        self.predicted = None
+        self.full_geometry = None      # last full mesh
+        self.region = None             # lon/lat box of "Mesh this view"
+        self.region_geometry = None
+        self.around_piece = None       # the full mesh dimmed around the region
+        self.slots = {"A": None, "B": None}
+        self.showing = "current"
+        self.pieces: tuple = ()
         self.picked = None
         self._highlight = None
+        self._section_actor = None
+        self.section_mode = False
+        self.section_points: list = []
+        self.section_line = None
+        self.prisms = None
         self.last_metric_seconds = None
+        self._metric_seconds = 0.0
+        self._param_t0 = None
+        self._cam_state = None
+        self.bathymetry_path = None
 
-        self.plotter = QtInteractor(self, auto_update=False, multi_samples=0)
+        self.frame = MapFrame(self)
+        self.plotter = self.frame.plotter
         self.plotter.set_background("white")
         self.plotter.enable_parallel_projection()
         self.plotter.enable_2d_style()
-        self.setCentralWidget(self.plotter)
+        self.setCentralWidget(self.frame)
+        self.frame.provider = self.decorations
         self.layers = create_layers(self.plotter)
         visible = parse_layers(layers)
         for name, layer in self.layers.items():
             layer.visible = name in visible
 
+        self.tasks = TaskRunner(self)
         self.runner = MeshRunner(self)
         self.runner.progress.connect(self._on_progress)
         self.runner.finished.connect(self._on_mesh)
         self.runner.failed.connect(self._on_mesh_failed)
         self.runner.busy_changed.connect(self._on_busy)
-        self.debounce = QtCore.QTimer(self)
-        self.debounce.setSingleShot(True)
-        self.debounce.setInterval(DEBOUNCE_MS)
-        self.debounce.timeout.connect(self.start_mesh)
+        self.debounce = _timer(self, DEBOUNCE_MS, self.start_mesh)
+        self.view_timer = _timer(self, VIEW_SETTLE_MS, self._view_settled)
+        self.render_timer = _timer(self, 0, self.plotter.render)
 
         self._build_docks(auto_mesh)
         self._build_status()
         self._build_menu()
-        self._install_picking()
+        self._install_observers()
         self.open_bathymetry(bathymetry if bathymetry is not None else default_asset_path(),
-                             raise_errors=True)
+                             raise_errors=True, wait=True)
 
     # ================================================================ construction =============
     def _build_docks(self, auto_mesh):
@@ -107,14 +206,30 @@ class MainWindow(QtWidgets.QMainWindow):
         self.param_panel.invalid.connect(lambda m: self.status(f"invalid parameters: {m}", error=True))
         self.param_panel.preset_requested.connect(self.apply_preset)
         self.param_panel.remesh_requested.connect(self.start_mesh)
+        self.view_button = QtWidgets.QPushButton("Mesh this view")
+        self.view_button.setObjectName("meshView")
+        self.view_button.setToolTip("mesh only the visible region at the current parameters; "
+                                    "the rest keeps the last full mesh, dimmer")
+        self.view_button.clicked.connect(lambda: self.mesh_view())
+        self.clear_view_button = QtWidgets.QPushButton("Full mesh")
+        self.clear_view_button.setToolTip("drop the view mesh and mesh the whole domain")
+        self.clear_view_button.clicked.connect(self.clear_region)
+        row = QtWidgets.QHBoxLayout()
+        row.addWidget(self.view_button)
+        row.addWidget(self.clear_view_button)
+        self.param_panel.layout().insertLayout(2, row)
         self.layer_panel = LayerPanel(self.layers)
         self.layer_panel.visibility_changed.connect(self.set_layer_visible)
         self.layer_panel.opacity_changed.connect(self.set_layer_opacity)
         self.layer_panel.cmap_changed.connect(self.set_layer_cmap)
         self.hist_panel = HistogramPanel()
         self.info_panel = InfoPanel()
+        self.compare_panel = ComparePanel()
+        self.compare_panel.keep_requested.connect(self.keep_slot)
+        self.compare_panel.show_requested.connect(self.show_slot)
+        self.compare_panel.save_requested.connect(self._ask_save_slot_report)
         # fixed dock widths: the map view keeps its size when the panels' texts change
-        for w in (self.hist_panel, self.info_panel):
+        for w in (self.hist_panel, self.info_panel, self.compare_panel):
             w.setFixedWidth(320)
         for w in (self.param_panel, self.layer_panel):
             w.setFixedWidth(340)
@@ -122,17 +237,20 @@ class MainWindow(QtWidgets.QMainWindow):
         for title, w, area in (("Parameters", self.param_panel, QtCore.Qt.LeftDockWidgetArea),
                                ("Layers", self.layer_panel, QtCore.Qt.LeftDockWidgetArea),
                                ("Histograms", self.hist_panel, QtCore.Qt.RightDockWidgetArea),
+                               ("Compare", self.compare_panel, QtCore.Qt.RightDockWidgetArea),
                                ("Element", self.info_panel, QtCore.Qt.RightDockWidgetArea)):
             dock = QtWidgets.QDockWidget(title, self)
             dock.setObjectName(f"dock_{title}")
             dock.setWidget(w)
             self.addDockWidget(area, dock)
             self.docks[title] = dock
-        self.tides = TidesController(self)  # section 5: tidal_fraction, open a tidal file
 
     def _build_status(self):
         sb = self.statusBar()
         self.status_label = QtWidgets.QLabel("")
+        self.readout_label = QtWidgets.QLabel("")
+        self.readout_label.setObjectName("cursorReadout")
+        self.readout_label.setMinimumWidth(420)
         self.progress = QtWidgets.QProgressBar()
         self.progress.setMaximumWidth(220)
         self.progress.setVisible(False)
@@ -140,6 +258,7 @@ class MainWindow(QtWidgets.QMainWindow):
         self.cancel_button.setVisible(False)
         self.cancel_button.clicked.connect(self.cancel_mesh)
         sb.addWidget(self.status_label, 1)
+        sb.addPermanentWidget(self.readout_label)
         sb.addPermanentWidget(self.progress)
         sb.addPermanentWidget(self.cancel_button)
 
@@ -147,8 +266,6 @@ class MainWindow(QtWidgets.QMainWindow):
         mb = self.menuBar()
         fm = mb.addMenu("&File")
         for text, slot in (("Open bathymetry…", self._ask_open_bathymetry),
-                           ("Open coastline…", self._ask_open_coastline),
-                           ("Open tidal file…", self.tides.ask_open),
                            ("Load parameters…", self._ask_load_params),
                            ("Save parameters…", self._ask_save_params),
                            ("Export mesh…", self._ask_export_mesh),
@@ -161,14 +278,20 @@ class MainWindow(QtWidgets.QMainWindow):
         for name in BOOKMARKS:
             vm.addAction(f"Camera: {name}", lambda n=name: self.set_camera(n))
         vm.addSeparator()
+        vm.addAction("Mesh this view", lambda: self.mesh_view())
+        vm.addAction("3-D prisms", self.open_prisms)
+        self.section_action = vm.addAction("Draw a vertical section", self.start_section)
+        vm.addSeparator()
         for title, dock in self.docks.items():
             vm.addAction(dock.toggleViewAction())
 
-    def _install_picking(self):
+    def _install_observers(self):
         iren = self.plotter.iren
         self._press_pos = None
         iren.add_observer("LeftButtonPressEvent", self._on_press)
         iren.add_observer("LeftButtonReleaseEvent", self._on_release)
+        iren.add_observer("MouseMoveEvent", self._on_mouse_move)
+        self.plotter.ren_win.AddObserver("StartEvent", self._before_render)
 
     # ================================================================ status / errors ==========
     def status(self, text: str, error: bool = False) -> None:
@@ -182,99 +305,206 @@ class MainWindow(QtWidgets.QMainWindow):
             QtWidgets.QMessageBox.critical(self, title, message)
 
     # ================================================================ data ======================
-    def open_bathymetry(self, path, bbox=None, raise_errors: bool = False) -> bool:
-        """Load and prepare a bathymetry file; on failure keep the current one (False)."""
-        bbox = bbox if bbox is not None else self.bbox
-        QtWidgets.QApplication.setOverrideCursor(QtCore.Qt.WaitCursor)
-        try:
-            bathy = load(path, bbox)
-            coastline = None
-            if self.coastline_path:
-                from meshviz.core.coastline import load_coastline
+    def open_bathymetry(self, path, bbox=None, raise_errors: bool = False, wait: bool = False) -> bool:
+        """Load and prepare a bathymetry file in the background; on failure keep the current one.
 
-                coastline = load_coastline(self.coastline_path, bathy.bbox, bathy)
-            prepared = prepare(bathy, self.params, coastline=coastline)
-            _warm_projector(prepared.projector)
-        except (MeshvizError, OSError, ValueError) as exc:
-            if raise_errors and self.prepared is None:
-                raise
-            self.report_error("Cannot open bathymetry", f"{path}: {exc}" if str(path) not in str(exc) else str(exc))
-            return False
-        finally:
-            QtWidgets.QApplication.restoreOverrideCursor()
-        self.runner.cancel()
-        for layer in self.layers.values():
-            layer.close()
-            if hasattr(layer, "grid"):
-                layer.grid = None
-        self.prepared = prepared
-        self.result = self.previous_result = None
-        self.locator = None
-        self._clear_highlight()
-        self.hist_panel.beta.clear()
-        self.hist_panel.gamma.clear()
-        self.bathymetry_path = str(path)
-        self.metric_field = prepared.metric(self.params.metric, self.params.tides)
-        self._update_layers(GRID_LAYERS + ("ellipses", "boundary", "tides"))
-        self.set_camera("full", render=False)
-        self.plotter.render()
-        self.status(f"{Path(path).name}: grid {prepared.grid.shape[1]}×{prepared.grid.shape[0]}, "
-                    f"{len(prepared.sea.rings)} rings")
-        if self.param_panel.auto.isChecked():
-            self.schedule_mesh()
+        ``wait`` blocks until it is ready (the first one, in the constructor) and returns whether
+        it loaded; otherwise returns True once the request is made.
+        """
+        bbox = bbox if bbox is not None else self.bbox
+        params = self.params
+        if wait:
+            try:
+                _, prepared = _open_job(None, path, bbox, params)
+            except (MeshvizError, OSError, ValueError) as exc:
+                if raise_errors and self.prepared is None:
+                    raise
+                self._open_failed(path, f"{type(exc).__name__}: {one_line(exc)}")
+                return False
+            self._opened((path, prepared))
+            return True
+        self.status(f"opening {path}…")
+        self.tasks.submit("open", _open_job, path, bbox, params, on_done=self._opened,
+                          on_error=lambda m: self._open_failed(path, m))
         return True
 
-    def scene(self) -> Scene:
-        vb = view_box(self.plotter) if self.result is not None else None
-        return Scene(self.prepared, self.metric_field, self.result, vb)
+    def _open_failed(self, path, message: str) -> None:
+        text = message if str(path) in message else f"{path}: {message}"
+        self.report_error("Cannot open bathymetry", text)
 
-    def _update_layers(self, names) -> None:
-        sc = self.scene()
-        for n in names:
+    def _opened(self, output) -> None:
+        path, prepared = output
+        _warm_projector(prepared.projector)
+        self.runner.cancel()
+        self.tasks.cancel()
+        self.debounce.stop()
+        for layer in self.layers.values():
+            layer.close()
+        self.prepared = prepared
+        self.metric_field = None
+        self.full_geometry = self.region_geometry = self.around_piece = None
+        self.region = None
+        self.slots = {"A": None, "B": None}
+        for k in self.slots:
+            self.compare_panel.set_slot(k, None)
+        self.showing = "current"
+        self.pieces = ()
+        self._clear_highlight()
+        self.hist_panel.clear()
+        self.bathymetry_path = str(path)
+        self.set_camera("full", render=False)
+        self.status(f"{Path(path).name}: grid {prepared.grid.shape[1]}×{prepared.grid.shape[0]}, "
+                    f"{len(prepared.sea.rings)} rings")
+        self._refresh(("bathymetry", "boundary", "graticule"))
+        self.param_panel.set_fine_prediction(None)
+        self.tasks.submit("fine-prediction", _fine_prediction_job, prepared,
+                          on_done=self._on_fine_prediction)
+        self._submit_metric()
+
+    def _on_fine_prediction(self, output) -> None:
+        prepared, n = output
+        if prepared is self.prepared:
+            self.param_panel.set_fine_prediction(n)
+
+    @property
+    def result(self):
+        """The newest mesh shown (a region when one is shown), or None."""
+        g = self.shown_geometry()
+        return None if g is None else g.result
+
+    def shown_geometry(self):
+        """The geometry whose histograms and gauges are shown (newest piece on the map)."""
+        if self.showing in self.slots and self.slots[self.showing] is not None:
+            return self.slots[self.showing]
+        return self.region_geometry or self.full_geometry
+
+    def view_box_km(self):
+        return tuple(v * KM for v in view_box(self.plotter))
+
+    def scene(self, scale: float = 1.0) -> Scene:
+        return Scene(self.prepared, self.metric_field, self.pieces, self.result, self.view_box_km(),
+                     tuple(self.plotter.window_size), scale)
+
+    def _refresh(self, names=None, scale: float = 1.0) -> None:
+        """Bring the visible layers ``names`` up to date: cheap parts now, the rest by workers."""
+        if self.prepared is None:
+            return
+        sc = self.scene(scale)
+        for n in names or LAYER_NAMES:
             layer = self.layers[n]
-            if layer.visible or layer.actors:
-                layer.update(sc)
-                layer._dirty = False
-            else:
-                layer._dirty = True
-        self._layout_bars()
-
-    def _layout_bars(self) -> None:
-        # stack the visible scalar bars along the right edge
-        slots = [(0.86, 0.06), (0.86, 0.53), (0.72, 0.06), (0.72, 0.53), (0.58, 0.06), (0.58, 0.53)]
-        i = 0
-        for n in LAYER_NAMES:
-            bar = self.layers[n]._bar()
-            if bar is None:
+            if not layer.visible:
                 continue
-            if self.layers[n].visible and i < len(slots):
-                bar.SetPosition(*slots[i])
-                bar.SetVisibility(True)
-                i += 1
-            else:
-                bar.SetVisibility(False)
+            layer.update(sc)
+            job = layer.job(sc)
+            if job is not None:
+                fn, args = job
+                self.tasks.submit(f"layer:{n}", fn, *args,
+                                  on_done=lambda out, n=n: self._apply_layer(n, out),
+                                  on_error=lambda m, n=n: self.report_error(f"Layer {n}", m))
+        self.render_soon()
+
+    def _apply_layer(self, name: str, output) -> None:
+        self.layers[name].apply(output)
+        self.render_soon()
+
+    def render_soon(self) -> None:
+        """Render once after the current events (coalesces several layer updates)."""
+        self.render_timer.start()
+        self.frame.update()
+
+    def wait_idle(self, timeout_s: float = 60.0) -> bool:
+        """Process events until no background computation is running (tests, exports)."""
+        ok = self.tasks.wait(timeout_s)
+        QtWidgets.QApplication.instance().processEvents()
+        if self.render_timer.isActive():
+            self.render_timer.stop()
+            self.plotter.render()
+        return ok
+
+    # ================================================================ decorations ==============
+    def decorations(self) -> Decorations:
+        if self.prepared is None:
+            return Decorations()
+        vb = self.view_box_km()
+        legends = [lg for n in LAYER_NAMES if (lg := self.layers[n].legend()) is not None]
+        w_px = self.plotter.window_size[0]
+        cx, cy = 0.5 * (vb[0] + vb[1]) / KM, 0.5 * (vb[2] + vb[3]) / KM
+        lon, lat = self.prepared.projector.inverse(np.array([cx]), np.array([cy]))
+        try:
+            k = float(self.prepared.projector.scale_factor(lon, lat)[0])
+        except Exception:  # noqa: BLE001 (outside the projection's domain)
+            k = 1.0
+        km, px = scale_bar_length(vb[1] - vb[0], w_px, k if np.isfinite(k) and k > 0 else 1.0)
+        return Decorations(self.layers["graticule"].labels(vb), legends, km, px)
+
+    def caption_text(self) -> str:
+        """Layers, parameters, counts, β and γ of what the map shows (export captions)."""
+        mp = self.params.metric
+        shown = [n for n in LAYER_NAMES if self.layers[n].visible]
+        parts = [f"layers: {', '.join(shown)}",
+                 f"D*={mp.D_star:g} m, h*={mp.h_star / 1e3:g} km, s={mp.s:g}, "
+                 f"h_min={mp.h_min / 1e3:g} km, h_max={mp.h_max / 1e3:g} km, "
+                 f"depth_min={mp.depth_min:g} m, max r={mp.max_anisotropy:g}, smoothing={mp.smoothing:g}"]
+        g = self.shown_geometry()
+        if g is not None:
+            r = g.result
+            q = gauges_of(r)
+            where = ("view mesh " + _box_text(self.region) if g is self.region_geometry and self.region
+                     else f"mesh {self.showing}" if self.showing != "current" else "mesh")
+            if r.params.metric != mp:
+                where += " (other parameters)"
+            parts.append(f"{where}: {r.mesh.n_vertices:,} vertices, {r.mesh.n_elements:,} elements, "
+                         f"β {q.beta.mean():.3f}, γ {q.gamma.mean():.3f}"
+                         + (f" ({q.label} metric)" if q.label else ""))
+        return "  |  ".join(parts)
 
     # ================================================================ parameters ================
     def set_metric_params(self, mp) -> None:
-        """Apply new metric parameters: metric layers now (GUI thread), the mesh debounced."""
-        t0 = time.perf_counter()
+        """Apply new metric parameters: the metric by a worker, the mesh after it (debounced)."""
+        self._param_t0 = time.perf_counter()
         self.params = replace(self.params, metric=mp)
-        self.metric_field = self.prepared.metric(mp, self.params.tides)
-        names = GRID_LAYERS + (("ellipses",) if self.result is None else ())
-        self._update_layers(names)
-        self.plotter.render()
-        self.last_metric_seconds = time.perf_counter() - t0
-        pred = int(round(self.metric_field.density(self.prepared.sea_mask)))
-        big = pred > AUTO_MESH_LIMIT
-        self.status(f"metric updated in {1e3 * self.last_metric_seconds:.0f} ms; "
-                    f"predicted ≈ {pred:,} elements"
-                    + ("; too large to remesh automatically — press Remesh" if big else ""))
-        self.metric_shown.emit(self.last_metric_seconds)
         if self.param_panel.auto.isChecked():
-            if big:
-                self.cancel_mesh()
-            else:
-                self.schedule_mesh()
+            self.cancel_mesh(quiet=True)
+        self._submit_metric()
+
+    def _submit_metric(self) -> None:
+        if self.prepared is None:
+            return
+        if self._param_t0 is None:
+            self._param_t0 = time.perf_counter()
+        classes = [type(self.layers[n]) for n in GRID_LAYERS
+                   if self.layers[n].visible and self.layers[n].depends_on_metric]
+        preview = self._metric_seconds > PREVIEW_ABOVE
+        self.tasks.submit("metric", _metric_job, self.prepared, self.params.metric, classes,
+                          preview, self.region, on_partial=self._on_metric, on_done=self._on_metric,
+                          on_error=lambda m: self.report_error("Metric", m))
+
+    def _on_metric(self, upd: MetricUpdate) -> None:
+        if upd.prepared is not self.prepared or upd.params != self.params.metric:
+            return
+        for name, (v, clim) in upd.values.items():
+            key = None if upd.preview else (self.prepared, upd.metric)
+            self.layers[name].show(self.prepared, v, clim, key)
+        if upd.preview:
+            self.render_soon()
+            return
+        self.metric_field = upd.metric
+        self.predicted = upd.predicted
+        self._metric_seconds = upd.seconds
+        self._refresh(GRID_LAYERS + (("ellipses",) if self.result is None else ()))
+        self.plotter.render()
+        t0, self._param_t0 = self._param_t0, None
+        self.last_metric_seconds = time.perf_counter() - t0 if t0 is not None else upd.seconds
+        pred = upd.region_predicted if self.region is not None else upd.predicted
+        big = pred > AUTO_MESH_LIMIT
+        what = "in view" if self.region is not None else ""
+        self.status(f"metric updated in {1e3 * self.last_metric_seconds:.0f} ms; "
+                    f"predicted ≈ {pred:,} elements {what}".rstrip()
+                    + ("; too large to remesh automatically — press Remesh or Mesh this view"
+                       if big else ""))
+        self.metric_shown.emit(self.last_metric_seconds)
+        if self.param_panel.auto.isChecked() and not big:
+            self.schedule_mesh()
 
     def apply_preset(self, name: str) -> None:
         self.set_params(PRESETS[name])
@@ -293,17 +523,54 @@ class MainWindow(QtWidgets.QMainWindow):
         self.debounce.start()
 
     def start_mesh(self) -> int:
+        """Mesh the view region when one is set, else the whole domain (in the background)."""
         self.debounce.stop()
+        if self.region is not None:
+            return self.mesh_view(self.region)
+        prepared, params = self.prepared, self.params
         self.progress.setRange(0, 0)
-        gen = self.runner.start(self.prepared, self.params)
+        gen = self.runner.start("full", (prepared, params, None),
+                                lambda cancel: iter_run(prepared, params, cancel), build_geometry)
         self.status(f"meshing (run {gen})…")
         return gen
 
-    def cancel_mesh(self) -> None:
+    def mesh_view(self, box=None) -> int:
+        """Mesh only ``box`` (W, E, S, N degrees; default: the visible region) at the current
+        parameters; the rest of the map keeps the last full mesh, dimmer. Returns the job's
+        generation (0 when the view cannot be meshed)."""
+        self.debounce.stop()
+        try:
+            box = tuple(float(v) for v in box) if box is not None else view_region(
+                self.prepared, view_box(self.plotter))
+            self.prepared.bathymetry.subset(box)  # refuses a box holding < 2 × 2 nodes
+        except MeshvizError as exc:
+            self.report_error("Mesh this view", str(exc))
+            return 0
+        self.region = box
+        prepared, params, full = self.prepared, self.params, self.full_geometry
+
+        def finish(result):
+            return build_geometry(result), (around(full, box) if full is not None else None)
+
+        self.progress.setRange(0, 0)
+        gen = self.runner.start("region", (prepared, params, box),
+                                lambda cancel: iter_region_run(prepared, params, box, cancel), finish)
+        self.status(f"meshing the view {_box_text(box)} (run {gen})…")
+        return gen
+
+    def clear_region(self) -> None:
+        """Drop the view mesh; mesh the whole domain again."""
+        self.region = None
+        self.region_geometry = self.around_piece = None
+        self._set_pieces()
+        self.start_mesh()
+
+    def cancel_mesh(self, quiet: bool = False) -> None:
         self.debounce.stop()
         if self.runner.busy:
             self.runner.cancel()
-            self.status("meshing cancelled")
+            if not quiet:
+                self.status("meshing cancelled")
 
     def _on_busy(self, busy: bool) -> None:
         self.progress.setVisible(busy)
@@ -315,45 +582,90 @@ class MainWindow(QtWidgets.QMainWindow):
             self.progress.setValue(min(prog.step, prog.total))
         self.status(f"{prog.message}  ({prog.seconds:.1f} s)")
 
-    def _on_mesh(self, result) -> None:
-        self.previous_result = self.result
-        self.result = result
-        self.locator = None
+    def _on_mesh(self, fin) -> None:
+        prepared, params, box = fin.request
+        if prepared is not self.prepared:
+            return
+        if fin.kind == "full":
+            self.full_geometry = fin.payload
+            self.region = None
+            self.region_geometry = self.around_piece = None
+            geom = self.full_geometry
+        else:
+            geom, self.around_piece = fin.payload
+            self.region_geometry = geom
+        previous = self.hist_panel.geometry_shown
+        self.showing = "current"
+        self.compare_panel.set_showing("current")
+        self._set_pieces()
+        self.hist_panel.show_geometry(geom, keep_previous=previous is not None,
+                                      title=("view " + _box_text(box)) if box else "")
         self._clear_highlight()
-        self._update_layers(("mesh", "beta", "gamma", "boundary", "ellipses"))
-        self.hist_panel.show_result(result)
-        self.plotter.render()
-        q = result.quality
-        self.status(f"mesh: {result.mesh.n_vertices:,} vertices, {result.mesh.n_elements:,} "
-                    f"elements, β {q.beta.mean():.3f}, γ {q.gamma.mean():.3f} "
-                    f"({result.seconds.get('run', 0):.1f} s)")
-        self.mesh_shown.emit(result)
+        r = geom.result
+        q = gauges_of(r)
+        self.status(f"{'view ' if box else ''}mesh: {r.mesh.n_vertices:,} vertices, "
+                    f"{r.mesh.n_elements:,} elements, β {q.beta.mean():.3f}, γ {q.gamma.mean():.3f} "
+                    f"({fin.seconds:.1f} s)")
+        self.mesh_shown.emit(r)
+
+    def _set_pieces(self) -> None:
+        """The meshes on the map for what is shown (current / A / B), and their layers."""
+        if self.showing in self.slots and self.slots[self.showing] is not None:
+            pieces = (Piece(self.slots[self.showing]),)
+        elif self.region_geometry is not None:
+            pieces = tuple(p for p in (self.around_piece, Piece(self.region_geometry)) if p is not None)
+        elif self.full_geometry is not None:
+            pieces = (Piece(self.full_geometry),)
+        else:
+            pieces = ()
+        self.pieces = pieces
+        self._refresh(("mesh", "beta", "gamma", "boundary", "ellipses"))
+        if self.prisms is not None and self.prisms.isVisible():
+            self.prisms.source_changed()
 
     def _on_mesh_failed(self, message: str) -> None:
         self.report_error("Meshing failed", message)
+
+    # ================================================================ compare ===================
+    def keep_slot(self, name: str) -> None:
+        """Keep the mesh shown now as A or B."""
+        g = self.region_geometry or self.full_geometry
+        if g is None:
+            self.report_error("Compare", "no mesh yet")
+            return
+        self.slots[name] = g
+        self.compare_panel.set_slot(name, g)
+        self.hist_panel.set_overlays(self.slots)
+
+    def show_slot(self, name: str) -> None:
+        """Show the current mesh, A or B on the map and in the histograms."""
+        if name != "current" and self.slots.get(name) is None:
+            return
+        self.showing = name
+        self.compare_panel.set_showing(name)
+        self._set_pieces()
+        g = self.shown_geometry()
+        if g is not None:
+            self.hist_panel.show_geometry(g, keep_previous=False,
+                                          title="" if name == "current" else f"mesh {name}")
+        self.hist_panel.set_overlays(self.slots)
 
     # ================================================================ layers ====================
     def set_layer_visible(self, name: str, on: bool) -> None:
         layer = self.layers[name]
         layer.set_visible(on)
-        if on and (getattr(layer, "_dirty", True) or not layer.actors):
-            layer.update(self.scene())
-            layer._dirty = False
         self.layer_panel.set_checked(name, on)
-        self._layout_bars()
-        self.plotter.render()
+        if on:
+            self._refresh((name,))
+        self.render_soon()
 
     def set_layer_opacity(self, name: str, value: float) -> None:
         self.layers[name].set_opacity(value)
-        self.plotter.render()
+        self.render_soon()
 
     def set_layer_cmap(self, name: str, cmap: str) -> None:
-        layer = self.layers[name]
-        layer.set_cmap(cmap)
-        if not layer.actors and layer.visible:
-            layer.update(self.scene())
-        self._layout_bars()
-        self.plotter.render()
+        self.layers[name].set_cmap(cmap)
+        self._refresh((name,))
 
     def show_only(self, names) -> None:
         names = parse_layers(names)
@@ -366,53 +678,89 @@ class MainWindow(QtWidgets.QMainWindow):
             raise ParameterError(f"unknown camera {name!r} (known: {', '.join(BOOKMARKS)})")
         self.camera_name = name
         zoom_to_box(self.plotter, bookmark_box(name, self.prepared))
-        if self.result is not None and self.layers["ellipses"].visible:
-            self.layers["ellipses"].update(self.scene())  # decimation follows the view
+        self._view_settled()
         if render:
             self.plotter.render()
 
+    def _camera_state(self):
+        cam = self.plotter.camera
+        return (cam.GetFocalPoint(), cam.GetParallelScale(), tuple(self.plotter.window_size))
+
+    def _before_render(self, obj, event) -> None:
+        state = self._camera_state()
+        if state != self._cam_state:
+            self._cam_state = state
+            self.view_timer.start()
+
+    def _view_settled(self) -> None:
+        self.view_timer.stop()
+        self._cam_state = self._camera_state()
+        self._refresh(VIEW_LAYERS)
+
     # ================================================================ picking ===================
+    def _world_xy(self):
+        """The map point under the mouse, projected metres."""
+        pos = self.plotter.iren.interactor.GetEventPosition()
+        ren = self.plotter.renderer
+        ren.SetDisplayPoint(pos[0], pos[1], 0.0)
+        ren.DisplayToWorld()
+        x, y, z, w = ren.GetWorldPoint()
+        if w:
+            x, y = x / w, y / w
+        return x / KM, y / KM
+
+    def _on_mouse_move(self, obj, event):
+        if self.prepared is None:
+            return
+        x, y = self._world_xy()
+        self.cursor = readout(self.prepared, self.metric_field, self.shown_geometry(), x, y)
+        self.readout_label.setText(format_readout(self.cursor))
+
+    def readout_at_lonlat(self, lon: float, lat: float) -> dict | None:
+        """What the status bar shows with the cursor at (lon, lat) degrees."""
+        x, y = self.prepared.projector.forward(np.array([lon]), np.array([lat]))
+        self.cursor = readout(self.prepared, self.metric_field, self.shown_geometry(), float(x[0]), float(y[0]))
+        self.readout_label.setText(format_readout(self.cursor))
+        return self.cursor
+
     def _on_press(self, obj, event):
         self._press_pos = self.plotter.iren.interactor.GetEventPosition()
 
     def _on_release(self, obj, event):
         pos = self.plotter.iren.interactor.GetEventPosition()
         if self._press_pos is not None and abs(pos[0] - self._press_pos[0]) + abs(pos[1] - self._press_pos[1]) <= 3:
-            ren = self.plotter.renderer
-            ren.SetDisplayPoint(pos[0], pos[1], 0.0)
-            ren.DisplayToWorld()
-            x, y, z, w = ren.GetWorldPoint()
-            if w:
-                x, y = x / w, y / w
-            self.pick_xy(x / KM, y / KM)
+            x, y = self._world_xy()
+            if self.section_mode:
+                self.section_click(x, y)
+            else:
+                self.pick_xy(x, y)
         self._press_pos = None
 
     def pick_xy(self, x: float, y: float):
         """Pick the element containing (x, y) projected metres; highlight it and describe it."""
-        if self.result is None:
+        g = self.shown_geometry()
+        if g is None:
             return None
-        if self.locator is None:
-            self.locator = TriangleLocator(self.result.mesh.points, self.result.mesh.triangles)
-        e = self.locator.locate((x, y))
+        e = g.locator.locate((x, y))
         self._clear_highlight()
         if e is None:
             self.info_panel.setText("no element here")
             self.picked = None
-            self.plotter.render()
+            self.render_soon()
             return None
-        info = element_info(self.result, e)
+        info = element_info(g.result, e)
         self.picked = info
         self.info_panel.setText(format_info(info))
         import pyvista as pv
 
-        tri = self.result.mesh.points[self.result.mesh.triangles[e]] * KM
+        tri = g.result.mesh.points[g.result.mesh.triangles[e]] * KM
         pts = np.column_stack([tri, np.full(3, 0.4)])
         poly = pv.PolyData(pts, faces=[3, 0, 1, 2])
         self._highlight = self.plotter.add_mesh(poly, color="magenta", opacity=0.8,
                                                 show_edges=True, edge_color="black",
                                                 line_width=3, lighting=False,
                                                 reset_camera=False, render=False, name="picked")
-        self.plotter.render()
+        self.render_soon()
         return info
 
     def _clear_highlight(self):
@@ -420,160 +768,91 @@ class MainWindow(QtWidgets.QMainWindow):
             self.plotter.remove_actor(self._highlight, render=False)
             self._highlight = None
 
-    # ================================================================ files =====================
-    def _ask_open_bathymetry(self):
-        path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Open bathymetry", "",
-                                                        "netCDF (*.nc *.nc4 *.grd);;All files (*)")
-        if path:
-            self.open_bathymetry(path)
+    # ================================================================ prisms / section =========
+    def open_prisms(self):
+        """View → 3-D prisms: the mesh shown, extruded to σ-levels, in its own window."""
+        from .prisms import PrismWindow
 
-    def _ask_open_coastline(self):
-        path, _ = QtWidgets.QFileDialog.getOpenFileName(
-            self, "Open coastline (land polygons or coastline lines, lon/lat)", "",
-            "Vector files (*.shp *.gpkg *.geojson *.json *.gmt);;All files (*)")
-        if path:
-            self.open_coastline(path)
+        if self.prisms is None:
+            self.prisms = PrismWindow(self)
+        self.prisms.show()
+        self.prisms.raise_()
+        self.prisms.source_changed()
+        return self.prisms
 
-    def open_coastline(self, path) -> bool:
-        """Cut the sea with the land of a coastline file (None: back to the 0 m isobath);
-        on failure keep the current sea (False)."""
-        previous = self.coastline_path
-        self.coastline_path = None if path is None else str(path)
-        if self.open_bathymetry(self.bathymetry_path):
-            return True
-        self.coastline_path = previous
-        return False
+    def start_section(self):
+        """The next two clicks on the map draw the line of a vertical section."""
+        self.section_mode = True
+        self.section_points = []
+        self.status("vertical section: click its two end points on the map")
 
-    def _ask_load_params(self):
-        path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Load parameters", "", "TOML (*.toml)")
-        if path:
-            self.load_params_file(path)
-
-    def load_params_file(self, path) -> bool:
-        try:
-            params = load_params(path)
-        except MeshvizError as exc:
-            self.report_error("Cannot load parameters", str(exc))
-            return False
-        self.set_params(params)
-        self.status(f"parameters loaded from {path}")
-        return True
-
-    def _ask_save_params(self):
-        path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Save parameters", "params.toml", "TOML (*.toml)")
-        if path:
-            self.save_params_file(path)
-
-    def save_params_file(self, path) -> bool:
-        try:
-            save_params(path, self.params)
-        except MeshvizError as exc:
-            self.report_error("Cannot save parameters", str(exc))
-            return False
-        self.status(f"parameters saved to {path}")
-        return True
-
-    def _ask_export_mesh(self):
-        if self.result is None:
-            self.report_error("Export mesh", "no mesh yet")
+    def section_click(self, x: float, y: float):
+        self.section_points.append((x, y))
+        if len(self.section_points) < 2:
+            self.status("vertical section: click its second end point")
             return
-        path, _ = QtWidgets.QFileDialog.getSaveFileName(
-            self, "Export mesh", "mesh.nc", "UGRID netCDF (*.nc);;Gmsh (*.msh);;VTK (*.vtu)")
-        if path:
-            self.export_mesh(path)
+        self.section_mode = False
+        self.set_section(*self.section_points[:2])
 
-    def export_mesh(self, path) -> bool:
-        from meshviz.core.io import write_mesh
+    def set_section(self, p0, p1):
+        """Draw the section line (projected metres) and show the section in the prism window."""
+        import pyvista as pv
 
-        r = self.result
-        if r is None:
-            self.report_error("Export mesh", "no mesh yet")
-            return False
-        try:
-            write_mesh(path, r.mesh, node_data={"metric": r.metric.tensor_at(r.mesh.points)},
-                       face_data={"beta": r.quality.beta})
-        except MeshvizError as exc:
-            self.report_error("Cannot export mesh", str(exc))
-            return False
-        self.status(f"mesh written to {path}")
-        return True
-
-    def _ask_map_screenshot(self):
-        scale, ok = QtWidgets.QInputDialog.getItem(self, "Map screenshot", "scale", ["1", "2", "4"], 0, False)
-        if not ok:
-            return
-        path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Export map screenshot", "map.png", "PNG (*.png)")
-        if path:
-            self.save_map_screenshot(path, int(scale))
-
-    def _ask_window_screenshot(self):
-        path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Export window screenshot", "window.png", "PNG (*.png)")
-        if path:
-            self.save_window_screenshot(path)
-
-    def map_image(self, scale: int = 1) -> np.ndarray:
-        """(h, w, 3) uint8 image of the map view at ``scale``×."""
-        self.plotter.render()
-        return np.asarray(self.plotter.screenshot(None, return_img=True, scale=int(scale)))
-
-    def save_map_screenshot(self, path, scale: int = 1) -> bool:
-        try:
-            img = self.map_image(scale)
-            _write_png(path, img)
-        except (OSError, RuntimeError, ValueError) as exc:
-            self.report_error("Cannot save screenshot", f"{path}: {exc}")
-            return False
-        self.status(f"map screenshot written to {path} ({img.shape[1]}×{img.shape[0]})")
-        return True
-
-    def save_window_screenshot(self, path) -> bool:
-        """The whole window (panels too); the GL map view is painted in from its own render."""
-        pix = self.grab()
-        img = self.map_image(1)
-        qimg = QtGui.QImage(img.tobytes(), img.shape[1], img.shape[0], 3 * img.shape[1],
-                            QtGui.QImage.Format_RGB888)
-        painter = QtGui.QPainter(pix)
-        geo = self.plotter.geometry()
-        painter.drawImage(QtCore.QRectF(geo.x(), geo.y(), geo.width(), geo.height()), qimg)
-        painter.end()
-        ok = pix.save(str(path), "PNG")
-        if not ok:
-            self.report_error("Cannot save screenshot", f"{path}: could not write PNG")
-            return False
-        self.status(f"window screenshot written to {path}")
-        return True
+        self.section_line = (tuple(map(float, p0)), tuple(map(float, p1)))
+        if self._section_actor is not None:
+            self.plotter.remove_actor(self._section_actor, render=False)
+        pts = np.array([[p0[0] * KM, p0[1] * KM, 0.45], [p1[0] * KM, p1[1] * KM, 0.45]])
+        self._section_actor = self.plotter.add_mesh(pv.Line(pts[0], pts[1]), color="magenta",
+                                                    line_width=3, lighting=False, render=False,
+                                                    reset_camera=False, name="section")
+        self.render_soon()
+        self.open_prisms().show_section(self.section_line)
 
     # ================================================================ lifetime ==================
     def wait_for_mesh(self, timeout_s: float = 600.0) -> bool:
-        """Process events until no mesh is pending (True) or the timeout (False)."""
+        """Process events until no mesh or computation is pending (True) or the timeout (False)."""
         app = QtWidgets.QApplication.instance()
         t0 = time.perf_counter()
-        while self.debounce.isActive() or self.runner.busy:
+        while self.debounce.isActive() or self.runner.busy or self.tasks.busy():
             app.processEvents(QtCore.QEventLoop.AllEvents, 50)
             time.sleep(0.01)
             if time.perf_counter() - t0 > timeout_s:
                 return False
-        app.processEvents()
-        return True
+        return self.wait_idle(max(1.0, timeout_s - (time.perf_counter() - t0)))
 
     def closeEvent(self, event):  # noqa: N802
         self.debounce.stop()
+        self.view_timer.stop()
         self.runner.cancel()
-        self.runner.wait(5_000)  # a job inside a long MMG pass is a daemon thread: exit anyway
+        self.tasks.cancel()
+        if self.prisms is not None:
+            self.prisms.close()
         for layer in self.layers.values():
             layer.close()
         self.plotter.close()
         super().closeEvent(event)
 
 
+def _timer(parent, ms: int, slot) -> QtCore.QTimer:
+    t = QtCore.QTimer(parent)
+    t.setSingleShot(True)
+    t.setInterval(ms)
+    t.timeout.connect(slot)
+    return t
+
+
+def _box_text(box) -> str:
+    w, e, s, n = box
+    return f"{w:.2f}…{e:.2f}°E {s:.2f}…{n:.2f}°N"
+
+
 def _warm_projector(projector) -> None:
     """Create the projector's cached pyproj transformers on the GUI thread.
 
     Creating a pyproj Transformer for the first time on a QThreadPool thread crashed inside
-    PROJ's ``proj_create`` (segfault, pyproj.libs libproj 9.5); built here once, the worker only
-    uses them.
+    PROJ's ``proj_create`` (segfault, pyproj.libs libproj 9.5); built here once, the workers
+    only use them.
     """
-    projector.forward(np.array([0.0]), np.array([50.0]))
     x, y = projector.forward(np.array([0.0]), np.array([50.0]))
     projector.inverse(x, y)
     try:
@@ -582,95 +861,6 @@ def _warm_projector(projector) -> None:
         pass
 
 
-def _write_png(path, img: np.ndarray) -> None:
-    img = np.ascontiguousarray(img[..., :3], dtype=np.uint8)
-    h, w = img.shape[:2]
-    qimg = QtGui.QImage(img.tobytes(), w, h, 3 * w, QtGui.QImage.Format_RGB888)
-    if not qimg.save(str(path), "PNG"):
-        raise OSError("could not write PNG")
-
-
-def _application() -> QtWidgets.QApplication:
-    app = QtWidgets.QApplication.instance()
-    if app is None:
-        app = QtWidgets.QApplication(sys.argv[:1])
-    return app
-
-
-def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=None,
-           camera=None, screenshot=None, scale=1, crs=None, tides=None, coastline=None) -> int:
-    """Open the meshviz window, or render one screenshot of the map view and return.
-
-    Parameters
-    ----------
-    preset : {"coarse", "fine"}, optional
-        Starting parameters (Table 1); ``params_file`` (TOML) overrides them. Default: the
-        file's ``preset`` key, else coarse.
-    bathymetry : path, optional
-        netCDF bathymetry; default: the bundled ETOPO-5 cut.
-    bbox : (west, east, south, north), optional
-        Degrees.
-    params_file : path, optional
-        TOML with [metric] / [domain] / [mesher] sections (and optional ``preset``).
-    layers : str or iterable of str, optional
-        Layers shown (comma-separated or a list); default bathymetry, mesh, boundary.
-    camera : str, optional
-        Bookmark: full, hebrides, anton-dohrn, irish-sea.
-    screenshot : path, optional
-        Write a PNG of the map view and return 0 without entering the event loop; waits for the
-        mesh first when ``layers`` include mesh, beta, gamma or ellipses.
-    scale : int
-        Screenshot magnification (1, 2, 4).
-    crs : str, optional
-        Target CRS (overrides the parameters').
-    tides : TideParams, optional
-        Tidal file and parameters (section 5; overrides the parameters').
-    coastline : path, optional
-        Land polygons or coastline lines cutting the sea (see :mod:`meshviz.core.coastline`).
-
-    Returns
-    -------
-    int
-        The exit code: the QApplication's, or 0 after a screenshot.
-
-    Raises
-    ------
-    MeshvizError
-        Bad preset, parameters, layers, camera or bathymetry; in screenshot mode also a failed mesh.
-    """
-    if preset is not None and preset not in PRESETS:
-        raise ParameterError(f"unknown preset {preset!r} (known: {', '.join(PRESETS)})")
-    params = load_params(params_file, preset) if params_file else PRESETS[preset or "coarse"]
-    if tides is not None:
-        params = replace(params, tides=tides)
-    if crs:
-        params = replace(params, domain=replace(params.domain, crs=crs))
-    shown = parse_layers(layers)
-    if camera is not None and camera not in BOOKMARKS:
-        raise ParameterError(f"unknown camera {camera!r} (known: {', '.join(BOOKMARKS)})")
-    if screenshot is not None and int(scale) < 1:
-        raise ParameterError(f"scale must be a positive integer, got {scale!r}")
-    app = _application()
-    headless = screenshot is not None
-    needs_mesh = bool(set(shown) & set(MESH_LAYERS))
-    win = MainWindow(params, bathymetry, bbox, shown, auto_mesh=not headless or needs_mesh,
-                     interactive_errors=not headless, coastline=coastline)
-    win.show()
-    app.processEvents()
-    win.set_camera(camera or "full")
-    if not headless:
-        return app.exec()
-    try:
-        if needs_mesh:
-            win.start_mesh()
-            win.wait_for_mesh()
-            if win.result is None:
-                raise MeshvizError(win.errors[-1] if win.errors else "meshing did not finish")
-        app.processEvents()
-        win.set_camera(camera or "full")
-        img = win.map_image(int(scale))
-        _write_png(screenshot, img)
-    finally:
-        win.close()
-        app.processEvents()
-    return 0
+def check_crs(params: Params, bbox) -> None:
+    """Raise ParameterError when ``params.domain.crs`` cannot be used for ``bbox``."""
+    resolve_crs(params.domain.crs, bbox)

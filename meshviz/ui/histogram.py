@@ -1,42 +1,52 @@
-"""QPainter histograms of β_e and γ_f with the previous mesh's histogram overlaid (lighter)."""
+"""QPainter histograms of β_e and γ_f: the mesh shown, with lighter overlays behind it.
+
+The overlay is the previous mesh's histogram, or the A and B meshes of the comparison panel.
+Bins are the core's (:data:`meshviz.core.quality.HIST_BINS`), so these bars are the
+``histogram`` of report.json; the values are computed off the GUI thread
+(:func:`meshviz.ui.geometry.build_geometry`).
+"""
 
 from __future__ import annotations
 
 import numpy as np
 from qtpy import QtCore, QtGui, QtWidgets
 
-BINS = np.linspace(0.0, 1.0, 51)
+from meshviz.core.quality import HIST_BINS
 
-
-def normalised_histogram(values: np.ndarray, bins: np.ndarray = BINS) -> np.ndarray:
-    """Density on [0, 1] (unit area); values are clipped to the range first."""
-    h, _ = np.histogram(np.clip(np.asarray(values, float), bins[0], bins[-1]), bins=bins,
-                        density=True)
-    return h
+from .geometry import gauges_of, normalised_histogram  # noqa: F401 (re-exported for tests)
 
 
 class HistogramWidget(QtWidgets.QWidget):
-    """Bars of a normalised distribution on [0, 1]; ``previous`` drawn behind in a light colour."""
+    """Bars of a normalised distribution on [0, 1]; overlays drawn behind in lighter colours."""
 
     def __init__(self, title: str, colour: str = "#1f6fb4", parent=None):
         super().__init__(parent)
         self.title = title
         self.colour = QtGui.QColor(colour)
-        self.light = QtGui.QColor(colour).lighter(170)
-        self.light.setAlpha(150)
         self.current: np.ndarray | None = None
         self.previous: np.ndarray | None = None
+        self.overlays: list[tuple[str, np.ndarray, QtGui.QColor]] = []
         self.setMinimumSize(220, 120)
 
-    def set_values(self, values: np.ndarray) -> None:
-        """Show the histogram of ``values``; the one shown so far becomes the overlay."""
-        if self.current is not None:
+    def set_histogram(self, hist: np.ndarray, keep_previous: bool = True) -> None:
+        """Show ``hist`` (normalised, len(HIST_BINS) − 1 bins); the one shown so far becomes the
+        light overlay when ``keep_previous``."""
+        if keep_previous and self.current is not None:
             self.previous = self.current
-        self.current = normalised_histogram(values)
+        self.current = np.asarray(hist, float)
+        self.update()
+
+    def set_values(self, values: np.ndarray) -> None:
+        self.set_histogram(normalised_histogram(values))
+
+    def set_overlays(self, overlays) -> None:
+        """``[(label, hist, colour)]`` drawn behind the current bars instead of the previous one."""
+        self.overlays = [(lab, np.asarray(h, float), QtGui.QColor(c)) for lab, h, c in overlays]
         self.update()
 
     def clear(self) -> None:
         self.current = self.previous = None
+        self.overlays = []
         self.update()
 
     def paintEvent(self, event):  # noqa: N802 (Qt API)
@@ -47,13 +57,24 @@ class HistogramWidget(QtWidgets.QWidget):
         p.setPen(QtGui.QColor("black"))
         p.drawText(QtCore.QRectF(0, 0, self.width(), 16), QtCore.Qt.AlignCenter, self.title)
         p.drawRect(r)
-        hists = [h for h in (self.previous, self.current) if h is not None]
-        if hists:
-            top = max(float(h.max()) for h in hists) or 1.0
-            n = len(BINS) - 1
+        if self.overlays:
+            behind = [(h, self._light(c), 0.0) for _, h, c in self.overlays]
+        elif self.previous is not None:
+            behind = [(self.previous, self._light(self.colour), 0.0)]
+        else:
+            behind = []
+        layers = behind + ([(self.current, self.colour, 0.2)] if self.current is not None else [])
+        if layers:
+            top = max(float(h.max()) for h, _, _ in layers) or 1.0
+            n = len(HIST_BINS) - 1
             bw = r.width() / n
-            for h, col, shrink in ((self.previous, self.light, 0.0), (self.current, self.colour, 0.2)):
-                if h is None:
+            for k, (h, col, shrink) in enumerate(layers):
+                if shrink == 0.0 and len(behind) > 1:  # several overlays: outlines, side by side
+                    p.setPen(QtGui.QPen(col.darker(130), 1.5))
+                    p.setBrush(QtCore.Qt.NoBrush)
+                    pts = [QtCore.QPointF(r.left() + i * bw + dx * bw, r.bottom() - r.height() * v / top)
+                           for i, v in enumerate(h) for dx in (0.0, 1.0)]
+                    p.drawPolyline(pts)
                     continue
                 p.setPen(QtCore.Qt.NoPen)
                 p.setBrush(col)
@@ -67,7 +88,19 @@ class HistogramWidget(QtWidgets.QWidget):
         for t in (0.0, 0.5, 1.0):
             x = r.left() + t * r.width()
             p.drawText(QtCore.QRectF(x - 15, r.bottom() + 2, 30, 14), QtCore.Qt.AlignCenter, f"{t:g}")
+        x = r.right()
+        for lab, _, c in reversed(self.overlays):
+            w = p.fontMetrics().horizontalAdvance(lab) + 6
+            x -= w
+            p.setPen(c.darker(130))
+            p.drawText(QtCore.QRectF(x, r.top() + 2, w, 14), QtCore.Qt.AlignCenter, lab)
         p.end()
+
+    @staticmethod
+    def _light(c: QtGui.QColor) -> QtGui.QColor:
+        light = QtGui.QColor(c).lighter(170)
+        light.setAlpha(150)
+        return light
 
 
 class HistogramPanel(QtWidgets.QWidget):
@@ -85,18 +118,40 @@ class HistogramPanel(QtWidgets.QWidget):
         for w in (self.beta, self.gamma, self.stats):
             lay.addWidget(w)
         lay.addStretch(1)
+        self.geometry_shown = None
 
-    def show_result(self, result) -> None:
-        q = result.quality
-        self.beta.set_values(q.beta)
-        self.gamma.set_values(q.gamma)
-        m = result.mesh
-        h = result.hydrostatic
-        self.stats.setText(
-            f"vertices {m.n_vertices:,}   elements {m.n_elements:,}   edges {len(q.edges):,}\n"
-            f"predicted elements {result.predicted_elements:,}\n"
-            f"against the paper's metric (eqs 2–7):\n"
-            f"β  mean {q.beta.mean():.3f}   worst {q.beta.min():.3f}\n"
-            f"γ  mean {q.gamma.mean():.3f}   worst {q.gamma.min():.3f}\n"
-            f"eq. 4: HC ≤ s in {100 * h['share_le_s']:.1f} % of elements"
-        )
+    def show_geometry(self, geometry, keep_previous: bool = True, title: str = "") -> None:
+        """Histograms and figures of ``geometry`` (:class:`~meshviz.ui.geometry.MeshGeometry`)."""
+        self.geometry_shown = geometry
+        self.beta.set_histogram(geometry.hist_beta, keep_previous)
+        self.gamma.set_histogram(geometry.hist_gamma, keep_previous)
+        self.stats.setText(stats_text(geometry.result, title))
+
+    def set_overlays(self, slots: dict) -> None:
+        """A / B overlays: ``{"A": geometry or None, "B": …}``."""
+        colours = {"A": "#2a9d3a", "B": "#8a2be2"}
+        ob = [(k, g.hist_beta, colours[k]) for k, g in slots.items() if g is not None]
+        og = [(k, g.hist_gamma, colours[k]) for k, g in slots.items() if g is not None]
+        self.beta.set_overlays(ob)
+        self.gamma.set_overlays(og)
+
+    def clear(self) -> None:
+        self.beta.clear()
+        self.gamma.clear()
+        self.stats.setText("no mesh yet")
+        self.geometry_shown = None
+
+
+def stats_text(result, title: str = "") -> str:
+    """The figures under the histograms: counts, predicted count, β and γ mean and worst."""
+    q = gauges_of(result)
+    m = result.mesh
+    head = f"{title}\n" if title else ""
+    lines = [f"{head}vertices {m.n_vertices:,}   elements {m.n_elements:,}   edges {len(q.edges):,}",
+             f"predicted elements {result.predicted_elements:,}",
+             f"β  mean {q.beta.mean():.3f}   worst {q.beta.min():.3f}" + (f"   ({q.label} metric)" if q.label else ""),
+             f"γ  mean {q.gamma.mean():.3f}   worst {q.gamma.min():.3f}"]
+    others = [r for r in (result.quality, getattr(result, "quality_raw", None)) if r is not None and r is not q]
+    for o in others:
+        lines.append(f"{o.label or 'other'} metric: β {o.beta.mean():.3f}, γ {o.gamma.mean():.3f}")
+    return "\n".join(lines)

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 
-from qtpy import QtCore, QtWidgets
+from qtpy import QtCore, QtGui, QtWidgets
 
 from meshviz.core.errors import ParameterError
 from meshviz.core.params import MetricParams
@@ -19,7 +19,11 @@ SLIDER_STEPS = 1000
 
 @dataclass(frozen=True)
 class Knob:
-    """A design parameter in display units: value_display = value_core × scale."""
+    """A design parameter in display units: value_display = value_core × scale.
+
+    ``lo``..``hi`` is the slider's range; the spin box accepts ``valid`` (the values the core
+    accepts, in display units), so a parameter file's value beyond the slider is shown as it is.
+    """
 
     field: str
     label: str
@@ -28,21 +32,32 @@ class Knob:
     lo: float
     hi: float
     log: bool
-    decimals: int
+    valid: tuple[float, float] = (1e-6, 1e9)
 
 
 KNOBS = (
-    Knob("D_star", "D*", "m", 1.0, 1.0, 500.0, True, 2),
-    Knob("h_star", "h*", "km", 1e-3, 0.1, 100.0, True, 3),
-    Knob("s", "s", "", 1.0, 0.01, 1.0, True, 3),
-    Knob("h_min", "h_min", "km", 1e-3, 0.1, 100.0, True, 3),
-    Knob("h_max", "h_max", "km", 1e-3, 0.5, 300.0, True, 3),
-    Knob("depth_min", "depth_min", "m", 1.0, 0.1, 200.0, True, 2),
-    Knob("max_anisotropy", "max anisotropy", "", 1.0, 1.0, 50.0, True, 2),
+    Knob("D_star", "D*", "m", 1.0, 1.0, 500.0, True),
+    Knob("h_star", "h*", "km", 1e-3, 0.1, 100.0, True),
+    Knob("s", "s", "", 1.0, 0.01, 1.0, True),
+    Knob("h_min", "h_min", "km", 1e-3, 0.1, 100.0, True),
+    Knob("h_max", "h_max", "km", 1e-3, 0.5, 300.0, True),
+    Knob("depth_min", "depth_min", "m", 1.0, 0.1, 200.0, True),
+    Knob("max_anisotropy", "max anisotropy", "", 1.0, 1.0, 50.0, True, (1.0, 1e9)),
+    # σ = smoothing · h_par, 0 = off (the metric's smoothing safeguard)
+    Knob("smoothing", "smoothing", "× h_par", 1.0, 0.0, 4.0, False, (0.0, 4.0)),
 )
-# The metric smoothing safeguard, when the core has it (σ = smoothing · h_par, 0 = off).
-if "smoothing" in {f.name for f in fields(MetricParams)}:
-    KNOBS = KNOBS + (Knob("smoothing", "smoothing", "× h_par", 1.0, 0.0, 4.0, False, 2),)
+
+#: Significant digits a slider value is rounded to and a spin box shows. One slider step is a
+#: relative change of ≥ 0.46 % (log knobs) or 0.1 % of the range (linear): 4 digits resolve it,
+#: so no step is lost to rounding.
+DIGITS = 4
+
+
+def round_sig(v: float, digits: int = DIGITS) -> float:
+    """``v`` rounded to ``digits`` significant digits (0 stays 0)."""
+    if v == 0 or not math.isfinite(v):
+        return v
+    return round(v, digits - 1 - int(math.floor(math.log10(abs(v)))))
 
 
 def to_slider(k: Knob, v: float) -> int:
@@ -59,6 +74,31 @@ def from_slider(k: Knob, i: int) -> float:
     if k.log:
         return math.exp(math.log(k.lo) + f * (math.log(k.hi) - math.log(k.lo)))
     return k.lo + f * (k.hi - k.lo)
+
+
+class SigSpinBox(QtWidgets.QDoubleSpinBox):
+    """A spin box that keeps 8 decimals and shows :data:`DIGITS` significant digits."""
+
+    def __init__(self, parent=None):
+        super().__init__(parent)
+        self.setDecimals(8)
+        self.setStepType(QtWidgets.QAbstractSpinBox.AdaptiveDecimalStepType)
+
+    def textFromValue(self, value: float) -> str:  # noqa: N802 (Qt API)
+        return f"{round_sig(value):.{DIGITS}g}"
+
+    def valueFromText(self, text: str) -> float:  # noqa: N802 (Qt API)
+        try:
+            return float(text)
+        except ValueError:
+            return self.value()
+
+    def validate(self, text, pos):
+        try:
+            float(text)
+            return (QtGui.QValidator.Acceptable, text, pos)
+        except ValueError:
+            return (QtGui.QValidator.Intermediate, text, pos)
 
 
 class ParameterPanel(QtWidgets.QWidget):
@@ -86,11 +126,9 @@ class ParameterPanel(QtWidgets.QWidget):
             sl = QtWidgets.QSlider(QtCore.Qt.Horizontal)
             sl.setRange(0, SLIDER_STEPS)
             sl.setObjectName(f"slider_{k.field}")
-            sp = QtWidgets.QDoubleSpinBox()
+            sp = SigSpinBox()
             sp.setObjectName(f"spin_{k.field}")
-            sp.setDecimals(k.decimals)
-            sp.setRange(k.lo, k.hi)
-            sp.setSingleStep(10 ** -(k.decimals - 1) if k.decimals > 1 else 0.1)
+            sp.setRange(*k.valid)
             sp.setKeyboardTracking(False)
             sl.valueChanged.connect(lambda i, k=k: self._slider_moved(k, i))
             sp.valueChanged.connect(lambda v, k=k: self._spin_changed(k, v))
@@ -104,7 +142,7 @@ class ParameterPanel(QtWidgets.QWidget):
         self.fine_button = QtWidgets.QPushButton("Fine")
         self.remesh_button = QtWidgets.QPushButton("Remesh")
         self.coarse_button.setToolTip("Table 1, coarse column")
-        self.fine_button.setToolTip("Table 1, fine column (≈ 1.7 M elements: slow)")
+        self.fine_button.setToolTip("Table 1, fine column (slow: see the predicted size)")
         self.coarse_button.clicked.connect(lambda: self.preset_requested.emit("coarse"))
         self.fine_button.clicked.connect(lambda: self.preset_requested.emit("fine"))
         self.remesh_button.clicked.connect(self.remesh_requested.emit)
@@ -138,6 +176,15 @@ class ParameterPanel(QtWidgets.QWidget):
         if emit:
             self.params_changed.emit(params)
 
+    def set_fine_prediction(self, elements: int | None) -> None:
+        """Tooltip of the Fine button with the size the density integral predicts for it on the
+        bathymetry loaded (derived, not quoted from the README)."""
+        if elements is None:
+            text = "Table 1, fine column (slow)"
+        else:
+            text = f"Table 1, fine column (≈ {elements / 1e6:.2f} M elements predicted here: slow)"
+        self.fine_button.setToolTip(text)
+
     def set_value(self, field: str, display_value: float) -> None:
         """Set one parameter in display units (as the user would); validates and emits."""
         k = next(k for k in KNOBS if k.field == field)
@@ -156,7 +203,7 @@ class ParameterPanel(QtWidgets.QWidget):
             w.blockSignals(False)
 
     def _slider_moved(self, k: Knob, i: int) -> None:
-        v = round(from_slider(k, i), k.decimals)
+        v = round_sig(from_slider(k, i))
         self.values[k.field] = v
         sp = self.spins[k.field]
         sp.blockSignals(True)

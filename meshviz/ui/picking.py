@@ -34,8 +34,11 @@ class TriangleLocator:
 
 
 def element_info(result, element: int) -> dict:
-    """β_e, metric edge lengths b_i, γ of its edges and the metric at the centroid."""
-    q = result.quality
+    """β_e, metric edge lengths b_i, γ of its edges (the gauges the explorer shows) and the
+    metric at the centroid."""
+    from .geometry import gauges_of
+
+    q = gauges_of(result)
     m = result.mesh
     ee = q.element_edges[element]
     centroid = m.points[m.triangles[element]].mean(axis=0)
@@ -66,3 +69,43 @@ def format_info(info: dict) -> str:
             f"γ of its edges: {g}<br>"
             f"depth D = {info['depth']:.1f} m<br>"
             f"h_par = {info['h_par'] / 1e3:.2f} km, h_perp = {info['h_perp'] / 1e3:.2f} km")
+
+
+def readout(prepared, metric, geometry, x: float, y: float) -> dict | None:
+    """What is under the point (x, y) projected metres: lon, lat, the metric's depth, h∥, h⊥ and
+    r there (the same :meth:`Metric.at` the mesher samples), and β_e of the element of
+    ``geometry`` containing it (None outside the mesh or without one). None off the grid."""
+    g = prepared.grid
+    if not (g.x[0] <= x <= g.x[-1] and g.y[0] <= y <= g.y[-1]):
+        return None
+    lon, lat = prepared.projector.inverse(np.array([x]), np.array([y]))
+    out = {"lon": float(lon[0]), "lat": float(lat[0]), "depth": None, "h_par": None,
+           "h_perp": None, "r": None, "beta": None, "element": None}
+    if metric is not None:
+        s = metric.at(np.array([[x, y]]))
+        out.update(depth=float(s.depth[0]), h_par=float(s.h_par[0]), h_perp=float(s.h_perp[0]),
+                   r=float(s.h_par[0] / s.h_perp[0]))
+    if geometry is not None:
+        e = geometry.locator.locate((x, y))
+        if e is not None:
+            from .geometry import gauges_of
+
+            out.update(element=int(e), beta=float(gauges_of(geometry.result).beta[e]))
+    return out
+
+
+def format_readout(r: dict | None) -> str:
+    """One status-bar line for :func:`readout`."""
+    if r is None:
+        return ""
+    lon, lat = r["lon"], r["lat"]
+    parts = [f"{abs(lon):.3f}°{'E' if lon >= 0 else 'W'} {abs(lat):.3f}°{'N' if lat >= 0 else 'S'}"]
+    if r["depth"] is not None:
+        if r["depth"] <= 0:
+            parts.append("land")
+        else:
+            parts.append(f"D {r['depth']:.0f} m")
+            parts.append(f"h∥ {r['h_par'] / 1e3:.2f} km  h⊥ {r['h_perp'] / 1e3:.2f} km  r {r['r']:.2f}")
+    if r["beta"] is not None:
+        parts.append(f"β {r['beta']:.3f}")
+    return "   ".join(parts)

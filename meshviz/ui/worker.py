@@ -1,4 +1,4 @@
-"""Background meshing: a worker thread consuming :func:`meshviz.core.pipeline.iter_run`.
+"""Background meshing: a worker thread running a generator of Progress (the core's pipeline).
 
 The job runs on a plain Python thread (a QThreadPool/QRunnable worker crashed PySide6 6.12
 with a refcount error, "deallocating None") and never touches Qt objects: it puts
@@ -6,32 +6,52 @@ with a refcount error, "deallocating None") and never touches Qt objects: it put
 drains on the GUI thread with a QTimer (cross-thread signals carrying Python objects crashed
 PySide6 6.12 with a refcount error), and the GUI thread does all rendering. Each job carries a
 generation number; :class:`MeshRunner` bumps it on every new request and on cancel, asks the
-running job to stop (``cancel`` is polled by the core between passes), and drops messages of an
+running job to stop (the ``cancel`` callable is polled by the core), and drops messages of an
 older generation, so a stale mesh is never shown.
+
+A job is ``make(cancel) -> generator`` (the full domain: ``iter_run``; a region:
+:func:`meshviz.ui.region.iter_region_run`) and ``finish(result) -> payload``, run on the job's
+thread too, which builds what the map draws (:func:`meshviz.ui.geometry.build_geometry`), so
+the GUI thread receives arrays ready to wrap.
 """
 
 from __future__ import annotations
 
 import queue
 import threading
+import time
 import traceback
+from dataclasses import dataclass
+from typing import Any, Callable
 
 from qtpy import QtCore
 
-from meshviz.core.errors import Cancelled, MeshvizError
-from meshviz.core.pipeline import iter_run
+from meshviz.core.errors import Cancelled, MeshvizError, one_line
 from meshviz.core.progress import drain
 
 POLL_MS = 40
 
 
+@dataclass(frozen=True)
+class Finished:
+    """What a job delivers: its kind ("full" / "region"), request and payload."""
+
+    kind: str
+    request: Any
+    payload: Any
+    seconds: float
+
+
 class MeshJob:
     """One meshing run on its own daemon thread (:meth:`start`)."""
 
-    def __init__(self, generation: int, prepared, params, out: queue.Queue):
+    def __init__(self, generation: int, kind: str, request, make: Callable, finish: Callable | None,
+                 out: queue.Queue):
         self.generation = generation
-        self.prepared = prepared
-        self.params = params
+        self.kind = kind
+        self.request = request
+        self.make = make
+        self.finish = finish
         self.out = out
         self.cancel_event = threading.Event()
         self.done = threading.Event()
@@ -42,6 +62,7 @@ class MeshJob:
 
     def run(self):
         gen, put = self.generation, self.out.put
+        t0 = time.perf_counter()
 
         def forward(prog):
             if self.cancel_event.is_set():
@@ -49,14 +70,15 @@ class MeshJob:
             put((gen, "progress", prog))
 
         try:
-            result = drain(iter_run(self.prepared, self.params, cancel=self.cancel_event.is_set), forward)
+            result = drain(self.make(self.cancel_event.is_set), forward)
             if self.cancel_event.is_set():
                 raise Cancelled("meshing cancelled")
-            put((gen, "finished", result))
+            payload = self.finish(result) if self.finish is not None else result
+            put((gen, "finished", Finished(self.kind, self.request, payload, time.perf_counter() - t0)))
         except Cancelled:
             put((gen, "cancelled", None))
         except MeshvizError as exc:
-            put((gen, "failed", f"{type(exc).__name__}: {exc}"))
+            put((gen, "failed", f"{type(exc).__name__}: {one_line(exc)}"))
         except Exception as exc:  # a bug or a library failure: report, never kill the GUI
             put((gen, "failed", f"unexpected {type(exc).__name__}: {exc}\n"
                                 + traceback.format_exc(limit=4)))
@@ -68,7 +90,7 @@ class MeshRunner(QtCore.QObject):
     """Starts jobs, keeps the generation counter, forwards only current-generation messages."""
 
     progress = QtCore.Signal(object)
-    finished = QtCore.Signal(object)
+    finished = QtCore.Signal(object)  # Finished
     failed = QtCore.Signal(str)
     cancelled = QtCore.Signal()
     busy_changed = QtCore.Signal(bool)
@@ -88,12 +110,18 @@ class MeshRunner(QtCore.QObject):
     def busy(self) -> bool:
         return self.job is not None
 
-    def start(self, prepared, params) -> int:
+    @property
+    def request(self):
+        """The request of the running job (None when idle)."""
+        return None if self.job is None else self.job.request
+
+    def start(self, kind: str, request, make: Callable, finish: Callable | None = None) -> int:
+        """Start ``make(cancel)`` (a generator of Progress returning a result) on a new thread,
+        cancelling the running job; returns the job's generation."""
         self._cancel(emit=False)
         self.generation += 1
-        # A cancelled job ends at its next poll (within one MMG pass); the new one starts now
-        # (at most one pass of overlap, both threads mostly in C code without the GIL).
-        self.job = MeshJob(self.generation, prepared, params, self.messages)
+        # A cancelled job stops at its next poll; the new one starts now.
+        self.job = MeshJob(self.generation, kind, request, make, finish, self.messages)
         self._jobs = [j for j in self._jobs if not j.done.is_set()] + [self.job]
         self.job.start()
         self.timer.start()
@@ -113,10 +141,12 @@ class MeshRunner(QtCore.QObject):
             if emit:
                 self.cancelled.emit()
 
+    def alive(self) -> list[MeshJob]:
+        """Jobs whose thread has not ended (cancelled ones included)."""
+        return [j for j in self._jobs if not j.done.is_set()]
+
     def wait(self, msecs: int = 60_000) -> bool:
         """Join every job thread (cancelled ones too); True when all ended in time."""
-        import time
-
         end = time.monotonic() + msecs / 1e3
         for j in list(self._jobs):
             j.thread.join(max(0.0, end - time.monotonic()))

@@ -363,7 +363,7 @@ def test_info_errors(tmp_path, capsys):
 
 def test_gui_without_gui_extra(capsys, monkeypatch):
     # Make the GUI package unimportable whatever is installed.
-    monkeypatch.setitem(sys.modules, "meshviz.ui.app", None)
+    monkeypatch.setitem(sys.modules, "meshviz.ui.launch", None)
     monkeypatch.setenv("QT_QPA_PLATFORM", "offscreen")
     assert main(["gui", "--preset", "fine"]) == 1
     err = capsys.readouterr().err
@@ -374,17 +374,18 @@ def test_gui_passes_options(capsys, monkeypatch):
     import types
 
     seen = {}
-    mod = types.ModuleType("meshviz.ui.app")
+    mod = types.ModuleType("meshviz.ui.launch")
     mod.launch = lambda **kw: seen.update(kw) or 0
-    monkeypatch.setitem(sys.modules, "meshviz.ui.app", mod)
+    monkeypatch.setitem(sys.modules, "meshviz.ui.launch", mod)
     monkeypatch.setenv("QT_QPA_PLATFORM", "offscreen")
     rc = main(["gui", "--preset", "fine", "--bbox", "-8", "-4", "55", "58", "--crs", "EPSG:32630",
                "--layers", "metric,mesh", "--camera", "north", "--screenshot", "a.png",
-               "--scale", "2"])
+               "--scale", "2", "--caption", "--view-bbox", "-6", "-5", "56", "57"])
     assert rc == 0
     assert seen == {"preset": "fine", "bathymetry": None, "bbox": [-8.0, -4.0, 55.0, 58.0],
                     "params_file": None, "layers": ["metric", "mesh"], "camera": "north",
-                    "screenshot": "a.png", "scale": 2, "crs": "EPSG:32630", "coastline": None}
+                    "screenshot": "a.png", "scale": 2, "crs": "EPSG:32630", "coastline": None,
+                    "caption": True, "view_bbox": [-6.0, -5.0, 56.0, 57.0]}
 
 
 def test_mesh_does_not_import_qt(tmp_path):

@@ -35,6 +35,13 @@ def win(qapp):
 
 
 def wait_mesh(qtbot, win, timeout=90_000):
-    """Wait until no mesh is pending and a result is shown."""
+    """Wait until no mesh or background computation is pending and a result is shown."""
     qtbot.waitUntil(lambda: not win.debounce.isActive() and not win.runner.busy
-                    and win.result is not None, timeout=timeout)
+                    and not win.tasks.busy("metric") and win.result is not None, timeout=timeout)
+    assert win.wait_idle()
+
+
+def wait_idle(qtbot, win, timeout=60_000):
+    """Wait until no background computation (metric, layers) is pending."""
+    qtbot.waitUntil(lambda: not win.tasks.busy(), timeout=timeout)
+    assert win.wait_idle()

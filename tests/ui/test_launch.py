@@ -14,7 +14,7 @@ def _size(path):
 
 
 def test_launch_screenshot_no_mesh(qapp, tmp_path):
-    from meshviz.ui.app import launch
+    from meshviz.ui.launch import launch
 
     out = tmp_path / "bathy.png"
     assert launch(layers="bathymetry,boundary", camera="irish-sea", screenshot=out) == 0
@@ -27,7 +27,7 @@ def test_launch_screenshot_no_mesh(qapp, tmp_path):
 
 
 def test_launch_screenshot_with_mesh(qapp, tmp_path):
-    from meshviz.ui.app import launch
+    from meshviz.ui.launch import launch
 
     out = tmp_path / "mesh.png"
     assert launch(layers="beta,boundary", camera="anton-dohrn", screenshot=out) == 0
@@ -37,7 +37,7 @@ def test_launch_screenshot_with_mesh(qapp, tmp_path):
 
 def test_launch_rejects_bad_arguments(qapp, tmp_path):
     from meshviz.core.errors import MeshvizError
-    from meshviz.ui.app import launch
+    from meshviz.ui.launch import launch
 
     with pytest.raises(MeshvizError):
         launch(layers="nope", screenshot=tmp_path / "x.png")

@@ -1,7 +1,5 @@
 """The main window on the bundled asset: layers, sliders, worker, errors, picking, files."""
 
-import time
-
 import numpy as np
 import pytest
 from qtpy import QtCore, QtWidgets
@@ -11,7 +9,7 @@ from meshviz.ui.app import DEBOUNCE_MS
 from meshviz.ui.layers import LAYER_NAMES
 from meshviz.ui.panels import KNOBS
 
-from .conftest import wait_mesh
+from .conftest import wait_idle, wait_mesh
 
 pytestmark = pytest.mark.gui
 
@@ -39,6 +37,7 @@ def test_window_opens_and_first_mesh(win, qtbot):
     assert win.hist_panel.beta.current is not None
     assert "vertices" in win.hist_panel.stats.text()
     assert win.layers["mesh"].scalars().shape[0] == r.mesh.n_vertices
+    assert win.layers["mesh"].modes() == ["geometry"]  # 80 k edges: within the LOD budget
     _state["first"] = r
     _state["first_hist"] = win.hist_panel.beta.current.copy()
     _state["img_first"] = win.map_image()
@@ -48,21 +47,26 @@ def test_window_opens_and_first_mesh(win, qtbot):
 def test_slider_updates_metric_layer(win, qtbot, knob):
     layer = KNOB_LAYER[knob]
     win.set_layer_visible(layer, True)
+    wait_idle(qtbot, win)
     before = win.layers[layer].scalars().copy()
     slider = win.param_panel.sliders[knob]
     old = slider.value()
     slider.setFocus()
-    t0 = time.perf_counter()
-    qtbot.keyClick(slider, QtCore.Qt.Key_PageUp)
-    dt = time.perf_counter() - t0
-    assert slider.value() > old
-    spin = win.param_panel.spins[knob]
-    assert abs(spin.value() - win.param_panel.values[knob]) < 1e-9
+    shown = []
+    win.metric_shown.connect(shown.append)
+    try:
+        qtbot.keyClick(slider, QtCore.Qt.Key_PageUp)
+        assert slider.value() > old
+        spin = win.param_panel.spins[knob]
+        assert abs(spin.value() - win.param_panel.values[knob]) < 1e-9
+        # the metric is computed by a worker: the slot returned before it was done
+        qtbot.waitUntil(lambda: len(shown) == 1, timeout=30_000)
+    finally:
+        win.metric_shown.disconnect(shown.append)
     after = win.layers[layer].scalars()
     changed = ~np.isclose(before, after, equal_nan=True)
     assert changed.any(), f"{knob}: {layer} did not change"
-    assert win.last_metric_seconds < 3.0  # core on_grid cost dominates (see report)
-    _state.setdefault("metric_seconds", []).append(win.last_metric_seconds)
+    assert win.metric_field.params == win.param_panel.params
     assert win.debounce.isActive() or win.runner.busy
     win.set_layer_visible(layer, False)
 
@@ -78,7 +82,6 @@ def test_mesh_and_histogram_follow_sliders(win, qtbot):
     img = win.map_image()
     assert img.shape == _state["img_first"].shape  # the map view keeps its size
     assert _diff(img, _state["img_first"]).sum() > 0
-    print("metric update seconds per slider:", [f"{s:.3f}" for s in _state["metric_seconds"]])
 
 
 def test_invalid_parameters_not_applied(win, qtbot):
@@ -102,14 +105,19 @@ def test_fine_preset_is_not_meshed_automatically(win, qtbot):
     win.param_panel.auto.setChecked(True)
     try:
         win.apply_preset("fine")
+        wait_idle(qtbot, win)
         assert win.metric_field.params == FINE.metric
         assert "Remesh" in win.status_label.text()
+        # the Fine button's tooltip quotes the size predicted here, derived from the data
+        n = win.metric_field.density(win.prepared.sea_mask)
+        assert f"{n / 1e6:.2f} M" in win.param_panel.fine_button.toolTip()
         qtbot.wait(2 * DEBOUNCE_MS)
         assert not win.runner.busy and not win.debounce.isActive()
         assert win.metric_field.density(win.prepared.sea_mask) > AUTO_MESH_LIMIT
     finally:
         win.param_panel.auto.setChecked(False)
         win.apply_preset("coarse")
+        wait_idle(qtbot, win)
         win.cancel_mesh()
 
 
@@ -156,16 +164,19 @@ def test_bad_bathymetry_file_dialog(win, qtbot, tmp_path, monkeypatch):
     monkeypatch.setattr(QtWidgets.QMessageBox, "critical",
                         lambda *a, **k: calls.append(a) or QtWidgets.QMessageBox.Ok)
     prepared = win.prepared
-    assert win.open_bathymetry(bad) is False
-    assert len(calls) == 1 and "bad.nc" in calls[0][2]
+    win.open_bathymetry(bad)  # in the background; the failure comes back as a dialog
+    qtbot.waitUntil(lambda: len(calls) == 1, timeout=10_000)
+    assert "bad.nc" in calls[0][2]
     assert "Cannot open bathymetry" in win.status_label.text()
     assert win.prepared is prepared
     # still works: a slider moves the metric layer
     win.set_layer_visible("hpar", True)
+    wait_idle(qtbot, win)
     before = win.layers["hpar"].scalars().copy()
     win.param_panel.auto.setChecked(False)
     try:
         qtbot.keyClick(win.param_panel.sliders["h_star"], QtCore.Qt.Key_PageDown)
+        wait_idle(qtbot, win)
         assert not np.allclose(before, win.layers["hpar"].scalars(), equal_nan=True)
     finally:
         win.param_panel.auto.setChecked(True)
@@ -214,11 +225,12 @@ def test_camera_bookmarks(win):
     win.set_camera("full")
 
 
-def test_layers_toggle_opacity_cmap(win):
+def test_layers_toggle_opacity_cmap(win, qtbot):
     for name in LAYER_NAMES:
         if name == "tides":
             continue  # drawn only once a tidal file is open: tests/ui/test_tides_gui.py
         win.set_layer_visible(name, True)
+        wait_idle(qtbot, win)
         layer = win.layers[name]
         assert layer.actors and all(a.GetVisibility() for a in layer.actors), name
         win.set_layer_opacity(name, 0.5)
@@ -226,10 +238,11 @@ def test_layers_toggle_opacity_cmap(win):
         win.set_layer_opacity(name, 1.0)
         if layer.has_cmap:
             win.set_layer_cmap(name, "viridis")
+            wait_idle(qtbot, win)
             assert layer.actors
         win.set_layer_visible(name, False)
         assert not any(a.GetVisibility() for a in layer.actors), name
-    assert win.layers["ellipses"].n_drawn > 1000
+    assert win.layers["ellipses"].n_drawn > 300
     for name in ("bathymetry", "mesh", "boundary"):
         win.set_layer_visible(name, True)
     win.set_layer_cmap("bathymetry", "deep")

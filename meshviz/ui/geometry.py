@@ -1,0 +1,153 @@
+"""One copy of a mesh's geometry for every map layer, built off the GUI thread.
+
+:func:`build_geometry` (a worker computes it right after meshing) turns a ``RunResult`` into the
+arrays every mesh layer draws from: vertex coordinates in display kilometres, the centres of
+triangles, edges and boundary edges (for the level-of-detail selection), the histograms of the
+gauges and a point locator. The layers share :meth:`MeshGeometry.vtk_points` — one ``vtkPoints``
+made on the GUI thread from the same array, without a copy — and differ only in their cells.
+
+A :class:`Piece` is what the map shows of one geometry: the whole mesh, or the last full mesh
+drawn dimmer around a "Mesh this view" region, its cells inside the region left out.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from meshviz.core.quality import HIST_BINS
+
+from . import KM
+from .picking import TriangleLocator
+
+
+def normalised_histogram(values: np.ndarray, bins: np.ndarray = HIST_BINS) -> np.ndarray:
+    """Density on [0, 1] (unit area); values are clipped to the range first."""
+    h, _ = np.histogram(np.clip(np.asarray(values, float), bins[0], bins[-1]), bins=bins,
+                        density=True)
+    return h
+
+
+@dataclass(eq=False)
+class MeshGeometry:
+    """Display arrays of one finished mesh (kilometres, z = 0).
+
+    Attributes
+    ----------
+    result : RunResult
+    points : (n, 3) float64
+        Vertices in display km; the one coordinate array all mesh layers share.
+    triangles, edges, boundary : (m, 3), (e, 2), (k, 2) int64
+        Cells of the faces, wireframe / γ and boundary layers.
+    tri_centres, edge_centres, boundary_centres : (·, 2) float32
+        Cell centres, km, for selecting what is in view.
+    extent : (x0, x1, y0, y1)
+        Bounding box of the vertices, km.
+    hist_beta, hist_gamma : (len(HIST_BINS) − 1,) float64
+        Normalised histograms of the gauges shown (:attr:`quality`).
+    locator : TriangleLocator
+        Point → element (metres).
+    """
+
+    result: object
+    points: np.ndarray
+    triangles: np.ndarray
+    edges: np.ndarray
+    boundary: np.ndarray
+    boundary_tags: np.ndarray
+    tri_centres: np.ndarray
+    edge_centres: np.ndarray
+    boundary_centres: np.ndarray
+    extent: tuple
+    hist_beta: np.ndarray
+    hist_gamma: np.ndarray
+    locator: TriangleLocator
+    _vtk_points: object = field(default=None, repr=False)
+
+    @property
+    def quality(self):
+        return gauges_of(self.result)
+
+    def vtk_points(self):
+        """The shared ``vtkPoints`` (GUI thread; wraps :attr:`points` without copying)."""
+        if self._vtk_points is None:
+            from vtkmodules.util.numpy_support import numpy_to_vtk
+            from vtkmodules.vtkCommonCore import vtkPoints
+
+            pts = vtkPoints()
+            pts.SetData(numpy_to_vtk(self.points, deep=False))
+            self._vtk_points = pts
+        return self._vtk_points
+
+    def lonlat_centres(self, which: str) -> np.ndarray:
+        """(·, 2) lon/lat of the centres of ``which`` ("triangles", "edges", "boundary")."""
+        ll = self.result.mesh.lonlat
+        cells = {"triangles": self.triangles, "edges": self.edges, "boundary": self.boundary}[which]
+        return ll[cells].mean(axis=1)
+
+
+def gauges_of(result):
+    """The QualityReport the explorer shows: the gauges against the paper's metric when the
+    result has them (``quality_paper``), else the mesher metric's."""
+    return getattr(result, "quality_paper", None) or result.quality
+
+
+def build_geometry(result) -> MeshGeometry:
+    """Everything the map needs of ``result``, computed once (worker thread; numpy only)."""
+    mesh = result.mesh
+    q = gauges_of(result)
+    pts = np.zeros((mesh.n_vertices, 3))
+    pts[:, :2] = mesh.points * KM
+    tri = np.ascontiguousarray(mesh.triangles, np.int64)
+    edges = np.ascontiguousarray(q.edges, np.int64)
+    bnd = np.ascontiguousarray(mesh.boundary_edges, np.int64)
+    xy = pts[:, :2]
+    return MeshGeometry(
+        result=result, points=pts, triangles=tri, edges=edges, boundary=bnd,
+        boundary_tags=np.asarray(mesh.boundary_tags),
+        tri_centres=xy[tri].mean(axis=1).astype(np.float32),
+        edge_centres=xy[edges].mean(axis=1).astype(np.float32),
+        boundary_centres=xy[bnd].mean(axis=1).astype(np.float32),
+        extent=(float(xy[:, 0].min()), float(xy[:, 0].max()),
+                float(xy[:, 1].min()), float(xy[:, 1].max())),
+        hist_beta=normalised_histogram(q.beta), hist_gamma=normalised_histogram(q.gamma),
+        locator=TriangleLocator(mesh.points, mesh.triangles),
+    )
+
+
+@dataclass(eq=False)
+class Piece:
+    """What the map draws of one geometry.
+
+    Attributes
+    ----------
+    geometry : MeshGeometry
+    dim : bool
+        Drawn dimmer (the last full mesh around a region meshed at other parameters).
+    keep : dict of str to (·,) bool, or None
+        Per cell kind ("triangles", "edges", "boundary"), the cells to draw; None: all.
+    """
+
+    geometry: MeshGeometry
+    dim: bool = False
+    keep: dict | None = None
+
+    def cells(self, kind: str) -> np.ndarray:
+        """Indices of the cells of ``kind`` this piece draws."""
+        n = {"triangles": len(self.geometry.triangles), "edges": len(self.geometry.edges),
+             "boundary": len(self.geometry.boundary)}[kind]
+        if self.keep is None:
+            return np.arange(n)
+        return np.nonzero(self.keep[kind])[0]
+
+
+def around(geometry: MeshGeometry, lonlat_box) -> Piece:
+    """``geometry`` dimmed, without the cells whose centre lies inside ``lonlat_box``
+    (west, east, south, north) degrees — the region a finer mesh now covers (worker thread)."""
+    w, e, s, n = lonlat_box
+    keep = {}
+    for kind in ("triangles", "edges", "boundary"):
+        c = geometry.lonlat_centres(kind)
+        keep[kind] = ~((c[:, 0] >= w) & (c[:, 0] <= e) & (c[:, 1] >= s) & (c[:, 1] <= n))
+    return Piece(geometry, dim=True, keep=keep)

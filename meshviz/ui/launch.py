@@ -1,0 +1,131 @@
+"""``meshviz gui``: open the window, or render one figure headless and return."""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import replace
+
+from qtpy import QtWidgets
+
+from meshviz.core.errors import MeshvizError, ParameterError
+from meshviz.core.params import PRESETS
+
+from . import qtcompat  # noqa: F401 (PySide6 6.12 None-refcount workaround, first)
+from .cameras import BOOKMARKS
+from .layers import MESH_LAYERS
+
+
+def _application() -> QtWidgets.QApplication:
+    app = QtWidgets.QApplication.instance()
+    if app is None:
+        app = QtWidgets.QApplication(sys.argv[:1])
+    return app
+
+
+def _check_box(box, what: str):
+    if box is None:
+        return None
+    box = tuple(float(v) for v in box)
+    if len(box) != 4 or not (box[0] < box[1] and box[2] < box[3]):
+        raise ParameterError(f"{what} must be W E S N with W < E and S < N, got {box}")
+    return box
+
+
+def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=None,
+           camera=None, screenshot=None, scale=1, crs=None, caption=False, view_bbox=None) -> int:
+    """Open the meshviz window, or render one screenshot of the map and return.
+
+    Parameters
+    ----------
+    preset : {"coarse", "fine"}, optional
+        Starting parameters (Table 1); ``params_file`` (TOML) overrides them. Default: the
+        file's ``preset`` key, else coarse.
+    bathymetry : path, optional
+        netCDF bathymetry; default: the bundled ETOPO-5 cut.
+    bbox : (west, east, south, north), optional
+        Degrees: the part of the bathymetry loaded (the whole map).
+    params_file : path, optional
+        TOML with [metric] / [domain] / [mesher] sections (and optional ``preset``).
+    layers : str or iterable of str, optional
+        Layers shown (comma-separated or a list); default bathymetry, mesh, boundary, graticule.
+    camera : str, optional
+        Bookmark (:data:`meshviz.ui.cameras.BOOKMARKS`).
+    screenshot : path, optional
+        Write a PNG of the map and return 0 without entering the event loop; waits for the mesh
+        first when ``layers`` include mesh, beta, gamma or ellipses.
+    scale : int
+        Screenshot magnification (1–4).
+    crs : str, optional
+        Target CRS (overrides the parameters').
+    caption : bool
+        Add a caption line (layers, parameters, counts, β, γ) under the screenshot.
+    view_bbox : (west, east, south, north), optional
+        Degrees: mesh only this region ("Mesh this view"), not the whole map; with no
+        ``camera`` the view frames it.
+
+    Returns
+    -------
+    int
+        The exit code: the QApplication's, or 0 after a screenshot.
+
+    Raises
+    ------
+    MeshvizError
+        Bad preset, parameters, layers, camera, box or bathymetry; in screenshot mode also a
+        failed mesh.
+    """
+    from .app import MainWindow, parse_layers
+    from .files import write_png
+
+    if preset is not None and preset not in PRESETS:
+        raise ParameterError(f"unknown preset {preset!r} (known: {', '.join(PRESETS)})")
+    from .paramsio import load_params
+
+    params = load_params(params_file, preset) if params_file else PRESETS[preset or "coarse"]
+    if crs:
+        params = replace(params, domain=replace(params.domain, crs=crs))
+    shown = parse_layers(layers)
+    if camera is not None and camera not in BOOKMARKS:
+        raise ParameterError(f"unknown camera {camera!r} (known: {', '.join(BOOKMARKS)})")
+    if screenshot is not None and not (1 <= int(scale) <= 8):
+        raise ParameterError(f"scale must be an integer in 1..8, got {scale!r}")
+    view_bbox = _check_box(view_bbox, "the view box")
+    app = _application()
+    headless = screenshot is not None
+    needs_mesh = bool(set(shown) & set(MESH_LAYERS))
+    # With a view box only the region is meshed: the whole map is not meshed by itself.
+    auto = (not headless or needs_mesh) and view_bbox is None
+    win = MainWindow(params, bathymetry, bbox, shown, auto_mesh=auto, interactive_errors=not headless)
+    win.show()
+    app.processEvents()
+    _frame(win, camera, view_bbox)
+    if view_bbox is not None and (not headless or needs_mesh):
+        win.mesh_view(view_bbox)
+    if not headless:
+        return app.exec()
+    try:
+        if needs_mesh:
+            if view_bbox is None:
+                win.start_mesh()
+            win.wait_for_mesh()
+            if win.result is None:
+                raise MeshvizError(win.errors[-1] if win.errors else "meshing did not finish")
+        app.processEvents()
+        _frame(win, camera, view_bbox)
+        win.wait_idle()
+        write_png(screenshot, win.map_image(int(scale), caption=caption))
+    finally:
+        win.close()
+        app.processEvents()
+    return 0
+
+
+def _frame(win, camera, view_bbox) -> None:
+    if camera is None and view_bbox is not None:
+        from .cameras import lonlat_box_to_xy, zoom_to_box
+
+        zoom_to_box(win.plotter, lonlat_box_to_xy(win.prepared.projector, view_bbox))
+        win._view_settled()
+        win.plotter.render()
+    else:
+        win.set_camera(camera or "full")

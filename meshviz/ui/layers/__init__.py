@@ -1,0 +1,25 @@
+"""Map layers: one adapter class per layer, owning its VTK actors (see :mod:`.base`).
+
+Layer names (``--layers``): bathymetry, lengthscale, hpar, hperp, anisotropy, ellipses, mesh,
+beta, gamma, boundary, graticule. Data are in display kilometres (projected metres × 1e-3).
+"""
+
+from __future__ import annotations
+
+from .base import (COAST_COLOUR, DIM, LAND_GREY, OPEN_COLOUR, Layer, Legend, Scene)  # noqa: F401
+from .ellipses import EllipsesLayer
+from .graticule import GraticuleLayer
+from .grid import (AnisotropyLayer, BathymetryLayer, GridLayer, HparLayer, HperpLayer,  # noqa: F401
+                   LengthscaleLayer)
+from .mesh import BetaLayer, BoundaryLayer, CellsLayer, GammaLayer, MeshLayer  # noqa: F401
+
+LAYER_CLASSES = {c.name: c for c in (BathymetryLayer, LengthscaleLayer, HparLayer, HperpLayer,
+                                     AnisotropyLayer, EllipsesLayer, MeshLayer, BetaLayer,
+                                     GammaLayer, BoundaryLayer, GraticuleLayer)}
+LAYER_NAMES = tuple(LAYER_CLASSES)
+GRID_LAYERS = ("bathymetry", "lengthscale", "hpar", "hperp", "anisotropy")
+MESH_LAYERS = ("mesh", "beta", "gamma", "ellipses")
+
+
+def create_layers(plotter) -> dict[str, Layer]:
+    return {name: LAYER_CLASSES[name](plotter) for name in LAYER_NAMES}

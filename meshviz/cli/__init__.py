@@ -1,4 +1,4 @@
-"""The ``meshviz`` command: ``meshviz mesh``, ``meshviz info``, ``meshviz gui``.
+"""The ``meshviz`` command: ``meshviz mesh``, ``meshviz info``, ``meshviz extrude``, ``meshviz gui``.
 
 One module per subcommand, each with ``add_parser(subparsers)`` and its handler, listed in
 :func:`subcommands`. Sizes are given in **km** on the command line (the core works in metres);
@@ -24,9 +24,9 @@ PROG = "meshviz"
 
 def subcommands() -> tuple:
     """The subcommand modules, in the order ``--help`` lists them."""
-    from . import gui, info, mesh
+    from . import extrude, gui, info, mesh
 
-    return (mesh, info, gui)
+    return (mesh, info, extrude, gui)
 
 
 def _version() -> str:

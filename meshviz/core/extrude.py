@@ -10,8 +10,9 @@ matter). Also: the vertical section of the prisms along a straight line.
 
 Array layout: node ``k · n + i`` is surface vertex ``i`` at level ``k`` (k = 0 at the seabed);
 wedge ``k · m + e`` is triangle ``e`` between levels k and k + 1, its six nodes the triangle at
-level k + 1 then at level k (VTK_WEDGE order: the first face's normal, by the right-hand rule,
-points away from the second face, so a counter-clockwise surface triangle gives positive volume).
+level k then at level k + 1, both counter-clockwise seen from above: the order in which VTK
+computes a positive volume for a VTK_WEDGE (checked in tests/core/test_extrude.py; the vtkWedge
+docstring's "normal points away from the other face" reads the other way).
 """
 
 from __future__ import annotations
@@ -131,7 +132,7 @@ def extrude(points: np.ndarray, triangles: np.ndarray, depth: np.ndarray,
     xyz[:, 2] = z.ravel()
     k = np.repeat(np.arange(N, dtype=np.int64), m)
     t = np.tile(tri, (N, 1))
-    wedges = np.concatenate([t + ((k + 1) * n)[:, None], t + (k * n)[:, None]], axis=1)
+    wedges = np.concatenate([t + (k * n)[:, None], t + ((k + 1) * n)[:, None]], axis=1)
     dsig = np.diff(sigma)
     thickness = dsig[k] * D[t].mean(axis=1)
     return Prisms(xyz, wedges, sigma, D, k.astype(np.int32), np.tile(np.arange(m), N), thickness)
@@ -354,3 +355,15 @@ def read_surface(path) -> Surface:
     finally:
         ds.close()
     return Surface(np.column_stack([x, y]), faces, lonlat, crs, depth, s)
+
+
+def depth_from_bathymetry(bathy, lonlat: np.ndarray) -> np.ndarray:
+    """(n,) water depth D ≥ 0 (metres) at ``lonlat`` (n, 2) degrees, bilinear in ``bathy``
+    (a :class:`~meshviz.core.bathymetry.Bathymetry`); points outside take the nearest edge."""
+    from scipy.interpolate import RegularGridInterpolator
+
+    lon = np.clip(lonlat[:, 0], bathy.lon[0], bathy.lon[-1])
+    lat = np.clip(lonlat[:, 1], bathy.lat[0], bathy.lat[-1])
+    elev = np.nan_to_num(bathy.elevation, nan=0.0)
+    f = RegularGridInterpolator((bathy.lat, bathy.lon), elev, method="linear")
+    return np.maximum(-f(np.column_stack([lat, lon])), 0.0)

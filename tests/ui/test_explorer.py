@@ -1,0 +1,264 @@
+"""The explorer's map (graticule, readout, colour bars, exports), mesh-this-view, level of detail,
+A/B comparison and the parameter-file and closing findings of the review (issue 11)."""
+
+import json
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from qtpy import QtWidgets
+
+from meshviz.core.params import COARSE
+
+from .conftest import wait_idle, wait_mesh
+
+pytestmark = pytest.mark.gui
+
+
+@pytest.fixture()
+def dialogs(monkeypatch):
+    calls = []
+    monkeypatch.setattr(QtWidgets.QMessageBox, "critical", lambda *a, **k: calls.append(a))
+    return calls
+
+
+def _dark(img):
+    return (img.astype(int).sum(axis=-1) < 200)
+
+
+def test_graticule_labels_and_colour_bars_outside_the_map(win, qtbot):
+    wait_mesh(qtbot, win)
+    win.show_only(["bathymetry", "boundary", "graticule", "anisotropy"])
+    win.set_camera("hebrides")
+    wait_idle(qtbot, win)
+    deco = win.decorations()
+    texts = {t for _, _, t in deco.labels}
+    assert {"8°W", "7°W", "57°N"} <= texts  # the Hebrides between 10°W and 5°W, 55.5°N and 58.5°N
+    assert [lg.title for lg in deco.legends] == ["depth D (m)", "anisotropy r = h_par/h_perp"]
+    assert deco.scale_km in (20.0, 50.0, 100.0) and deco.scale_px > 0
+    img = win.map_image()
+    r = win.frame.map_rect()
+    x0, x1, y0, y1 = int(r.left()), int(r.right()), int(r.top()), int(r.bottom())
+    # labels: dark text pixels in the left and bottom margins
+    assert _dark(img[y0:y1, : x0 - 6]).sum() > 100
+    assert _dark(img[y1 + 5: y1 + 18, x0:x1]).sum() > 100
+    # colour bars: saturated pixels right of the map only, none over it
+    right = img[y0:y1, x1 + 2:].astype(int)
+    assert (right.max(axis=-1) - right.min(axis=-1) > 60).sum() > 500
+
+
+def test_exports_keep_the_frame_at_every_scale(win, qtbot):
+    win.show_only(["bathymetry", "mesh", "boundary", "graticule"])
+    win.set_camera("irish-sea")
+    wait_idle(qtbot, win)
+    r = win.frame.map_rect()
+    counts = {}
+    for s in (1, 2, 4):
+        img = win.map_image(s)
+        assert img.shape[:2] == (win.frame.height() * s, win.frame.width() * s)
+        counts[s] = _dark(img[int(r.top()) * s: int(r.bottom()) * s, : int(r.left() - 6) * s]).sum()
+    # the lat labels are drawn at every scale, their ink growing with the area (s²)
+    assert counts[1] > 50
+    assert 2.0 < counts[2] / counts[1] < 8.0 and 8.0 < counts[4] / counts[1] < 32.0
+    cap = win.map_image(1, caption=True)
+    assert cap.shape[0] > win.frame.height() and cap.shape[1] == win.frame.width()
+    text = win.caption_text()
+    assert "vertices" in text and "β" in text and "h*=6 km" in text and "layers: bathymetry" in text
+
+
+def test_cursor_readout_equals_the_core(win, qtbot):
+    wait_mesh(qtbot, win)
+    lon, lat = -8.0, 57.0  # on the Hebridean shelf
+    r = win.readout_at_lonlat(lon, lat)
+    x, y = win.prepared.projector.forward(np.array([lon]), np.array([lat]))
+    s = win.prepared.metric(win.params.metric).at(np.array([[x[0], y[0]]]))
+    assert r["lon"] == pytest.approx(lon) and r["lat"] == pytest.approx(lat)
+    assert r["depth"] == pytest.approx(float(s.depth[0])) and r["depth"] > 50
+    assert r["h_par"] == pytest.approx(float(s.h_par[0]))
+    assert r["h_perp"] == pytest.approx(float(s.h_perp[0]))
+    assert r["r"] == pytest.approx(float(s.h_par[0] / s.h_perp[0]))
+    e = win.result.mesh  # β of the element containing the point
+    tri = e.points[e.triangles[r["element"]]]
+    assert win.shown_geometry().locator.locate((x[0], y[0])) == r["element"]
+    assert r["beta"] == pytest.approx(float(win.result.quality.beta[r["element"]]))
+    assert tri[:, 0].min() <= x[0] <= tri[:, 0].max()
+    assert "8.000°W 57.000°N" in win.readout_label.text() and "β" in win.readout_label.text()
+    assert win.readout_at_lonlat(-40.0, 57.0) is None  # off the grid
+
+
+def test_ellipses_follow_a_manual_pan(win, qtbot):
+    win.show_only(["bathymetry", "ellipses", "boundary"])
+    win.set_camera("hebrides")
+    wait_idle(qtbot, win)
+    before = win.layers["ellipses"].key
+    cam = win.plotter.camera
+    fx, fy, fz = cam.GetFocalPoint()
+    px, py, pz = cam.GetPosition()
+    d = 0.5 * cam.GetParallelScale()
+    cam.SetFocalPoint(fx + d, fy, fz)  # a pan, not a bookmark
+    cam.SetPosition(px + d, py, pz)
+    win.plotter.render()
+    qtbot.waitUntil(lambda: not win.view_timer.isActive(), timeout=5_000)
+    wait_idle(qtbot, win)
+    after = win.layers["ellipses"].key
+    assert after[1] != before[1] and after[1] == pytest.approx(win.view_box_km())
+    assert win.layers["ellipses"].n_drawn > 100
+
+
+def test_mesh_this_view(win, qtbot):
+    wait_mesh(qtbot, win)
+    full = win.full_geometry
+    box = (-9.0, -5.0, 55.5, 58.0)
+    shown = []
+    win.mesh_shown.connect(shown.append)
+    try:
+        assert win.mesh_view(box) > 0
+        wait_mesh(qtbot, win)
+        qtbot.waitUntil(lambda: len(shown) == 1, timeout=60_000)
+    finally:
+        win.mesh_shown.disconnect(shown.append)
+    r = win.result
+    ll = r.mesh.lonlat
+    # open-boundary vertices lie on projected chords of the box's parallels: within ~1 m of them
+    tol = 1e-4
+    assert ll[:, 0].min() >= box[0] - tol and ll[:, 0].max() <= box[1] + tol
+    assert ll[:, 1].min() >= box[2] - tol and ll[:, 1].max() <= box[3] + tol
+    assert r.mesh.crs == full.result.mesh.crs  # drawn over the full map
+    assert (r.mesh.boundary_tags == 2).sum() > 10  # the cut edges are open boundary
+    # the map: the full mesh dimmed without its cells in the box, then the view mesh
+    assert win.full_geometry is full and len(win.pieces) == 2
+    dim, view = win.pieces
+    assert dim.dim and not view.dim and view.geometry.result is r
+    c = full.lonlat_centres("triangles")[dim.keep["triangles"]]
+    assert not ((c[:, 0] > box[0]) & (c[:, 0] < box[1]) & (c[:, 1] > box[2]) & (c[:, 1] < box[3])).any()
+    # hidden layers are not updated; shown again, the mesh layer draws both pieces
+    assert not win.layers["mesh"].visible and len(win.layers["mesh"].actors) == 1
+    win.set_layer_visible("mesh", True)
+    wait_idle(qtbot, win)
+    assert len(win.layers["mesh"].actors) == 2
+    assert win.layers["mesh"].actors[0].GetProperty().GetOpacity() < 0.5  # the dimmed full mesh
+    assert win.hist_panel.geometry_shown is view.geometry
+    win.clear_region()
+    wait_mesh(qtbot, win)
+    assert win.region is None and len(win.pieces) == 1
+
+
+def _fake_result(win, n=330):
+    """A structured mesh over the sea's box with ~2 n² triangles (beyond the LOD budgets)."""
+    g = win.prepared.grid
+    x, y = np.meshgrid(np.linspace(g.x[0], g.x[-1], n), np.linspace(g.y[0], g.y[-1], n))
+    pts = np.column_stack([x.ravel(), y.ravel()])
+    i = (np.arange(n - 1)[None, :] + n * np.arange(n - 1)[:, None]).ravel()
+    tri = np.concatenate([np.column_stack([i, i + 1, i + n + 1]), np.column_stack([i, i + n + 1, i + n])])
+    e = np.sort(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]]), axis=1)
+    edges = np.unique(e, axis=0)
+    lon, lat = win.prepared.projector.inverse(pts[:, 0], pts[:, 1])
+    rng = np.random.default_rng(0)
+    mesh = SimpleNamespace(points=pts, triangles=tri, n_vertices=len(pts), n_elements=len(tri),
+                           boundary_edges=edges[:0], boundary_tags=np.zeros(0, np.int8),
+                           lonlat=np.column_stack([lon, lat]))
+    q = SimpleNamespace(edges=edges, beta=rng.random(len(tri)), gamma=rng.random(len(edges)), label="")
+    return SimpleNamespace(mesh=mesh, quality=q, predicted_elements=len(tri), params=win.params)
+
+
+def test_level_of_detail_raster_when_zoomed_out(win, qtbot):
+    from meshviz.ui.geometry import Piece, build_geometry
+    from meshviz.ui.lod import BUDGET
+
+    fake = build_geometry(_fake_result(win))
+    assert len(fake.triangles) > BUDGET["triangles"] and len(fake.edges) > BUDGET["edges"]
+    saved = win.pieces
+    try:
+        win.show_only(["mesh", "beta"])
+        win.pieces = (Piece(fake),)
+        win.set_camera("full")
+        wait_idle(qtbot, win)
+        assert win.layers["mesh"].modes() == ["raster"] and win.layers["beta"].modes() == ["raster"]
+        img = win.vtk_image()
+        assert img.std() > 20  # a texture, not a blank
+        # zoomed in, the cells in view fit the budget: geometry again
+        from meshviz.ui.cameras import zoom_to_box
+
+        g = win.prepared.grid
+        cx, cy = 0.5 * (g.x[0] + g.x[-1]), 0.5 * (g.y[0] + g.y[-1])
+        zoom_to_box(win.plotter, (cx, cx + 100e3, cy, cy + 100e3))
+        win._view_settled()
+        wait_idle(qtbot, win)
+        assert win.layers["mesh"].modes() == ["geometry"] and win.layers["beta"].modes() == ["geometry"]
+        n_drawn = win.layers["beta"].actors[0].GetMapper().GetInput().GetNumberOfCells()
+        assert 0 < n_drawn <= BUDGET["triangles"]
+    finally:
+        win.pieces = saved
+        win._set_pieces()
+        win.show_only(["bathymetry", "mesh", "boundary", "graticule"])
+        win.set_camera("full")
+        wait_idle(qtbot, win)
+
+
+def test_a_b_keeps_both_results(win, qtbot, tmp_path):
+    wait_mesh(qtbot, win)
+    a = win.full_geometry
+    win.keep_slot("A")
+    win.param_panel.set_value("h_min", 9.0)  # km: a coarser mesh
+    wait_mesh(qtbot, win)
+    qtbot.waitUntil(lambda: win.full_geometry is not a, timeout=60_000)
+    wait_mesh(qtbot, win)
+    b = win.full_geometry
+    win.keep_slot("B")
+    assert win.slots == {"A": a, "B": b}
+    assert a.result.mesh.n_elements > b.result.mesh.n_elements
+    win.show_slot("A")
+    wait_idle(qtbot, win)
+    assert [p.geometry for p in win.pieces] == [a] and win.result is a.result
+    assert np.array_equal(win.hist_panel.beta.current, a.hist_beta)
+    assert [lab for lab, _, _ in win.hist_panel.beta.overlays] == ["A", "B"]
+    win.show_slot("B")
+    assert [p.geometry for p in win.pieces] == [b]
+    for k, g in (("A", a), ("B", b)):
+        assert win.save_slot_report(k, tmp_path / f"{k}.json")
+        rep = json.loads((tmp_path / f"{k}.json").read_text())
+        assert rep["counts"]["elements"] == g.result.mesh.n_elements
+        assert rep["parameters"]["metric"]["h_min"] == g.result.params.metric.h_min
+    win.show_slot("current")
+    win.param_panel.set_params(COARSE.metric)
+    wait_mesh(qtbot, win)
+
+
+@pytest.mark.parametrize("text,what", [
+    ("metric = 5\n", "must be a table"),
+    (b"\x80", "not valid TOML"),
+    ('[domain]\ncrs = "EPSG:99999999"\n', "EPSG:99999999"),
+    ("[metric]\nh_min = true\n", "h_min"),
+])
+def test_bad_parameter_files_are_refused(win, qtbot, tmp_path, dialogs, text, what):
+    p = tmp_path / "p.toml"
+    p.write_bytes(text if isinstance(text, bytes) else text.encode())
+    before = win.params
+    assert win.load_params_file(p) is False
+    assert len(dialogs) == 1 and what in dialogs[0][2]
+    assert win.params == before and win.param_panel.params == before.metric
+    assert "loaded" not in win.status_label.text()
+
+
+def test_values_beyond_the_sliders_are_shown_as_used(win, qtbot, tmp_path):
+    p = tmp_path / "wide.toml"
+    p.write_text("[metric]\nh_max = 400000.0\nD_star = 0.5\n")
+    win.param_panel.auto.setChecked(False)
+    try:
+        assert win.load_params_file(p)
+        assert win.params.metric.h_max == 400000.0 and win.params.metric.D_star == 0.5
+        assert win.param_panel.spins["h_max"].value() == pytest.approx(400.0)
+        assert win.param_panel.spins["D_star"].value() == pytest.approx(0.5)
+        assert win.param_panel.spins["h_max"].text() == "400"
+    finally:
+        win.param_panel.set_params(COARSE.metric)
+        win.param_panel.auto.setChecked(True)
+        wait_mesh(qtbot, win)
+
+
+def test_every_slider_step_changes_the_value():
+    from meshviz.ui.panels import KNOBS, SLIDER_STEPS, from_slider, round_sig
+
+    for k in KNOBS:
+        v = [round_sig(from_slider(k, i)) for i in range(SLIDER_STEPS + 1)]
+        assert all(b > a for a, b in zip(v, v[1:])), k.field

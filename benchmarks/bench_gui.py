@@ -1,11 +1,24 @@
-"""Not a test: timings of the GUI (run under xvfb-run with the venv python).
+"""Not a test: timings of the explorer (run under xvfb-run with the venv python).
 
-    xvfb-run -a -s "-screen 0 1280x1024x24" .venv/bin/python benchmarks/bench_gui.py [--big]
+    xvfb-run -a -s "-screen 0 1920x1200x24" .venv/bin/python benchmarks/bench_gui.py [--big] [--region] [--close]
 
-Prints the metric-layer update time after a parameter change, the frame time of panning the
-map with the coarse mesh shown, and with ``--big`` the same for a ~1.7 M triangle synthetic mesh.
+Prints, side by side in one run:
+
+- the machine and the OpenGL renderer (Mesa llvmpipe under Xvfb: software GL);
+- metric layers after a slider move (coarse): time from the parameter change to the layers drawn,
+  median of 9, and the longest gap of a 20 ms heartbeat timer on the GUI thread during a burst of
+  10 slider changes (how long the GUI thread was blocked);
+- RSS after 48 metric changes;
+- panning frame rates with the coarse mesh;
+- ``--big``: a structured synthetic mesh of 1.71 M and of 4.35 M triangles (Table 1's fine size and
+  the fine preset's) panned at the full view (drawn as a texture) and zoomed to the Hebrides
+  (geometry of the cells in view), wireframe and β faces;
+- ``--region``: "Mesh this view" with the fine parameters over the Irish Sea camera (wall time);
+- ``--close``: closing the window 15 s into a fine mesh: time until every job thread has ended.
 """
 
+import os
+import platform
 import sys
 import time
 from dataclasses import replace
@@ -15,9 +28,6 @@ from types import SimpleNamespace
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import numpy as np  # noqa: E402
-
-import meshviz.ui.qtcompat  # noqa: E402,F401
-from qtpy import QtWidgets  # noqa: E402
 
 
 def pan_fps(win, frames=40):
@@ -33,75 +43,202 @@ def pan_fps(win, frames=40):
         cam.SetPosition(px + d, py, pz)
         win.plotter.render()
     dt = (time.perf_counter() - t0) / frames
+    cam.SetFocalPoint(fx, fy, fz)
+    cam.SetPosition(px, py, pz)
     return 1.0 / dt, dt
 
 
+def rss_mb() -> float:
+    import psutil
+
+    return psutil.Process().memory_info().rss / 2**20
+
+
+def machine(win) -> str:
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    caps = win.plotter.ren_win.ReportCapabilities()
+    gl = next((ln.split(":", 1)[1].strip() for ln in caps.splitlines() if "renderer string" in ln), "?")
+    glv = next((ln.split(":", 1)[1].strip() for ln in caps.splitlines() if "version string" in ln), "?")
+    return (f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}; OpenGL renderer: "
+            f"{gl} ({glv}); load average {os.getloadavg()[0]:.1f}")
+
+
+def synthetic(win, n_triangles: int):
+    """A structured triangulation of the sea's projected box with about ``n_triangles``."""
+    from meshviz.ui.geometry import build_geometry
+
+    g = win.prepared.grid
+    k = int(round(np.sqrt(n_triangles / 2))) + 1
+    x, y = np.meshgrid(np.linspace(g.x[0], g.x[-1], k), np.linspace(g.y[0], g.y[-1], k))
+    pts = np.column_stack([x.ravel(), y.ravel()])
+    i = (np.arange(k - 1)[None, :] + k * np.arange(k - 1)[:, None]).ravel()
+    tri = np.concatenate([np.column_stack([i, i + 1, i + k + 1]), np.column_stack([i, i + k + 1, i + k])])
+    e = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
+    lo, hi = e.min(1), e.max(1)
+    key = np.unique(lo * len(pts) + hi)
+    edges = np.column_stack([key // len(pts), key % len(pts)])
+    lon, lat = win.prepared.projector.inverse(pts[:, 0], pts[:, 1])
+    rng = np.random.default_rng(0)
+    mesh = SimpleNamespace(points=pts, triangles=tri, n_vertices=len(pts), n_elements=len(tri),
+                           boundary_edges=edges[:0], boundary_tags=np.zeros(0, np.int8),
+                           lonlat=np.column_stack([lon, lat]))
+    q = SimpleNamespace(edges=edges, beta=rng.random(len(tri)), gamma=rng.random(len(edges)), label="")
+    return build_geometry(SimpleNamespace(mesh=mesh, quality=q, predicted_elements=len(tri),
+                                          params=win.params))
+
+
+def heartbeat_gaps(app, win, fn):
+    """Run ``fn`` (which processes events), with a 20 ms QTimer beating: the longest gap, s."""
+    from qtpy import QtCore
+
+    beats = []
+    t = QtCore.QTimer()
+    t.setInterval(20)
+    t.timeout.connect(lambda: beats.append(time.perf_counter()))
+    t.start()
+    fn()
+    t.stop()
+    return float(np.diff(beats).max()) if len(beats) > 1 else float("nan")
+
+
 def main():
+    import meshviz.ui.qtcompat  # noqa: F401
+    from qtpy import QtWidgets
+
     app = QtWidgets.QApplication.instance() or QtWidgets.QApplication([])
     from meshviz.ui.app import MainWindow
+    from meshviz.ui.geometry import Piece
 
     win = MainWindow()
+    win.resize(1400, 950)
     win.show()
     app.processEvents()
     win.set_camera("full")
     win.wait_for_mesh()
-    win.param_panel.auto.setChecked(False)
+    print(machine(win))
+    print(f"map view {tuple(win.plotter.window_size)} pixels")
     r = win.result
-    print(f"coarse mesh: {r.mesh.n_vertices} vertices, {r.mesh.n_elements} triangles")
+    print(f"coarse mesh: {r.mesh.n_vertices:,} vertices, {r.mesh.n_elements:,} triangles")
+    win.param_panel.auto.setChecked(False)
     for layer in ("hpar", "hperp", "lengthscale"):
         win.set_layer_visible(layer, True)
-    times, core = [], []
-    for i in range(5):
-        mp = replace(win.params.metric, h_star=win.params.metric.h_star * 1.03)
-        win.set_metric_params(mp)  # fresh parameters: nothing cached
-        times.append(win.last_metric_seconds)
-        mp2 = replace(mp, h_star=mp.h_star * 1.001)
-        t0 = time.perf_counter()
-        win.prepared.metric(mp2).on_grid
-        core.append(time.perf_counter() - t0)
-    print(f"metric update (3 grid layers visible + bathymetry, incl. render): "
-          f"median {np.median(times) * 1e3:.0f} ms; of which core on_grid ≈ {np.median(core) * 1e3:.0f} ms")
+    win.wait_idle()
+
+    # -- metric layers after a slider move ---------------------------------------------------------
+    times, previews = [], []
+    shown = []
+    win.metric_shown.connect(shown.append)
+    for i in range(9):
+        mp = replace(win.params.metric, h_star=win.params.metric.h_star * 1.03)  # nothing cached
+        n = len(shown)
+        win.last_preview_seconds = None
+        win.param_panel.set_params(mp, emit=True)
+        while len(shown) == n:
+            app.processEvents()
+            time.sleep(0.001)
+        times.append(shown[-1])
+        if win.last_preview_seconds is not None:
+            previews.append(win.last_preview_seconds)
+    print(f"metric layers after a slider move (3 grid layers + bathymetry): first drawn "
+          + (f"(half-resolution preview) median {np.median(previews) * 1e3:.0f} ms, " if previews else "")
+          + f"full resolution median {np.median(times) * 1e3:.0f} ms, max {max(times) * 1e3:.0f} ms "
+          f"(the worker's metric {win._metric_seconds * 1e3:.0f} ms)")
+    sl = win.param_panel.sliders["h_star"]
+
+    def burst():
+        for i in range(10):
+            sl.setValue(sl.value() + 3)
+            app.processEvents()
+            time.sleep(0.03)
+        win.wait_idle()
+
+    gap = heartbeat_gaps(app, win, burst)
+    print(f"burst of 10 slider changes: longest GUI-thread gap {gap * 1e3:.0f} ms (20 ms heartbeat)")
+    rss0 = rss_mb()
+    for i in range(48):
+        mp = replace(win.params.metric, h_star=win.params.metric.h_star * (1.01 if i % 2 else 0.99))
+        win.param_panel.set_params(mp, emit=True)
+        win.wait_idle()
+    print(f"RSS after 48 metric changes: {rss0:.0f} → {rss_mb():.0f} MB")
     for layer in ("hpar", "hperp", "lengthscale"):
         win.set_layer_visible(layer, False)
-    for layers in (("bathymetry", "mesh", "boundary"), ("beta", "boundary"),
-                   ("mesh", "ellipses", "boundary")):
-        win.show_only(layers)
-        fps, dt = pan_fps(win)
-        print(f"pan, coarse, {'+'.join(layers)}: {fps:.1f} fps ({dt * 1e3:.1f} ms/frame), "
-              f"view {win.plotter.window_size}")
-    if "--big" in sys.argv:
-        # ~1.7 M triangles: a structured triangulation of the sea's bounding box
-        g = win.prepared.grid
-        nx, ny = 925, 925
-        x = np.linspace(g.x[0], g.x[-1], nx)
-        y = np.linspace(g.y[0], g.y[-1], ny)
-        X, Y = np.meshgrid(x, y)
-        pts = np.column_stack([X.ravel(), Y.ravel()])
-        i = np.arange(nx - 1)[None, :] + nx * np.arange(ny - 1)[:, None]
-        i = i.ravel()
-        tri = np.concatenate([np.column_stack([i, i + 1, i + nx + 1]),
-                              np.column_stack([i, i + nx + 1, i + nx])])
-        e = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
-        e.sort(axis=1)
-        edges = np.unique(e, axis=0)
-        mesh = SimpleNamespace(points=pts, triangles=tri, n_vertices=len(pts), n_elements=len(tri))
-        q = SimpleNamespace(edges=edges, beta=np.random.default_rng(0).random(len(tri)),
-                            gamma=np.random.default_rng(1).random(len(edges)))
-        fake = SimpleNamespace(mesh=mesh, quality=q)
-        from meshviz.ui.layers import Scene
+    win.param_panel.set_params(replace(win.params.metric, h_star=6000.0), emit=True)
+    win.wait_idle()
 
-        sc = Scene(win.prepared, win.metric_field, fake)
+    # -- panning -----------------------------------------------------------------------------------
+    for layers in (("bathymetry", "mesh", "boundary", "graticule"), ("beta", "boundary"),
+                   ("bathymetry", "mesh", "ellipses", "boundary")):
+        win.show_only(layers)
+        win.set_camera("full")
+        win.wait_idle()
+        fps, dt = pan_fps(win)
+        print(f"pan, coarse, {'+'.join(layers)}: {fps:.1f} fps ({dt * 1e3:.1f} ms/frame)")
+
+    if "--big" in sys.argv:
+        for n in (1_714_057, 4_353_119):
+            t0 = time.perf_counter()
+            geom = synthetic(win, n)
+            t1 = time.perf_counter()
+            win.pieces = (Piece(geom),)
+            for name, cam in (("mesh", "full"), ("beta", "full"), ("mesh", "hebrides"), ("beta", "hebrides")):
+                win.show_only(["bathymetry", name, "graticule"])
+                win.set_camera(cam)
+                t2 = time.perf_counter()
+                win.wait_idle(300)
+                t3 = time.perf_counter()
+                fps, dt = pan_fps(win, 30)
+                print(f"pan, {len(geom.triangles):,} triangles ({len(geom.edges):,} edges), {name}, "
+                      f"{cam}: {fps:.1f} fps ({dt * 1e3:.0f} ms/frame), drawn as "
+                      f"{win.layers[name].modes()[0]} (ready {t3 - t2:.1f} s after the view settled)")
+            print(f"  (geometry arrays built in {t1 - t0:.1f} s)")
+            win.pieces = ()
+            del geom
+        win._set_pieces()
+
+    if "--region" in sys.argv:
+        from meshviz.core.params import FINE
+
+        win.show_only(["bathymetry", "beta", "boundary", "graticule"])
+        win.param_panel.set_params(FINE.metric, emit=True)
+        win.wait_idle()
+        win.set_camera("irish-sea")
+        win.wait_idle()
         t0 = time.perf_counter()
-        win.layers["mesh"].update(sc)
-        win.layers["beta"].update(sc)
-        print(f"big mesh: {len(tri):,} triangles, {len(edges):,} edges; layer build "
-              f"{time.perf_counter() - t0:.1f} s")
-        for name in ("mesh", "beta"):
-            win.show_only([name])
-            win.layers[name].set_visible(True)
-            fps, dt = pan_fps(win, 10)
-            print(f"pan, big, {name}: {fps:.2f} fps ({dt * 1e3:.0f} ms/frame)")
-    win.close()
+        win.mesh_view()
+        win.wait_for_mesh(1200)
+        dt = time.perf_counter() - t0
+        rr = win.result
+        print(f"mesh this view, fine, irish-sea camera {tuple(round(v, 2) for v in win.region)}: "
+              f"{rr.mesh.n_elements:,} elements in {dt:.1f} s (mesh {rr.seconds['mesh']['total']:.1f} s, "
+              f"gauges {rr.seconds['quality']:.1f} s)")
+
+    if "--close" in sys.argv:
+        from meshviz.core.params import FINE
+
+        win.param_panel.set_params(FINE.metric, emit=True)
+        win.wait_idle()
+        win.start_mesh()
+        t0 = time.perf_counter()
+        while time.perf_counter() - t0 < 15:
+            app.processEvents()
+            time.sleep(0.05)
+        t1 = time.perf_counter()
+        win.close()
+        app.processEvents()
+        t2 = time.perf_counter()
+        while win.runner.alive() and time.perf_counter() - t2 < 60:
+            time.sleep(0.02)
+        print(f"close during a fine mesh: window closed in {t2 - t1:.2f} s, every job thread "
+              f"ended {time.perf_counter() - t2:.2f} s later ({len(win.runner.alive())} left)")
+    else:
+        win.close()
 
 
 if __name__ == "__main__":

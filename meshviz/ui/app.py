@@ -164,6 +164,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         self.section_line = None
         self.prisms = None
         self.last_metric_seconds = None
+        self.last_preview_seconds = None
         self._metric_seconds = 0.0
         self._param_t0 = None
         self._cam_state = None
@@ -486,7 +487,9 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
             key = None if upd.preview else (self.prepared, upd.metric)
             self.layers[name].show(self.prepared, v, clim, key)
         if upd.preview:
-            self.render_soon()
+            self.plotter.render()
+            if self._param_t0 is not None:
+                self.last_preview_seconds = time.perf_counter() - self._param_t0
             return
         self.metric_field = upd.metric
         self.predicted = upd.predicted

@@ -28,7 +28,7 @@ from . import KM, qtcompat  # noqa: F401 (PySide6 6.12 None-refcount workaround,
 from .cameras import BOOKMARKS, bookmark_box, view_box, zoom_to_box
 from .compare import ComparePanel
 from .files import FileActions
-from .geometry import Piece, around, build_geometry, gauges_of
+from .geometry import Piece, around, build_geometry, gauges_of, tile_geometry
 from .histogram import HistogramPanel
 from .layers import GRID_LAYERS, LAYER_NAMES, Scene, create_layers
 from .legend import scale_bar_length
@@ -125,6 +125,11 @@ def _open_job(post, path, bbox, params):
     return path, prepared
 
 
+def _tile_job(post, points, triangles, generation):
+    """Worker: a finished tile's wireframe geometry."""
+    return tile_geometry(points, triangles), generation
+
+
 def _fine_prediction_job(post, prepared):
     """Worker: the fine preset's predicted size on this bathymetry (not cached: one number)."""
     return prepared, int(round(MetricField(prepared.grid, FINE.metric).density(prepared.sea_mask)))
@@ -156,6 +161,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         self.slots = {"A": None, "B": None}
         self.showing = "current"
         self.pieces: tuple = ()
+        self.tile_pieces: list = []    # tiles of the running tiled mesh, drawn as they finish
         self.picked = None
         self._highlight = None
         self._section_actor = None
@@ -395,8 +401,10 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
             layer = self.layers[n]
             if not layer.visible:
                 continue
-            layer.update(sc)
-            job = layer.job(sc)
+            # the wireframe also draws the finished tiles of a running tiled mesh
+            sn = replace(sc, pieces=sc.pieces + tuple(self.tile_pieces)) if n == "mesh" and self.tile_pieces else sc
+            layer.update(sn)
+            job = layer.job(sn)
             if job is not None:
                 fn, args = job
                 self.tasks.submit(f"layer:{n}", fn, *args,
@@ -578,12 +586,28 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
     def _on_busy(self, busy: bool) -> None:
         self.progress.setVisible(busy)
         self.cancel_button.setVisible(busy)
+        if not busy and self.tile_pieces:
+            self.tile_pieces = []
+            self._set_pieces()
 
     def _on_progress(self, prog) -> None:
         if prog.total:
             self.progress.setRange(0, prog.total)
             self.progress.setValue(min(prog.step, prog.total))
         self.status(f"{prog.message}  ({prog.seconds:.1f} s)")
+        data = prog.data if isinstance(prog.data, dict) else {}
+        if prog.stage == "tile" and "triangles" in data and data.get("round") == 1:
+            gen = self.runner.generation
+            self.tasks.submit(f"tile:{gen}:{data.get('tile')}", _tile_job, data["points"],
+                              data["triangles"], gen, on_done=self._on_tile)
+
+    def _on_tile(self, output) -> None:
+        """A finished round-1 tile of the running mesh: draw its wireframe now."""
+        geom, gen = output
+        if gen != self.runner.generation or not self.runner.busy:
+            return
+        self.tile_pieces.append(Piece(geom))
+        self._set_pieces()
 
     def _on_mesh(self, fin) -> None:
         prepared, params, box = fin.request
@@ -623,6 +647,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
             pieces = ()
         self.pieces = pieces
         self._refresh(("mesh", "beta", "gamma", "boundary", "ellipses"))
+
         if self.prisms is not None and self.prisms.isVisible():
             self.prisms.source_changed()
 

@@ -116,6 +116,29 @@ def build_geometry(result) -> MeshGeometry:
     )
 
 
+def tile_geometry(points: np.ndarray, triangles: np.ndarray) -> MeshGeometry:
+    """A finished tile of a tiled run (projected metres) as a geometry the wireframe layer
+    draws while the rest of the run goes on (worker thread; no gauges, no locator)."""
+    pts = np.zeros((len(points), 3))
+    pts[:, :2] = np.asarray(points, float) * KM
+    tri = np.ascontiguousarray(triangles, np.int64)
+    e = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
+    n = len(pts)
+    key = np.unique(np.minimum(e[:, 0], e[:, 1]) * n + np.maximum(e[:, 0], e[:, 1]))
+    edges = np.column_stack([key // n, key % n])
+    xy = pts[:, :2]
+    none = np.zeros((0, 2), np.int64)
+    return MeshGeometry(
+        result=None, points=pts, triangles=tri, edges=edges, boundary=none,
+        boundary_tags=np.zeros(0, np.int8),
+        tri_centres=xy[tri].mean(axis=1).astype(np.float32),
+        edge_centres=xy[edges].mean(axis=1).astype(np.float32),
+        boundary_centres=np.zeros((0, 2), np.float32),
+        extent=(float(xy[:, 0].min()), float(xy[:, 0].max()), float(xy[:, 1].min()), float(xy[:, 1].max())),
+        hist_beta=None, hist_gamma=None, locator=None,
+    )
+
+
 @dataclass(eq=False)
 class Piece:
     """What the map draws of one geometry.

@@ -262,3 +262,25 @@ def test_every_slider_step_changes_the_value():
     for k in KNOBS:
         v = [round_sig(from_slider(k, i)) for i in range(SLIDER_STEPS + 1)]
         assert all(b > a for a, b in zip(v, v[1:])), k.field
+
+
+def test_tiles_appear_as_they_finish(win, qtbot):
+    from meshviz.core.tiling import TilingParams
+
+    wait_mesh(qtbot, win)
+    win.set_layer_visible("mesh", True)
+    saved = win.runner.tiling
+    win.runner.tiling = TilingParams(tiles=3, workers=1)  # serial tiles in killable children
+    seen = []
+    try:
+        win.start_mesh()
+        qtbot.waitUntil(lambda: len(win.tile_pieces) >= 1, timeout=60_000)
+        seen.append(len(win.tile_pieces))
+        wait_idle(qtbot, win)
+        if win.runner.busy:  # the wireframe shows the full mesh's pieces and the tiles so far
+            assert len(win.layers["mesh"].key[:-2]) == len(win.pieces) + len(win.tile_pieces)
+        wait_mesh(qtbot, win)
+    finally:
+        win.runner.tiling = saved
+    assert seen and win.tile_pieces == []  # gone once the merged mesh is shown
+    assert win.result.meshed.passes and any(p.get("tiles") for p in win.result.meshed.passes)

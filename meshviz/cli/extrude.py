@@ -29,6 +29,9 @@ def add_parser(sub) -> None:
                         "(default: the bundled ETOPO-5 cut)")
     x.add_argument("--s", type=float, default=None, metavar="S",
                    help="eq. (5)'s s for HC/s (default: the mesh file's parameters)")
+    x.add_argument("--depth-floor", type=float, default=None, metavar="M",
+                   help="depth floor of eq. (5) for HC, m (default: the mesh file's depth_min, "
+                        "else --min-depth)")
     x.add_argument("--out", required=True, metavar="PRISMS.vtu", help="output VTU file")
     x.set_defaults(handler=cmd_extrude)
 
@@ -43,14 +46,12 @@ def cmd_extrude(args: argparse.Namespace, argv: Sequence[str]) -> int:
         raise ParameterError(f"--out must name a .vtu file, got {args.out!r}")
     params = ExtrudeParams(levels=args.levels, stretch=args.stretch, min_depth=args.min_depth)
     surf = read_surface(args.mesh)
-    lonlat, scale = surf.lonlat, None
-    if surf.crs is not None:
+    lonlat = surf.lonlat
+    if lonlat is None and surf.crs is not None:
         from meshviz.core.projection import Projector
 
         proj = Projector(surf.crs)
-        if lonlat is None:
-            lonlat = np.column_stack(proj.inverse(surf.points[:, 0], surf.points[:, 1]))
-        scale = proj.scale_factor(lonlat[:, 0], lonlat[:, 1])
+        lonlat = np.column_stack(proj.inverse(surf.points[:, 0], surf.points[:, 1]))
     depth, where = surf.depth, "the mesh file"
     if depth is None:
         if lonlat is None:
@@ -62,8 +63,11 @@ def cmd_extrude(args: argparse.Namespace, argv: Sequence[str]) -> int:
     s = args.s if args.s is not None else surf.s
     if s is not None and not (np.isfinite(s) and s > 0):
         raise ParameterError(f"--s must be a positive number, got {s!r}")
+    floor = next(v for v in (args.depth_floor, surf.depth_min, params.min_depth) if v is not None)
+    if not (np.isfinite(floor) and floor > 0):
+        raise ParameterError(f"--depth-floor must be a positive number of metres, got {floor!r}")
     prisms = extrude(surf.points, surf.triangles, depth, params)
-    hc = column_hc(surf.points, surf.triangles, depth, scale) / s if s is not None else None
+    hc = column_hc(surf.triangles, depth, floor) / s if s is not None else None
     write_prisms(args.out, prisms, hc, surf.crs)
     print(f"{args.out}: {len(surf.triangles):,} columns × {params.levels} σ-layers = "
           f"{len(prisms.wedges):,} wedges (VTK_WEDGE); depth from {where}, "

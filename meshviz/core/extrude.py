@@ -233,13 +233,13 @@ def _barycentric(v: np.ndarray, q: np.ndarray) -> np.ndarray:
     return np.stack([1 - lb - lc, lb, lc], axis=1)
 
 
-def column_hc(points: np.ndarray, triangles: np.ndarray, depth: np.ndarray,
-              scale: np.ndarray | None = None) -> np.ndarray:
-    """HC_e of eq. (4) at the seabed for each surface triangle (dimensionless; divide by s for
-    the HC/s the prism view colours by) — :func:`meshviz.core.hydrostatic.element_hc`."""
-    from .hydrostatic import element_hc
+def column_hc(triangles: np.ndarray, depth: np.ndarray, depth_min: float) -> np.ndarray:
+    """HC_e of eq. (4) at the seabed for each surface triangle, dimensionless (divide by s for
+    the HC/s the prism view colours by): :func:`meshviz.core.hydrostatic.element_hc` on the node
+    depths floored at ``depth_min`` (m), as eq. (5) saw them."""
+    from .hydrostatic import element_hc, floored
 
-    return np.asarray(element_hc(points, triangles, depth, scale), float)
+    return np.asarray(element_hc(np.asarray(triangles), floored(np.asarray(depth, float), depth_min)), float)
 
 
 def write_prisms(path, prisms: Prisms, hc_over_s: np.ndarray | None = None, crs=None) -> Path:
@@ -275,6 +275,8 @@ class Surface:
         The file's per-vertex water depth, metres, when it has one.
     s : float or None
         Eq. (5)'s s of the run that made the mesh (its ``parameters`` attribute), when known.
+    depth_min : float or None
+        The run's depth floor (m), when known.
     """
 
     points: np.ndarray
@@ -283,6 +285,7 @@ class Surface:
     crs: object
     depth: np.ndarray | None
     s: float | None
+    depth_min: float | None = None
 
 
 def read_surface(path) -> Surface:
@@ -347,14 +350,15 @@ def read_surface(path) -> Surface:
         lonlat = None if lon is None or lat is None else np.column_stack([lon[:], lat[:]]).astype(float)
         depth = ds.variables.get(f"{pre}_node_depth")
         depth = None if depth is None else np.asarray(depth[:], float).reshape(-1)
-        s = None
+        s = depth_min = None
         try:
-            s = float(json.loads(getattr(ds, "parameters"))["metric"]["s"])
+            metric = json.loads(getattr(ds, "parameters"))["metric"]
+            s, depth_min = float(metric["s"]), float(metric["depth_min"])
         except (AttributeError, KeyError, TypeError, ValueError):
             pass
     finally:
         ds.close()
-    return Surface(np.column_stack([x, y]), faces, lonlat, crs, depth, s)
+    return Surface(np.column_stack([x, y]), faces, lonlat, crs, depth, s, depth_min)
 
 
 def depth_from_bathymetry(bathy, lonlat: np.ndarray) -> np.ndarray:

@@ -9,7 +9,7 @@ them into VTK objects and renders (:mod:`meshviz.ui.tasks`).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -18,7 +18,6 @@ from qtpy import QtCore, QtWidgets
 
 from meshviz.core.bathymetry import default_asset_path, load
 from meshviz.core.errors import MeshvizError, ParameterError, one_line
-from meshviz.core.grid import ProjectedGrid
 from meshviz.core.metric import MetricField
 from meshviz.core.params import FINE, PRESETS, Params
 from meshviz.core.pipeline import iter_run, prepare
@@ -82,12 +81,19 @@ class MetricUpdate:
 
 
 def _coarse(prepared, f: int = 2):
-    """A stand-in for ``prepared`` on every ``f``-th grid node (for a quick preview)."""
+    """A stand-in for ``prepared`` on every ``f``-th grid node (for a quick preview): the
+    grid's node fields (every (ny, nx, …) array) and coordinates decimated."""
     g = prepared.grid
     sl = (slice(None, None, f), slice(None, None, f))
-    g2 = ProjectedGrid(x=g.x[::f], y=g.y[::f], elevation=g.elevation[sl], depth=g.depth[sl],
-                       grad=g.grad[sl], scale=g.scale[sl], projector=g.projector)
-    return SimpleNamespace(grid=g2, sea_mask=prepared.sea_mask[sl])
+    ny, nx = g.shape
+    kw = {}
+    for fd in fields(g):
+        v = getattr(g, fd.name)
+        if fd.name in ("x", "y"):
+            kw[fd.name] = v[::f]
+        elif isinstance(v, np.ndarray) and v.shape[:2] == (ny, nx):
+            kw[fd.name] = v[sl]
+    return SimpleNamespace(grid=replace(g, **kw), sea_mask=prepared.sea_mask[sl])
 
 
 def _metric_job(post, prepared, mp, classes, preview: bool, region):

@@ -25,8 +25,9 @@ COLOURINGS = {"depth": ("column depth D (m)", "deep"),
 
 
 def prism_source(result, view_box_m=None):
-    """(points (n, 2), triangles (m, 3), depth (n,), scale k (n,), s) of the elements of
-    ``result`` whose centroid is inside ``view_box_m`` (all when None), renumbered."""
+    """(points (n, 2), triangles (m, 3), depth (n,), s, depth_min) of the elements of ``result``
+    whose centroid is inside ``view_box_m`` (all when None), renumbered; depth from the
+    bathymetry (bilinear on the projected grid)."""
     mesh = result.mesh
     tri = mesh.triangles
     if view_box_m is not None:
@@ -40,8 +41,9 @@ def prism_source(result, view_box_m=None):
                              f"columns are extruded)")
     used, inv = np.unique(tri, return_inverse=True)
     pts = mesh.points[used]
-    depth, _, k = result.prepared.grid.sample(pts)
-    return pts, inv.reshape(-1, 3).astype(np.int64), depth, k, float(result.params.metric.s)
+    depth = result.prepared.grid.sample(pts)[0]
+    mp = result.params.metric
+    return pts, inv.reshape(-1, 3).astype(np.int64), depth, float(mp.s), float(mp.depth_min)
 
 
 def _surface(prisms, triangles: np.ndarray, hc_over_s: np.ndarray) -> dict:
@@ -67,9 +69,9 @@ def _surface(prisms, triangles: np.ndarray, hc_over_s: np.ndarray) -> dict:
 
 
 def _prisms_job(post, result, view_box_m, params: ExtrudeParams):
-    pts, tri, depth, k, s = prism_source(result, view_box_m)
+    pts, tri, depth, s, depth_min = prism_source(result, view_box_m)
     prisms = extrude(pts, tri, depth, params)
-    hc = column_hc(pts, tri, depth, k) / s
+    hc = column_hc(tri, depth, depth_min) / s
     return {"prisms": prisms, "triangles": tri, "hc": hc, "surface": _surface(prisms, tri, hc),
             "result": result, "s": s}
 

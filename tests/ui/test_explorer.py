@@ -284,3 +284,44 @@ def test_tiles_appear_as_they_finish(win, qtbot):
         win.runner.tiling = saved
     assert seen and win.tile_pieces == []  # gone once the merged mesh is shown
     assert win.result.meshed.passes and any(p.get("tiles") for p in win.result.meshed.passes)
+
+
+def test_prism_view_section_and_vtu(win, qtbot, tmp_path):
+    from vtkmodules.util.numpy_support import vtk_to_numpy
+    from vtkmodules.vtkIOXML import vtkXMLUnstructuredGridReader
+
+    wait_mesh(qtbot, win)
+    win.set_camera("hebrides")
+    wait_idle(qtbot, win)
+    pw = win.open_prisms()
+    qtbot.waitUntil(lambda: pw.data is not None, timeout=30_000)
+    p = pw.data["prisms"]
+    assert p.levels == 10 and len(p.wedges) == 10 * len(pw.data["triangles"])
+    imgs = {}
+    for c in ("depth", "thickness", "hc"):
+        pw.colour.setCurrentText(c)
+        imgs[c] = pw.image()
+        assert imgs[c].std() > 15, c  # rendered, not blank
+    assert np.abs(imgs["depth"].astype(int) - imgs["hc"].astype(int)).sum() > 0
+    # a vertical section across the shelf break west of the Hebrides, drawn by two clicks
+    proj = win.prepared.projector
+    (x0, x1), (y0, y1) = proj.forward(np.array([-10.0, -7.0]), np.array([57.0, 57.0]))
+    win.start_section()
+    win.section_click(x0, y0)
+    win.section_click(x1, y1)
+    qtbot.waitUntil(lambda: pw.section_data is not None, timeout=30_000)
+    sec = pw.section_data["section"]
+    assert len(sec.quads) > 100 and sec.length == pytest.approx(np.hypot(x1 - x0, y1 - y0))
+    assert -sec.quads[..., 1].min() > 1000  # the slope: deeper than 1000 m at its west end
+    # export: VTK reads wedges (cell type 13) with the per-prism data
+    out = tmp_path / "prisms.vtu"
+    assert pw.export_vtu(out)
+    r = vtkXMLUnstructuredGridReader()
+    r.SetFileName(str(out))
+    r.Update()
+    ug = r.GetOutput()
+    assert ug.GetNumberOfCells() == len(p.wedges)
+    assert {ug.GetCellType(i) for i in range(0, ug.GetNumberOfCells(), 97)} == {13}
+    hc = vtk_to_numpy(ug.GetCellData().GetArray("hc_over_s"))
+    assert np.isfinite(hc).all() and hc.max() > 0
+    pw.close()

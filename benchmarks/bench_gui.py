@@ -36,16 +36,17 @@ def pan_fps(win, frames=40):
     px, py, pz = cam.GetPosition()
     step = cam.GetParallelScale() / 50
     win.plotter.render()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for i in range(frames):
         d = step * (i % 20 - 10)
         cam.SetFocalPoint(fx + d, fy, fz)
         cam.SetPosition(px + d, py, pz)
         win.plotter.render()
     dt = (time.perf_counter() - t0) / frames
+    cpu = (time.process_time() - c0) / frames
     cam.SetFocalPoint(fx, fy, fz)
     cam.SetPosition(px, py, pz)
-    return 1.0 / dt, dt
+    return 1.0 / dt, dt, cpu
 
 
 def rss_mb() -> float:
@@ -117,7 +118,7 @@ def main():
     from meshviz.ui.geometry import Piece
 
     win = MainWindow()
-    win.resize(1400, 950)
+    win.resize(1640, 950)
     win.show()
     app.processEvents()
     win.set_camera("full")
@@ -173,13 +174,15 @@ def main():
     win.wait_idle()
 
     # -- panning -----------------------------------------------------------------------------------
-    for layers in (("bathymetry", "mesh", "boundary", "graticule"), ("beta", "boundary"),
-                   ("bathymetry", "mesh", "ellipses", "boundary")):
+    for layers in (("bathymetry",), ("bathymetry", "graticule"), ("bathymetry", "boundary"),
+                   ("bathymetry", "mesh"), ("bathymetry", "mesh", "boundary", "graticule"),
+                   ("beta", "boundary"), ("bathymetry", "mesh", "ellipses", "boundary")):
         win.show_only(layers)
         win.set_camera("full")
         win.wait_idle()
-        fps, dt = pan_fps(win)
-        print(f"pan, coarse, {'+'.join(layers)}: {fps:.1f} fps ({dt * 1e3:.1f} ms/frame)")
+        fps, dt, cpu = pan_fps(win)
+        print(f"pan, coarse, {'+'.join(layers)}: {fps:.1f} fps ({dt * 1e3:.0f} ms/frame wall, "
+              f"{cpu * 1e3:.0f} ms CPU)")
 
     if "--big" in sys.argv:
         for n in (1_714_057, 4_353_119):
@@ -193,9 +196,9 @@ def main():
                 t2 = time.perf_counter()
                 win.wait_idle(300)
                 t3 = time.perf_counter()
-                fps, dt = pan_fps(win, 30)
+                fps, dt, cpu = pan_fps(win, 30)
                 print(f"pan, {len(geom.triangles):,} triangles ({len(geom.edges):,} edges), {name}, "
-                      f"{cam}: {fps:.1f} fps ({dt * 1e3:.0f} ms/frame), drawn as "
+                      f"{cam}: {fps:.1f} fps ({dt * 1e3:.0f} ms/frame wall, {cpu * 1e3:.0f} ms CPU), drawn as "
                       f"{win.layers[name].modes()[0]} (ready {t3 - t2:.1f} s after the view settled)")
             print(f"  (geometry arrays built in {t1 - t0:.1f} s)")
             win.pieces = ()

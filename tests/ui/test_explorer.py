@@ -325,3 +325,25 @@ def test_prism_view_section_and_vtu(win, qtbot, tmp_path):
     hc = vtk_to_numpy(ug.GetCellData().GetArray("hc_over_s"))
     assert np.isfinite(hc).all() and hc.max() > 0
     pw.close()
+
+
+def test_view_region_and_reopening_a_bathymetry(win, qtbot):
+    from meshviz.core.bathymetry import default_asset_path
+    from meshviz.ui.cameras import BOOKMARKS, view_box
+    from meshviz.ui.region import view_region
+
+    win.set_camera("hebrides")
+    w, e, s, n = view_region(win.prepared, view_box(win.plotter))
+    bw, be, bs, bn = BOOKMARKS["hebrides"]
+    assert w <= bw and e >= be and s <= bs and n >= bn  # the visible region covers the bookmark
+    old = win.prepared
+    win.open_bathymetry(default_asset_path(), bbox=(-12.0, 0.0, 48.0, 60.0))  # in the background
+    qtbot.waitUntil(lambda: win.prepared is not old, timeout=30_000)
+    wait_mesh(qtbot, win)
+    assert win.prepared.bathymetry.bbox[0] >= -12.0 and win.prepared.bathymetry.bbox[1] <= 0.0
+    ny, nx = win.prepared.grid.shape
+    assert win.layers["bathymetry"].scalars().shape == (ny * nx,)
+    assert win.result.prepared is win.prepared
+    win.open_bathymetry(default_asset_path(), bbox=None)
+    qtbot.waitUntil(lambda: win.prepared.bathymetry.bbox[0] < -19.0, timeout=30_000)
+    wait_mesh(qtbot, win)

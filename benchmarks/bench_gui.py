@@ -23,7 +23,6 @@ import sys
 import time
 from dataclasses import replace
 from pathlib import Path
-from types import SimpleNamespace
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
@@ -74,25 +73,9 @@ def machine(win) -> str:
 def synthetic(win, n_triangles: int):
     """A structured triangulation of the sea's projected box with about ``n_triangles``."""
     from meshviz.ui.geometry import build_geometry
+    from tests.ui.synthetic import structured_result
 
-    g = win.prepared.grid
-    k = int(round(np.sqrt(n_triangles / 2))) + 1
-    x, y = np.meshgrid(np.linspace(g.x[0], g.x[-1], k), np.linspace(g.y[0], g.y[-1], k))
-    pts = np.column_stack([x.ravel(), y.ravel()])
-    i = (np.arange(k - 1)[None, :] + k * np.arange(k - 1)[:, None]).ravel()
-    tri = np.concatenate([np.column_stack([i, i + 1, i + k + 1]), np.column_stack([i, i + k + 1, i + k])])
-    e = np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]])
-    lo, hi = e.min(1), e.max(1)
-    key = np.unique(lo * len(pts) + hi)
-    edges = np.column_stack([key // len(pts), key % len(pts)])
-    lon, lat = win.prepared.projector.inverse(pts[:, 0], pts[:, 1])
-    rng = np.random.default_rng(0)
-    mesh = SimpleNamespace(points=pts, triangles=tri, n_vertices=len(pts), n_elements=len(tri),
-                           boundary_edges=edges[:0], boundary_tags=np.zeros(0, np.int8),
-                           lonlat=np.column_stack([lon, lat]))
-    q = SimpleNamespace(edges=edges, beta=rng.random(len(tri)), gamma=rng.random(len(edges)), label="")
-    return build_geometry(SimpleNamespace(mesh=mesh, quality=q, predicted_elements=len(tri),
-                                          params=win.params))
+    return build_geometry(structured_result(win.prepared, win.params, n_triangles))
 
 
 def heartbeat_gaps(app, win, fn):
@@ -147,7 +130,7 @@ def main():
         times.append(shown[-1])
         if win.last_preview_seconds is not None:
             previews.append(win.last_preview_seconds)
-    print(f"metric layers after a slider move (3 grid layers + bathymetry): first drawn "
+    print("metric layers after a slider move (3 grid layers + bathymetry): first drawn "
           + (f"(half-resolution preview) median {np.median(previews) * 1e3:.0f} ms, " if previews else "")
           + f"full resolution median {np.median(times) * 1e3:.0f} ms, max {max(times) * 1e3:.0f} ms "
           f"(the worker's metric {win._metric_seconds * 1e3:.0f} ms)")

@@ -19,13 +19,19 @@ BOOKMARKS: dict[str, tuple[float, float, float, float] | None] = {
 }
 
 
+def outline(box, n: int = 21) -> tuple[np.ndarray, np.ndarray]:
+    """The four edges of ``box`` (x0, x1, y0, y1) sampled at ``n`` points each, as (u, v) arrays."""
+    x0, x1, y0, y1 = box
+    t = np.linspace(0.0, 1.0, n)
+    u = np.concatenate([x0 + (x1 - x0) * t, np.full_like(t, x1), x1 - (x1 - x0) * t, np.full_like(t, x0)])
+    v = np.concatenate([np.full_like(t, y0), y0 + (y1 - y0) * t, np.full_like(t, y1), y1 - (y1 - y0) * t])
+    return u, v
+
+
 def lonlat_box_to_xy(projector, box) -> tuple[float, float, float, float]:
-    """Projected bbox (xmin, xmax, ymin, ymax) in metres of a lon/lat box (its edges sampled)."""
-    w, e, s, n = box
-    t = np.linspace(0.0, 1.0, 21)
-    lon = np.concatenate([w + (e - w) * t, np.full_like(t, e), e - (e - w) * t, np.full_like(t, w)])
-    lat = np.concatenate([np.full_like(t, s), s + (n - s) * t, np.full_like(t, n), n - (n - s) * t])
-    x, y = projector.forward(lon, lat)
+    """Projected bbox (xmin, xmax, ymin, ymax) in metres of a lon/lat box (W, E, S, N; its
+    edges sampled)."""
+    x, y = projector.forward(*outline(box))
     return float(np.min(x)), float(np.max(x)), float(np.min(y)), float(np.max(y))
 
 

@@ -36,11 +36,9 @@ def choose_step(span: float, most: int = 7) -> float:
 
 def view_lonlat(projector, box_m) -> tuple[float, float, float, float]:
     """(west, east, south, north) degrees covering the projected box (its outline sampled)."""
-    x0, x1, y0, y1 = box_m
-    t = np.linspace(0.0, 1.0, 17)
-    x = np.concatenate([x0 + (x1 - x0) * t, np.full_like(t, x1), x1 - (x1 - x0) * t, np.full_like(t, x0)])
-    y = np.concatenate([np.full_like(t, y0), y0 + (y1 - y0) * t, np.full_like(t, y1), y1 - (y1 - y0) * t])
-    lon, lat = projector.inverse(x, y)
+    from .cameras import outline
+
+    lon, lat = projector.inverse(*outline(box_m, 17))
     ok = np.isfinite(lon) & np.isfinite(lat)
     if not ok.any():
         return (-180.0, 180.0, -90.0, 90.0)

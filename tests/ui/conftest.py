@@ -19,19 +19,26 @@ os.environ.setdefault("QT_API", "pyside6")
 import meshviz.ui.qtcompat  # noqa: E402,F401  (PySide6 6.12 None-refcount workaround)
 
 
-@pytest.fixture(scope="module")
-def win(qapp):
+def window(qapp, interactive_errors: bool = True, size=None):
+    """A shown main window on the bundled asset (generator: closes it at the end)."""
     if os.environ.get("QT_QPA_PLATFORM") == "offscreen":
         pytest.skip("the VTK view is blank offscreen: run under xvfb-run")
     from meshviz.ui.app import MainWindow
 
-    w = MainWindow(interactive_errors=True)
+    w = MainWindow(interactive_errors=interactive_errors)
+    if size is not None:
+        w.resize(*size)
     w.show()
     qapp.processEvents()
     w.set_camera("full")
     yield w
     w.close()
     qapp.processEvents()
+
+
+@pytest.fixture(scope="module")
+def win(qapp):
+    yield from window(qapp)
 
 
 def wait_mesh(qtbot, win, timeout=90_000):
@@ -45,3 +52,12 @@ def wait_idle(qtbot, win, timeout=60_000):
     """Wait until no background computation (metric, layers) is pending."""
     qtbot.waitUntil(lambda: not win.tasks.busy(), timeout=timeout)
     assert win.wait_idle()
+
+
+def settle(win, qtbot, seconds: float) -> None:
+    """Let pending work finish, at most ``seconds`` (no failure when it does not)."""
+    import time
+
+    end = time.monotonic() + seconds
+    while time.monotonic() < end and (win.runner.busy or win.debounce.isActive() or win.tasks.busy()):
+        qtbot.wait(50)

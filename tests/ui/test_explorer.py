@@ -2,8 +2,6 @@
 A/B comparison and the parameter-file and closing findings of the review (issue 11)."""
 
 import json
-from types import SimpleNamespace
-
 import numpy as np
 import pytest
 from qtpy import QtWidgets
@@ -11,6 +9,7 @@ from qtpy import QtWidgets
 from meshviz.core.params import COARSE
 
 from .conftest import wait_idle, wait_mesh
+from .synthetic import structured_result
 
 pytestmark = pytest.mark.gui
 
@@ -143,29 +142,11 @@ def test_mesh_this_view(win, qtbot):
     assert win.region is None and len(win.pieces) == 1
 
 
-def _fake_result(win, n=330):
-    """A structured mesh over the sea's box with ~2 n² triangles (beyond the LOD budgets)."""
-    g = win.prepared.grid
-    x, y = np.meshgrid(np.linspace(g.x[0], g.x[-1], n), np.linspace(g.y[0], g.y[-1], n))
-    pts = np.column_stack([x.ravel(), y.ravel()])
-    i = (np.arange(n - 1)[None, :] + n * np.arange(n - 1)[:, None]).ravel()
-    tri = np.concatenate([np.column_stack([i, i + 1, i + n + 1]), np.column_stack([i, i + n + 1, i + n])])
-    e = np.sort(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]]), axis=1)
-    edges = np.unique(e, axis=0)
-    lon, lat = win.prepared.projector.inverse(pts[:, 0], pts[:, 1])
-    rng = np.random.default_rng(0)
-    mesh = SimpleNamespace(points=pts, triangles=tri, n_vertices=len(pts), n_elements=len(tri),
-                           boundary_edges=edges[:0], boundary_tags=np.zeros(0, np.int8),
-                           lonlat=np.column_stack([lon, lat]))
-    q = SimpleNamespace(edges=edges, beta=rng.random(len(tri)), gamma=rng.random(len(edges)), label="")
-    return SimpleNamespace(mesh=mesh, quality=q, predicted_elements=len(tri), params=win.params)
-
-
 def test_level_of_detail_raster_when_zoomed_out(win, qtbot):
     from meshviz.ui.geometry import Piece, build_geometry
     from meshviz.ui.lod import BUDGET
 
-    fake = build_geometry(_fake_result(win))
+    fake = build_geometry(structured_result(win.prepared, win.params, 2 * 329**2))
     assert len(fake.triangles) > BUDGET["triangles"] and len(fake.edges) > BUDGET["edges"]
     saved = win.pieces
     try:

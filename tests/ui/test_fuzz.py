@@ -16,6 +16,8 @@ from meshviz.core.metric import MetricField
 from meshviz.core.params import COARSE
 from meshviz.core.quality import HIST_BINS
 
+from .conftest import settle, window
+
 pytestmark = pytest.mark.gui
 
 SEEDS = (11, 12, 13)
@@ -96,20 +98,7 @@ def _panel_shows_params(win):
 
 @pytest.fixture(scope="module")
 def fwin(qapp):
-    import os
-
-    if os.environ.get("QT_QPA_PLATFORM") == "offscreen":
-        pytest.skip("the VTK view is blank offscreen: run under xvfb-run")
-    from meshviz.ui.app import MainWindow
-
-    w = MainWindow(interactive_errors=False)
-    w.resize(1100, 800)
-    w.show()
-    qapp.processEvents()
-    w.set_camera("full")
-    yield w
-    w.close()
-    qapp.processEvents()
+    yield from window(qapp, interactive_errors=False, size=(1100, 800))
 
 
 @pytest.mark.parametrize("seed", SEEDS)
@@ -156,7 +145,7 @@ def test_fuzz(fwin, qtbot, tmp_path, monkeypatch, seed):
         "auto": lambda: win.param_panel.auto.setChecked(not win.param_panel.auto.isChecked()),
         "cancel": lambda: win.cancel_mesh(),
         "pick": lambda: win.readout_at_lonlat(float(rng.uniform(-20, 13)), float(rng.uniform(43, 63))),
-        "settle": lambda: _settle(win, qtbot, 4.0),
+        "settle": lambda: settle(win, qtbot, 4.0),
     }
     names = list(actions)
     weights = np.array([6, 4, 1, 2, 1, 2, 1, 1, 1, 1, 1, 1, 1, 2, 3], float)
@@ -189,15 +178,6 @@ def _slide(win, rng, field: str, steps: int) -> None:
         sl.setValue(int(np.clip(sl.value() + rng.integers(-40, 41), 0, steps)))
     else:
         sl.setValue(int(rng.integers(0, steps + 1)))
-
-
-def _settle(win, qtbot, seconds: float) -> None:
-    """Let pending work finish (at most ``seconds``), as a user pausing would."""
-    import time
-
-    end = time.monotonic() + seconds
-    while time.monotonic() < end and (win.runner.busy or win.debounce.isActive() or win.tasks.busy()):
-        qtbot.wait(50)
 
 
 def _pan(win, rng):

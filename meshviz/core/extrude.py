@@ -247,18 +247,18 @@ def write_prisms(path, prisms: Prisms, hc_over_s: np.ndarray | None = None, crs=
 
     Point data: ``depth`` (column depth, m) and ``sigma``; cell data: ``layer`` (0 at the
     seabed), ``thickness`` (m), ``column`` (surface triangle) and, when given, ``hc_over_s``
-    (HC/s of the column, eq. 4). ``crs`` (the surface mesh's) is stored as ``crs_wkt``.
+    (HC/s of the column, eq. 4). ``crs`` (the surface mesh's) is kept in the file.
     """
     from .io.vtu import write_vtu
 
     cell_data = {"layer": prisms.layer, "thickness": prisms.thickness, "column": prisms.column}
     if hc_over_s is not None:
         cell_data["hc_over_s"] = np.tile(np.asarray(hc_over_s, float), prisms.levels)
-    attrs = {"global": {"crs_wkt": crs.to_wkt()}} if crs is not None else None
+    attrs = {"depth": {"units": "m"}, "thickness": {"units": "m"}, "sigma": {"units": "1"}}
     return write_vtu(path, prisms.points, {"wedge": prisms.wedges},
                      point_data={"depth": np.tile(prisms.depth, prisms.levels + 1),
                                  "sigma": np.repeat(prisms.sigma, prisms.n_surface)},
-                     cell_data=cell_data, attrs=attrs)
+                     cell_data=cell_data, attrs=attrs, crs=crs)
 
 
 @dataclass(frozen=True, eq=False)
@@ -350,15 +350,21 @@ def read_surface(path) -> Surface:
         lonlat = None if lon is None or lat is None else np.column_stack([lon[:], lat[:]]).astype(float)
         depth = ds.variables.get(f"{pre}_node_depth")
         depth = None if depth is None else np.asarray(depth[:], float).reshape(-1)
-        s = depth_min = None
         try:
-            metric = json.loads(getattr(ds, "parameters"))["metric"]
-            s, depth_min = float(metric["s"]), float(metric["depth_min"])
+            metric = dict(json.loads(getattr(ds, "parameters"))["metric"])
         except (AttributeError, KeyError, TypeError, ValueError):
-            pass
+            metric = {}
+        s, depth_min = (_number(metric.get(k)) for k in ("s", "depth_min"))
     finally:
         ds.close()
     return Surface(np.column_stack([x, y]), faces, lonlat, crs, depth, s, depth_min)
+
+
+def _number(v) -> float | None:
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return None
 
 
 def depth_from_bathymetry(bathy, lonlat: np.ndarray) -> np.ndarray:

@@ -36,6 +36,7 @@ from .panels import InfoPanel, LayerPanel, ParameterPanel
 from .picking import element_info, format_info, format_readout, readout
 from .region import iter_region_run, region_density, view_region
 from .tasks import TaskRunner
+from .tides_layer import TidesController
 from .worker import MeshRunner
 
 DEFAULT_LAYERS = ("bathymetry", "mesh", "boundary", "graticule")
@@ -96,15 +97,16 @@ def _coarse(prepared, f: int = 2):
     return SimpleNamespace(grid=replace(g, **kw), sea_mask=prepared.sea_mask[sl])
 
 
-def _metric_job(post, prepared, mp, classes, preview: bool, region):
-    """Worker: the metric of ``mp`` and the values of the visible grid layers ``classes``.
+def _metric_job(post, prepared, mp, tides, classes, preview: bool, region):
+    """Worker: the metric of ``mp`` (∩ the tidal one of ``tides`` when enabled) and the values of
+    the visible grid layers ``classes``.
 
-    With ``preview``, the layers are first computed on a half-resolution grid (4× fewer nodes)
-    and posted, then at full resolution.
+    With ``preview`` (the bathymetric metric only), the layers are first computed on a
+    half-resolution grid (4× fewer nodes) and posted, then at full resolution.
     """
     t0 = time.perf_counter()
     ny, nx = prepared.grid.shape
-    if preview and classes:
+    if preview and classes and not (tides is not None and tides.enabled):
         small = _coarse(prepared)
         mf2 = MetricField(small.grid, mp)
         vals = {}
@@ -115,7 +117,7 @@ def _metric_job(post, prepared, mp, classes, preview: bool, region):
             up[~prepared.sea_mask.ravel()] = np.nan
             vals[cls.name] = (up, clim)
         post(MetricUpdate(prepared, mp, None, vals, 0, None, time.perf_counter() - t0, True))
-    mf = prepared.metric(mp)
+    mf = prepared.metric(mp, tides)
     mf.on_grid  # noqa: B018 (computed here, off the GUI thread)
     vals = {cls.name: cls.compute(prepared, mf) for cls in classes}
     predicted = int(round(mf.density(prepared.sea_mask)))
@@ -123,12 +125,18 @@ def _metric_job(post, prepared, mp, classes, preview: bool, region):
     return MetricUpdate(prepared, mp, mf, vals, predicted, rp, time.perf_counter() - t0)
 
 
-def _open_job(post, path, bbox, params):
-    """Worker: load and prepare a bathymetry file."""
+def _open_job(post, path, bbox, params, coastline_path=None):
+    """Worker: load and prepare a bathymetry file (the sea cut by a coastline file's land when
+    one is given; the tides of ``params`` read onto the grid when enabled)."""
     bathy = load(path, bbox)
-    prepared = prepare(bathy, params)
+    coastline = None
+    if coastline_path:
+        from meshviz.core.coastline import load_coastline
+
+        coastline = load_coastline(coastline_path, bathy.bbox, bathy)
+    prepared = prepare(bathy, params, coastline=coastline)
     prepared.sea_mask  # noqa: B018
-    return path, prepared
+    return path, prepared, coastline_path, coastline
 
 
 def _tile_job(post, points, triangles, generation):
@@ -149,12 +157,14 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
     metric_shown = QtCore.Signal(float)  # seconds from a parameter change to its metric layers
 
     def __init__(self, params: Params | None = None, bathymetry=None, bbox=None, layers=None,
-                 auto_mesh: bool = True, interactive_errors: bool = True):
+                 auto_mesh: bool = True, interactive_errors: bool = True, coastline=None):
         super().__init__()
         self.setWindowTitle("meshviz")
         self.resize(1400, 900)
         self.params = params or PRESETS["coarse"]
         self.bbox = bbox
+        self.coastline_path = None if coastline is None else str(coastline)
+        self.coastline = None  # the loaded Coastline (its land cuts the sea)
         self.interactive_errors = interactive_errors
         self.errors: list[str] = []
         self.prepared = None
@@ -257,6 +267,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
             dock.setWidget(w)
             self.addDockWidget(area, dock)
             self.docks[title] = dock
+        self.tides = TidesController(self)  # section 5: tidal_fraction, open a tidal file
 
     def _build_status(self):
         sb = self.statusBar()
@@ -279,6 +290,8 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         mb = self.menuBar()
         fm = mb.addMenu("&File")
         for text, slot in (("Open bathymetry…", self._ask_open_bathymetry),
+                           ("Open coastline…", self._ask_open_coastline),
+                           ("Open tidal file…", self.tides.ask_open),
                            ("Load parameters…", self._ask_load_params),
                            ("Save parameters…", self._ask_save_params),
                            ("Export mesh…", self._ask_export_mesh),
@@ -324,21 +337,30 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         ``wait`` blocks until it is ready (the first one, in the constructor) and returns whether
         it loaded; otherwise returns True once the request is made.
         """
-        bbox = bbox if bbox is not None else self.bbox
+        return self._open(path, bbox if bbox is not None else self.bbox, self.coastline_path,
+                          raise_errors, wait)
+
+    def open_coastline(self, path, wait: bool = False) -> bool:
+        """Cut the sea with the land of a coastline file (None: back to the 0 m isobath), in the
+        background; a failure is reported and keeps the current sea."""
+        return self._open(self.bathymetry_path, self.bbox, None if path is None else str(path),
+                          False, wait)
+
+    def _open(self, path, bbox, coastline_path, raise_errors: bool, wait: bool) -> bool:
         params = self.params
         if wait:
             try:
-                _, prepared = _open_job(None, path, bbox, params)
+                out = _open_job(None, path, bbox, params, coastline_path)
             except (MeshvizError, OSError, ValueError) as exc:
                 if raise_errors and self.prepared is None:
                     raise
-                self._open_failed(path, f"{type(exc).__name__}: {one_line(exc)}")
+                self._open_failed(coastline_path or path, f"{type(exc).__name__}: {one_line(exc)}")
                 return False
-            self._opened((path, prepared))
+            self._opened(out)
             return True
-        self.status(f"opening {path}…")
-        self.tasks.submit("open", _open_job, path, bbox, params, on_done=self._opened,
-                          on_error=lambda m: self._open_failed(path, m))
+        self.status(f"opening {coastline_path or path}…")
+        self.tasks.submit("open", _open_job, path, bbox, params, coastline_path, on_done=self._opened,
+                          on_error=lambda m: self._open_failed(coastline_path or path, m))
         return True
 
     def _open_failed(self, path, message: str) -> None:
@@ -346,7 +368,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         self.report_error("Cannot open bathymetry", text)
 
     def _opened(self, output) -> None:
-        path, prepared = output
+        path, prepared, self.coastline_path, self.coastline = output
         _warm_projector(prepared.projector)
         self.runner.cancel()
         self.tasks.cancel()
@@ -368,7 +390,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         self.set_camera("full", render=False)
         self.status(f"{Path(path).name}: grid {prepared.grid.shape[1]}×{prepared.grid.shape[0]}, "
                     f"{len(prepared.sea.rings)} rings")
-        self._refresh(("bathymetry", "boundary", "graticule"))
+        self._refresh(("bathymetry", "boundary", "graticule", "tides"))
         self.param_panel.set_fine_prediction(None)
         self.tasks.submit("fine-prediction", _fine_prediction_job, prepared,
                           on_done=self._on_fine_prediction)
@@ -444,12 +466,8 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         legends = [lg for n in LAYER_NAMES if (lg := self.layers[n].legend()) is not None]
         w_px = self.plotter.window_size[0]
         cx, cy = 0.5 * (vb[0] + vb[1]) / KM, 0.5 * (vb[2] + vb[3]) / KM
-        lon, lat = self.prepared.projector.inverse(np.array([cx]), np.array([cy]))
-        try:
-            k = float(self.prepared.projector.scale_factor(lon, lat)[0])
-        except Exception:  # noqa: BLE001 (outside the projection's domain)
-            k = 1.0
-        km, px = scale_bar_length(vb[1] - vb[0], w_px, k if np.isfinite(k) and k > 0 else 1.0)
+        k = _x_scale(self.prepared.projector, cx, cy)
+        km, px = scale_bar_length(vb[1] - vb[0], w_px, k)
         return Decorations(self.layers["graticule"].labels(vb), legends, km, px)
 
     def caption_text(self) -> str:
@@ -459,7 +477,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         parts = [f"layers: {', '.join(shown)}",
                  f"D*={mp.D_star:g} m, h*={mp.h_star / 1e3:g} km, s={mp.s:g}, "
                  f"h_min={mp.h_min / 1e3:g} km, h_max={mp.h_max / 1e3:g} km, "
-                 f"depth_min={mp.depth_min:g} m, max r={mp.max_anisotropy:g}, smoothing={mp.smoothing:g}"]
+                 f"depth_min={mp.depth_min:g} m, max r={mp.max_anisotropy:g}"]
         g = self.shown_geometry()
         if g is not None:
             r = g.result
@@ -490,9 +508,9 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         classes = [type(self.layers[n]) for n in GRID_LAYERS
                    if self.layers[n].visible and self.layers[n].depends_on_metric]
         preview = self._metric_seconds > PREVIEW_ABOVE
-        self.tasks.submit("metric", _metric_job, self.prepared, self.params.metric, classes,
-                          preview, self.region, on_partial=self._on_metric, on_done=self._on_metric,
-                          on_error=lambda m: self.report_error("Metric", m))
+        self.tasks.submit("metric", _metric_job, self.prepared, self.params.metric, self.params.tides,
+                          classes, preview, self.region, on_partial=self._on_metric,
+                          on_done=self._on_metric, on_error=lambda m: self.report_error("Metric", m))
 
     def _on_metric(self, upd: MetricUpdate) -> None:
         if upd.prepared is not self.prepared or upd.params != self.params.metric:
@@ -524,7 +542,8 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
             self.schedule_mesh()
 
     def apply_preset(self, name: str) -> None:
-        self.set_params(PRESETS[name])
+        """Table 1's column ``name``; the tidal file and its parameters are kept."""
+        self.set_params(replace(PRESETS[name], tides=self.params.tides))
 
     def set_params(self, params: Params) -> None:
         domain_changed = params.domain != self.params.domain
@@ -565,13 +584,15 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
             return 0
         self.region = box
         prepared, params, full = self.prepared, self.params, self.full_geometry
+        land = None if self.coastline is None else self.coastline.land
 
         def finish(result):
             return build_geometry(result), (around(full, box) if full is not None else None)
 
         self.progress.setRange(0, 0)
         gen = self.runner.start("region", (prepared, params, box),
-                                lambda cancel: iter_region_run(prepared, params, box, cancel), finish)
+                                lambda cancel: iter_region_run(prepared, params, box, cancel, land=land),
+                                finish)
         self.status(f"meshing the view {_box_text(box)} (run {gen})…")
         return gen
 
@@ -601,7 +622,8 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
             self.progress.setRange(0, prog.total)
             self.progress.setValue(min(prog.step, prog.total))
         self.status(f"{prog.message}  ({prog.seconds:.1f} s)")
-        data = prog.data if isinstance(prog.data, dict) else {}
+        data = getattr(prog, "data", None)  # tiled runs: the finished tile (meshviz.core.tiling)
+        data = data if isinstance(data, dict) else {}
         if prog.stage == "tile" and "triangles" in data and data.get("round") == 1:
             gen = self.runner.generation
             self.tasks.submit(f"tile:{gen}:{data.get('tile')}", _tile_job, data["points"],
@@ -880,6 +902,19 @@ def _box_text(box) -> str:
     return f"{w:.2f}…{e:.2f}°E {s:.2f}…{n:.2f}°N"
 
 
+def _x_scale(projector, x: float, y: float) -> float:
+    """Projected metres per true metre along the screen's x axis at (x, y) projected metres:
+    a projected step (dx, 0) is the true step J⁻¹ (dx, 0), J the projection's Jacobian (any CRS,
+    conformal or not). 1 where it cannot be evaluated."""
+    try:
+        lon, lat = projector.inverse(np.array([x]), np.array([y]))
+        inv = np.linalg.inv(projector.jacobian(lon, lat)[0])
+        k = 1.0 / float(np.hypot(inv[0, 0], inv[1, 0]))
+    except (ValueError, np.linalg.LinAlgError):
+        return 1.0
+    return k if np.isfinite(k) and k > 0 else 1.0
+
+
 def _warm_projector(projector) -> None:
     """Create the projector's cached pyproj transformers on the GUI thread.
 
@@ -889,10 +924,7 @@ def _warm_projector(projector) -> None:
     """
     x, y = projector.forward(np.array([0.0]), np.array([50.0]))
     projector.inverse(x, y)
-    try:
-        projector.scale_factor(np.array([0.0]), np.array([50.0]))
-    except Exception:  # noqa: BLE001 (best effort)
-        pass
+    projector.jacobian(np.array([0.0]), np.array([50.0]))
 
 
 def check_crs(params: Params, bbox) -> None:

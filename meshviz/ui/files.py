@@ -28,6 +28,13 @@ class FileActions:
         if path:
             self.open_bathymetry(path)
 
+    def _ask_open_coastline(self):
+        path, _ = QtWidgets.QFileDialog.getOpenFileName(
+            self, "Open coastline (land polygons or coastline lines, lon/lat)", "",
+            "Vector files (*.shp *.gpkg *.geojson *.json *.gmt);;All files (*)")
+        if path:
+            self.open_coastline(path)
+
     def _ask_load_params(self):
         path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Load parameters", "", "TOML (*.toml)")
         if path:

@@ -149,9 +149,13 @@ def stats_text(result, title: str = "") -> str:
     head = f"{title}\n" if title else ""
     lines = [f"{head}vertices {m.n_vertices:,}   elements {m.n_elements:,}   edges {len(q.edges):,}",
              f"predicted elements {result.predicted_elements:,}",
-             f"β  mean {q.beta.mean():.3f}   worst {q.beta.min():.3f}" + (f"   ({q.label} metric)" if q.label else ""),
+             "against the paper's metric (eqs 2–7):" if q.label == "paper" else f"against the {q.label} metric:",
+             f"β  mean {q.beta.mean():.3f}   worst {q.beta.min():.3f}",
              f"γ  mean {q.gamma.mean():.3f}   worst {q.gamma.min():.3f}"]
-    others = [r for r in (result.quality, getattr(result, "quality_raw", None)) if r is not None and r is not q]
-    for o in others:
-        lines.append(f"{o.label or 'other'} metric: β {o.beta.mean():.3f}, γ {o.gamma.mean():.3f}")
+    other = getattr(result, "quality_mesher", None)
+    if other is not None and other is not q:
+        lines.append(f"mesher metric: β {other.beta.mean():.3f}, γ {other.gamma.mean():.3f}")
+    h = getattr(result, "hydrostatic", None)
+    if isinstance(h, dict) and "share_le_s" in h:
+        lines.append(f"eq. 4: HC ≤ s in {100 * h['share_le_s']:.1f} % of elements")
     return "\n".join(lines)

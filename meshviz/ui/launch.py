@@ -32,7 +32,8 @@ def _check_box(box, what: str):
 
 
 def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=None,
-           camera=None, screenshot=None, scale=1, crs=None, caption=False, view_bbox=None) -> int:
+           camera=None, screenshot=None, scale=1, crs=None, caption=False, view_bbox=None,
+           tides=None, coastline=None) -> int:
     """Open the meshviz window, or render one screenshot of the map and return.
 
     Parameters
@@ -62,6 +63,10 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
     view_bbox : (west, east, south, north), optional
         Degrees: mesh only this region ("Mesh this view"), not the whole map; with no
         ``camera`` the view frames it.
+    tides : TideParams, optional
+        Tidal file and parameters (section 5; overrides the parameters').
+    coastline : path, optional
+        Land polygons or coastline lines cutting the sea (see :mod:`meshviz.core.coastline`).
 
     Returns
     -------
@@ -82,6 +87,8 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
     from .paramsio import load_params
 
     params = load_params(params_file, preset) if params_file else PRESETS[preset or "coarse"]
+    if tides is not None:
+        params = replace(params, tides=tides)
     if crs:
         params = replace(params, domain=replace(params.domain, crs=crs))
     shown = parse_layers(layers)
@@ -95,7 +102,8 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
     needs_mesh = bool(set(shown) & set(MESH_LAYERS))
     # With a view box only the region is meshed: the whole map is not meshed by itself.
     auto = (not headless or needs_mesh) and view_bbox is None
-    win = MainWindow(params, bathymetry, bbox, shown, auto_mesh=auto, interactive_errors=not headless)
+    win = MainWindow(params, bathymetry, bbox, shown, auto_mesh=auto, interactive_errors=not headless,
+                     coastline=coastline)
     win.show()
     app.processEvents()
     _frame(win, camera, view_bbox)

@@ -43,13 +43,11 @@ KNOBS = (
     Knob("h_max", "h_max", "km", 1e-3, 0.5, 300.0, True),
     Knob("depth_min", "depth_min", "m", 1.0, 0.1, 200.0, True),
     Knob("max_anisotropy", "max anisotropy", "", 1.0, 1.0, 50.0, True, (1.0, 1e9)),
-    # σ = smoothing · h_par, 0 = off (the metric's smoothing safeguard)
-    Knob("smoothing", "smoothing", "× h_par", 1.0, 0.0, 4.0, False, (0.0, 4.0)),
 )
 
 #: Significant digits a slider value is rounded to and a spin box shows. One slider step is a
-#: relative change of ≥ 0.46 % (log knobs) or 0.1 % of the range (linear): 4 digits resolve it,
-#: so no step is lost to rounding.
+#: relative change of ≥ 0.46 % (every knob is logarithmic): 4 digits resolve it, so no step is
+#: lost to rounding.
 DIGITS = 4
 
 

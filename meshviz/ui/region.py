@@ -35,13 +35,20 @@ def view_region(prepared: Prepared, view_box_m) -> tuple[float, float, float, fl
     return box
 
 
-def prepare_region(prepared: Prepared, params: Params, box) -> Prepared:
-    """The bathymetry inside ``box`` (W, E, S, N degrees), projected like ``prepared``."""
+def prepare_region(prepared: Prepared, params: Params, box, land=None) -> Prepared:
+    """The bathymetry inside ``box`` (W, E, S, N degrees), projected like ``prepared``; the sea
+    cut by ``land`` (a coastline's, lon/lat) when given, the tides of ``params`` read onto the
+    subset's grid when enabled."""
     sub = prepared.bathymetry.subset(box)
     proj = prepared.projector
     grid = ProjectedGrid.from_bathymetry(sub, proj, prepared.grid.dx)
-    sea = extract_domain(sub, proj, 0.0)
-    return Prepared(sub, grid, sea, params.domain.island_area_factor, params.domain.channel_factor)
+    sea = extract_domain(sub, proj, 0.0, land=land)
+    out = Prepared(sub, grid, sea, params.domain.island_area_factor, params.domain.channel_factor)
+    if params.tides.enabled:
+        from meshviz.core.tides.prepare import with_tides
+
+        out = with_tides(out, params.tides)
+    return out
 
 
 def region_params(prepared: Prepared, params: Params) -> Params:
@@ -51,12 +58,13 @@ def region_params(prepared: Prepared, params: Params) -> Params:
     return replace(params, domain=replace(params.domain, crs=spec, grid_spacing=prepared.grid.dx))
 
 
-def iter_region_run(prepared: Prepared, params: Params, box,
-                    cancel: Callable[[], bool] | None = None) -> Generator[Progress, None, RunResult]:
-    """Prepare the subset of ``box`` and mesh it; yields Progress, returns the RunResult."""
+def iter_region_run(prepared: Prepared, params: Params, box, cancel: Callable[[], bool] | None = None,
+                    land=None) -> Generator[Progress, None, RunResult]:
+    """Prepare the subset of ``box`` (cut by ``land``) and mesh it; yields Progress, returns the
+    RunResult."""
     yield Progress("prepare", 0, params.mesher.max_passes, 0, 0, 0.0,
                    f"region {box[0]:.2f}..{box[1]:.2f}°E {box[2]:.2f}..{box[3]:.2f}°N: preparing")
-    sub = prepare_region(prepared, params, box)
+    sub = prepare_region(prepared, params, box, land)
     if cancel is not None and cancel():
         from meshviz.core.errors import Cancelled
 

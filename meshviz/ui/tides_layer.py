@@ -9,28 +9,40 @@ is live (bathymetric ∩ tidal when tides are loaded).
 from __future__ import annotations
 
 import numpy as np
-import pyvista as pv
 from qtpy import QtCore, QtWidgets
 
-from . import KM
+from . import KM, colormaps
 from .ellipses import N_POINTS
+from .layers.base import Layer, Legend
+from .layers.mesh import _cells_actor
+from .raster import map_colours
 
 Z_TIDES = 0.25
 
 
-class TidesLayer:
-    """Adapter for the ``tides`` layer; mixes into :class:`meshviz.ui.layers.Layer`."""
+class TidesLayer(Layer):
+    """The ``tides`` layer: M2 current ellipses on a decimated grid (GUI thread: ~1 500 outlines)."""
 
     name = "tides"
-    label = "M2 current ellipses"
+    label = "M2 major (m/s)"
     default_cmap = "plasma"
     has_cmap = True
     target = 1_500  #: ellipses drawn over the sea
 
+    def __init__(self, plotter):
+        super().__init__(plotter)
+        self.speed = None
+        self.clim = None
+        self._of = None
+
     def update(self, scene) -> None:
         field = getattr(scene.prepared, "tides", None)
+        key = (scene.prepared, field, self.cmap)
+        if self._of is not None and all(a is b for a, b in zip(self._of, key)):
+            return
+        self._of = key
         self.close()
-        self.poly = None
+        self.speed = None
         if field is None:
             return
         field = field[1]
@@ -49,26 +61,31 @@ class TidesLayer:
         x = g.x[ii][:, None] + off[..., 0]
         y = g.y[jj][:, None] + off[..., 1]
         k = len(jj)
-        pts = np.column_stack([x.ravel() * KM, y.ravel() * KM, np.full(k * N_POINTS, Z_TIDES)])
-        conn = np.arange(k * N_POINTS).reshape(k, N_POINTS)
-        poly = pv.PolyData(pts, lines=np.column_stack([np.full(k, N_POINTS + 1), conn, conn[:, :1]]).ravel())
-        poly.cell_data["speed"] = major
-        self.poly = poly
-        self.bar_title = "M2 major (m/s)"
-        actor = self.plotter.add_mesh(poly, scalars="speed", cmap=self.cmap, clim=(0.0, float(major.max())),
-                                      line_width=2.0, name=self.name, lighting=False, reset_camera=False,
-                                      render=False, show_scalar_bar=True,
-                                      scalar_bar_args={"title": self.bar_title, "vertical": True,
-                                                       "n_labels": 3, "fmt": "%.2f"})
-        self._finish(actor)
+        pts = np.column_stack([x.ravel() * KM, y.ravel() * KM, np.zeros(k * N_POINTS)])
+        i = np.arange(k * N_POINTS).reshape(k, N_POINTS)
+        segs = np.stack([i, np.roll(i, -1, axis=1)], axis=-1).reshape(-1, 2)
+        self.clim = (0.0, float(max(major.max(), 1e-9)))
+        colours = map_colours(np.repeat(major, N_POINTS), colormaps.table(self.cmap), self.clim)
+        from vtkmodules.util.numpy_support import numpy_to_vtk
+        from vtkmodules.vtkCommonCore import vtkPoints
+
+        vp = vtkPoints()
+        vp.SetData(numpy_to_vtk(pts, deep=False))
+        actor = _cells_actor(vp, segs, colours, None, 2.0, Z_TIDES)
+        actor._keep.append(pts)
+        self._add(actor)
+        self.speed = major
 
     def set_cmap(self, name: str) -> None:
-        self.cmap = name
-        if self.poly is not None and self.actors:
-            self.actors[0].mapper.lookup_table.cmap = name
+        super().set_cmap(name)  # redrawn with it by the next update
+
+    def legend(self):
+        if not (self.visible and self.actors and self.clim):
+            return None
+        return Legend(self.label, self.cmap, self.clim, False, "{:.2f}")
 
     def scalars(self):
-        return None if self.poly is None else np.asarray(self.poly.cell_data["speed"])
+        return self.speed
 
 
 class TidesPanel(QtWidgets.QWidget):
@@ -132,11 +149,17 @@ class TidesPanel(QtWidgets.QWidget):
         self.fraction_changed.emit(float(v))
 
 
+def _tides_job(post, prepared, tp):
+    """Worker: the tidal field of ``tp`` on ``prepared``'s grid."""
+    from meshviz.core.tides.prepare import with_tides
+
+    return prepared, with_tides(prepared, tp), tp
+
+
 class TidesController:
     """The window's tide state: the panel in a "Tides" dock, opening a tidal file, the slider.
 
-    Reading a regional tidal file onto the grid takes well under a second, so it runs on the GUI
-    thread (behind a wait cursor); meshing stays in the window's worker.
+    Reading a tidal file onto the grid runs on a worker, like everything heavy.
     """
 
     def __init__(self, window):
@@ -160,30 +183,32 @@ class TidesController:
             self.open(path)
 
     def open(self, path, fmt: str | None = None, constituent: str | None = None) -> bool:
-        """Read ``path`` onto the prepared grid and switch the metric to bathymetric ∩ tidal."""
+        """Read ``path`` onto the prepared grid (a worker) and switch the metric to
+        bathymetric ∩ tidal; a failure is reported and changes nothing. Returns True once
+        the request is made."""
         from dataclasses import replace
-
-        from meshviz.core.errors import MeshvizError
-        from meshviz.core.tides.prepare import with_tides
 
         w = self.window
         tp = replace(w.params.tides, path=str(path), format=fmt,
                      constituent=constituent or w.params.tides.constituent)
-        QtWidgets.QApplication.setOverrideCursor(QtCore.Qt.WaitCursor)
-        try:
-            prepared = with_tides(w.prepared, tp)
-        except (MeshvizError, OSError, ValueError) as exc:
-            w.report_error("Cannot open tidal file", str(exc))
-            return False
-        finally:
-            QtWidgets.QApplication.restoreOverrideCursor()
+        w.status(f"reading tides from {path}…")
+        w.tasks.submit("tides", _tides_job, w.prepared, tp, on_done=self._opened,
+                       on_error=lambda m: w.report_error("Cannot open tidal file", m))
+        return True
+
+    def _opened(self, output) -> None:
+        from dataclasses import replace
+
+        base, prepared, tp = output
+        w = self.window
+        if base is not w.prepared:
+            return  # another bathymetry was opened meanwhile
         w.runner.cancel()
         w.prepared = prepared
         w.params = replace(w.params, tides=tp)
         self.panel.set_state(tp.tidal_fraction, tp.path)
-        w._update_layers(("tides",))
+        w._refresh(("tides",))
         w.set_metric_params(w.params.metric)
-        return True
 
     def set_fraction(self, value: float) -> None:
         from dataclasses import replace

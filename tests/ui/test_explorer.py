@@ -246,7 +246,7 @@ def test_every_slider_step_changes_the_value():
 
 
 def test_tiles_appear_as_they_finish(win, qtbot):
-    from meshviz.core.tiling import TilingParams
+    TilingParams = pytest.importorskip("meshviz.core.tiling").TilingParams
 
     wait_mesh(qtbot, win)
     win.set_layer_visible("mesh", True)

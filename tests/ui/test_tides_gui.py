@@ -25,6 +25,7 @@ def window(qtbot, tmp_path):
                    interactive_errors=False)
     qtbot.addWidget(w)
     w.show()
+    assert w.wait_idle()  # the metric is computed by a worker
     syn.write_fes(model, tmp_path / "fes")
     return w, tmp_path / "fes"
 
@@ -33,13 +34,15 @@ def test_open_tidal_file_shows_ellipses_and_slider_changes_the_metric(window, qt
     w, fes = window
     assert w.layers["tides"].scalars() is None  # no tides yet
     before = w.metric_field.density(w.prepared.sea_mask)
-    assert w.tides.open(fes)
+    assert w.tides.open(fes)  # read by a worker
+    assert w.wait_idle()
     speeds = w.layers["tides"].scalars()
     assert speeds is not None and speeds.max() == pytest.approx(1.0, abs=0.02)  # m/s, coloured
     assert type(w.metric_field).__name__ == "TidalMetric"
     mid = w.metric_field.density(w.prepared.sea_mask)
     assert mid > 1.5 * before  # r = 5 on the southern shelf
     w.tides.panel.spin.setValue(0.5)  # through the spin box, as a user would
+    assert w.wait_idle()
     assert w.params.tides.tidal_fraction == pytest.approx(0.5)
     assert w.tides.panel.slider.value() == w.tides.panel._to_slider(0.5)
     assert w.metric_field.density(w.prepared.sea_mask) > 1.3 * mid
@@ -58,17 +61,20 @@ def test_a_bad_tidal_file_is_reported_and_nothing_changes(window, tmp_path):
     w, _ = window
     bad = tmp_path / "bad.nc"
     bad.write_text("not netcdf")
-    before = w.metric_field
-    assert not w.tides.open(bad)
+    before, prepared = w.metric_field, w.prepared
+    w.tides.open(bad)  # read by a worker; the failure comes back as an error
+    assert w.wait_idle()
     assert w.errors and "bad.nc" in w.errors[-1]
-    assert w.metric_field is before
+    assert w.metric_field is before and w.prepared is prepared
 
 
 def test_mesh_with_tides_in_the_worker(window, qtbot):
     w, fes = window
     assert w.tides.open(fes)
+    assert w.wait_idle()
     with qtbot.waitSignal(w.mesh_shown, timeout=120_000) as blocker:
         w.start_mesh()
     r = blocker.args[0]
     assert type(r.metric).__name__ == "TidalMetric"
+    assert w.wait_idle()
     assert np.isfinite(w.layers["ellipses"].scalars()).all()

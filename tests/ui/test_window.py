@@ -15,8 +15,7 @@ pytestmark = pytest.mark.gui
 
 # Slider → the grid layer that must change when it moves
 KNOB_LAYER = {"D_star": "hpar", "h_star": "hpar", "s": "hperp", "h_min": "hpar",
-              "h_max": "hpar", "depth_min": "lengthscale", "max_anisotropy": "anisotropy",
-              "smoothing": "hperp"}
+              "h_max": "hpar", "depth_min": "lengthscale", "max_anisotropy": "anisotropy"}
 
 _state = {}
 

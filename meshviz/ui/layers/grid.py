@@ -179,6 +179,11 @@ class LengthscaleLayer(GridLayer):
         return (float(max(lo, 1e-3)), float(max(hi, lo * 10)))
 
 
+def metric_params(metric):
+    """The MetricParams of a metric: its own, or the bathymetric part's of a tidal metric."""
+    return getattr(metric, "metric_params", None) or metric.params
+
+
 class HparLayer(GridLayer):
     name = "hpar"
     label = "h_par (km)"
@@ -206,7 +211,7 @@ class HperpLayer(GridLayer):
     @classmethod
     def clim(cls, v, prepared, metric):
         lo, hi = metric.size_bounds
-        return (lo / metric.params.max_anisotropy * KM, hi * KM)
+        return (lo / metric_params(metric).max_anisotropy * KM, hi * KM)
 
 
 class AnisotropyLayer(GridLayer):
@@ -220,4 +225,4 @@ class AnisotropyLayer(GridLayer):
 
     @classmethod
     def clim(cls, v, prepared, metric):
-        return (1.0, float(max(metric.params.max_anisotropy, 1.0 + 1e-6)))
+        return (1.0, float(max(metric_params(metric).max_anisotropy, 1.0 + 1e-6)))

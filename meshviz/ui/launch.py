@@ -15,6 +15,10 @@ from .cameras import BOOKMARKS
 from .layers import MESH_LAYERS
 
 
+#: Window size of a headless figure (the map frame takes all of it).
+HEADLESS_SIZE = (1200, 900)
+
+
 def _application() -> QtWidgets.QApplication:
     app = QtWidgets.QApplication.instance()
     if app is None:
@@ -104,6 +108,10 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
     auto = (not headless or needs_mesh) and view_bbox is None
     win = MainWindow(params, bathymetry, bbox, shown, auto_mesh=auto, interactive_errors=not headless,
                      coastline=coastline)
+    if headless:  # the figure is the map alone: give it the room of the panels
+        for dock in win.docks.values():
+            dock.hide()
+        win.resize(*HEADLESS_SIZE)
     win.show()
     app.processEvents()
     _frame(win, camera, view_bbox)

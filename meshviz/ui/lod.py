@@ -23,9 +23,12 @@ import numpy as np
 
 from .raster import raster_segments, raster_triangles
 
-#: Cells drawn as geometry at most, per layer (llvmpipe: ≈ 20 fps with the bathymetry image
-#: under it, measured by benchmarks/bench_gui.py); above that the layer becomes a texture.
-BUDGET = {"triangles": 120_000, "edges": 150_000, "boundary": 40_000}
+#: Cells drawn as geometry at most, per layer; above that the layer becomes a texture. On llvmpipe
+#: (benchmarks/bench_gui.py, a 1210 × 850 view) the bathymetry image costs ≈ 20 ms of CPU a
+#: frame, 80 k lines ≈ 30 ms, 54 k triangles ≈ 15 ms and a translucent texture 15–35 ms: these
+#: budgets keep a layer within about the cost of its texture (the coarse mesh's 81 k edges stay
+#: geometry).
+BUDGET = {"triangles": 100_000, "edges": 100_000, "boundary": 40_000}
 #: The planned box is the view grown by this fraction of its size on every side.
 MARGIN = 0.5
 #: Largest raster side, pixels (the texture stays within what llvmpipe takes happily).

@@ -20,7 +20,7 @@ from .colormaps import resolve
 #: Elements extruded at most (those whose centroid is in the map's view).
 MAX_COLUMNS = 200_000
 COLOURINGS = {"depth": ("column depth D (m)", "deep"),
-              "thickness": ("σ-layer thickness (m)", "matter"),
+              "thickness": ("sigma-layer thickness (m)", "matter"),
               "hc": ("HC/s (eq. 4 at the seabed / s)", "RdYlGn_r")}
 
 
@@ -207,11 +207,15 @@ class PrismWindow(QtWidgets.QMainWindow):
                     scalar_bar_args={"title": title, "vertical": True, "position_x": 0.86,
                                      "position_y": 0.1, "height": 0.8, "color": "black",
                                      "title_font_size": 12, "label_font_size": 11})
-        pl.add_text(f"vertical exaggeration ×{ex:g}", position="upper_left", font_size=9, color="black")
-        if reset:
-            pl.view_isometric()
-            pl.camera.Azimuth(-30)
+        # (VTK's text font has no σ)
+        pl.add_text(f"{len(self.data['triangles']):,} columns x {p.levels} sigma-layers, vertical "
+                    f"exaggeration x{ex:g}", position="upper_left", font_size=9, color="black")
+        if reset:  # from the south-south-west, 35° above the horizon
+            pl.view_xy()
+            pl.camera.Elevation(-55)
+            pl.camera.Azimuth(15)
             pl.reset_camera()
+            pl.camera.Zoom(1.3)
         pl.render()
         self.redraw_section()
 
@@ -242,11 +246,17 @@ class PrismWindow(QtWidgets.QMainWindow):
                     clim=_clim(values, which), show_scalar_bar=False)
         zmin = float(q[..., 1].min())
         pl.add_text(f"section {sec.length / 1e3:.0f} km, {len(q) // self.data['prisms'].levels} columns "
-                    f"crossed, seabed down to {-zmin:.0f} m, vertical ×{ex:g}",
+                    f"crossed, seabed down to {-zmin:.0f} m, vertical x{ex:g}",
                     position="upper_left", font_size=9, color="black")
-        if reset:
+        if reset:  # the section's box filling the panel
             pl.view_xy()
-            pl.reset_camera()
+            x0, x1, y0, y1 = xyz[:, 0].min(), xyz[:, 0].max(), xyz[:, 1].min(), xyz[:, 1].max()
+            cam = pl.camera
+            cam.SetFocalPoint(0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.0)
+            cam.SetPosition(0.5 * (x0 + x1), 0.5 * (y0 + y1), 10.0 * max(x1 - x0, y1 - y0) + 1.0)
+            w, h = pl.window_size
+            cam.SetParallelScale(0.62 * max(y1 - y0, (x1 - x0) * max(h, 1) / max(w, 1)))
+            pl.renderer.ResetCameraClippingRange()
         pl.render()
 
     # -- export ------------------------------------------------------------------------------------
@@ -269,8 +279,20 @@ class PrismWindow(QtWidgets.QMainWindow):
         return True
 
     def image(self) -> np.ndarray:
+        """(h, w, 3) uint8 of the 3-D view."""
         self.view3d.render()
         return np.asarray(self.view3d.screenshot(None, return_img=True))
+
+    def save_screenshot(self, path) -> None:
+        """The 3-D view above the section, as one PNG (figures)."""
+        from .files import write_png
+
+        top = self.image()
+        self.view_section.render()
+        bottom = np.asarray(self.view_section.screenshot(None, return_img=True))
+        w = max(top.shape[1], bottom.shape[1])
+        pad = lambda a: np.pad(a[..., :3], ((0, 0), (0, w - a.shape[1]), (0, 0)), constant_values=255)  # noqa: E731
+        write_png(path, np.concatenate([pad(top), pad(bottom)]))
 
     def closeEvent(self, event):  # noqa: N802
         self.view3d.close()

@@ -34,7 +34,7 @@ class GraticuleLayer(Layer):
         proj = scene.prepared.projector
         vb_m = tuple(v / KM for v in scene.view_box)
         w, e, s, n = gr.view_lonlat(proj, vb_m)
-        step = gr.choose_step(max(e - w, n - s))
+        step = gr.choose_step(max(e - w, n - s), most=9)
         c = self.covered
         inside = c is not None and c[0] <= w and e <= c[1] and c[2] <= s and n <= c[3]
         if step == self.step and inside and self._prepared is scene.prepared and self.actors:

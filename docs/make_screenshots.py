@@ -1,0 +1,90 @@
+"""Not a test: regenerate the README's explorer figures (under xvfb-run with the venv python).
+
+    xvfb-run -a -s "-screen 0 1920x1200x24" .venv/bin/python docs/make_screenshots.py [--fine]
+
+Writes docs/screenshots/*.png; ``--fine`` also meshes the fine parameters over the Irish Sea
+camera ("Mesh this view", a few minutes). Look at every PNG before committing it.
+"""
+
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "docs" / "screenshots"
+sys.path.insert(0, str(ROOT))
+
+HEADLESS = [  # (file, meshviz gui flags)
+    ("coarse_mesh_ellipses_hebrides.png",
+     "--layers bathymetry,mesh,ellipses,boundary,graticule --camera hebrides --scale 2"),
+    ("coarse_lengthscale.png", "--layers lengthscale,boundary,graticule"),
+    ("coarse_full_beta.png", "--layers beta,boundary,graticule --caption"),
+    ("coarse_anton_dohrn_anisotropy.png", "--layers anisotropy,mesh,boundary,graticule --camera anton-dohrn"),
+]
+
+
+def headless():
+    for name, flags in HEADLESS:
+        cmd = [sys.executable, "-m", "meshviz", "gui", *flags.split(), "--screenshot", str(OUT / name)]
+        print(" ".join(cmd[1:]))
+        subprocess.run(cmd, check=True, cwd=ROOT)
+
+
+def interactive(fine: bool):
+    import numpy as np
+
+    import meshviz.ui.qtcompat  # noqa: F401
+    from qtpy import QtWidgets
+
+    app = QtWidgets.QApplication.instance() or QtWidgets.QApplication([])
+    from meshviz.core.params import FINE
+    from meshviz.ui.app import MainWindow
+
+    win = MainWindow(interactive_errors=False)
+    for dock in win.docks.values():
+        dock.hide()
+    win.resize(1200, 900)
+    win.show()
+    app.processEvents()
+    win.set_camera("full")
+    win.wait_for_mesh()
+    # prisms over the Hebrides, with a section across the shelf break at 57°N
+    win.set_camera("hebrides")
+    win.wait_idle()
+    pw = win.open_prisms()
+    pw.resize(1100, 900)
+    win.wait_idle()
+    pw.colour.setCurrentText("hc")
+    proj = win.prepared.projector
+    (x0, x1), (y0, y1) = proj.forward(np.array([-10.5, -7.0]), np.array([57.0, 57.0]))
+    win.set_section((x0, y0), (x1, y1))
+    win.wait_idle()
+    pw.save_screenshot(OUT / "prisms_hebrides_hc.png")
+    print("prisms_hebrides_hc.png:", pw.message.text())
+    win.set_camera("hebrides")
+    win.show_only(["bathymetry", "mesh", "boundary", "graticule"])
+    win.save_map_screenshot(OUT / "section_line_hebrides.png", 1)
+    pw.close()
+    if fine:
+        win.show_only(["bathymetry", "mesh", "beta", "boundary", "graticule"])
+        win.param_panel.auto.setChecked(False)
+        win.param_panel.set_params(FINE.metric)
+        win.wait_idle()
+        win.set_camera("irish-sea")
+        win.wait_idle()
+        win.mesh_view()
+        win.wait_for_mesh(3600)
+        r = win.result
+        print(f"fine view mesh: {r.mesh.n_elements:,} elements, {r.seconds}")
+        win.set_camera("irish-sea")
+        win.save_map_screenshot(OUT / "fine_view_irish_sea.png", 1, caption=True)
+        win.set_camera("full")
+        win.save_map_screenshot(OUT / "fine_view_in_the_coarse_map.png", 1)
+    win.close()
+
+
+if __name__ == "__main__":
+    OUT.mkdir(parents=True, exist_ok=True)
+    if "--no-headless" not in sys.argv:
+        headless()
+    interactive("--fine" in sys.argv)

@@ -259,12 +259,14 @@ def violations(points: np.ndarray, edges: np.ndarray, tags: np.ndarray, isobath:
 
 
 class CoastPins:
-    """Coast edges MMG2D must keep: those next to where a pass cut off a feature.
+    """Coast edges MMG2D must keep: narrow necks, and where a pass cut off a feature anyway.
 
-    MMG2D sometimes collapses a whole inlet or neck in one pass (the Jade Bight, 53.3°N 8.3°E,
-    on coarse: a 20 km inlet behind a 5 km chord), which no local split can undo. The pass is then
-    run again from its input with the coast edges near the cut required; edges are remembered by
-    their end points' coordinates, which MMG2D keeps exactly for required edges.
+    MMG2D sometimes collapses a whole inlet in one pass (the Jade Bight, 53.3°N 8.3°E, on coarse
+    and fine: a 20 km inlet behind a 5 km chord), which no local split can undo. Where the sea is
+    narrower than its coast edges are long (:meth:`pin_necks`) the coast is kept from the start;
+    if a pass still cuts off a feature, it is run again from its input with the coast edges near
+    the cut required (:meth:`pin_near`). Edges are remembered by their end points' coordinates,
+    which MMG2D keeps exactly for required edges.
     """
 
     def __init__(self) -> None:
@@ -285,6 +287,35 @@ class CoastPins:
         if self._pairs:
             req |= np.array([k in self._pairs for k in self._keys(points, edges)])
         return req
+
+    def pin_necks(self, points: np.ndarray, edges: np.ndarray, tags: np.ndarray,
+                  factor: float = 1.0, gap: int = 4) -> int:
+        """Pin coast edges closer than ``factor`` × their length to another boundary edge more
+        than ``gap`` edges away along the boundary (the far shore of a neck, a strait or an
+        inlet's mouth). Returns how many were pinned. On coarse: 130 of 3 351, and no pass has
+        to be run again (without: the Jade Bight, once per run)."""
+        pos = np.full(len(points), -1)
+        loop_of = np.full(len(points), -1)
+        size = []
+        for k, loop in enumerate(boundary_loops(edges)):
+            loop_of[loop], pos[loop] = k, np.arange(len(loop))
+            size.append(len(loop))
+        size = np.asarray(size)
+        a, b = points[edges[:, 0]], points[edges[:, 1]]
+        length = np.hypot(*(b - a).T)
+        lines = shapely.linestrings(np.stack([a, b], axis=1))
+        i, j = shapely.STRtree(lines).query(shapely.buffer(lines, factor * length), predicate="intersects")
+        li, lj = loop_of[edges[i, 0]], loop_of[edges[j, 0]]
+        d_along = np.abs(pos[edges[i, 0]] - pos[edges[j, 0]])
+        d_along = np.minimum(d_along, size[li] - d_along)
+        far = (li != lj) | (d_along > gap)
+        i, j = i[far], j[far]
+        near = shapely.distance(lines[i], lines[j]) < factor * np.minimum(length[i], length[j])
+        sel = np.zeros(len(edges), bool)
+        sel[i[near]] = sel[j[near]] = True
+        sel &= tags == COAST
+        self._pairs.update(self._keys(points, edges[sel]))
+        return int(sel.sum())
 
     def pin_near(self, points: np.ndarray, edges: np.ndarray, tags: np.ndarray,
                  chords: np.ndarray, factor: float = 2.0) -> None:

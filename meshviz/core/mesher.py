@@ -167,6 +167,8 @@ def iter_mesh(
     prev_n = None
     isobath = Isobath(domain) if p.move_coast else None
     pins = CoastPins()
+    if p.move_coast:
+        pins.pin_necks(pts, edges, tags)
     # MMG2D's Hausdorff parameter is one absolute distance: a quarter of the smallest size.
     hausd = p.hausdorff * metric.size_bounds[0] * float(np.median(g.scale))
     for k in range(1, p.max_passes + 1):

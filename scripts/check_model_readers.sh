@@ -11,5 +11,8 @@ if ! dpkg -s libudunits2-0 >/dev/null 2>&1; then
 fi
 [ -x .venv-readers/bin/python ] || python3 -m venv .venv-readers
 .venv-readers/bin/python -m pip install -q --upgrade pip
-.venv-readers/bin/python -m pip install -q -e . "adcircpy==1.2.7" "pyschism==0.1.15" "ocsmesh==2.2.0" "pandas<3" pytest
+.venv-readers/bin/python -m pip install -q -e . "adcircpy==1.2.7" "pyschism==0.1.15" "pandas<3" pytest
+# ocsmesh needs a newer geopandas than adcircpy pins (< 0.11, whose pygeos fails under numpy 2);
+# installed second, pip upgrades it with a warning, and adcircpy's fort.14 reader still works.
+.venv-readers/bin/python -m pip install -q "ocsmesh==2.2.0" "pandas<3"
 exec .venv-readers/bin/python -m pytest -p no:cacheprovider -q tests/ecosystem "$@"

@@ -113,7 +113,8 @@ def test_coarse_netcdf_counts_match_report(coarse):
     with netCDF4.Dataset(out / "mesh.nc") as ds:
         assert len(ds.dimensions["node"]) == c["vertices"]
         assert len(ds.dimensions["face"]) == c["elements"]
-        assert len(ds.dimensions["edge"]) == c["boundary_edges"]
+        assert len(ds.dimensions["edge"]) == c["edges"]
+        assert len(ds.dimensions["boundary"]) == c["boundary_edges"]
         for name in ("node_metric", "node_depth", "node_h_par", "node_h_perp", "face_beta"):
             assert f"mesh_{name}" in ds.variables, name
         assert ds.variables["mesh_node_metric"].shape[0] == c["vertices"]
@@ -143,10 +144,11 @@ def test_info_on_outputs_and_asset(coarse, capsys):
     assert info["tag_counts"]["open"] == r["counts"]["boundary_edges_open"]
     assert main(["info", str(out / "mesh.msh")]) == 0
     text = capsys.readouterr().out
-    assert "kind: mesh" in text and f"n_elements: {r['counts']['elements']}" in text
+    assert "kind: mesh" in text and f"elements: {r['counts']['elements']:,} triangles" in text
     assert main(["info", r["input"]["bathymetry"]]) == 0
     text = capsys.readouterr().out
-    assert "kind: bathymetry" in text and "shape: 241, 396" in text
+    assert "kind: bathymetry" in text and "shape: 241 × 396 (lat × lon)" in text
+    assert "bbox (W E S N): W -19.9969° E 12.9168° S 43° N 63°" in text
 
 
 # --------------------------------------------------------------------------------------------
@@ -216,7 +218,7 @@ def test_interrupt_exit_130(tmp_path, capsys, monkeypatch):
     out = tmp_path / "o"
     rc = main(["mesh", *SMALL, "--quiet", "--out", str(out)])
     assert rc == 130
-    assert capsys.readouterr().err == "meshviz: error: interrupted\n"
+    assert capsys.readouterr().err == "meshviz: interrupted\n"
     assert not out.exists() or not any(out.iterdir())
 
 
@@ -256,13 +258,14 @@ def _bad_cases(tmp: Path):
         "all land": (["--bbox", "8", "12", "45.5", "47.5"], "no sea"),
         "nan only": (["--bathymetry", str(nan)], "missing values"),
         "h_min > h_max": (["--h-min", "40", "--h-max", "20", *SMALL], "h_min (40 km) must not exceed h_max"),
-        "zero h*": (["--h-star", "0", *SMALL], "--h-star must be a positive"),
-        "negative h_min": (["--h-min", "-1", *SMALL], "--h-min must be a positive"),
+        "zero h*": (["--h-star", "0", *SMALL], "--h-star must be a positive number (km), got 0"),
+        "negative h_min": (["--h-min", "-1", *SMALL], "--h-min must be a positive number (km), got -1"),
         "zero s": (["--s", "0", *SMALL], "--s must be a positive"),
         "negative s": (["--s", "-0.1", *SMALL], "--s must be a positive"),
         "nan D*": (["--D-star", "nan", *SMALL], "--d-star must be a positive"),
-        "hgrad <= 1": (["--hgrad", "0.5", *SMALL], "hgrad must be > 1"),
-        "max anisotropy < 1": (["--max-anisotropy", "0.5", *SMALL], "max_anisotropy"),
+        "hgrad <= 1": (["--hgrad", "0.5", *SMALL], '--hgrad must be a number > 1 or "off", got 0.5'),
+        "max anisotropy < 1": (["--max-anisotropy", "0.5", *SMALL],
+                               "--max-anisotropy must be a number ≥ 1, got 0.5"),
         "bad crs": (["--crs", "EPSG:4326", *SMALL], "not projected"),
         "unknown crs": (["--crs", "EPSG:999999", *SMALL], "unknown crs"),
         "budget": (["--preset", "fine", "--max-elements", "100000"], "budget of 100,000"),
@@ -309,6 +312,11 @@ def test_budget_fails_fast_with_progress(tmp_path, capsys):
     ("[metric\nh_min = 1", "not valid toml"),
     ("[metric]\nh_minimum = 1.0\n", "unknown metric parameter"),
     ("[mesh]\nx = 1\n", "unknown parameter section"),
+    # booleans are not numbers; units must be lengths; sections must be tables
+    ("[metric]\nh_min = true\n", "h_min must be a positive number, got true"),
+    ("[mesher]\nmax_passes = true\n", "max_passes must be an integer in 1..20, got true"),
+    ("[metric]\nh_min = \"6 furlongs\"\n", 'got "6 furlongs"'),
+    ("metric = 5\n", "[metric] must be a table, got 5"),
 ])
 def test_bad_params_file(tmp_path, capsys, content, needle):
     toml = tmp_path / "p.toml"
@@ -376,7 +384,7 @@ def test_gui_passes_options(capsys, monkeypatch):
     assert rc == 0
     assert seen == {"preset": "fine", "bathymetry": None, "bbox": [-8.0, -4.0, 55.0, 58.0],
                     "params_file": None, "layers": ["metric", "mesh"], "camera": "north",
-                    "screenshot": "a.png", "scale": 2, "crs": "EPSG:32630"}
+                    "screenshot": "a.png", "scale": 2, "crs": "EPSG:32630", "coastline": None}
 
 
 def test_mesh_does_not_import_qt(tmp_path):

@@ -1,0 +1,54 @@
+"""ADCIRC grid and boundary information files (``fort.14``).
+
+Layout (ADCIRC's fort.14 description; ``NE NP`` then nodes, elements, boundaries)::
+
+    AGRID                                  a title line
+    NE NP                                  triangles, nodes
+    JN X Y DP                              NP lines: 1-based node number, longitude, latitude
+                                           (degrees; ICS = 2), depth in m, positive down
+    JE 3 NM1 NM2 NM3                       NE lines: counter-clockwise triangles
+    NOPE                                   number of open (elevation-specified) boundaries
+    NETA                                   their total number of nodes
+    NVDLL 0                                per open boundary: node count, IBTYPEE 0
+    NBDV                                   its node numbers, one a line
+    NBOU                                   number of land (flux) boundaries
+    NVEL                                   their total number of nodes
+    NVELL IBTYPE                           per land boundary: node count, IBTYPE
+    NBVV                                   its node numbers, one a line
+
+Boundaries come from :func:`~meshviz.core.io.nodestrings.node_strings`: every string runs with
+the water on its left. The outer boundary's strings come first, in order around it, each land
+string sharing its end nodes with the open strings beside it; then the islands. Land strings
+of the outer boundary are mainland, IBTYPE 20; islands are IBTYPE 21 (both: zero normal flow,
+natural boundary condition, free tangential slip: the types ADCIRC recommends over 0 and 1).
+Islands, and an outer boundary with no open part, are closed by repeating the first node.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from meshviz.core.io.grd import write_grd
+from meshviz.core.io.nodestrings import node_strings
+from meshviz.core.io.payload import Payload
+
+#: IBTYPE of mainland and island land boundaries (zero normal flow, natural, with slip).
+IBTYPE_MAINLAND = 20
+IBTYPE_ISLAND = 21
+#: IBTYPEE of the open boundaries (elevation specified).
+IBTYPEE_OPEN = 0
+
+
+def write(p: Payload) -> Path:
+    """Write a Mesh payload as an ADCIRC fort.14; ``node_data["depth"]`` (m, positive down)
+    is required."""
+    depth = p.require_node_data("depth", "fort.14")
+    strings = node_strings(p.points, p.triangles, p.edges, p.tags)
+    lands = [(np.append(s.nodes, s.nodes[0]) if s.closed else s.nodes,
+              IBTYPE_ISLAND if s.island else IBTYPE_MAINLAND) for s in strings.land]
+    title = f"meshviz {p.global_attrs.get('source', '')}".strip()[:80]
+    write_grd(p.path, title, p.lonlat, depth, p.triangles,
+              [(s.nodes, IBTYPEE_OPEN) for s in strings.open], lands)
+    return p.path

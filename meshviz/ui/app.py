@@ -354,18 +354,20 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
             except (MeshvizError, OSError, ValueError) as exc:
                 if raise_errors and self.prepared is None:
                     raise
-                self._open_failed(coastline_path or path, f"{type(exc).__name__}: {one_line(exc)}")
+                self._open_failed(path, coastline_path, f"{type(exc).__name__}: {one_line(exc)}")
                 return False
             self._opened(out)
             return True
         self.status(f"opening {coastline_path or path}…")
         self.tasks.submit("open", _open_job, path, bbox, params, coastline_path, on_done=self._opened,
-                          on_error=lambda m: self._open_failed(coastline_path or path, m))
+                          on_error=lambda m: self._open_failed(path, coastline_path, m))
         return True
 
-    def _open_failed(self, path, message: str) -> None:
-        text = message if str(path) in message else f"{path}: {message}"
-        self.report_error("Cannot open bathymetry", text)
+    def _open_failed(self, path, coastline_path, message: str) -> None:
+        coast = coastline_path is not None and coastline_path != self.coastline_path
+        what = coastline_path if coast else path
+        text = message if str(what) in message else f"{what}: {message}"
+        self.report_error("Cannot open coastline" if coast else "Cannot open bathymetry", text)
 
     def _opened(self, output) -> None:
         path, prepared, self.coastline_path, self.coastline = output

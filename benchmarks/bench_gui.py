@@ -136,11 +136,13 @@ def main():
           f"(the worker's metric {win._metric_seconds * 1e3:.0f} ms)")
     sl = win.param_panel.sliders["h_star"]
 
-    def burst():
+    def burst():  # a drag: a slider step every 50 ms, events processed all the while
         for i in range(10):
             sl.setValue(sl.value() + 3)
-            app.processEvents()
-            time.sleep(0.03)
+            end = time.perf_counter() + 0.05
+            while time.perf_counter() < end:
+                app.processEvents()
+                time.sleep(0.001)
         win.wait_idle()
 
     gap = heartbeat_gaps(app, win, burst)

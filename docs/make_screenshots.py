@@ -65,6 +65,7 @@ def interactive(fine: bool):
     win.show_only(["bathymetry", "mesh", "boundary", "graticule"])
     win.save_map_screenshot(OUT / "section_line_hebrides.png", 1)
     pw.close()
+    win.clear_section()
     if fine:
         win.show_only(["bathymetry", "mesh", "beta", "boundary", "graticule"])
         win.param_panel.auto.setChecked(False)

@@ -852,6 +852,14 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         self.section_mode = False
         self.set_section(*self.section_points[:2])
 
+    def clear_section(self) -> None:
+        """Remove the section line from the map."""
+        if self._section_actor is not None:
+            self.plotter.remove_actor(self._section_actor, render=False)
+            self._section_actor = None
+        self.section_line = None
+        self.render_soon()
+
     def set_section(self, p0, p1):
         """Draw the section line (projected metres) and show the section in the prism window."""
         import pyvista as pv

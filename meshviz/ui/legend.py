@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
+import numpy as np
 from qtpy import QtCore, QtGui
 
 from . import colormaps
@@ -41,12 +43,7 @@ def paint_colour_bar(p: QtGui.QPainter, rect: QtCore.QRectF, legend) -> None:
     title_w = fm.height() + 2
     strip = QtCore.QRectF(rect.left() + title_w + 2, rect.top() + fm.height() / 2,
                           12, rect.height() - fm.height())
-    table = colormaps.table(legend.cmap)
-    n = max(int(strip.height()), 2)
-    for i in range(n):  # bottom = lo
-        c = table[int((n - 1 - i) / (n - 1) * (len(table) - 1))]
-        p.fillRect(QtCore.QRectF(strip.left(), strip.top() + i * strip.height() / n, strip.width(),
-                                 strip.height() / n + 1), QtGui.QColor(int(c[0]), int(c[1]), int(c[2])))
+    p.drawImage(strip, _strip_image(legend.cmap))  # the colormap, lo at the bottom
     p.setPen(QtGui.QPen(QtGui.QColor("black"), 0.8))
     p.setBrush(QtCore.Qt.NoBrush)
     p.drawRect(strip)
@@ -70,6 +67,14 @@ def paint_colour_bar(p: QtGui.QPainter, rect: QtCore.QRectF, legend) -> None:
     p.drawText(QtCore.QRectF(-strip.height() / 2, -fm.ascent(), strip.height(), fm.height()),
                QtCore.Qt.AlignCenter, fm.elidedText(legend.title, QtCore.Qt.ElideRight, strip.height()))
     p.restore()
+
+
+@lru_cache(maxsize=32)
+def _strip_image(cmap: str) -> QtGui.QImage:
+    """A 1 × 256 image of the colormap, its first colour at the bottom (drawn stretched)."""
+    t = np.ascontiguousarray(colormaps.table(cmap)[::-1, :3])
+    img = QtGui.QImage(t.data, 1, len(t), 3, QtGui.QImage.Format_RGB888)
+    return img.copy()  # own the pixels
 
 
 def nice_length(km: float) -> float:

@@ -48,8 +48,9 @@ VIEW_SETTLE_MS = 150
 #: preset over the whole box takes minutes); the user presses Remesh or "Mesh this view".
 AUTO_MESH_LIMIT = 400_000
 #: Show a half-resolution preview of the metric layers first when the last full metric took
-#: longer than this (s).
-PREVIEW_ABOVE = 0.12
+#: longer than this (s): it costs a quarter of a full one, so it only pays for slow metrics (a
+#: large grid, tides); the paper's metric on the bundled grid takes ≈ 0.1 s.
+PREVIEW_ABOVE = 0.3
 #: Layers that depend on the view (refreshed when it settles).
 VIEW_LAYERS = ("mesh", "beta", "gamma", "boundary", "ellipses", "graticule")
 

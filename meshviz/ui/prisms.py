@@ -99,6 +99,7 @@ class PrismWindow(QtWidgets.QMainWindow):
         self.data = None
         self.section_data = None
         self.line = None
+        self.closed = False
         bar = QtWidgets.QToolBar("prisms", self)
         self.addToolBar(bar)
         self.levels = QtWidgets.QSpinBox()
@@ -142,6 +143,8 @@ class PrismWindow(QtWidgets.QMainWindow):
 
     def source_changed(self) -> None:
         """Extrude the main window's mesh in its view (worker)."""
+        if self.closed:
+            return
         r = self.main.result
         if r is None:
             self.message.setText("no mesh yet")
@@ -162,6 +165,8 @@ class PrismWindow(QtWidgets.QMainWindow):
         self.message.setText(message.splitlines()[0])
 
     def _on_prisms(self, data) -> None:
+        if self.closed:
+            return
         self.data = data
         p = data["prisms"]
         self.message.setText(f"{len(data['triangles']):,} columns × {p.levels} σ-layers = "
@@ -172,6 +177,8 @@ class PrismWindow(QtWidgets.QMainWindow):
             self.show_section(self.line)
 
     def _on_section(self, data) -> None:
+        if self.closed:
+            return
         self.section_data = data
         self.redraw_section(reset=True)
 
@@ -295,8 +302,12 @@ class PrismWindow(QtWidgets.QMainWindow):
         write_png(path, np.concatenate([pad(top), pad(bottom)]))
 
     def closeEvent(self, event):  # noqa: N802
+        self.closed = True
+        for channel in ("prisms", "section"):
+            self.main.tasks.cancel(channel)
         self.view3d.close()
         self.view_section.close()
+        self.main.prisms = None  # a new window next time (these views are gone)
         super().closeEvent(event)
 
 

@@ -37,6 +37,8 @@ class MeshResult:
     boundary: Boundary
     passes: list[dict] = field(default_factory=list)
     seconds: dict = field(default_factory=dict)
+    #: Per-tile records of a tiled run (round, tile, predicted and made elements, seconds).
+    tiles: list[dict] = field(default_factory=list)
 
 
 def initial_triangulation(boundary: Boundary) -> tuple[np.ndarray, np.ndarray]:
@@ -70,6 +72,9 @@ def _ccw(points: np.ndarray, tri: np.ndarray) -> np.ndarray:
 def mmg_pass(points, triangles, edges, tags, tensor, hgrad=None, hausd=None):
     """One MMG2D remeshing pass with ``edges`` required; returns (points, triangles, edges, tags).
 
+    Runs in the calling process: use it through :func:`iter_passes` / :func:`iter_seed`, which run
+    it in a killable child (:mod:`meshviz.core.executor`).
+
     ``tensor`` is (n, 3) [m11, m12, m22] per vertex; it is made C-contiguous here because mmgpy
     silently misreads a Fortran-ordered array.
     """
@@ -92,16 +97,151 @@ def mmg_pass(points, triangles, edges, tags, tensor, hgrad=None, hausd=None):
     return pts, tri, np.asarray(e, np.int64), np.asarray(refs, np.int8)
 
 
+#: MMG2D throughput model for ETAs (heartbeats): elements per second at ``n`` output elements,
+#: fitted to one pass with an anisotropic metric on this machine kind (46 k → 50 k/s,
+#: 192 k → 34 k/s, 754 k → 24 k/s, 3.0 M → 18 k/s; VERIFIED.md).
+def mmg_rate(n: float) -> float:
+    """Predicted MMG2D throughput, output elements per second, for a pass making ``n``."""
+    return 50e3 * (max(n, 1.0) / 46e3) ** -0.245
+
+
+@dataclass(frozen=True, eq=False)
+class PassResult:
+    """What :func:`iter_passes` returns: the remeshed arrays and one dict per metric pass."""
+
+    points: np.ndarray
+    triangles: np.ndarray
+    edges: np.ndarray
+    tags: np.ndarray
+    passes: list[dict]
+
+
+def seed_size(metric: Metric) -> float:
+    """h0 of the seeding pass, projected metres: an isotropic size at SEED_FRACTION of the
+    predicted density over the whole sea, capped at h_max."""
+    g = metric.grid
+    predicted = metric.density(g.depth > 0)
+    area = float(np.sum(g.depth > 0) * g.dx * g.dy)
+    h0 = np.sqrt((4.0 / np.sqrt(3.0)) * area / max(predicted * SEED_FRACTION, 1.0))
+    return float(min(h0, metric.size_bounds[1] * float(np.median(g.scale))))
+
+
+def _timed(run, fn, args, cancel, stage, step, total, n_v, n_e, t0, eta, what):
+    """Run one MMG2D call through ``run`` (killable), turning its ticks into heartbeat Progress."""
+    gen = run(fn, args, cancel)
+    while True:
+        try:
+            tick = next(gen)
+        except StopIteration as stop:
+            return stop.value
+        left = f", about {max(eta - tick.seconds, 0.0):.0f} s left" if eta else ""
+        yield Progress(stage, step, total, n_v, n_e, time.perf_counter() - t0,
+                       f"{what}: {tick.seconds:.0f} s{left}", data={"heartbeat": tick.seconds, "eta": eta})
+
+
+def iter_seed(points, triangles, edges, tags, h0: float, cancel=None, run=None, t0=None, total=0):
+    """Seeding pass: an isotropic MMG2D pass at size ``h0`` (projected m), boundary required.
+
+    It puts interior vertices where the metric can be sampled; without it pass 1 sees the metric
+    only at the boundary and over-refines the interior (measured on coarse: 88 k vertices and
+    3 s for a 29 k-vertex result, then 2 more passes). Yields heartbeats, returns
+    (points, triangles, edges, tags).
+    """
+    run = run or _default_run()
+    t0 = time.perf_counter() if t0 is None else t0
+    iso = np.zeros((len(points), 3))
+    iso[:, 0] = iso[:, 2] = 1.0 / h0**2
+    return (yield from _timed(run, mmg_pass, (points, triangles, edges, tags, iso, None), cancel,
+                              "seed", 0, total, len(points), len(triangles), t0, 0.0, "seeding pass"))
+
+
+def iter_passes(points, triangles, edges, tags, metric: Metric, params: MesherParams,
+                cancel: Callable[[], bool] | None = None, run=None, t0: float | None = None,
+                predicted: float | None = None) -> Generator[Progress, None, PassResult]:
+    """The pass loop, the same for one sea and for every tile.
+
+    Repeat: evaluate the metric **from the bathymetry** at the current vertices
+    (``metric.tensor_at``), remesh with MMG2D keeping the tagged ``edges`` required (COAST, OPEN
+    and INTERFACE alike), until the vertex count changes by less than ``params.tolerance`` or
+    ``params.max_passes`` is reached.
+
+    Parameters
+    ----------
+    points : (n, 2) float64, projected metres
+    triangles : (m, 3) int
+    edges : (k, 2) int, tags : (k,) int8
+        Boundary edges (required) and their tags (:mod:`meshviz.core.mesh`).
+    metric : Metric
+    params : MesherParams
+    cancel : callable or None
+        Polled between passes and, through ``run``, during each pass.
+    run : callable or None
+        How a pass is run: :func:`meshviz.core.executor.call` (a killable child, the default) or
+        :func:`~meshviz.core.executor.run_inline` (inside a child already).
+    predicted : float or None
+        Expected element count, for the ETA of the first pass's heartbeats.
+    """
+    run = run or _default_run()
+    p = params
+    t0 = time.perf_counter() if t0 is None else t0
+    pts, tri = points, triangles
+    passes = []
+    prev_n = None
+    eta = (predicted / mmg_rate(predicted)) if predicted else 0.0
+    for k in range(1, p.max_passes + 1):
+        if cancel is not None and cancel():
+            raise Cancelled("meshing cancelled")
+        ts = time.perf_counter()
+        tensor = metric.tensor_at(pts)
+        te = time.perf_counter()
+        pts, tri, edges, tags = yield from _timed(
+            run, mmg_pass, (pts, tri, edges, tags, tensor, p.hgrad), cancel, "remesh", k,
+            p.max_passes, len(pts), len(tri), t0, eta, f"pass {k}")
+        tm = time.perf_counter()
+        eta = tm - te  # a pass on an adapted mesh costs about what the one that made it did
+        if len(tri) > p.max_elements:
+            raise BudgetError(f"pass {k} produced {len(tri):,} elements, over the budget of {p.max_elements:,}")
+        passes.append({"pass": k, "vertices": len(pts), "elements": len(tri),
+                       "metric_seconds": te - ts, "mmg_seconds": tm - te})
+        change = abs(len(pts) - prev_n) / prev_n if prev_n else float("inf")
+        yield Progress("remesh", k, p.max_passes, len(pts), len(tri), time.perf_counter() - t0,
+                       f"pass {k}: {len(pts)} vertices, {len(tri)} elements"
+                       + (f" ({100 * change:.1f} % change)" if prev_n else ""))
+        if prev_n and change < p.tolerance:
+            break
+        prev_n = len(pts)
+    return PassResult(pts, tri, edges, tags, passes)
+
+
+def _default_run():
+    from .executor import call
+
+    return call
+
+
+def finished_mesh(domain: Domain, pts, tri, edges, tags) -> Mesh:
+    """The validated :class:`Mesh` (counter-clockwise triangles, lon/lat) from pass arrays."""
+    lon, lat = domain.projector.inverse(pts[:, 0], pts[:, 1])
+    mesh = Mesh(pts, _ccw(pts, tri).astype(np.int64), np.asarray(edges, np.int64),
+                np.asarray(tags, np.int8), domain.crs, np.column_stack([lon, lat]))
+    mesh.validate()
+    return mesh
+
+
 def iter_mesh(
     domain: Domain,
     metric: Metric,
     params: MesherParams | None = None,
     cancel: Callable[[], bool] | None = None,
+    tiling=None,
 ) -> Generator[Progress, None, MeshResult]:
     """Mesh ``domain`` to ``metric``; yields :class:`Progress`, returns :class:`MeshResult`.
 
-    ``cancel`` is polled between steps; when it returns True, :class:`Cancelled` is raised.
-    Use ``result = yield from iter_mesh(...)`` or :func:`mesh_domain`.
+    ``cancel`` is polled between steps and during every MMG2D pass (which runs in a killable
+    child process); when it returns True, :class:`Cancelled` is raised. ``tiling`` (a
+    :class:`meshviz.core.tiling.TilingParams`) meshes in tiles when the prediction is above its
+    threshold (see :mod:`meshviz.core.tiling`). Use ``result = yield from iter_mesh(...)`` or
+    :func:`mesh_domain`.
     """
     p = params or MesherParams()
     t0 = time.perf_counter()
@@ -116,55 +256,39 @@ def iter_mesh(
     yield Progress("boundary", 0, p.max_passes, len(bnd.points), 0, time.perf_counter() - t0,
                    f"boundary: {len(bnd.edges)} edges")
     check()
+    if tiling is not None:
+        from .tiling import iter_tiled, tile_count
+
+        k = tile_count(metric, tiling)
+        if k > 1:
+            out = yield from iter_tiled(domain, metric, bnd, p, tiling, k, cancel, t0)
+            mesh = finished_mesh(domain, out.points, out.triangles, out.edges, out.tags)
+            timings.update(out.seconds)
+            timings["total"] = time.perf_counter() - t0
+            yield Progress("done", len(out.passes), p.max_passes, mesh.n_vertices, mesh.n_elements,
+                           timings["total"], f"mesh: {mesh.n_vertices} vertices, {mesh.n_elements} elements")
+            return MeshResult(mesh, bnd, out.passes, timings, out.tiles)
     pts, tri = initial_triangulation(bnd)
     edges, tags = bnd.edges, bnd.tags
     timings["triangulate"] = time.perf_counter() - t0 - timings["boundary"]
     yield Progress("triangulate", 0, p.max_passes, len(pts), len(tri), time.perf_counter() - t0,
                    f"initial triangulation: {len(tri)} triangles")
-    # Seeding pass: an isotropic mesh at SEED_FRACTION of the predicted density (capped at
-    # h_max) puts interior vertices where the metric can be sampled; without it pass 1 sees the
-    # metric only at the coast and over-refines the interior (measured on coarse: 88 k vertices
-    # and 3 s for a 29 k-vertex result, then 2 more passes). 1/16 and 1/4 gave the same mesh
-    # size and gauges on coarse; 1/16 is 4× cheaper on fine.
-    g = metric.grid
-    predicted = metric.density(g.depth > 0)
-    area = float(np.sum(g.depth > 0) * g.dx * g.dy)
-    h0 = np.sqrt((4.0 / np.sqrt(3.0)) * area / max(predicted * SEED_FRACTION, 1.0))
-    h0 = min(h0, metric.size_bounds[1] * float(np.median(g.scale)))
-    iso = np.zeros((len(pts), 3))
-    iso[:, 0] = iso[:, 2] = 1.0 / h0**2
-    pts, tri, edges, tags = mmg_pass(pts, tri, edges, tags, iso, None)
+    # 1/16 and 1/4 of the predicted density gave the same mesh size and gauges on coarse; 1/16
+    # is 4× cheaper on fine.
+    h0 = seed_size(metric)
+    pts, tri, edges, tags = yield from iter_seed(pts, tri, edges, tags, h0, cancel, t0=t0, total=p.max_passes)
     yield Progress("seed", 0, p.max_passes, len(pts), len(tri), time.perf_counter() - t0,
                    f"seeding pass: {len(pts)} vertices at {h0 / 1e3:.1f} km")
-    passes = []
-    prev_n = None
-    for k in range(1, p.max_passes + 1):
-        check()
-        ts = time.perf_counter()
-        tensor = metric.tensor_at(pts)
-        te = time.perf_counter()
-        pts, tri, edges, tags = mmg_pass(pts, tri, edges, tags, tensor, p.hgrad)
-        tm = time.perf_counter()
-        if len(tri) > p.max_elements:
-            raise BudgetError(f"pass {k} produced {len(tri):,} elements, over the budget of {p.max_elements:,}")
-        passes.append({"pass": k, "vertices": len(pts), "elements": len(tri),
-                       "metric_seconds": te - ts, "mmg_seconds": tm - te})
-        change = abs(len(pts) - prev_n) / prev_n if prev_n else float("inf")
-        yield Progress("remesh", k, p.max_passes, len(pts), len(tri), time.perf_counter() - t0,
-                       f"pass {k}: {len(pts)} vertices, {len(tri)} elements"
-                       + (f" ({100 * change:.1f} % change)" if prev_n else ""))
-        if prev_n and change < p.tolerance:
-            break
-        prev_n = len(pts)
-    lon, lat = domain.projector.inverse(pts[:, 0], pts[:, 1])
-    mesh = Mesh(pts, _ccw(pts, tri).astype(np.int64), edges, tags, domain.crs, np.column_stack([lon, lat]))
-    mesh.validate()
+    g = metric.grid
+    predicted = metric.density(g.depth > 0)
+    out = yield from iter_passes(pts, tri, edges, tags, metric, p, cancel, t0=t0, predicted=predicted)
+    mesh = finished_mesh(domain, out.points, out.triangles, out.edges, out.tags)
     timings["total"] = time.perf_counter() - t0
-    yield Progress("done", len(passes), p.max_passes, mesh.n_vertices, mesh.n_elements, timings["total"],
+    yield Progress("done", len(out.passes), p.max_passes, mesh.n_vertices, mesh.n_elements, timings["total"],
                    f"mesh: {mesh.n_vertices} vertices, {mesh.n_elements} elements")
-    return MeshResult(mesh, bnd, passes, timings)
+    return MeshResult(mesh, bnd, out.passes, timings)
 
 
-def mesh_domain(domain, metric, params=None, cancel=None, on_progress=None) -> MeshResult:
+def mesh_domain(domain, metric, params=None, cancel=None, on_progress=None, tiling=None) -> MeshResult:
     """Run :func:`iter_mesh` to the end, calling ``on_progress(Progress)`` at each step."""
-    return drain(iter_mesh(domain, metric, params, cancel), on_progress)
+    return drain(iter_mesh(domain, metric, params, cancel, tiling), on_progress)

@@ -83,6 +83,9 @@ class Metric(Protocol):
     def density(self, mask: np.ndarray | None = None) -> float:
         """Predicted triangle count over the grid nodes where ``mask`` (ny, nx) is True."""
 
+    # Optional: ``restricted(bbox) -> Metric``, the same field on a sub-grid covering bbox
+    # (x0, x1, y0, y1); tiling sends that to each task, or the whole metric when it is missing.
+
 
 #: 3-point Gauss–Legendre nodes and weights on [0, 1].
 GL_T = np.array([0.5 - np.sqrt(15) / 10, 0.5, 0.5 + np.sqrt(15) / 10])
@@ -309,6 +312,30 @@ class MetricField:
         if not self.params.smoothing:
             return raw
         return _from_tensor(spd_exp(self._smoothed_log), g.scale, g.depth, raw.lengthscale)
+
+    def restricted(self, bbox: tuple[float, float, float, float], margin: int = 3) -> "MetricField":
+        """The same field on the sub-grid covering ``bbox`` (x0, x1, y0, y1 projected metres)
+        plus ``margin`` nodes, for a tile task (tiling sends only this to a worker).
+
+        Values inside ``bbox`` equal the full field's: the smoothed log tensor is computed on
+        the whole grid first and cropped (smoothing a crop would differ near its edges).
+        """
+        g = self.grid
+        x0, x1, y0, y1 = bbox
+        i0 = max(int(np.floor((x0 - g.x[0]) / g.dx)) - margin, 0)
+        i1 = min(int(np.ceil((x1 - g.x[0]) / g.dx)) + margin + 1, len(g.x))
+        j0 = max(int(np.floor((y0 - g.y[0]) / g.dy)) - margin, 0)
+        j1 = min(int(np.ceil((y1 - g.y[0]) / g.dy)) + margin + 1, len(g.y))
+        if i1 - i0 < 2 or j1 - j0 < 2:
+            i0, i1, j0, j1 = 0, len(g.x), 0, len(g.y)
+        cut = (slice(j0, j1), slice(i0, i1))
+        sub = ProjectedGrid(x=g.x[i0:i1].copy(), y=g.y[j0:j1].copy(), elevation=g.elevation[cut].copy(),
+                            depth=g.depth[cut].copy(), grad=g.grad[cut].copy(), scale=g.scale[cut].copy(),
+                            projector=g.projector)
+        out = MetricField(sub, self.params)
+        if self.params.smoothing:
+            out.__dict__["_smoothed_log"] = np.ascontiguousarray(self._smoothed_log[cut])
+        return out
 
     def with_params(self, params: MetricParams) -> "MetricField":
         """The same bathymetry with other design parameters (cheap: the grid is shared)."""

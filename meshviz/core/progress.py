@@ -7,7 +7,7 @@ generator to its return value.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Generator, TypeVar
+from typing import Any, Callable, Generator, TypeVar
 
 T = TypeVar("T")
 
@@ -19,15 +19,19 @@ class Progress:
     Attributes
     ----------
     stage : str
-        "boundary", "triangulate", "remesh" or "done".
+        "boundary", "triangulate", "seed", "remesh", "tile", "quality" or "done".
     step, total : int
-        Pass number (1-based) and the pass limit.
+        Pass number (1-based) and the pass limit; for "tile", tiles done and tiles in all.
     vertices, elements : int
         Current mesh size.
     seconds : float
         Wall time since the start.
     message : str
         One human line.
+    data : any, optional
+        Stage-specific payload, default None. "tile": a dict with the finished tile's
+        ``points`` (n, 2) and ``triangles`` (m, 3) (projected metres), ``round``, ``tile`` and
+        ``eta`` (s); a heartbeat while a pass or tiles run: ``{"heartbeat": s, "eta": s}``.
     """
 
     stage: str
@@ -37,6 +41,12 @@ class Progress:
     elements: int
     seconds: float
     message: str = ""
+    data: Any = None
+
+    @property
+    def heartbeat(self) -> bool:
+        """True for a "still running" beat (no new mesh since the last Progress)."""
+        return isinstance(self.data, dict) and "heartbeat" in self.data
 
 
 def drain(gen: Generator[Progress, None, T], on_progress: Callable[[Progress], None] | None = None) -> T:

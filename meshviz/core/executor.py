@@ -1,0 +1,318 @@
+"""Where MMG2D runs: one killable child process per call, serially or on a Dask cluster.
+
+MMG2D holds the GIL-free C stack for the whole of a pass and installs its own signal handlers
+(a Ctrl-C prints "Unexpected error: Program killed" and exits 1), so a pass run in the caller's
+process can be neither cancelled nor interrupted cleanly. Every pass therefore runs in a child:
+
+* :func:`call` forks one child for one function call, in its own process group (the terminal's
+  Ctrl-C reaches only the parent) with the parent's death signalled to it (Linux
+  ``PR_SET_PDEATHSIG``), and waits for its pickled result while yielding the elapsed time every
+  ``tick`` seconds (heartbeats) and polling ``cancel``. Cancel, ``KeyboardInterrupt`` or any
+  error in the parent kills the child (SIGKILL) and reaps it before the exception propagates, so
+  no child is ever left running. ``fork`` keeps the inputs shared copy-on-write: only the result
+  is pickled.
+* :class:`SerialExecutor` runs independent tasks one after the other, each through :func:`call`.
+  It never imports dask.
+* :class:`DaskExecutor` submits them to a ``dask.distributed`` cluster: a :class:`LocalCluster`
+  of processes (the default) or an existing scheduler (``tcp://HOST:PORT``). dask is imported only
+  when one is created. Cancel sets a cluster-wide :class:`distributed.Event` that tasks poll (their
+  own MMG2D passes run through :func:`call` too), and cancels the futures not yet started.
+
+Both executors yield, in completion order, ``(index, result)`` pairs, and ``Tick`` heartbeats in
+between; callers sort by index so that results never depend on completion order.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import select
+import signal
+import time
+import traceback
+import uuid
+from dataclasses import dataclass
+from typing import Any, Callable, Generator, Iterable, Sequence
+
+from .errors import Cancelled, MeshvizError
+
+#: Seconds between heartbeats while a child or a cluster task runs.
+TICK = 0.5
+
+
+@dataclass(frozen=True)
+class Tick:
+    """A heartbeat: ``seconds`` of wall time since the call or the batch started."""
+
+    seconds: float
+
+
+class ChildError(MeshvizError):
+    """A child process died without a result (killed by the system, out of memory, a crash)."""
+
+
+def _pdeathsig() -> None:
+    """Ask Linux to SIGKILL this process when its parent dies (no orphan keeps running MMG2D)."""
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+    except (OSError, AttributeError):  # not Linux: the parent still kills it on every exit path
+        pass
+
+
+def _child_main(wfd: int, fn: Callable, args: tuple) -> None:
+    try:
+        os.setpgid(0, 0)  # out of the terminal's foreground group: Ctrl-C goes to the parent only
+        _pdeathsig()
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        try:
+            payload = ("ok", fn(*args))
+        except BaseException as exc:  # noqa: BLE001 — everything goes back to the parent
+            try:
+                pickle.dumps(exc)
+                payload = ("err", exc)
+            except Exception:  # an unpicklable exception: send its text
+                payload = ("err", MeshvizError(f"{type(exc).__name__}: {exc}"))
+            payload = (*payload, traceback.format_exc(limit=6))
+        data = pickle.dumps(payload, protocol=pickle.HIGHEST_PROTOCOL)
+        view = memoryview(data)
+        while view:
+            n = os.write(wfd, view[: 1 << 24])
+            view = view[n:]
+        os.close(wfd)
+    finally:
+        os._exit(0)
+
+
+def _kill(pid: int) -> None:
+    try:
+        os.kill(pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    try:
+        os.waitpid(pid, 0)
+    except ChildProcessError:
+        pass
+
+
+def call(fn: Callable, args: Sequence = (), cancel: Callable[[], bool] | None = None,
+         tick: float = TICK) -> Generator[Tick, None, Any]:
+    """Run ``fn(*args)`` in a killable child process; yields :class:`Tick`, returns its result.
+
+    ``fn`` and its result must be picklable only on the way back (the child is forked, so
+    arguments are inherited). Raises :class:`Cancelled` when ``cancel()`` turns True (polled
+    every ``tick`` s), the child's own exception if it raised, :class:`ChildError` if it died.
+    """
+    t0 = time.perf_counter()
+    rfd, wfd = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # pragma: no cover — the child (coverage cannot see it)
+        os.close(rfd)
+        _child_main(wfd, fn, tuple(args))
+    os.close(wfd)
+    chunks = []
+    done = False
+    try:
+        while True:
+            ready, _, _ = select.select([rfd], [], [], tick)
+            if ready:
+                chunk = os.read(rfd, 1 << 24)
+                if not chunk:
+                    break
+                chunks.append(chunk)
+                continue
+            if cancel is not None and cancel():
+                raise Cancelled("meshing cancelled")
+            yield Tick(time.perf_counter() - t0)
+        os.waitpid(pid, 0)
+        done = True
+    finally:
+        os.close(rfd)
+        if not done:  # cancel, Ctrl-C, GeneratorExit, any error: never leave the child running
+            _kill(pid)
+    if not chunks:
+        raise ChildError("the MMG2D child process died without a result (killed, or out of memory?)")
+    status, value, *_ = pickle.loads(b"".join(chunks))
+    if status == "err":
+        raise value
+    return value
+
+
+def run_inline(fn: Callable, args: Sequence = (), cancel=None, tick: float = TICK) -> Generator[Tick, None, Any]:
+    """Same interface as :func:`call`, in this process (for code already inside a child)."""
+    return fn(*args)
+    yield  # pragma: no cover — makes this a generator
+
+
+class SerialExecutor:
+    """Independent tasks one after the other, each in a killable child (:func:`call`).
+
+    Never imports dask. ``workers`` is 1.
+    """
+
+    workers = 1
+    address = "serial"
+
+    def run(self, fn: Callable, tasks: Sequence[tuple], cancel: Callable[[], bool] | None = None,
+            tick: float = TICK) -> Generator[Tick | tuple[int, Any], None, None]:
+        """Yield :class:`Tick` heartbeats and ``(index, result)`` of ``fn(*tasks[index])``."""
+        t0 = time.perf_counter()
+        for i, args in enumerate(tasks):
+            if cancel is not None and cancel():
+                raise Cancelled("meshing cancelled")
+            gen = call(fn, (*args, None), cancel, tick)
+            while True:
+                try:
+                    next(gen)
+                except StopIteration as stop:
+                    result = stop.value
+                    break
+                yield Tick(time.perf_counter() - t0)
+            yield i, result
+
+    def close(self) -> None:
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class DaskExecutor:
+    """Tasks on a ``dask.distributed`` cluster.
+
+    Parameters
+    ----------
+    workers : int
+        Worker processes of the local cluster (one thread each); ignored with ``scheduler``.
+    scheduler : str or None
+        Address of an existing scheduler (``tcp://HOST:PORT``, e.g. from dask-jobqueue); None
+        starts a :class:`distributed.LocalCluster` of processes on this machine.
+    """
+
+    def __init__(self, workers: int = 2, scheduler: str | None = None):
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:  # pragma: no cover — distributed is a core dependency
+            raise MeshvizError("parallel meshing needs dask.distributed (pip install 'dask[distributed]')") from None
+        self.cluster = None
+        try:
+            if scheduler:
+                self.client = Client(scheduler, timeout="20s")
+            else:
+                # Local workers are not daemons, so their tasks may fork MMG2D children.
+                import dask
+
+                with dask.config.set({"distributed.worker.daemon": False,
+                                      "distributed.admin.system-monitor.gil.enabled": False}):
+                    self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                                dashboard_address=None, silence_logs=50)
+                self.client = Client(self.cluster)
+        except OSError as exc:
+            raise MeshvizError(f"cannot reach the Dask scheduler {scheduler}: {exc}") from None
+        self.address = scheduler or self.cluster.scheduler_address
+        self.workers = max(1, len(self.client.scheduler_info().get("workers", {})) or workers)
+
+    def run(self, fn: Callable, tasks: Sequence[tuple], cancel: Callable[[], bool] | None = None,
+            tick: float = TICK) -> Generator[Tick | tuple[int, Any], None, None]:
+        """Submit every task; yield :class:`Tick` heartbeats and ``(index, result)`` as they finish."""
+        from distributed import Event, as_completed
+
+        t0 = time.perf_counter()
+        name = f"meshviz-cancel-{uuid.uuid4().hex}"
+        event = Event(name, client=self.client)
+        futures = [self.client.submit(fn, *args, name, key=f"meshviz-task-{i}-{name}", pure=False)
+                   for i, args in enumerate(tasks)]
+        index = {f.key: i for i, f in enumerate(futures)}
+        finished = False
+        try:
+            pending = as_completed(futures, with_results=False)
+            left = len(futures)
+            while left:
+                batch = []
+                try:
+                    batch = pending.next_batch(block=False)
+                except StopIteration:
+                    break
+                if not batch:
+                    if cancel is not None and cancel():
+                        raise Cancelled("meshing cancelled")
+                    time.sleep(min(tick, 0.1))
+                    yield Tick(time.perf_counter() - t0)
+                    continue
+                for f in batch:
+                    left -= 1
+                    if f.status == "error":
+                        exc = f.exception()
+                        raise exc if isinstance(exc, MeshvizError) else MeshvizError(
+                            f"a tile task failed: {type(exc).__name__}: {exc}")
+                    if f.status == "cancelled":
+                        raise Cancelled("meshing cancelled")
+                    yield index[f.key], f.result()
+                    f.release()
+            finished = True
+        finally:
+            if not finished:  # cancel, Ctrl-C or an error: stop the running tasks' MMG2D children
+                try:
+                    event.set()
+                    self.client.cancel(futures, force=True)
+                except Exception:  # noqa: BLE001 — the cluster may already be gone
+                    pass
+
+    def close(self) -> None:
+        try:
+            self.client.close()
+        finally:
+            if self.cluster is not None:
+                self.cluster.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def cancel_from_event(name: str | None) -> Callable[[], bool] | None:
+    """Inside a task: a ``cancel()`` polling the Dask event ``name`` (None outside Dask)."""
+    if not name:
+        return None
+    from distributed import Event
+
+    event = Event(name)
+    last = [0.0, False]
+
+    def cancel() -> bool:
+        now = time.monotonic()
+        if not last[1] and now - last[0] > 0.25:  # one scheduler round trip per 0.25 s at most
+            last[0] = now
+            try:
+                last[1] = event.is_set()
+            except Exception:  # noqa: BLE001 — scheduler gone: stop
+                last[1] = True
+        return last[1]
+
+    return cancel
+
+
+def make_executor(workers: int | None = None, scheduler: str | None = None):
+    """:class:`SerialExecutor` for one worker and no scheduler, else :class:`DaskExecutor`.
+
+    ``workers`` None means the number of cores of this machine.
+    """
+    if scheduler:
+        return DaskExecutor(scheduler=scheduler)
+    n = os.cpu_count() or 1 if workers is None else int(workers)
+    if n <= 1:
+        return SerialExecutor()
+    return DaskExecutor(workers=n)
+
+
+def drain_ticks(gen: Iterable) -> list:
+    """Run an executor generator to the end (no heartbeats): results sorted by index."""
+    out = [item for item in gen if not isinstance(item, Tick)]
+    return [r for _, r in sorted(out, key=lambda t: t[0])]

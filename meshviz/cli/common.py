@@ -73,18 +73,24 @@ class ProgressLine:
         self._open = False
         self.t0 = time.perf_counter()
 
+    #: Seconds between heartbeat lines when stderr is not a terminal (a log file).
+    BEAT_EVERY = 10.0
+
     def show(self, stage: str, *, step: int | None = None, total: int | None = None,
-             vertices: int | None = None, elements: int | None = None) -> None:
+             vertices: int | None = None, elements: int | None = None, unit: str = "pass",
+             note: str = "") -> None:
         if not self.enabled:
             return
         parts = [f"{PROG}: {stage:<11}"]
         if step is not None and total:
-            parts.append(f"pass {step}/{total}")
+            parts.append(f"{unit} {step}/{total}")
         if vertices is not None:
             parts.append(f"{vertices:,} vertices")
         if elements is not None:
             parts.append(f"{elements:,} elements")
         parts.append(f"{time.perf_counter() - self.t0:.1f} s")
+        if note:
+            parts.append(note)
         text = "  ".join(parts)
         try:
             if self.tty:
@@ -99,10 +105,29 @@ class ProgressLine:
             self.enabled = False
 
     def progress(self, p) -> None:
-        """Show a :class:`~meshviz.core.mesher.Progress`."""
+        """Show a :class:`~meshviz.core.progress.Progress`: passes, tiles done / total, and
+        heartbeats (elapsed time and ETA of a running pass or round)."""
+        beat = getattr(p, "heartbeat", False)
+        if beat and not self.tty:
+            now = time.perf_counter()
+            if now - getattr(self, "_last_beat", -1e9) < self.BEAT_EVERY:
+                return
+            self._last_beat = now
+        data = p.data if isinstance(getattr(p, "data", None), dict) else {}
+        if p.stage == "tile":
+            eta = data.get("eta")
+            self.show(f"tiles r{data.get('round', 1)}", step=int(p.step), total=p.total, unit="tile",
+                      elements=p.elements or None,
+                      note=f"~{eta:.0f} s left" if eta is not None and p.step < p.total else "")
+            return
         passes = p.stage in ("remesh", "done")
+        note = ""
+        if beat:
+            eta = data.get("eta") or 0.0
+            left = eta - data["heartbeat"]
+            note = f"running {data['heartbeat']:.0f} s" + (f", ~{left:.0f} s left" if left > 0 else "")
         self.show(p.stage, step=int(p.step) if passes else None, total=p.total if passes else None,
-                  vertices=p.vertices, elements=p.elements or None)
+                  vertices=p.vertices, elements=p.elements or None, note=note)
 
     def close(self) -> None:
         if self._open:

@@ -94,6 +94,16 @@ def add_parser(sub) -> None:
                    default=None,
                    help=f"element budget; a larger predicted mesh is refused before meshing "
                         f"(default: {preset_default(lambda p: p.mesher.max_elements, lambda v: f'{v:,}')})")
+    g = m.add_argument_group("parallel meshing (tiles on Dask)")
+    g.add_argument("--workers", type=positive_int, metavar="N", default=None,
+                   help="worker processes of a local Dask cluster (default: the number of cores); "
+                        "1 meshes serially without dask")
+    g.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
+                   help="use an existing Dask cluster (e.g. started by dask-jobqueue) instead of "
+                        "a local one")
+    g.add_argument("--tiles", type=positive_int, metavar="K", default=None,
+                   help="mesh in K tiles; 1 = never tile (default: tiles of about 250 000 "
+                        "predicted elements above 400 000 predicted, else one)")
     m.add_argument("--params", metavar="FILE.toml", default=None,
                    help="TOML file with [metric] [domain] [mesher] tables in metres (the layout "
                         "of report.json's 'parameters'); overrides the preset, overridden by flags")
@@ -166,6 +176,7 @@ def cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
     progress = ProgressLine(sys.stderr, enabled=not args.quiet)
     try:
         preset, params = resolve_params(args)
+        tiling = _tiling(args)
         t0 = time.perf_counter()
         progress.show("load")
         bathy = _load_bathymetry(args.bathymetry, args.bbox, args.positive)
@@ -176,7 +187,7 @@ def cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
         out = Path(args.out)
         created = _prepare_outdir(out)
         try:
-            result = _run(prepared, params, progress)
+            result = _run(prepared, params, progress, tiling)
             tmpdir = Path(tempfile.mkdtemp(prefix=".meshviz-", dir=out))
             try:
                 progress.show("write", vertices=result.mesh.n_vertices,
@@ -210,11 +221,17 @@ def cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
     return 0
 
 
-def _run(prepared, params, progress: ProgressLine):
+def _tiling(args):
+    from meshviz.core.tiling import TilingParams
+
+    return TilingParams(tiles=args.tiles, workers=args.workers, scheduler=args.scheduler)
+
+
+def _run(prepared, params, progress: ProgressLine, tiling=None):
     from meshviz.core.pipeline import iter_run
     from meshviz.core.progress import drain
 
-    return drain(iter_run(prepared, params), progress.progress)
+    return drain(iter_run(prepared, params, tiling=tiling), progress.progress)
 
 
 def _move_all(tmpdir: Path, out: Path) -> None:

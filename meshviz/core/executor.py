@@ -34,6 +34,8 @@ import uuid
 from dataclasses import dataclass
 from typing import Any, Callable, Generator, Iterable, Sequence
 
+import numpy as np
+
 from .errors import Cancelled, MeshvizError
 
 #: Seconds between heartbeats while a child or a cluster task runs.
@@ -97,6 +99,63 @@ def _kill(pid: int) -> None:
         pass
 
 
+def _spawn(fn: Callable, args: Sequence) -> tuple[int, int]:
+    rfd, wfd = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # pragma: no cover — the child (coverage cannot see it)
+        os.close(rfd)
+        _child_main(wfd, fn, tuple(args))
+    os.close(wfd)
+    return pid, rfd
+
+
+def fork_map(fn: Callable, arg_list: Sequence[Sequence], cancel: Callable[[], bool] | None = None,
+             tick: float = TICK) -> Generator[Tick, None, list]:
+    """Run ``fn(*args)`` for every ``args`` at once, each in a killable child; yields
+    :class:`Tick`, returns the results in order (see :func:`call`)."""
+    t0 = time.perf_counter()
+    kids = []
+    chunks: dict[int, list] = {}
+    open_fds: dict[int, int] = {}
+    reaped = set()
+    try:
+        for i, args in enumerate(arg_list):
+            pid, rfd = _spawn(fn, args)
+            kids.append(pid)
+            chunks[i] = []
+            open_fds[rfd] = i
+        while open_fds:
+            ready, _, _ = select.select(list(open_fds), [], [], tick)
+            for fd in ready:
+                chunk = os.read(fd, 1 << 24)
+                if chunk:
+                    chunks[open_fds[fd]].append(chunk)
+                else:
+                    i = open_fds.pop(fd)
+                    os.close(fd)
+                    os.waitpid(kids[i], 0)
+                    reaped.add(i)
+            if not ready:
+                if cancel is not None and cancel():
+                    raise Cancelled("meshing cancelled")
+                yield Tick(time.perf_counter() - t0)
+    finally:
+        for fd in open_fds:
+            os.close(fd)
+        for i, pid in enumerate(kids):
+            if i not in reaped:  # cancel, Ctrl-C, GeneratorExit, any error: never leave one running
+                _kill(pid)
+    out = []
+    for i in range(len(kids)):
+        if not chunks[i]:
+            raise ChildError("an MMG2D child process died without a result (killed, or out of memory?)")
+        status, value, *_ = pickle.loads(b"".join(chunks[i]))
+        if status == "err":
+            raise value
+        out.append(value)
+    return out
+
+
 def call(fn: Callable, args: Sequence = (), cancel: Callable[[], bool] | None = None,
          tick: float = TICK) -> Generator[Tick, None, Any]:
     """Run ``fn(*args)`` in a killable child process; yields :class:`Tick`, returns its result.
@@ -105,39 +164,23 @@ def call(fn: Callable, args: Sequence = (), cancel: Callable[[], bool] | None = 
     arguments are inherited). Raises :class:`Cancelled` when ``cancel()`` turns True (polled
     every ``tick`` s), the child's own exception if it raised, :class:`ChildError` if it died.
     """
-    t0 = time.perf_counter()
-    rfd, wfd = os.pipe()
-    pid = os.fork()
-    if pid == 0:  # pragma: no cover — the child (coverage cannot see it)
-        os.close(rfd)
-        _child_main(wfd, fn, tuple(args))
-    os.close(wfd)
-    chunks = []
-    done = False
-    try:
-        while True:
-            ready, _, _ = select.select([rfd], [], [], tick)
-            if ready:
-                chunk = os.read(rfd, 1 << 24)
-                if not chunk:
-                    break
-                chunks.append(chunk)
-                continue
-            if cancel is not None and cancel():
-                raise Cancelled("meshing cancelled")
-            yield Tick(time.perf_counter() - t0)
-        os.waitpid(pid, 0)
-        done = True
-    finally:
-        os.close(rfd)
-        if not done:  # cancel, Ctrl-C, GeneratorExit, any error: never leave the child running
-            _kill(pid)
-    if not chunks:
-        raise ChildError("the MMG2D child process died without a result (killed, or out of memory?)")
-    status, value, *_ = pickle.loads(b"".join(chunks))
-    if status == "err":
-        raise value
-    return value
+    return (yield from fork_map(fn, [args], cancel, tick))[0]
+
+
+def parallel_ranges(fn: Callable, n: int, workers: int | None = None, minimum: int = 200_000):
+    """``fn(start, stop)`` over [0, n) split into ``workers`` contiguous ranges run in forked
+    children (inputs shared copy-on-write), results in order; one in-process call when ``n`` is
+    below ``minimum`` or one core is available."""
+    w = workers or os.cpu_count() or 1
+    if w <= 1 or n < minimum:
+        return [fn(0, n)]
+    edges = np.linspace(0, n, w + 1).astype(int)
+    gen = fork_map(fn, [(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:])])
+    while True:
+        try:
+            next(gen)
+        except StopIteration as stop:
+            return stop.value
 
 
 def run_inline(fn: Callable, args: Sequence = (), cancel=None, tick: float = TICK) -> Generator[Tick, None, Any]:
@@ -225,8 +268,12 @@ class DaskExecutor:
         t0 = time.perf_counter()
         name = f"meshviz-cancel-{uuid.uuid4().hex}"
         event = Event(name, client=self.client)
-        futures = [self.client.submit(fn, *args, name, key=f"meshviz-task-{i}-{name}", pure=False)
-                   for i, args in enumerate(tasks)]
+        import warnings
+
+        with warnings.catch_warnings():  # each task carries its own sub-grid, on purpose
+            warnings.filterwarnings("ignore", message="Sending large graph")
+            futures = [self.client.submit(fn, *args, name, key=f"meshviz-task-{i}-{name}", pure=False)
+                       for i, args in enumerate(tasks)]
         index = {f.key: i for i, f in enumerate(futures)}
         finished = False
         try:

@@ -117,9 +117,12 @@ class RunResult:
 
 
 def iter_run(
-    prepared: Prepared, params: Params, cancel: Callable[[], bool] | None = None
+    prepared: Prepared, params: Params, cancel: Callable[[], bool] | None = None, tiling=None,
 ) -> Generator[Progress, None, RunResult]:
     """Mesh and assess; yields :class:`Progress`, returns :class:`RunResult`.
+
+    ``tiling`` (:class:`meshviz.core.tiling.TilingParams` or None) meshes in parallel tiles when
+    the prediction is above its threshold or tiles are asked for.
 
     Raises :class:`BudgetError` before meshing when the density integral predicts more than
     ``params.mesher.max_elements`` elements.
@@ -133,7 +136,7 @@ def iter_run(
             f"{params.mesher.max_elements:,} (raise max_elements or coarsen h_min / h*)"
         )
     domain = prepared.domain(params.metric)
-    meshed = yield from iter_mesh(domain, metric, params.mesher, cancel)
+    meshed = yield from iter_mesh(domain, metric, params.mesher, cancel, tiling)
     t1 = time.perf_counter()
     npass = len(meshed.passes)
     yield Progress("quality", npass, npass, meshed.mesh.n_vertices, meshed.mesh.n_elements,
@@ -145,6 +148,6 @@ def iter_run(
     return RunResult(prepared, params, domain, metric, meshed, quality, quality_raw, predicted, seconds)
 
 
-def run(bathy: Bathymetry, params: Params, on_progress=None, cancel=None) -> RunResult:
+def run(bathy: Bathymetry, params: Params, on_progress=None, cancel=None, tiling=None) -> RunResult:
     """Everything, to the end; ``on_progress(Progress)`` is called at each step."""
-    return drain(iter_run(prepare(bathy, params), params, cancel), on_progress)
+    return drain(iter_run(prepare(bathy, params), params, cancel, tiling), on_progress)

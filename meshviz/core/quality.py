@@ -22,14 +22,26 @@ HIST_BINS = np.linspace(0.0, 1.0, 51)
 
 
 def edge_lengths(mesh: Mesh, metric: Metric, edges: np.ndarray | None = None,
-                 chunk: int = 500_000) -> np.ndarray:
-    """b_f of eq. (9) for each edge (e, 2) of ``mesh`` (all unique edges by default), shape (e,)."""
+                 chunk: int = 16_384, workers: int | None = None) -> np.ndarray:
+    """b_f of eq. (9) for each edge (e, 2) of ``mesh`` (all unique edges by default), shape (e,).
+
+    Any :class:`Metric` is sampled through ``tensor_at`` in chunks of ``chunk`` edges (small
+    enough for the temporaries to stay in cache: 3× faster than 500 k-edge chunks, measured on
+    fine), the chunks spread over ``workers`` forked processes (default: the cores) on big meshes.
+    """
+    from .executor import parallel_ranges
+
     edges = mesh.edges() if edges is None else edges
-    out = np.empty(len(edges))
-    for s in range(0, len(edges), chunk):  # bounded memory on multi-million-edge meshes
-        e = edges[s:s + chunk]
-        out[s:s + chunk] = segment_lengths(mesh.points[e[:, 0]], mesh.points[e[:, 1]], metric)
-    return out
+    pts = mesh.points
+
+    def lengths(start: int, stop: int) -> np.ndarray:
+        out = np.empty(stop - start)
+        for s in range(start, stop, chunk):
+            e = edges[s:min(s + chunk, stop)]
+            out[s - start:s - start + len(e)] = segment_lengths(pts[e[:, 0]], pts[e[:, 1]], metric)
+        return out
+
+    return np.concatenate(parallel_ranges(lengths, len(edges), workers))
 
 
 def shape_gauge(b: np.ndarray) -> np.ndarray:

@@ -230,6 +230,7 @@ def build_report(
             "discrete_boundary_edges": int(len(result.meshed.boundary.edges)),
         },
         "passes": list(result.meshed.passes),
+        "tiles": list(getattr(result.meshed, "tiles", [])),
         "timings": {**result.seconds, **(dict(seconds) if seconds else {})},
         "files": {} if paths is None else {k: str(v) for k, v in paths.items()},
     }

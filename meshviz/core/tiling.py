@@ -324,6 +324,8 @@ def layout(bnd: Boundary, metric: Metric, k: int) -> Layout:
             bedges[(u, v)] = tag
     base = n_pts + len(new_pts)
     pts.append(np.asarray(new_pts).reshape(-1, 2))
+    bkeys = {(min(a, b), max(a, b)) for a, b in bedges}
+    fixed_pts = np.vstack(pts)
     # 4. discretise every piece span by span, junctions as nodes shared by both cuts
     node_of = {}  # exact junction coordinates -> id
     cut_pts = []
@@ -342,15 +344,15 @@ def layout(bnd: Boundary, metric: Metric, k: int) -> Layout:
         axis = cuts[ci].axis
         inner = sorted(stops[i], key=lambda p: p[1 - axis] * (1 if b[1 - axis] >= a[1 - axis] else -1))
         chain = [ida] + [node(p) for p in inner] + [idb]
-        allp = np.vstack(pts + [np.asarray(cut_pts).reshape(-1, 2)])
         seq = [chain[0]]
         for u, v in zip(chain[:-1], chain[1:]):
-            pu, pv = (allp[u] if u < len(allp) else cut_pts[u - base]), (allp[v] if v < len(allp) else cut_pts[v - base])
+            pu = fixed_pts[u] if u < base else cut_pts[u - base]
+            pv = fixed_pts[v] if v < base else cut_pts[v - base]
             for q in _discretise_span(np.asarray(pu), np.asarray(pv), metric):
                 seq.append(base + len(cut_pts))
                 cut_pts.append(q)
             seq.append(v)
-        if len(seq) == 2 and (min(seq), max(seq)) in {(min(e), max(e)) for e in bedges if seq[0] in e}:
+        if len(seq) == 2 and (min(seq), max(seq)) in bkeys:
             continue  # a cut reduced to an existing boundary edge
         if seq[0] == seq[-1] and len(seq) <= 2:
             continue
@@ -619,19 +621,17 @@ def iter_tiled(domain, metric: Metric, bnd: Boundary, params: MesherParams, tp: 
                    f"(work {lay.predicted.min():,.0f}–{lay.predicted.max():,.0f} predicted elements)")
     h0 = seed_size(metric)
     tasks, fixed = [], []
+    tag_of = {(min(a, b), max(a, b)): int(t) for (a, b), t in zip(lay.edges.tolist(), lay.tags.tolist())}
     for ti, faces in enumerate(lay.tiles):
         if not faces:
             continue
         ids = np.unique(np.concatenate([r for f in faces for r in f]))
-        loc = {int(g): i for i, g in enumerate(ids.tolist())}
-        rings = [[np.array([loc[int(v)] for v in r.tolist()], np.int64) for r in f] for f in faces]
-        ekeep = np.isin(lay.edges, ids).all(axis=1)
-        # edges of this tile: those joining consecutive ring vertices
-        ring_e = {(min(a, b), max(a, b)) for f in faces for r in f for a, b in zip(r.tolist(), np.roll(r, -1).tolist())}
-        sel = [i for i in np.flatnonzero(ekeep) if (min(lay.edges[i]), max(lay.edges[i])) in ring_e]
-        e = np.searchsorted(ids, lay.edges[sel])
+        rings = [[np.searchsorted(ids, r) for r in f] for f in faces]
+        pairs = [(a, b) for f in faces for r in f for a, b in zip(r.tolist(), np.roll(r, -1).tolist())]
+        e = np.searchsorted(ids, np.asarray(pairs, np.int64).reshape(-1, 2))
+        tags = np.array([tag_of[(min(a, b), max(a, b))] for a, b in pairs], np.int8)
         pts = lay.points[ids]
-        tasks.append(({"points": pts, "rings": rings, "edges": e, "tags": lay.tags[sel],
+        tasks.append(({"points": pts, "rings": rings, "edges": e, "tags": tags,
                        "metric": _sub_metric(metric, pts), "params": params, "h0": h0,
                        "predicted": float(lay.predicted[ti]), "tile": ti},))
         fixed.append(ids)

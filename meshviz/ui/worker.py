@@ -6,8 +6,13 @@ with a refcount error, "deallocating None") and never touches Qt objects: it put
 drains on the GUI thread with a QTimer (cross-thread signals carrying Python objects crashed
 PySide6 6.12 with a refcount error), and the GUI thread does all rendering. Each job carries a
 generation number; :class:`MeshRunner` bumps it on every new request and on cancel, asks the
-running job to stop (``cancel`` is polled by the core between passes), and drops messages of an
-older generation, so a stale mesh is never shown.
+running job to stop, and drops messages of an older generation, so a stale mesh is never shown.
+
+Cancel is immediate: the core runs every MMG2D pass in a child process that it kills when
+``cancel`` turns True (polled every 0.5 s, :mod:`meshviz.core.executor`), and a tiled run
+(``MeshRunner.tiling``) cancels every tile. Tiled runs report each finished tile as a
+``Progress(stage="tile", data={"points", "triangles", ...})``, forwarded like any progress, so
+the window can draw tiles as they finish.
 """
 
 from __future__ import annotations
@@ -28,10 +33,11 @@ POLL_MS = 40
 class MeshJob:
     """One meshing run on its own daemon thread (:meth:`start`)."""
 
-    def __init__(self, generation: int, prepared, params, out: queue.Queue):
+    def __init__(self, generation: int, prepared, params, out: queue.Queue, tiling=None):
         self.generation = generation
         self.prepared = prepared
         self.params = params
+        self.tiling = tiling
         self.out = out
         self.cancel_event = threading.Event()
         self.done = threading.Event()
@@ -49,7 +55,8 @@ class MeshJob:
             put((gen, "progress", prog))
 
         try:
-            result = drain(iter_run(self.prepared, self.params, cancel=self.cancel_event.is_set), forward)
+            result = drain(iter_run(self.prepared, self.params, cancel=self.cancel_event.is_set,
+                                    tiling=self.tiling), forward)
             if self.cancel_event.is_set():
                 raise Cancelled("meshing cancelled")
             put((gen, "finished", result))
@@ -73,8 +80,10 @@ class MeshRunner(QtCore.QObject):
     cancelled = QtCore.Signal()
     busy_changed = QtCore.Signal(bool)
 
-    def __init__(self, parent=None):
+    def __init__(self, parent=None, tiling=None):
         super().__init__(parent)
+        #: :class:`meshviz.core.tiling.TilingParams` for the jobs (None: one tile, serial).
+        self.tiling = tiling
         self.generation = 0
         self.job: MeshJob | None = None
         self.messages: queue.Queue = queue.Queue()
@@ -91,9 +100,8 @@ class MeshRunner(QtCore.QObject):
     def start(self, prepared, params) -> int:
         self._cancel(emit=False)
         self.generation += 1
-        # A cancelled job ends at its next poll (within one MMG pass); the new one starts now
-        # (at most one pass of overlap, both threads mostly in C code without the GIL).
-        self.job = MeshJob(self.generation, prepared, params, self.messages)
+        # A cancelled job's MMG2D child is killed within 0.5 s; the new one starts now.
+        self.job = MeshJob(self.generation, prepared, params, self.messages, self.tiling)
         self._jobs = [j for j in self._jobs if not j.done.is_set()] + [self.job]
         self.job.start()
         self.timer.start()

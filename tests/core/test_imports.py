@@ -1,14 +1,14 @@
-"""The core must never load Qt, pyvista or vtk (checked in a fresh interpreter)."""
+"""The core must never load Qt, pyvista, vtk or dask (checked in a fresh interpreter)."""
 
 import subprocess
 import sys
 
-BANNED = ("PySide6", "PyQt5", "PyQt6", "qtpy", "pyvista", "pyvistaqt", "vtk", "vtkmodules", "matplotlib")
+BANNED = ("PySide6", "PyQt5", "PyQt6", "qtpy", "pyvista", "pyvistaqt", "vtk", "vtkmodules", "matplotlib", "dask", "distributed")
 
 
 def test_core_imports_no_gui_modules():
     code = (
-        "import sys, meshviz, meshviz.core, meshviz.core.pipeline, meshviz.core.io, meshviz.cli\n"
+        "import sys, meshviz, meshviz.core, meshviz.core.pipeline, meshviz.core.io, meshviz.core.tiling, meshviz.core.executor, meshviz.cli\n"
         f"bad = [m for m in sys.modules if m.split('.')[0] in {BANNED!r}]\n"
         "print(','.join(bad))\n"
     )

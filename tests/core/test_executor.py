@@ -1,0 +1,137 @@
+"""Killable MMG2D passes: heartbeats, cancel, errors, no child left behind; Ctrl-C in the CLI."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import psutil
+import pytest
+
+from meshviz.core.errors import Cancelled, MeshingError
+from meshviz.core.executor import SerialExecutor, Tick, call, drain_ticks
+from meshviz.core.mesher import mmg_pass
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _children() -> set[int]:
+    return {p.pid for p in psutil.Process().children(recursive=True)}
+
+
+def _boom(x):
+    raise MeshingError(f"bad input {x}")
+
+
+def _square(n: int):
+    """A 1 km square, its boundary at the target spacing, and an isotropic metric of ~n triangles."""
+    from meshviz.core.boundary import Boundary
+    from meshviz.core.mesher import initial_triangulation
+
+    h = 1000 * np.sqrt(4 / np.sqrt(3) / n)
+    m = int(np.ceil(1000 / h))
+    t = np.linspace(0, 1000, m + 1)[:-1]
+    ring = np.concatenate([np.column_stack([t, 0 * t]), np.column_stack([0 * t + 1000, t]),
+                           np.column_stack([1000 - t, 0 * t + 1000]), np.column_stack([0 * t, 1000 - t])])
+    k = len(ring)
+    edges = np.column_stack([np.arange(k), (np.arange(k) + 1) % k])
+    bnd = Boundary(ring, edges, np.ones(k, np.int8), np.array([0, k]), 0.0)
+    pts, tri = initial_triangulation(bnd)
+    iso = np.zeros((len(pts), 3))
+    iso[:, 0] = iso[:, 2] = 1 / h**2
+    return pts, tri, edges, np.ones(k, np.int8), iso
+
+
+def test_call_returns_result_and_yields_heartbeats():
+    before = _children()
+    gen = call(time.sleep, (0.35,), tick=0.1)
+    ticks = []
+    while True:
+        try:
+            ticks.append(next(gen))
+        except StopIteration as stop:
+            assert stop.value is None
+            break
+    assert len(ticks) >= 2 and all(isinstance(t, Tick) for t in ticks)
+    assert [t.seconds for t in ticks] == sorted(t.seconds for t in ticks)
+    assert _children() == before
+
+
+def test_call_reraises_the_childs_error():
+    with pytest.raises(MeshingError, match="bad input 7"):
+        list(call(_boom, (7,)))
+
+
+def test_a_real_mmg_pass_in_a_child_equals_the_same_pass_inline():
+    args = _square(2_000)
+    gen = call(mmg_pass, args)
+    while True:
+        try:
+            next(gen)
+        except StopIteration as stop:
+            child = stop.value
+            break
+    inline = mmg_pass(*args)
+    assert len(child[1]) > 1_000
+    for a, b in zip(child, inline):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_cancel_kills_a_running_mmg_pass_at_once():
+    args = _square(3_000_000)  # ~60 s of MMG2D if it were left to run
+    before = _children()
+    t0 = time.perf_counter()
+    gen = call(mmg_pass, args, cancel=lambda: time.perf_counter() - t0 > 0.3, tick=0.05)
+    with pytest.raises(Cancelled):
+        for _ in gen:
+            pass
+    assert time.perf_counter() - t0 < 3.0
+    assert _children() == before  # killed and reaped
+
+
+def test_closing_the_generator_kills_the_child():
+    before = _children()
+    gen = call(time.sleep, (30,), tick=0.05)
+    next(gen)
+    assert len(_children() - before) == 1
+    gen.close()
+    assert _children() == before
+
+
+def test_serial_executor_runs_tasks_in_order():
+    got = drain_ticks(SerialExecutor().run(_double, [(1,), (2,), (3,)]))
+    assert got == [2, 4, 6]
+
+
+def _double(x, cancel_name):
+    assert cancel_name is None
+    return 2 * x
+
+
+def test_ctrl_c_during_a_pass_exits_130_with_no_child_left(tmp_path):
+    # coarse parameters at 3 km: passes of a few seconds, so the signal lands inside one
+    cmd = [sys.executable, "-m", "meshviz", "mesh", "--bbox", "-12", "0", "48", "60",
+           "--h-star", "2", "--h-min", "2", "--out", str(tmp_path / "o")]
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env,
+                            cwd=str(ROOT))
+    me = psutil.Process(proc.pid)
+    lines = []
+    for line in proc.stderr:
+        lines.append(line)
+        if "seed" in line or "remesh" in line:
+            break
+    kids = [c.pid for c in me.children(recursive=True)]
+    os.kill(proc.pid, signal.SIGINT)
+    out, err = proc.communicate(timeout=30)
+    err = "".join(lines) + err
+    assert proc.returncode == 130, err
+    assert "interrupted" in err.splitlines()[-1]
+    assert "Program killed" not in out + err and "Traceback" not in err
+    assert not [k for k in kids if psutil.pid_exists(k) and psutil.Process(k).status() != "zombie"]
+    assert not (tmp_path / "o").exists() or not any((tmp_path / "o").iterdir())

@@ -1,0 +1,163 @@
+"""Tiled meshing: equal work, shared cut nodes, a conforming merge, determinism, Dask, cancel."""
+
+from __future__ import annotations
+
+import dataclasses
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import psutil
+import pytest
+
+from meshviz.core.boundary import discretise
+from meshviz.core.errors import Cancelled
+from meshviz.core.executor import SerialExecutor, drain_ticks
+from meshviz.core.mesh import COAST, INTERFACE, OPEN
+from meshviz.core.mesher import finished_mesh, mesh_domain, seed_size
+from meshviz.core.params import COARSE
+from meshviz.core.pipeline import prepare
+from meshviz.core.progress import drain
+from meshviz.core.tiling import TilingParams, bisect, iter_tiled, layout, merge, mesh_tile, tile_count
+
+ROOT = Path(__file__).resolve().parents[2]
+PARAMS = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=4000.0, h_star=4000.0,
+                                                                 h_max=20000.0))
+
+
+@pytest.fixture(scope="module")
+def setup(synthetic_bathymetry):
+    prepared = prepare(synthetic_bathymetry, PARAMS)
+    metric = prepared.metric(PARAMS.metric)
+    domain = prepared.domain(PARAMS.metric)
+    bnd = discretise(domain, metric, PARAMS.mesher.hausdorff)
+    return domain, metric, bnd
+
+
+def test_bisection_balances_hand_weights():
+    # 4 columns of weight 1, 1, 1, 1 at x = 0..3 and 2 tiles: the cut falls between x = 1 and 2
+    xy = np.array([[x, y] for x in range(4) for y in range(3)], float)
+    boxes, cuts, w = bisect(xy, np.ones(len(xy)), 2, (-1, 4, -1, 3), tol=0.0)
+    assert len(cuts) == 1 and cuts[0].axis == 0 and cuts[0].at == pytest.approx(1.5)
+    assert list(w) == [6.0, 6.0]
+
+
+def test_tiles_carry_equal_work(setup, asset):
+    _, metric, bnd = setup
+    lay = layout(bnd, metric, 5)
+    assert len(lay.tiles) == 5 and all(lay.tiles)
+    assert np.abs(lay.predicted / lay.predicted.mean() - 1).max() <= 0.15
+    # and on the real shelf, with coarse parameters
+    prepared = prepare(asset, COARSE)
+    m = prepared.metric(COARSE.metric)
+    lay = layout(discretise(prepared.domain(COARSE.metric), m, 0.25), m, 8)
+    assert np.abs(lay.predicted / lay.predicted.mean() - 1).max() <= 0.15
+    assert lay.predicted.sum() == pytest.approx(m.density(prepared.sea_mask), rel=0.02)
+
+
+def test_threshold_keeps_small_meshes_in_one_tile(setup):
+    _, metric, _ = setup
+    assert tile_count(metric, TilingParams()) == 1
+    assert tile_count(metric, TilingParams(tiles=3)) == 3
+    assert tile_count(metric, TilingParams(threshold=10, tile_elements=100)) > 2
+
+
+def test_round_one_tiles_share_their_cut_nodes_and_merge_conforming(setup):
+    domain, metric, bnd = setup
+    lay = layout(bnd, metric, 3)
+    cut_nodes = np.unique(lay.interface_edges)
+    assert len(cut_nodes) > 10
+    results, fixed, owner = [], [], []
+    for ti, faces in enumerate(lay.tiles):
+        ids = np.unique(np.concatenate([r for f in faces for r in f]))
+        loc = {int(g): i for i, g in enumerate(ids)}
+        rings = [[np.array([loc[int(v)] for v in r]) for r in f] for f in faces]
+        ring_e = {(min(a, b), max(a, b)) for f in faces for r in f for a, b in zip(r, np.roll(r, -1))}
+        sel = [i for i, (a, b) in enumerate(lay.edges.tolist()) if (min(a, b), max(a, b)) in ring_e]
+        res = mesh_tile({"points": lay.points[ids], "rings": rings, "edges": np.searchsorted(ids, lay.edges[sel]),
+                         "tags": lay.tags[sel], "metric": metric, "params": PARAMS.mesher,
+                         "h0": seed_size(metric), "predicted": float(lay.predicted[ti])})
+        assert set(np.unique(res["tags"])) <= {COAST, OPEN, INTERFACE}
+        results.append(res)
+        fixed.append(ids)
+        owner.append(np.full(len(res["triangles"]), ti))
+    pts, tri, remap, used = merge(lay.points, np.empty((0, 3), np.int64), results, fixed)
+    owner = np.concatenate(owner)
+    # a vertex used by triangles of two tiles is exactly a cut node (shared, not duplicated)
+    tiles_of = [set() for _ in range(len(pts))]
+    for t, o in zip(tri.tolist(), owner.tolist()):
+        for v in t:
+            tiles_of[v].add(o)
+    shared = {v for v, s in enumerate(tiles_of) if len(s) > 1}
+    assert shared == set(remap[cut_nodes].tolist())
+    np.testing.assert_array_equal(pts[remap[cut_nodes]], lay.points[cut_nodes])
+    outer = lay.tags != INTERFACE
+    mesh = finished_mesh(domain, pts, tri, remap[lay.edges[outer]], lay.tags[outer])
+    mesh.validate()  # conforming, boundary = the coast/open edges, every vertex used
+
+
+@pytest.fixture(scope="module")
+def serial(setup):
+    domain, metric, bnd = setup
+    with SerialExecutor() as ex:
+        out = drain(iter_tiled(domain, metric, bnd, PARAMS.mesher, TilingParams(tiles=3), 3, executor=ex))
+    return out
+
+
+def test_tiled_mesh_is_valid_and_close_to_one_tile(setup, serial):
+    domain, metric, bnd = setup
+    mesh = finished_mesh(domain, serial.points, serial.triangles, serial.edges, serial.tags)
+    one = mesh_domain(domain, metric, PARAMS.mesher).mesh
+    assert abs(mesh.n_elements / one.n_elements - 1) < 0.03
+    assert mesh.areas().sum() == pytest.approx(bnd.polygon().area, rel=1e-9)
+    assert serial.frozen_vertices == 0  # every round-1 cut vertex was free in a later round
+    assert {r["round"] for r in serial.tiles} >= {1, 2}
+
+
+def test_same_mesh_on_two_dask_workers(setup, serial):
+    from meshviz.core.executor import DaskExecutor
+
+    domain, metric, bnd = setup
+    with DaskExecutor(workers=2) as ex:
+        assert ex.workers == 2
+        out = drain(iter_tiled(domain, metric, bnd, PARAMS.mesher, TilingParams(tiles=3), 3, executor=ex))
+    np.testing.assert_array_equal(out.points, serial.points)
+    np.testing.assert_array_equal(out.triangles, serial.triangles)
+    np.testing.assert_array_equal(out.edges, serial.edges)
+
+
+def test_tile_progress_carries_the_finished_tile(setup):
+    domain, metric, bnd = setup
+    seen = []
+    with SerialExecutor() as ex:
+        drain(iter_tiled(domain, metric, bnd, PARAMS.mesher, TilingParams(tiles=2), 2, executor=ex),
+              seen.append)
+    tiles = [p for p in seen if p.stage == "tile" and not p.heartbeat]
+    first = [p for p in tiles if p.data["round"] == 1]
+    assert [p.step for p in first] == [1, 2] and all(p.total == 2 for p in first)
+    assert first[-1].elements == sum(len(p.data["triangles"]) for p in first)
+    assert all(p.data["points"].shape[1] == 2 and p.data["triangles"].shape[1] == 3 for p in tiles)
+
+
+def test_cancel_stops_every_tile(setup):
+    domain, metric, bnd = setup
+    before = {p.pid for p in psutil.Process().children(recursive=True)}
+    count = [0]
+
+    def cancel():
+        count[0] += 1
+        return count[0] > 3
+
+    with SerialExecutor() as ex, pytest.raises(Cancelled):
+        drain(iter_tiled(domain, metric, bnd, PARAMS.mesher, TilingParams(tiles=3), 3, cancel, executor=ex))
+    assert {p.pid for p in psutil.Process().children(recursive=True)} == before
+
+
+def test_serial_tiles_do_not_import_dask(tmp_path):
+    code = ("import sys; from meshviz.cli import main; "
+            "rc = main(['mesh', '--bbox', '-8', '-4', '55', '58', '--quiet', '--tiles', '2', '--workers', '1', "
+            f"'--out', {str(tmp_path / 'o')!r}]); assert rc == 0, rc; "
+            "bad = [m for m in sys.modules if m.split('.')[0] in ('dask', 'distributed')]; assert not bad, bad")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=str(ROOT), timeout=120)
+    assert proc.returncode == 0, proc.stderr

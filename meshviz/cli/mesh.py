@@ -102,7 +102,7 @@ def add_parser(sub) -> None:
                    help="use an existing Dask cluster (e.g. started by dask-jobqueue) instead of "
                         "a local one")
     g.add_argument("--tiles", type=positive_int, metavar="K", default=None,
-                   help="mesh in K tiles; 1 = never tile (default: tiles of about 250 000 "
+                   help="mesh in K tiles; 1 = never tile (default: tiles of about 100 000 "
                         "predicted elements above 400 000 predicted, else one)")
     m.add_argument("--params", metavar="FILE.toml", default=None,
                    help="TOML file with [metric] [domain] [mesher] tables in metres (the layout "

@@ -39,6 +39,8 @@ class MeshResult:
     seconds: dict = field(default_factory=dict)
     #: Per-tile records of a tiled run (round, tile, predicted and made elements, seconds).
     tiles: list[dict] = field(default_factory=list)
+    #: (c, 2, 2) the round-1 cut edges of a tiled run (projected m), None for one tile.
+    cuts: np.ndarray | None = None
 
 
 def initial_triangulation(boundary: Boundary) -> tuple[np.ndarray, np.ndarray]:
@@ -267,7 +269,7 @@ def iter_mesh(
             timings["total"] = time.perf_counter() - t0
             yield Progress("done", len(out.passes), p.max_passes, mesh.n_vertices, mesh.n_elements,
                            timings["total"], f"mesh: {mesh.n_vertices} vertices, {mesh.n_elements} elements")
-            return MeshResult(mesh, bnd, out.passes, timings, out.tiles)
+            return MeshResult(mesh, bnd, out.passes, timings, out.tiles, out.cut_segments)
     pts, tri = initial_triangulation(bnd)
     edges, tags = bnd.edges, bnd.tags
     timings["triangulate"] = time.perf_counter() - t0 - timings["boundary"]

@@ -110,6 +110,8 @@ class RunResult:
     quality_raw: QualityReport
     predicted_elements: int
     seconds: dict
+    #: β and γ near the round-1 cuts vs the rest (tiled runs only; see tiling.seam_gauges).
+    seams: dict | None = None
 
     @property
     def mesh(self):
@@ -143,9 +145,14 @@ def iter_run(
                    t1 - t0, "measuring gauges")
     quality = assess(meshed.mesh, metric, "mesher")
     quality_raw = assess(meshed.mesh, metric.with_params(params.metric.raw()), "raw")
+    seams = None
+    if meshed.cuts is not None:
+        from .tiling import seam_gauges
+
+        seams = seam_gauges(meshed.mesh, metric, quality.beta, quality.gamma, quality.edges, meshed.cuts)
     t2 = time.perf_counter()
     seconds = {**prepared.seconds, "mesh": meshed.seconds, "quality": t2 - t1, "run": t2 - t0}
-    return RunResult(prepared, params, domain, metric, meshed, quality, quality_raw, predicted, seconds)
+    return RunResult(prepared, params, domain, metric, meshed, quality, quality_raw, predicted, seconds, seams)
 
 
 def run(bathy: Bathymetry, params: Params, on_progress=None, cancel=None, tiling=None) -> RunResult:

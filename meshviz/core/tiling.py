@@ -53,9 +53,10 @@ from .progress import Progress
 AUTO_THRESHOLD = 400_000
 
 #: Target predicted elements per tile: MMG2D's throughput falls with size (46 k → 50 k/s,
-#: 192 k → 34 k/s, 754 k → 24 k/s, 3 M → 18 k/s), and ~250 k is near the knee, while enough tiles
-#: remain to balance 2–64 workers on the fine preset.
-TILE_ELEMENTS = 250_000
+#: 192 k → 34 k/s, 754 k → 24 k/s, 3 M → 18 k/s), so 100 k-element tiles run ≈ 1.8× faster per
+#: element than one 4.4 M pass, and the fine preset gives ~50 tiles: enough to balance up to
+#: ~16 workers, while the cuts (and so the round-2 bands) stay a few per cent of the mesh.
+TILE_ELEMENTS = 100_000
 
 
 @dataclass(frozen=True)
@@ -749,3 +750,34 @@ def _round(ex, fn, tasks, rnd, cancel, t0, rate):
                              "tile": i, "eta": eta})
     records.sort(key=lambda r: r["tile"])
     return results, records
+
+
+def seam_gauges(mesh, metric: Metric, beta: np.ndarray, gamma: np.ndarray, edges: np.ndarray,
+                cuts: np.ndarray, reach: float = 2.0) -> dict:
+    """β and γ near the round-1 cuts against the rest ("no visible seams").
+
+    An element (edge) is near when its centroid (midpoint) lies within ``reach`` local sizes h
+    of a round-1 cut, h = (det M)^(-1/4) of the metric there (projected metres). ``cuts`` is
+    (c, 2, 2); ``beta`` (m,) per element and ``gamma`` (e,) per edge of ``edges`` (e, 2).
+    """
+    if not len(cuts):
+        return {}
+    sub = 8  # cut edges have unit metric length: points every h/8 bound the distance error by h/16
+    t = (np.arange(sub + 1) / sub)[None, :, None]
+    dense = (cuts[:, :1] + t * (cuts[:, 1:] - cuts[:, :1])).reshape(-1, 2)
+    tree = cKDTree(dense)
+
+    def near(xy):
+        m = metric.tensor_at(xy)
+        h = (m[:, 0] * m[:, 2] - m[:, 1] ** 2) ** -0.25
+        d, _ = tree.query(xy, distance_upper_bound=float(reach * h.max()))
+        return d < reach * h
+
+    ne = near(mesh.points[mesh.triangles].mean(axis=1))
+    nf = near(0.5 * (mesh.points[edges[:, 0]] + mesh.points[edges[:, 1]]))
+    out = {"reach_h": reach, "elements_near": int(ne.sum()), "edges_near": int(nf.sum()),
+           "beta_near": float(beta[ne].mean()), "beta_far": float(beta[~ne].mean()),
+           "gamma_near": float(gamma[nf].mean()), "gamma_far": float(gamma[~nf].mean())}
+    out["beta_difference"] = out["beta_near"] - out["beta_far"]
+    out["gamma_difference"] = out["gamma_near"] - out["gamma_far"]
+    return out

@@ -43,12 +43,15 @@ def tree_pss(pid: int) -> float:
     return total / 2**20
 
 
-def projected(tiles: list[dict], workers: int) -> float:
-    """Makespan of the rounds on ``workers`` (list scheduling, longest first), seconds."""
+def projected(tiles: list[dict], workers: int, key: str = "cpu_seconds") -> float:
+    """Makespan of the rounds on ``workers`` (list scheduling, longest first), seconds.
+
+    ``cpu_seconds`` (user + system of the task and its MMG2D children) does not grow with the
+    load of a shared machine, as wall seconds do."""
     total = 0.0
     for rnd in sorted({t["round"] for t in tiles}):
         loads = [0.0] * workers
-        for s in sorted((t["seconds"] for t in tiles if t["round"] == rnd), reverse=True):
+        for s in sorted((t.get(key) or t["seconds"] for t in tiles if t["round"] == rnd), reverse=True):
             i = loads.index(min(loads))
             loads[i] += s
         total += max(loads)
@@ -61,6 +64,7 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--tiles", type=int, default=None)
     ap.add_argument("--label", default="")
+    ap.add_argument("--keep", metavar="REPORT.json", default=None, help="copy report.json here")
     ap.add_argument("extra", nargs="*", help="more meshviz mesh flags, after --")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as d:
@@ -87,6 +91,8 @@ def main() -> None:
             print(out)
             raise SystemExit(proc.returncode)
         rep = json.loads((Path(d) / "report.json").read_text())
+        if a.keep:
+            Path(a.keep).write_text(json.dumps(rep, indent=1))
     c, g = rep["counts"], rep["gauges"]
     mesher = g.get("mesher", g)
     print(f"{a.label or a.preset}: workers {a.workers}, wall {wall:.1f} s, peak PSS {peak[0]:.0f} MB, "
@@ -103,9 +109,9 @@ def main() -> None:
             print(f"  round {rnd}: {len(tt)} tiles, seconds {sum(t['seconds'] for t in tt):.1f} in all, "
                   f"longest {max(t['seconds'] for t in tt):.1f}; predicted {min(pr):,.0f}–{max(pr):,.0f}; "
                   f"made {min(t['elements'] for t in tt):,}–{max(t['elements'] for t in tt):,}")
-        print("  projected makespan of the tile rounds (critical path, list scheduling):")
+        print("  projected makespan of the tile rounds (critical path, list scheduling, task CPU seconds):")
         for w in (1, 2, 4, 8, 16, 32, 64):
-            print(f"    {w:>2} workers: {projected(tiles, w):7.1f} s")
+            print(f"    {w:>2} workers: {projected(tiles, w):7.1f} s   (from wall seconds {projected(tiles, w, 'seconds'):7.1f} s)")
     if "seams" in rep:
         print(f"  seams {json.dumps(rep['seams'])}")
 

@@ -253,7 +253,7 @@ class DaskExecutor:
                 with dask.config.set({"distributed.worker.daemon": False,
                                       "distributed.admin.system-monitor.gil.enabled": False}):
                     self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                                dashboard_address=None, silence_logs=50)
+                                                dashboard_address=":0", silence_logs=50)
                 self.client = Client(self.cluster)
         except OSError as exc:
             raise MeshvizError(f"cannot reach the Dask scheduler {scheduler}: {exc}") from None

@@ -423,6 +423,14 @@ def _faces(points, edges, poly, boxes) -> list:
 # Tasks (module level, so they pickle) and the one pass loop they all call
 
 
+def _cpu() -> float:
+    """CPU seconds of this process and its reaped children (the MMG2D passes), user + system."""
+    import resource
+
+    a, b = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return a.ru_utime + a.ru_stime + b.ru_utime + b.ru_stime
+
+
 def _runner(cancel_name):
     """Passes inside a task: in a killable child with a Dask cancel event; inline when the
     task itself already runs in a child (serial executor)."""
@@ -444,7 +452,7 @@ def mesh_tile(task: dict, cancel_name: str | None = None) -> dict:
     from .mesher import initial_triangulation, iter_passes, iter_seed
     from .progress import drain
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), _cpu()
     run, cancel = _runner(cancel_name)
     pts = task["points"]
     tri = []
@@ -461,7 +469,7 @@ def mesh_tile(task: dict, cancel_name: str | None = None) -> dict:
     out = drain(iter_seed(pts, tri, task["edges"], task["tags"], task["h0"], cancel, run))
     res = drain(iter_passes(*out, task["metric"], p, cancel, run, predicted=task["predicted"]))
     return {"points": res.points, "triangles": res.triangles, "edges": res.edges, "tags": res.tags,
-            "passes": res.passes, "seconds": time.perf_counter() - t0}
+            "passes": res.passes, "seconds": time.perf_counter() - t0, "cpu_seconds": _cpu() - c0}
 
 
 def remesh_region(task: dict, cancel_name: str | None = None) -> dict:
@@ -470,12 +478,12 @@ def remesh_region(task: dict, cancel_name: str | None = None) -> dict:
     from .mesher import iter_passes
     from .progress import drain
 
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), _cpu()
     run, cancel = _runner(cancel_name)
     res = drain(iter_passes(task["points"], task["triangles"], task["edges"], task["tags"],
                             task["metric"], task["params"], cancel, run))
     return {"points": res.points, "triangles": res.triangles, "edges": res.edges, "tags": res.tags,
-            "passes": res.passes, "seconds": time.perf_counter() - t0}
+            "passes": res.passes, "seconds": time.perf_counter() - t0, "cpu_seconds": _cpu() - c0}
 
 
 def _sub_metric(metric: Metric, xy: np.ndarray) -> Metric:
@@ -742,7 +750,7 @@ def _round(ex, fn, tasks, rnd, cancel, t0, rate):
         el = time.perf_counter() - tr
         eta = el / done * (total - done) if done else 0.0
         records.append({"round": rnd, "tile": i, "predicted": work[i], "elements": int(len(res["triangles"])),
-                        "seconds": float(res["seconds"]),
+                        "seconds": float(res["seconds"]), "cpu_seconds": float(res.get("cpu_seconds", 0.0)),
                         "passes": [round(p["mmg_seconds"], 3) for p in res["passes"]]})
         yield Progress("tile", done, total, len(res["points"]), elements, time.perf_counter() - t0,
                        f"round {rnd}: {done}/{total} tiles, {elements:,} elements, about {eta:.0f} s left",
@@ -780,4 +788,11 @@ def seam_gauges(mesh, metric: Metric, beta: np.ndarray, gamma: np.ndarray, edges
            "gamma_near": float(gamma[nf].mean()), "gamma_far": float(gamma[~nf].mean())}
     out["beta_difference"] = out["beta_near"] - out["beta_far"]
     out["gamma_difference"] = out["gamma_near"] - out["gamma_far"]
+    # The cuts avoid the coast, where β is lowest (the 5′ isobath's cusps): also compare with
+    # the elements that touch no boundary vertex, a fairer "rest".
+    on_b = np.zeros(mesh.n_vertices, bool)
+    on_b[mesh.boundary_edges.ravel()] = True
+    inner = ~on_b[mesh.triangles].any(axis=1)
+    out["beta_far_interior"] = float(beta[~ne & inner].mean())
+    out["beta_difference_interior"] = out["beta_near"] - out["beta_far_interior"]
     return out

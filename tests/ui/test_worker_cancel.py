@@ -1,0 +1,53 @@
+"""The GUI's background mesher: Cancel reaches into a running MMG2D pass; tiles are forwarded."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import psutil
+import pytest
+
+from meshviz.core.params import COARSE
+from meshviz.core.pipeline import prepare
+from meshviz.core.tiling import TilingParams
+
+pytestmark = pytest.mark.gui
+
+
+def _children() -> set[int]:
+    return {p.pid for p in psutil.Process().children(recursive=True)}
+
+
+def test_cancel_kills_the_running_pass(qtbot, asset):
+    from meshviz.ui.worker import MeshRunner
+
+    # coarse at 2 km: passes of several seconds, so cancel lands inside one
+    params = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_star=2000.0, h_min=2000.0))
+    prepared = prepare(asset, params)
+    runner = MeshRunner()
+    seen = []
+    runner.progress.connect(seen.append)
+    before = _children()
+    runner.start(prepared, params)
+    qtbot.waitUntil(lambda: any(p.heartbeat for p in seen), timeout=60_000)
+    assert _children() - before  # the pass runs in a child process
+    runner.cancel()
+    assert runner.wait(10_000)
+    assert _children() == before
+
+
+def test_tiles_are_forwarded(qtbot, synthetic_bathymetry):
+    from meshviz.ui.worker import MeshRunner
+
+    params = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=4000.0, h_star=4000.0,
+                                                                     h_max=20000.0))
+    runner = MeshRunner(tiling=TilingParams(tiles=2, workers=1))
+    seen, done = [], []
+    runner.progress.connect(seen.append)
+    runner.finished.connect(done.append)
+    runner.start(prepare(synthetic_bathymetry, params), params)
+    qtbot.waitUntil(lambda: bool(done), timeout=60_000)
+    tiles = [p for p in seen if p.stage == "tile" and not p.heartbeat]
+    assert [p.step for p in tiles if p.data["round"] == 1] == [1, 2]
+    assert all(len(p.data["triangles"]) > 0 for p in tiles)
+    assert done[0].mesh.n_elements > 100

@@ -353,7 +353,7 @@ def make_executor(workers: int | None = None, scheduler: str | None = None):
     """
     if scheduler:
         return DaskExecutor(scheduler=scheduler)
-    n = os.cpu_count() or 1 if workers is None else int(workers)
+    n = (os.cpu_count() or 1) if workers is None else int(workers)
     if n <= 1:
         return SerialExecutor()
     return DaskExecutor(workers=n)

@@ -623,30 +623,21 @@ def iter_tiled(domain, metric: Metric, bnd: Boundary, params: MesherParams, tp: 
     t0 = time.perf_counter() if t0 is None else t0
     seconds = {}
     ts = time.perf_counter()
-    lay = layout(bnd, metric, k)
-    seconds["partition"] = time.perf_counter() - ts
-    yield Progress("partition", 0, k, len(lay.points), 0, time.perf_counter() - t0,
-                   f"{k} tiles, {len(lay.interface_edges)} cut edges "
-                   f"(work {lay.predicted.min():,.0f}–{lay.predicted.max():,.0f} predicted elements)")
-    h0 = seed_size(metric)
-    tasks, fixed = [], []
-    tag_of = {(min(a, b), max(a, b)): int(t) for (a, b), t in zip(lay.edges.tolist(), lay.tags.tolist())}
-    for ti, faces in enumerate(lay.tiles):
-        if not faces:
-            continue
-        ids = np.unique(np.concatenate([r for f in faces for r in f]))
-        rings = [[np.searchsorted(ids, r) for r in f] for f in faces]
-        pairs = [(a, b) for f in faces for r in f for a, b in zip(r.tolist(), np.roll(r, -1).tolist())]
-        e = np.searchsorted(ids, np.asarray(pairs, np.int64).reshape(-1, 2))
-        tags = np.array([tag_of[(min(a, b), max(a, b))] for a, b in pairs], np.int8)
-        pts = lay.points[ids]
-        tasks.append(({"points": pts, "rings": rings, "edges": e, "tags": tags,
-                       "metric": _sub_metric(metric, pts), "params": params, "h0": h0,
-                       "predicted": float(lay.predicted[ti]), "tile": ti},))
-        fixed.append(ids)
     own = executor is None
-    ex = make_executor(tp.workers, tp.scheduler) if own else executor
+    if own:  # start the cluster (worker processes import numpy, mmgpy: seconds) while we partition
+        import concurrent.futures
+
+        pool = concurrent.futures.ThreadPoolExecutor(1)
+        starting = pool.submit(make_executor, tp.workers, tp.scheduler)
+        pool.shutdown(wait=False)
     try:
+        lay = layout(bnd, metric, k)
+        seconds["partition"] = time.perf_counter() - ts
+        yield Progress("partition", 0, k, len(lay.points), 0, time.perf_counter() - t0,
+                       f"{k} tiles, {len(lay.interface_edges)} cut edges "
+                       f"(work {lay.predicted.min():,.0f}–{lay.predicted.max():,.0f} predicted elements)")
+        tasks, fixed = round1_tasks(lay, metric, params, seed_size(metric))
+        ex = starting.result() if own else executor
         results, records = yield from _round(ex, mesh_tile, tasks, 1, cancel, t0, mmg_rate)
         pts, tri, remap, _ = merge(lay.points, np.empty((0, 3), np.int64), results, fixed)
         outer = lay.tags != INTERFACE
@@ -689,9 +680,32 @@ def iter_tiled(domain, metric: Metric, bnd: Boundary, params: MesherParams, tp: 
         seconds["rounds"] = time.perf_counter() - ts - seconds["partition"]
     finally:
         if own:
-            ex.close()
+            try:
+                starting.result().close()
+            except Exception:  # noqa: BLE001 — it never started: its error was raised above
+                pass
     return TiledResult(pts, tri, bed, btg, _pass_totals(passes), records, seconds,
                        lay.points[lay.interface_edges], int(len(todo)))
+
+
+def round1_tasks(lay: Layout, metric: Metric, params: MesherParams, h0: float):
+    """One :func:`mesh_tile` task per non-empty tile, and the global ids of its boundary nodes."""
+    tasks, fixed = [], []
+    tag_of = {(min(a, b), max(a, b)): int(t) for (a, b), t in zip(lay.edges.tolist(), lay.tags.tolist())}
+    for ti, faces in enumerate(lay.tiles):
+        if not faces:
+            continue
+        ids = np.unique(np.concatenate([r for f in faces for r in f]))
+        rings = [[np.searchsorted(ids, r) for r in f] for f in faces]
+        pairs = [(a, b) for f in faces for r in f for a, b in zip(r.tolist(), np.roll(r, -1).tolist())]
+        e = np.searchsorted(ids, np.asarray(pairs, np.int64).reshape(-1, 2))
+        tags = np.array([tag_of[(min(a, b), max(a, b))] for a, b in pairs], np.int8)
+        pts = lay.points[ids]
+        tasks.append(({"points": pts, "rings": rings, "edges": e, "tags": tags,
+                       "metric": _sub_metric(metric, pts), "params": params, "h0": h0,
+                       "predicted": float(lay.predicted[ti]), "tile": ti},))
+        fixed.append(ids)
+    return tasks, fixed
 
 
 def _pass_totals(passes: list) -> list[dict]:

@@ -19,7 +19,8 @@ from meshviz.core.mesher import finished_mesh, mesh_domain, seed_size
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import prepare
 from meshviz.core.progress import drain
-from meshviz.core.tiling import TilingParams, bisect, iter_tiled, layout, merge, mesh_tile, tile_count
+from meshviz.core.tiling import (TilingParams, bisect, iter_tiled, layout, merge, mesh_tile, round1_tasks,
+                                  tile_count)
 
 ROOT = Path(__file__).resolve().parents[2]
 PARAMS = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=4000.0, h_star=4000.0,
@@ -68,19 +69,12 @@ def test_round_one_tiles_share_their_cut_nodes_and_merge_conforming(setup):
     lay = layout(bnd, metric, 3)
     cut_nodes = np.unique(lay.interface_edges)
     assert len(cut_nodes) > 10
-    results, fixed, owner = [], [], []
-    for ti, faces in enumerate(lay.tiles):
-        ids = np.unique(np.concatenate([r for f in faces for r in f]))
-        loc = {int(g): i for i, g in enumerate(ids)}
-        rings = [[np.array([loc[int(v)] for v in r]) for r in f] for f in faces]
-        ring_e = {(min(a, b), max(a, b)) for f in faces for r in f for a, b in zip(r, np.roll(r, -1))}
-        sel = [i for i, (a, b) in enumerate(lay.edges.tolist()) if (min(a, b), max(a, b)) in ring_e]
-        res = mesh_tile({"points": lay.points[ids], "rings": rings, "edges": np.searchsorted(ids, lay.edges[sel]),
-                         "tags": lay.tags[sel], "metric": metric, "params": PARAMS.mesher,
-                         "h0": seed_size(metric), "predicted": float(lay.predicted[ti])})
+    tasks, fixed = round1_tasks(lay, metric, PARAMS.mesher, seed_size(metric))
+    results, owner = [], []
+    for ti, (task,) in enumerate(tasks):
+        res = mesh_tile(task)
         assert set(np.unique(res["tags"])) <= {COAST, OPEN, INTERFACE}
         results.append(res)
-        fixed.append(ids)
         owner.append(np.full(len(res["triangles"]), ti))
     pts, tri, remap, used = merge(lay.points, np.empty((0, 3), np.int64), results, fixed)
     owner = np.concatenate(owner)

@@ -789,14 +789,19 @@ def seam_gauges(mesh, metric: Metric, beta: np.ndarray, gamma: np.ndarray, edges
     dense = (cuts[:, :1] + t * (cuts[:, 1:] - cuts[:, :1])).reshape(-1, 2)
     tree = cKDTree(dense)
 
-    def near(xy):
-        m = metric.tensor_at(xy)
-        h = (m[:, 0] * m[:, 2] - m[:, 1] ** 2) ** -0.25
-        d, _ = tree.query(xy, distance_upper_bound=float(reach * h.max()))
-        return d < reach * h
+    def near(centre, n, chunk=65_536):  # chunked: bounded memory and cache-sized temporaries
+        out = np.empty(n, bool)
+        for s in range(0, n, chunk):
+            xy = centre(slice(s, min(s + chunk, n)))
+            m = metric.tensor_at(xy)
+            h = (m[:, 0] * m[:, 2] - m[:, 1] ** 2) ** -0.25
+            d, _ = tree.query(xy, distance_upper_bound=float(reach * h.max()))
+            out[s:s + len(xy)] = d < reach * h
+        return out
 
-    ne = near(mesh.points[mesh.triangles].mean(axis=1))
-    nf = near(0.5 * (mesh.points[edges[:, 0]] + mesh.points[edges[:, 1]]))
+    p, t = mesh.points, mesh.triangles
+    ne = near(lambda s: (p[t[s, 0]] + p[t[s, 1]] + p[t[s, 2]]) / 3.0, len(t))
+    nf = near(lambda s: 0.5 * (p[edges[s, 0]] + p[edges[s, 1]]), len(edges))
     out = {"reach_h": reach, "elements_near": int(ne.sum()), "edges_near": int(nf.sum()),
            "beta_near": float(beta[ne].mean()), "beta_far": float(beta[~ne].mean()),
            "gamma_near": float(gamma[nf].mean()), "gamma_far": float(gamma[~nf].mean())}

@@ -301,12 +301,17 @@ def layout(bnd: Boundary, metric: Metric, k: int) -> Layout:
             pa, pb = bnd.points[va], bnd.points[vb]
             ln = float(np.hypot(*(pb - pa)))
             t = float(np.dot(pnt - pa, pb - pa) / max(ln * ln, 1e-300))
-            near = va if t < 0.5 else vb
             other = b if j == 0 else a
-            chord = shapely.LineString([bnd.points[near], other])
-            if poly.covers(chord) and not np.allclose(bnd.points[near], other):
-                end_id[(i, j)] = near
-                snapped += 1
+            # the nearer vertex first; at a reflex vertex the moved cut may leave the sea, then
+            # the farther one (still within one boundary edge), and only then split the edge
+            for near in ((va, vb) if t < 0.5 else (vb, va)):
+                # the far end is on the boundary only to round-off: test the chord a hair short
+                pv = bnd.points[near]
+                chord = shapely.LineString([pv, other + 1e-6 * (pv - other)])
+                if poly.covers(chord) and not np.allclose(pv, other):
+                    end_id[(i, j)] = near
+                    snapped += 1
+                    break
             else:
                 split_at.setdefault((va, vb), []).append((t, i, j, pnt.copy()))
     # split boundary edges (rare): new vertices appended after the boundary's

@@ -3,7 +3,7 @@
 Round 1 — frozen cuts.
     1. The sea is split into K tiles of equal predicted work by recursive coordinate bisection
        of the density integral (4/√3)∫dA/(h_par h_perp) on the metric's grid (section 4's
-       prediction): each cut is a straight line at the weighted quantile, moved within ±2 % of
+       prediction): each cut is a straight line at the weighted quantile, moved within ±0.5 % of
        the work to where the cut crosses the fewest predicted edges (large, isotropic elements).
     2. Each cut is clipped to the discrete sea boundary and discretised **once** to the metric
        (unit metric length, T-junctions kept as nodes); its ends are snapped to the nearest
@@ -128,7 +128,7 @@ class Cut:
         return np.asarray(a, float)
 
 
-def bisect(xy: np.ndarray, w: np.ndarray, k: int, box, tol: float = 0.02, cost=None):
+def bisect(xy: np.ndarray, w: np.ndarray, k: int, box, tol: float = 0.005, cost=None):
     """Recursive coordinate bisection of weighted points into ``k`` boxes of equal weight.
 
     Parameters
@@ -137,7 +137,9 @@ def bisect(xy: np.ndarray, w: np.ndarray, k: int, box, tol: float = 0.02, cost=N
         Points (grid nodes) and their weights (predicted elements).
     box : (x0, x1, y0, y1)
     tol : float
-        Each split may move within ±tol of its weight fraction to a cheaper cut.
+        Each split may move within ±tol of its weight fraction to a cheaper cut. The errors
+        compound over the log2(k) levels: ±2 % gave tiles within −17 %…+15 % of the mean for
+        54 tiles on fine, so the window is kept small.
     cost : (n,) float or None
         Per point, the predicted edges a cut through it crosses (√ density); the split minimises
         the sum over the points nearest the cut line.

@@ -41,6 +41,9 @@ class MeshResult:
     tiles: list[dict] = field(default_factory=list)
     #: (c, 2, 2) the round-1 cut edges of a tiled run (projected m), None for one tile.
     cuts: np.ndarray | None = None
+    #: A tiled run's summary: tiles per round, cut edges, cut ends snapped / split, round-1 cut
+    #: vertices never free in a later round (0 unless something went wrong).
+    tiling: dict = field(default_factory=dict)
 
 
 def initial_triangulation(boundary: Boundary) -> tuple[np.ndarray, np.ndarray]:
@@ -269,7 +272,7 @@ def iter_mesh(
             timings["total"] = time.perf_counter() - t0
             yield Progress("done", len(out.passes), p.max_passes, mesh.n_vertices, mesh.n_elements,
                            timings["total"], f"mesh: {mesh.n_vertices} vertices, {mesh.n_elements} elements")
-            return MeshResult(mesh, bnd, out.passes, timings, out.tiles, out.cut_segments)
+            return MeshResult(mesh, bnd, out.passes, timings, out.tiles, out.cut_segments, out.summary)
     pts, tri = initial_triangulation(bnd)
     edges, tags = bnd.edges, bnd.tags
     timings["triangulate"] = time.perf_counter() - t0 - timings["boundary"]

@@ -231,6 +231,7 @@ def build_report(
         },
         "passes": list(result.meshed.passes),
         "tiles": list(getattr(result.meshed, "tiles", [])),
+        "tiling": dict(getattr(result.meshed, "tiling", {})),
         "seams": getattr(result, "seams", None) or {},
         "timings": {**result.seconds, **(dict(seconds) if seconds else {})},
         "files": {} if paths is None else {k: str(v) for k, v in paths.items()},

@@ -47,15 +47,17 @@ from .metric import Metric, segment_lengths
 from .params import MesherParams
 from .progress import Progress
 
-#: Predicted elements above which a mesh is tiled automatically. Measured on this machine kind
-#: (benchmarks/bench_tiling.py): below about 400 k elements one MMG2D pass takes ≤ 15 s and a
-#: tiled run (partition, three rounds, Dask start-up ≈ 2–3 s) gains less than it costs.
+#: Predicted elements above which a mesh is tiled automatically. From the fine runs on this
+#: machine kind (benchmarks/bench_tiling.py; README "Parallel meshing"): tiling pays from
+#: ≈ 200 k elements on 2 workers (Dask start-up 2–5 s, partition, migration rounds ≈ 1.5 % of
+#: the work); 400 k keeps the explorer's interactive meshes (auto-remeshed below 400 k) off a
+#: cluster that would first have to start.
 AUTO_THRESHOLD = 400_000
 
-#: Target predicted elements per tile: MMG2D's throughput falls with size (46 k → 50 k/s,
-#: 192 k → 34 k/s, 754 k → 24 k/s, 3 M → 18 k/s), so 100 k-element tiles run ≈ 1.8× faster per
-#: element than one 4.4 M pass, and the fine preset gives ~50 tiles: enough to balance up to
-#: ~16 workers, while the cuts (and so the round-2 bands) stay a few per cent of the mesh.
+#: Target predicted elements per tile: MMG2D's throughput falls a little with size (a 100 k fine
+#: tile ≈ 23 k elements per CPU second and pass, one 4.4 M fine pass 15–21 k/s), and the fine
+#: preset gives 54 tiles: enough to balance up to ~16 workers, while the round-2 bands around
+#: the cuts stay ≈ 6 % of the mesh.
 TILE_ELEMENTS = 100_000
 
 
@@ -617,6 +619,7 @@ class TiledResult:
     seconds: dict
     cut_segments: np.ndarray  # (c, 2, 2) round-1 cut edges, projected metres
     frozen_vertices: int      # round-1 cut vertices (off the coast) never free in a later round
+    summary: dict = field(default_factory=dict)
 
 
 def iter_tiled(domain, metric: Metric, bnd: Boundary, params: MesherParams, tp: TilingParams, k: int,
@@ -691,8 +694,13 @@ def iter_tiled(domain, metric: Metric, bnd: Boundary, params: MesherParams, tp: 
                 starting.result().close()
             except Exception:  # noqa: BLE001 — it never started: its error was raised above
                 pass
+    rounds = sorted({r["round"] for r in records})
+    summary = {"tiles": {str(r): sum(1 for x in records if x["round"] == r) for r in rounds},
+               "cut_edges": int(len(lay.interface_edges)), "cut_ends_snapped": lay.snapped,
+               "coast_edges_split": lay.split, "cut_vertices_never_free": int(len(todo)),
+               "predicted_per_tile": [float(lay.predicted.min()), float(lay.predicted.max())]}
     return TiledResult(pts, tri, bed, btg, _pass_totals(passes), records, seconds,
-                       lay.points[lay.interface_edges], int(len(todo)))
+                       lay.points[lay.interface_edges], int(len(todo)), summary)
 
 
 def round1_tasks(lay: Layout, metric: Metric, params: MesherParams, h0: float):

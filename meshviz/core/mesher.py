@@ -2,9 +2,14 @@
 
 1. The boundary is discretised to the metric (:mod:`meshviz.core.boundary`) and triangulated
    without interior points (constrained Delaunay, GEOS via shapely).
-2. Repeat: evaluate the metric **from the bathymetry** at the current vertices, remesh with MMG2D
-   keeping the boundary edges required (so the coastline is exactly the discrete boundary), until
-   the vertex count changes by less than ``tolerance`` or ``max_passes`` is reached.
+2. A seeding pass (:func:`iter_seed`), then the pass loop (:func:`iter_passes`): evaluate the
+   metric **from the bathymetry** at the current vertices, remesh with MMG2D keeping the boundary
+   edges required (so the coastline is exactly the discrete boundary), until the vertex count
+   changes by less than ``tolerance`` or ``max_passes`` is reached. Tiled meshing
+   (:mod:`meshviz.core.tiling`) calls the same two functions for every tile.
+
+Every MMG2D pass runs in a killable child process (:mod:`meshviz.core.executor`), so cancel
+and Ctrl-C take effect during a pass, and heartbeat Progress is yielded while it runs.
 """
 
 from __future__ import annotations

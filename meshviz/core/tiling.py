@@ -41,8 +41,8 @@ import shapely
 from scipy.spatial import cKDTree
 
 from .boundary import Boundary
-from .errors import Cancelled, MeshingError, ParameterError
-from .mesh import COAST, INTERFACE, OPEN
+from .errors import MeshingError, ParameterError
+from .mesh import INTERFACE
 from .metric import Metric, segment_lengths
 from .params import MesherParams
 from .progress import Progress
@@ -627,7 +627,7 @@ def iter_tiled(domain, metric: Metric, bnd: Boundary, params: MesherParams, tp: 
                executor=None) -> Generator[Progress, None, TiledResult]:
     """Mesh in ``k`` tiles (three rounds, see the module docstring); yields Progress ("tile"
     carries each finished tile's points and triangles), returns :class:`TiledResult`."""
-    from .executor import Tick, make_executor
+    from .executor import make_executor
     from .mesher import mmg_rate, seed_size
 
     t0 = time.perf_counter() if t0 is None else t0

@@ -13,7 +13,7 @@ import pytest
 
 from meshviz.core.boundary import discretise
 from meshviz.core.errors import Cancelled
-from meshviz.core.executor import SerialExecutor, drain_ticks
+from meshviz.core.executor import SerialExecutor
 from meshviz.core.mesh import COAST, INTERFACE, OPEN
 from meshviz.core.mesher import finished_mesh, mesh_domain, seed_size
 from meshviz.core.params import COARSE

@@ -166,9 +166,7 @@ class MesherParams:
     max_passes : int
         Remeshing passes at most (metric re-evaluated from the bathymetry at each pass).
     tolerance : float
-        Stop when the vertex count changes by less than this fraction between passes. 0.03:
-        on coarse a third pass (tolerance 0.01) moves β by +0.001 and γ by +0.004 against the
-        paper's metric for 1.5× the meshing time.
+        Stop when the vertex count changes by less than this fraction between passes.
     hausdorff : float
         The discrete coastline stays within ``hausdorff * h`` of the 0 m isobath polyline, with h
         the local boundary edge length (0.25 = a quarter of the local size).
@@ -183,7 +181,7 @@ class MesherParams:
 
     hgrad: float | None = None
     max_passes: int = 4
-    tolerance: float = 0.03
+    tolerance: float = 0.01
     hausdorff: float = 0.25
     max_elements: int = 6_000_000
     move_coast: bool = True

@@ -13,6 +13,8 @@ from meshviz.core.errors import MeshvizError, one_line
 from meshviz.core.params import PRESETS
 
 from .common import err, list_type, scale_type
+from .tides import add_arguments as add_tide_arguments
+from .tides import tide_params
 
 
 def add_parser(sub) -> None:
@@ -27,6 +29,8 @@ def add_parser(sub) -> None:
     u.add_argument("--bbox", nargs=4, type=float, metavar=("W", "E", "S", "N"), default=None,
                    help="region in degrees (default: the whole grid)")
     u.add_argument("--crs", default=None, help="projected CRS (default: UTM of the bbox centre)")
+    u.add_argument("--coastline", metavar="FILE", default=None,
+                   help="land polygons or coastline lines cutting the sea (as meshviz mesh)")
     u.add_argument("--params", metavar="FILE.toml", default=None, help="parameter file (metres)")
     u.add_argument("--layers", type=list_type, metavar="a,b,c", default=None,
                    help="comma-separated layers to show")
@@ -35,6 +39,7 @@ def add_parser(sub) -> None:
                    help="render, save a screenshot to PNG and quit")
     u.add_argument("--scale", type=scale_type, metavar="N", default=1,
                    help="screenshot scale factor (default: 1)")
+    add_tide_arguments(u)
     u.set_defaults(handler=cmd_gui)
 
 
@@ -62,9 +67,10 @@ def cmd_gui(args: argparse.Namespace, argv: Sequence[str]) -> int:
     except ImportError as exc:
         err(f"the GUI is not installed ({one_line(exc)}); install it with: pip install 'meshviz[gui]'")
         return 1
+    extra = {"tides": tide_params(args)} if args.tides else {}
     return int(launch(
         preset=args.preset, bathymetry=args.bathymetry, bbox=args.bbox, params_file=args.params,
         layers=args.layers, camera=args.camera, screenshot=args.screenshot, scale=args.scale,
-        crs=args.crs,
+        crs=args.crs, coastline=args.coastline, **extra,
     ) or 0)
 

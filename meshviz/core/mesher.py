@@ -3,9 +3,8 @@
 1. The boundary is discretised to the metric (:mod:`meshviz.core.boundary`) and triangulated
    without interior points (constrained Delaunay, GEOS via shapely).
 2. A seeding pass (:func:`iter_seed`), then the pass loop (:func:`iter_passes`): evaluate the
-   metric **from the bathymetry** at the current vertices, remesh with MMG2D keeping the boundary
-   edges required (so the coastline is exactly the discrete boundary), until the vertex count
-   changes by less than ``tolerance`` or ``max_passes`` is reached. Tiled meshing
+   metric **from the bathymetry** at the current vertices, remesh with MMG2D, until the vertex
+   count changes by less than ``tolerance`` or ``max_passes`` is reached. Tiled meshing
    (:mod:`meshviz.core.tiling`) calls the same two functions for every tile.
 
 Every MMG2D pass runs in a killable child process (:mod:`meshviz.core.executor`), so cancel
@@ -23,9 +22,10 @@ import numpy as np
 import shapely
 
 from .boundary import Boundary, discretise
+from .coastfit import CoastPins, Isobath, close_coast, snap_coast, violations
 from .domain import Domain
 from .errors import BudgetError, Cancelled, MeshingError
-from .mesh import Mesh
+from .mesh import COAST, Mesh
 from .metric import Metric
 from .params import MesherParams
 from .progress import Progress, drain
@@ -42,6 +42,7 @@ class MeshResult:
     boundary: Boundary
     passes: list[dict] = field(default_factory=list)
     seconds: dict = field(default_factory=dict)
+    coast_fit: dict | None = None
     #: Per-tile records of a tiled run (round, tile, predicted and made elements, seconds).
     tiles: list[dict] = field(default_factory=list)
     #: (c, 2, 2) the round-1 cut edges of a tiled run (projected m), None for one tile.
@@ -79,21 +80,25 @@ def _ccw(points: np.ndarray, tri: np.ndarray) -> np.ndarray:
     return tri
 
 
-def mmg_pass(points, triangles, edges, tags, tensor, hgrad=None, hausd=None):
-    """One MMG2D remeshing pass with ``edges`` required; returns (points, triangles, edges, tags).
+def mmg_pass(points, triangles, edges, tags, tensor, hgrad=None, hausd=None, required=None):
+    """One MMG2D remeshing pass; returns (points, triangles, edges, tags).
 
     Runs in the calling process: use it through :func:`iter_passes` / :func:`iter_seed`, which run
     it in a killable child (:mod:`meshviz.core.executor`).
 
-    ``tensor`` is (n, 3) [m11, m12, m22] per vertex; it is made C-contiguous here because mmgpy
-    silently misreads a Fortran-ordered array.
+    ``required`` (k,) bool marks the boundary edges MMG2D may not touch (default: all); the
+    others it may split, collapse and move within ``hausd`` (projected metres) of their input
+    polyline. ``tensor`` is (n, 3) [m11, m12, m22] per vertex; it is made C-contiguous here
+    because mmgpy silently misreads a Fortran-ordered array.
     """
     m = mmgpy.MmgMesh2D()
     m.set_mesh_size(vertices=len(points), triangles=len(triangles), edges=len(edges))
     m.set_vertices(np.ascontiguousarray(points, np.float64))
     m.set_triangles(np.ascontiguousarray(triangles, np.int32))
     m.set_edges(np.ascontiguousarray(edges, np.int32), np.ascontiguousarray(tags, np.int64))
-    m.set_required_edges(np.arange(len(edges), dtype=np.int32))
+    req = np.arange(len(edges)) if required is None else np.flatnonzero(required)
+    if len(req):
+        m.set_required_edges(np.ascontiguousarray(req, np.int32))
     m["tensor"] = np.ascontiguousarray(tensor, np.float64)
     opts = {"verbose": -1, "hgrad": -1.0 if hgrad is None else float(hgrad)}
     if hausd is not None:
@@ -104,7 +109,31 @@ def mmg_pass(points, triangles, edges, tags, tensor, hgrad=None, hausd=None):
     pts = np.asarray(m.get_vertices(), np.float64)
     tri = np.asarray(m.get_triangles(), np.int64)
     e, refs = m.get_edges_with_refs()
-    return pts, tri, np.asarray(e, np.int64), np.asarray(refs, np.int8)
+    return pts, _ccw(pts, tri), np.asarray(e, np.int64), np.asarray(refs, np.int8)
+
+
+def _free_coast_pass(pts, tri, edges, tags, tensor, p: MesherParams, hausd: float,
+                     isobath: Isobath, pins: CoastPins, k: int, elapsed, attempts: int = 3,
+                     run=None, cancel=None, t0=0.0, eta=0.0):
+    """One MMG2D pass with the coast free, put back on the isobath and within the bound
+    (:mod:`meshviz.core.coastfit`). Where the pass cut off a feature that local splits cannot
+    restore, it is run again from the same input with the coast there pinned. A generator (it
+    yields a Progress line per retry, ``elapsed()`` seconds) returning (points, triangles,
+    edges, tags)."""
+    for attempt in range(1, attempts + 1):
+        out = yield from _timed(run or _default_run(), mmg_pass,
+                                (pts, tri, edges, tags, tensor, p.hgrad, hausd, pins.required(pts, edges, tags)),
+                                cancel, "remesh", k, p.max_passes, len(pts), len(tri), t0, eta, f"pass {k}")
+        moved, _ = snap_coast(out[0], out[1], out[2], out[3], isobath)
+        out = close_coast(moved, out[1], out[2], out[3], isobath, p.hausdorff)[:4]
+        bad = violations(out[0], out[2], out[3], isobath, p.hausdorff)
+        if not len(bad) or attempt == attempts:
+            return out
+        pins.pin_near(pts, edges, tags, bad)
+        yield Progress("remesh", k, p.max_passes, len(out[0]), len(out[1]), elapsed(),
+                       f"pass {k}: the coast lost a feature at {len(bad)} edge(s); "
+                       f"again with {len(pins)} coast edges pinned")
+    return out
 
 
 #: MMG2D throughput model for ETAs (heartbeats): elements per second at ``n`` output elements,
@@ -124,6 +153,7 @@ class PassResult:
     edges: np.ndarray
     tags: np.ndarray
     passes: list[dict]
+    coast_fit: dict | None = None
 
 
 def seed_size(metric: Metric) -> float:
@@ -167,20 +197,22 @@ def iter_seed(points, triangles, edges, tags, h0: float, cancel=None, run=None, 
 
 def iter_passes(points, triangles, edges, tags, metric: Metric, params: MesherParams,
                 cancel: Callable[[], bool] | None = None, run=None, t0: float | None = None,
-                predicted: float | None = None) -> Generator[Progress, None, PassResult]:
+                predicted: float | None = None, isobath: Isobath | None = None,
+                ) -> Generator[Progress, None, PassResult]:
     """The pass loop, the same for one sea and for every tile.
 
     Repeat: evaluate the metric **from the bathymetry** at the current vertices
-    (``metric.tensor_at``), remesh with MMG2D keeping the tagged ``edges`` required (COAST, OPEN
-    and INTERFACE alike), until the vertex count changes by less than ``params.tolerance`` or
-    ``params.max_passes`` is reached.
+    (``metric.tensor_at``), remesh with MMG2D, until the vertex count changes by less than
+    ``params.tolerance`` or ``params.max_passes`` is reached. With ``params.move_coast`` (and an
+    ``isobath``) COAST edges are free within the Hausdorff bound and put back on the isobath after
+    each pass (:mod:`meshviz.core.coastfit`); every other edge (OPEN, INTERFACE) stays required.
 
     Parameters
     ----------
     points : (n, 2) float64, projected metres
     triangles : (m, 3) int
     edges : (k, 2) int, tags : (k,) int8
-        Boundary edges (required) and their tags (:mod:`meshviz.core.mesh`).
+        Boundary edges and their tags (:mod:`meshviz.core.mesh`).
     metric : Metric
     params : MesherParams
     cancel : callable or None
@@ -190,6 +222,8 @@ def iter_passes(points, triangles, edges, tags, metric: Metric, params: MesherPa
         :func:`~meshviz.core.executor.run_inline` (inside a child already).
     predicted : float or None
         Expected element count, for the ETA of the first pass's heartbeats.
+    isobath : Isobath or None
+        The 0 m isobath the coast is fitted to when it moves.
     """
     run = run or _default_run()
     p = params
@@ -198,15 +232,26 @@ def iter_passes(points, triangles, edges, tags, metric: Metric, params: MesherPa
     passes = []
     prev_n = None
     eta = (predicted / mmg_rate(predicted)) if predicted else 0.0
+    move = p.move_coast and isobath is not None
+    pins = CoastPins()
+    if move:
+        pins.pin_necks(pts, edges, tags)
+    # MMG2D's Hausdorff parameter is one absolute distance: a quarter of the smallest size.
+    hausd = p.hausdorff * metric.size_bounds[0] * float(np.median(metric.grid.scale))
     for k in range(1, p.max_passes + 1):
         if cancel is not None and cancel():
             raise Cancelled("meshing cancelled")
         ts = time.perf_counter()
         tensor = metric.tensor_at(pts)
         te = time.perf_counter()
-        pts, tri, edges, tags = yield from _timed(
-            run, mmg_pass, (pts, tri, edges, tags, tensor, p.hgrad), cancel, "remesh", k,
-            p.max_passes, len(pts), len(tri), t0, eta, f"pass {k}")
+        if move:
+            pts, tri, edges, tags = yield from _free_coast_pass(
+                pts, tri, edges, tags, tensor, p, hausd, isobath, pins, k,
+                lambda: time.perf_counter() - t0, run=run, cancel=cancel, t0=t0, eta=eta)
+        else:
+            pts, tri, edges, tags = yield from _timed(
+                run, mmg_pass, (pts, tri, edges, tags, tensor, p.hgrad), cancel, "remesh", k,
+                p.max_passes, len(pts), len(tri), t0, eta, f"pass {k}")
         tm = time.perf_counter()
         eta = tm - te  # a pass on an adapted mesh costs about what the one that made it did
         if len(tri) > p.max_elements:
@@ -220,7 +265,13 @@ def iter_passes(points, triangles, edges, tags, metric: Metric, params: MesherPa
         if prev_n and change < p.tolerance:
             break
         prev_n = len(pts)
-    return PassResult(pts, tri, edges, tags, passes)
+    coast_fit = None
+    if move:
+        # Back within the bound by local splits. No MMG2D pass follows: with the coast required
+        # it re-meshes the coastal band worse than the free passes left it (measured on coarse:
+        # β 0.848 → 0.842, elements with β < 0.5 1 316 → 1 706).
+        pts, tri, edges, tags, coast_fit = close_coast(pts, tri, edges, tags, isobath, p.hausdorff)
+    return PassResult(pts, tri, edges, tags, passes, coast_fit)
 
 
 def _default_run():
@@ -266,18 +317,19 @@ def iter_mesh(
     yield Progress("boundary", 0, p.max_passes, len(bnd.points), 0, time.perf_counter() - t0,
                    f"boundary: {len(bnd.edges)} edges")
     check()
+    isobath = Isobath(domain) if p.move_coast else None
     if tiling is not None:
         from .tiling import iter_tiled, tile_count
 
         k = tile_count(metric, tiling)
         if k > 1:
-            out = yield from iter_tiled(domain, metric, bnd, p, tiling, k, cancel, t0)
+            out = yield from iter_tiled(domain, metric, bnd, p, tiling, k, cancel, t0, isobath=isobath)
             mesh = finished_mesh(domain, out.points, out.triangles, out.edges, out.tags)
             timings.update(out.seconds)
             timings["total"] = time.perf_counter() - t0
             yield Progress("done", len(out.passes), p.max_passes, mesh.n_vertices, mesh.n_elements,
                            timings["total"], f"mesh: {mesh.n_vertices} vertices, {mesh.n_elements} elements")
-            return MeshResult(mesh, bnd, out.passes, timings, out.tiles, out.cut_segments, out.summary)
+            return MeshResult(mesh, bnd, out.passes, timings, None, out.tiles, out.cut_segments, out.summary)
     pts, tri = initial_triangulation(bnd)
     edges, tags = bnd.edges, bnd.tags
     timings["triangulate"] = time.perf_counter() - t0 - timings["boundary"]
@@ -291,12 +343,13 @@ def iter_mesh(
                    f"seeding pass: {len(pts)} vertices at {h0 / 1e3:.1f} km")
     g = metric.grid
     predicted = metric.density(g.depth > 0)
-    out = yield from iter_passes(pts, tri, edges, tags, metric, p, cancel, t0=t0, predicted=predicted)
+    out = yield from iter_passes(pts, tri, edges, tags, metric, p, cancel, t0=t0, predicted=predicted,
+                                 isobath=isobath)
     mesh = finished_mesh(domain, out.points, out.triangles, out.edges, out.tags)
     timings["total"] = time.perf_counter() - t0
     yield Progress("done", len(out.passes), p.max_passes, mesh.n_vertices, mesh.n_elements, timings["total"],
                    f"mesh: {mesh.n_vertices} vertices, {mesh.n_elements} elements")
-    return MeshResult(mesh, bnd, out.passes, timings)
+    return MeshResult(mesh, bnd, out.passes, timings, out.coast_fit)
 
 
 def mesh_domain(domain, metric, params=None, cancel=None, on_progress=None, tiling=None) -> MeshResult:

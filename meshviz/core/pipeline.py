@@ -12,7 +12,7 @@ import time
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Callable, Generator
+from typing import Callable, Generator, Sequence
 
 import numpy as np
 
@@ -21,8 +21,10 @@ from .domain import Domain, extract_domain
 from .errors import BudgetError
 from .grid import ProjectedGrid
 from .mesher import MeshResult, iter_mesh
-from .metric import MetricField
-from .params import MetricParams, Params
+from . import hydrostatic
+from .anisotropy import REGIONS, Region, region_table
+from .metric import Metric, MetricField
+from .params import MetricParams, Params, TideParams
 from .progress import Progress, drain
 from .projection import Projector, resolve_crs
 from .quality import QualityReport, assess
@@ -49,6 +51,8 @@ class Prepared:
     island_area_factor: float = 1.0
     channel_factor: float = 0.0
     seconds: dict = field(default_factory=dict)
+    #: Tidal ellipses on ``grid`` (section 5), read by :func:`prepare` when the tides are on.
+    tides: object = None
     _metrics: OrderedDict = field(default_factory=OrderedDict, repr=False)
     # The GUI thread and the meshing worker both ask for metrics: guard the LRU cache.
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
@@ -57,14 +61,23 @@ class Prepared:
     def projector(self) -> Projector:
         return self.grid.projector
 
-    def metric(self, params: MetricParams) -> MetricField:
-        """The metric field for ``params`` (the last few are kept: their grids are costly)."""
+    def metric(self, params: MetricParams, tides: TideParams | None = None) -> Metric:
+        """The metric field for ``params`` (the last few are kept: their grids are costly),
+        intersected with the tidal metric when ``tides`` is enabled (section 5)."""
+        key = (params, tides if tides is not None and tides.enabled else None)
         with self._lock:
-            mf = self._metrics.pop(params, None) or MetricField(self.grid, params)
-            self._metrics[params] = mf
+            mf = self._metrics.pop(key, None) or self._build_metric(*key)
+            self._metrics[key] = mf
             while len(self._metrics) > 4:
                 self._metrics.popitem(last=False)
         return mf
+
+    def _build_metric(self, params: MetricParams, tides: TideParams | None) -> Metric:
+        if tides is None:
+            return MetricField(self.grid, params)
+        from .tides.prepare import tidal_metric
+
+        return tidal_metric(self, params, tides)
 
     def domain(self, params: MetricParams) -> Domain:
         """The sea with islands smaller than ``island_area_factor · h_min²`` dropped and
@@ -80,34 +93,64 @@ class Prepared:
         X, Y = np.meshgrid(g.x, g.y)
         return self.sea.contains(np.column_stack([X.ravel(), Y.ravel()])).reshape(g.shape)
 
-    def predicted_elements(self, params: MetricParams) -> int:
+    def predicted_elements(self, params: MetricParams, tides: TideParams | None = None) -> int:
         """Density integral (4/√3)∫dA/(h_par h_perp) over the sea: the ideal element count."""
-        return int(round(self.metric(params).density(self.sea_mask)))
+        return int(round(self.metric(params, tides).density(self.sea_mask)))
 
 
-def prepare(bathy: Bathymetry, params: Params) -> Prepared:
-    """Project ``bathy`` and extract the sea (see :mod:`~meshviz.core.domain`)."""
+def prepare(bathy: Bathymetry, params: Params, coastline=None) -> Prepared:
+    """Project ``bathy`` and extract the sea (see :mod:`~meshviz.core.domain`).
+
+    ``coastline`` (:class:`~meshviz.core.coastline.Coastline`, optional): land that cuts the
+    sea out of the bathymetry's water (GSHHG, OSM land polygons, ...).
+    """
     t0 = time.perf_counter()
     projector = Projector(resolve_crs(params.domain.crs, bathy.bbox))
     grid = ProjectedGrid.from_bathymetry(bathy, projector, params.domain.grid_spacing)
     t1 = time.perf_counter()
-    sea = extract_domain(bathy, projector, 0.0)
+    land = None if coastline is None else coastline.land
+    sea = extract_domain(bathy, projector, 0.0, land=land)
     t2 = time.perf_counter()
-    return Prepared(bathy, grid, sea, params.domain.island_area_factor,
-                    params.domain.channel_factor, {"grid": t1 - t0, "domain": t2 - t1})
+    prepared = Prepared(bathy, grid, sea, params.domain.island_area_factor,
+                        params.domain.channel_factor, {"grid": t1 - t0, "domain": t2 - t1})
+    if params.tides.enabled:
+        from .tides.prepare import with_tides
+
+        prepared = with_tides(prepared, params.tides)
+    return prepared
 
 
 @dataclass(frozen=True, eq=False)
 class RunResult:
-    """A finished run: the mesh, its gauges against both metrics, and timings."""
+    """A finished run: the mesh, how it meets the paper's metric, and timings.
+
+    Attributes
+    ----------
+    metric : Metric
+        The reference metric: the paper's (eqs 2–7 with the depth floor and the anisotropy cap),
+        intersected with the tidal metric of section 5 when ``params.tides`` is enabled.
+    mesher_metric : Metric
+        What MMG2D was handed; the same object as ``metric`` unless a conditioning was applied.
+    quality : QualityReport
+        β, γ of the mesh against ``metric`` (eqs 8–10): the headline gauges.
+    quality_mesher : QualityReport or None
+        The same against ``mesher_metric`` when it differs from ``metric``, else None.
+    anisotropy : list of dict
+        :func:`~meshviz.core.anisotropy.region_table` of the mesh against ``metric``.
+    hydrostatic : dict
+        :func:`~meshviz.core.hydrostatic.summary` of the mesh (eq. 4, rx0).
+    """
 
     prepared: Prepared
     params: Params
     domain: Domain
-    metric: MetricField
+    metric: Metric
+    mesher_metric: Metric
     meshed: MeshResult
     quality: QualityReport
-    quality_raw: QualityReport
+    quality_mesher: QualityReport | None
+    anisotropy: list
+    hydrostatic: dict
     predicted_elements: int
     seconds: dict
     #: β and γ near the round-1 cuts vs the rest (tiled runs only; see tiling.seam_gauges).
@@ -119,42 +162,55 @@ class RunResult:
 
 
 def iter_run(
-    prepared: Prepared, params: Params, cancel: Callable[[], bool] | None = None, tiling=None,
+    prepared: Prepared, params: Params, cancel: Callable[[], bool] | None = None,
+    regions: Sequence[Region] = REGIONS, tiling=None,
 ) -> Generator[Progress, None, RunResult]:
     """Mesh and assess; yields :class:`Progress`, returns :class:`RunResult`.
 
     ``tiling`` (:class:`meshviz.core.tiling.TilingParams` or None) meshes in parallel tiles when
     the prediction is above its threshold or tiles are asked for.
 
-    Raises :class:`BudgetError` before meshing when the density integral predicts more than
-    ``params.mesher.max_elements`` elements.
+    ``regions`` are the lon/lat boxes whose realised anisotropy is reported
+    (:data:`~meshviz.core.anisotropy.REGIONS` by default). Raises :class:`BudgetError` before
+    meshing when the density integral predicts more than ``params.mesher.max_elements`` elements.
     """
     t0 = time.perf_counter()
-    metric = prepared.metric(params.metric)
-    predicted = prepared.predicted_elements(params.metric)
+    # The reference: the paper's metric, intersected with the tidal one when the tides are on
+    # (section 5 is part of the paper's strategy); MMG2D gets the reference itself.
+    metric = prepared.metric(params.metric, params.tides)
+    # Every conditioning tried (averaging along the isobaths, isotropic log-Euclidean Gaussians,
+    # smoothing D before differencing, MMG2D gradation) lowered the gauges against the paper's
+    # metric on coarse (README, "What the mesher is handed"), so MMG2D gets the paper's metric.
+    mesher_metric = metric
+    predicted = prepared.predicted_elements(params.metric, params.tides)
     if predicted > params.mesher.max_elements:
         raise BudgetError(
             f"these parameters predict about {predicted:,} elements, over the budget of "
             f"{params.mesher.max_elements:,} (raise max_elements or coarsen h_min / h*)"
         )
     domain = prepared.domain(params.metric)
-    meshed = yield from iter_mesh(domain, metric, params.mesher, cancel, tiling)
+    meshed = yield from iter_mesh(domain, mesher_metric, params.mesher, cancel, tiling)
     t1 = time.perf_counter()
     npass = len(meshed.passes)
-    yield Progress("quality", npass, npass, meshed.mesh.n_vertices, meshed.mesh.n_elements,
+    mesh = meshed.mesh
+    yield Progress("quality", npass, npass, mesh.n_vertices, mesh.n_elements,
                    t1 - t0, "measuring gauges")
-    quality = assess(meshed.mesh, metric, "mesher")
-    quality_raw = assess(meshed.mesh, metric.with_params(params.metric.raw()), "raw")
+    quality = assess(mesh, metric, "paper")
+    quality_mesher = None if mesher_metric is metric else assess(mesh, mesher_metric, "mesher")
+    anisotropy = region_table(mesh, metric, regions)
+    depth = prepared.grid.sample(mesh.points)[0]
+    hydro = hydrostatic.summary(mesh.triangles, depth, params.metric.s, params.metric.depth_min)
     seams = None
     if meshed.cuts is not None:
         from .tiling import seam_gauges
 
-        seams = seam_gauges(meshed.mesh, metric, quality.beta, quality.gamma, quality.edges, meshed.cuts)
+        seams = seam_gauges(mesh, metric, quality.beta, quality.gamma, quality.edges, meshed.cuts)
     t2 = time.perf_counter()
     seconds = {**prepared.seconds, "mesh": meshed.seconds, "quality": t2 - t1, "run": t2 - t0}
-    return RunResult(prepared, params, domain, metric, meshed, quality, quality_raw, predicted, seconds, seams)
+    return RunResult(prepared, params, domain, metric, mesher_metric, meshed, quality,
+                     quality_mesher, anisotropy, hydro, predicted, seconds, seams)
 
 
 def run(bathy: Bathymetry, params: Params, on_progress=None, cancel=None, tiling=None) -> RunResult:
     """Everything, to the end; ``on_progress(Progress)`` is called at each step."""
-    return drain(iter_run(prepare(bathy, params), params, cancel, tiling), on_progress)
+    return drain(iter_run(prepare(bathy, params), params, cancel, tiling=tiling), on_progress)

@@ -19,9 +19,12 @@ class Progress:
     Attributes
     ----------
     stage : str
-        "boundary", "triangulate", "seed", "remesh", "tile", "quality" or "done".
+        One of "boundary", "triangulate", "seed", "remesh", "done" (meshing) and "quality"
+        (the gauges), in that order; a tiled run has "partition" and "tile" in place of
+        "triangulate", "seed" and "remesh".
     step, total : int
-        Pass number (1-based) and the pass limit; for "tile", tiles done and tiles in all.
+        Pass number (1-based; 0 before the first pass) and the pass limit; for "tile", tiles
+        done and tiles in the round.
     vertices, elements : int
         Current mesh size.
     seconds : float

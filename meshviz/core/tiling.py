@@ -476,7 +476,8 @@ def mesh_tile(task: dict, cancel_name: str | None = None) -> dict:
     tri = np.vstack(tri)
     p = task["params"]
     out = drain(iter_seed(pts, tri, task["edges"], task["tags"], task["h0"], cancel, run))
-    res = drain(iter_passes(*out, task["metric"], p, cancel, run, predicted=task["predicted"]))
+    res = drain(iter_passes(*out, task["metric"], p, cancel, run, predicted=task["predicted"],
+                            isobath=task.get("isobath")))
     return {"points": res.points, "triangles": res.triangles, "edges": res.edges, "tags": res.tags,
             "passes": res.passes, "seconds": time.perf_counter() - t0, "cpu_seconds": _cpu() - c0}
 
@@ -518,7 +519,8 @@ class _Global:
         self.btags = btags
 
 
-def merge(base_points: np.ndarray, keep_triangles: np.ndarray, results: list[dict], fixed: list[np.ndarray]):
+def merge(base_points: np.ndarray, keep_triangles: np.ndarray, results: list[dict], fixed: list[np.ndarray],
+          shared_only_on_cuts: bool = False):
     """Merge task results (in task order) into one mesh by shared nodes.
 
     ``base_points`` (p, 2) are the nodes results may share; ``fixed[i]`` are the global ids of
@@ -526,15 +528,19 @@ def merge(base_points: np.ndarray, keep_triangles: np.ndarray, results: list[dic
     coordinates (to round-off), take those ids and coordinates; its other vertices are new.
     Returns (points, triangles, remap, used): unused nodes dropped, numbered deterministically
     (base nodes first in their order, then each task's new nodes in task order); ``remap[i]``
-    is the new id of base node i where ``used[i]``.
+    is the new id of base node i where ``used[i]``, and the results' COAST / OPEN edges (new
+    ids) and tags. With ``shared_only_on_cuts`` only vertices of INTERFACE edges are matched
+    (round 1, where the coast may have moved inside each tile).
     """
     new_pts = []
     tris = [keep_triangles]
+    bed, btg = [], []
     n = len(base_points)
     for res, ids in zip(results, fixed):
         rp = res["points"]
         out = np.full(len(rp), -1, np.int64)
-        on_edges = np.unique(res["edges"])
+        shared = res["edges"][res["tags"] == INTERFACE] if shared_only_on_cuts else res["edges"]
+        on_edges = np.unique(shared)
         fx = base_points[ids]
         # MMG2D rescales coordinates internally, so required vertices come back within
         # round-off (~1e-9 relative), not bit for bit: match them to the nearest fixed node
@@ -548,12 +554,17 @@ def merge(base_points: np.ndarray, keep_triangles: np.ndarray, results: list[dic
         n += len(free)
         new_pts.append(rp[free])
         tris.append(out[res["triangles"]])
+        outer = res["tags"] != INTERFACE
+        bed.append(out[res["edges"][outer]])
+        btg.append(res["tags"][outer])
     points = np.vstack([base_points, *new_pts])
     tri = np.vstack(tris)
     used = np.zeros(len(points), bool)
     used[tri.ravel()] = True
     remap = np.cumsum(used) - 1
-    return points[used], remap[tri], remap, used
+    bed = remap[np.vstack(bed)] if bed else np.empty((0, 2), np.int64)
+    btg = np.concatenate(btg) if btg else np.empty(0, np.int8)
+    return points[used], remap[tri], remap, used, bed, btg
 
 
 def _edge_keys(e: np.ndarray, n: int) -> np.ndarray:
@@ -624,7 +635,7 @@ class TiledResult:
 
 def iter_tiled(domain, metric: Metric, bnd: Boundary, params: MesherParams, tp: TilingParams, k: int,
                cancel: Callable[[], bool] | None = None, t0: float | None = None,
-               executor=None) -> Generator[Progress, None, TiledResult]:
+               executor=None, isobath=None) -> Generator[Progress, None, TiledResult]:
     """Mesh in ``k`` tiles (three rounds, see the module docstring); yields Progress ("tile"
     carries each finished tile's points and triangles), returns :class:`TiledResult`."""
     from .executor import make_executor
@@ -646,18 +657,19 @@ def iter_tiled(domain, metric: Metric, bnd: Boundary, params: MesherParams, tp: 
         yield Progress("partition", 0, k, len(lay.points), 0, time.perf_counter() - t0,
                        f"{k} tiles, {len(lay.interface_edges)} cut edges "
                        f"(work {lay.predicted.min():,.0f}–{lay.predicted.max():,.0f} predicted elements)")
-        tasks, fixed = round1_tasks(lay, metric, params, seed_size(metric))
+        tasks, fixed = round1_tasks(lay, metric, params, seed_size(metric), isobath)
         ex = starting.result() if own else executor
         results, records = yield from _round(ex, mesh_tile, tasks, 1, cancel, t0, mmg_rate)
-        pts, tri, remap, _ = merge(lay.points, np.empty((0, 3), np.int64), results, fixed)
+        pts, tri, remap, _, bed, btg = merge(lay.points, np.empty((0, 3), np.int64), results, fixed,
+                                             shared_only_on_cuts=True)
         outer = lay.tags != INTERFACE
-        bed, btg = remap[lay.edges[outer]], lay.tags[outer]
         # round-1 cut vertices off the coast: every one must be interior to a later region
         todo = remap[np.setdiff1d(np.unique(lay.interface_edges), np.unique(lay.edges[outer]))]
         passes = [(1, r["passes"]) for r in results]
         band = layers_from(tri, len(pts), todo, tp.band_layers)
         # Migration rounds: one pass each (the sub-meshes are already adapted).
-        mig = dataclasses.replace(params, max_passes=1)
+        # The coast stays where round 1 fitted it: only the cut regions move.
+        mig = dataclasses.replace(params, max_passes=1, move_coast=False)
         for rnd in (2, 3):
             elements = np.flatnonzero(band)
             if not len(elements):
@@ -683,7 +695,7 @@ def iter_tiled(domain, metric: Metric, bnd: Boundary, params: MesherParams, tp: 
             still = todo[~freed[todo]]
             keep = np.ones(len(tri), bool)
             keep[elements] = False
-            pts, tri, remap, _ = merge(pts, tri[keep], results, fixed)
+            pts, tri, remap, _, _, _ = merge(pts, tri[keep], results, fixed)
             bed = remap[bed]  # global boundary edges are required in every region: unchanged
             todo = remap[still]
             band = layers_from(tri, len(pts), todo, 2)
@@ -703,7 +715,7 @@ def iter_tiled(domain, metric: Metric, bnd: Boundary, params: MesherParams, tp: 
                        lay.points[lay.interface_edges], int(len(todo)), summary)
 
 
-def round1_tasks(lay: Layout, metric: Metric, params: MesherParams, h0: float):
+def round1_tasks(lay: Layout, metric: Metric, params: MesherParams, h0: float, isobath=None):
     """One :func:`mesh_tile` task per non-empty tile, and the global ids of its boundary nodes."""
     tasks, fixed = [], []
     tag_of = {(min(a, b), max(a, b)): int(t) for (a, b), t in zip(lay.edges.tolist(), lay.tags.tolist())}
@@ -718,7 +730,8 @@ def round1_tasks(lay: Layout, metric: Metric, params: MesherParams, h0: float):
         pts = lay.points[ids]
         tasks.append(({"points": pts, "rings": rings, "edges": e, "tags": tags,
                        "metric": _sub_metric(metric, pts), "params": params, "h0": h0,
-                       "predicted": float(lay.predicted[ti]), "tile": ti},))
+                       "predicted": float(lay.predicted[ti]), "tile": ti,
+                       "isobath": isobath if params.move_coast else None},))
         fixed.append(ids)
     return tasks, fixed
 

@@ -22,6 +22,7 @@ from .layers import GRID_LAYERS, LAYER_NAMES, MESH_LAYERS, Scene, create_layers
 from .panels import InfoPanel, LayerPanel, ParameterPanel
 from .paramsio import load_params, save_params
 from .picking import TriangleLocator, element_info, format_info
+from .tides_layer import TidesController
 from .worker import MeshRunner
 
 DEFAULT_LAYERS = ("bathymetry", "mesh", "boundary")
@@ -51,7 +52,7 @@ class MainWindow(QtWidgets.QMainWindow):
     metric_shown = QtCore.Signal(float)  # seconds the metric-layer update took
 
     def __init__(self, params: Params | None = None, bathymetry=None, bbox=None, layers=None,
-                 auto_mesh: bool = True, interactive_errors: bool = True):
+                 auto_mesh: bool = True, interactive_errors: bool = True, coastline=None):
         super().__init__()
         from pyvistaqt import QtInteractor
 
@@ -59,6 +60,7 @@ class MainWindow(QtWidgets.QMainWindow):
         self.resize(1400, 900)
         self.params = params or PRESETS["coarse"]
         self.bbox = bbox
+        self.coastline_path = None if coastline is None else str(coastline)
         self.interactive_errors = interactive_errors
         self.errors: list[str] = []
         self.prepared = None
@@ -126,6 +128,7 @@ class MainWindow(QtWidgets.QMainWindow):
             dock.setWidget(w)
             self.addDockWidget(area, dock)
             self.docks[title] = dock
+        self.tides = TidesController(self)  # section 5: tidal_fraction, open a tidal file
 
     def _build_status(self):
         sb = self.statusBar()
@@ -144,6 +147,8 @@ class MainWindow(QtWidgets.QMainWindow):
         mb = self.menuBar()
         fm = mb.addMenu("&File")
         for text, slot in (("Open bathymetry…", self._ask_open_bathymetry),
+                           ("Open coastline…", self._ask_open_coastline),
+                           ("Open tidal file…", self.tides.ask_open),
                            ("Load parameters…", self._ask_load_params),
                            ("Save parameters…", self._ask_save_params),
                            ("Export mesh…", self._ask_export_mesh),
@@ -183,7 +188,12 @@ class MainWindow(QtWidgets.QMainWindow):
         QtWidgets.QApplication.setOverrideCursor(QtCore.Qt.WaitCursor)
         try:
             bathy = load(path, bbox)
-            prepared = prepare(bathy, self.params)
+            coastline = None
+            if self.coastline_path:
+                from meshviz.core.coastline import load_coastline
+
+                coastline = load_coastline(self.coastline_path, bathy.bbox, bathy)
+            prepared = prepare(bathy, self.params, coastline=coastline)
             _warm_projector(prepared.projector)
         except (MeshvizError, OSError, ValueError) as exc:
             if raise_errors and self.prepared is None:
@@ -204,8 +214,8 @@ class MainWindow(QtWidgets.QMainWindow):
         self.hist_panel.beta.clear()
         self.hist_panel.gamma.clear()
         self.bathymetry_path = str(path)
-        self.metric_field = prepared.metric(self.params.metric)
-        self._update_layers(GRID_LAYERS + ("ellipses", "boundary"))
+        self.metric_field = prepared.metric(self.params.metric, self.params.tides)
+        self._update_layers(GRID_LAYERS + ("ellipses", "boundary", "tides"))
         self.set_camera("full", render=False)
         self.plotter.render()
         self.status(f"{Path(path).name}: grid {prepared.grid.shape[1]}×{prepared.grid.shape[0]}, "
@@ -249,7 +259,7 @@ class MainWindow(QtWidgets.QMainWindow):
         """Apply new metric parameters: metric layers now (GUI thread), the mesh debounced."""
         t0 = time.perf_counter()
         self.params = replace(self.params, metric=mp)
-        self.metric_field = self.prepared.metric(mp)
+        self.metric_field = self.prepared.metric(mp, self.params.tides)
         names = GRID_LAYERS + (("ellipses",) if self.result is None else ())
         self._update_layers(names)
         self.plotter.render()
@@ -417,6 +427,23 @@ class MainWindow(QtWidgets.QMainWindow):
         if path:
             self.open_bathymetry(path)
 
+    def _ask_open_coastline(self):
+        path, _ = QtWidgets.QFileDialog.getOpenFileName(
+            self, "Open coastline (land polygons or coastline lines, lon/lat)", "",
+            "Vector files (*.shp *.gpkg *.geojson *.json *.gmt);;All files (*)")
+        if path:
+            self.open_coastline(path)
+
+    def open_coastline(self, path) -> bool:
+        """Cut the sea with the land of a coastline file (None: back to the 0 m isobath);
+        on failure keep the current sea (False)."""
+        previous = self.coastline_path
+        self.coastline_path = None if path is None else str(path)
+        if self.open_bathymetry(self.bathymetry_path):
+            return True
+        self.coastline_path = previous
+        return False
+
     def _ask_load_params(self):
         path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Load parameters", "", "TOML (*.toml)")
         if path:
@@ -571,7 +598,7 @@ def _application() -> QtWidgets.QApplication:
 
 
 def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=None,
-           camera=None, screenshot=None, scale=1, crs=None) -> int:
+           camera=None, screenshot=None, scale=1, crs=None, tides=None, coastline=None) -> int:
     """Open the meshviz window, or render one screenshot of the map view and return.
 
     Parameters
@@ -596,6 +623,10 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
         Screenshot magnification (1, 2, 4).
     crs : str, optional
         Target CRS (overrides the parameters').
+    tides : TideParams, optional
+        Tidal file and parameters (section 5; overrides the parameters').
+    coastline : path, optional
+        Land polygons or coastline lines cutting the sea (see :mod:`meshviz.core.coastline`).
 
     Returns
     -------
@@ -610,6 +641,8 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
     if preset is not None and preset not in PRESETS:
         raise ParameterError(f"unknown preset {preset!r} (known: {', '.join(PRESETS)})")
     params = load_params(params_file, preset) if params_file else PRESETS[preset or "coarse"]
+    if tides is not None:
+        params = replace(params, tides=tides)
     if crs:
         params = replace(params, domain=replace(params.domain, crs=crs))
     shown = parse_layers(layers)
@@ -621,7 +654,7 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
     headless = screenshot is not None
     needs_mesh = bool(set(shown) & set(MESH_LAYERS))
     win = MainWindow(params, bathymetry, bbox, shown, auto_mesh=not headless or needs_mesh,
-                     interactive_errors=not headless)
+                     interactive_errors=not headless, coastline=coastline)
     win.show()
     app.processEvents()
     win.set_camera(camera or "full")

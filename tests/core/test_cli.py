@@ -32,15 +32,8 @@ def _env():
 
 
 @pytest.fixture(scope="module")
-def coarse(tmp_path_factory):
-    out = tmp_path_factory.mktemp("coarse") / "out"  # does not exist yet: must be created
-    proc = subprocess.run(
-        [sys.executable, "-m", "meshviz", "mesh", "--preset", "coarse", "--out", str(out)],
-        capture_output=True, text=True, env=_env(), cwd=str(ROOT), timeout=300,
-    )
-    assert proc.returncode == 0, proc.stderr
-    report = json.loads((out / "report.json").read_text(encoding="utf-8"))
-    return out, proc, report
+def coarse(coarse_job):
+    return coarse_job
 
 
 def test_coarse_files_and_output(coarse):
@@ -62,7 +55,8 @@ def test_coarse_files_and_output(coarse):
 def test_coarse_report_structure(coarse):
     out, _, r = coarse
     assert set(r) >= {"report_version", "versions", "command", "parameters", "input", "counts",
-                      "gauges", "table1", "boundary", "passes", "timings", "files"}
+                      "gauges", "anisotropy", "hydrostatic", "table1", "boundary", "passes",
+                      "timings", "files"}
     v = r["versions"]
     for key in ("meshviz", "python", "numpy", "mmgpy", "mmg", "pyproj"):
         assert key in v
@@ -83,12 +77,18 @@ def test_coarse_report_structure(coarse):
     assert 0.5 < c["elements"] / c["predicted_elements"] < 2
     # Euler: V - E + F = 1 - (holes) for a planar triangulation with islands as holes
     assert c["vertices"] - c["edges"] + c["elements"] == 1 - c["islands_kept"]
-    for which in ("mesher", "raw"):
-        g = r["gauges"][which]
-        for key in ("beta", "gamma"):
-            assert {"mean", "min", "p1", "p5", "p50", "histogram"} <= set(g[key])
-            assert len(g[key]["histogram"]) == 50
-    assert 0.7 < r["gauges"]["mesher"]["beta"]["mean"] <= 1
+    g = r["gauges"]["paper"]
+    for key in ("beta", "gamma"):
+        assert {"mean", "min", "p1", "p5", "p50", "histogram"} <= set(g[key])
+        assert len(g[key]["histogram"]) == 50
+    assert 0.7 < g["beta"]["mean"] <= 1
+    assert r["gauges"]["mesher"] is None  # MMG2D is handed the paper's metric itself
+    names = [a["name"] for a in r["anisotropy"]]
+    assert names[:5] == ["hebridean-slope", "anton-dohrn", "rockall", "porcupine-bank", "biscay-slope"]
+    for a in r["anisotropy"]:
+        assert {"h_perp_min_km", "h_perp_p5_km", "r_p90", "r_p99"} <= set(a["mesh"]) <= set(a["metric"]) | {"count"}
+    h = r["hydrostatic"]
+    assert 0 <= h["share_le_s"] <= h["share_le_2s"] <= 1 and h["s"] == 0.3 and len(h["bands"]) == 7
     t1 = r["table1"]
     assert t1["preset"] == "coarse" and t1["parameters_match_preset"] and t1["whole_grid"]
     for key in ("vertices", "elements", "edges", "beta", "gamma"):
@@ -97,9 +97,12 @@ def test_coarse_report_structure(coarse):
         assert math.isclose(row["rel_diff"], (row["ours"] - row["paper"]) / row["paper"])
     assert abs(t1["rows"]["elements"]["rel_diff"]) < 0.5
     b = r["boundary"]
-    assert b["hausdorff"] == 0.25 and 0 <= b["max_deviation"] <= b["hausdorff"] + 1e-9
+    assert b["hausdorff"] == 0.25 and 0 <= b["first_discretisation_max_deviation"] <= 0.25 + 1e-9
+    assert {"split", "refused", "max_deviation", "off_isobath"} <= set(b["coast_fit"])
     assert r["passes"] and all({"pass", "vertices", "elements"} <= set(p) for p in r["passes"])
-    assert r["passes"][-1]["elements"] == c["elements"]
+    # after the last pass the coast fit inserts isobath vertices: it gives the final counts
+    assert r["passes"][-1]["elements"] <= c["elements"] == b["coast_fit"]["elements"]
+    assert b["coast_fit"]["vertices"] == c["vertices"] and b["within_bound"]
     assert r["timings"]["total"] > 0 and "load" in r["timings"] and "write" in r["timings"]
     assert {Path(p).name for p in r["files"].values()} == set(MESH_FILES)
 
@@ -110,13 +113,14 @@ def test_coarse_netcdf_counts_match_report(coarse):
     with netCDF4.Dataset(out / "mesh.nc") as ds:
         assert len(ds.dimensions["node"]) == c["vertices"]
         assert len(ds.dimensions["face"]) == c["elements"]
-        assert len(ds.dimensions["edge"]) == c["boundary_edges"]
+        assert len(ds.dimensions["edge"]) == c["edges"]
+        assert len(ds.dimensions["boundary"]) == c["boundary_edges"]
         for name in ("node_metric", "node_depth", "node_h_par", "node_h_perp", "face_beta"):
             assert f"mesh_{name}" in ds.variables, name
         assert ds.variables["mesh_node_metric"].shape[0] == c["vertices"]
         beta = ds.variables["mesh_face_beta"][:]
         assert beta.shape == (c["elements"],)
-        assert math.isclose(float(np.mean(beta)), r["gauges"]["mesher"]["beta"]["mean"], rel_tol=1e-6)
+        assert math.isclose(float(np.mean(beta)), r["gauges"]["paper"]["beta"]["mean"], rel_tol=1e-6)
         assert json.loads(ds.getncattr("parameters")) == r["parameters"]
 
 
@@ -140,10 +144,11 @@ def test_info_on_outputs_and_asset(coarse, capsys):
     assert info["tag_counts"]["open"] == r["counts"]["boundary_edges_open"]
     assert main(["info", str(out / "mesh.msh")]) == 0
     text = capsys.readouterr().out
-    assert "kind: mesh" in text and f"n_elements: {r['counts']['elements']}" in text
+    assert "kind: mesh" in text and f"elements: {r['counts']['elements']:,} triangles" in text
     assert main(["info", r["input"]["bathymetry"]]) == 0
     text = capsys.readouterr().out
-    assert "kind: bathymetry" in text and "shape: 241, 396" in text
+    assert "kind: bathymetry" in text and "shape: 241 × 396 (lat × lon)" in text
+    assert "bbox (W E S N): W -19.9969° E 12.9168° S 43° N 63°" in text
 
 
 # --------------------------------------------------------------------------------------------
@@ -213,7 +218,7 @@ def test_interrupt_exit_130(tmp_path, capsys, monkeypatch):
     out = tmp_path / "o"
     rc = main(["mesh", *SMALL, "--quiet", "--out", str(out)])
     assert rc == 130
-    assert capsys.readouterr().err == "meshviz: error: interrupted\n"
+    assert capsys.readouterr().err == "meshviz: interrupted\n"
     assert not out.exists() or not any(out.iterdir())
 
 
@@ -253,13 +258,14 @@ def _bad_cases(tmp: Path):
         "all land": (["--bbox", "8", "12", "45.5", "47.5"], "no sea"),
         "nan only": (["--bathymetry", str(nan)], "missing values"),
         "h_min > h_max": (["--h-min", "40", "--h-max", "20", *SMALL], "h_min (40 km) must not exceed h_max"),
-        "zero h*": (["--h-star", "0", *SMALL], "--h-star must be a positive"),
-        "negative h_min": (["--h-min", "-1", *SMALL], "--h-min must be a positive"),
+        "zero h*": (["--h-star", "0", *SMALL], "--h-star must be a positive number (km), got 0"),
+        "negative h_min": (["--h-min", "-1", *SMALL], "--h-min must be a positive number (km), got -1"),
         "zero s": (["--s", "0", *SMALL], "--s must be a positive"),
         "negative s": (["--s", "-0.1", *SMALL], "--s must be a positive"),
         "nan D*": (["--D-star", "nan", *SMALL], "--d-star must be a positive"),
-        "hgrad <= 1": (["--hgrad", "0.5", *SMALL], "hgrad must be > 1"),
-        "max anisotropy < 1": (["--max-anisotropy", "0.5", *SMALL], "max_anisotropy"),
+        "hgrad <= 1": (["--hgrad", "0.5", *SMALL], '--hgrad must be a number > 1 or "off", got 0.5'),
+        "max anisotropy < 1": (["--max-anisotropy", "0.5", *SMALL],
+                               "--max-anisotropy must be a number ≥ 1, got 0.5"),
         "bad crs": (["--crs", "EPSG:4326", *SMALL], "not projected"),
         "unknown crs": (["--crs", "EPSG:999999", *SMALL], "unknown crs"),
         "budget": (["--preset", "fine", "--max-elements", "100000"], "budget of 100,000"),
@@ -306,6 +312,11 @@ def test_budget_fails_fast_with_progress(tmp_path, capsys):
     ("[metric\nh_min = 1", "not valid toml"),
     ("[metric]\nh_minimum = 1.0\n", "unknown metric parameter"),
     ("[mesh]\nx = 1\n", "unknown parameter section"),
+    # booleans are not numbers; units must be lengths; sections must be tables
+    ("[metric]\nh_min = true\n", "h_min must be a positive number, got true"),
+    ("[mesher]\nmax_passes = true\n", "max_passes must be an integer in 1..20, got true"),
+    ("[metric]\nh_min = \"6 furlongs\"\n", 'got "6 furlongs"'),
+    ("metric = 5\n", "[metric] must be a table, got 5"),
 ])
 def test_bad_params_file(tmp_path, capsys, content, needle):
     toml = tmp_path / "p.toml"
@@ -373,7 +384,7 @@ def test_gui_passes_options(capsys, monkeypatch):
     assert rc == 0
     assert seen == {"preset": "fine", "bathymetry": None, "bbox": [-8.0, -4.0, 55.0, 58.0],
                     "params_file": None, "layers": ["metric", "mesh"], "camera": "north",
-                    "screenshot": "a.png", "scale": 2, "crs": "EPSG:32630"}
+                    "screenshot": "a.png", "scale": 2, "crs": "EPSG:32630", "coastline": None}
 
 
 def test_mesh_does_not_import_qt(tmp_path):

@@ -76,7 +76,8 @@ def test_round_one_tiles_share_their_cut_nodes_and_merge_conforming(setup):
         assert set(np.unique(res["tags"])) <= {COAST, OPEN, INTERFACE}
         results.append(res)
         owner.append(np.full(len(res["triangles"]), ti))
-    pts, tri, remap, used = merge(lay.points, np.empty((0, 3), np.int64), results, fixed)
+    pts, tri, remap, used, bed, btg = merge(lay.points, np.empty((0, 3), np.int64), results, fixed,
+                                            shared_only_on_cuts=True)
     owner = np.concatenate(owner)
     # a vertex used by triangles of two tiles is exactly a cut node (shared, not duplicated)
     tiles_of = [set() for _ in range(len(pts))]
@@ -86,8 +87,7 @@ def test_round_one_tiles_share_their_cut_nodes_and_merge_conforming(setup):
     shared = {v for v, s in enumerate(tiles_of) if len(s) > 1}
     assert shared == set(remap[cut_nodes].tolist())
     np.testing.assert_array_equal(pts[remap[cut_nodes]], lay.points[cut_nodes])
-    outer = lay.tags != INTERFACE
-    mesh = finished_mesh(domain, pts, tri, remap[lay.edges[outer]], lay.tags[outer])
+    mesh = finished_mesh(domain, pts, tri, bed, btg)
     mesh.validate()  # conforming, boundary = the coast/open edges, every vertex used
 
 

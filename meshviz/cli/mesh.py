@@ -146,6 +146,16 @@ def add_parser(sub) -> None:
                         "this lon/lat box, degrees; repeatable (default regions: "
                         + ", ".join(r.name for r in REGIONS) + ")")
     add_tide_arguments(m)
+    g = m.add_argument_group("parallel meshing (tiles on Dask)")
+    g.add_argument("--workers", type=positive_int, metavar="N", default=None,
+                   help="worker processes of a local Dask cluster (default: the number of cores); "
+                        "1 meshes serially without dask")
+    g.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
+                   help="use an existing Dask cluster (e.g. started by dask-jobqueue; its workers "
+                        "need meshviz installed) instead of a local one")
+    g.add_argument("--tiles", type=positive_int, metavar="K", default=None,
+                   help="mesh in K tiles; 1 = never tile (default: tiles of about 100 000 "
+                        "predicted elements above 400 000 predicted, else one)")
     m.add_argument("--params", metavar="FILE.toml", default=None,
                    help="TOML file with [metric] [domain] [mesher] tables in metres (the layout "
                         "of report.json's 'parameters'); overrides the preset, overridden by flags")
@@ -260,6 +270,7 @@ def _cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
         preset, params = resolve_params(args)
         created = check_out(out)
         regions = _regions(args.regions)
+        tiling = _tiling(args)
         t0 = time.perf_counter()
         progress.show("load")
         bathy = _load_bathymetry(args)
@@ -268,7 +279,7 @@ def _cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
         progress.show("prepare")
         prepared = prepare(bathy, params, coastline=coastline)
         try:
-            result = _run(prepared, params, progress, regions)
+            result = _run(prepared, params, progress, regions, tiling)
         except BudgetError as exc:
             if args.params:
                 raise BudgetError(f"{exc}; {BARE_METRES}") from None
@@ -318,8 +329,14 @@ def _regions(specs) -> tuple:
     return (*REGIONS, *extra)
 
 
-def _run(prepared, params, progress: ProgressLine, regions=REGIONS):
+def _tiling(args):
+    from meshviz.core.tiling import TilingParams
+
+    return TilingParams(tiles=args.tiles, workers=args.workers, scheduler=args.scheduler)
+
+
+def _run(prepared, params, progress: ProgressLine, regions=REGIONS, tiling=None):
     from meshviz.core.pipeline import iter_run
     from meshviz.core.progress import drain
 
-    return drain(iter_run(prepared, params, regions=regions), progress.progress)
+    return drain(iter_run(prepared, params, regions=regions, tiling=tiling), progress.progress)

@@ -153,6 +153,8 @@ class RunResult:
     hydrostatic: dict
     predicted_elements: int
     seconds: dict
+    #: β and γ near the round-1 cuts vs the rest (tiled runs only; see tiling.seam_gauges).
+    seams: dict | None = None
 
     @property
     def mesh(self):
@@ -161,9 +163,12 @@ class RunResult:
 
 def iter_run(
     prepared: Prepared, params: Params, cancel: Callable[[], bool] | None = None,
-    regions: Sequence[Region] = REGIONS,
+    regions: Sequence[Region] = REGIONS, tiling=None,
 ) -> Generator[Progress, None, RunResult]:
     """Mesh and assess; yields :class:`Progress`, returns :class:`RunResult`.
+
+    ``tiling`` (:class:`meshviz.core.tiling.TilingParams` or None) meshes in parallel tiles when
+    the prediction is above its threshold or tiles are asked for.
 
     ``regions`` are the lon/lat boxes whose realised anisotropy is reported
     (:data:`~meshviz.core.anisotropy.REGIONS` by default). Raises :class:`BudgetError` before
@@ -184,7 +189,7 @@ def iter_run(
             f"{params.mesher.max_elements:,} (raise max_elements or coarsen h_min / h*)"
         )
     domain = prepared.domain(params.metric)
-    meshed = yield from iter_mesh(domain, mesher_metric, params.mesher, cancel)
+    meshed = yield from iter_mesh(domain, mesher_metric, params.mesher, cancel, tiling)
     t1 = time.perf_counter()
     npass = len(meshed.passes)
     mesh = meshed.mesh
@@ -195,12 +200,17 @@ def iter_run(
     anisotropy = region_table(mesh, metric, regions)
     depth = prepared.grid.sample(mesh.points)[0]
     hydro = hydrostatic.summary(mesh.triangles, depth, params.metric.s, params.metric.depth_min)
+    seams = None
+    if meshed.cuts is not None:
+        from .tiling import seam_gauges
+
+        seams = seam_gauges(mesh, metric, quality.beta, quality.gamma, quality.edges, meshed.cuts)
     t2 = time.perf_counter()
     seconds = {**prepared.seconds, "mesh": meshed.seconds, "quality": t2 - t1, "run": t2 - t0}
     return RunResult(prepared, params, domain, metric, mesher_metric, meshed, quality,
-                     quality_mesher, anisotropy, hydro, predicted, seconds)
+                     quality_mesher, anisotropy, hydro, predicted, seconds, seams)
 
 
-def run(bathy: Bathymetry, params: Params, on_progress=None, cancel=None) -> RunResult:
+def run(bathy: Bathymetry, params: Params, on_progress=None, cancel=None, tiling=None) -> RunResult:
     """Everything, to the end; ``on_progress(Progress)`` is called at each step."""
-    return drain(iter_run(prepare(bathy, params), params, cancel), on_progress)
+    return drain(iter_run(prepare(bathy, params), params, cancel, tiling=tiling), on_progress)

@@ -7,7 +7,7 @@ generator to its return value.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Generator, TypeVar
+from typing import Any, Callable, Generator, TypeVar
 
 T = TypeVar("T")
 
@@ -20,15 +20,21 @@ class Progress:
     ----------
     stage : str
         One of "boundary", "triangulate", "seed", "remesh", "done" (meshing) and "quality"
-        (the gauges), in that order.
+        (the gauges), in that order; a tiled run has "partition" and "tile" in place of
+        "triangulate", "seed" and "remesh".
     step, total : int
-        Pass number (1-based; 0 before the first pass) and the pass limit.
+        Pass number (1-based; 0 before the first pass) and the pass limit; for "tile", tiles
+        done and tiles in the round.
     vertices, elements : int
         Current mesh size.
     seconds : float
         Wall time since the start.
     message : str
         One human line.
+    data : any, optional
+        Stage-specific payload, default None. "tile": a dict with the finished tile's
+        ``points`` (n, 2) and ``triangles`` (m, 3) (projected metres), ``round``, ``tile`` and
+        ``eta`` (s); a heartbeat while a pass or tiles run: ``{"heartbeat": s, "eta": s}``.
     """
 
     stage: str
@@ -38,6 +44,12 @@ class Progress:
     elements: int
     seconds: float
     message: str = ""
+    data: Any = None
+
+    @property
+    def heartbeat(self) -> bool:
+        """True for a "still running" beat (no new mesh since the last Progress)."""
+        return isinstance(self.data, dict) and "heartbeat" in self.data
 
 
 def drain(gen: Generator[Progress, None, T], on_progress: Callable[[Progress], None] | None = None) -> T:

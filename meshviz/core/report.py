@@ -268,6 +268,9 @@ def build_report(
                                     bundled, coastline),
         "boundary": _boundary(result, params),
         "passes": list(result.meshed.passes),
+        "tiles": list(getattr(result.meshed, "tiles", [])),
+        "tiling": dict(getattr(result.meshed, "tiling", {})),
+        "seams": getattr(result, "seams", None) or {},
         "timings": {**result.seconds, **(dict(seconds) if seconds else {})},
         "files": {} if paths is None else {k: str(v) for k, v in paths.items()},
         # section 5: what the tidal file gave (None without --tides)

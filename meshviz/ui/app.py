@@ -22,6 +22,7 @@ from meshviz.core.metric import MetricField
 from meshviz.core.params import FINE, PRESETS, Params
 from meshviz.core.pipeline import iter_run, prepare
 from meshviz.core.projection import resolve_crs
+from meshviz.core.tiling import TilingParams
 
 from . import KM, qtcompat  # noqa: F401 (PySide6 6.12 None-refcount workaround, first)
 from .cameras import BOOKMARKS, bookmark_box, view_box, zoom_to_box
@@ -51,6 +52,9 @@ AUTO_MESH_LIMIT = 400_000
 #: longer than this (s): it costs a quarter of a full one, so it only pays for slow metrics (a
 #: large grid, tides); the paper's metric on the bundled grid takes ≈ 0.1 s.
 PREVIEW_ABOVE = 0.3
+#: Tiling of "Mesh this view": from 150 k predicted elements on, so that a view at the fine
+#: parameters uses both cores (a whole-domain run tiles from the core's 400 k).
+REGION_TILING = TilingParams(threshold=150_000)
 #: Layers that depend on the view (refreshed when it settles).
 VIEW_LAYERS = ("mesh", "beta", "gamma", "boundary", "ellipses", "graticule")
 
@@ -206,7 +210,9 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
             layer.visible = name in visible
 
         self.tasks = TaskRunner(self)
-        self.runner = MeshRunner(self)
+        # automatic tiling, as the CLI's default: above its threshold (400 k predicted elements)
+        # a run is split into tiles meshed in parallel
+        self.runner = MeshRunner(self, tiling=TilingParams())
         self.runner.progress.connect(self._on_progress)
         self.runner.finished.connect(self._on_mesh)
         self.runner.failed.connect(self._on_mesh_failed)
@@ -566,10 +572,11 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         self.debounce.stop()
         if self.region is not None:
             return self.mesh_view(self.region)
-        prepared, params = self.prepared, self.params
+        prepared, params, tiling = self.prepared, self.params, self.runner.tiling
         self.progress.setRange(0, 0)
         gen = self.runner.start("full", (prepared, params, None),
-                                lambda cancel: iter_run(prepared, params, cancel), build_geometry)
+                                lambda cancel: iter_run(prepared, params, cancel, tiling=tiling),
+                                build_geometry)
         self.status(f"meshing (run {gen})…")
         return gen
 
@@ -594,7 +601,8 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
 
         self.progress.setRange(0, 0)
         gen = self.runner.start("region", (prepared, params, box),
-                                lambda cancel: iter_region_run(prepared, params, box, cancel, land=land),
+                                lambda cancel: iter_region_run(prepared, params, box, cancel, land=land,
+                                                               tiling=REGION_TILING),
                                 finish)
         self.status(f"meshing the view {_box_text(box)} (run {gen})…")
         return gen
@@ -625,8 +633,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
             self.progress.setRange(0, prog.total)
             self.progress.setValue(min(prog.step, prog.total))
         self.status(f"{prog.message}  ({prog.seconds:.1f} s)")
-        data = getattr(prog, "data", None)  # tiled runs: the finished tile (meshviz.core.tiling)
-        data = data if isinstance(data, dict) else {}
+        data = prog.data if isinstance(prog.data, dict) else {}
         if prog.stage == "tile" and "triangles" in data and data.get("round") == 1:
             gen = self.runner.generation
             self.tasks.submit(f"tile:{gen}:{data.get('tile')}", _tile_job, data["points"],

@@ -59,9 +59,9 @@ def region_params(prepared: Prepared, params: Params) -> Params:
 
 
 def iter_region_run(prepared: Prepared, params: Params, box, cancel: Callable[[], bool] | None = None,
-                    land=None) -> Generator[Progress, None, RunResult]:
-    """Prepare the subset of ``box`` (cut by ``land``) and mesh it; yields Progress, returns the
-    RunResult."""
+                    land=None, tiling=None) -> Generator[Progress, None, RunResult]:
+    """Prepare the subset of ``box`` (cut by ``land``) and mesh it (``tiling``: as
+    :func:`~meshviz.core.pipeline.iter_run`); yields Progress, returns the RunResult."""
     yield Progress("prepare", 0, params.mesher.max_passes, 0, 0, 0.0,
                    f"region {box[0]:.2f}..{box[1]:.2f}°E {box[2]:.2f}..{box[3]:.2f}°N: preparing")
     sub = prepare_region(prepared, params, box, land)
@@ -69,7 +69,7 @@ def iter_region_run(prepared: Prepared, params: Params, box, cancel: Callable[[]
         from meshviz.core.errors import Cancelled
 
         raise Cancelled("meshing cancelled")
-    return (yield from iter_run(sub, region_params(prepared, params), cancel))
+    return (yield from iter_run(sub, region_params(prepared, params), cancel, tiling=tiling))
 
 
 def region_density(prepared: Prepared, metric, box) -> float:

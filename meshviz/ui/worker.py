@@ -6,8 +6,13 @@ with a refcount error, "deallocating None") and never touches Qt objects: it put
 drains on the GUI thread with a QTimer (cross-thread signals carrying Python objects crashed
 PySide6 6.12 with a refcount error), and the GUI thread does all rendering. Each job carries a
 generation number; :class:`MeshRunner` bumps it on every new request and on cancel, asks the
-running job to stop (the ``cancel`` callable is polled by the core), and drops messages of an
-older generation, so a stale mesh is never shown.
+running job to stop, and drops messages of an older generation, so a stale mesh is never shown.
+
+Cancel is immediate: the core runs every MMG2D pass in a child process that it kills when
+``cancel`` turns True (polled every 0.5 s, :mod:`meshviz.core.executor`), and a tiled run
+(``MeshRunner.tiling``) cancels every tile. Tiled runs report each finished tile as a
+``Progress(stage="tile", data={"points", "triangles", ...})``, forwarded like any progress, so
+the window can draw tiles as they finish.
 
 A job is ``make(cancel) -> generator`` (the full domain: ``iter_run``; a region:
 :func:`meshviz.ui.region.iter_region_run`) and ``finish(result) -> payload``, run on the job's
@@ -95,8 +100,10 @@ class MeshRunner(QtCore.QObject):
     cancelled = QtCore.Signal()
     busy_changed = QtCore.Signal(bool)
 
-    def __init__(self, parent=None):
+    def __init__(self, parent=None, tiling=None):
         super().__init__(parent)
+        #: :class:`meshviz.core.tiling.TilingParams` of full-domain jobs (None: the core's default).
+        self.tiling = tiling
         self.generation = 0
         self.job: MeshJob | None = None
         self.messages: queue.Queue = queue.Queue()
@@ -120,7 +127,7 @@ class MeshRunner(QtCore.QObject):
         cancelling the running job; returns the job's generation."""
         self._cancel(emit=False)
         self.generation += 1
-        # A cancelled job stops at its next poll; the new one starts now.
+        # A cancelled job's MMG2D child is killed within 0.5 s; the new one starts now.
         self.job = MeshJob(self.generation, kind, request, make, finish, self.messages)
         self._jobs = [j for j in self._jobs if not j.done.is_set()] + [self.job]
         self.job.start()

@@ -89,7 +89,8 @@ def heartbeat_gaps(app, win, fn):
     t.start()
     fn()
     t.stop()
-    return float(np.diff(beats).max()) if len(beats) > 1 else float("nan")
+    g = np.diff(beats)
+    return (float(g.max()), float(np.median(g))) if len(g) else (float("nan"), float("nan"))
 
 
 def main():
@@ -145,8 +146,9 @@ def main():
                 time.sleep(0.001)
         win.wait_idle()
 
-    gap = heartbeat_gaps(app, win, burst)
-    print(f"burst of 10 slider changes: longest GUI-thread gap {gap * 1e3:.0f} ms (20 ms heartbeat)")
+    gap, med = heartbeat_gaps(app, win, burst)
+    print(f"burst of 10 slider changes: longest gap of a 20 ms heartbeat on the GUI thread "
+          f"{gap * 1e3:.0f} ms (median {med * 1e3:.0f} ms), load average {os.getloadavg()[0]:.1f}")
     rss0 = rss_mb()
     for i in range(48):
         mp = replace(win.params.metric, h_star=win.params.metric.h_star * (1.01 if i % 2 else 0.99))
@@ -191,21 +193,26 @@ def main():
         win._set_pieces()
 
     if "--region" in sys.argv:
+        import meshviz.ui.app as appmod
         from meshviz.core.params import FINE
+        from meshviz.ui.cameras import BOOKMARKS
 
         win.show_only(["bathymetry", "beta", "boundary", "graticule"])
         win.param_panel.set_params(FINE.metric, emit=True)
         win.wait_idle()
-        win.set_camera("irish-sea")
-        win.wait_idle()
-        t0 = time.perf_counter()
-        win.mesh_view()
-        win.wait_for_mesh(1200)
-        dt = time.perf_counter() - t0
-        rr = win.result
-        print(f"mesh this view, fine, irish-sea camera {tuple(round(v, 2) for v in win.region)}: "
-              f"{rr.mesh.n_elements:,} elements in {dt:.1f} s (mesh {rr.seconds['mesh']['total']:.1f} s, "
-              f"gauges {rr.seconds['quality']:.1f} s)")
+        box = BOOKMARKS["irish-sea"]
+        tiled = appmod.REGION_TILING
+        for label, tiling in (("tiled (2 workers)", tiled), ("serial", None)):
+            appmod.REGION_TILING = tiling
+            t0 = time.perf_counter()
+            win.mesh_view(box)
+            win.wait_for_mesh(1200)
+            dt = time.perf_counter() - t0
+            rr = win.result
+            print(f"mesh this view, fine, irish-sea camera box {box}, {label}: {rr.mesh.n_elements:,} "
+                  f"elements in {dt:.1f} s (meshing {rr.seconds['mesh']['total']:.1f} s, gauges "
+                  f"{rr.seconds['quality']:.1f} s), load average {os.getloadavg()[0]:.1f}")
+        appmod.REGION_TILING = tiled
 
     if "--close" in sys.argv:
         from meshviz.core.params import FINE

@@ -292,7 +292,12 @@ def test_prism_view_section_and_vtu(win, qtbot, tmp_path):
     win.section_click(x1, y1)
     qtbot.waitUntil(lambda: pw.section_data is not None, timeout=30_000)
     sec = pw.section_data["section"]
-    assert len(sec.quads) > 100 and sec.length == pytest.approx(np.hypot(x1 - x0, y1 - y0))
+    assert sec.length == pytest.approx(np.hypot(x1 - x0, y1 - y0))
+    top = sec.quads[sec.layer == 9]  # the surface layer: one quad per column crossed
+    assert len(top) >= 5 and len(sec.quads) == 10 * len(top)
+    # a conforming mesh: each column's cut starts where the previous one ended
+    assert np.allclose(top[1:, 0, 0], top[:-1, 1, 0], atol=1e-6 * sec.length)
+    assert top[-1, 1, 0] - top[0, 0, 0] > 0.5 * sec.length
     assert -sec.quads[..., 1].min() > 1000  # the slope: deeper than 1000 m at its west end
     # export: VTK reads wedges (cell type 13) with the per-prism data
     out = tmp_path / "prisms.vtu"

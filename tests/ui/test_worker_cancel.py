@@ -8,7 +8,7 @@ import psutil
 import pytest
 
 from meshviz.core.params import COARSE
-from meshviz.core.pipeline import prepare
+from meshviz.core.pipeline import iter_run, prepare
 from meshviz.core.tiling import TilingParams
 
 pytestmark = pytest.mark.gui
@@ -28,7 +28,7 @@ def test_cancel_kills_the_running_pass(qtbot, asset):
     seen = []
     runner.progress.connect(seen.append)
     before = _children()
-    runner.start(prepared, params)
+    runner.start("full", (prepared, params, None), lambda cancel: iter_run(prepared, params, cancel))
     qtbot.waitUntil(lambda: any(p.heartbeat for p in seen), timeout=60_000)
     assert _children() - before  # the pass runs in a child process
     runner.cancel()
@@ -45,9 +45,11 @@ def test_tiles_are_forwarded(qtbot, synthetic_bathymetry):
     seen, done = [], []
     runner.progress.connect(seen.append)
     runner.finished.connect(done.append)
-    runner.start(prepare(synthetic_bathymetry, params), params)
+    prepared = prepare(synthetic_bathymetry, params)
+    runner.start("full", (prepared, params, None),
+                 lambda cancel: iter_run(prepared, params, cancel, tiling=runner.tiling))
     qtbot.waitUntil(lambda: bool(done), timeout=60_000)
     tiles = [p for p in seen if p.stage == "tile" and not p.heartbeat]
     assert [p.step for p in tiles if p.data["round"] == 1] == [1, 2]
     assert all(len(p.data["triangles"]) > 0 for p in tiles)
-    assert done[0].mesh.n_elements > 100
+    assert done[0].payload.mesh.n_elements > 100

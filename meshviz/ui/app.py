@@ -313,7 +313,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         vm.addSeparator()
         vm.addAction("Mesh this view", lambda: self.mesh_view())
         vm.addAction("3-D prisms", self.open_prisms)
-        self.section_action = vm.addAction("Draw a vertical section", self.start_section)
+        vm.addAction("Draw a vertical section", self.start_section)
         vm.addSeparator()
         for title, dock in self.docks.items():
             vm.addAction(dock.toggleViewAction())

@@ -65,10 +65,6 @@ class MeshGeometry:
     locator: TriangleLocator
     _vtk_points: object = field(default=None, repr=False)
 
-    @property
-    def quality(self):
-        return gauges_of(self.result)
-
     def vtk_points(self):
         """The shared ``vtkPoints`` (GUI thread; wraps :attr:`points` without copying)."""
         if self._vtk_points is None:

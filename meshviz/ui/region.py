@@ -10,8 +10,6 @@ from __future__ import annotations
 from dataclasses import replace
 from typing import Callable, Generator
 
-import numpy as np
-
 from meshviz.core.domain import extract_domain
 from meshviz.core.errors import ParameterError
 from meshviz.core.grid import ProjectedGrid
@@ -82,10 +80,3 @@ def region_density(prepared: Prepared, metric, box) -> float:
     inside = ((g.y >= y0) & (g.y <= y1))[:, None] & ((g.x >= x0) & (g.x <= x1))[None, :]
     return float(metric.density(prepared.sea_mask & inside))
 
-
-def inside_fraction(points_lonlat: np.ndarray, box) -> float:
-    """Fraction of ``points_lonlat`` (n, 2) inside the lon/lat ``box`` (tests, reports)."""
-    w, e, s, n = box
-    p = np.asarray(points_lonlat)
-    ok = (p[:, 0] >= w - 1e-9) & (p[:, 0] <= e + 1e-9) & (p[:, 1] >= s - 1e-9) & (p[:, 1] <= n + 1e-9)
-    return float(ok.mean()) if len(p) else 0.0

@@ -8,7 +8,7 @@ return None from ``job`` and draw in :meth:`Layer.update`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -53,7 +53,6 @@ class Scene:
     view_box: tuple | None = None
     view_pixels: tuple = (800, 800)
     scale: float = 1.0
-    extra: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)

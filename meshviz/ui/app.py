@@ -84,6 +84,7 @@ class MetricUpdate:
     region_predicted: int | None
     seconds: float
     preview: bool = False
+    tides: object = None
 
 
 def _coarse(prepared, f: int = 2):
@@ -121,13 +122,13 @@ def _metric_job(post, prepared, mp, tides, classes, preview: bool, region):
             up = up.copy()
             up[~prepared.sea_mask.ravel()] = np.nan
             vals[cls.name] = (up, clim)
-        post(MetricUpdate(prepared, mp, None, vals, 0, None, time.perf_counter() - t0, True))
+        post(MetricUpdate(prepared, mp, None, vals, 0, None, time.perf_counter() - t0, True, tides))
     mf = prepared.metric(mp, tides)
     mf.on_grid  # noqa: B018 (computed here, off the GUI thread)
     vals = {cls.name: cls.compute(prepared, mf) for cls in classes}
     predicted = int(round(mf.density(prepared.sea_mask)))
     rp = int(round(region_density(prepared, mf, region))) if region is not None else None
-    return MetricUpdate(prepared, mp, mf, vals, predicted, rp, time.perf_counter() - t0)
+    return MetricUpdate(prepared, mp, mf, vals, predicted, rp, time.perf_counter() - t0, False, tides)
 
 
 def _open_job(post, path, bbox, params, coastline_path=None):
@@ -522,8 +523,9 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
                           on_done=self._on_metric, on_error=lambda m: self.report_error("Metric", m))
 
     def _on_metric(self, upd: MetricUpdate) -> None:
-        if upd.prepared is not self.prepared or upd.params != self.params.metric:
-            return
+        if (upd.prepared is not self.prepared or upd.params != self.params.metric
+                or upd.tides != self.params.tides):
+            return  # parameters changed meanwhile: a newer request is on its way
         for name, (v, clim) in upd.values.items():
             key = None if upd.preview else (self.prepared, upd.metric)
             self.layers[name].show(self.prepared, v, clim, key)
@@ -539,7 +541,8 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         self.plotter.render()
         t0, self._param_t0 = self._param_t0, None
         self.last_metric_seconds = time.perf_counter() - t0 if t0 is not None else upd.seconds
-        pred = upd.region_predicted if self.region is not None else upd.predicted
+        pred = upd.region_predicted if self.region is not None and upd.region_predicted is not None \
+            else upd.predicted
         big = pred > AUTO_MESH_LIMIT
         what = "in view" if self.region is not None else ""
         self.status(f"metric updated in {1e3 * self.last_metric_seconds:.0f} ms; "
@@ -685,7 +688,6 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
             pieces = ()
         self.pieces = pieces
         self._refresh(("mesh", "beta", "gamma", "boundary", "ellipses"))
-
         if self.prisms is not None and self.prisms.isVisible():
             self.prisms.source_changed()
 

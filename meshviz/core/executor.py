@@ -149,8 +149,10 @@ def fork_map(fn: Callable, arg_list: Sequence[Sequence], cancel: Callable[[], bo
     for i in range(len(kids)):
         if not chunks[i]:
             raise ChildError("an MMG2D child process died without a result (killed, or out of memory?)")
-        status, value, *_ = pickle.loads(b"".join(chunks[i]))
+        status, value, *rest = pickle.loads(b"".join(chunks[i]))
         if status == "err":
+            if rest and hasattr(value, "add_note"):  # where in the child it happened
+                value.add_note("in the child process:\n" + rest[0])
             raise value
         out.append(value)
     return out

@@ -94,7 +94,7 @@ def main() -> None:
         if a.keep:
             Path(a.keep).write_text(json.dumps(rep, indent=1))
     c, g = rep["counts"], rep["gauges"]
-    mesher = g.get("mesher", g)
+    mesher = g.get("paper") or g.get("mesher") or g  # the headline gauges: the paper's metric
     print(f"{a.label or a.preset}: workers {a.workers}, wall {wall:.1f} s, peak PSS {peak[0]:.0f} MB, "
           f"load average before {load0[0]:.2f} / after {os.getloadavg()[0]:.2f}")
     print(f"  counts {json.dumps(c)}")

@@ -178,9 +178,14 @@ def snap_coast(points: np.ndarray, triangles: np.ndarray, edges: np.ndarray, tag
     fixed = np.unique(edges[tags != COAST].ravel())
     movable = np.setdiff1d(coast, fixed)
     ring_of = np.full(len(points), -1, np.int64)
+    is_fixed = np.zeros(len(points), bool)
+    is_fixed[fixed] = True
     for loop in boundary_loops(edges):
-        _, r, _, _ = isobath.nearest(points[loop])
-        ring_of[loop] = np.bincount(r).argmax()
+        # One ring per run of coast between fixed vertices: a tile's loop can join the coasts of
+        # several rings (mainland and islands) through its cut edges.
+        for run in _runs_between(loop, is_fixed[loop]):
+            _, r, _, _ = isobath.nearest(points[run])
+            ring_of[run] = np.bincount(r).argmax()
     out = points.copy()
     if not len(movable):
         return out, {"moved": 0, "kept": 0, "max_offset": 0.0}
@@ -209,6 +214,18 @@ def snap_coast(points: np.ndarray, triangles: np.ndarray, edges: np.ndarray, tag
         kept[np.intersect1d(undo, movable)] = True
     return out, {"moved": int(len(movable) - kept.sum()), "kept": int(kept.sum()),
                  "max_offset": float(dist.max(initial=0.0))}
+
+
+def _runs_between(loop: np.ndarray, fixed: np.ndarray) -> list[np.ndarray]:
+    """``loop`` (a closed vertex sequence) cut at its ``fixed`` vertices into runs (each fixed
+    vertex ends one run and starts the next); the whole loop when none is fixed."""
+    cut = np.flatnonzero(fixed)
+    if not len(cut):
+        return [loop]
+    rolled = np.roll(loop, -int(cut[0]))
+    marks = np.flatnonzero(np.roll(fixed, -int(cut[0])))
+    bounds = list(marks) + [len(loop)]
+    return [np.r_[rolled[a:b], rolled[b % len(loop)]] for a, b in zip(bounds[:-1], bounds[1:])]
 
 
 def _neighbour_mean(points: np.ndarray, triangles: np.ndarray, vertices: np.ndarray) -> np.ndarray:

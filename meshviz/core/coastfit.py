@@ -27,27 +27,33 @@ from .mesh import COAST
 def boundary_loops(edges: np.ndarray) -> list[np.ndarray]:
     """The closed loops of an unordered set of boundary edges (k, 2): vertex sequences.
 
-    Every vertex of a valid mesh's boundary has exactly two boundary edges, so each connected
+    Every vertex of a one-tile mesh's boundary has exactly two boundary edges, so each connected
     component is one cycle; loops come in order of their smallest vertex, each starting there.
+    A tile's boundary may pinch (a vertex with four boundary edges, where two faces of one tile
+    touch): the walk follows unused edges, so such a vertex simply closes one loop and opens
+    another.
     """
-    nbr: dict[int, list[int]] = {}
-    for a, b in edges.tolist():
-        nbr.setdefault(a, []).append(b)
-        nbr.setdefault(b, []).append(a)
-    seen: set[int] = set()
+    nbr: dict[int, list[tuple[int, int]]] = {}
+    for k, (a, b) in enumerate(edges.tolist()):
+        nbr.setdefault(a, []).append((b, k))
+        nbr.setdefault(b, []).append((a, k))
+    used = np.zeros(len(edges), bool)
     loops = []
     for start in sorted(nbr):
-        if start in seen:
-            continue
-        loop = [start]
-        seen.add(start)
-        prev, cur = start, nbr[start][0]
-        while cur != start:
-            loop.append(cur)
-            seen.add(cur)
-            a, b = nbr[cur]
-            prev, cur = cur, (b if a == prev else a)
-        loops.append(np.asarray(loop, np.int64))
+        for first, k0 in nbr[start]:
+            if used[k0]:
+                continue
+            used[k0] = True
+            loop = [start]
+            cur = first
+            while cur != start:
+                loop.append(cur)
+                nxt = next(((v, k) for v, k in nbr[cur] if not used[k]), None)
+                if nxt is None:  # an open chain (not a valid boundary): stop here
+                    break
+                used[nxt[1]] = True
+                cur = nxt[0]
+            loops.append(np.asarray(loop, np.int64))
     return loops
 
 
@@ -172,9 +178,14 @@ def snap_coast(points: np.ndarray, triangles: np.ndarray, edges: np.ndarray, tag
     fixed = np.unique(edges[tags != COAST].ravel())
     movable = np.setdiff1d(coast, fixed)
     ring_of = np.full(len(points), -1, np.int64)
+    is_fixed = np.zeros(len(points), bool)
+    is_fixed[fixed] = True
     for loop in boundary_loops(edges):
-        _, r, _, _ = isobath.nearest(points[loop])
-        ring_of[loop] = np.bincount(r).argmax()
+        # One ring per run of coast between fixed vertices: a tile's loop can join the coasts of
+        # several rings (mainland and islands) through its cut edges.
+        for run in _runs_between(loop, is_fixed[loop]):
+            _, r, _, _ = isobath.nearest(points[run])
+            ring_of[run] = np.bincount(r).argmax()
     out = points.copy()
     if not len(movable):
         return out, {"moved": 0, "kept": 0, "max_offset": 0.0}
@@ -203,6 +214,18 @@ def snap_coast(points: np.ndarray, triangles: np.ndarray, edges: np.ndarray, tag
         kept[np.intersect1d(undo, movable)] = True
     return out, {"moved": int(len(movable) - kept.sum()), "kept": int(kept.sum()),
                  "max_offset": float(dist.max(initial=0.0))}
+
+
+def _runs_between(loop: np.ndarray, fixed: np.ndarray) -> list[np.ndarray]:
+    """``loop`` (a closed vertex sequence) cut at its ``fixed`` vertices into runs (each fixed
+    vertex ends one run and starts the next); the whole loop when none is fixed."""
+    cut = np.flatnonzero(fixed)
+    if not len(cut):
+        return [loop]
+    rolled = np.roll(loop, -int(cut[0]))
+    marks = np.flatnonzero(np.roll(fixed, -int(cut[0])))
+    bounds = list(marks) + [len(loop)]
+    return [np.r_[rolled[a:b], rolled[b % len(loop)]] for a, b in zip(bounds[:-1], bounds[1:])]
 
 
 def _neighbour_mean(points: np.ndarray, triangles: np.ndarray, vertices: np.ndarray) -> np.ndarray:

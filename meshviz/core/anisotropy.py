@@ -39,12 +39,15 @@ class Region:
 
 
 #: The regions of Fig. 4 and 5 and the other slopes of the domain (slope = depth 200–2500 m).
+#: "anton-dohrn" is the fidelity issue's box, which also holds the Hebridean and Rockall slopes at
+#: its edges; "anton-dohrn-seamount" is the seamount's flanks alone.
 REGIONS = (
     Region("hebridean-slope", (-10.5, -8.0, 55.5, 58.5)),
     Region("anton-dohrn", (-12.5, -9.5, 56.7, 58.3)),
     Region("rockall", (-15.5, -12.5, 56.5, 58.5)),
     Region("porcupine-bank", (-15.0, -11.0, 50.5, 54.0)),
     Region("biscay-slope", (-8.0, -1.5, 43.3, 47.5)),
+    Region("anton-dohrn-seamount", (-11.6, -10.2, 56.9, 57.6)),
 )
 
 
@@ -89,6 +92,16 @@ def _stats(h_perp: np.ndarray, r: np.ndarray) -> dict:
     }
 
 
+def _projected_extent(projector, bbox) -> tuple[float, float, float, float]:
+    """x0, x1, y0, y1 (projected m) bounding a lon/lat box, from its densified outline."""
+    w, e, s, n = bbox
+    t = np.linspace(0.0, 1.0, 33)
+    lon = np.concatenate([w + (e - w) * t, np.full_like(t, e), e - (e - w) * t, np.full_like(t, w)])
+    lat = np.concatenate([np.full_like(t, s), s + (n - s) * t, np.full_like(t, n), n - (n - s) * t])
+    x, y = projector.forward(lon, lat)
+    return float(x.min()), float(x.max()), float(y.min()), float(y.max())
+
+
 def region_table(mesh, metric, regions=REGIONS) -> list[dict]:
     """Realised anisotropy of ``mesh`` on each region's slope beside ``metric``'s own values.
 
@@ -102,11 +115,17 @@ def region_table(mesh, metric, regions=REGIONS) -> list[dict]:
         ``count``, ``h_perp_min_km``, ``h_perp_p5_km``, ``r_p90``, ``r_p99``).
     """
     pts, tri = mesh.points, mesh.triangles
-    cxy = pts[tri].mean(axis=1)
-    cs = metric.at(cxy)
-    clon, clat = metric.grid.projector.inverse(cxy[:, 0], cxy[:, 1])
-    _, h_perp, r = element_sizes(pts, tri, metric.grid.sample(cxy)[2])
     g = metric.grid
+    cxy = pts[tri].mean(axis=1)
+    # Only elements inside a region's projected extent are measured (a fraction of a fine mesh).
+    near = np.zeros(len(tri), bool)
+    for reg in regions:
+        x0, x1, y0, y1 = _projected_extent(g.projector, reg.bbox)
+        near |= (cxy[:, 0] >= x0) & (cxy[:, 0] <= x1) & (cxy[:, 1] >= y0) & (cxy[:, 1] <= y1)
+    tri, cxy = tri[near], cxy[near]
+    cs = metric.at(cxy)
+    clon, clat = g.projector.inverse(cxy[:, 0], cxy[:, 1])
+    _, h_perp, r = element_sizes(pts, tri, g.sample(cxy)[2])
     grid_m = metric.on_grid
     glon, glat = g.lonlat
     out = []

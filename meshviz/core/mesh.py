@@ -52,14 +52,24 @@ class Mesh:
 
     def edges(self) -> np.ndarray:
         """All unique edges, (e, 2) int64 with ``edges[:, 0] < edges[:, 1]``, sorted."""
+        return self.edges_and_index()[0]
+
+    def edges_and_index(self) -> tuple[np.ndarray, np.ndarray]:
+        """(unique edges (e, 2), as :meth:`edges`; (m, 3) index into them of each triangle's
+        edges (v0 v1), (v1 v2), (v2 v0)), from one sort of the 3m half-edges."""
         t = self.triangles
+        m, n = len(t), self.n_vertices
         e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-        lo, hi = e.min(axis=1), e.max(axis=1)
         # 1-D keys, sorted, then deduplicated: numpy 2.4's np.unique hashes integer arrays and
         # took 28 s on the 13.5 M keys of a fine mesh, where the sort takes 2 s.
-        key = np.sort(lo * self.n_vertices + hi)
-        key = key[np.concatenate([[True], key[1:] != key[:-1]])]
-        return np.column_stack([key // self.n_vertices, key % self.n_vertices])
+        key = e.min(axis=1) * n + e.max(axis=1)
+        order = np.argsort(key, kind="stable")
+        ks = key[order]
+        first = np.concatenate([[True], ks[1:] != ks[:-1]])
+        index = np.empty(3 * m, np.int64)
+        index[order] = np.cumsum(first) - 1
+        uniq = ks[first]
+        return np.column_stack([uniq // n, uniq % n]), index.reshape(3, m).T
 
     def validate(self) -> None:
         """Check validity (costly, O(m log m)); raise MeshingError naming the first problem.

@@ -114,23 +114,9 @@ class QualityReport:
         }
 
 
-def element_edge_index(mesh: Mesh, edges: np.ndarray) -> np.ndarray:
-    """(m, 3) index into sorted unique ``edges`` of edges (v0 v1), (v1 v2), (v2 v0) per element."""
-    t = mesh.triangles
-    n = mesh.n_vertices
-    key = edges[:, 0] * n + edges[:, 1]
-    out = np.empty(t.shape, np.int64)
-    for k, (a, b) in enumerate(((0, 1), (1, 2), (2, 0))):
-        lo = np.minimum(t[:, a], t[:, b])
-        hi = np.maximum(t[:, a], t[:, b])
-        out[:, k] = np.searchsorted(key, lo * n + hi)
-    return out
-
-
 def assess(mesh: Mesh, metric: Metric, label: str = "") -> QualityReport:
     """β_e, γ_f and edge lengths of ``mesh`` measured in ``metric`` (eqs 8–10)."""
-    edges = mesh.edges()
+    edges, ee = mesh.edges_and_index()
     lengths = edge_lengths(mesh, metric, edges)
-    ee = element_edge_index(mesh, edges)
     beta = shape_gauge(lengths[ee])
     return QualityReport(beta, edge_gauge(lengths), lengths, edges, ee, label)

@@ -20,6 +20,10 @@ HEADLESS = [  # (file, meshviz gui flags)
     ("coarse_lengthscale.png", "--layers lengthscale,boundary,graticule"),
     ("coarse_full_beta.png", "--layers beta,boundary,graticule --caption"),
     ("coarse_anton_dohrn_anisotropy.png", "--layers anisotropy,mesh,boundary,graticule --camera anton-dohrn"),
+    ("coarse_fig4_hebridean_slope.png",
+     "--layers bathymetry,mesh,ellipses,boundary,graticule --camera hebridean-slope --scale 2"),
+    ("fine_fig4_hebridean_slope.png", "--preset fine --view-bbox -10.6 -8.3 56.2 57.9 "
+     "--layers bathymetry,mesh,boundary,graticule --camera hebridean-slope --scale 2 --caption"),
 ]
 
 

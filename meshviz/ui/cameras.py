@@ -10,6 +10,7 @@ from . import KM
 BOOKMARKS: dict[str, tuple[float, float, float, float] | None] = {
     "full": None,
     "hebrides": (-10.0, -5.0, 55.5, 58.5),        # Inner/Outer Hebrides, ~7.5°W 57°N
+    "hebridean-slope": (-10.6, -8.3, 56.2, 57.9),  # Fig. 4's first close-up: the shelf break
     "anton-dohrn": (-12.5, -9.5, 56.7, 58.3),     # Anton Dohrn seamount, ~11°W 57.5°N
     "irish-sea": (-7.5, -2.5, 51.3, 54.8),        # St George's Channel / Irish Sea, ~5°W 53°N
     # Section 5, Fig. 6: the narrow passages where tidal ellipses steer the anisotropy

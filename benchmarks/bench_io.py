@@ -21,7 +21,6 @@ zlib levels 1 and 6, MSH ASCII vs binary, float64 vs float32 data.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import resource
@@ -35,7 +34,7 @@ from pathlib import Path
 import numpy as np
 import pyproj
 
-from meshviz.core.io import FORMATS, read_mesh, write_mesh
+from meshviz.core.io import FORMATS, write_mesh
 from meshviz.core.mesh import COAST, OPEN, Mesh
 
 UTM30 = pyproj.CRS.from_epsg(32630)

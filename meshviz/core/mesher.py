@@ -25,7 +25,7 @@ from .boundary import Boundary, discretise
 from .coastfit import CoastPins, Isobath, close_coast, snap_coast, violations
 from .domain import Domain
 from .errors import BudgetError, Cancelled, MeshingError
-from .mesh import COAST, Mesh
+from .mesh import Mesh
 from .metric import Metric
 from .params import MesherParams
 from .progress import Progress, drain

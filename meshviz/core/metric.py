@@ -20,7 +20,6 @@ import numpy as np
 
 from .grid import ProjectedGrid
 from .params import MetricParams
-from .spd import spd_exp, spd_log  # noqa: F401 (re-exported for callers of the old module)
 
 
 @dataclass(frozen=True, eq=False)

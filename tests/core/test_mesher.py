@@ -10,7 +10,7 @@ from meshviz.core.coastfit import boundary_loops
 from meshviz.core.errors import BudgetError, Cancelled
 from meshviz.core.mesh import COAST, OPEN
 from meshviz.core.mesher import mesh_domain
-from meshviz.core.params import COARSE, MesherParams, Params
+from meshviz.core.params import COARSE, MesherParams
 from meshviz.core.pipeline import iter_run, prepare
 from meshviz.core.progress import drain
 

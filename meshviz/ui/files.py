@@ -184,8 +184,12 @@ class FileActions:
         geo = self.frame.geometry()
         painter.drawImage(QtCore.QRectF(geo.x(), geo.y(), geo.width(), geo.height()), frame)
         painter.end()
-        if not pix.save(str(path), "PNG"):
-            self.report_error("Cannot save screenshot", f"{path}: could not write PNG")
+        try:
+            with atomic_path(path) as tmp:
+                if not pix.save(str(tmp), "PNG"):
+                    raise OSError("could not write PNG")
+        except MeshvizError as exc:
+            self.report_error("Cannot save screenshot", one_line(exc))
             return False
         self.status(f"window screenshot written to {path}")
         return True

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from meshviz.core import paramfile
-from meshviz.core.errors import WriteError
+from meshviz.core.io.atomic import atomic_path
 from meshviz.core.params import Params
 
 
@@ -22,8 +22,7 @@ def save_params(path, params: Params) -> Path:
     d = params.to_dict()
     # TOML has no null: drop None values (they are the defaults of crs, grid_spacing, hgrad)
     clean = {sec: {k: v for k, v in vals.items() if v is not None} for sec, vals in d.items()}
-    try:
-        path.write_text(tomli_w.dumps(clean))
-    except OSError as exc:
-        raise WriteError(f"cannot write {path}: {exc}") from None
+    # Atomic (a failed save keeps the old file); atomic_path raises WriteError naming ``path``.
+    with atomic_path(path) as tmp:
+        tmp.write_text(tomli_w.dumps(clean), encoding="utf-8")
     return path

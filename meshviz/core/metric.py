@@ -6,8 +6,8 @@ Sizes (h_par, h_perp, length scale) are **true** lengths on the ellipsoid, metre
 built in true local east/north metres and carried into the projected CRS by the projection's
 Jacobian J (projected metres per true metre): ``M_proj = J⁻ᵀ M_true J⁻¹``, exact for any CRS.
 
-Anything handed to the mesher on top of this (a conditioning) lives in
-:mod:`meshviz.core.conditioning`, behind the same :class:`Metric` protocol.
+MMG2D is handed this metric itself (intersected with the tidal one when the tides are on):
+every conditioning tried lowered the gauges (:func:`meshviz.core.pipeline.iter_run`, README).
 """
 
 from __future__ import annotations
@@ -36,7 +36,7 @@ class MetricSample:
         Target sizes along and across isobaths, true metres (eqs 6, 7 + the cap).
     direction : S + (2,) float64
         Unit privileged direction along the isobaths (normal to ∇D, section 2.3), in projected
-        coordinates; east's image where ∇D = 0 (the metric is isotropic there).
+        coordinates; the image of (−1, 0), west, where ∇D = 0 (the metric is isotropic there).
     tensor : S + (3,) float64
         [m11, m12, m22] of eq. (2) in projected coordinates, m⁻².
     """

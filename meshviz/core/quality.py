@@ -1,7 +1,7 @@
 """Mesh quality gauges of section 3: shape gauge β_e (eq. 8) and edge gauge γ_f (eq. 10).
 
 Edge lengths in the metric, eq. (9), are integrated along each straight edge by a composite
-3-point Gauss–Legendre rule, pieces no longer than half a cell of the metric's grid
+3-point Gauss–Legendre rule, pieces no longer than one cell of the metric's grid
 (:func:`~meshviz.core.metric.segment_lengths`), the metric evaluated from the bathymetry at every
 quadrature point — not one midpoint sample and not interpolated from the vertices.
 

@@ -247,7 +247,10 @@ class DaskExecutor:
         self.cluster = None
         try:
             if scheduler:
-                self.client = Client(scheduler, timeout="20s")
+                try:
+                    self.client = Client(scheduler, timeout="20s")
+                except ValueError as exc:  # e.g. an unknown address scheme (foo://...)
+                    raise MeshvizError(f"bad Dask scheduler address {scheduler}: {exc}") from None
             else:
                 # Local workers are not daemons, so their tasks may fork MMG2D children.
                 import dask

@@ -135,3 +135,11 @@ def test_ctrl_c_during_a_pass_exits_130_with_no_child_left(tmp_path):
     assert "Program killed" not in out + err and "Traceback" not in err
     assert not [k for k in kids if psutil.pid_exists(k) and psutil.Process(k).status() != "zombie"]
     assert not (tmp_path / "o").exists() or not any((tmp_path / "o").iterdir())
+
+
+def test_bad_scheduler_scheme_is_a_meshviz_error():
+    from meshviz.core.errors import MeshvizError
+    from meshviz.core.executor import DaskExecutor
+
+    with pytest.raises(MeshvizError, match="foo://bar:9.*unknown address scheme"):
+        DaskExecutor(scheduler="foo://bar:9")

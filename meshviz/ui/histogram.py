@@ -13,7 +13,7 @@ from qtpy import QtCore, QtGui, QtWidgets
 
 from meshviz.core.quality import HIST_BINS
 
-from .geometry import gauges_of, normalised_histogram  # noqa: F401 (re-exported for tests)
+from .geometry import gauges_of
 
 
 class HistogramWidget(QtWidgets.QWidget):
@@ -35,9 +35,6 @@ class HistogramWidget(QtWidgets.QWidget):
             self.previous = self.current
         self.current = np.asarray(hist, float)
         self.update()
-
-    def set_values(self, values: np.ndarray) -> None:
-        self.set_histogram(normalised_histogram(values))
 
     def set_overlays(self, overlays) -> None:
         """``[(label, hist, colour)]`` drawn behind the current bars instead of the previous one."""

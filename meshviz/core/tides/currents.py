@@ -128,11 +128,6 @@ def runs(idx: np.ndarray) -> list[slice]:
     return [slice(int(p[0]), int(p[-1]) + 1) for p in np.split(idx, cut)]
 
 
-def take_lon(read, idx: np.ndarray) -> np.ndarray:
-    """Concatenate ``read(slice)`` (arrays whose last axis is longitude) over the runs of ``idx``."""
-    return np.concatenate([read(s) for s in runs(idx)], axis=-1)
-
-
 def centre(a: np.ndarray, ok_a: np.ndarray, b: np.ndarray, ok_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The mean of two face values where both are valid, the valid one where one is, and
     (0, False) where neither is: Arakawa-C faces brought to their cell's centre."""

@@ -144,9 +144,13 @@ def stats_text(result, title: str = "") -> str:
     q = gauges_of(result)
     m = result.mesh
     head = f"{title}\n" if title else ""
+    # with the tides on, the reference is the paper's metric ∩ the tidal one (as the CLI says)
+    tides = getattr(getattr(result, "params", None), "tides", None)
+    paper = ("the paper's metric ∩ the tidal metric" if getattr(tides, "enabled", False)
+             else "the paper's metric (eqs 2–7)")
     lines = [f"{head}vertices {m.n_vertices:,}   elements {m.n_elements:,}   edges {len(q.edges):,}",
              f"predicted elements {result.predicted_elements:,}",
-             "against the paper's metric (eqs 2–7):" if q.label == "paper" else f"against the {q.label} metric:",
+             f"against {paper}:" if q.label == "paper" else f"against the {q.label} metric:",
              f"β  mean {q.beta.mean():.3f}   worst {q.beta.min():.3f}",
              f"γ  mean {q.gamma.mean():.3f}   worst {q.gamma.min():.3f}"]
     other = getattr(result, "quality_mesher", None)

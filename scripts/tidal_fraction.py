@@ -82,7 +82,7 @@ def main() -> int:
         r = run(bathy, TideParams(path=str(atlas), tidal_fraction=f))
         nc, sg, n_nc, n_sg = channel_medians(r)
         rows.append((f, nc, sg, 0.5 * (nc + sg)))
-        print(f"tidal_fraction {f:5.3f}: {r.mesh.n_elements:5d} elements, beta {r.quality.summary()['beta']['mean']:.3f}; "
+        print(f"tidal_fraction {f:5.3f}: {r.mesh.n_elements:5d} elements, beta {(r.quality_mesher or r.quality).summary()['beta']['mean']:.3f}; "
               f"median r North Channel {nc:.2f} ({n_nc} el.), St George's {sg:.2f} ({n_sg} el.)")
     f_arr, nc_arr, sg_arr, mean = (np.array(c) for c in zip(*rows))
     err = (nc_arr - TARGET) ** 2 + (sg_arr - TARGET) ** 2

@@ -44,12 +44,11 @@ def print_summary(report: dict, stream) -> None:
     for key, sym in (("beta", "β"), ("gamma", "γ")):
         r = rows.get(key)
         paper = f"   Table 1: {r['paper']:.2f} ({_pct(r['rel_diff'])})" if r else ""
-        mesher = f"  (mesher's metric {_num(g['mesher'][key]['mean'])})" if g.get("mesher") else ""
+        mesher = (f"  (against the mesher's, the paper's ∩ the tidal metric: {_num(g['mesher'][key]['mean'])})"
+                  if g.get("mesher") else "")
         lines.append(f"  {sym + ' (' + key + ')':<10} {_num(gp[key]['mean']):>12}{paper}{mesher}")
     tides = report.get("tides")
-    # with --tides the reference (and what MMG2D got) is the paper's metric ∩ the tidal one
-    reference = "the paper's metric ∩ the tidal metric" if tides else "the paper's metric"
-    lines.append(f"  {'quality':<10} against {reference}: worst β {_num(gp['beta']['min'])}, "
+    lines.append(f"  {'quality':<10} against the paper's metric: worst β {_num(gp['beta']['min'])}, "
                  f"{gp['beta']['below_0.5']:,} elements with β < 0.5, "
                  f"{100 * gp['edges_in_unit_band']:.1f} % of edges in [1/√2, √2]")
     regions = [a for a in report.get("anisotropy", []) if a["mesh"].get("count")]

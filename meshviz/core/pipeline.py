@@ -127,10 +127,10 @@ class RunResult:
     Attributes
     ----------
     metric : Metric
-        The reference metric: the paper's (eqs 2–7 with the depth floor and the anisotropy cap),
-        intersected with the tidal metric of section 5 when ``params.tides`` is enabled.
+        The reference metric: the paper's (eqs 2–7 with the depth floor and the anisotropy cap).
     mesher_metric : Metric
-        What MMG2D was handed; the same object as ``metric`` unless a conditioning was applied.
+        What MMG2D was handed: the same object as ``metric``, or with ``params.tides`` enabled
+        its intersection with the tidal metric of section 5.
     quality : QualityReport
         β, γ of the mesh against ``metric`` (eqs 8–10): the headline gauges.
     quality_mesher : QualityReport or None
@@ -175,13 +175,14 @@ def iter_run(
     meshing when the density integral predicts more than ``params.mesher.max_elements`` elements.
     """
     t0 = time.perf_counter()
-    # The reference: the paper's metric, intersected with the tidal one when the tides are on
-    # (section 5 is part of the paper's strategy); MMG2D gets the reference itself.
-    metric = prepared.metric(params.metric, params.tides)
-    # Every conditioning tried (averaging along the isobaths, isotropic log-Euclidean Gaussians,
-    # smoothing D before differencing, MMG2D gradation) lowered the gauges against the paper's
-    # metric on coarse (README, "What the mesher is handed"), so MMG2D gets the paper's metric.
-    mesher_metric = metric
+    # The reference of the headline gauges is always the paper's metric (eqs 2–7, depth floor
+    # and anisotropy cap only). Every conditioning tried (averaging along the isobaths,
+    # isotropic log-Euclidean Gaussians, smoothing D before differencing, MMG2D gradation)
+    # lowered the gauges against it on coarse (README, "What the mesher is handed"), so MMG2D
+    # gets the paper's metric itself, or, with the tides on, its intersection with the tidal
+    # metric of section 5, whose gauges are then reported second.
+    metric = prepared.metric(params.metric)
+    mesher_metric = prepared.metric(params.metric, params.tides) if params.tides.enabled else metric
     predicted = prepared.predicted_elements(params.metric, params.tides)
     if predicted > params.mesher.max_elements:
         raise BudgetError(
@@ -196,7 +197,7 @@ def iter_run(
     yield Progress("quality", npass, npass, mesh.n_vertices, mesh.n_elements,
                    t1 - t0, "measuring gauges")
     quality = assess(mesh, metric, "paper")
-    quality_mesher = None if mesher_metric is metric else assess(mesh, mesher_metric, "mesher")
+    quality_mesher = None if mesher_metric is metric else assess(mesh, mesher_metric, "paper ∩ tidal")
     anisotropy = region_table(mesh, metric, regions)
     depth = prepared.grid.sample(mesh.points)[0]
     hydro = hydrostatic.summary(mesh.triangles, depth, params.metric.s, params.metric.depth_min)

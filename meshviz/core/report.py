@@ -233,7 +233,8 @@ def build_report(
         "uniform_grid_squares": int(round(sea_area_km2 / h_min_km**2)),
         "uniform_grid_h_km": h_min_km,
     }
-    # Headline: against the paper's metric; "mesher" only when MMG2D was handed something else.
+    # Headline: against the paper's metric; "mesher" only when MMG2D was handed something else
+    # (with the tides on: the paper's metric ∩ the tidal one).
     gauges = {"paper": result.quality.summary(),
               "mesher": None if result.quality_mesher is None else result.quality_mesher.summary()}
     report = {
@@ -274,6 +275,7 @@ def build_report(
         "timings": {**result.seconds, **(dict(seconds) if seconds else {})},
         "files": {} if paths is None else {k: str(v) for k, v in paths.items()},
         # section 5: what the tidal file gave (None without --tides)
-        "tides": result.metric.summary(prepared.sea_mask) if hasattr(result.metric, "tides") else None,
+        "tides": (result.mesher_metric.summary(prepared.sea_mask)
+                  if hasattr(result.mesher_metric, "tides") else None),
     }
     return plain(report)

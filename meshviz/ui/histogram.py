@@ -144,10 +144,7 @@ def stats_text(result, title: str = "") -> str:
     q = gauges_of(result)
     m = result.mesh
     head = f"{title}\n" if title else ""
-    # with the tides on, the reference is the paper's metric ∩ the tidal one (as the CLI says)
-    tides = getattr(getattr(result, "params", None), "tides", None)
-    paper = ("the paper's metric ∩ the tidal metric" if getattr(tides, "enabled", False)
-             else "the paper's metric (eqs 2–7)")
+    paper = "the paper's metric (eqs 2–7)"
     lines = [f"{head}vertices {m.n_vertices:,}   elements {m.n_elements:,}   edges {len(q.edges):,}",
              f"predicted elements {result.predicted_elements:,}",
              f"against {paper}:" if q.label == "paper" else f"against the {q.label} metric:",
@@ -155,7 +152,8 @@ def stats_text(result, title: str = "") -> str:
              f"γ  mean {q.gamma.mean():.3f}   worst {q.gamma.min():.3f}"]
     other = getattr(result, "quality_mesher", None)
     if other is not None and other is not q:
-        lines.append(f"mesher metric: β {other.beta.mean():.3f}, γ {other.gamma.mean():.3f}")
+        lines.append(f"against the mesher's ({other.label}): β {other.beta.mean():.3f}, "
+                     f"γ {other.gamma.mean():.3f}")
     h = getattr(result, "hydrostatic", None)
     if isinstance(h, dict) and "share_le_s" in h:
         lines.append(f"eq. 4: HC ≤ s in {100 * h['share_le_s']:.1f} % of elements")

@@ -27,12 +27,13 @@ def test_mesh_with_tides_reports_them(case, capsys):
             "--tide-format", "tpxo", "--tidal-fraction", "0.5", *SMALL, "--out", str(out)]
     assert main(argv) == 0
     printed = capsys.readouterr().out
-    # with tides the gauges' reference is the intersection, and the summary says so
-    assert "against the paper's metric ∩ the tidal metric" in printed
+    # the headline stays the paper's metric; the intersection MMG2D got is reported second
+    assert "against the paper's metric:" in printed
+    assert "against the mesher's, the paper's ∩ the tidal metric: " in printed
     assert "tides      m2 from tpxo-atlas" in printed
     r = json.loads((out / "report.json").read_text())
-    assert r["gauges"]["mesher"] is None  # MMG2D got the reference itself
-    assert r["tides"]["reference_metric"].startswith("paper ∩ tidal")
+    assert r["gauges"]["mesher"]["beta"]["mean"] > r["gauges"]["paper"]["beta"]["mean"]
+    assert r["tides"]["mesher_metric"].startswith("paper ∩ tidal")
     assert r["parameters"]["tides"]["tidal_fraction"] == 0.5
     assert r["tides"]["format"] == "tpxo-atlas"
     assert "transport" in r["tides"]["read_as"]

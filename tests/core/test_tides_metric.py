@@ -70,7 +70,7 @@ def _lonlat(result, xy):
 
 def test_r_is_the_fraction_of_the_axis_ratio_and_follows_the_major_axis(runs):
     r = runs["tides"]
-    m = r.metric
+    m = r.mesher_metric  # the tidal one: paper ∩ tidal
     x, y = r.prepared.projector.forward(LON, LAT)
     xy = np.column_stack([x, y])
     # channel (ratio 1 / 0.05 = 20, fraction 0.25 → 5), rotary (0.5 / 0.48 → 1), deep (D 2500 m → 1)
@@ -88,19 +88,17 @@ def test_r_is_the_fraction_of_the_axis_ratio_and_follows_the_major_axis(runs):
     assert m.tensor_at(xy[2:]) == pytest.approx(tb, rel=1e-12)
 
 
-def test_with_tides_the_reference_metric_is_the_intersection_and_mmg2d_gets_it(runs):
+def test_with_tides_mmg2d_gets_the_intersection_and_the_headline_stays_the_papers(runs):
+    from meshviz.core.metric import MetricField
     from meshviz.core.tides.metric import TidalMetric
 
     r = runs["tides"]
-    assert isinstance(r.metric, TidalMetric)
-    assert r.mesher_metric is r.metric and r.quality_mesher is None
-    assert r.quality.label == "paper"
+    assert isinstance(r.mesher_metric, TidalMetric)
+    assert isinstance(r.metric, MetricField) and r.metric is not r.mesher_metric
+    assert r.quality.label == "paper" and r.quality_mesher.label == "paper ∩ tidal"
     # the channel's elements are ~5× finer across than the paper's metric alone asks: against
-    # that metric they would look badly shaped, against the reference they are good
-    from meshviz.core.quality import assess
-
-    alone = assess(r.mesh, r.metric.bathymetric).summary()["beta"]["mean"]
-    assert r.quality.summary()["beta"]["mean"] > alone + 0.1
+    # that metric they look badly shaped, against what MMG2D was handed they are good
+    assert r.quality_mesher.summary()["beta"]["mean"] > r.quality.summary()["beta"]["mean"] + 0.1
 
 
 def test_the_jacobian_turns_the_major_axis_by_a_large_meridian_convergence(case):
@@ -144,7 +142,7 @@ def test_elements_follow_the_major_axis_where_r_is_at_least_2(runs):
     r = runs["tides"]
     mesh = r.mesh
     c = mesh.points[mesh.triangles].mean(axis=1)
-    sel = r.metric.anisotropy_at(c) >= 2.0
+    sel = r.mesher_metric.anisotropy_at(c) >= 2.0
     assert sel.sum() > 500
     long_axis, realised, cs = _true_long_axis(r, sel)
     lon, _ = r.prepared.projector.inverse(cs[:, 0], cs[:, 1])

@@ -75,6 +75,9 @@ def test_mesh_with_tides_in_the_worker(window, qtbot):
     with qtbot.waitSignal(w.mesh_shown, timeout=120_000) as blocker:
         w.start_mesh()
     r = blocker.args[0]
-    assert type(r.metric).__name__ == "TidalMetric"
+    # MMG2D got paper ∩ tidal; the headline gauges stay against the paper's metric
+    assert type(r.mesher_metric).__name__ == "TidalMetric"
+    assert type(r.metric).__name__ == "MetricField" and r.quality_mesher.label == "paper ∩ tidal"
+    assert "against the mesher's (paper ∩ tidal)" in w.hist_panel.stats.text()
     assert w.wait_idle()
     assert np.isfinite(w.layers["ellipses"].scalars()).all()

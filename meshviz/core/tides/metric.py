@@ -172,7 +172,8 @@ class TidalMetric:
         sel = (self.grid.depth > 0) if mask is None else mask
         active = sel & (r > 1.0)
         return {
-            "reference_metric": "paper ∩ tidal (section 5): the gauges' reference and what MMG2D got",
+            "mesher_metric": ("paper ∩ tidal (section 5): what MMG2D got, the reference of gauges.mesher; "
+                              "gauges.paper are against eqs 2–7 alone"),
             "format": c.format, "source": c.source, "constituent": c.constituent, "read_as": c.read_as,
             "grid_nodes_with_tides": int((sel & self.tides.valid).sum()),
             "grid_nodes_anisotropic": int(active.sum()),

@@ -31,8 +31,11 @@ def _ellipses_job(post, result, prepared, metric, view_box_m, limit, key):
         pts = result.mesh.points
         idx = select(pts, limit, view_box_m)
         centres = pts[idx]
-        tensor = result.metric.tensor_at(centres)
-        flag = overlapping_vertices(len(pts), result.quality.edges, result.quality.lengths)[idx]
+        # the metric the mesh was made with: the paper's, or with the tides on paper ∩ tidal
+        made_with = getattr(result, "mesher_metric", None) or result.metric
+        q = getattr(result, "quality_mesher", None) or result.quality
+        tensor = made_with.tensor_at(centres)
+        flag = overlapping_vertices(len(pts), q.edges, q.lengths)[idx]
     else:
         g = prepared.grid
         ny, nx = g.shape

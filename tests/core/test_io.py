@@ -17,7 +17,7 @@ from meshviz.core.io import read_mesh, write_mesh
 from meshviz.core.io import msh as msh_mod
 from meshviz.core.io import ugrid as ugrid_mod
 from meshviz.core.io import vtu as vtu_mod
-from meshviz.core.io.atomic import atomic_path
+from meshviz.core.io.atomic import atomic_path, staged_directory
 from meshviz.core.mesh import COAST, OPEN, Mesh
 
 UTM30 = pyproj.CRS.from_epsg(32630)
@@ -369,6 +369,36 @@ def test_atomic_path_contract(tmp_path):
     with pytest.raises(WriteError, match="is a directory"):
         with atomic_path(tmp_path):
             pass
+
+
+def test_a_failed_rename_puts_the_old_files_back(tmp_path, monkeypatch):
+    """A rerun into a full --out whose second rename fails leaves the first run's files intact."""
+    import meshviz.core.io.atomic as atomic
+
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "a.txt").write_text("old a")
+    (out / "b.txt").write_text("old b")
+    real = os.replace
+
+    def replace(src, dst):
+        if str(dst).endswith("b.txt") and ".meshviz-" in str(src):
+            raise OSError("disk gone")
+        return real(src, dst)
+
+    monkeypatch.setattr(atomic.os, "replace", replace)
+    with pytest.raises(WriteError):
+        with staged_directory(out) as stage:
+            (stage / "a.txt").write_text("new a")
+            (stage / "b.txt").write_text("new b")
+    assert (out / "a.txt").read_text() == "old a" and (out / "b.txt").read_text() == "old b"
+    assert sorted(os.listdir(out)) == ["a.txt", "b.txt"]
+    monkeypatch.setattr(atomic.os, "replace", real)
+    with staged_directory(out) as stage:
+        (stage / "a.txt").write_text("new a")
+        (stage / "c.txt").write_text("new c")
+    assert [(out / n).read_text() for n in ("a.txt", "b.txt", "c.txt")] == ["new a", "old b", "new c"]
+    assert sorted(os.listdir(out)) == ["a.txt", "b.txt", "c.txt"]
 
 
 # ------------------------------------------------------------------------------ read_mesh

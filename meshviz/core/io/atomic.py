@@ -81,6 +81,7 @@ def _fsync(path: Path) -> None:
 
 #: Prefix of the private directories :func:`staged_directory` writes into.
 STAGE_PREFIX = ".meshviz-"
+BACKUP_PREFIX = ".old-"  #: the old version of a replaced file, kept in the stage until all are in
 
 
 @contextmanager
@@ -150,17 +151,32 @@ def _alive(pid: int) -> bool:
 
 
 def _move_all(stage: Path, out: Path) -> None:
-    """Rename every file of ``stage`` into ``out``; undo the renames done if one fails."""
-    moved = []
+    """Rename every file of ``stage`` into ``out``; undo the renames done if one fails.
+
+    A file of ``out`` about to be replaced is first hard-linked (or copied) into ``stage``, so
+    the undo puts the old version back instead of deleting it; each rename stays atomic for
+    readers of ``out``. The backups go with ``stage``.
+    """
+    moved = []  # (dst, backup or None)
     try:
-        for src in sorted(stage.iterdir()):
+        for src in sorted(p for p in stage.iterdir() if not p.name.startswith(BACKUP_PREFIX)):
             dst = out / src.name
+            backup = None
+            if dst.exists():
+                backup = stage / (BACKUP_PREFIX + src.name)
+                try:
+                    os.link(dst, backup)
+                except OSError:
+                    shutil.copy2(dst, backup)
             os.replace(src, dst)
-            moved.append(dst)
+            moved.append((dst, backup))
     except BaseException:
-        for p in moved:
+        for dst, backup in reversed(moved):
             try:
-                p.unlink()
+                if backup is None:
+                    dst.unlink()
+                else:
+                    os.replace(backup, dst)
             except OSError:
                 pass
         raise

@@ -106,7 +106,9 @@ def region_table(mesh, metric, regions=REGIONS) -> list[dict]:
     """Realised anisotropy of ``mesh`` on each region's slope beside ``metric``'s own values.
 
     Elements count when their centroid lies in the box and its depth (from the bathymetry) is in
-    the region's band; the metric's values are those of the sea grid nodes meeting the same test.
+    the region's band; the metric's values are those of the grid nodes meeting the same test
+    (a depth in the band makes them water; a water body dropped from the sea would count too,
+    none lies in the default regions).
 
     Returns
     -------

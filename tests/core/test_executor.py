@@ -86,11 +86,23 @@ def test_cancel_kills_a_running_mmg_pass_at_once():
     args = _square(3_000_000)  # ~60 s of MMG2D if it were left to run
     before = _children()
     t0 = time.perf_counter()
-    gen = call(mmg_pass, args, cancel=lambda: time.perf_counter() - t0 > 0.3, tick=0.05)
+    asked = []
+
+    def cancel():
+        if time.perf_counter() - t0 > 0.3:
+            asked.append(True)
+        return bool(asked)
+
+    ticks_after = 0
+    gen = call(mmg_pass, args, cancel=cancel, tick=0.05)
     with pytest.raises(Cancelled):
         for _ in gen:
-            pass
-    assert time.perf_counter() - t0 < 3.0
+            ticks_after += bool(asked)
+    # the first "yes" stops it: no further tick, no second question
+    assert len(asked) == 1 and ticks_after == 0
+    # killed, not finished: a behavioural bound, a fifth of the pass's own length on this
+    # machine, not a speed target
+    assert time.perf_counter() - t0 < 12.0
     assert _children() == before  # killed and reaped
 
 

@@ -21,6 +21,7 @@ import numpy as np  # noqa: E402
 import shapely  # noqa: E402
 
 from meshviz.core.bathymetry import default_asset_path, load  # noqa: E402
+from meshviz.core.io.atomic import atomic_path  # noqa: E402
 from meshviz.core.params import PRESETS  # noqa: E402
 from meshviz.core.pipeline import iter_run, prepare  # noqa: E402
 from meshviz.core.progress import drain  # noqa: E402
@@ -66,7 +67,8 @@ def main() -> None:
                  f"γ {s['gamma_near']:.3f} vs {s['gamma_far']:.3f}", fontsize=9)
     fig.colorbar(tp, ax=ax, label="β (eq. 8)", shrink=0.8)
     fig.tight_layout()
-    fig.savefig(a.out)
+    with atomic_path(a.out) as tmp:
+        fig.savefig(tmp, format=str(a.out).rsplit(".", 1)[-1] if "." in str(a.out) else "png")
     print(f"{a.out}: window {2 * w / 1e3:.1f} km at ({c[0] / 1e3:.0f}, {c[1] / 1e3:.0f}) km, "
           f"{int(sel.sum())} elements; seams {s}")
 

@@ -21,6 +21,7 @@ import shapely  # noqa: E402
 
 from meshviz.core.bathymetry import default_asset_path, load  # noqa: E402
 from meshviz.core.coastline import load_coastline  # noqa: E402
+from meshviz.core.io.atomic import atomic_path  # noqa: E402
 from meshviz.core.params import COARSE  # noqa: E402
 from meshviz.core.pipeline import prepare  # noqa: E402
 
@@ -65,7 +66,8 @@ def main() -> int:
     axes[1].legend(loc="lower right", fontsize=9)
     fig.tight_layout()
     args.output.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(args.output, dpi=110)
+    with atomic_path(args.output) as tmp:
+        fig.savefig(tmp, dpi=110, format=args.output.suffix.lstrip(".") or "png")
     print(f"wrote {args.output}")
     return 0
 

@@ -38,6 +38,7 @@ from meshviz.core.params import COARSE, TideParams
 from meshviz.core.pipeline import iter_run, prepare
 from meshviz.core.progress import drain
 from meshviz.core.anisotropy import element_sizes
+from meshviz.core.io.atomic import atomic_path
 from meshviz.core.tides import synthetic as syn
 
 FRACTIONS = (0.1, 0.15, 0.2, 0.225, 0.25, 0.275, 0.3, 0.4, 0.5)
@@ -145,7 +146,8 @@ def figures(bathy, atlas, fraction) -> None:
             a.set_xlim(g.x[0] / 1e3, g.x[-1] / 1e3)
             a.set_ylim(g.y[0] / 1e3, g.y[-1] / 1e3)
         fig.suptitle(title)
-        fig.savefig(OUT / name, dpi=110)
+        with atomic_path(OUT / name) as tmp:
+            fig.savefig(tmp, dpi=110, format="png")
         plt.close(fig)
         print("wrote", OUT / name)
 

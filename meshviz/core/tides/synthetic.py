@@ -15,6 +15,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..io.atomic import atomic_path
 from .ellipse import ellipse
 
 
@@ -91,23 +92,24 @@ def write_otis(model: SyntheticModel, directory, name: str = "synth") -> Path:
     ylim = np.array([model.lat[0] - model.dy / 2, model.lat[-1] + model.dy / 2], ">f4")
     names = np.array([c.ljust(4)[:4].encode() for c in model.constituents], "S4")
     nc = len(model.constituents)
-    with (d / "DATA" / f"grid_{name}").open("wb") as fh:
+    with atomic_path(d / "DATA" / f"grid_{name}") as tmp, tmp.open("wb") as fh:
         _record(fh, np.array([nx, ny], ">i4"), ylim, xlim, np.array([12.0], ">f4"), np.array([0], ">i4"))
         _record(fh, np.array([0], ">i4"))  # no open-boundary nodes: one dummy integer
         _record(fh, np.where(model.depth > 0, model.depth, 0).astype(">f4"))
         _record(fh, (model.depth > 0).astype(">i4"))
     header = (np.array([nx, ny, nc], ">i4"), ylim, xlim, names)
-    with (d / "DATA" / f"h_{name}").open("wb") as fh:
+    with atomic_path(d / "DATA" / f"h_{name}") as tmp, tmp.open("wb") as fh:
         _record(fh, *header)
         for _ in model.constituents:
             _record(fh, np.zeros((ny, nx, 2), ">f4"))
-    with (d / "DATA" / f"UV_{name}").open("wb") as fh:
+    with atomic_path(d / "DATA" / f"UV_{name}") as tmp, tmp.open("wb") as fh:
         _record(fh, *header)
         for con in model.constituents:
             U, V, *_ = model.faces(con)
             _record(fh, np.stack([U.real, U.imag, V.real, V.imag], axis=-1).astype(">f4"))
     control = d / "DATA" / f"Model_{name}"
-    control.write_text(f"DATA/h_{name}\nDATA/UV_{name}\nDATA/grid_{name}\n")
+    with atomic_path(control) as tmp:
+        tmp.write_text(f"DATA/h_{name}\nDATA/UV_{name}\nDATA/grid_{name}\n")
     return control
 
 
@@ -134,7 +136,7 @@ def write_atlas(model: SyntheticModel, directory, version: str = "tpxo10") -> Pa
             v[:] = coords[n]
 
     _, _, hu, hv, _, _ = model.faces(model.constituents[0])
-    with netCDF4.Dataset(d / tag[0], "w") as ds:
+    with atomic_path(d / tag[0]) as tmp, netCDF4.Dataset(tmp, "w") as ds:
         ds.createDimension("nx", len(lon_z))
         ds.createDimension("ny", len(lat_z))
         axes(ds, coords)
@@ -144,7 +146,7 @@ def write_atlas(model: SyntheticModel, directory, version: str = "tpxo10") -> Pa
             v[:] = h.T
     for con in model.constituents:
         U, V, *_ = model.faces(con)
-        with netCDF4.Dataset(d / f"u_{con}_{tag[1]}.nc", "w") as ds:
+        with atomic_path(d / f"u_{con}_{tag[1]}.nc") as tmp, netCDF4.Dataset(tmp, "w") as ds:
             ds.createDimension("nx", len(lon_z))
             ds.createDimension("ny", len(lat_z))
             ds.createDimension("nct", 4)
@@ -182,7 +184,7 @@ def write_fes(model: SyntheticModel, directory, version: str = "fes2014") -> Pat
         fname = f"{con}.nc" if version == "fes2014" else f"{con}_{version}.nc"
         for sub, (a, g), q in (("eastward_velocity", ("Ua", "Ug"), u), ("northward_velocity", ("Va", "Vg"), v)):
             (d / sub).mkdir(parents=True, exist_ok=True)
-            with netCDF4.Dataset(d / sub / fname, "w") as ds:
+            with atomic_path(d / sub / fname) as tmp, netCDF4.Dataset(tmp, "w") as ds:
                 _lat_lon(ds, model.lat, _lon360(model.lon)[order], "long_name")
                 amp = ds.createVariable(a, "f4", ("lat", "lon"), fill_value=fill)
                 amp.units, amp.long_name = "cm/s", f"Tide amplitude at {con} frequency"
@@ -201,7 +203,7 @@ def write_ellipses(model: SyntheticModel, path, constituent: str = "m2") -> Path
     e = ellipse(u, v)
     wet = model.depth > 0
     p = Path(path)
-    with netCDF4.Dataset(p, "w") as ds:
+    with atomic_path(p) as tmp, netCDF4.Dataset(tmp, "w") as ds:
         ds.constituent = constituent
         ds.Conventions = "CF-1.8"
         _lat_lon(ds, model.lat, model.lon, "standard_name")
@@ -344,7 +346,7 @@ def write_bathymetry(bathy, path) -> Path:
     import netCDF4
 
     p = Path(path)
-    with netCDF4.Dataset(p, "w") as ds:
+    with atomic_path(p) as tmp, netCDF4.Dataset(tmp, "w") as ds:
         ds.createDimension("lat", len(bathy.lat))
         ds.createDimension("lon", len(bathy.lon))
         for name, vals, units in (("lat", bathy.lat, "degrees_north"), ("lon", bathy.lon, "degrees_east")):

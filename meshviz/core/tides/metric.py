@@ -162,9 +162,6 @@ class TidalMetric:
         """The same tides over the bathymetric metric with other design parameters."""
         return TidalMetric(self.bathymetric.with_params(params), self.tides, self.params)
 
-    def with_tide_params(self, params: TideParams) -> "TidalMetric":
-        return TidalMetric(self.bathymetric, self.tides, params)
-
     def summary(self, mask: np.ndarray | None = None) -> dict:
         """Figures for the report: what was read, and r of the tidal metric over the sea."""
         c = self.tides.currents

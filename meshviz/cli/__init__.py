@@ -9,7 +9,7 @@ metres unless a unit is written), the flags.
 Every error meshviz anticipates (:class:`~meshviz.core.errors.MeshvizError`, :class:`OSError`)
 is printed as one line ``meshviz: error: <message>`` on stderr with exit code 1; Ctrl-C at any
 moment, start-up included, prints ``meshviz: interrupted`` and exits with 130; argparse usage
-errors exit with 2. Nothing is imported at module level beyond the standard library, so that an
+errors are one line too and exit with 2. Nothing is imported at module level beyond the standard library, so that an
 interrupt during the (slow) imports of numpy, netCDF4 or mmgpy is caught like any other. Nothing
 here imports Qt except inside ``meshviz gui``.
 """
@@ -38,7 +38,13 @@ def _version() -> str:
 def build_parser():
     import argparse
 
-    parser = argparse.ArgumentParser(
+    class OneLineParser(argparse.ArgumentParser):
+        """Usage errors as one line (and where to look), not the whole usage block."""
+
+        def error(self, message):
+            self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+    parser = OneLineParser(
         prog=PROG,
         description="Anisotropic meshes of shelf seas following Legrand et al. (2007).",
     )

@@ -140,6 +140,9 @@ def add_parser(sub) -> None:
     g.add_argument("--fixed-coast", dest="move_coast", action="store_false", default=None,
                    help="keep the coast at its first discretisation (required edges) instead of "
                         "letting MMG2D move it within the Hausdorff bound (default: moved)")
+    g.add_argument("--no-optimise", dest="optimise", action="store_false", default=None,
+                   help="leave MMG2D's mesh as it is, without the edge flips and interior vertex "
+                        "moves where β < 0.6 in the integrated metric (default: optimised)")
     m.add_argument("--region", dest="regions", nargs=5, action="append", default=None,
                    metavar=("NAME", "W", "E", "S", "N"),
                    help="also report the realised anisotropy on the slope (depth 200–2500 m) of "

@@ -28,6 +28,7 @@ FLAGS = {
     "channel_factor": ("domain", "channel_factor", 1.0, "--channel-factor", ""),
     "hgrad": ("mesher", "hgrad", 1.0, "--hgrad", ""),
     "move_coast": ("mesher", "move_coast", None, "--fixed-coast", ""),
+    "optimise": ("mesher", "optimise", None, "--no-optimise", ""),
     "max_passes": ("mesher", "max_passes", 1, "--max-passes", ""),
     "max_elements": ("mesher", "max_elements", 1, "--max-elements", ""),
     "crs": ("domain", "crs", None, "--crs", ""),

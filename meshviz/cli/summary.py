@@ -78,7 +78,10 @@ def print_summary(report: dict, stream) -> None:
            if fit.get("off_isobath") else "")
     lines.append(f"  {'coastline':<10} max deviation {_num(b['max_deviation'])} × h "
                  f"(bound {b['hausdorff']:g}){off}")
-    lines.append(f"  {'passes':<10} {len(report['passes']):>12}   time {report['timings'].get('total', 0):.1f} s")
+    opt = report.get("optimised")
+    opt = (f"; then {opt['flips']:,} edge flips and {opt['moves']:,} vertex moves in the integrated "
+           f"metric ({opt['seconds']:.1f} s)" if opt else "")
+    lines.append(f"  {'passes':<10} {len(report['passes']):>12}   time {report['timings'].get('total', 0):.1f} s{opt}")
     lines.append(f"  {'files':<10} " + ", ".join(report["files"].values()))
     try:
         stream.write("\n".join(lines) + "\n")

@@ -177,6 +177,10 @@ class MesherParams:
         them back on the 0 m isobath after every pass and splitting edges that stray beyond the
         bound before a last pass with the coast fixed (:mod:`meshviz.core.coastfit`). False
         freezes the coast at its first discretisation (required edges throughout).
+    optimise : bool
+        After MMG2D, flip edges and move interior vertices where β < 0.6 in the metric MMG2D was
+        handed, integrated along the edges as the gauges do (:mod:`meshviz.core.optimise`); the
+        boundary and the elements' anisotropy are kept. False leaves MMG2D's mesh as it is.
     """
 
     hgrad: float | None = None
@@ -185,10 +189,12 @@ class MesherParams:
     hausdorff: float = 0.25
     max_elements: int = 6_000_000
     move_coast: bool = True
+    optimise: bool = True
 
     def __post_init__(self) -> None:
-        if not isinstance(self.move_coast, bool):
-            raise FieldError("move_coast", "must be true or false", self.move_coast)
+        for name in ("move_coast", "optimise"):
+            if not isinstance(getattr(self, name), bool):
+                raise FieldError(name, "must be true or false", getattr(self, name))
         if self.hgrad is not None:
             try:
                 _number("hgrad", self.hgrad, low=1.0)

@@ -7,6 +7,7 @@ then cheap (``prepared.metric(params)``), which is what the GUI's live sliders n
 
 from __future__ import annotations
 
+import dataclasses
 import threading
 import time
 from collections import OrderedDict
@@ -24,6 +25,7 @@ from .mesher import MeshResult, iter_mesh
 from . import hydrostatic
 from .anisotropy import REGIONS, Region, region_table
 from .metric import Metric, MetricField
+from .optimise import iter_optimise
 from .params import MetricParams, Params, TideParams
 from .progress import Progress, drain
 from .projection import Projector, resolve_crs
@@ -191,6 +193,12 @@ def iter_run(
         )
     domain = prepared.domain(params.metric)
     meshed = yield from iter_mesh(domain, mesher_metric, params.mesher, cancel, tiling)
+    if params.mesher.optimise:
+        t = time.perf_counter()
+        mesh, info = yield from iter_optimise(meshed.mesh, mesher_metric, prepared.projector, t0)
+        info["seconds"] = time.perf_counter() - t
+        meshed = dataclasses.replace(meshed, mesh=mesh, optimised=info,
+                                     seconds={**meshed.seconds, "optimise": info["seconds"]})
     t1 = time.perf_counter()
     npass = len(meshed.passes)
     mesh = meshed.mesh

@@ -19,8 +19,9 @@ class Progress:
     Attributes
     ----------
     stage : str
-        One of "boundary", "triangulate", "seed", "remesh", "done" (meshing) and "quality"
-        (the gauges), in that order; a tiled run has "partition" and "tile" in place of
+        One of "boundary", "triangulate", "seed", "remesh", "done" (meshing), "optimise" (the
+        flips and moves after MMG2D, :mod:`meshviz.core.optimise`) and "quality" (the gauges),
+        in that order; a tiled run has "partition" and "tile" in place of
         "triangulate", "seed" and "remesh".
     step, total : int
         Pass number (1-based; 0 before the first pass) and the pass limit; for "tile", tiles

@@ -269,6 +269,8 @@ def build_report(
                                     bundled, coastline),
         "boundary": _boundary(result, params),
         "passes": list(result.meshed.passes),
+        # flips and vertex moves after MMG2D (meshviz.core.optimise), None when switched off
+        "optimised": result.meshed.optimised,
         "tiles": list(getattr(result.meshed, "tiles", [])),
         "tiling": dict(getattr(result.meshed, "tiling", {})),
         "seams": getattr(result, "seams", None) or {},

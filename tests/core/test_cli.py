@@ -331,12 +331,15 @@ def test_out_is_a_file(tmp_path, capsys):
     assert rc == 1 and err.count("\n") == 1 and "not a directory" in err
 
 
-def test_usage_errors_exit_2(capsys):
-    assert main(["mesh", "--preset", "medium", "--out", "x"]) == 2
-    assert main(["mesh"]) == 2  # --out is required
-    assert main([]) == 2
-    assert main(["mesh", "--h-min", "abc", "--out", "x"]) == 2
-    capsys.readouterr()
+def test_usage_errors_exit_2_with_one_line(capsys):
+    for argv, needle in ((["mesh", "--preset", "medium", "--out", "x"], "invalid choice: 'medium'"),
+                         (["mesh"], "--out"),  # --out is required
+                         ([], "COMMAND"),
+                         (["mesh", "--h-min", "abc", "--out", "x"], "--h-min")):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "error: " in err and needle in err, err
+        assert "usage:" not in err and err.rstrip().endswith("--help)")
 
 
 def test_help_gives_units_and_defaults(capsys):

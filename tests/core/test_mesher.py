@@ -79,13 +79,17 @@ def test_progress_is_reported_and_gauges_are_good(result):
     r, progress = result
     stages = [p.stage for p in progress]
     k = stages.count("remesh")
-    # the sequence the generator promises: boundary, triangulate, seed, passes 1..k, done, gauges
-    assert stages == ["boundary", "triangulate", "seed"] + ["remesh"] * k + ["done", "quality"]
+    # the sequence the generator promises: boundary, triangulate, seed, passes 1..k, done,
+    # the flips and moves after MMG2D (at least one round each), gauges
+    j = stages.count("optimise")
+    assert j >= 2
+    assert stages == (["boundary", "triangulate", "seed"] + ["remesh"] * k + ["done"]
+                      + ["optimise"] * j + ["quality"])
     assert [p.step for p in progress if p.stage == "remesh"] == list(range(1, k + 1))
     assert 2 <= k <= PARAMS.mesher.max_passes
     secs = [p.seconds for p in progress]
     assert all(b > a for a, b in zip(secs, secs[1:]))  # strictly later at every step
-    assert progress[-3].elements == r.meshed.passes[-1]["elements"]
+    assert progress[-3 - j].elements == r.meshed.passes[-1]["elements"]
     s = r.quality.summary()
     assert s["beta"]["mean"] > 0.8 and s["gamma"]["mean"] > 0.8
     # the density integral predicts the count (measured: 0.95 of it here, 0.995 on coarse)

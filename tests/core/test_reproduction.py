@@ -42,11 +42,14 @@ def test_coarse_counts_of_table1(report):
 
 def test_coarse_gauges_against_the_paper_metric(report):
     g = report["gauges"]["paper"]
-    assert g["beta"]["mean"] >= TABLE1["coarse"]["beta"]  # 0.83; measured 0.848
-    # Table 1's γ = 0.87 is not reached: 0.851 measured (README, "Reproducing Table 1")
-    assert g["gamma"]["mean"] >= 0.845
-    assert g["edges_in_unit_band"] >= 0.93  # measured 0.939
-    assert g["beta"]["below_0.5"] < 0.03 * report["counts"]["elements"]  # measured 2.4 %
+    assert g["beta"]["mean"] >= TABLE1["coarse"]["beta"]  # 0.83; measured 0.856
+    # Table 1's γ = 0.87 is not reached: 0.854 measured (README, "Reproducing Table 1")
+    assert g["gamma"]["mean"] >= 0.85
+    assert g["edges_in_unit_band"] >= 0.935  # measured 0.942
+    # measured 461 (0.8 %); MMG2D's mesh alone has 1 161 (2.1 %): the flips and vertex moves
+    # after it (meshviz.core.optimise) take out 60 % of the poor elements
+    assert g["beta"]["below_0.5"] < 0.012 * report["counts"]["elements"]
+    assert report["optimised"]["flips"] > 100 and report["optimised"]["moves"] > 500
 
 
 def test_coarse_keeps_the_shelf_break_and_seamount_anisotropy(report):

@@ -16,6 +16,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import signal
+import threading
 import sys
 from pathlib import Path
 from typing import Any
@@ -55,8 +56,16 @@ def write_many(directory: str | os.PathLike, mesh, formats, *, node_data=None, f
         return paths
     _JOB.update(mesh=mesh, kwargs=kwargs)
     ctx = multiprocessing.get_context("fork")
-    pool = ctx.Pool(n, initializer=_ignore_interrupts)
+    pool = None
     try:
+        # Ctrl-C is held while the pool forks: landing inside Pool() it would leave workers
+        # behind (Pool cleans up only on Exception), and inside a fork hook it is swallowed.
+        # A Ctrl-C that came meanwhile is raised when it is let through, with ``pool`` set.
+        held = _hold_interrupts()
+        try:
+            pool = ctx.Pool(n, initializer=_ignore_interrupts)
+        finally:
+            _release_interrupts(held)
         order = sorted(paths, key=lambda name: -_COST.get(name, 5))
         pending = [pool.apply_async(_work, (name, paths[name])) for name in order]
         pool.close()
@@ -64,12 +73,25 @@ def write_many(directory: str | os.PathLike, mesh, formats, *, node_data=None, f
             job.get()  # re-raises the writer's error here
         pool.join()
     except BaseException:
-        pool.terminate()  # SIGTERM: a half-written temporary file may stay, in ``directory``
-        pool.join()
+        if pool is not None:
+            pool.terminate()  # SIGTERM: a half-written temporary file may stay, in ``directory``
+            pool.join()
         raise
     finally:
         _JOB.clear()
     return paths
+
+
+def _hold_interrupts():
+    """Block SIGINT in this thread (the main one only); returns the mask to restore, or None."""
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    return signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+
+
+def _release_interrupts(mask) -> None:
+    if mask is not None:
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
 
 
 def _ignore_interrupts() -> None:

@@ -1,0 +1,328 @@
+"""Local optimisation in the integrated metric after MMG2D: edge flips, then vertex moves.
+
+MMG2D knows the metric only at its vertices and interpolates it along an edge, while the
+gauges of eqs (8)–(10) integrate the metric of the bathymetry along each edge
+(:func:`~meshviz.core.metric.segment_lengths`). Where an element spans several cells of the
+bathymetry's grid (the coarse preset: 6–38 km elements on a 5′ grid), the two disagree, and
+elements that MMG2D believes well shaped have metric edge lengths that barely satisfy the
+triangle inequality (β ≈ 0, eq. 8). This pass takes the elements with β < :data:`BELOW` in the
+integrated metric and improves them with the lengths the gauges use:
+
+A change must also keep the anisotropy: no new triangle may be more elongated (its realised r,
+:mod:`meshviz.core.anisotropy`) than 1.2 × the metric's r at its centroid or than what it
+replaces. Without that guard a change can make a triangle whose integrated edge lengths look
+right while it is thinner across the slope than any h⊥ asked there (on coarse: 43 slope
+elements with r > 12 instead of 7).
+
+1. **Edge flips.** An interior edge is replaced by the other diagonal of its two triangles when
+   that raises the smaller β of the pair (and both new triangles are positive and the new
+   edge is not already in the mesh). Flips that touch disjoint pairs are done together.
+2. **Vertex moves.** An interior vertex of a poor element is tried at five positions (the mean
+   of the apexes of the unit equilateral triangles, in the metric, on the edges opposite it; the
+   centroid of its neighbours; and points part-way to these) and moved to the one that raises the
+   worst β of its elements most, if it does. Vertices that share no element move together.
+
+Boundary edges and boundary vertices are never touched: the coast stays on its isobath within
+the Hausdorff bound of :mod:`meshviz.core.coastfit`, the open boundary on the bbox, and after a
+tiled merge the former cuts are interior and may change like any edge. Every step keeps all
+triangles positive and never lowers the worst β of the elements it changes. The metric handed
+in is the one MMG2D was handed (the paper's, or with the tides paper ∩ tidal); the gauges stay
+what they are.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Generator
+
+import numpy as np
+
+from .mesh import Mesh
+from .metric import Metric, segment_lengths
+from .progress import Progress
+from .anisotropy import element_sizes
+from .quality import shape_gauge
+
+#: Elements with β below this in the integrated metric are worked on.
+BELOW = 0.6
+#: The region worked on: elements whose β from one metric sample per edge is below SELECT,
+#: and RINGS rings of their neighbours (the rim stays fixed).
+SELECT = 0.7
+RINGS = 2
+#: A change is kept when it raises the worst β of the elements it replaces by more than this.
+MIN_GAIN = 1e-3
+FLIP_ROUNDS = 6
+MOVE_ROUNDS = 8
+#: Slack on the metric's own r allowed to a new triangle (see :func:`_keeps_anisotropy`).
+R_SLACK = 1.2
+#: Fractions of the way from a vertex to each of its two targets that are tried.
+MOVE_STEPS = (1.0, 0.5, 0.25)
+
+
+def _edge_keys(t: np.ndarray, n: int):
+    """Unique edge keys (min·n + max, sorted), edges (e, 2) and the (m, 3) index of each
+    triangle's edges (v0 v1), (v1 v2), (v2 v0)."""
+    e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+    key = e.min(axis=1) * n + e.max(axis=1)
+    order = np.argsort(key, kind="stable")
+    ks = key[order]
+    first = np.concatenate([[True], ks[1:] != ks[:-1]])
+    index = np.empty(3 * len(t), np.int64)
+    index[order] = np.cumsum(first) - 1
+    uniq = ks[first]
+    return uniq, np.column_stack([uniq // n, uniq % n]), index.reshape(3, len(t)).T
+
+
+def _area2(a, b, c):
+    return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+
+
+def _anisotropy(a: np.ndarray, b: np.ndarray, c: np.ndarray, metric: Metric):
+    """Realised r of triangles (a, b, c), (k, 2) each (their implied metric in true metres),
+    and the metric's own r at their centroids, (k,) each."""
+    k = len(a)
+    cen = (a + b + c) / 3.0
+    pts = np.stack([a, b, c], axis=1).reshape(-1, 2)
+    jac = metric.grid.sample(cen)[2]
+    r = element_sizes(pts, np.arange(3 * k).reshape(k, 3), jac)[2]
+    return r, metric.at(cen).anisotropy
+
+
+def _midpoint_lengths(a: np.ndarray, b: np.ndarray, metric: Metric) -> np.ndarray:
+    """Metric lengths of segments a → b from the metric at their midpoints only, (k,)."""
+    g = metric.tensor_at(0.5 * (a + b))
+    e = b - a
+    return np.sqrt(g[:, 0] * e[:, 0] ** 2 + 2 * g[:, 1] * e[:, 0] * e[:, 1] + g[:, 2] * e[:, 1] ** 2)
+
+
+def _keeps_anisotropy(new: tuple, r_old: np.ndarray, metric: Metric) -> np.ndarray:
+    """A new triangle may be no more elongated than the metric asks at its centroid (with
+    :data:`R_SLACK`) or than the triangle(s) it replaces: a flip or move must not buy β with
+    slivers thinner across the slope than any h⊥ asked there."""
+    r, want = _anisotropy(*new, metric)
+    return r <= np.maximum(R_SLACK * want, r_old)
+
+
+def _disjoint(order: np.ndarray, owners: list[np.ndarray], m: int) -> np.ndarray:
+    """Greedy: of the candidates in ``order`` (best first), those whose triangles (``owners``:
+    one (k,) array per triangle slot, -1 for none) no earlier pick has taken."""
+    taken = np.zeros(m, bool)
+    keep = []
+    cols = np.column_stack(owners)
+    for i in order:
+        tri = cols[i][cols[i] >= 0]
+        if not taken[tri].any():
+            taken[tri] = True
+            keep.append(i)
+    return np.asarray(keep, np.int64)
+
+
+class _State:
+    """Triangles, edges and their integrated lengths, kept in step."""
+
+    def __init__(self, points: np.ndarray, triangles: np.ndarray, metric: Metric):
+        self.p, self.t, self.metric = points.copy(), triangles.copy(), metric
+        self.n = len(points)
+        self.keys, self.edges, self.ee = _edge_keys(self.t, self.n)
+        self.L = segment_lengths(self.p[self.edges[:, 0]], self.p[self.edges[:, 1]], metric)
+        count = np.bincount(self.ee.ravel(), minlength=len(self.edges))
+        self.boundary = np.zeros(self.n, bool)
+        self.boundary[self.edges[count == 1].ravel()] = True
+
+    def length(self, u, v):
+        return self.L[np.searchsorted(self.keys, np.minimum(u, v) * self.n + np.maximum(u, v))]
+
+    def beta(self):
+        return shape_gauge(self.L[self.ee])
+
+    def reindex(self, moved: np.ndarray | None = None):
+        """Rebuild the edge index after flips (reusing known lengths), or re-integrate the edges
+        at the ``moved`` vertices."""
+        if moved is None:
+            old_keys, old_L = self.keys, self.L
+            self.keys, self.edges, self.ee = _edge_keys(self.t, self.n)
+            pos = np.clip(np.searchsorted(old_keys, self.keys), 0, len(old_keys) - 1)
+            have = old_keys[pos] == self.keys
+            self.L = np.empty(len(self.keys))
+            self.L[have] = old_L[pos[have]]
+            new = ~have
+        else:
+            hit = np.zeros(self.n, bool)
+            hit[moved] = True
+            new = hit[self.edges].any(axis=1)
+        e = self.edges[new]
+        self.L[new] = segment_lengths(self.p[e[:, 0]], self.p[e[:, 1]], self.metric)
+
+
+def _flip_round(s: _State) -> int:
+    t, m = s.t, len(s.t)
+    beta = s.beta()
+    flat = s.ee.ravel()
+    order = np.argsort(flat, kind="stable")
+    count = np.bincount(flat, minlength=len(s.edges))
+    start = np.concatenate([[0], np.cumsum(count)[:-1]])
+    interior = np.flatnonzero(count == 2)
+    h1, h2 = order[start[interior]], order[start[interior] + 1]
+    t1, k1, t2, k2 = h1 // 3, h1 % 3, h2 // 3, h2 % 3
+    sel = np.minimum(beta[t1], beta[t2]) < BELOW
+    t1, k1, t2, k2 = t1[sel], k1[sel], t2[sel], k2[sel]
+    # t1 = (p, q, a) and t2 = (q, p, b), both counter-clockwise; the flip gives (a, p, b), (b, q, a)
+    p, q, a = t[t1, k1], t[t1, (k1 + 1) % 3], t[t1, (k1 + 2) % 3]
+    b = t[t2, (k2 + 2) % 3]
+    P = s.p
+    old = np.minimum(beta[t1], beta[t2])
+    ok = (_area2(P[a], P[p], P[b]) > 0) & (_area2(P[b], P[q], P[a]) > 0)
+    nk = np.minimum(a, b) * s.n + np.maximum(a, b)
+    pos = np.clip(np.searchsorted(s.keys, nk), 0, len(s.keys) - 1)
+    ok &= s.keys[pos] != nk
+    i = np.flatnonzero(ok)
+    if not len(i):
+        return 0
+    ab = segment_lengths(P[a[i]], P[b[i]], s.metric)
+    b1 = shape_gauge(np.column_stack([s.length(a[i], p[i]), s.length(p[i], b[i]), ab]))
+    b2 = shape_gauge(np.column_stack([s.length(b[i], q[i]), s.length(q[i], a[i]), ab]))
+    gain = np.minimum(b1, b2) - old[i]
+    good = gain > MIN_GAIN
+    i, gain = i[good], gain[good]
+    if len(i):
+        r_old = np.maximum(_anisotropy(P[p[i]], P[q[i]], P[a[i]], s.metric)[0],
+                           _anisotropy(P[q[i]], P[p[i]], P[b[i]], s.metric)[0])
+        keep = (_keeps_anisotropy((P[a[i]], P[p[i]], P[b[i]]), r_old, s.metric)
+                & _keeps_anisotropy((P[b[i]], P[q[i]], P[a[i]]), r_old, s.metric))
+        i, gain = i[keep], gain[keep]
+    if not len(i):
+        return 0
+    pick = i[_disjoint(np.argsort(-gain, kind="stable"), [t1[i], t2[i]], m)]
+    t[t1[pick]] = np.column_stack([a[pick], p[pick], b[pick]])
+    t[t2[pick]] = np.column_stack([b[pick], q[pick], a[pick]])
+    s.reindex()
+    return len(pick)
+
+
+def _move_round(s: _State) -> int:
+    t, P, M = s.t, s.p, s.metric
+    beta = s.beta()
+    worst = np.full(s.n, np.inf)
+    np.minimum.at(worst, t.ravel(), np.repeat(beta, 3))
+    cand = np.flatnonzero((worst < BELOW) & ~s.boundary)
+    if not len(cand):
+        return 0
+    # incidence rows: (candidate vertex, one of its triangles) with the opposite edge (u, w)
+    is_c = np.zeros(s.n, bool)
+    is_c[cand] = True
+    tri_i, slot = np.nonzero(is_c[t])
+    v = t[tri_i, slot]
+    u, w = t[tri_i, (slot + 1) % 3], t[tri_i, (slot + 2) % 3]
+    order = np.argsort(v, kind="stable")
+    tri_i, v, u, w = tri_i[order], v[order], u[order], w[order]
+    verts, first = np.unique(v, return_index=True)
+    # target 1: mean apex of the metric-equilateral triangle on each opposite edge
+    mid = 0.5 * (P[u] + P[w])
+    g = M.tensor_at(mid)  # (r, 3) [m11, m12, m22]
+    e = P[w] - P[u]
+    nx, ny = -e[:, 1], e[:, 0]  # v lies to the left of u → w
+    det = g[:, 0] * g[:, 2] - g[:, 1] ** 2
+    dx, dy = (g[:, 2] * nx - g[:, 1] * ny) / det, (g[:, 0] * ny - g[:, 1] * nx) / det
+    dl = np.sqrt(g[:, 0] * dx * dx + 2 * g[:, 1] * dx * dy + g[:, 2] * dy * dy)
+    el = np.sqrt(g[:, 0] * e[:, 0] ** 2 + 2 * g[:, 1] * e[:, 0] * e[:, 1] + g[:, 2] * e[:, 1] ** 2)
+    apex = mid + np.column_stack([dx, dy]) * (0.5 * np.sqrt(3.0) * el / dl)[:, None]
+    cnt = np.diff(np.append(first, len(v)))
+    ideal = np.add.reduceat(apex, first, axis=0) / cnt[:, None]
+    # target 2: centroid of the neighbours (each counted twice: as u and as w)
+    centre = np.add.reduceat(0.5 * (P[u] + P[w]), first, axis=0) / cnt[:, None]
+    here = P[verts]
+    targets = np.stack([here + f * (tgt - here) for tgt in (ideal, centre) for f in MOVE_STEPS])
+    k = len(targets)  # (k, nv, 2)
+    row_vertex = np.repeat(np.arange(len(verts)), cnt)
+    c = targets[:, row_vertex]  # (k, r, 2)
+    cu = c.reshape(-1, 2)
+    Uu = np.tile(P[u], (k, 1))
+    Ww = np.tile(P[w], (k, 1))
+    pos_ok = _area2(cu, Uu, Ww) > 0
+    luw = s.length(u, w)
+    r_old = np.tile(_anisotropy(P[v], P[u], P[w], M)[0], k)
+    ok = pos_ok & _keeps_anisotropy((cu, Uu, Ww), r_old, M)
+    # choose each vertex's target on lengths from one metric sample per new edge (a sixth of
+    # the cost of the integrated rule), then judge the chosen one with the integrated lengths
+    quick = shape_gauge(np.column_stack([_midpoint_lengths(cu, Uu, M), np.tile(luw, k),
+                                         _midpoint_lengths(cu, Ww, M)]))
+    quick = np.where(ok, quick, -1.0).reshape(k, -1)
+    best = np.argmax(np.minimum.reduceat(quick, first, axis=1), axis=0)  # (nv,)
+    valid = ok.reshape(k, -1)[best[row_vertex], np.arange(len(v))]
+    cb = targets[best, np.arange(len(verts))][row_vertex]  # (r, 2) the chosen target per row
+    b = shape_gauge(np.column_stack([segment_lengths(cb, P[u], M), luw, segment_lengths(cb, P[w], M)]))
+    ball = np.minimum.reduceat(np.where(valid, b, -1.0), first)
+    gain = ball - np.minimum.reduceat(beta[tri_i], first)
+    good = np.flatnonzero(gain > MIN_GAIN)
+    if not len(good):
+        return 0
+    # vertices that share no triangle move together: mark each good vertex's triangles
+    owners = [np.full(len(good), -1, np.int64) for _ in range(int(cnt.max()))]
+    for j in range(int(cnt.max())):
+        has = cnt[good] > j
+        owners[j][has] = tri_i[first[good[has]] + j]
+    pick = good[_disjoint(np.argsort(-gain[good], kind="stable"), owners, len(t))]
+    P[verts[pick]] = targets[best[pick], pick]
+    s.reindex(moved=verts[pick])
+    return len(pick)
+
+
+def _region(mesh: Mesh, metric: Metric) -> np.ndarray:
+    """Indices of the triangles worked on: those with a quick β (one metric sample per edge)
+    below :data:`SELECT`, grown by :data:`RINGS` rings of neighbours through shared vertices."""
+    edges, ee = mesh.edges_and_index()
+    p = mesh.points
+    quick = shape_gauge(_midpoint_lengths(p[edges[:, 0]], p[edges[:, 1]], metric)[ee])
+    take = quick < SELECT
+    t = mesh.triangles
+    for _ in range(RINGS):
+        hit = np.zeros(mesh.n_vertices, bool)
+        hit[t[take].ravel()] = True
+        take = hit[t].any(axis=1)
+    return np.flatnonzero(take)
+
+
+def iter_optimise(mesh: Mesh, metric: Metric, projector,
+                  t0: float | None = None) -> Generator[Progress, None, tuple[Mesh, dict]]:
+    """Flip and move where β < :data:`BELOW` in ``metric``; yields Progress.
+
+    Only a region around the poor elements is worked on (:func:`_region`); the vertices on its
+    rim stay where they are and its rim edges are not flipped, so the rest of the mesh is
+    untouched and the cost follows the number of poor elements, not the mesh size.
+    ``projector`` (:class:`~meshviz.core.projection.Projector`) gives the moved vertices'
+    lon/lat. Returns (mesh, {"flips", "moves", "vertices_moved", "region_elements"}). The mesh has
+    the same vertices (interior ones possibly moved), the same boundary edges and tags and the
+    same number of triangles; ``mesh`` is not modified.
+    """
+    t0 = time.perf_counter() if t0 is None else t0
+    region = _region(mesh, metric)
+    local, sub_t = np.unique(mesh.triangles[region], return_inverse=True)
+    s = _State(mesh.points[local], sub_t.reshape(-1, 3), metric)
+    total = FLIP_ROUNDS + MOVE_ROUNDS
+    flips = moves = 0
+    for r in range(FLIP_ROUNDS):
+        k = _flip_round(s)
+        flips += k
+        yield Progress("optimise", r + 1, total, mesh.n_vertices, mesh.n_elements,
+                       time.perf_counter() - t0, f"{flips:,} edge flips in the integrated metric")
+        if not k:
+            break
+    for r in range(MOVE_ROUNDS):
+        k = _move_round(s)
+        moves += k
+        flips += _flip_round(s) if k else 0  # a move can make a flip worth it again
+        yield Progress("optimise", FLIP_ROUNDS + r + 1, total, mesh.n_vertices, mesh.n_elements,
+                       time.perf_counter() - t0, f"{moves:,} vertex moves, {flips:,} flips")
+        if not k:
+            break
+    points, triangles, lonlat = mesh.points.copy(), mesh.triangles.copy(), mesh.lonlat.copy()
+    points[local] = s.p
+    triangles[region] = local[s.t]
+    moved = local[(s.p != mesh.points[local]).any(axis=1)]
+    if len(moved):
+        lon, lat = projector.inverse(points[moved, 0], points[moved, 1])
+        lonlat[moved] = np.column_stack([lon, lat])
+    out = dataclasses.replace(mesh, points=points, triangles=triangles, lonlat=lonlat)
+    return out, {"flips": flips, "moves": moves, "vertices_moved": int(len(moved)),
+                 "region_elements": int(len(region))}

@@ -1,0 +1,134 @@
+"""Flips and vertex moves after MMG2D in the integrated metric (meshviz.core.optimise)."""
+
+import dataclasses
+from types import SimpleNamespace
+
+import numpy as np
+import pyproj
+import pytest
+
+from meshviz.core.anisotropy import element_sizes
+from meshviz.core.mesh import COAST, Mesh
+from meshviz.core.optimise import R_SLACK, iter_optimise
+from meshviz.core.params import COARSE
+from meshviz.core.pipeline import iter_run, prepare
+from meshviz.core.progress import drain
+from meshviz.core.quality import assess, shape_gauge
+
+
+class IsotropicMetric:
+    """Duck-typed metric: h = 3 everywhere, no projection (J = I)."""
+
+    grid = SimpleNamespace(dx=1e9, dy=1e9,
+                           sample=lambda xy: (None, None, np.tile(np.eye(2), (len(xy), 1, 1))))
+
+    def tensor_at(self, xy):
+        return np.tile([1 / 9, 0.0, 1 / 9], (len(xy), 1))
+
+    def at(self, xy):
+        return SimpleNamespace(anisotropy=np.ones(len(xy)))
+
+
+class Identity:
+    def inverse(self, x, y):
+        return np.asarray(x), np.asarray(y)
+
+
+def _quad_mesh():
+    # p0 p1 is the long diagonal of a kite: (p0, p1, p2) is flat (height 0.5 on a base of 4)
+    pts = np.array([[0.0, 0.0], [4.0, 0.0], [2.0, 0.5], [2.0, -3.0]])
+    tri = np.array([[0, 1, 2], [1, 0, 3]])
+    be = np.array([[1, 2], [2, 0], [0, 3], [3, 1]])
+    return Mesh(pts, tri, be, np.full(4, COAST, np.int8), pyproj.CRS("EPSG:32630"), pts.copy())
+
+
+def _beta(mesh, metric):
+    p = mesh.points[mesh.triangles]
+    e = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 1], p[:, 0] - p[:, 2]], axis=1)
+    return shape_gauge(np.hypot(e[..., 0], e[..., 1]) / 3.0)
+
+
+def test_the_flat_triangle_of_a_kite_is_flipped_away():
+    mesh, metric = _quad_mesh(), IsotropicMetric()
+    out, info = drain(iter_optimise(mesh, metric, Identity()))
+    out.validate()
+    # by hand (eq. 8): the flat triangle, sides 4, 2.062, 2.062 (perimeter b = 8.123):
+    # √(3 · 8.123 · 0.123 · 4 · 4) / (8.123 · 4) = 0.213; after the flip both triangles have
+    # sides 2.062, 3.5, 3.606: √(3 · 9.167 · 5.044 · 2.167 · 1.956) / (9.167 · 3.606) = 0.734
+    assert _beta(mesh, metric).min() == pytest.approx(0.2132, abs=1e-3)
+    assert info["flips"] == 1 and info["moves"] == 0  # every vertex is on the boundary
+    assert sorted(map(sorted, out.triangles.tolist())) == [[0, 2, 3], [1, 2, 3]]
+    assert _beta(out, metric) == pytest.approx([0.7337, 0.7337], abs=1e-3)
+    np.testing.assert_array_equal(out.points, mesh.points)
+    np.testing.assert_array_equal(out.boundary_edges, mesh.boundary_edges)
+
+
+@pytest.fixture(scope="module")
+def jittered(synthetic_bathymetry):
+    """MMG2D's mesh of Fig. 2's profile, interior vertices then shaken by ±35 % of their nearest
+    edge (keeping every triangle positive), so that it has many poor elements to repair."""
+    params = dataclasses.replace(COARSE, metric=dataclasses.replace(
+        COARSE.metric, h_min=4000.0, h_star=4000.0, h_max=20000.0, s=0.1),
+        mesher=dataclasses.replace(COARSE.mesher, optimise=False))
+    prep = prepare(synthetic_bathymetry, params)
+    r = drain(iter_run(prep, params))
+    m = r.mesh
+    rng = np.random.default_rng(7)
+    edges = m.edges()
+    length = np.hypot(*(m.points[edges[:, 1]] - m.points[edges[:, 0]]).T)
+    near = np.full(m.n_vertices, np.inf)
+    np.minimum.at(near, edges.ravel(), np.repeat(length, 2))
+    interior = np.ones(m.n_vertices, bool)
+    interior[m.boundary_edges.ravel()] = False
+    pts = m.points + (interior * near * 0.35)[:, None] * rng.uniform(-1, 1, m.points.shape)
+    while True:  # put back the vertices of inverted triangles until there are none
+        p = pts[m.triangles]
+        area = ((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
+                - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0]))
+        if (area > 0).all():
+            break
+        back = np.unique(m.triangles[area <= 0])
+        pts[back] = m.points[back]
+    lon, lat = prep.projector.inverse(pts[:, 0], pts[:, 1])
+    shaken = dataclasses.replace(m, points=pts, lonlat=np.column_stack([lon, lat]))
+    shaken.validate()
+    return prep, r.metric, shaken
+
+
+def test_poor_elements_are_repaired_and_the_boundary_and_anisotropy_kept(jittered):
+    prep, metric, mesh = jittered
+    before = assess(mesh, metric)
+    out, info = drain(iter_optimise(mesh, metric, prep.projector))
+    after = assess(out, metric)
+    out.validate()
+    poor_before, poor_after = int((before.beta < 0.5).sum()), int((after.beta < 0.5).sum())
+    assert poor_before > 200
+    assert poor_after < 0.5 * poor_before
+    assert after.beta.mean() > before.beta.mean() + 0.01
+    assert after.beta.min() >= before.beta.min()
+    # same vertices, triangles and boundary; boundary vertices never move
+    assert (out.n_vertices, out.n_elements) == (mesh.n_vertices, mesh.n_elements)
+    np.testing.assert_array_equal(out.boundary_edges, mesh.boundary_edges)
+    np.testing.assert_array_equal(out.boundary_tags, mesh.boundary_tags)
+    on_boundary = np.unique(mesh.boundary_edges)
+    np.testing.assert_array_equal(out.points[on_boundary], mesh.points[on_boundary])
+    moved = np.flatnonzero((out.points != mesh.points).any(axis=1))
+    assert len(moved) == info["vertices_moved"] > 50
+    lon, lat = prep.projector.inverse(out.points[moved, 0], out.points[moved, 1])
+    np.testing.assert_allclose(out.lonlat[moved], np.column_stack([lon, lat]))
+    # the guard: no more elements elongated beyond R_SLACK × the metric's r than before
+    def too_long(m):
+        c = m.points[m.triangles].mean(axis=1)
+        r = element_sizes(m.points, m.triangles, prep.grid.sample(c)[2])[2]
+        return int((r > R_SLACK * metric.at(c).anisotropy).sum())
+    assert too_long(out) <= too_long(mesh)
+
+
+def test_the_pipeline_optimises_by_default_and_reports_it(jittered, synthetic_bathymetry):
+    prep, _, _ = jittered
+    params = dataclasses.replace(COARSE, metric=dataclasses.replace(
+        COARSE.metric, h_min=4000.0, h_star=4000.0, h_max=20000.0, s=0.1))
+    assert params.mesher.optimise is True
+    r = drain(iter_run(prepare(synthetic_bathymetry, params), params))
+    assert r.meshed.optimised["flips"] + r.meshed.optimised["moves"] > 0
+    assert "optimise" in r.meshed.seconds

@@ -194,6 +194,8 @@ def _flip_round(s: _State) -> int:
     if not len(i):
         return 0
     pick = i[_disjoint(np.argsort(-gain, kind="stable"), [t1[i], t2[i]], m)]
+    # two flips of disjoint pairs could still make the same new edge: keep the first of each
+    pick = pick[np.sort(np.unique(nk[pick], return_index=True)[1])]
     t[t1[pick]] = np.column_stack([a[pick], p[pick], b[pick]])
     t[t2[pick]] = np.column_stack([b[pick], q[pick], a[pick]])
     s.reindex()

@@ -54,6 +54,10 @@ def _has_display() -> bool:
 
 
 def cmd_gui(args: argparse.Namespace, argv: Sequence[str]) -> int:
+    if args.screenshot and not str(args.screenshot).lower().endswith(".png"):
+        # the map is saved as PNG whatever the name says; a .jpg holding PNG bytes misleads
+        err(f"--screenshot must name a .png file, got {args.screenshot}")
+        return 1
     if not os.environ.get("QT_QPA_PLATFORM") and not _has_display():
         # Qt would abort the whole process (core dump) when no display is reachable. A headless
         # --screenshot runs itself under a private virtual X server instead (Xvfb: the VTK view

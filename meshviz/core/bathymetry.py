@@ -320,7 +320,7 @@ def _check_bbox(bbox) -> tuple[float, float, float, float]:
     if not all(math.isfinite(v) for v in (west, east, south, north)):
         raise ParameterError(f"bbox must be finite numbers, got {format_bbox(bbox)}")
     if not west < east:
-        raise ParameterError(f"bbox west ({west:g}) must be < east ({east:g})")
+        raise ParameterError(f"bbox west ({west:g}°) must be < east ({east:g}°)")
     if east - west > 360.0:
         raise ParameterError(f"bbox spans {east - west:g}° of longitude (> 360)")
     if not south < north:

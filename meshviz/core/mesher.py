@@ -329,8 +329,10 @@ def iter_mesh(
             mesh = finished_mesh(domain, out.points, out.triangles, out.edges, out.tags)
             timings.update(out.seconds)
             timings["total"] = time.perf_counter() - t0
-            yield Progress("done", len(out.passes), p.max_passes, mesh.n_vertices, mesh.n_elements,
-                           timings["total"], f"mesh: {mesh.n_vertices} vertices, {mesh.n_elements} elements")
+            # the passes of round 1 and one per migration round: more than max_passes can be
+            yield Progress("done", len(out.passes), max(len(out.passes), p.max_passes), mesh.n_vertices,
+                           mesh.n_elements, timings["total"],
+                           f"mesh: {mesh.n_vertices} vertices, {mesh.n_elements} elements")
             return MeshResult(mesh, bnd, out.passes, timings, None, out.tiles, out.cut_segments, out.summary)
     pts, tri = initial_triangulation(bnd)
     edges, tags = bnd.edges, bnd.tags

@@ -423,3 +423,10 @@ def test_progress_line_tty_and_plain():
     q.progress(Progress("remesh", 1, 4, 10, 12, 1.0, ""))
     q.close()
     assert "\r" not in plain.getvalue() and plain.getvalue().count("\n") == 1
+
+
+def test_gui_screenshot_must_be_png(capsys):
+    # refused before Qt is touched: a .jpg would hold PNG bytes
+    assert main(["gui", "--screenshot", "map.jpg"]) == 1
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--screenshot must name a .png file, got map.jpg" in err

@@ -270,14 +270,29 @@ def _move_round(s: _State) -> int:
     return len(pick)
 
 
-def _region(mesh: Mesh, metric: Metric) -> np.ndarray:
-    """Indices of the triangles worked on: those with a quick β (one metric sample per edge)
-    below :data:`SELECT`, grown by :data:`RINGS` rings of neighbours through shared vertices."""
-    edges, ee = mesh.edges_and_index()
-    p = mesh.points
-    quick = shape_gauge(_midpoint_lengths(p[edges[:, 0]], p[edges[:, 1]], metric)[ee])
-    take = quick < SELECT
+def _centroid_beta(points: np.ndarray, triangles: np.ndarray, metric: Metric) -> np.ndarray:
+    """β (eq. 8) of each triangle in the metric at its centroid, (m,): one sample per element."""
+    p = points[triangles]
+    g = metric.tensor_at(p.mean(axis=1))
+    e = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 1], p[:, 0] - p[:, 2]], axis=1)  # (m, 3, 2)
+    L = np.sqrt(g[:, None, 0] * e[..., 0] ** 2 + 2 * g[:, None, 1] * e[..., 0] * e[..., 1]
+                + g[:, None, 2] * e[..., 1] ** 2)
+    return shape_gauge(L)
+
+
+def _region(mesh: Mesh, metric: Metric, workers: int | None = None) -> np.ndarray:
+    """Indices of the triangles worked on: those with β below :data:`SELECT` in the metric at
+    their centroid (a cheap screen, one sample per element, spread over ``workers`` forked
+    processes on big meshes), grown by :data:`RINGS` rings of neighbours through shared
+    vertices."""
+    from .executor import parallel_ranges
+
     t = mesh.triangles
+
+    def screen(start: int, stop: int) -> np.ndarray:
+        return _centroid_beta(mesh.points, t[start:stop], metric) < SELECT
+
+    take = np.concatenate(parallel_ranges(screen, len(t), workers))
     for _ in range(RINGS):
         hit = np.zeros(mesh.n_vertices, bool)
         hit[t[take].ravel()] = True

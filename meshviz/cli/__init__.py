@@ -9,8 +9,8 @@ metres unless a unit is written), the flags.
 Every error meshviz anticipates (:class:`~meshviz.core.errors.MeshvizError`, :class:`OSError`)
 is printed as one line ``meshviz: error: <message>`` on stderr with exit code 1; Ctrl-C at any
 moment, start-up included, prints ``meshviz: interrupted`` and exits with 130; argparse usage
-errors are one line too and exit with 2. Nothing is imported at module level beyond the standard library, so that an
-interrupt during the (slow) imports of numpy, netCDF4 or mmgpy is caught like any other. Nothing
+errors are one line too and exit with 2. Nothing is imported at module level beyond the
+standard library, so that an interrupt during the (slow) imports of numpy, netCDF4 or mmgpy is caught like any other. Nothing
 here imports Qt except inside ``meshviz gui``.
 """
 

@@ -44,8 +44,8 @@ def print_summary(report: dict, stream) -> None:
     for key, sym in (("beta", "β"), ("gamma", "γ")):
         r = rows.get(key)
         paper = f"   Table 1: {r['paper']:.2f} ({_pct(r['rel_diff'])})" if r else ""
-        mesher = (f"  (against the mesher's, the paper's ∩ the tidal metric: {_num(g['mesher'][key]['mean'])})"
-                  if g.get("mesher") else "")
+        mesher = (f"  (against the mesher's, the paper's ∩ the tidal metric: "
+                  f"{_num(g['mesher'][key]['mean'])})" if g.get("mesher") else "")
         lines.append(f"  {sym + ' (' + key + ')':<10} {_num(gp[key]['mean']):>12}{paper}{mesher}")
     tides = report.get("tides")
     lines.append(f"  {'quality':<10} against the paper's metric: worst β {_num(gp['beta']['min'])}, "
@@ -81,7 +81,8 @@ def print_summary(report: dict, stream) -> None:
     opt = report.get("optimised")
     opt = (f"; then {opt['flips']:,} edge flips and {opt['moves']:,} vertex moves in the integrated "
            f"metric ({opt['seconds']:.1f} s)" if opt else "")
-    lines.append(f"  {'passes':<10} {len(report['passes']):>12}   time {report['timings'].get('total', 0):.1f} s{opt}")
+    lines.append(f"  {'passes':<10} {len(report['passes']):>12}   "
+                 f"time {report['timings'].get('total', 0):.1f} s{opt}")
     lines.append(f"  {'files':<10} " + ", ".join(report["files"].values()))
     try:
         stream.write("\n".join(lines) + "\n")

@@ -59,8 +59,9 @@ class Metric(Protocol):
     """What the mesher, the gauges, tiling and the GUI need of a metric field.
 
     The paper's metric (:class:`MetricField`) and its intersection with the tidal metric of
-    section 5 (:class:`meshviz.core.tides.metric.TidalMetric`) provide this; no caller reads their private state. Coordinates are
-    projected metres of ``grid.crs``; sizes are true metres on the ellipsoid.
+    section 5 (:class:`meshviz.core.tides.metric.TidalMetric`) provide this; no caller reads
+    their private state. Coordinates are projected metres of ``grid.crs``; sizes are true
+    metres on the ellipsoid.
 
     Attributes
     ----------

@@ -271,6 +271,10 @@ def _cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
     created = False
     try:
         preset, params = resolve_params(args)
+        if params.domain.crs is not None:  # a bad CRS is found before anything is loaded
+            from meshviz.core.projection import resolve_crs
+
+            resolve_crs(params.domain.crs, None)
         created = check_out(out)
         regions = _regions(args.regions)
         tiling = _tiling(args)

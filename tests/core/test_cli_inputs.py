@@ -86,6 +86,18 @@ def test_bad_out_check_comes_before_loading(tmp_path, capsys, monkeypatch):
     assert "--out /proc/self/nothing/here" in _one_error(capsys)
 
 
+def test_bad_crs_is_found_before_loading(tmp_path, capsys, monkeypatch):
+    import meshviz.cli.mesh as cli_mesh
+
+    def boom(*a, **k):
+        raise AssertionError("the bathymetry was loaded before --crs was checked")
+
+    monkeypatch.setattr(cli_mesh, "_load_bathymetry", boom)
+    assert main(["mesh", *SMALL, "--crs", "EPSG:999999", "--out", str(tmp_path / "o")]) == 1
+    assert "unknown CRS 'EPSG:999999'" in _one_error(capsys)
+    assert not (tmp_path / "o").exists()
+
+
 # -------------------------------------------------------------------------------- Ctrl-C
 
 

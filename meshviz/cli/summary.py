@@ -80,7 +80,7 @@ def print_summary(report: dict, stream) -> None:
                  f"(bound {b['hausdorff']:g}){off}")
     opt = report.get("optimised")
     opt = (f"; then {opt['flips']:,} edge flips and {opt['moves']:,} vertex moves in the integrated "
-           f"metric ({opt['seconds']:.1f} s)" if opt else "")
+           f"metric ({report['timings']['mesh']['optimise']:.1f} s)" if opt else "")
     lines.append(f"  {'passes':<10} {len(report['passes']):>12}   "
                  f"time {report['timings'].get('total', 0):.1f} s{opt}")
     lines.append(f"  {'files':<10} " + ", ".join(report["files"].values()))

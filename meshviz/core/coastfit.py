@@ -21,7 +21,7 @@ import numpy as np
 import shapely
 
 from .domain import Domain
-from .mesh import COAST
+from .mesh import COAST, signed_areas
 
 
 def boundary_loops(edges: np.ndarray) -> list[np.ndarray]:
@@ -59,8 +59,7 @@ def boundary_loops(edges: np.ndarray) -> list[np.ndarray]:
 
 def _area(points: np.ndarray, tri: np.ndarray) -> np.ndarray:
     p = points[tri]
-    return 0.5 * ((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
-                  - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0]))
+    return signed_areas(p[:, 0], p[:, 1], p[:, 2])
 
 
 @dataclass(frozen=True, eq=False)

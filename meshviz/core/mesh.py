@@ -56,20 +56,8 @@ class Mesh:
 
     def edges_and_index(self) -> tuple[np.ndarray, np.ndarray]:
         """(unique edges (e, 2), as :meth:`edges`; (m, 3) index into them of each triangle's
-        edges (v0 v1), (v1 v2), (v2 v0)), from one sort of the 3m half-edges."""
-        t = self.triangles
-        m, n = len(t), self.n_vertices
-        e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-        # 1-D keys, sorted, then deduplicated: numpy 2.4's np.unique hashes integer arrays and
-        # took 28 s on the 13.5 M keys of a fine mesh, where the sort takes 2 s.
-        key = e.min(axis=1) * n + e.max(axis=1)
-        order = np.argsort(key, kind="stable")
-        ks = key[order]
-        first = np.concatenate([[True], ks[1:] != ks[:-1]])
-        index = np.empty(3 * m, np.int64)
-        index[order] = np.cumsum(first) - 1
-        uniq = ks[first]
-        return np.column_stack([uniq // n, uniq % n]), index.reshape(3, m).T
+        edges (v0 v1), (v1 v2), (v2 v0)): :func:`edge_index` of this mesh."""
+        return edge_index(self.triangles, self.n_vertices)
 
     def validate(self) -> None:
         """Check validity (costly, O(m log m)); raise MeshingError naming the first problem.
@@ -101,6 +89,28 @@ class Mesh:
     def areas(self) -> np.ndarray:
         """Signed triangle areas in m² of ``crs`` (positive when counter-clockwise), shape (m,)."""
         p = self.points[self.triangles]
-        d1 = p[:, 1] - p[:, 0]
-        d2 = p[:, 2] - p[:, 0]
-        return 0.5 * (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0])
+        return signed_areas(p[:, 0], p[:, 1], p[:, 2])
+
+
+def signed_areas(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Signed areas of triangles (a, b, c), (m, 2) each, positive when counter-clockwise, (m,)."""
+    return 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+
+
+def edge_index(triangles: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Unique edges (e, 2) of triangles (m, 3) over ``n`` vertices, each ``[i, j]`` with i < j,
+    sorted by i·n + j, and the (m, 3) index into them of each triangle's edges (v0 v1),
+    (v1 v2), (v2 v0); from one sort of the 3m half-edges."""
+    t = triangles
+    m = len(t)
+    e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
+    # 1-D keys, sorted, then deduplicated: numpy 2.4's np.unique hashes integer arrays and
+    # took 28 s on the 13.5 M keys of a fine mesh, where the sort takes 2 s.
+    key = e.min(axis=1) * n + e.max(axis=1)
+    order = np.argsort(key, kind="stable")
+    ks = key[order]
+    first = np.concatenate([[True], ks[1:] != ks[:-1]])
+    index = np.empty(3 * m, np.int64)
+    index[order] = np.cumsum(first) - 1
+    uniq = ks[first]
+    return np.column_stack([uniq // n, uniq % n]), index.reshape(3, m).T

@@ -50,7 +50,8 @@ class MeshResult:
     #: A tiled run's summary: tiles per round, cut edges, cut ends snapped / split, round-1 cut
     #: vertices never free in a later round (0 unless something went wrong).
     tiling: dict = field(default_factory=dict)
-    #: What :mod:`meshviz.core.optimise` did after MMG2D (flips, moves, seconds), or None.
+    #: What :mod:`meshviz.core.optimise` did after MMG2D (flips, moves, vertices moved, region
+    #: size), or None; its time is ``seconds["optimise"]``.
     optimised: dict | None = None
 
 

@@ -38,15 +38,16 @@ from collections.abc import Generator
 
 import numpy as np
 
-from .mesh import Mesh
+from .anisotropy import element_sizes
+from .mesh import Mesh, edge_index, signed_areas
 from .metric import Metric, segment_lengths
 from .progress import Progress
-from .anisotropy import element_sizes
 from .quality import shape_gauge
+from .spd import quadratic_form
 
 #: Elements with β below this in the integrated metric are worked on.
 BELOW = 0.6
-#: The region worked on: elements whose β from one metric sample per edge is below SELECT,
+#: The region worked on: elements whose β in the metric at their centroid is below SELECT,
 #: and RINGS rings of their neighbours (the rim stays fixed).
 SELECT = 0.7
 RINGS = 2
@@ -60,22 +61,9 @@ R_SLACK = 1.2
 MOVE_STEPS = (1.0, 0.5, 0.25)
 
 
-def _edge_keys(t: np.ndarray, n: int):
-    """Unique edge keys (min·n + max, sorted), edges (e, 2) and the (m, 3) index of each
-    triangle's edges (v0 v1), (v1 v2), (v2 v0)."""
-    e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-    key = e.min(axis=1) * n + e.max(axis=1)
-    order = np.argsort(key, kind="stable")
-    ks = key[order]
-    first = np.concatenate([[True], ks[1:] != ks[:-1]])
-    index = np.empty(3 * len(t), np.int64)
-    index[order] = np.cumsum(first) - 1
-    uniq = ks[first]
-    return uniq, np.column_stack([uniq // n, uniq % n]), index.reshape(3, len(t)).T
-
-
-def _area2(a, b, c):
-    return (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+def _keys(edges: np.ndarray, n: int) -> np.ndarray:
+    """Sorted 1-D keys i·n + j of :func:`~meshviz.core.mesh.edge_index`'s edges (e, 2)."""
+    return edges[:, 0] * n + edges[:, 1]
 
 
 def _anisotropy(a: np.ndarray, b: np.ndarray, c: np.ndarray, metric: Metric):
@@ -91,9 +79,7 @@ def _anisotropy(a: np.ndarray, b: np.ndarray, c: np.ndarray, metric: Metric):
 
 def _midpoint_lengths(a: np.ndarray, b: np.ndarray, metric: Metric) -> np.ndarray:
     """Metric lengths of segments a → b from the metric at their midpoints only, (k,)."""
-    g = metric.tensor_at(0.5 * (a + b))
-    e = b - a
-    return np.sqrt(g[:, 0] * e[:, 0] ** 2 + 2 * g[:, 1] * e[:, 0] * e[:, 1] + g[:, 2] * e[:, 1] ** 2)
+    return np.sqrt(quadratic_form(metric.tensor_at(0.5 * (a + b)), b - a))
 
 
 def _keeps_anisotropy(new: tuple, r_old: np.ndarray, metric: Metric) -> np.ndarray:
@@ -124,7 +110,8 @@ class _State:
     def __init__(self, points: np.ndarray, triangles: np.ndarray, metric: Metric):
         self.p, self.t, self.metric = points.copy(), triangles.copy(), metric
         self.n = len(points)
-        self.keys, self.edges, self.ee = _edge_keys(self.t, self.n)
+        self.edges, self.ee = edge_index(self.t, self.n)
+        self.keys = _keys(self.edges, self.n)
         self.L = segment_lengths(self.p[self.edges[:, 0]], self.p[self.edges[:, 1]], metric)
         count = np.bincount(self.ee.ravel(), minlength=len(self.edges))
         self.boundary = np.zeros(self.n, bool)
@@ -141,7 +128,8 @@ class _State:
         at the ``moved`` vertices."""
         if moved is None:
             old_keys, old_L = self.keys, self.L
-            self.keys, self.edges, self.ee = _edge_keys(self.t, self.n)
+            self.edges, self.ee = edge_index(self.t, self.n)
+            self.keys = _keys(self.edges, self.n)
             pos = np.clip(np.searchsorted(old_keys, self.keys), 0, len(old_keys) - 1)
             have = old_keys[pos] == self.keys
             self.L = np.empty(len(self.keys))
@@ -172,7 +160,7 @@ def _flip_round(s: _State) -> int:
     b = t[t2, (k2 + 2) % 3]
     P = s.p
     old = np.minimum(beta[t1], beta[t2])
-    ok = (_area2(P[a], P[p], P[b]) > 0) & (_area2(P[b], P[q], P[a]) > 0)
+    ok = (signed_areas(P[a], P[p], P[b]) > 0) & (signed_areas(P[b], P[q], P[a]) > 0)
     nk = np.minimum(a, b) * s.n + np.maximum(a, b)
     pos = np.clip(np.searchsorted(s.keys, nk), 0, len(s.keys) - 1)
     ok &= s.keys[pos] != nk
@@ -225,10 +213,9 @@ def _move_round(s: _State) -> int:
     e = P[w] - P[u]
     nx, ny = -e[:, 1], e[:, 0]  # v lies to the left of u → w
     det = g[:, 0] * g[:, 2] - g[:, 1] ** 2
-    dx, dy = (g[:, 2] * nx - g[:, 1] * ny) / det, (g[:, 0] * ny - g[:, 1] * nx) / det
-    dl = np.sqrt(g[:, 0] * dx * dx + 2 * g[:, 1] * dx * dy + g[:, 2] * dy * dy)
-    el = np.sqrt(g[:, 0] * e[:, 0] ** 2 + 2 * g[:, 1] * e[:, 0] * e[:, 1] + g[:, 2] * e[:, 1] ** 2)
-    apex = mid + np.column_stack([dx, dy]) * (0.5 * np.sqrt(3.0) * el / dl)[:, None]
+    d = np.column_stack([(g[:, 2] * nx - g[:, 1] * ny) / det, (g[:, 0] * ny - g[:, 1] * nx) / det])
+    dl, el = np.sqrt(quadratic_form(g, d)), np.sqrt(quadratic_form(g, e))
+    apex = mid + d * (0.5 * np.sqrt(3.0) * el / dl)[:, None]
     cnt = np.diff(np.append(first, len(v)))
     ideal = np.add.reduceat(apex, first, axis=0) / cnt[:, None]
     # target 2: centroid of the neighbours (each counted twice: as u and as w)
@@ -241,7 +228,7 @@ def _move_round(s: _State) -> int:
     cu = c.reshape(-1, 2)
     Uu = np.tile(P[u], (k, 1))
     Ww = np.tile(P[w], (k, 1))
-    pos_ok = _area2(cu, Uu, Ww) > 0
+    pos_ok = signed_areas(cu, Uu, Ww) > 0
     luw = s.length(u, w)
     r_old = np.tile(_anisotropy(P[v], P[u], P[w], M)[0], k)
     ok = pos_ok & _keeps_anisotropy((cu, Uu, Ww), r_old, M)
@@ -255,7 +242,7 @@ def _move_round(s: _State) -> int:
     cb = targets[best, np.arange(len(verts))][row_vertex]  # (r, 2) the chosen target per row
     b = shape_gauge(np.column_stack([segment_lengths(cb, P[u], M), luw, segment_lengths(cb, P[w], M)]))
     ball = np.minimum.reduceat(np.where(valid, b, -1.0), first)
-    gain = ball - np.minimum.reduceat(beta[tri_i], first)
+    gain = ball - worst[verts]
     good = np.flatnonzero(gain > MIN_GAIN)
     if not len(good):
         return 0
@@ -275,9 +262,7 @@ def _centroid_beta(points: np.ndarray, triangles: np.ndarray, metric: Metric) ->
     p = points[triangles]
     g = metric.tensor_at(p.mean(axis=1))
     e = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 1], p[:, 0] - p[:, 2]], axis=1)  # (m, 3, 2)
-    L = np.sqrt(g[:, None, 0] * e[..., 0] ** 2 + 2 * g[:, None, 1] * e[..., 0] * e[..., 1]
-                + g[:, None, 2] * e[..., 1] ** 2)
-    return shape_gauge(L)
+    return shape_gauge(np.sqrt(quadratic_form(g[:, None, :], e)))
 
 
 def _region(mesh: Mesh, metric: Metric, workers: int | None = None) -> np.ndarray:

@@ -196,9 +196,8 @@ def iter_run(
     if params.mesher.optimise:
         t = time.perf_counter()
         mesh, info = yield from iter_optimise(meshed.mesh, mesher_metric, prepared.projector, t0)
-        info["seconds"] = time.perf_counter() - t
         meshed = dataclasses.replace(meshed, mesh=mesh, optimised=info,
-                                     seconds={**meshed.seconds, "optimise": info["seconds"]})
+                                     seconds={**meshed.seconds, "optimise": time.perf_counter() - t})
     t1 = time.perf_counter()
     npass = len(meshed.passes)
     mesh = meshed.mesh

@@ -78,6 +78,11 @@ def sizes(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return 1.0 / np.sqrt(lo), 1.0 / np.sqrt(hi), direction
 
 
+def quadratic_form(t: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """vᵀ t v for tensors t (..., 3) [m11, m12, m22] and vectors v (..., 2), broadcast → (...)."""
+    return t[..., 0] * v[..., 0] ** 2 + 2 * t[..., 1] * v[..., 0] * v[..., 1] + t[..., 2] * v[..., 1] ** 2
+
+
 def intersect(t1: np.ndarray, t2: np.ndarray) -> np.ndarray:
     """Metric intersection by simultaneous reduction (Frey & George 2000, §10.6).
 
@@ -114,12 +119,9 @@ def intersect(t1: np.ndarray, t2: np.ndarray) -> np.ndarray:
     scale = np.maximum(np.abs(tr), 1e-300)
     degenerate = (disc <= 1e-9 * scale) | (ne1 <= 1e-12 * scale) | (ne2 <= 1e-12 * scale)
 
-    def quad(t, v):
-        return t[..., 0] * v[..., 0] ** 2 + 2 * t[..., 1] * v[..., 0] * v[..., 1] + t[..., 2] * v[..., 1] ** 2
-
     # In basis P = [e1 e2], Pᵀ t P is diagonal for both tensors; take the larger entry per axis.
-    d1 = np.maximum(quad(t1, e1), quad(t2, e1))
-    d2 = np.maximum(quad(t1, e2), quad(t2, e2))
+    d1 = np.maximum(quadratic_form(t1, e1), quadratic_form(t2, e1))
+    d2 = np.maximum(quadratic_form(t1, e2), quadratic_form(t2, e2))
     # t = P⁻ᵀ diag(d1, d2) P⁻¹
     p11, p21, p12, p22 = e1[..., 0], e1[..., 1], e2[..., 0], e2[..., 1]
     detp = p11 * p22 - p12 * p21

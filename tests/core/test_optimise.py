@@ -82,9 +82,7 @@ def jittered(synthetic_bathymetry):
     interior[m.boundary_edges.ravel()] = False
     pts = m.points + (interior * near * 0.35)[:, None] * rng.uniform(-1, 1, m.points.shape)
     while True:  # put back the vertices of inverted triangles until there are none
-        p = pts[m.triangles]
-        area = ((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
-                - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0]))
+        area = dataclasses.replace(m, points=pts).areas()
         if (area > 0).all():
             break
         back = np.unique(m.triangles[area <= 0])

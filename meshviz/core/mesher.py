@@ -25,7 +25,7 @@ from .boundary import Boundary, discretise
 from .coastfit import CoastPins, Isobath, close_coast, snap_coast, violations
 from .domain import Domain
 from .errors import BudgetError, Cancelled, MeshingError
-from .mesh import Mesh
+from .mesh import Mesh, signed_areas
 from .metric import Metric
 from .params import MesherParams
 from .progress import Progress, drain
@@ -76,7 +76,7 @@ def initial_triangulation(boundary: Boundary) -> tuple[np.ndarray, np.ndarray]:
 
 def _ccw(points: np.ndarray, tri: np.ndarray) -> np.ndarray:
     p = points[tri]
-    d = (p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1]) - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0])
+    d = signed_areas(p[:, 0], p[:, 1], p[:, 2])
     tri = tri.copy()
     flip = d < 0
     tri[flip] = tri[flip][:, [0, 2, 1]]

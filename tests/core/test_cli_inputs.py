@@ -75,24 +75,23 @@ def test_read_only_out_directory(tmp_path, capsys):
         out.chmod(0o700)
 
 
-def test_bad_out_check_comes_before_loading(tmp_path, capsys, monkeypatch):
+@pytest.fixture
+def loading_forbidden(monkeypatch):
+    """Any load of the bathymetry fails the test: the flags must be checked before it."""
     import meshviz.cli.mesh as cli_mesh
 
     def boom(*a, **k):
-        raise AssertionError("the bathymetry was loaded before --out was checked")
+        raise AssertionError("the bathymetry was loaded before the flags were checked")
 
     monkeypatch.setattr(cli_mesh, "_load_bathymetry", boom)
+
+
+def test_bad_out_check_comes_before_loading(capsys, loading_forbidden):
     assert main(["mesh", *SMALL, "--out", "/proc/self/nothing/here"]) == 1
     assert "--out /proc/self/nothing/here" in _one_error(capsys)
 
 
-def test_bad_crs_is_found_before_loading(tmp_path, capsys, monkeypatch):
-    import meshviz.cli.mesh as cli_mesh
-
-    def boom(*a, **k):
-        raise AssertionError("the bathymetry was loaded before --crs was checked")
-
-    monkeypatch.setattr(cli_mesh, "_load_bathymetry", boom)
+def test_bad_crs_is_found_before_loading(tmp_path, capsys, loading_forbidden):
     assert main(["mesh", *SMALL, "--crs", "EPSG:999999", "--out", str(tmp_path / "o")]) == 1
     assert "unknown CRS 'EPSG:999999'" in _one_error(capsys)
     assert not (tmp_path / "o").exists()

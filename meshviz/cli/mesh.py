@@ -12,7 +12,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import signal
 import sys
 import time
 from pathlib import Path
@@ -25,7 +24,8 @@ from meshviz.core.io import FORMATS
 from meshviz.core.params import PRESETS
 from meshviz.core.anisotropy import REGIONS
 
-from .common import ProgressLine, hgrad_type, list_type, positive_int, preset_default, warnings_as_lines
+from .common import (ProgressLine, hgrad_type, interrupt_once, list_type, positive_int, preset_default,
+                     warnings_as_lines)
 from .params import resolve_params
 from .tides import add_arguments as add_tide_arguments
 from .summary import print_summary
@@ -292,8 +292,9 @@ def _cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
                 raise BudgetError(f"{exc}; {BARE_METRES}") from None
             raise
         # MMG2D installs its own C signal handlers (SIGINT kills the process without any
-        # clean-up); give Ctrl-C back to Python before writing, so it unwinds and cleans up.
-        signal.signal(signal.SIGINT, signal.default_int_handler)
+        # clean-up); give Ctrl-C back to Python before writing, so it unwinds and cleans up,
+        # and only once, so that a second Ctrl-C cannot cut that clean-up short.
+        interrupt_once()
         with staged_directory(out) as stage:
             tw = time.perf_counter()
             node_data, face_data, attrs = mesh_data(result)

@@ -5,7 +5,7 @@ Usage (from the repository root)::
     .venv/bin/python assets/cut_etopo5.py [SOURCE] [--output PATH]
 
 ``SOURCE`` defaults to ``/usr/share/ferret-vis/data/etopo5.cdf`` (Debian package
-``ferret-datasets``). The window is read with :func:`meshviz.core.bathymetry.load`, written as a
+``ferret-datasets``). The window is read with :func:`meshviz.core.inputs.bathymetry.load`, written as a
 zlib-compressed CF netCDF-4 file with int16 elevation (ETOPO-5 values are whole metres, so this
 is lossless), then read back and compared exactly with the source window; the script exits with
 status 1 if anything differs. Set ``SOURCE_DATE_EPOCH`` to pin the date written in ``history``.
@@ -25,7 +25,7 @@ import numpy as np
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))  # run from a checkout without installing meshviz
 
-from meshviz.core.bathymetry import load  # noqa: E402
+from meshviz.core.inputs.bathymetry import load  # noqa: E402
 from meshviz.core.errors import MeshvizError  # noqa: E402
 
 DEFAULT_SOURCE = pathlib.Path("/usr/share/ferret-vis/data/etopo5.cdf")

@@ -13,7 +13,7 @@ whose water is not the sea), features of at least 0.25 km² (the fine preset's i
 threshold, h_min² = 0.5 km × 0.5 km), coordinates to 1e-5° (about 1 m), as GMT multi-segment
 lines cut at GSHHG's 1° bins (about 1 MB). A provenance header is prepended; a re-run gives
 the same bytes. The result is then read back with
-:func:`meshviz.core.coastline.load_coastline` against the bundled ETOPO-5 asset, and the land
+:func:`meshviz.core.inputs.coastline.load_coastline` against the bundled ETOPO-5 asset, and the land
 polygons and their area are printed; the script exits with status 1 if that fails.
 """
 
@@ -76,8 +76,8 @@ def main(argv: list[str] | None = None) -> int:
     tmp.write_text("\n".join(header) + "\n" + text, encoding="utf-8")
     tmp.replace(args.output)
 
-    from meshviz.core.bathymetry import default_asset_path, load
-    from meshviz.core.coastline import load_coastline
+    from meshviz.core.inputs.bathymetry import default_asset_path, load
+    from meshviz.core.inputs.coastline import load_coastline
     from meshviz.core.errors import MeshvizError
 
     try:

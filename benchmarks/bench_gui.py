@@ -85,7 +85,7 @@ def machine(win) -> str:
 
 def synthetic(win, n_triangles: int):
     """A structured triangulation of the sea's projected box with about ``n_triangles``."""
-    from meshviz.ui.geometry import build_geometry
+    from meshviz.ui.model.geometry import build_geometry
     from tests.ui.synthetic import structured_result
 
     return build_geometry(structured_result(win.prepared, win.params, n_triangles))
@@ -162,7 +162,7 @@ def live_steps(app, win, steps: int):
     the first mesh of the new values shown, seconds to idle); and the longest GUI-thread gap."""
     from qtpy import QtCore
 
-    from meshviz.ui.panels import KNOBS
+    from meshviz.ui.widgets.panels import KNOBS
 
     knobs = {k.field: k for k in KNOBS}
     beats, rows = [], []
@@ -228,7 +228,7 @@ def main():
 
     app = QtWidgets.QApplication.instance() or QtWidgets.QApplication([])
     from meshviz.ui.app import MainWindow
-    from meshviz.ui.geometry import Piece
+    from meshviz.ui.model.geometry import Piece
 
     win = MainWindow()
     win.resize(1640, 950)
@@ -322,7 +322,7 @@ def main():
     if "--memory" in sys.argv:
         import gc
 
-        from meshviz.ui import memory
+        from meshviz.ui.model import memory
 
         win.param_panel.auto.setChecked(False)
         win.show_only(["bathymetry", "mesh", "beta", "hc", "boundary", "graticule"])
@@ -368,7 +368,7 @@ def main():
         win._set_pieces()
 
     if "--region" in sys.argv:
-        import meshviz.ui.control.mesh as appmod
+        import meshviz.ui.controllers.remesh as appmod
         from meshviz.core.params import FINE
         from meshviz.ui.cameras import BOOKMARKS
 

@@ -21,9 +21,9 @@ from pathlib import Path
 import mmgpy
 import numpy as np
 
-from meshviz.core.bathymetry import default_asset_path, load
+from meshviz.core.inputs.bathymetry import default_asset_path, load
 from meshviz.core.io import write_mesh
-from meshviz.core.mmg import mmg_pass
+from meshviz.core.meshing.mmg import mmg_pass
 from meshviz.core.params import PRESETS
 from meshviz.core.pipeline import iter_run, prepare
 from meshviz.core.progress import drain

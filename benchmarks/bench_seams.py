@@ -3,7 +3,7 @@
 Usage: python benchmarks/bench_seams.py [--preset coarse] [--bbox W E S N] [--tiles K] [--workers N]
 
 Meshes once in one tile and once in K tiles, and prints counts, β and γ of both, and the seam
-measure of :func:`meshviz.core.tiling.seam_gauges` (elements within 2h of a round-1 cut vs the
+measure of :func:`meshviz.core.meshing.tiling.seam_gauges` (elements within 2h of a round-1 cut vs the
 rest) for the tiled mesh **and for the one-tile mesh over the same zones**, which separates an
 effect of the cuts from the kind of water the cuts run through.
 """
@@ -13,11 +13,11 @@ from __future__ import annotations
 import argparse
 import time
 
-from meshviz.core.bathymetry import default_asset_path, load
+from meshviz.core.inputs.bathymetry import default_asset_path, load
 from meshviz.core.params import PRESETS
 from meshviz.core.pipeline import iter_run, prepare
 from meshviz.core.progress import drain
-from meshviz.core.tiling import TilingParams, seam_gauges
+from meshviz.core.meshing.tiling import TilingParams, seam_gauges
 
 
 def main() -> None:

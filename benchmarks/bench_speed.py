@@ -11,7 +11,7 @@ before and after, so that a machine busier at the end than at the start shows as
 
 * ``meshviz --version`` and ``meshviz --help`` (subprocesses);
 * ``meshviz mesh --preset coarse`` end to end (a subprocess, as a user runs it);
-* with ``--warm``: a warm remesh of coarse (:mod:`meshviz.core.warm`) for s, h_min and D* at
+* with ``--warm``: a warm remesh of coarse (:mod:`meshviz.core.meshing.warm`) for s, h_min and D* at
   ±20 %: seconds to the first landed pass, to the final mesh and to the gauges, and the gauges
   against a cold run of the same values;
 * with ``--fine``: ``meshviz mesh --preset fine`` end to end on the local Dask cluster, with its
@@ -160,7 +160,7 @@ def warm_rows(with_quality: bool = True) -> list[dict]:
     from meshviz.core import COARSE, default_asset_path, load
     from meshviz.core.pipeline import iter_run, prepare
     from meshviz.core.progress import drain
-    from meshviz.core.warm import iter_warm
+    from meshviz.core.meshing.warm import iter_warm
 
     prepared = prepare(load(default_asset_path()), COARSE)
     base = drain(iter_run(prepared, COARSE))

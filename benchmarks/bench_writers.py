@@ -249,7 +249,7 @@ def run_case(label: str, mesh, data, out: Path, repeat: int, formats=("nc", "vtu
 
 def coarse_case():
     """The coarse preset's mesh and the data ``meshviz mesh`` writes with it."""
-    from meshviz.cli.mesh import mesh_data
+    from meshviz.cli.cmd_mesh import mesh_data
     from meshviz.core import COARSE, default_asset_path, load, run
 
     result = run(load(default_asset_path()), COARSE)

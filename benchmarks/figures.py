@@ -37,16 +37,16 @@ from pathlib import Path
 
 import numpy as np
 
-from meshviz.core import hydrostatic
-from meshviz.core.anisotropy import element_sizes, region_table
-from meshviz.core.bathymetry import default_asset_path, load
-from meshviz.core.mesher import iter_mesh
-from meshviz.core.optimise import iter_optimise
+from meshviz.core.gauges import hydrostatic
+from meshviz.core.gauges.anisotropy import element_sizes, region_table
+from meshviz.core.inputs.bathymetry import default_asset_path, load
+from meshviz.core.meshing.mesher import iter_mesh
+from meshviz.core.meshing.optimise import iter_optimise
 from meshviz.core.params import COARSE, TABLE1
 from meshviz.core.pipeline import prepare
 from meshviz.core.progress import drain
-from meshviz.core.quality import assess
-from meshviz.core.tiling import TilingParams, seam_gauges
+from meshviz.core.gauges.quality import assess
+from meshviz.core.meshing.tiling import TilingParams, seam_gauges
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -117,7 +117,7 @@ def one_tile(prepared, params) -> dict:
 
 def tiled(prepared, params, tiles: int, one: dict) -> dict:
     metric = one["metric"]
-    from meshviz.core.tiling.run import iter_tiled_mesh
+    from meshviz.core.meshing.tiling.run import iter_tiled_mesh
 
     meshed = drain(iter_tiled_mesh(one["domain"], metric, params.mesher, TilingParams(tiles=tiles, workers=1),
                                    tiles))

@@ -43,9 +43,9 @@ def one_run(ulps: int, record: str | None) -> dict:
     figures and hashes as a dict."""
     import numpy as np
 
-    from meshviz.core import passes
-    from meshviz.core.bathymetry import default_asset_path, load
-    from meshviz.core.metric import MetricField
+    from meshviz.core.meshing import passes
+    from meshviz.core.inputs.bathymetry import default_asset_path, load
+    from meshviz.core.metric.paper import MetricField
     from meshviz.core.params import COARSE
     from meshviz.core.pipeline import iter_run, prepare
     from meshviz.core.progress import drain
@@ -92,7 +92,7 @@ def mmg_once(path: str) -> str:
     """MMG2D on the recorded input; SHA-1 of its output."""
     import numpy as np
 
-    from meshviz.core.mmg import mmg_pass
+    from meshviz.core.meshing.mmg import mmg_pass
 
     args, kw = pickle.loads(Path(path).read_bytes())
     out = mmg_pass(*args, **kw)

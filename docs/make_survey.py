@@ -17,8 +17,8 @@ import numpy as np
 import pyproj
 from scipy.interpolate import RegularGridInterpolator
 
-from meshviz.core.bathymetry import default_asset_path, load
-from meshviz.core.survey import write_projected
+from meshviz.core.inputs.bathymetry import default_asset_path, load
+from meshviz.core.inputs.survey import write_projected
 
 
 def main(path: str) -> int:

@@ -7,7 +7,7 @@ h⊥ = h∥ everywhere (eq. 6's size, isotropic). The figures in docs/timestep.m
     python docs/timestep_isotropic.py
 
 For each mesh: element count, the largest stable Δt (Courant 1, external mode, see
-meshviz.core.cfl), where it is set, p1 / p5 / median of Δt_e, and on the continental slope
+meshviz.core.gauges.cfl), where it is set, p1 / p5 / median of Δt_e, and on the continental slope
 (centroid depth 200–2500 m) of the whole domain and of the Hebridean box: the smallest Δt_e, the
 median shortest edge and the median realised h⊥ and r, and how much the shortest edge overstates the distance a wave
 crosses the element in (its smallest altitude).
@@ -20,9 +20,9 @@ import sys
 
 import numpy as np
 
-from meshviz.core import cfl
-from meshviz.core.anisotropy import REGIONS, element_sizes
-from meshviz.core.bathymetry import default_asset_path, load
+from meshviz.core.gauges import cfl
+from meshviz.core.gauges.anisotropy import REGIONS, element_sizes
+from meshviz.core.inputs.bathymetry import default_asset_path, load
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import iter_run, prepare
 from meshviz.core.progress import drain

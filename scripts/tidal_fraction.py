@@ -8,7 +8,7 @@ Procedure (reproducible; run ``.venv/bin/python scripts/tidal_fraction.py``):
 3. In the North Channel and St George's Channel boxes, measure the median realised element
    anisotropy: r of each element's implied metric (the tensor in which its three edges have unit
    length) taken back to true metres by the projection's Jacobian
-   (:func:`meshviz.core.anisotropy.element_sizes`).
+   (:func:`meshviz.core.gauges.anisotropy.element_sizes`).
 4. The default is the sweep's fraction that brings **each** channel's median closest to TARGET:
    the least (NC − TARGET)² + (SG − TARGET)².
 
@@ -37,8 +37,8 @@ import numpy as np
 from meshviz.core.params import COARSE, TideParams
 from meshviz.core.pipeline import iter_run, prepare
 from meshviz.core.progress import drain
-from meshviz.core.anisotropy import element_sizes
-from meshviz.core.io.atomic import atomic_path
+from meshviz.core.gauges.anisotropy import element_sizes
+from meshviz.core.atomic import atomic_path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the test-data writers live in tests/
 from tests import synthetic_tides as syn  # noqa: E402

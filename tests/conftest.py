@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from meshviz.core.bathymetry import Bathymetry, default_asset_path, load
+from meshviz.core.inputs.bathymetry import Bathymetry, default_asset_path, load
 
 
 def shelf_profile(x_km: np.ndarray) -> np.ndarray:
@@ -126,7 +126,7 @@ def coarse_prepared(asset):
 @pytest.fixture(scope="session")
 def coarse_meshes(coarse_prepared):
     """Table 1's coarse run in process: MMG2D's mesh, then the same mesh after the flips and
-    moves (:mod:`meshviz.core.optimise`), with the metric and the sea they were made for.
+    moves (:mod:`meshviz.core.meshing.optimise`), with the metric and the sea they were made for.
 
     Returns a namespace: ``prepared``, ``metric``, ``domain``, ``meshed`` (the MeshResult),
     ``mmg`` (MMG2D's mesh), ``optimised`` (after the flips and moves) and ``info`` (their
@@ -134,8 +134,8 @@ def coarse_meshes(coarse_prepared):
     """
     from types import SimpleNamespace
 
-    from meshviz.core.mesher import iter_mesh
-    from meshviz.core.optimise import iter_optimise
+    from meshviz.core.meshing.mesher import iter_mesh
+    from meshviz.core.meshing.optimise import iter_optimise
     from meshviz.core.params import COARSE
     from meshviz.core.progress import drain
 

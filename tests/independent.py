@@ -2,9 +2,9 @@
 enforces it (PREAMBLE: "a function that enforces a bound must not be the one that measures it").
 
 - :func:`coast_deviation`: the Hausdorff bound of the coast, with shapely distances and line
-  positions, not :mod:`meshviz.core.coastfit`.
+  positions, not :mod:`meshviz.core.meshing.coastfit`.
 - :func:`true_element_sizes`: each element's realised h∥, h⊥ in true metres from pyproj's
-  geodesics and a singular value decomposition, not :mod:`meshviz.core.anisotropy`'s implied
+  geodesics and a singular value decomposition, not :mod:`meshviz.core.gauges.anisotropy`'s implied
   metric and Jacobian.
 - :func:`read_ugrid`: a mesh.nc read with bare netCDF4, honouring each array's ``start_index``.
 """

@@ -16,8 +16,8 @@ from typing import Callable
 
 import numpy as np
 
-from meshviz.core.io.atomic import atomic_path
-from meshviz.core.tides.ellipse import ellipse
+from meshviz.core.atomic import atomic_path
+from meshviz.core.metric.tides.ellipse import ellipse
 
 
 @dataclass(frozen=True, eq=False)
@@ -242,7 +242,7 @@ def channel_inclination(lon):
 def channel_case_current(con, lon, lat):
     """Complex (u, v), m/s: rectilinear (major 1, minor 0.05) along :func:`channel_inclination`
     in the south and over the deep ocean, rotary (0.5, 0.48) in the north."""
-    from meshviz.core.tides.ellipse import from_ellipse
+    from meshviz.core.metric.tides.ellipse import from_ellipse
 
     s = smoothstep((lat - CHANNEL_LAT) / (ROTARY_LAT - CHANNEL_LAT))
     s = np.where(lon < SLOPE_LON[1], 0.0, s)  # the deep ocean is rectilinear too (and ignored)
@@ -257,7 +257,7 @@ def channel_case(step: float = 1 / 15):
     the west (wide enough to hold several hundred elements of h_max, so that a ±2 % change in
     its element count is above the mesher's own pass-to-pass variation), a 200 m shelf break,
     a coast to the east; the tide of :func:`channel_case_current`."""
-    from meshviz.core.bathymetry import Bathymetry
+    from meshviz.core.inputs.bathymetry import Bathymetry
 
     lon = np.linspace(-12.0, -3.0, 181)
     lat = np.linspace(53.0, 56.0, 61)
@@ -309,7 +309,7 @@ def irish_sea_current(con, lon, lat):
     """An M2-like current shaped like the Irish Sea's: rectilinear along the channels (ratio
     ≈ 16, up to 1.6 m/s in the North Channel), weaker and rounder in the basin, near-rotary
     around an amphidrome-like spot west of the Isle of Man."""
-    from meshviz.core.tides.ellipse import from_ellipse
+    from meshviz.core.metric.tides.ellipse import from_ellipse
 
     axis_lon = np.interp(lat, *_AXIS)
     dlon = np.gradient(np.array(_AXIS[1])) / np.gradient(np.array(_AXIS[0]))
@@ -328,7 +328,7 @@ def irish_sea_case(step: float = 1 / 30):
     """(Bathymetry, SyntheticModel) shaped like the Irish Sea, 7.5–2.5°W, 51.2–56°N, at
     ``step`` degrees: Ireland, Britain and the Isle of Man as land, a North Channel ≈ 20 km and a
     St George's Channel ≈ 75 km wide, 70–150 m deep, shoaling over 15 km at the coasts."""
-    from meshviz.core.bathymetry import Bathymetry
+    from meshviz.core.inputs.bathymetry import Bathymetry
 
     lon = np.arange(-7.5, -2.5 + step / 2, step)
     lat = np.arange(51.2, 56.0 + step / 2, step)

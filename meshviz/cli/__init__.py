@@ -26,13 +26,13 @@ PROG = "meshviz"
 
 def subcommands() -> tuple:
     """The subcommand modules, in the order ``--help`` lists them."""
-    from . import extrude, gui, info, mesh
+    from . import cmd_extrude as extrude, cmd_gui as gui, cmd_info as info, cmd_mesh as mesh
 
     return (mesh, info, extrude, gui)
 
 
 def _version() -> str:
-    import meshviz  # its __version__ only: meshviz.core.report would load numpy for --version
+    import meshviz  # its __version__ only: meshviz.core.gauges.report would load numpy for --version
 
     return meshviz.__version__
 
@@ -120,7 +120,7 @@ def __getattr__(name: str):
 
         return ProgressLine
     if name == "resolve_params":
-        from .params import resolve_params
+        from .resolve import resolve_params
 
         return resolve_params
     if name == "print_summary":

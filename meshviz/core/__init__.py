@@ -15,12 +15,13 @@ from importlib import import_module
 
 #: public name → the module that defines it
 _EXPORTS = {
-    "Bathymetry": "bathymetry", "load": "bathymetry", "default_asset_path": "bathymetry",
+    "Bathymetry": "inputs.bathymetry", "load": "inputs.bathymetry",
+    "default_asset_path": "inputs.bathymetry",
     "MeshvizError": "errors", "Mesh": "mesh",
     "COARSE": "params", "FINE": "params", "PRESETS": "params", "TABLE1": "params",
     "DomainParams": "params", "MesherParams": "params", "MetricParams": "params", "Params": "params",
     "Prepared": "pipeline", "RunResult": "pipeline", "iter_run": "pipeline", "prepare": "pipeline",
-    "run": "pipeline", "iter_warm": "warm",
+    "run": "pipeline", "iter_warm": "meshing.warm",
 }
 
 __all__ = list(_EXPORTS)

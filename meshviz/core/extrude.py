@@ -233,9 +233,9 @@ def _barycentric(v: np.ndarray, q: np.ndarray) -> np.ndarray:
 
 def column_hc(triangles: np.ndarray, depth: np.ndarray, depth_min: float) -> np.ndarray:
     """HC_e of eq. (4) at the seabed for each surface triangle, dimensionless (divide by s for
-    the HC/s the prism view colours by): :func:`meshviz.core.hydrostatic.element_hc` on the node
+    the HC/s the prism view colours by): :func:`meshviz.core.gauges.hydrostatic.element_hc` on the node
     depths floored at ``depth_min`` (m), as eq. (5) saw them."""
-    from .hydrostatic import element_hc, floored
+    from .gauges.hydrostatic import element_hc, floored
 
     return np.asarray(element_hc(np.asarray(triangles), floored(np.asarray(depth, float), depth_min)), float)
 
@@ -367,7 +367,7 @@ def _number(v) -> float | None:
 
 def depth_from_bathymetry(bathy, lonlat: np.ndarray) -> np.ndarray:
     """(n,) water depth D ≥ 0 (metres) at ``lonlat`` (n, 2) degrees, bilinear in ``bathy``
-    (a :class:`~meshviz.core.bathymetry.Bathymetry`); points outside take the nearest edge."""
+    (a :class:`~meshviz.core.inputs.bathymetry.Bathymetry`); points outside take the nearest edge."""
     from scipy.interpolate import RegularGridInterpolator
 
     lon = np.clip(lonlat[:, 0], bathy.lon[0], bathy.lon[-1])

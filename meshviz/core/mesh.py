@@ -35,7 +35,7 @@ class Mesh:
         Vertex longitude / latitude in degrees (WGS 84 geographic), for writers and display.
     boundary_labels : (k,) int32 or None
         The boundary segment each edge belongs to (an open side of the bbox, a domain file's
-        tag; :mod:`meshviz.core.segments`), or None: the tags are the labels.
+        tag; :mod:`meshviz.core.geo.segments`), or None: the tags are the labels.
     label_names : dict of int to str, or None
         The name of each label ("open-west", "coast", ...); None: :data:`TAG_NAMES`.
     """

@@ -98,7 +98,7 @@ class MetricParams:
         r = h_par/h_perp of "about 10".
 
     These two safeguards are the only departures from eqs (2)–(7): the metric built from these
-    parameters (:class:`~meshviz.core.metric.MetricField`) is the reference of every gauge.
+    parameters (:class:`~meshviz.core.metric.paper.MetricField`) is the reference of every gauge.
     """
 
     D_star: float = 25.0
@@ -175,11 +175,11 @@ class MesherParams:
     move_coast : bool
         Let MMG2D move the coast's vertices (within ``hausdorff`` × h_min of its input), putting
         them back on the 0 m isobath and splitting the edges that stray beyond the bound after
-        every pass (:mod:`meshviz.core.coastfit`); no pass with the coast fixed follows. False
+        every pass (:mod:`meshviz.core.meshing.coastfit`); no pass with the coast fixed follows. False
         freezes the coast at its first discretisation (required edges throughout).
     optimise : bool
         After MMG2D, flip edges and move interior vertices where β < 0.6 in the metric MMG2D was
-        handed, integrated along the edges as the gauges do (:mod:`meshviz.core.optimise`); the
+        handed, integrated along the edges as the gauges do (:mod:`meshviz.core.meshing.optimise`); the
         boundary and the elements' anisotropy are kept. False leaves MMG2D's mesh as it is.
     """
 
@@ -207,7 +207,7 @@ class MesherParams:
 
 
 #: The tidal file families ``TideParams.format`` (``--tide-format``) names; the readers of each
-#: are in :mod:`meshviz.core.tides.formats`, which checks its table against this list. Here, so
+#: are in :mod:`meshviz.core.metric.tides.formats`, which checks its table against this list. Here, so
 #: that the command line lists them without loading a reader.
 TIDE_FORMATS: tuple[str, ...] = ("tpxo", "fes", "ellipse")
 
@@ -219,7 +219,7 @@ class TideParams:
     On the shelf the privileged direction is the constituent's current-ellipse major axis, h_par
     is eq. (6)'s and h_perp = h_par / r with r = clip(tidal_fraction · major/minor, 1,
     max_anisotropy); this tidal metric is intersected with the bathymetric one (see
-    :mod:`meshviz.core.tides.metric`).
+    :mod:`meshviz.core.metric.tides.tidalmetric`).
 
     Attributes
     ----------

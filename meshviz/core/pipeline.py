@@ -1,7 +1,7 @@
 """The whole job as small cached steps: bathymetry → projection → sea → metric → mesh → gauges.
 
 :class:`Prepared` holds what depends only on the bathymetry and the domain parameters (the
-projected grid, the sea); a :class:`~meshviz.core.metric.MetricField` for any design parameters is
+projected grid, the sea); a :class:`~meshviz.core.metric.paper.MetricField` for any design parameters is
 then cheap (``prepared.metric(params)``), which is what the GUI's live sliders need.
 """
 
@@ -17,19 +17,19 @@ from typing import Callable, Generator, Sequence
 
 import numpy as np
 
-from .bathymetry import Bathymetry
-from .domain import Domain, extract_domain
+from .inputs.bathymetry import Bathymetry
+from .geo.sea import Domain, extract_domain
 from .errors import BudgetError
-from .grid import ProjectedGrid
-from .mesher import MeshResult, iter_mesh
-from . import hydrostatic
-from .anisotropy import REGIONS, Region, region_table
-from .metric import Metric, MetricField
-from .optimise import iter_optimise
+from .geo.grid import ProjectedGrid
+from .meshing.mesher import MeshResult, iter_mesh
+from .gauges import hydrostatic
+from .gauges.anisotropy import REGIONS, Region, region_table
+from .metric.paper import Metric, MetricField
+from .meshing.optimise import iter_optimise
 from .params import MetricParams, Params, TideParams
 from .progress import Progress, drain
-from .projection import Projector
-from .quality import QualityReport, iter_assess
+from .geo.projection import Projector
+from .gauges.quality import QualityReport, iter_assess
 
 
 @dataclass(frozen=True, eq=False)
@@ -55,7 +55,7 @@ class Prepared:
     seconds: dict = field(default_factory=dict)
     #: Tidal ellipses on ``grid`` (section 5), read by :func:`prepare` when the tides are on.
     tides: object = None
-    #: The sources (:class:`meshviz.core.mosaic.Mosaic`) when :func:`prepare` was handed them
+    #: The sources (:class:`meshviz.core.inputs.mosaic.Mosaic`) when :func:`prepare` was handed them
     #: (the CLI always does); ``bathymetry`` is then their blend on the first one's grid. None
     #: when it was handed one :class:`Bathymetry`.
     mosaic: object = None
@@ -81,7 +81,7 @@ class Prepared:
     def _build_metric(self, params: MetricParams, tides: TideParams | None) -> Metric:
         if tides is None:
             return MetricField(self.grid, params)
-        from .tides.prepare import tidal_metric
+        from .metric.tides.prepare import tidal_metric
 
         return tidal_metric(self, params, tides)
 
@@ -105,20 +105,20 @@ class Prepared:
 
 
 def prepare(bathy, params: Params, coastline=None, domain=None) -> Prepared:
-    """Project ``bathy`` and extract the sea (see :mod:`~meshviz.core.domain`).
+    """Project ``bathy`` and extract the sea (see :mod:`~meshviz.core.geo.sea`).
 
     ``bathy``: a :class:`Bathymetry`, or several bathymetries — a
-    :class:`~meshviz.core.mosaic.Mosaic` or a sequence of sources in priority order (blended
-    with the default band), see :mod:`meshviz.core.mosaic`. ``coastline``
-    (:class:`~meshviz.core.coastline.Coastline`, optional): land that cuts the sea out of the
+    :class:`~meshviz.core.inputs.mosaic.Mosaic` or a sequence of sources in priority order (blended
+    with the default band), see :mod:`meshviz.core.inputs.mosaic`. ``coastline``
+    (:class:`~meshviz.core.inputs.coastline.Coastline`, optional): land that cuts the sea out of the
     bathymetry's water (GSHHG, OSM land polygons, ...). ``domain``
-    (:class:`~meshviz.core.domainfile.DomainFile`, optional): the sea drawn in a file, meshed
+    (:class:`~meshviz.core.inputs.domainfile.DomainFile`, optional): the sea drawn in a file, meshed
     instead of the bathymetry's water.
     """
     t0 = time.perf_counter()
     mosaic = None
     if not isinstance(bathy, Bathymetry):
-        from .mosaic import as_mosaic
+        from .inputs.mosaic import as_mosaic
 
         mosaic = as_mosaic(bathy)
         bathy = mosaic.base
@@ -136,7 +136,7 @@ def prepare(bathy, params: Params, coastline=None, domain=None) -> Prepared:
                         params.domain.channel_factor, {"grid": t1 - t0, "domain": t2 - t1},
                         mosaic=mosaic)
     if params.tides.enabled:
-        from .tides.prepare import with_tides
+        from .metric.tides.prepare import with_tides
 
         prepared = with_tides(prepared, params.tides)
     return prepared
@@ -158,9 +158,9 @@ class RunResult:
     quality_mesher : QualityReport or None
         The same against ``mesher_metric`` when it differs from ``metric``, else None.
     anisotropy : list of dict
-        :func:`~meshviz.core.anisotropy.region_table` of the mesh against ``metric``.
+        :func:`~meshviz.core.gauges.anisotropy.region_table` of the mesh against ``metric``.
     hydrostatic : dict
-        :func:`~meshviz.core.hydrostatic.summary` of the mesh (eq. 4, rx0).
+        :func:`~meshviz.core.gauges.hydrostatic.summary` of the mesh (eq. 4, rx0).
     """
 
     prepared: Prepared
@@ -189,11 +189,11 @@ def iter_run(
 ) -> Generator[Progress, None, RunResult]:
     """Mesh and assess; yields :class:`Progress`, returns :class:`RunResult`.
 
-    ``tiling`` (:class:`meshviz.core.tiling.TilingParams` or None) meshes in parallel tiles when
+    ``tiling`` (:class:`meshviz.core.meshing.tiling.TilingParams` or None) meshes in parallel tiles when
     the prediction is above its threshold or tiles are asked for.
 
     ``regions`` are the lon/lat boxes whose realised anisotropy is reported
-    (:data:`~meshviz.core.anisotropy.REGIONS` by default). Raises :class:`BudgetError` before
+    (:data:`~meshviz.core.gauges.anisotropy.REGIONS` by default). Raises :class:`BudgetError` before
     meshing when the density integral predicts more than ``params.mesher.max_elements`` elements.
     """
     t0 = time.perf_counter()
@@ -210,7 +210,7 @@ def iter_run(
     domain = prepared.domain(params.metric)
     k = 1
     if tiling is not None:
-        from .tiling.params import tile_count
+        from .meshing.tiling.plan import tile_count
 
         k = tile_count(mesher_metric, tiling, predicted)
         if k == 1 and (tiling.workers not in (None, 1) or tiling.scheduler):
@@ -224,7 +224,7 @@ def iter_run(
                           f"piece on this machine, not on {where} (--tiles K tiles it anyway)",
                           MeshvizWarning, stacklevel=2)
     if k > 1:
-        from .tiling.run import iter_tiled_mesh
+        from .meshing.tiling.run import iter_tiled_mesh
 
         meshed = yield from iter_tiled_mesh(domain, mesher_metric, params.mesher, tiling, k, cancel)
     else:
@@ -249,7 +249,7 @@ def iter_finish(prepared: Prepared, params: Params, domain: Domain, metric: Metr
                 ) -> Generator[Progress, None, RunResult]:
     """After MMG2D: the optimiser (when asked), the validity check, and the gauges against the
     paper's metric (eqs 8–10), the slope regions and eq. 4; returns the :class:`RunResult`. The
-    cold run (:func:`iter_run`) and the warm one (:func:`meshviz.core.warm.iter_warm`) end
+    cold run (:func:`iter_run`) and the warm one (:func:`meshviz.core.meshing.warm.iter_warm`) end
     here."""
     t0 = time.perf_counter() if t0 is None else t0
     if params.mesher.optimise:
@@ -261,7 +261,7 @@ def iter_finish(prepared: Prepared, params: Params, domain: Domain, metric: Metr
         meshed = dataclasses.replace(meshed, mesh=mesh, optimised=info,
                                      seconds={**meshed.seconds, "optimise": time.perf_counter() - t})
     # every boundary edge named: coast, open-west/south/east/north, or a domain file's tag
-    from .segments import label_boundary
+    from .geo.segments import label_boundary
 
     meshed = dataclasses.replace(meshed, mesh=label_boundary(meshed.mesh, domain, prepared.bathymetry.bbox))
     t1 = time.perf_counter()
@@ -287,7 +287,7 @@ def iter_finish(prepared: Prepared, params: Params, domain: Domain, metric: Metr
     hydro = hydrostatic.summary(mesh.triangles, depth, params.metric.s, params.metric.depth_min)
     seams = None
     if meshed.cuts is not None:
-        from .tiling.seams import seam_gauges
+        from .meshing.tiling.seams import seam_gauges
 
         seams = seam_gauges(mesh, metric, quality.beta, quality.gamma, quality.edges, meshed.cuts)
     t2 = time.perf_counter()

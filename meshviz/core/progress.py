@@ -20,9 +20,9 @@ class Progress:
     ----------
     stage : str
         One of "boundary", "triangulate", "seed", "remesh", "done" (meshing), "optimise" (the
-        flips and moves after MMG2D, :mod:`meshviz.core.optimise`) and "quality" (the gauges),
+        flips and moves after MMG2D, :mod:`meshviz.core.meshing.optimise`) and "quality" (the gauges),
         in that order; a tiled run has "partition" and "tile" in place of
-        "triangulate", "seed" and "remesh"; a warm remesh (:mod:`meshviz.core.warm`) has
+        "triangulate", "seed" and "remesh"; a warm remesh (:mod:`meshviz.core.meshing.warm`) has
         "warm" in place of "boundary" to "done".
     step, total : int
         Pass number (1-based; 0 before the first pass) and the pass limit; for "tile", tiles
@@ -39,7 +39,7 @@ class Progress:
         ``eta`` (s); a heartbeat while a pass or tiles run: ``{"heartbeat": s, "eta": s}``;
         "remesh" / "warm" after a pass: ``{"arrays": (points, triangles, edges, tags), "pass",
         "full"}`` (a warm remesh turns these into ``{"mesh": Mesh, "pass", "final", "params"}``,
-        :mod:`meshviz.core.warm`); "quality": ``{"mesh": Mesh}``, the mesh being measured.
+        :mod:`meshviz.core.meshing.warm`); "quality": ``{"mesh": Mesh}``, the mesh being measured.
     """
 
     stage: str

@@ -1,12 +1,12 @@
 """The meshviz main window: the map, its layers and camera, the docks and the status bar, and the
-wiring between the controllers (:mod:`meshviz.ui.control`).
+wiring between the controllers (:mod:`meshviz.ui.controllers`).
 
 Threads: everything heavy runs off the GUI thread — loading a bathymetry
-(:mod:`~meshviz.ui.control.loading`), the metric after a slider move
-(:mod:`~meshviz.ui.control.metric`), meshing (:mod:`~meshviz.ui.control.mesh`,
-:mod:`meshviz.ui.worker`), the level of detail and ellipses of each layer (:meth:`Layer.job`) —
+(:mod:`~meshviz.ui.controllers.loading`), the metric after a slider move
+(:mod:`~meshviz.ui.controllers.metricfield`), meshing (:mod:`~meshviz.ui.controllers.remesh`,
+:mod:`meshviz.ui.workers.meshrunner`), the level of detail and ellipses of each layer (:meth:`Layer.job`) —
 and only its arrays come back; the GUI thread wraps them into VTK objects and renders
-(:mod:`meshviz.ui.tasks`).
+(:mod:`meshviz.ui.workers.channels`).
 """
 
 from __future__ import annotations
@@ -19,26 +19,27 @@ from qtpy import QtCore, QtWidgets
 from meshviz.core.errors import ParameterError
 from meshviz.core.params import PRESETS, Params
 
-from . import KM, memory, qtcompat  # noqa: F401 (PySide6 6.12 None-refcount workaround, first)
+from . import KM, qtcompat  # noqa: F401 (PySide6 6.12 None-refcount workaround, first
+from .model import memory
 from .cameras import BOOKMARKS, bookmark_box, fill_box, view_box, zoom_to_box
-from .control import single_shot
-from .control.compare import CompareController
-from .control.loading import LoadController, as_sources, sources_text
-from .control.mesh import MeshController, box_text
-from .control.metric import MetricController
-from .control.picking import PickingController
-from .control.section import SectionController
-from .files import FileActions
-from .geometry import Piece, gauges_of
-from .histogram import HistogramPanel
+from .controllers import single_shot
+from .controllers.compare import CompareController
+from .controllers.loading import LoadController, as_sources, sources_text
+from .controllers.remesh import MeshController, box_text
+from .controllers.metricfield import MetricController
+from .controllers.picking import PickingController
+from .controllers.section import SectionController
+from .controllers.files import FileActions
+from .model.geometry import Piece, gauges_of
+from .widgets.histogram import HistogramPanel
 from .layers import LAYER_NAMES, Scene, create_layers
-from .chart import north_angle, x_scale
-from .legend import scale_bar_length
-from .mapframe import Decorations, MapFrame
-from .panels import LayerPanel, StatusLine
-from .stale import describe_params, differences
-from .tasks import TaskRunner
-from .control.tides import TidesController
+from .model.chart import north_angle, x_scale
+from .widgets.legend import scale_bar_length
+from .widgets.mapframe import Decorations, MapFrame
+from .widgets.panels import LayerPanel, StatusLine
+from .model.labels import describe_params, differences
+from .workers.channels import TaskRunner
+from .controllers.tidepanel import TidesController
 
 DEFAULT_LAYERS = ("bathymetry", "mesh", "boundary", "graticule")
 #: The view is taken as settled this long after the camera last moved (level of detail,
@@ -82,7 +83,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
     def __init__(self, params: Params | None = None, bathymetry=None, bbox=None, layers=None,
                  auto_mesh: bool = True, interactive_errors: bool = True, coastline=None):
         super().__init__()
-        memory.tune()  # RSS flat over remeshes (glibc: meshviz.ui.memory)
+        memory.tune()  # RSS flat over remeshes (glibc: meshviz.ui.model.memory)
         self.setWindowTitle("meshviz")
         self.resize(1400, 900)
         self.params = params or PRESETS["coarse"]
@@ -228,7 +229,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         on failure keep the current one.
 
         ``wait`` blocks until it is ready and returns whether it loaded; otherwise returns True
-        once the request is made (:class:`~meshviz.ui.control.loading.LoadController`).
+        once the request is made (:class:`~meshviz.ui.controllers.loading.LoadController`).
         """
         return self.loading.open(path, bbox if bbox is not None else self.bbox, self.coastline_path,
                                  raise_errors, wait)
@@ -236,7 +237,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
     def add_bathymetry(self, path, blend_km: float | None = None, wait: bool = False) -> bool:
         """Blend a further bathymetry file over the sources shown, in the background: it wins
         where it has data, over a band of ``blend_km`` km (None: 3 cells of the coarser grid;
-        0: a hard switch), through the core's mosaic (:mod:`meshviz.core.mosaic`). A failure
+        0: a hard switch), through the core's mosaic (:mod:`meshviz.core.inputs.mosaic`). A failure
         is reported in one dialog and keeps everything as it is."""
         if self.prepared is None:
             return self.open_bathymetry(path, wait=wait)

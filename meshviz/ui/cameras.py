@@ -4,24 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from meshviz.core.geo.projection import box_outline as outline  # noqa: F401  (callers of ui.cameras)
+from meshviz.core.geo.projection import lonlat_box_to_xy
+
 from ..bookmarks import BOOKMARKS  # noqa: F401  (re-exported: the names live with the command line's)
 from . import KM
-
-
-def outline(box, n: int = 21) -> tuple[np.ndarray, np.ndarray]:
-    """The four edges of ``box`` (x0, x1, y0, y1) sampled at ``n`` points each, as (u, v) arrays."""
-    x0, x1, y0, y1 = box
-    t = np.linspace(0.0, 1.0, n)
-    u = np.concatenate([x0 + (x1 - x0) * t, np.full_like(t, x1), x1 - (x1 - x0) * t, np.full_like(t, x0)])
-    v = np.concatenate([np.full_like(t, y0), y0 + (y1 - y0) * t, np.full_like(t, y1), y1 - (y1 - y0) * t])
-    return u, v
-
-
-def lonlat_box_to_xy(projector, box) -> tuple[float, float, float, float]:
-    """Projected bbox (xmin, xmax, ymin, ymax) in metres of a lon/lat box (W, E, S, N; its
-    edges sampled)."""
-    x, y = projector.forward(*outline(box))
-    return float(np.min(x)), float(np.max(x)), float(np.min(y)), float(np.max(y))
 
 
 def bookmark_box(name: str, prepared) -> tuple[float, float, float, float]:

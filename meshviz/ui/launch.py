@@ -10,7 +10,7 @@ from qtpy import QtWidgets
 from meshviz.core.errors import MeshvizError, ParameterError
 from meshviz.core.params import PRESETS
 
-from . import qtcompat  # noqa: F401 (PySide6 6.12 None-refcount workaround, first)
+from . import qtcompat  # noqa: F401 (PySide6 6.12 None-refcount workaround, first
 from .cameras import BOOKMARKS
 from .layers import MESH_LAYERS
 
@@ -70,7 +70,7 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
     tides : TideParams, optional
         Tidal file and parameters (section 5; overrides the parameters').
     coastline : path, optional
-        Land polygons or coastline lines cutting the sea (see :mod:`meshviz.core.coastline`).
+        Land polygons or coastline lines cutting the sea (see :mod:`meshviz.core.inputs.coastline`).
 
     Returns
     -------
@@ -84,11 +84,11 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
         failed mesh.
     """
     from .app import MainWindow, parse_layers
-    from .png import write_png
+    from .widgets.png import write_png
 
     if preset is not None and preset not in PRESETS:
         raise ParameterError(f"unknown preset {preset!r} (known: {', '.join(PRESETS)})")
-    from .paramsio import load_params
+    from .model.paramsio import load_params
 
     params = load_params(params_file, preset) if params_file else PRESETS[preset or "coarse"]
     if tides is not None:

@@ -14,7 +14,7 @@ import pyproj
 import pytest
 from scipy.interpolate import RegularGridInterpolator
 
-from meshviz.core.anisotropy import REGIONS
+from meshviz.core.gauges.anisotropy import REGIONS
 from meshviz.core.params import COARSE
 from tests.independent import coast_deviation, read_ugrid, true_element_sizes
 
@@ -151,7 +151,7 @@ def test_flips_and_moves_buy_no_beta_with_slivers(coarse_meshes, asset):
     fall (what the optimisation is for), while the slope's slivers do not grow in number, and no
     region's anisotropy goes beyond both the metric's and MMG2D's (measured: elongated 212 → 159,
     r > 12: 10 → 4, thin 158 → 132; with the guard off 294, 38 and 203)."""
-    from meshviz.core.quality import assess
+    from meshviz.core.gauges.quality import assess
 
     cm = coarse_meshes
     before, after = assess(cm.mmg, cm.metric), assess(cm.optimised, cm.metric)

@@ -5,7 +5,7 @@ The graph is built with :mod:`ast` from every file of ``meshviz/``, not by impor
 import that runs only inside a function is an arrow too. Arrows are the ``import`` and
 ``from … import`` statements anywhere in a module (module level or in a function), relative or
 absolute, and what a package resolves lazily: a PEP 562 table of name → submodule (``_EXPORTS``
-in ``meshviz.core`` and ``meshviz.core.tiling``), ``import_module`` with a literal, and module
+in ``meshviz.core`` and ``meshviz.core.meshing.tiling``), ``import_module`` with a literal, and module
 names written as strings (the io registry's ``"meshviz.core.io.ugrid"``). Imports under
 ``if TYPE_CHECKING:`` never run and are left out; so are the implicit loads of a module's own
 parent packages.
@@ -64,7 +64,7 @@ def _walk(tree: ast.AST):
 
 def _lazy_table(tree: ast.Module, package: str, modules: dict) -> dict[str, str]:
     """A package's PEP 562 tables: {exported name: module} from module-level dict literals
-    whose values name a submodule (``"params"``) or a module (``"meshviz.core.partition"``)."""
+    whose values name a submodule (``"params"``) or a module (``"meshviz.core.meshing.partition"``)."""
     table = {}
     for node in tree.body:
         value = node.value if isinstance(node, (ast.Assign, ast.AnnAssign)) else None
@@ -217,9 +217,9 @@ def graph():
 def test_the_graph_sees_the_house(graph):
     # the builder finds what is there: a plain, a relative, a deferred and a lazy arrow
     assert len(graph) > 100
-    assert graph["meshviz.core.passes"]["meshviz.core.coastfit"] is True
-    assert graph["meshviz.core.tiling.run"]["meshviz.core.isobath"] is False  # inside a function
-    assert graph["meshviz.cli.gui"]["meshviz.ui.launch"] is False
+    assert graph["meshviz.core.meshing.passes"]["meshviz.core.meshing.coastfit"] is True
+    assert graph["meshviz.core.meshing.tiling.run"]["meshviz.core.meshing.isobath"] is False  # inside a function
+    assert graph["meshviz.cli.cmd_gui"]["meshviz.ui.launch"] is False
     assert "meshviz.core.pipeline" in graph["meshviz.core"]  # `run` through _EXPORTS
     assert "meshviz.core.io.ugrid" in graph["meshviz.core.io"]  # the registry's module string
 

@@ -1,4 +1,4 @@
-"""Tests of meshviz.core.bathymetry on small synthetic netCDF files, the bundled asset and,
+"""Tests of meshviz.core.inputs.bathymetry on small synthetic netCDF files, the bundled asset and,
 when installed, ferret's full ETOPO-5 file."""
 
 from __future__ import annotations
@@ -10,8 +10,8 @@ import netCDF4
 import numpy as np
 import pytest
 
-from meshviz.core import bathymetry as bm
-from meshviz.core.bathymetry import Bathymetry, default_asset_path, describe, load
+from meshviz.core.inputs import bathymetry as bm
+from meshviz.core.inputs.bathymetry import Bathymetry, default_asset_path, describe, load
 from meshviz.core.errors import BathymetryError, MeshvizError, ParameterError, ReadError
 
 FERRET_ETOPO5 = pathlib.Path("/usr/share/ferret-vis/data/etopo5.cdf")
@@ -725,7 +725,7 @@ def test_ferret_etopo5_subset_equals_asset(asset):
 def test_cut_script_reproduces_asset(tmp_path):
     import importlib.util
 
-    script = pathlib.Path(bm.__file__).resolve().parents[2] / "assets" / "cut_etopo5.py"
+    script = pathlib.Path(bm.__file__).resolve().parents[3] / "assets" / "cut_etopo5.py"
     spec = importlib.util.spec_from_file_location("cut_etopo5", script)
     cut = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(cut)

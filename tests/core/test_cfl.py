@@ -1,4 +1,4 @@
-"""The time step a mesh allows (meshviz.core.cfl), against independent computations: pyproj's
+"""The time step a mesh allows (meshviz.core.gauges.cfl), against independent computations: pyproj's
 geodesic (Karney) on the written lon/lat and the written depths, and a hand-made two-triangle
 case."""
 
@@ -13,7 +13,7 @@ import pyproj
 import pytest
 
 from meshviz.cli import main
-from meshviz.core import cfl
+from meshviz.core.gauges import cfl
 
 GEOD = pyproj.Geod(ellps="WGS84")
 G = 9.81

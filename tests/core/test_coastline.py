@@ -1,4 +1,4 @@
-"""Coastlines from vector files (meshviz.core.coastline): land polygons, coastline lines,
+"""Coastlines from vector files (meshviz.core.inputs.coastline): land polygons, coastline lines,
 another CRS, bad files, and the GSHHG cut of the paper's domain."""
 
 from __future__ import annotations
@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 import shapely
 
-from meshviz.core.bathymetry import Bathymetry
-from meshviz.core.coastline import load_coastline
+from meshviz.core.inputs.bathymetry import Bathymetry
+from meshviz.core.inputs.coastline import load_coastline
 from meshviz.core.errors import ReadError
 from meshviz.core.params import COARSE, FINE
 from meshviz.core.pipeline import prepare

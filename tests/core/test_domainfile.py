@@ -54,7 +54,7 @@ def _grid(path: Path) -> Path:
 
 
 def test_lines_joined_end_to_end_into_tagged_loops(tmp_path):
-    from meshviz.core.domainfile import load_domain
+    from meshviz.core.inputs.domainfile import load_domain
 
     # the pieces in any order and direction, as a GIS leaves them
     order = [3, 5, 0, 4, 2, 1]
@@ -77,7 +77,7 @@ def test_lines_joined_end_to_end_into_tagged_loops(tmp_path):
 
 
 def test_polygons_get_the_tag_of_the_polygon_each_side_came_from(tmp_path):
-    from meshviz.core.domainfile import load_domain
+    from meshviz.core.inputs.domainfile import load_domain
 
     # two polygons sharing the meridian 7°W: the inner edge vanishes in their union
     west = shapely.box(W, S, -7.0, N)
@@ -97,7 +97,7 @@ def test_polygons_get_the_tag_of_the_polygon_each_side_came_from(tmp_path):
      r"at -9\.00000°E 58\.00000°N: 3 line ends meet there"),
 ])
 def test_lines_that_do_not_close_are_refused_naming_where(tmp_path, lines, needle):
-    from meshviz.core.domainfile import load_domain
+    from meshviz.core.inputs.domainfile import load_domain
 
     path = _write(tmp_path / "bad.shp", lines, [1] * len(lines))
     with pytest.raises(ReadError, match=needle):
@@ -105,7 +105,7 @@ def test_lines_that_do_not_close_are_refused_naming_where(tmp_path, lines, needl
 
 
 def test_tag_field_and_open_tags_are_checked(tmp_path):
-    from meshviz.core.domainfile import load_domain
+    from meshviz.core.inputs.domainfile import load_domain
 
     path = _write(tmp_path / "d.shp", LINES, TAGS)
     with pytest.raises(ReadError, match=r"no attribute field 'tag' \(fields: PhysID\)"):
@@ -118,7 +118,7 @@ def test_tag_field_and_open_tags_are_checked(tmp_path):
 
 
 def test_a_loop_outside_the_sea_is_refused(tmp_path):
-    from meshviz.core.domainfile import load_domain
+    from meshviz.core.inputs.domainfile import load_domain
 
     far = shapely.LinearRing([(0.0, 50.0), (1.0, 50.0), (1.0, 51.0)])
     path = _write(tmp_path / "two.shp", LINES[:4] + LINES[5:] + [far], [1] * 6)

@@ -15,7 +15,7 @@ import pytest
 
 from meshviz.core.errors import Cancelled, MeshingError
 from meshviz.core.executor import SerialExecutor, Tick, call, drain_ticks
-from meshviz.core.mmg import mmg_pass
+from meshviz.core.meshing.mmg import mmg_pass
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -30,8 +30,8 @@ def _boom(x):
 
 def _square(n: int):
     """A 1 km square, its boundary at the target spacing, and an isotropic metric of ~n triangles."""
-    from meshviz.core.boundary import Boundary
-    from meshviz.core.mesher import initial_triangulation
+    from meshviz.core.meshing.boundary import Boundary
+    from meshviz.core.meshing.mesher import initial_triangulation
 
     h = 1000 * np.sqrt(4 / np.sqrt(3) / n)
     m = int(np.ceil(1000 / h))

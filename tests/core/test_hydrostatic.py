@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from meshviz.core import hydrostatic
+from meshviz.core.gauges import hydrostatic
 
 TRI = np.array([[0, 1, 2]])
 PTS = np.array([[0.0, 0.0], [1000.0, 0.0], [0.0, 1000.0]])

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 import shapely
 
-from meshviz.core.loops import boundary_loops
+from meshviz.core.meshing.loops import boundary_loops
 from meshviz.core.errors import BudgetError, Cancelled
 from meshviz.core.mesh import COAST, OPEN
-from meshviz.core.mesher import mesh_domain
+from meshviz.core.meshing.mesher import mesh_domain
 from meshviz.core.params import COARSE, MesherParams
 from meshviz.core.pipeline import iter_run, prepare
 from meshviz.core.progress import drain

@@ -1,7 +1,7 @@
 """The metric carried into the projection, checked against geometry done without meshviz.
 
 Eqs (2)–(7) are built in true east/north metres and carried into the CRS by the Jacobian
-(``M_proj = J⁻ᵀ M_true J⁻¹``, :func:`meshviz.core.metric.project`). These tests do not use that
+(``M_proj = J⁻ᵀ M_true J⁻¹``, :func:`meshviz.core.metric.paper.project`). These tests do not use that
 algebra: they take a bathymetry known in closed form (linear in lon/lat), find the isobath and
 the steepest descent on the ellipsoid with pyproj's geodesics, project short true displacements
 with a bare pyproj transformer, and ask that their lengths in the projected tensor be their
@@ -16,11 +16,11 @@ import numpy as np
 import pyproj
 import pytest
 
-from meshviz.core.bathymetry import Bathymetry
-from meshviz.core.grid import ProjectedGrid
-from meshviz.core.metric import MetricField
+from meshviz.core.inputs.bathymetry import Bathymetry
+from meshviz.core.geo.grid import ProjectedGrid
+from meshviz.core.metric.paper import MetricField
 from meshviz.core.params import MetricParams
-from meshviz.core.projection import Projector
+from meshviz.core.geo.projection import Projector
 
 GEOD = pyproj.Geod(ellps="WGS84")
 #: A steep, oblique slope at 20°W 63°N: far from UTM 30's central meridian (3°W), where the

@@ -1,4 +1,4 @@
-"""Several bathymetries at once (meshviz.core.mosaic, meshviz.core.survey).
+"""Several bathymetries at once (meshviz.core.inputs.mosaic, meshviz.core.inputs.survey).
 
 Checked against what does not come from the code under test: D and ∇D across a seam against the
 blend's closed form on two analytic grids (a paraboloid and a plane), the area each source
@@ -19,12 +19,12 @@ import pyproj
 import pytest
 
 from meshviz.cli import main
-from meshviz.core.bathymetry import Bathymetry
+from meshviz.core.inputs.bathymetry import Bathymetry
 from meshviz.core.errors import BathymetryError, ParameterError, ReadError
-from meshviz.core.mosaic import BLEND_CELLS, INSET_DIAGONALS, NestedGrid, build_mosaic
+from meshviz.core.inputs.mosaic import BLEND_CELLS, INSET_DIAGONALS, NestedGrid, build_mosaic
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import prepare
-from meshviz.core.projection import Projector
+from meshviz.core.geo.projection import Projector
 
 A = 6_378_137.0
 F = 1 / 298.257223563
@@ -234,13 +234,13 @@ def test_bad_mosaics():
 
 def write_survey(path, x, y, z, crs, *, with_crs=True):
     """A GDAL-style netCDF survey (x/y metres, north-up rows, Band1 depths positive down)."""
-    from meshviz.core.survey import write_projected
+    from meshviz.core.inputs.survey import write_projected
 
     write_projected(path, x, y, z, crs if with_crs else None)
 
 
 def test_survey_in_utm_reads_onto_lonlat(tmp_path):
-    from meshviz.core.survey import is_projected, load_projected
+    from meshviz.core.inputs.survey import is_projected, load_projected
 
     crs = pyproj.CRS.from_epsg(32629)
     x, y = np.arange(640_000.0, 660_001.0, 250.0), np.arange(6_250_000.0, 6_270_001.0, 250.0)
@@ -266,7 +266,7 @@ def test_survey_in_utm_reads_onto_lonlat(tmp_path):
 
 
 def test_survey_without_crs_is_refused(tmp_path):
-    from meshviz.core.survey import load_projected
+    from meshviz.core.inputs.survey import load_projected
 
     x = y = np.arange(0.0, 5000.0, 500.0)
     path = tmp_path / "nocrs.nc"

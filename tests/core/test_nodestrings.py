@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from meshviz.core.errors import WriteError
-from meshviz.core.io.nodestrings import node_strings
+from meshviz.core.geo.nodestrings import node_strings
 from meshviz.core.mesh import COAST, OPEN
 
 

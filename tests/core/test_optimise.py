@@ -1,4 +1,4 @@
-"""Flips and vertex moves after MMG2D in the integrated metric (meshviz.core.optimise)."""
+"""Flips and vertex moves after MMG2D in the integrated metric (meshviz.core.meshing.optimise)."""
 
 import dataclasses
 from types import SimpleNamespace
@@ -7,13 +7,13 @@ import numpy as np
 import pyproj
 import pytest
 
-from meshviz.core.anisotropy import element_sizes
+from meshviz.core.gauges.anisotropy import element_sizes
 from meshviz.core.mesh import COAST, Mesh
-from meshviz.core.optimise import R_SLACK, iter_optimise
+from meshviz.core.meshing.optimise import R_SLACK, iter_optimise
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import iter_run, prepare
 from meshviz.core.progress import drain
-from meshviz.core.quality import assess, shape_gauge
+from meshviz.core.gauges.quality import assess, shape_gauge
 
 
 class IsotropicMetric:
@@ -151,7 +151,7 @@ def test_the_guard_bounds_by_hand(monkeypatch):
     """_keeps_anisotropy on hand-made values (its measurement, _anisotropy, stubbed with them):
     a new triangle may reach 1.2 × the metric's r or the old triangle's r, whichever is larger,
     and no more; h⊥ may fall to 0.8 × the metric's or the old one's, whichever is smaller."""
-    import meshviz.core.optimise as opt
+    import meshviz.core.meshing.optimise as opt
 
     # metric: r 2, h⊥ 1000 m at every centroid; five candidates' realised r and h⊥
     r_new = np.array([2.3, 2.5, 3.0, 3.3, 2.0])

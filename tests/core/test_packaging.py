@@ -91,7 +91,7 @@ def test_installed_wheel_finds_its_bathymetry(dists, tmp_path):
     elsewhere.mkdir()
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     env["PYTHONPATH"] = str(target)
-    code = ("import meshviz, meshviz.core.bathymetry as b, meshviz.core.coastline as c; "
+    code = ("import meshviz, meshviz.core.inputs.bathymetry as b, meshviz.core.inputs.coastline as c; "
             "p = b.default_asset_path(); print(meshviz.__file__); print(p); "
             "print(b.load(p).shape); print(c.bundled_coastline_path())")
     out = subprocess.run([sys.executable, "-c", code], cwd=elsewhere, env=env,

@@ -6,9 +6,9 @@ from __future__ import annotations
 import pytest
 
 from meshviz.core.errors import ParameterError
-from meshviz.core.paramfile import length
+from meshviz.core.inputs.paramfile import length
 from meshviz.core.params import DomainParams, MesherParams, MetricParams, Params
-from meshviz.core.tiling import TilingParams
+from meshviz.core.meshing.tiling import TilingParams
 
 
 @pytest.mark.parametrize("kwargs", [

@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from meshviz.core.errors import ParameterError
-from meshviz.core.projection import Projector, resolve_crs, utm_crs
+from meshviz.core.geo.projection import Projector, resolve_crs, utm_crs
 
 
 def test_utm_zone_from_domain_centre():
@@ -27,8 +27,8 @@ def test_crs_choice_errors():
 
 
 def test_projected_grid_across_the_antimeridian():
-    from meshviz.core.bathymetry import Bathymetry
-    from meshviz.core.grid import ProjectedGrid
+    from meshviz.core.inputs.bathymetry import Bathymetry
+    from meshviz.core.geo.grid import ProjectedGrid
 
     lon = np.linspace(178.0, 182.0, 49)  # continuous across 180°
     lat = np.linspace(-18.0, -15.0, 37)
@@ -61,7 +61,7 @@ def test_jacobian_of_a_non_conformal_crs_and_k_far_from_one():
     """EPSG:4087 (equidistant cylindrical) at 63°N: x = a λ, y = a φ on the ellipsoid."""
     p = Projector(resolve_crs("EPSG:4087", (0, 1, 0, 1)))
     J = p.jacobian(np.array([-20.0]), np.array([63.0]))[0]
-    from meshviz.core.projection import radii_of_curvature
+    from meshviz.core.geo.projection import radii_of_curvature
 
     m, n = radii_of_curvature(np.array([63.0]))
     a = 6_378_137.0

@@ -5,8 +5,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from meshviz.core.boundary import metric_length
-from meshviz.core.quality import edge_gauge, shape_gauge
+from meshviz.core.meshing.boundary import metric_length
+from meshviz.core.gauges.quality import edge_gauge, shape_gauge
 
 
 class ConstantMetric:
@@ -82,7 +82,7 @@ def test_quadrature_integrates_eq9_along_the_edge():
 def test_summary_figures_by_hand():
     """Mean, min, percentiles and the count below 0.5 of 0, 0.01, …, 1 (101 values, so the
     percentiles fall on values), and the histogram's unit area."""
-    from meshviz.core.quality import HIST_BINS, summary
+    from meshviz.core.gauges.quality import HIST_BINS, summary
 
     v = np.arange(101) / 100.0
     s = summary(v)
@@ -93,7 +93,7 @@ def test_summary_figures_by_hand():
 
 def test_unit_band_is_one_over_root_two_to_root_two():
     """The share of edges with metric length in [1/√2, √2] (0.7071…, 1.4142…), by hand."""
-    from meshviz.core.quality import QualityReport
+    from meshviz.core.gauges.quality import QualityReport
 
     lengths = np.array([0.5, 0.70, 0.7072, 1.0, 1.41, 1.4143, 2.0])
     rep = QualityReport(np.ones(1), edge_gauge(lengths), lengths, np.zeros((7, 2), np.int64),

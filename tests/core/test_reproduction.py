@@ -43,7 +43,7 @@ def test_coarse_gauges_against_the_paper_metric(report):
     assert g["edges_in_unit_band"] >= 0.935  # measured 0.942
     # measured 502–602 (≈ 1 %) over last-bit changes of the metric (benchmarks/spread.py);
     # MMG2D's mesh alone has ≈ 1 170 (2.1 %): the flips and vertex moves after it
-    # (meshviz.core.optimise) take out half of the poor elements
+    # (meshviz.core.meshing.optimise) take out half of the poor elements
     assert g["beta"]["below_0.5"] < 0.012 * report["counts"]["elements"]
     assert report["optimised"]["flips"] > 100 and report["optimised"]["moves"] > 500
 

@@ -12,7 +12,7 @@ import pytest
 
 from meshviz.core.io import read_mesh, write_mesh
 from meshviz.core.mesh import COAST, OPEN
-from meshviz.core.segments import label_boundary, segment_table
+from meshviz.core.geo.segments import label_boundary, segment_table
 
 meshio = pytest.importorskip("meshio")
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from meshviz.core.errors import ParameterError, ReadError
-from meshviz.core.tides import detect_format, ellipse, read_currents
+from meshviz.core.metric.tides import detect_format, ellipse, read_currents
 from tests import synthetic_tides as syn
 
 # Three blocks of uniform current with hand-known ellipses (m/s, degrees from east):

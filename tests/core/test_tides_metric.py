@@ -10,15 +10,15 @@ import numpy as np
 import pyproj
 import pytest
 
-from meshviz.core.anisotropy import element_sizes, implied_metric
-from meshviz.core.metric import unproject
+from meshviz.core.gauges.anisotropy import element_sizes, implied_metric
+from meshviz.core.metric.paper import unproject
 from meshviz.core.params import COARSE, TideParams
 from meshviz.core.pipeline import iter_run, prepare
 from meshviz.core.progress import drain
-from meshviz.core.projection import radii_of_curvature
-from meshviz.core.spd import sizes
+from meshviz.core.geo.projection import radii_of_curvature
+from meshviz.core.metric.tensors import sizes
 from tests import synthetic_tides as syn
-from meshviz.core.tides.metric import shelf_weight
+from meshviz.core.metric.tides.tidalmetric import shelf_weight
 
 METRIC = dataclasses.replace(COARSE.metric, **syn.CHANNEL_CASE_SIZES)
 BASE = dataclasses.replace(COARSE, metric=METRIC)
@@ -89,8 +89,8 @@ def test_r_is_the_fraction_of_the_axis_ratio_and_follows_the_major_axis(runs):
 
 
 def test_with_tides_mmg2d_gets_the_intersection_and_the_headline_stays_the_papers(runs):
-    from meshviz.core.metric import MetricField
-    from meshviz.core.tides.metric import TidalMetric
+    from meshviz.core.metric.paper import MetricField
+    from meshviz.core.metric.tides.tidalmetric import TidalMetric
 
     r = runs["tides"]
     assert isinstance(r.mesher_metric, TidalMetric)

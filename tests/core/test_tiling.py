@@ -11,15 +11,15 @@ import numpy as np
 import psutil
 import pytest
 
-from meshviz.core.boundary import discretise
+from meshviz.core.meshing.boundary import discretise
 from meshviz.core.errors import Cancelled
 from meshviz.core.executor import SerialExecutor
 from meshviz.core.mesh import COAST, INTERFACE, OPEN
-from meshviz.core.mesher import finished_mesh, mesh_domain, seed_size
+from meshviz.core.meshing.mesher import finished_mesh, mesh_domain, seed_size
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import prepare
 from meshviz.core.progress import drain
-from meshviz.core.tiling import (TilingParams, bisect, iter_tiled, layout, merge, mesh_tile, round1_tasks,
+from meshviz.core.meshing.tiling import (TilingParams, bisect, iter_tiled, layout, merge, mesh_tile, round1_tasks,
                                   tile_count)
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -197,9 +197,9 @@ def test_round_three_frees_the_cut_vertices_round_two_kept(setup, monkeypatch):
     import sys
 
     try:  # tiling as one module, or as a package with the bisection in core/partition.py
-        from meshviz.core.tiling import split_elements as split
+        from meshviz.core.meshing.tiling import split_elements as split
     except ImportError:
-        from meshviz.core.partition import split_elements as split
+        from meshviz.core.meshing.partition import split_elements as split
 
     domain, metric, bnd = setup
     # wherever the tiling code holds the function (a module or a package's modules)
@@ -226,9 +226,9 @@ def test_a_cut_span_is_cut_into_pieces_of_metric_length_closest_to_one():
     from types import SimpleNamespace
 
     try:  # tiling as one module, or as a package (main, after the split)
-        from meshviz.core.tiling import _discretise_span
+        from meshviz.core.meshing.tiling import _discretise_span
     except ImportError:
-        from meshviz.core.tiling.tiles import _discretise_span
+        from meshviz.core.meshing.tiling.tiles import _discretise_span
 
     class Uniform:
         grid = SimpleNamespace(dx=1e9, dy=1e9)

@@ -67,8 +67,8 @@ def test_an_invalid_merged_tiled_mesh_is_not_handed_on(synthetic_bathymetry, mon
     """A tiled run's merged arrays go through the same validity check as one sea's."""
     import dataclasses as dc
 
-    from meshviz.core.tiling import TilingParams
-    from meshviz.core.tiling import run as tiling_run
+    from meshviz.core.meshing.tiling import TilingParams
+    from meshviz.core.meshing.tiling import run as tiling_run
 
     real = tiling_run.iter_tiled
 

@@ -1,4 +1,4 @@
-"""Warm remesh (meshviz.core.warm): a finished run adapted to new parameters, on the synthetic sea.
+"""Warm remesh (meshviz.core.meshing.warm): a finished run adapted to new parameters, on the synthetic sea.
 
 Checked against independent references: a cold run of the new parameters (sizes, gauges), the
 closed form of a metric's length change, and the geometry of the islands (shapely)."""
@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 import shapely
 
-from meshviz.core.loops import boundary_loops
-from meshviz.core.mesher import finished_mesh
+from meshviz.core.meshing.loops import boundary_loops
+from meshviz.core.meshing.mesher import finished_mesh
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import iter_run, prepare
 from meshviz.core.progress import drain
-from meshviz.core.quality import assess
-from meshviz.core.warm import adjust_islands, change, cold_reason, iter_warm
+from meshviz.core.gauges.quality import assess
+from meshviz.core.meshing.warm import adjust_islands, change, cold_reason, iter_warm
 
 PARAMS = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=4000.0, h_star=4000.0,
                                                                 h_max=20000.0))

@@ -37,7 +37,7 @@ def plane_depth(x, y):
 
 
 def write_plane_survey(path: Path) -> Path:
-    from meshviz.core.survey import write_projected
+    from meshviz.core.inputs.survey import write_projected
 
     x = np.arange(X0, X0 + SIZE + 1.0, 1000.0)
     y = np.arange(Y0, Y0 + SIZE + 1.0, 1000.0)
@@ -92,7 +92,7 @@ def test_added_survey_wins_inside_and_keeps_the_grid_outside(win, qtbot, tmp_pat
     qtbot.waitUntil(lambda: win.result is not None and win.result.prepared is win.prepared,
                     timeout=180_000)
     wait_mesh(qtbot, win)
-    from meshviz.core.cfl import vertex_depths
+    from meshviz.core.gauges.cfl import vertex_depths
 
     r = win.result
     px, py = pyproj.Transformer.from_crs(4326, UTM31, always_xy=True).transform(
@@ -103,7 +103,7 @@ def test_added_survey_wins_inside_and_keeps_the_grid_outside(win, qtbot, tmp_pat
 
 
 def test_bad_added_file_gives_one_dialog_and_changes_nothing(win, qtbot, tmp_path, monkeypatch):
-    from meshviz.core.survey import write_projected
+    from meshviz.core.inputs.survey import write_projected
 
     calls = []
     monkeypatch.setattr(QtWidgets.QMessageBox, "critical",

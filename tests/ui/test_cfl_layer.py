@@ -1,7 +1,7 @@
 """The explorer's ``cfl`` layer (issue 19): Δt_e per element on a log colour map, the limiting
 elements outlined, its histogram and dt_max in the histogram dock.
 
-Checked against a computation written here, not through meshviz.core.cfl: each edge's geodesic
+Checked against a computation written here, not through meshviz.core.gauges.cfl: each edge's geodesic
 length on the WGS 84 ellipsoid from pyproj.Geod, the vertex depths interpolated bilinearly with
 scipy from the prepared grid's depth nodes, Δt_e = shortest edge / √(9.81 × deepest vertex).
 """
@@ -41,7 +41,7 @@ def independent_dt(result) -> np.ndarray:
 
 def test_cfl_layer_values_outline_and_histogram(win, qtbot):
     from meshviz.ui.app import parse_layers
-    from meshviz.ui.geometry import CFL_BINS
+    from meshviz.ui.model.geometry import CFL_BINS
 
     assert parse_layers("cfl,boundary") == ("cfl", "boundary")  # --layers cfl
     make_current(qtbot, win)
@@ -56,7 +56,7 @@ def test_cfl_layer_values_outline_and_histogram(win, qtbot):
     assert g.dt_max == pytest.approx(dt_max, rel=1e-7)
     assert 1.0 < dt_max < 1000.0  # seconds: a shelf-sea mesh's Courant limit
     # and the report's figure for the same mesh (the depths the mesh files are written with)
-    from meshviz.core.cfl import for_run
+    from meshviz.core.gauges.cfl import for_run
 
     assert for_run(g.result)["dt_max_s"] == pytest.approx(dt_max, rel=1e-7)
 

@@ -58,7 +58,7 @@ def _true_north_angle(projector, lon, lat):
 def test_north_arrow_points_to_true_north(win, qtbot, monkeypatch):
     import meshviz.ui.app as appmod
     from meshviz.ui.cameras import lonlat_box_to_xy
-    from meshviz.ui.mapframe import arrow_points
+    from meshviz.ui.widgets.mapframe import arrow_points
 
     win.show_only(["bathymetry", "boundary", "graticule"])
     proj = win.prepared.projector
@@ -147,7 +147,7 @@ def test_the_map_fills_its_frame_in_every_camera(win, qtbot):
 
 
 def test_small_findings(win, qtbot, tmp_path, monkeypatch):
-    from meshviz.ui.picking import format_info
+    from meshviz.ui.model.describe import format_info
 
     # the element panel prints the hemisphere as the readout does
     text = format_info({"element": 1, "vertices": [1, 2, 3], "beta": 0.9, "b": [1, 1, 1],
@@ -179,7 +179,7 @@ def test_small_findings(win, qtbot, tmp_path, monkeypatch):
 
 
 def test_prism_colour_bar_labels():
-    from meshviz.ui.prisms import label_format
+    from meshviz.ui.widgets.prismwindow import label_format
 
     assert label_format(5.0, 2390.0) % 2390.0 == "2390" and label_format(5.0, 2390.0) % 342.0 == "342"
     assert label_format(0.0, 3.2) % 0.5 == "0.50" and label_format(1.0, 45.0) % 12.34 == "12.3"

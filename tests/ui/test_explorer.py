@@ -144,8 +144,8 @@ def test_mesh_this_view(win, qtbot):
 
 
 def test_level_of_detail_raster_when_zoomed_out(win, qtbot):
-    from meshviz.ui.geometry import Piece, build_geometry
-    from meshviz.ui.lod import BUDGET
+    from meshviz.ui.model.geometry import Piece, build_geometry
+    from meshviz.ui.model.lod import BUDGET
 
     make_current(qtbot, win)  # a stale mesh's layers are dimmed (tests/ui/test_live.py)
     fake = build_geometry(structured_result(win.prepared, win.params, 2 * 329**2))
@@ -244,7 +244,7 @@ def test_values_beyond_the_sliders_are_shown_as_used(win, qtbot, tmp_path):
 
 
 def test_every_slider_step_changes_the_value():
-    from meshviz.ui.panels import KNOBS, SLIDER_STEPS, from_slider, round_sig
+    from meshviz.ui.widgets.panels import KNOBS, SLIDER_STEPS, from_slider, round_sig
 
     for k in KNOBS:
         v = [round_sig(from_slider(k, i)) for i in range(SLIDER_STEPS + 1)]
@@ -252,7 +252,7 @@ def test_every_slider_step_changes_the_value():
 
 
 def test_tiles_appear_as_they_finish(win, qtbot):
-    from meshviz.core.tiling import TilingParams
+    from meshviz.core.meshing.tiling import TilingParams
 
     wait_mesh(qtbot, win)
     win.set_layer_visible("mesh", True)
@@ -326,9 +326,9 @@ def test_prism_view_section_and_vtu(win, qtbot, tmp_path):
 
 
 def test_view_region_and_reopening_a_bathymetry(win, qtbot):
-    from meshviz.core.bathymetry import default_asset_path
+    from meshviz.core.inputs.bathymetry import default_asset_path
     from meshviz.ui.cameras import BOOKMARKS, view_box
-    from meshviz.ui.region import view_region
+    from meshviz.core.region import view_region
 
     win.set_camera("hebrides")
     w, e, s, n = view_region(win.prepared, view_box(win.plotter))

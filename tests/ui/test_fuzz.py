@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 from qtpy import QtWidgets
 
-from meshviz.core.metric import MetricField
+from meshviz.core.metric.paper import MetricField
 from meshviz.core.params import COARSE
-from meshviz.core.quality import HIST_BINS
+from meshviz.core.gauges.quality import HIST_BINS
 
 from .conftest import settle, window
 
@@ -44,7 +44,7 @@ class Monitor:
     """Records meshing requests and checks every mesh shown."""
 
     def __init__(self, win):
-        from meshviz.ui.control.mesh import AUTO_MESH_LIMIT
+        from meshviz.ui.controllers.remesh import AUTO_MESH_LIMIT
 
         self.win, self.limit = win, AUTO_MESH_LIMIT
         self.requests, self.shown, self.explicit = [], 0, False
@@ -60,7 +60,7 @@ class Monitor:
             if box is None:
                 n = mf.density(prepared.sea_mask)
             else:
-                from meshviz.ui.region import region_density
+                from meshviz.core.region import region_density
 
                 n = region_density(prepared, mf, box)
             self.auto_sizes.append(n)
@@ -76,7 +76,7 @@ class Monitor:
         self.check_histograms()
 
     def check_histograms(self):
-        from meshviz.ui.geometry import gauges_of
+        from meshviz.ui.model.geometry import gauges_of
 
         g = self.win.shown_geometry()
         if g is None:
@@ -88,7 +88,7 @@ class Monitor:
 
 
 def _panel_shows_params(win):
-    from meshviz.ui.panels import KNOBS
+    from meshviz.ui.widgets.panels import KNOBS
 
     for k in KNOBS:
         shown = win.param_panel.spins[k.field].value()
@@ -105,7 +105,7 @@ def fwin(qapp):
 def test_fuzz(fwin, qtbot, tmp_path, monkeypatch, seed):
     from meshviz.ui.cameras import BOOKMARKS
     from meshviz.ui.layers import LAYER_NAMES
-    from meshviz.ui.panels import KNOBS, SLIDER_STEPS
+    from meshviz.ui.widgets.panels import KNOBS, SLIDER_STEPS
 
     win = fwin
     monkeypatch.setattr(QtWidgets.QMessageBox, "critical", lambda *a, **k: None)

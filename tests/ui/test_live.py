@@ -100,8 +100,8 @@ def _seconds(text: str) -> float:
 
 
 def test_full_mesh_asks_above_the_limit_with_the_predicted_cost(win, qtbot, monkeypatch):
-    from meshviz.core.tiling import TilingParams, tile_count
-    from meshviz.ui.control.mesh import AUTO_MESH_LIMIT
+    from meshviz.core.meshing.tiling import TilingParams, tile_count
+    from meshviz.ui.controllers.remesh import AUTO_MESH_LIMIT
 
     asked = []
     answer = {"value": QtWidgets.QMessageBox.No}
@@ -154,9 +154,9 @@ def _bilinear(g, x, y):
 
 def test_hydrostatic_consistency_layer(win, qtbot):
     from meshviz.ui.app import parse_layers
-    from meshviz.ui.geometry import HC_BINS, normalised_histogram
-    from meshviz.ui.raster import map_colours
-    from meshviz.ui import colormaps
+    from meshviz.ui.model.geometry import HC_BINS, normalised_histogram
+    from meshviz.ui.model.raster import map_colours
+    from meshviz.ui.widgets import colormaps
 
     assert parse_layers("hc,boundary") == ("hc", "boundary")  # --layers hc
     wait_current(qtbot, win)
@@ -206,8 +206,8 @@ class FakeWarm:
         return self._run(previous, params, cancel)
 
     def _run(self, previous, params, cancel):
-        from meshviz.core.mesher import finished_mesh
-        from meshviz.core.mmg import mmg_pass
+        from meshviz.core.meshing.mesher import finished_mesh
+        from meshviz.core.meshing.mmg import mmg_pass
         from meshviz.core.pipeline import iter_run
 
         prepared, mesh = previous.prepared, previous.mesh
@@ -228,7 +228,7 @@ class FakeWarm:
 
 
 def test_passes_are_shown_as_they_land_and_a_new_value_supersedes_at_the_next(win, qtbot, monkeypatch):
-    import meshviz.ui.control.mesh as meshmod
+    import meshviz.ui.controllers.remesh as meshmod
 
     wait_current(qtbot, win)
     fake = FakeWarm()
@@ -275,7 +275,7 @@ def test_a_slider_step_remeshes_warm_and_shows_the_passes(win, qtbot):
     base = win.result
     old_s = base.params.metric.s
     win.param_panel.set_value("s", round(old_s * 1.2, 4))
-    # the core's warm remesh (meshviz.core.warm) lands its passes: each is shown, dimmed
+    # the core's warm remesh (meshviz.core.meshing.warm) lands its passes: each is shown, dimmed
     qtbot.waitUntil(lambda: win.mesh.pass_geometry is not None, timeout=180_000)
     assert win.mesh.last_start == ("full", "warm")
     g = win.mesh.pass_geometry
@@ -295,7 +295,7 @@ def test_a_slider_step_remeshes_warm_and_shows_the_passes(win, qtbot):
 
 
 def test_a_failed_warm_remesh_is_retried_cold(win, qtbot, monkeypatch):
-    import meshviz.ui.control.mesh as meshmod
+    import meshviz.ui.controllers.remesh as meshmod
     from meshviz.core.errors import MeshingError
 
     wait_current(qtbot, win)

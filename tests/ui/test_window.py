@@ -5,9 +5,9 @@ import pytest
 from qtpy import QtCore, QtWidgets
 
 from meshviz.core.params import COARSE, FINE
-from meshviz.ui.control.mesh import DEBOUNCE_MS
+from meshviz.ui.controllers.remesh import DEBOUNCE_MS
 from meshviz.ui.layers import LAYER_NAMES
-from meshviz.ui.panels import KNOBS
+from meshviz.ui.widgets.panels import KNOBS
 
 from .conftest import make_current, wait_idle, wait_mesh
 
@@ -99,7 +99,7 @@ def test_invalid_parameters_not_applied(win, qtbot):
 
 
 def test_fine_preset_is_not_meshed_automatically(win, qtbot):
-    from meshviz.ui.control.mesh import AUTO_MESH_LIMIT
+    from meshviz.ui.controllers.remesh import AUTO_MESH_LIMIT
 
     win.param_panel.auto.setChecked(True)
     try:
@@ -301,7 +301,7 @@ def test_params_toml_and_export(win, tmp_path, monkeypatch):
 
     p = tmp_path / "p.toml"
     assert win.save_params_file(p)
-    from meshviz.ui.paramsio import load_params
+    from meshviz.ui.model.paramsio import load_params
 
     assert load_params(p) == win.params
     for suffix in (".vtu", ".msh", ".nc"):

@@ -9,7 +9,7 @@ import pytest
 
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import iter_run, prepare
-from meshviz.core.tiling import TilingParams
+from meshviz.core.meshing.tiling import TilingParams
 
 pytestmark = pytest.mark.gui
 
@@ -19,7 +19,7 @@ def _children() -> set[int]:
 
 
 def test_cancel_kills_the_running_pass(qtbot, asset):
-    from meshviz.ui.worker import MeshRunner
+    from meshviz.ui.workers.meshrunner import MeshRunner
 
     # coarse at 2 km: passes of several seconds, so cancel lands inside one
     params = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_star=2000.0, h_min=2000.0))
@@ -37,7 +37,7 @@ def test_cancel_kills_the_running_pass(qtbot, asset):
 
 
 def test_tiles_are_forwarded(qtbot, synthetic_bathymetry):
-    from meshviz.ui.worker import MeshRunner
+    from meshviz.ui.workers.meshrunner import MeshRunner
 
     params = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=4000.0, h_star=4000.0,
                                                                      h_max=20000.0))

@@ -16,7 +16,7 @@ Layout (ADCIRC's fort.14 description; ``NE NP`` then nodes, elements, boundaries
     NVELL IBTYPE                           per land boundary: node count, IBTYPE
     NBVV                                   its node numbers, one a line
 
-Boundaries come from :func:`~meshviz.core.io.nodestrings.node_strings`: every string runs with
+Boundaries come from :func:`~meshviz.core.geo.nodestrings.node_strings`: every string runs with
 the water on its left, split where the segment label changes, so each open segment (a side of
 the bbox, a domain file's tag) is an open boundary of its own, in the stated order: by label
 (west, south, east, north for the sides), then along the outer boundary from its north-west
@@ -38,7 +38,7 @@ import numpy as np
 
 from meshviz.core.io.grd import summarize as _summarize
 from meshviz.core.io.grd import write_grd
-from meshviz.core.io.nodestrings import node_strings, string_names
+from meshviz.core.geo.nodestrings import node_strings, string_names
 from meshviz.core.io.payload import Payload
 
 #: IBTYPE of mainland and island land boundaries (zero normal flow, natural, with slip).

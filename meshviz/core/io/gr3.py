@@ -15,7 +15,7 @@ Layout (SCHISM manual, "hgrid.gr3")::
     n f = Number of nodes for land boundary k   f = 0 land, 1 island; then n node numbers
 
 ``hgrid.ll`` is the same file with longitude / latitude (degrees) as coordinates. Boundary
-strings are those of :func:`~meshviz.core.io.nodestrings.node_strings` (as in fort.14: one
+strings are those of :func:`~meshviz.core.geo.nodestrings.node_strings` (as in fort.14: one
 open boundary per open segment, in the stated order), water on the left, outer boundary first;
 closed strings are not repeated (SCHISM closes islands itself). Each count line ends with the
 string's name after ``=``. Depths are raised to the payload's ``min_depth`` where shallower.
@@ -27,7 +27,7 @@ from pathlib import Path
 
 from meshviz.core.io.grd import summarize as _summarize
 from meshviz.core.io.grd import write_grd
-from meshviz.core.io.nodestrings import node_strings, string_names
+from meshviz.core.geo.nodestrings import node_strings, string_names
 from meshviz.core.io.payload import Payload
 
 #: SCHISM's land-boundary flags.

@@ -33,7 +33,7 @@ import numpy as np
 import pyproj
 
 from meshviz.core.errors import ReadError
-from meshviz.core.io.atomic import atomic_path
+from meshviz.core.atomic import atomic_path
 from meshviz.core.io.payload import Payload, tag_name
 from meshviz.core.io.textfmt import write_rows
 

@@ -14,7 +14,7 @@ Layout (Aquaveo SMS "2dm" cards)::
                                       first node
     BEGPARAMDEF ... ENDPARAMDEF       not written
 
-The strings are those of :func:`~meshviz.core.io.nodestrings.node_strings` (open strings, one
+The strings are those of :func:`~meshviz.core.geo.nodestrings.node_strings` (open strings, one
 per open segment in the stated order, then land strings, water on the left), named by their
 segment (``open-west``, ``coast``, ``open-east.2`` ...). Bed elevations are the depths raised
 to the payload's ``min_depth``. 2DM has no CRS: give QGIS the CRS of ``mesh.nc``.
@@ -27,9 +27,9 @@ from pathlib import Path
 import numpy as np
 
 from meshviz.core.errors import ReadError
-from meshviz.core.io.atomic import atomic_path
+from meshviz.core.atomic import atomic_path
 from meshviz.core.io.grd import _edge_counts
-from meshviz.core.io.nodestrings import node_strings, string_names
+from meshviz.core.geo.nodestrings import node_strings, string_names
 from meshviz.core.io.payload import Payload
 from meshviz.core.io.textfmt import write_rows
 

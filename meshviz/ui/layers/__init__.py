@@ -9,13 +9,13 @@ from __future__ import annotations
 
 from .base import (COAST_COLOUR, DIM, LAND_GREY, NODATA_COLOUR, OPEN_COLOUR, Layer, Legend,  # noqa: F401
                    Scene)
-from .cfl import CflLayer
+from .timestep import CflLayer
 from .ellipses import EllipsesLayer
 from .graticule import GraticuleLayer
-from .grid import (AnisotropyLayer, BathymetryLayer, GridLayer, HparLayer, HperpLayer,  # noqa: F401
+from .fields import (AnisotropyLayer, BathymetryLayer, GridLayer, HparLayer, HperpLayer,  # noqa: F401
                    LengthscaleLayer)
-from .mesh import BetaLayer, BoundaryLayer, CellsLayer, GammaLayer, HcLayer, MeshLayer  # noqa: F401
-from .tides import TidesLayer
+from .cells import BetaLayer, BoundaryLayer, CellsLayer, GammaLayer, HcLayer, MeshLayer  # noqa: F401
+from .currents import TidesLayer
 
 LAYER_CLASSES = {c.name: c for c in (BathymetryLayer, LengthscaleLayer, HparLayer, HperpLayer,
                                      AnisotropyLayer, EllipsesLayer, MeshLayer, BetaLayer,

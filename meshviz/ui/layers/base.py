@@ -41,7 +41,7 @@ class Scene:
     metric : Metric or None
         The metric of the current parameters (its grid fields computed by a worker).
     pieces : tuple of Piece
-        The meshes shown (:mod:`meshviz.ui.geometry`): the last full mesh, and a region.
+        The meshes shown (:mod:`meshviz.ui.model.geometry`): the last full mesh, and a region.
     result : RunResult or None
         The newest mesh shown (ellipses, picking).
     view_box : (x0, x1, y0, y1) or None
@@ -63,7 +63,7 @@ class Scene:
 
 @dataclass(frozen=True)
 class Legend:
-    """A colour bar drawn beside the map (:mod:`meshviz.ui.legend`)."""
+    """A colour bar drawn beside the map (:mod:`meshviz.ui.widgets.legend`)."""
 
     title: str
     cmap: str

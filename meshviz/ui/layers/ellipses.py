@@ -1,7 +1,7 @@
 """Metric ellipses {x : (x−v)ᵀM(x−v) = 1/4} (Fig. 5), refreshed for the view after every pan or zoom.
 
 With a mesh: at the newest mesh's vertices, in the metric the mesh was made with, red where an
-edge is shorter than 1/√2 in that metric (:mod:`meshviz.ui.ellipses`). Before a mesh: on a
+edge is shorter than 1/√2 in that metric (:mod:`meshviz.ui.model.ellipse_rings`). Before a mesh: on a
 decimated grid of the current metric. At most about one ellipse per 12 × 12 pixels of the view
 is drawn (those in view first), so the layer stays cheap to pan whatever the mesh size; the
 selection and outlines are computed by a worker.
@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 
 from .. import KM
-from ..ellipses import N_POINTS, ellipse_outlines, overlapping_vertices, select
+from ..model.ellipse_rings import N_POINTS, ellipse_outlines, overlapping_vertices, select
 from .base import ELLIPSE_COLOUR, OVERLAP_COLOUR, Z_TOP, Layer, rgba
-from .mesh import _cells_actor
+from .cells import _cells_actor
 
 #: Pixels per ellipse (side of the square of view each one is given), and the bounds of the count.
 PIXELS_PER_ELLIPSE = 12

@@ -1,14 +1,16 @@
 """The lon/lat graticule lines (labels are painted on the four sides of the map by
-:mod:`meshviz.ui.mapframe`); the spacing follows the view (:func:`meshviz.ui.graticule.view_steps`)."""
+:mod:`meshviz.ui.widgets.mapframe`); the spacing follows the view (:func:`meshviz.ui.model.lonlatlines.view_steps`)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from .. import KM
-from .. import graticule as gr
+from meshviz.core.geo.projection import xy_box_to_lonlat
+
+from ..model import lonlatlines as gr
 from .base import Layer, Z_TOP
-from .mesh import _cells_actor
+from .cells import _cells_actor
 
 GRATICULE_COLOUR = (0.35, 0.35, 0.35)
 
@@ -34,7 +36,7 @@ class GraticuleLayer(Layer):
             return
         proj = scene.prepared.projector
         vb_m = tuple(v / KM for v in scene.view_box)
-        w, e, s, n = gr.view_lonlat(proj, vb_m)
+        w, e, s, n = xy_box_to_lonlat(proj, vb_m)
         step = gr.view_steps(proj, vb_m, scene.view_pixels)
         c = self.covered
         inside = c is not None and c[0] <= w and e <= c[1] and c[2] <= s and n <= c[3]

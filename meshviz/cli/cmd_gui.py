@@ -1,0 +1,93 @@
+"""``meshviz gui``: open the explorer (Qt is imported only here, and only when run)."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import signal
+import subprocess
+import sys
+from typing import Sequence
+
+from meshviz.bookmarks import BOOKMARKS
+from meshviz.core.errors import MeshvizError, one_line
+from meshviz.core.params import PRESETS
+
+from .common import err, list_type, scale_type
+from .tideflags import add_arguments as add_tide_arguments
+from .tideflags import tide_params
+
+
+def add_parser(sub) -> None:
+    u = sub.add_parser("gui", help="open the interactive designer (needs meshviz[gui])",
+                       description="Open the interactive mesh designer (PySide6; install with "
+                                   "pip install 'meshviz[gui]').")
+    u.add_argument("--preset", choices=sorted(PRESETS), default=None,
+                   help="Table 1 column to start from (default: the 'preset' key of --params, "
+                        "else coarse)")
+    u.add_argument("--bathymetry", metavar="FILE", default=None,
+                   help="netCDF bathymetry (default: the bundled ETOPO-5 cut)")
+    u.add_argument("--bbox", nargs=4, type=float, metavar=("W", "E", "S", "N"), default=None,
+                   help="region in degrees (default: the whole grid)")
+    u.add_argument("--crs", default=None, help="projected CRS (default: UTM of the bbox centre)")
+    u.add_argument("--coastline", metavar="FILE", default=None,
+                   help="land polygons or coastline lines cutting the sea (as meshviz mesh)")
+    u.add_argument("--params", metavar="FILE.toml", default=None, help="parameter file (metres)")
+    u.add_argument("--layers", type=list_type, metavar="a,b,c", default=None,
+                   help="comma-separated layers to show, e.g. bathymetry,mesh,cfl,boundary "
+                        "(docs/explorer.md lists them; cfl: the time step per element)")
+    u.add_argument("--camera", metavar="NAME", default=None,
+                   help=f"named camera view: {', '.join(BOOKMARKS)} (default: full)")
+    u.add_argument("--screenshot", metavar="PNG", default=None,
+                   help="render, save a screenshot to PNG and quit")
+    u.add_argument("--scale", type=scale_type, metavar="N", default=1,
+                   help="screenshot scale factor (default: 1)")
+    add_tide_arguments(u)
+    u.add_argument("--caption", action="store_true",
+                   help="add a caption line (layers, parameters, counts, beta, gamma) under the screenshot")
+    u.add_argument("--view-bbox", nargs=4, type=float, metavar=("W", "E", "S", "N"), default=None,
+                   help="mesh only this region of the map, degrees (as 'Mesh this view' does)")
+    u.set_defaults(handler=cmd_gui)
+
+
+def _has_display() -> bool:
+    if sys.platform in ("win32", "darwin"):
+        return True
+    return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+
+
+def cmd_gui(args: argparse.Namespace, argv: Sequence[str]) -> int:
+    if args.screenshot and not str(args.screenshot).lower().endswith(".png"):
+        # the map is saved as PNG whatever the name says; a .jpg holding PNG bytes misleads
+        err(f"--screenshot must name a .png file, got {args.screenshot}")
+        return 1
+    if not os.environ.get("QT_QPA_PLATFORM") and not _has_display():
+        # Qt would abort the whole process (core dump) when no display is reachable. A headless
+        # --screenshot runs itself under a private virtual X server instead (Xvfb: the VTK view
+        # needs a real GL context, which QT_QPA_PLATFORM=offscreen does not give).
+        xvfb = shutil.which("xvfb-run")
+        if args.screenshot and xvfb and not os.environ.get("MESHVIZ_UNDER_XVFB"):
+            env = dict(os.environ, MESHVIZ_UNDER_XVFB="1")
+            cmd = [xvfb, "-a", "-s", "-screen 0 1920x1200x24", sys.executable, "-m", "meshviz", *argv]
+            return subprocess.run(cmd, env=env).returncode
+        raise MeshvizError("no display available for the GUI (DISPLAY / WAYLAND_DISPLAY unset); "
+                           + ("install xvfb for headless --screenshot" if args.screenshot
+                              else "run it on a desktop, or under xvfb-run with --screenshot"))
+    try:
+        from meshviz.ui.launch import launch
+    except ImportError as exc:
+        err(f"the GUI is not installed ({one_line(exc)}); install it with: pip install 'meshviz[gui]'")
+        return 1
+    extra = {"tides": tide_params(args)} if args.tides else {}
+    # Qt's event loop runs Python only in callbacks: a Python SIGTERM / SIGHUP handler would
+    # raise inside one of them and be swallowed. The window ends as any program does.
+    for s in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(s, signal.SIG_DFL)
+    return int(launch(
+        preset=args.preset, bathymetry=args.bathymetry, bbox=args.bbox, params_file=args.params,
+        layers=args.layers, camera=args.camera, screenshot=args.screenshot, scale=args.scale,
+        crs=args.crs, coastline=args.coastline, caption=args.caption, view_bbox=args.view_bbox,
+        **extra,
+    ) or 0)
+

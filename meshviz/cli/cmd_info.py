@@ -1,0 +1,226 @@
+"""``meshviz info``: summarise a bathymetry grid, a mesh file or a run's report.json.
+
+Every format meshviz writes is read (mesh.nc, mesh.msh, mesh.vtu, fort.14, hgrid.gr3,
+hgrid.ll, mesh.2dm, report.json), and netCDF bathymetry grids whatever their suffix (.nc,
+.cdf, .grd, .nc4: found by their first bytes); anything else is "unsupported format". Only
+what is printed is read (for a mesh: the counts from the file's dimensions or section headers,
+the coordinates for the extents, the boundary tags). Every bbox is printed in one order,
+W E S N, with its unit.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Sequence
+
+from meshviz.core.errors import ReadError
+
+#: First bytes of netCDF-3 (classic, 64-bit offset, CDF-5) and netCDF-4 (HDF5) files.
+_NETCDF_MAGIC = (b"CDF\x01", b"CDF\x02", b"CDF\x05", b"\x89HDF\r\n\x1a\n")
+
+
+def add_parser(sub) -> None:
+    i = sub.add_parser("info", help="summarise a bathymetry grid, a mesh file or a report.json",
+                       description="Summarise a bathymetry (netCDF grid), a mesh written by "
+                                   "meshviz (mesh.nc UGRID, .msh, .vtu, fort.14, hgrid.gr3, "
+                                   "hgrid.ll, .2dm) or a run's report.json.")
+    i.add_argument("file", metavar="FILE")
+    i.add_argument("--variable", metavar="NAME", default=None,
+                   help="for a bathymetry: the elevation or depth variable to summarise "
+                        "(default: found as meshviz mesh finds it)")
+    i.add_argument("--json", action="store_true", help="print the summary as JSON")
+    i.set_defaults(handler=cmd_info)
+
+
+def _is_ugrid(path: Path) -> bool:
+    try:
+        import netCDF4
+
+        with netCDF4.Dataset(path) as ds:
+            return any(getattr(v, "cf_role", None) == "mesh_topology" for v in ds.variables.values())
+    except (OSError, RuntimeError, ValueError):
+        return False
+
+
+def _is_netcdf(path: Path) -> bool:
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(8)
+    except OSError:
+        return False
+    return head.startswith(_NETCDF_MAGIC)
+
+
+def kind_of(path: Path) -> str:
+    """"mesh", "report", "bathymetry"; ReadError "unsupported format" for anything else."""
+    from meshviz.core.io import FORMATS, format_for_path
+
+    f = format_for_path(path)
+    if path.suffix.lower() == ".json":
+        return "report"
+    if f is not None and f.readable and (f.name != "nc" or _is_ugrid(path)):
+        return "mesh"
+    if _is_netcdf(path):
+        return "mesh" if _is_ugrid(path) else "bathymetry"
+    suffixes = ", ".join(s for f in FORMATS.values() if f.readable for s in f.suffixes)
+    raise ReadError(f"cannot read {path}: unsupported format (meshviz info reads netCDF "
+                    f"bathymetry grids, meshes ({suffixes}, fort.14) and report.json)")
+
+
+def cmd_info(args: argparse.Namespace, argv: Sequence[str]) -> int:
+    from meshviz.core.gauges.report import plain
+
+    path = Path(args.file)
+    if not path.exists():
+        raise ReadError(f"cannot read {path}: no such file")
+    if not path.is_file():
+        raise ReadError(f"cannot read {path}: not a regular file")
+    kind = kind_of(path)
+    if kind == "mesh":
+        from meshviz.core.io import read_mesh
+
+        info = plain({"kind": "mesh", **read_mesh(path)})
+        lines = _mesh_lines(info)
+    elif kind == "report":
+        info = plain({"kind": "report", **_read_report(path)})
+        lines = _report_lines(info)
+    else:
+        from meshviz.core.inputs.bathymetry import describe, load
+
+        info = plain({"kind": "bathymetry", **describe(load(path, variable=args.variable))})
+        lines = _bathymetry_lines(info)
+    if args.json:
+        print(json.dumps(info, indent=2, ensure_ascii=False))
+    else:
+        print("\n".join(lines))
+    return 0
+
+
+def _read_report(path: Path) -> dict:
+    """A report.json of ``meshviz mesh``, or ReadError."""
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError) as exc:
+        raise ReadError(f"cannot read {path}: not a JSON file ({exc})") from None
+    if not isinstance(data, dict) or "report_version" not in data or "counts" not in data:
+        raise ReadError(f"cannot read {path}: unsupported format (a JSON file, but not the "
+                        "report.json of meshviz mesh)")
+    return {"path": str(path), "report": data}
+
+
+def _report_lines(s: dict) -> list[str]:
+    r = s["report"]
+    c, g, inp = r["counts"], r["gauges"]["paper"], r["input"]
+    lines = [
+        "kind: report",
+        f"file: {s['path']} (report version {r['report_version']}, meshviz "
+        f"{r['versions'].get('meshviz')})",
+        f"command: {(r.get('command') or {}).get('line', 'n/a')}",
+        f"bathymetry: {inp['bathymetry']}" + (f"; coastline: {inp['coastline']}"
+                                              if inp.get("coastline") else ""),
+        f"crs: {inp['crs']}",
+        f"vertices: {c['vertices']:,}; elements: {c['elements']:,}; edges: {c['edges']:,}",
+        f"boundary edges: {c['boundary_edges']:,} ({c['boundary_edges_coast']:,} coast, "
+        f"{c['boundary_edges_open']:,} open)",
+        f"β mean {g['beta']['mean']:.3f}, γ mean {g['gamma']['mean']:.3f} (against the "
+        "paper's metric)",
+    ]
+    for o in r.get("open_segments") or []:
+        lines.append(f"open segment {o['name']}: {o['nodes']:,} nodes, {o['length_km']:,.1f} km"
+                     + (f", {o['strings']} strings" if o["strings"] > 1 else ""))
+    if r.get("model_depths"):
+        md = r["model_depths"]
+        lines.append(f"model depths: {md['nodes_raised']:,} nodes raised to "
+                     f"{md['min_output_depth_m']:g} m")
+    lines.append("files: " + ", ".join(r.get("files", {}).values()))
+    return lines
+
+
+def _bbox(values, unit: str) -> str:
+    from meshviz.core.inputs.bathymetry import format_bbox
+
+    return "n/a" if values is None else format_bbox(values, unit)
+
+
+def _mesh_lines(s: dict) -> list[str]:
+    tags = s.get("tag_counts") or {}
+    tag_text = ", ".join(f"{k} {v:,}" for k, v in tags.items())
+    attrs = s.get("global_attrs") or {}
+    lines = [
+        "kind: mesh",
+        f"file: {s['path']} ({s['format']})",
+        f"vertices: {s['n_vertices']:,}",
+        f"elements: {s['n_elements']:,} triangles",
+    ]
+    if s.get("n_edges") is not None:
+        lines.append(f"edges: {s['n_edges']:,}")
+    lines.append(f"boundary edges: {s['n_boundary_edges']:,}" + (f" ({tag_text})" if tag_text else ""))
+    segments = s.get("segment_counts") or {}
+    if segments:
+        lines.append("boundary segments: " + ", ".join(f"{k} {v:,}" for k, v in segments.items())
+                     + " edges")
+    for b in s.get("strings") or []:
+        lines.append(f"  {b['kind']} string {b['name']}: {b['nodes']:,} nodes"
+                     + (f", type {b['type']}" if b.get("type") is not None else ""))
+    if s.get("depth_range") is not None:
+        lines.append(f"depth: {_num(s['depth_range'][0], ' m')} to {_num(s['depth_range'][1], ' m')}"
+                     " (positive down)")
+    lines.append(f"crs: {s['crs'] or 'not stored'}")
+    if s.get("bbox") is not None:
+        lines.append(f"bbox (W E S N): {_bbox(s['bbox'], 'm')} (metres of the CRS)")
+    if s.get("lonlat_bbox") is not None:
+        lines.append(f"lon/lat bbox (W E S N): {_bbox(s['lonlat_bbox'], '°')}")
+    lines.extend(_source_lines(attrs.get("bathymetry_sources")))
+    lines.append("node data: " + (", ".join(s["node_data"]) or "none"))
+    lines.append("face data: " + (", ".join(s["face_data"]) or "none"))
+    if attrs:
+        lines.append("attributes:")
+        for k, v in attrs.items():
+            text = v if isinstance(v, str) else json.dumps(v, ensure_ascii=False)
+            lines.append(f"  {k}: {text if len(text) <= 100 else text[:97] + '...'}")
+    return lines
+
+
+def _source_lines(text) -> list[str]:
+    """Which bathymetry each region of a mesh came from (the ``bathymetry_sources`` attribute
+    that ``meshviz mesh`` writes when given several --bathymetry)."""
+    try:
+        table = json.loads(text) if isinstance(text, str) else None
+    except ValueError:
+        table = None
+    if not isinstance(table, list) or not table:
+        return []
+    from .summary import spacing_text
+
+    lines = ["bathymetry sources (each later one wins where it has data):"]
+    for t in table:
+        where = (f", region {_bbox(t['region'], '°')}" if t.get("region") else "")
+        band = f", blended in over {t['blend_km']:.1f} km" if t.get("blend_km") else ""
+        lines.append(f"  {t['index']} {t['name']} ({spacing_text(*t['spacing_m'])}, {t['crs']}{band}): "
+                     f"{t['vertices']:,} vertices{where}")
+    return lines
+
+
+def _num(v, unit: str = "") -> str:
+    return "n/a" if v is None else f"{v:g}{unit}"
+
+
+def _bathymetry_lines(s: dict) -> list[str]:
+    ny, nx = s["shape"]
+    dlon, dlat = s["resolution_deg"]
+    sea = s["sea_fraction"]
+    return [
+        "kind: bathymetry",
+        f"file: {s['source']}",
+        f"variable: {s['variable']}",
+        f"shape: {ny} × {nx} (lat × lon)",
+        f"bbox (W E S N): {_bbox(s['bbox'], '°')}",
+        f"spacing: {dlon:.6g}° lon, {dlat:.6g}° lat ({dlon * 60:.4g}′ × {dlat * 60:.4g}′)",
+        f"elevation: {_num(s['elevation_min'], ' m')} to {_num(s['elevation_max'], ' m')} "
+        "(positive up)",
+        f"missing nodes: {s['nan_count']:,}",
+        f"sea (elevation < 0): {'n/a' if sea is None else f'{100 * sea:.1f} %'} of the nodes "
+        "with data",
+    ]

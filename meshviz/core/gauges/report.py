@@ -1,0 +1,336 @@
+"""The run report (``report.json`` of ``meshviz mesh``), as a plain JSON-serialisable dict.
+
+:func:`build_report` is pure: it reads a :class:`~meshviz.core.pipeline.RunResult` and returns
+nested dicts / lists of ``str``, ``int``, ``float``, ``bool`` and ``None`` only (no numpy types;
+NaN and ±inf become ``None`` so the output is strict JSON). The CLI writes it and the GUI can
+show the same figures.
+
+Units: lengths in metres unless the key says ``_km``; areas in km² where the key says ``_km2``;
+times in seconds.
+"""
+
+from __future__ import annotations
+
+import math
+import platform
+import shlex
+import sys
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from . import cfl
+from ..mesh import COAST, OPEN
+from ..params import PRESETS, TABLE1
+
+#: Version of the report layout; bump when a key changes meaning.
+REPORT_VERSION = 2
+
+
+def meshviz_version() -> str:
+    """meshviz's version: ``meshviz.__version__``, else the installed distribution's, else "unknown"."""
+    try:
+        import meshviz
+
+        v = getattr(meshviz, "__version__", None)
+        if v:
+            return str(v)
+    except ImportError:  # pragma: no cover
+        pass
+    try:
+        from importlib.metadata import PackageNotFoundError, version
+
+        return version("meshviz")
+    except (ImportError, PackageNotFoundError):
+        return "unknown"
+
+
+def versions() -> dict[str, str | None]:
+    """Versions of meshviz, Python and the libraries whose behaviour shapes the mesh."""
+    out: dict[str, str | None] = {
+        "meshviz": meshviz_version(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+    }
+    try:
+        import mmgpy
+
+        out["mmgpy"] = str(getattr(mmgpy, "__version__", None))
+        mmg = getattr(mmgpy, "MMG_VERSION", None)
+        out["mmg"] = None if mmg is None else str(mmg)
+    except ImportError:  # pragma: no cover - the mesher needs it
+        out["mmgpy"] = out["mmg"] = None
+    try:
+        import pyproj
+
+        out["pyproj"] = pyproj.__version__
+    except ImportError:  # pragma: no cover
+        out["pyproj"] = None
+    return out
+
+
+def plain(obj: Any) -> Any:
+    """``obj`` with numpy scalars/arrays, tuples and Paths turned into JSON types; NaN/inf → None."""
+    if isinstance(obj, Mapping):
+        return {str(k): plain(v) for k, v in obj.items()}
+    if isinstance(obj, np.ndarray):
+        return plain(obj.tolist())
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        f = float(obj)
+        return f if math.isfinite(f) else None
+    if obj is None or isinstance(obj, str):
+        return obj
+    if isinstance(obj, (list, tuple)):
+        return [plain(v) for v in obj]
+    return str(obj)  # Path, CRS, ... : their text form
+
+
+def matching_preset(params) -> str | None:
+    """Name of the preset equal to ``params`` (all sections), or None."""
+    d = params.to_dict()
+    for name, preset in PRESETS.items():
+        if preset.to_dict() == d:
+            return name
+    return None
+
+
+def _rel(ours: float | None, paper: float) -> float | None:
+    if ours is None or not math.isfinite(ours) or paper == 0:
+        return None
+    return (ours - paper) / paper
+
+
+def table1_comparison(preset: str | None, counts: dict, gauges: dict, params,
+                      whole_grid: bool = True, bundled: bool = True,
+                      coastline: str | None = None, domain: str | None = None) -> dict | None:
+    """Table 1's column for ``preset`` beside our figures, with relative differences (ours − paper) / paper.
+
+    The comparison is Table 1's only for Table 1's run: the preset's parameters unchanged, on
+    the bundled ETOPO-5 asset, over its whole grid, with its own 0 m coastline (no coastline
+    or domain file). Otherwise
+    ``comparable`` is False and ``not_comparable_because`` says why (the rows stay in the
+    report for the record; the CLI does not print them). β and γ are the means against the
+    paper's metric (``gauges["paper"]``).
+    """
+    if preset not in TABLE1:
+        return None
+    paper = TABLE1[preset]
+    rows: dict[str, dict] = {}
+    for key in ("vertices", "elements", "edges"):
+        rows[key] = {"paper": paper[key], "ours": counts[key], "rel_diff": _rel(counts[key], paper[key])}
+    for key in ("beta", "gamma"):
+        ours = gauges["paper"][key]["mean"]
+        rows[key] = {"paper": paper[key], "ours": ours, "rel_diff": _rel(ours, paper[key])}
+    unchanged = params.to_dict() == PRESETS[preset].to_dict()
+    because = [why for ok, why in ((unchanged, "parameters differ from the preset"),
+                                   (bundled, "bathymetry is not the bundled ETOPO-5 asset"),
+                                   (whole_grid, "a sub-region (--bbox) was meshed"),
+                                   (coastline is None, "the coastline comes from a file"),
+                                   (domain is None, "the domain comes from a file"))
+               if not ok]
+    return {
+        "preset": preset,
+        "whole_grid": whole_grid,
+        "bundled_asset": bundled,
+        "parameters_match_preset": unchanged,
+        "comparable": not because,
+        "not_comparable_because": because,
+        "rows": rows,
+    }
+
+
+def _boundary(result, params) -> dict:
+    """The coastline's fit to the 0 m isobath: of the finished mesh when MMG2D moved the coast
+    (``coast_fit``), else of the first discretisation (which the mesh keeps exactly)."""
+    fit = result.meshed.coast_fit
+    first = float(result.meshed.boundary.max_deviation)
+    dev = first if fit is None else float(fit["max_deviation"])
+    off = 0 if fit is None else int(fit["off_isobath"])
+    return {
+        "max_deviation": dev,
+        "hausdorff": float(params.mesher.hausdorff),
+        "within_bound": bool(dev <= params.mesher.hausdorff + 1e-12 and off == 0),
+        "first_discretisation_max_deviation": first,
+        "discrete_boundary_edges": int(len(result.meshed.boundary.edges)),
+        "coast_fit": fit,
+    }
+
+
+def _sources(result) -> list[dict]:
+    from ..inputs.mosaic import sources_table  # scipy.spatial and the readers: only when reporting
+
+    return sources_table(result)
+
+
+def build_report(
+    result,
+    argv: Sequence[str] | None,
+    paths: Mapping[str, Any] | None,
+    *,
+    preset: str | None = None,
+    requested_bbox: Sequence[float] | None = None,
+    seconds: Mapping[str, Any] | None = None,
+    bundled: bool = True,
+    coastline: str | None = None,
+    dt: float | None = None,
+    segments: list | None = None,
+    model_depths: Mapping[str, Any] | None = None,
+    domain_file: Mapping[str, Any] | None = None,
+    coastline_gaps: Sequence | None = None,
+) -> dict:
+    """The report of one finished run.
+
+    Parameters
+    ----------
+    result : RunResult
+        From :func:`~meshviz.core.pipeline.iter_run` / :func:`~meshviz.core.pipeline.run`.
+    argv : sequence of str or None
+        The command line (without the program name); None when not run from the CLI.
+    paths : mapping of str to path, or None
+        Output files by kind, e.g. ``{"nc": ..., "msh": ..., "vtu": ..., "report": ...}``.
+    preset : str, optional
+        Preset the parameters started from (Table 1 column to compare with). Default: the preset
+        the parameters equal exactly, if any.
+    requested_bbox : (W, E, S, N), optional
+        The bbox asked for (None = the whole file); ``input.bbox`` is the grid's actual extent.
+    seconds : mapping, optional
+        Extra timings (e.g. the CLI's load and write times), merged into ``timings``.
+    bundled : bool
+        Whether the bathymetry is the bundled ETOPO-5 asset (Table 1's input).
+    coastline : str, optional
+        The coastline file that cut the sea, if any.
+    dt : float, optional
+        A model time step to check against the mesh's Courant limit, seconds (``cfl.at_dt``).
+    segments : list of dict, optional
+        :func:`meshviz.core.geo.segments.segment_table` of the labelled mesh: the boundary's node
+        strings as the model formats write them.
+    model_depths : mapping, optional
+        What ``--min-output-depth`` did to the model formats' depths (nodes raised, ...).
+    domain_file : mapping, optional
+        The ``--domain`` file: its tags, and the nodes whose depth was floored.
+    coastline_gaps : sequence of :class:`~meshviz.core.inputs.coastline.Gap`, optional
+        The coastline file's line ends inside the bbox and how each was closed.
+
+    Returns
+    -------
+    dict
+        Top-level keys: ``report_version``, ``versions``, ``command``, ``parameters``, ``input``,
+        ``counts``, ``gauges`` (``paper``: :meth:`QualityReport.summary` against the paper's
+        metric; ``mesher``: the same against the metric MMG2D was handed, or None when that is the
+        paper's), ``anisotropy`` (realised h⊥ and r on the named regions' slopes, beside the
+        metric's), ``hydrostatic`` (eq. 4 and rx0), ``table1``, ``boundary``, ``passes``,
+        ``timings``, ``files``; ``segments`` (every node string: name, label, kind, nodes,
+        length_km) and ``open_segments`` (per open label: strings, nodes, length_km) when
+        ``segments`` is given; ``model_depths``; ``domain``; ``input.coastline_gaps``.
+    """
+    params = result.params
+    mesh = result.mesh
+    domain = result.domain
+    prepared = result.prepared
+    bathy = prepared.bathymetry
+    grid = prepared.grid
+    crs = mesh.crs
+    preset = preset if preset is not None else matching_preset(params)
+
+    tags = np.asarray(mesh.boundary_tags)
+    sea_area_km2 = float(domain.area) / 1e6
+    h_min_km = params.metric.h_min / 1e3
+    counts = {
+        "vertices": mesh.n_vertices,
+        "elements": mesh.n_elements,
+        "edges": int(len(result.quality.edges)),
+        "boundary_edges": int(tags.size),
+        "boundary_edges_coast": int((tags == COAST).sum()),
+        "boundary_edges_open": int((tags == OPEN).sum()),
+        "islands_kept": len(domain.islands),
+        "islands_dropped": int(domain.dropped_islands),
+        "island_min_area_km2": float(domain.min_island_area) / 1e6,
+        "water_bodies_dropped": int(domain.dropped_bodies),
+        "water_bodies_dropped_area_km2": float(domain.dropped_bodies_area) / 1e6,
+        "sea_area_km2": sea_area_km2,
+        "predicted_elements": int(result.predicted_elements),
+        "predicted_vs_actual": (mesh.n_elements / result.predicted_elements
+                                if result.predicted_elements else None),
+        # Section 4: a uniform grid of h_min squares over the sea (12.4 M for the fine case).
+        "uniform_grid_squares": int(round(sea_area_km2 / h_min_km**2)),
+        "uniform_grid_h_km": h_min_km,
+    }
+    # Headline: against the paper's metric; "mesher" only when MMG2D was handed something else
+    # (with the tides on: the paper's metric ∩ the tidal one).
+    gauges = {"paper": result.quality.summary(),
+              "mesher": None if result.quality_mesher is None else result.quality_mesher.summary()}
+    report = {
+        "report_version": REPORT_VERSION,
+        "versions": versions(),
+        "command": None if argv is None else {
+            "argv": list(argv),
+            "line": shlex.join(["meshviz", *argv]),
+            "python": sys.executable,
+        },
+        "parameters": params.to_dict(),
+        "preset": preset,
+        "input": {
+            "bathymetry": bathy.source,
+            "variable": bathy.variable,
+            "coastline": coastline,
+            "bbox_requested": None if requested_bbox is None else [float(v) for v in requested_bbox],
+            "bbox": list(bathy.bbox),
+            "grid_shape": list(bathy.shape),
+            "grid_spacing_deg": [float((bathy.lon[-1] - bathy.lon[0]) / (bathy.shape[1] - 1)),
+                                 float((bathy.lat[-1] - bathy.lat[0]) / (bathy.shape[0] - 1))],
+            "crs": crs.name,
+            "crs_epsg": crs.to_epsg(),
+            "projected_grid_shape": list(grid.shape),
+            "projected_grid_spacing_m": [float(grid.dx), float(grid.dy)],
+            # each bathymetry, its resolution and the sea area it supplied (meshviz.core.inputs.mosaic)
+            "sources": _sources(result),
+            "coastline_gaps": None if coastline_gaps is None else [
+                {"at": list(g.start), "to": list(g.end), "km": g.km, "how": g.how}
+                for g in coastline_gaps],
+        },
+        "counts": counts,
+        "gauges": gauges,
+        "anisotropy": result.anisotropy,
+        "hydrostatic": result.hydrostatic,
+        "cfl": cfl.for_run(result, dt),
+        "table1": table1_comparison(preset, counts, gauges, params, requested_bbox is None,
+                                    bundled, coastline,
+                                    None if domain_file is None else domain_file.get("file")),
+        "boundary": _boundary(result, params),
+        "passes": list(result.meshed.passes),
+        # flips and vertex moves after MMG2D (meshviz.core.meshing.optimise), None when switched off
+        "optimised": result.meshed.optimised,
+        "tiles": list(getattr(result.meshed, "tiles", [])),
+        "tiling": dict(getattr(result.meshed, "tiling", {})),
+        "seams": getattr(result, "seams", None) or {},
+        "timings": {**result.seconds, **(dict(seconds) if seconds else {})},
+        "files": {} if paths is None else {k: str(v) for k, v in paths.items()},
+        # section 5: what the tidal file gave (None without --tides)
+        "tides": (result.mesher_metric.summary(prepared.sea_mask)
+                  if hasattr(result.mesher_metric, "tides") else None),
+        "segments": segments,
+        "open_segments": None if segments is None else open_segments(segments),
+        "model_depths": None if model_depths is None else dict(model_depths),
+        "domain": None if domain_file is None else dict(domain_file),
+    }
+    return plain(report)
+
+
+def open_segments(segments: list) -> list[dict]:
+    """Per open label, in the order of the strings: ``name``, ``label``, ``strings``,
+    ``nodes`` (summed over its strings), ``length_km``."""
+    out: dict[int, dict] = {}
+    for row in segments:
+        if row["kind"] != "open":
+            continue
+        seg = out.setdefault(row["label"], {"name": row["segment"], "label": row["label"],
+                                            "strings": 0, "nodes": 0, "length_km": 0.0})
+        seg["strings"] += 1
+        seg["nodes"] += row["nodes"]
+        seg["length_km"] += row["length_km"]
+    return list(out.values())

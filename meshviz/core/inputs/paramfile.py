@@ -1,0 +1,118 @@
+"""The one reader of parameter files (TOML), shared by the CLI and the GUI.
+
+Layout: the ``parameters`` of ``report.json`` (sections ``[metric]``, ``[domain]``,
+``[mesher]``), plus an optional top-level ``preset = "coarse" | "fine"`` that gives the starting
+values the sections then override. Unknown keys and sections are errors.
+
+Lengths (:data:`LENGTH_FIELDS`) are metres when written as bare numbers, or a number with a unit
+as text: ``h_min = "6 km"``, ``D_star = "25 m"`` (units: :data:`LENGTH_UNITS`). ``hgrad = "off"``
+switches MMG2D's gradation off.
+"""
+
+from __future__ import annotations
+
+import re
+import tomllib
+from pathlib import Path
+
+from ..errors import ParameterError, ReadError, one_line
+from ..params import PRESETS, FieldError, Params, shown
+
+_OFF = ("off", "none", "false", "no")
+
+#: Parameters that are lengths, per section: they accept unit strings.
+LENGTH_FIELDS = {"metric": ("D_star", "h_star", "h_min", "h_max", "depth_min"),
+                 "domain": ("grid_spacing",)}
+#: Unit spellings -> metres per unit.
+LENGTH_UNITS = {"m": 1.0, "metre": 1.0, "metres": 1.0, "meter": 1.0, "meters": 1.0,
+                "km": 1e3, "kilometre": 1e3, "kilometres": 1e3, "kilometer": 1e3,
+                "kilometers": 1e3}
+_QUANTITY = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([A-Za-z]+)\s*\Z")
+
+#: The note the budget error carries when lengths came from a file.
+BARE_METRES = 'bare numbers in a parameter file are metres: write h_min = "6 km" for kilometres'
+
+
+def read_toml(path) -> dict:
+    """The TOML file at ``path`` as a dict; ReadError / ParameterError with one clear line."""
+    p = Path(path)
+    if not p.is_file():
+        raise ReadError(f"parameter file not found: {p}" if not p.exists()
+                        else f"parameter path is not a file: {p}")
+    try:
+        with p.open("rb") as fh:
+            return tomllib.load(fh)
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ParameterError(f"{p}: not valid TOML ({one_line(exc)})") from None
+    except OSError as exc:
+        raise ReadError(f"cannot read {p}: {exc.strerror or one_line(exc)}") from None
+
+
+def length(value, name: str = "value"):
+    """A length in metres from a bare number (metres) or text ``"<number> <unit>"``.
+
+    Anything else is returned unchanged, for the parameter's own check to refuse.
+
+    Raises
+    ------
+    ParameterError
+        Text that is not a number with a known length unit.
+    """
+    if not isinstance(value, str):
+        return value
+    match = _QUANTITY.match(value)
+    if not match or match.group(2).lower() not in LENGTH_UNITS:
+        raise ParameterError(f'{name} must be a length such as 25000, "25 km" or "500 m" '
+                             f"(units: m, km), got {shown(value)}")
+    return float(match.group(1)) * LENGTH_UNITS[match.group(2).lower()]
+
+
+def merged_dict(data: dict, preset: str | None = None, where: str = "") -> tuple[str, dict]:
+    """(preset name, nested parameter dict): ``preset`` (else ``data["preset"]``, else coarse)
+    overridden section by section by ``data``, lengths converted to metres. Values are not
+    validated here (see :meth:`Params.from_dict`)."""
+    prefix = f"{where}: " if where else ""
+    preset = preset or data.get("preset") or "coarse"
+    if preset not in PRESETS:
+        raise ParameterError(f"{prefix}unknown preset {shown(preset)} "
+                             f"(choose {', '.join(sorted(PRESETS))})")
+    merged = PRESETS[preset].to_dict()
+    for key, value in data.items():
+        if key == "preset":
+            continue
+        if key not in merged:
+            merged[key] = value  # from_dict names it as unknown
+            continue
+        if not isinstance(value, dict):
+            raise ParameterError(f"{prefix}[{key}] must be a table, got {shown(value)}")
+        value = dict(value)
+        if isinstance(value.get("hgrad"), str) and value["hgrad"].lower() in _OFF:
+            value["hgrad"] = None
+        for name in LENGTH_FIELDS.get(key, ()):
+            if name in value:
+                try:
+                    value[name] = length(value[name], name)
+                except ParameterError as exc:
+                    raise ParameterError(f"{prefix}{exc}") from None
+        merged[key].update(value)
+    return preset, merged
+
+
+def params_from_dict(merged: dict, where: str = "") -> Params:
+    """:meth:`Params.from_dict`, with ``where`` (the file) prefixed to any error; lengths are
+    said to be metres."""
+    try:
+        return Params.from_dict(merged)
+    except FieldError as exc:
+        number = isinstance(exc.value, (int, float)) and not isinstance(exc.value, bool)
+        unit = " m" if number and exc.field in LENGTH_FIELDS.get(exc.section or "", ()) else ""
+        msg = f"{exc.field} {exc.rule}, got {shown(exc.value)}{unit}"
+        raise ParameterError(f"{where}: {msg}" if where else msg) from None
+    except ParameterError as exc:
+        raise ParameterError(f"{where}: {exc}" if where else str(exc)) from None
+
+
+def load_params(path, preset: str | None = None) -> tuple[str, Params]:
+    """(preset name, Params) from the parameter file at ``path``."""
+    name, merged = merged_dict(read_toml(path), preset, str(path))
+    return name, params_from_dict(merged, str(path))

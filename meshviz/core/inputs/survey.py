@@ -1,0 +1,251 @@
+"""A bathymetry grid that is regular in a projected CRS (a local survey), read onto lon/lat.
+
+What "another CRS" means here: a netCDF grid whose 1-D coordinates are eastings and northings
+in metres (or km) of a projected CRS that the file declares the way CF and GDAL write it — the
+data variable's ``grid_mapping`` attribute names a variable carrying ``crs_wkt`` or
+``spatial_ref`` (WKT), or the CF grid-mapping parameters. ``gdal_translate -of netCDF`` of a
+GeoTIFF survey in UTM or a national grid writes exactly this. The data variable is found, and its
+sign and units read, as :func:`meshviz.core.inputs.bathymetry.load` does for lon/lat grids.
+
+The grid is resampled (bilinearly) onto a regular lon/lat grid whose spacing in metres is the
+survey's own finest spacing, over the survey's footprint; nodes outside the survey are NaN. That
+is the normal form every other source has (:class:`~meshviz.core.inputs.bathymetry.Bathymetry`), so a
+survey blends with ETOPO or GEBCO like any lon/lat grid (:mod:`meshviz.core.inputs.mosaic`). The
+vertical datum is not converted: every source is taken as referenced to the same mean sea level.
+"""
+
+from __future__ import annotations
+
+import math
+import pathlib
+
+import netCDF4
+import numpy as np
+import pyproj
+
+from . import bathymetry as _bathy
+from .bathymetry import Bathymetry
+from ..errors import BathymetryError, ReadError, one_line
+from ..geo.projection import box_outline, radii_of_curvature
+
+__all__ = ["is_projected", "load_projected", "write_projected"]
+
+_X_NAMES = ("x", "easting", "eastings", "projection_x_coordinate")
+_Y_NAMES = ("y", "northing", "northings", "projection_y_coordinate")
+
+
+def _length_scale(var) -> float | None:
+    """Metres per unit of a coordinate variable: 1 for metres, 1000 for km, None otherwise."""
+    word = _bathy._unit_word(var)
+    if word in ("m", "meter", "meters", "metre", "metres"):
+        return 1.0
+    if word in _bathy._KM_UNITS:
+        return 1000.0
+    return None
+
+
+def _xy_kind(var) -> str | None:
+    """``"x"``, ``"y"`` or None for a 1-D coordinate variable in metres or km."""
+    if var.ndim != 1 or _length_scale(var) is None:
+        return None
+    standard_name = _bathy._attr(var, "standard_name").lower()
+    axis = _bathy._attr(var, "axis").upper()
+    name = var.name.lower()
+    if standard_name == "projection_x_coordinate" or axis == "X" or name in _X_NAMES:
+        return "x"
+    if standard_name == "projection_y_coordinate" or axis == "Y" or name in _Y_NAMES:
+        return "y"
+    return None
+
+
+def _coordinates(ds, var) -> dict:
+    """``{"x": (position, variable), "y": ...}`` for the dims of ``var`` that are x / y."""
+    found = {}
+    for position, dim in enumerate(var.dimensions):
+        coord = ds.variables.get(dim)
+        kind = None if coord is None else _xy_kind(coord)
+        if kind is not None and kind not in found:
+            found[kind] = (position, coord)
+    return found
+
+
+def _crs(ds, var, path) -> pyproj.CRS:
+    """The projected CRS of ``var`` from its ``grid_mapping`` variable (WKT or CF parameters)."""
+    name = _bathy._attr(var, "grid_mapping")
+    gm = ds.variables.get(name.split(":")[0].strip()) if name else None
+    if gm is None:
+        raise ReadError(f"{path}: {var.name!r} is on x/y coordinates in metres but names no CRS "
+                        "(no grid_mapping variable with crs_wkt or spatial_ref); add one, e.g. "
+                        "with gdal_translate -of netCDF -a_srs EPSG:XXXX")
+    attrs = {k: gm.getncattr(k) for k in gm.ncattrs()}
+    try:
+        wkt = attrs.get("crs_wkt") or attrs.get("spatial_ref")
+        crs = pyproj.CRS.from_wkt(wkt) if wkt else pyproj.CRS.from_cf(attrs)
+    except (pyproj.exceptions.CRSError, TypeError, ValueError, KeyError) as exc:
+        raise ReadError(f"{path}: the grid mapping {gm.name!r} is not a CRS pyproj reads "
+                        f"({one_line(exc)})") from None
+    if not crs.is_projected:
+        raise ReadError(f"{path}: x/y coordinates in metres but the grid mapping {gm.name!r} is "
+                        f"not a projected CRS ({crs.name})")
+    return crs
+
+
+def is_projected(path) -> bool:
+    """Whether ``path`` is a netCDF grid on projected x/y coordinates (never raises)."""
+    try:
+        with _bathy._open(pathlib.Path(path)) as ds:
+            var = _bathy._find_variable(ds, pathlib.Path(path), None)
+            return len(_coordinates(ds, var)) == 2
+    except (ReadError, OSError, RuntimeError, ValueError):
+        return False
+
+
+def _axis(values: np.ndarray, scale: float, path, name: str) -> tuple[np.ndarray, bool]:
+    values = np.asarray(values, float) * scale
+    if values.size < 2 or not np.all(np.isfinite(values)):
+        raise ReadError(f"{path}: coordinate {name!r} has missing values or < 2 nodes")
+    flipped = values[-1] < values[0]
+    if flipped:
+        values = values[::-1]
+    if not np.all(np.diff(values) > 0):
+        raise ReadError(f"{path}: coordinate {name!r} is not strictly monotonic")
+    return values, bool(flipped)
+
+
+def load_projected(path, bbox=None, *, variable: str | None = None,
+                   positive: str | None = None) -> tuple[Bathymetry, pyproj.CRS, tuple[float, float]]:
+    """Read a projected grid (the part over ``bbox``) and resample it onto lon/lat.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        netCDF grid on 1-D x/y coordinates (metres or km) with a ``grid_mapping`` (see the
+        module docstring).
+    bbox : (west, east, south, north), optional
+        Degrees: only the part of the survey inside it is read and resampled.
+    variable, positive
+        As for :func:`meshviz.core.inputs.bathymetry.load`.
+
+    Returns
+    -------
+    (Bathymetry, pyproj.CRS, (dx, dy))
+        The survey on a regular lon/lat grid (NaN outside its footprint), its own CRS, and its
+        node spacing in metres of that CRS.
+
+    Raises
+    ------
+    ReadError
+        Unreadable file, no data variable, no CRS, a CRS that is not projected.
+    BathymetryError
+        ``bbox`` misses the survey, or the window holds only missing values.
+    """
+    path = pathlib.Path(path)
+    window = None if bbox is None else _bathy._check_bbox(bbox)
+    with _bathy._open(path) as ds:
+        var = _bathy._find_variable(ds, path, variable)
+        coords = _coordinates(ds, var)
+        if len(coords) != 2:
+            raise ReadError(f"{path}: no 1-D x/y coordinates in metres for {var.name!r}")
+        crs = _crs(ds, var, path)
+        (xdim, xvar), (ydim, yvar) = coords["x"], coords["y"]
+        x, xflip = _axis(xvar[:], _length_scale(xvar), path, xvar.name)
+        y, yflip = _axis(yvar[:], _length_scale(yvar), path, yvar.name)
+        to_xy = pyproj.Transformer.from_crs(4326, crs, always_xy=True)
+        to_ll = pyproj.Transformer.from_crs(crs, 4326, always_xy=True)
+        dx, dy = float(np.median(np.diff(x))), float(np.median(np.diff(y)))
+        i0, i1, j0, j1 = 0, x.size, 0, y.size
+        if window is not None:
+            bx, by = to_xy.transform(*box_outline(window, 64))
+            i0 = max(int(np.searchsorted(x, np.nanmin(bx))) - 2, 0)
+            i1 = min(int(np.searchsorted(x, np.nanmax(bx))) + 2, x.size)
+            j0 = max(int(np.searchsorted(y, np.nanmin(by))) - 2, 0)
+            j1 = min(int(np.searchsorted(y, np.nanmax(by))) + 2, y.size)
+            if i1 - i0 < 2 or j1 - j0 < 2:
+                raise BathymetryError(f"{path}: the survey does not overlap the bbox "
+                                      f"{_bathy.format_bbox(window)}")
+        index = [0] * var.ndim
+        n_x, n_y = x.size, y.size
+        index[xdim] = slice(n_x - i1, n_x - i0) if xflip else slice(i0, i1)
+        index[ydim] = slice(n_y - j1, n_y - j0) if yflip else slice(j0, j1)
+        try:
+            block = _bathy._to_float(var[tuple(index)])
+        except (OSError, RuntimeError, ValueError, IndexError) as exc:
+            raise ReadError(f"{path}: cannot read variable {var.name!r} ({exc})") from None
+        if xdim < ydim:
+            block = block.T
+        if yflip:
+            block = block[::-1]
+        if xflip:
+            block = block[:, ::-1]
+        sign = -1.0 if _bathy._direction(var, path, positive) == "down" else 1.0
+        scale = 1000.0 if _bathy._unit_word(var) in _bathy._KM_UNITS else 1.0
+        name = var.name
+    x, y = x[i0:i1], y[j0:j1]
+    elev = sign * scale * block + 0.0
+    if np.isnan(elev).all():
+        raise BathymetryError(f"{path}: variable {name!r} has only missing values over "
+                              f"{_bathy.format_bbox(window)}")
+    # the footprint in lon/lat, cut to the bbox; the lon/lat spacing keeps the survey's metres
+    flon, flat = to_ll.transform(*box_outline((x[0], x[-1], y[0], y[-1]), 64))
+    w, e, s, n = float(np.min(flon)), float(np.max(flon)), float(np.min(flat)), float(np.max(flat))
+    if window is not None:
+        w, e = max(w, window[0]), min(e, window[1])
+        s, n = max(s, window[2]), min(n, window[3])
+    step = min(abs(dx), abs(dy))
+    near_equator = 0.0 if s <= 0.0 <= n else min(abs(s), abs(n))
+    m_rad, n_rad = radii_of_curvature(np.array([near_equator]))
+    dlat = math.degrees(step / float(m_rad[0]))
+    dlon = math.degrees(step / (float(n_rad[0]) * math.cos(math.radians(near_equator))))
+    lon = w + dlon * np.arange(max(int(math.floor((e - w) / dlon)) + 1, 2))
+    lat = s + dlat * np.arange(max(int(math.floor((n - s) / dlat)) + 1, 2))
+    LON, LAT = np.meshgrid(lon, lat)
+    px, py = to_xy.transform(LON, LAT)
+    from scipy.interpolate import RegularGridInterpolator  # only when a survey is read
+
+    interp = RegularGridInterpolator((y, x), elev, bounds_error=False, fill_value=np.nan)
+    out = interp(np.stack([py.ravel(), px.ravel()], axis=-1)).reshape(LON.shape)
+    if np.isnan(out).all():
+        raise BathymetryError(f"{path}: no data of the survey falls inside the bbox "
+                              f"{_bathy.format_bbox(window)}")
+    return Bathymetry(lon, lat, out, str(path), name), crs, (abs(dx), abs(dy))
+
+
+def write_projected(path, x: np.ndarray, y: np.ndarray, elevation: np.ndarray,
+                    crs: pyproj.CRS | None) -> pathlib.Path:
+    """Write a grid on a projected CRS as ``gdal_translate -of netCDF`` lays one out.
+
+    x/y coordinates in metres (``projection_x/y_coordinate``), rows north-up (y decreasing),
+    ``Band1`` in metres, positive down (depths), and a ``transverse_mercator`` grid-mapping
+    variable with the CRS's WKT (``spatial_ref`` and ``crs_wkt``); ``crs`` None writes no grid
+    mapping (a file :func:`load_projected` refuses). The file is written to a temporary name and
+    renamed.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    x : (nx,) float64
+        Eastings, metres, increasing.
+    y : (ny,) float64
+        Northings, metres, increasing.
+    elevation : (ny, nx) float64
+        Elevation, metres, positive up (NaN = missing), rows along ``y``.
+    crs : pyproj.CRS or None
+    """
+    from ..atomic import atomic_path
+
+    path = pathlib.Path(path)
+    with atomic_path(path) as tmp, netCDF4.Dataset(tmp, "w") as ds:
+        ds.createDimension("x", x.size)
+        ds.createDimension("y", y.size)
+        vx = ds.createVariable("x", "f8", ("x",))
+        vx[:], vx.units, vx.standard_name = x, "m", "projection_x_coordinate"
+        vy = ds.createVariable("y", "f8", ("y",))
+        vy[:], vy.units, vy.standard_name = y[::-1], "m", "projection_y_coordinate"
+        band = ds.createVariable("Band1", "f4", ("y", "x"), fill_value=np.float32(-9999.0))
+        band[:] = np.ma.masked_invalid(-np.asarray(elevation, float)[::-1]).astype(np.float32)
+        band.units, band.positive = "m", "down"
+        if crs is not None:
+            gm = ds.createVariable("transverse_mercator", "i4")
+            gm.spatial_ref = gm.crs_wkt = crs.to_wkt()
+            band.grid_mapping = "transverse_mercator"
+    return path

@@ -1,0 +1,163 @@
+"""The 0 m isobath a moving coast is fitted to, and how far a mesh's coast strays from it.
+
+:class:`Isobath` holds the source rings of a :class:`~meshviz.core.geo.sea.Domain` (projected
+metres) and answers the coast fit's queries (:mod:`meshviz.core.meshing.coastfit`): the nearest isobath
+point of a vertex, the source vertices a coast edge spans. :func:`deviation` measures a mesh's
+coast against the Hausdorff bound (the report's ``boundary.max_deviation``) and
+:func:`violations` lists the edges beyond it. The measure is the first discretisation's
+(:mod:`meshviz.core.meshing.boundary`): the largest distance of a spanned source vertex from the
+edge's chord, divided by the chord's length.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+import shapely
+
+from ..geo.sea import Domain
+from ..mesh import COAST
+
+
+@dataclass(frozen=True, eq=False)
+class Isobath:
+    """The source rings of a :class:`Domain` (projected metres), for snapping and deviations."""
+
+    domain: Domain
+
+    @cached_property
+    def rings(self) -> list[np.ndarray]:
+        """Closed polylines, (p + 1, 2) each (first point repeated)."""
+        return [np.vstack([r.xy, r.xy[:1]]) for r in self.domain.rings]
+
+    @cached_property
+    def _segments(self):
+        a = np.vstack([r[:-1] for r in self.rings])
+        b = np.vstack([r[1:] for r in self.rings])
+        ring = np.concatenate([np.full(len(r) - 1, i) for i, r in enumerate(self.rings)])
+        index = np.concatenate([np.arange(len(r) - 1) for r in self.rings])
+        tree = shapely.STRtree(shapely.linestrings(np.stack([a, b], axis=1)))
+        return a, b, ring, index, tree
+
+    @cached_property
+    def _ring_trees(self) -> list:
+        a, b, _, _, _ = self._segments
+        out, start = [], 0
+        for r in self.rings:
+            stop = start + len(r) - 1
+            out.append((start, shapely.STRtree(shapely.linestrings(np.stack([a[start:stop], b[start:stop]], axis=1)))))
+            start = stop
+        return out
+
+    @cached_property
+    def _vertices(self) -> tuple[np.ndarray, np.ndarray]:
+        """All source vertices (v, 2) and each ring's offset into them (r + 1,)."""
+        starts = np.concatenate([[0], np.cumsum([len(r) - 1 for r in self.rings])])
+        return np.vstack([r[:-1] for r in self.rings]), starts
+
+    def nearest(self, xy: np.ndarray, ring: np.ndarray | None = None):
+        """Nearest isobath point of each point (n, 2): (xy (n, 2), ring (n,), param (n,), dist).
+
+        ``param`` is the float vertex index along the ring. With ``ring`` (n,) given, each point
+        is projected onto that ring only.
+        """
+        a, b, seg_ring, seg_index, tree = self._segments
+        if ring is None:
+            _, seg = tree.query_nearest(shapely.points(xy), all_matches=False)
+        else:
+            seg = np.empty(len(xy), np.int64)
+            for r in np.unique(ring):
+                sel = np.flatnonzero(ring == r)
+                start, sub = self._ring_trees[r]
+                _, s = sub.query_nearest(shapely.points(xy[sel]), all_matches=False)
+                seg[sel] = start + s
+        pa, pb = a[seg], b[seg]
+        d = pb - pa
+        t = np.clip(np.einsum("ij,ij->i", xy - pa, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-300), 0, 1)
+        q = pa + t[:, None] * d
+        return q, seg_ring[seg], seg_index[seg] + t, np.hypot(*(xy - q).T)
+
+    def spans(self, ring: np.ndarray, u0: np.ndarray, u1: np.ndarray):
+        """The source vertices strictly between params u0 and u1 (the shorter way round) of
+        ``ring``, for k chords at once: (chord (s,), ring vertex index (s,), global index (s,)),
+        in order along each ring."""
+        verts, starts = self._vertices
+        n = starts[ring + 1] - starts[ring]
+        fwd, back = (u1 - u0) % n, (u0 - u1) % n
+        lo = np.where(fwd <= back, u0, u1)
+        first = np.floor(lo).astype(np.int64) + 1
+        count = np.maximum(np.ceil(lo + np.minimum(fwd, back)).astype(np.int64) - first, 0)
+        chord = np.repeat(np.arange(len(ring)), count)
+        offset = np.arange(count.sum()) - np.repeat(np.cumsum(count) - count, count)
+        idx = (first[chord] + offset) % n[chord]
+        return chord, idx, starts[ring[chord]] + idx
+
+    def chord_deviation(self, ring, u0, u1, a, b):
+        """Per chord a → b ((k, 2) each) over ``ring`` from u0 to u1 (see :meth:`spans`): the
+        largest distance of a source vertex it spans, divided by its length (k,), and that
+        vertex's index in its ring (−1 where the chord spans none)."""
+        chord, idx, g = self.spans(ring, u0, u1)
+        pts = self._vertices[0][g]
+        ab = b - a
+        ln2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
+        ap = pts - a[chord]
+        t = np.clip(np.einsum("ij,ij->i", ap, ab[chord]) / ln2[chord], 0, 1)
+        ratio = np.hypot(*(ap - t[:, None] * ab[chord]).T) / np.sqrt(ln2[chord])
+        worst = np.zeros(len(ring))
+        np.maximum.at(worst, chord, ratio)
+        arg = np.full(len(ring), -1, np.int64)
+        hit = (ratio == worst[chord]) & (ratio > 0)
+        arg[chord[hit]] = idx[hit]
+        return worst, arg
+
+    def span_deviation(self, ring: int, u0: float, u1: float, chord_a, chord_b):
+        """Distances of one chord's span vertices from the chord a → b, divided by its length:
+        (ratios (s,), ring vertex indices (s,)), in order along the ring."""
+        _, idx, g = self.spans(np.array([ring]), np.array([u0]), np.array([u1]))
+        pts = self._vertices[0][g]
+        ab = chord_b - chord_a
+        ln = float(np.hypot(*ab))
+        t = np.clip((pts - chord_a) @ ab / max(ln * ln, 1e-300), 0, 1)
+        return np.hypot(*(pts - chord_a - t[:, None] * ab).T) / max(ln, 1e-300), idx
+
+
+def deviation(points: np.ndarray, edges: np.ndarray, tags: np.ndarray, isobath: Isobath) -> dict:
+    """How far the mesh coast strays from the isobath, relative to the local edge length.
+
+    ``max_deviation``: over the coast edges whose ends lie on one ring of the isobath, the
+    largest distance from a source vertex between them to their chord, divided by the chord's
+    length (the Hausdorff bound's measure, as for the first discretisation); ``off_isobath``:
+    coast vertices not on the isobath (moves refused because they would invert an element) and
+    their largest distance, m, and its ratio to the vertex's longer coast edge.
+    """
+    coast = np.flatnonzero(tags == COAST)
+    tol = 1e-6 * (1.0 + np.abs(points).max())
+    _, ring, u, dist = isobath.nearest(points[edges[coast].ravel()])
+    ring, u, dist = ring.reshape(-1, 2), u.reshape(-1, 2), dist.reshape(-1, 2)
+    length = np.hypot(*(points[edges[coast, 1]] - points[edges[coast, 0]]).T)
+    off_ratio = (dist / length[:, None]).max(initial=0.0)
+    on = (dist < tol).all(axis=1) & (ring[:, 0] == ring[:, 1])
+    e = edges[coast[on]]
+    dev, _ = isobath.chord_deviation(ring[on, 0], u[on, 0], u[on, 1], points[e[:, 0]], points[e[:, 1]])
+    worst = float(dev.max(initial=0.0))
+    off = np.unique(edges[coast][dist >= tol])
+    return {"max_deviation": worst, "off_isobath": int(len(off)),
+            "off_isobath_max_m": float(dist.max(initial=0.0)), "off_isobath_max_ratio": float(off_ratio)}
+
+
+def violations(points: np.ndarray, edges: np.ndarray, tags: np.ndarray, isobath: Isobath,
+               hausdorff: float) -> np.ndarray:
+    """Coast edges beyond the bound — a spanned source vertex farther than ``hausdorff`` × the
+    chord from it, or an end off the isobath — as their end points (k, 2, 2)."""
+    coast = np.flatnonzero(tags == COAST)
+    tol = 1e-6 * (1.0 + np.abs(points).max())
+    _, ring, u, dist = isobath.nearest(points[edges[coast].ravel()])
+    ring, u, dist = ring.reshape(-1, 2), u.reshape(-1, 2), dist.reshape(-1, 2)
+    on = (dist < tol).all(axis=1) & (ring[:, 0] == ring[:, 1])
+    bad = ~on
+    e = edges[coast[on]]
+    dev, _ = isobath.chord_deviation(ring[on, 0], u[on, 0], u[on, 1], points[e[:, 0]], points[e[:, 1]])
+    bad[np.flatnonzero(on)[dev > hausdorff * (1 + 1e-9)]] = True
+    return points[edges[coast[bad]]]

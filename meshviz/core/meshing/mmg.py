@@ -1,0 +1,96 @@
+"""One MMG2D pass (through mmgpy), the initial triangulation it starts from, and its cost model.
+
+Nothing here runs in a child process or yields progress: :mod:`meshviz.core.meshing.passes` does, and
+calls :func:`mmg_pass` in a killable child (:mod:`meshviz.core.executor`).
+"""
+
+from __future__ import annotations
+
+import mmgpy
+import numpy as np
+import shapely
+
+from .boundary import Boundary
+from ..errors import MeshingError
+from ..mesh import signed_areas
+
+#: MMG2D options of a cheap pass: splits and collapses only, no edge swaps and no vertex moves.
+#: Such a pass brings the vertex count to the metric at about a seventh of the cost of a full
+#: pass (on coarse: 0.43 s against 3.2 s on the same input); the swaps and moves, most of a
+#: full pass, are worth doing on the passes that follow, when the vertices sample the metric.
+CHEAP = {"nomove": 1, "noswap": 1}
+
+#: How much more a full pass costs than a cheap one on the same mesh (for ETAs; 3.2 s / 0.43 s
+#: on coarse).
+FULL_COST = 7.0
+
+
+def mmg_rate(n: float) -> float:
+    """Predicted MMG2D throughput of a full pass, output elements per second, for a pass making
+    ``n``: fitted to single passes with an analytic anisotropic metric on a square, gradation
+    off, on a 2-core machine (46 k → 50 k/s, 192 k → 34 k/s, 754 k → 24 k/s, 3.0 M → 18 k/s).
+    For ETAs only."""
+    return 50e3 * (max(n, 1.0) / 46e3) ** -0.245
+
+
+def initial_triangulation(boundary: Boundary) -> tuple[np.ndarray, np.ndarray]:
+    """Constrained Delaunay triangulation of the boundary polygon, no Steiner points.
+
+    Returns points (p, 2) — exactly ``boundary.points`` — and triangles (t, 3) int32.
+    """
+    poly = boundary.polygon()
+    if not poly.is_valid:
+        raise MeshingError(f"the discrete boundary is not a valid polygon: {shapely.is_valid_reason(poly)}")
+    tris = shapely.constrained_delaunay_triangles(poly)
+    coords = shapely.get_coordinates(shapely.get_exterior_ring(shapely.get_parts(tris)))
+    coords = coords.reshape(-1, 4, 2)[:, :3]
+    lookup = {tuple(p): i for i, p in enumerate(boundary.points.tolist())}
+    try:
+        tri = np.array([[lookup[tuple(c)] for c in t] for t in coords.tolist()], np.int32)
+    except KeyError:
+        raise MeshingError("the constrained triangulation introduced a vertex off the boundary") from None
+    return boundary.points, ccw(boundary.points, tri)
+
+
+def ccw(points: np.ndarray, tri: np.ndarray) -> np.ndarray:
+    """``tri`` (m, 3) with every clockwise triangle's last two vertices swapped."""
+    p = points[tri]
+    d = signed_areas(p[:, 0], p[:, 1], p[:, 2])
+    tri = tri.copy()
+    flip = d < 0
+    tri[flip] = tri[flip][:, [0, 2, 1]]
+    return tri
+
+
+def mmg_pass(points, triangles, edges, tags, tensor, hgrad=None, hausd=None, required=None,
+             options=None):
+    """One MMG2D remeshing pass; returns (points, triangles, edges, tags).
+
+    Runs in the calling process: use it through :mod:`meshviz.core.meshing.passes`, which runs it in a
+    killable child (:mod:`meshviz.core.executor`).
+
+    ``required`` (k,) bool marks the boundary edges MMG2D may not touch (default: all); the
+    others it may split, collapse and move within ``hausd`` (projected metres) of their input
+    polyline. ``tensor`` is (n, 3) [m11, m12, m22] per vertex; it is made C-contiguous here
+    because mmgpy silently misreads a Fortran-ordered array. ``options`` are further MMG2D
+    switches (e.g. :data:`CHEAP`).
+    """
+    m = mmgpy.MmgMesh2D()
+    m.set_mesh_size(vertices=len(points), triangles=len(triangles), edges=len(edges))
+    m.set_vertices(np.ascontiguousarray(points, np.float64))
+    m.set_triangles(np.ascontiguousarray(triangles, np.int32))
+    m.set_edges(np.ascontiguousarray(edges, np.int32), np.ascontiguousarray(tags, np.int64))
+    req = np.arange(len(edges)) if required is None else np.flatnonzero(required)
+    if len(req):
+        m.set_required_edges(np.ascontiguousarray(req, np.int32))
+    m["tensor"] = np.ascontiguousarray(tensor, np.float64)
+    opts = {"verbose": -1, "hgrad": -1.0 if hgrad is None else float(hgrad)}
+    if hausd is not None:
+        opts["hausd"] = float(hausd)
+    res = m.remesh(**opts, **(options or {}))
+    if res.get("return_code", 0) != 0:
+        raise MeshingError(f"MMG2D failed (return code {res.get('return_code')})")
+    pts = np.asarray(m.get_vertices(), np.float64)
+    tri = np.asarray(m.get_triangles(), np.int64)
+    e, refs = m.get_edges_with_refs()
+    return pts, ccw(pts, tri), np.asarray(e, np.int64), np.asarray(refs, np.int8)

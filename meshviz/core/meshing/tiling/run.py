@@ -1,0 +1,226 @@
+"""The tiled run: round 1 (frozen cuts), rounds 2 and 3 (migration), merged in tile order."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Callable, Generator
+
+import numpy as np
+
+from ..boundary import Boundary
+from ...mesh import INTERFACE
+from ...metric.paper import Metric
+from ..mmg import mmg_rate
+from ...params import MesherParams
+from ..passes import seed_size
+from ..partition import split_elements
+from ...progress import Eta, Progress
+from ..submesh import components, edge_keys, layers_from, merge, sub_mesh
+from .tiles import Layout, layout
+from .plan import TilingParams
+from .work import _sub_metric, mesh_tile, remesh_region
+
+if TYPE_CHECKING:
+    from ..mesher import MeshResult
+
+
+@dataclass(frozen=True, eq=False)
+class TiledResult:
+    """Arrays of the merged mesh and the records of every tile."""
+
+    points: np.ndarray
+    triangles: np.ndarray
+    edges: np.ndarray
+    tags: np.ndarray
+    passes: list
+    tiles: list
+    seconds: dict
+    cut_segments: np.ndarray  # (c, 2, 2) round-1 cut edges, projected metres
+    summary: dict = field(default_factory=dict)
+
+
+def iter_tiled(domain, metric: Metric, bnd: Boundary, params: MesherParams, tp: TilingParams, k: int,
+               cancel: Callable[[], bool] | None = None, t0: float | None = None,
+               executor=None, isobath=None) -> Generator[Progress, None, TiledResult]:
+    """Mesh in ``k`` tiles (three rounds, see the module docstring); yields Progress ("tile"
+    carries each finished tile's points and triangles), returns :class:`TiledResult`."""
+    from ...executor import make_executor
+
+    t0 = time.perf_counter() if t0 is None else t0
+    seconds = {}
+    ts = time.perf_counter()
+    own = executor is None
+    if own:  # start the cluster (worker processes import numpy, mmgpy: seconds) while we partition
+        import concurrent.futures
+
+        pool = concurrent.futures.ThreadPoolExecutor(1)
+        starting = pool.submit(make_executor, tp.workers, tp.scheduler)
+        pool.shutdown(wait=False)
+    try:
+        lay = layout(bnd, metric, k)
+        seconds["partition"] = time.perf_counter() - ts
+        yield Progress("partition", 0, k, len(lay.points), 0, time.perf_counter() - t0,
+                       f"{k} tiles, {len(lay.interface_edges)} cut edges "
+                       f"(work {lay.predicted.min():,.0f}–{lay.predicted.max():,.0f} predicted elements)")
+        tasks, fixed = round1_tasks(lay, metric, params, seed_size(metric), isobath)
+        ex = starting.result() if own else executor
+        results, records = yield from _round(ex, mesh_tile, tasks, 1, cancel, t0, mmg_rate)
+        pts, tri, remap, _, bed, btg = merge(lay.points, np.empty((0, 3), np.int64), results, fixed,
+                                             shared_only_on_cuts=True)
+        outer = lay.tags != INTERFACE
+        # round-1 cut vertices off the coast: every one must be interior to a later region
+        todo = remap[np.setdiff1d(np.unique(lay.interface_edges), np.unique(lay.edges[outer]))]
+        passes = [(1, r["passes"]) for r in results]
+        band = layers_from(tri, len(pts), todo, tp.band_layers)
+        # Migration rounds: one pass each (the sub-meshes are already adapted).
+        # The coast stays where round 1 fitted it: only the cut regions move.
+        mig = dataclasses.replace(params, max_passes=1, move_coast=False)
+        for rnd in (2, 3):
+            elements = np.flatnonzero(band)
+            if not len(elements):
+                break
+            if rnd == 2:  # bands split into pieces of equal element count
+                labels = split_elements(pts, tri, elements, max(1, min(k, math.ceil(len(elements) / 20_000))))
+            else:  # small discs around the round-1 cut vertices a round-2 piece boundary kept
+                labels = components(tri, elements)
+            bkeys = dict(zip(edge_keys(bed, len(pts)).tolist(), btg.tolist()))
+            freed = np.zeros(len(pts), bool)
+            tasks, fixed = [], []
+            for g in np.unique(labels):
+                lp, lt, le, ltag, ids = sub_mesh(pts, tri, bkeys, elements[labels == g])
+                boundary_ids = ids[np.unique(le)]
+                freed[ids] = True
+                freed[boundary_ids] = False
+                tasks.append(({"points": lp, "triangles": lt, "edges": le, "tags": ltag,
+                               "metric": _sub_metric(metric, lp), "params": mig},))
+                fixed.append(boundary_ids)
+            results, recs = yield from _round(ex, remesh_region, tasks, rnd, cancel, t0, mmg_rate)
+            records += recs
+            passes.extend((rnd, r["passes"]) for r in results)
+            still = todo[~freed[todo]]
+            keep = np.ones(len(tri), bool)
+            keep[elements] = False
+            pts, tri, remap, _, _, _ = merge(pts, tri[keep], results, fixed)
+            bed = remap[bed]  # global boundary edges are required in every region: unchanged
+            todo = remap[still]
+            band = layers_from(tri, len(pts), todo, 2)
+        seconds["rounds"] = time.perf_counter() - ts - seconds["partition"]
+    finally:
+        if own:
+            try:
+                starting.result().close()
+            except Exception:  # noqa: BLE001 — it never started: its error was raised above
+                pass
+    rounds = sorted({r["round"] for r in records})
+    summary = {"tiles": {str(r): sum(1 for x in records if x["round"] == r) for r in rounds},
+               "cut_edges": int(len(lay.interface_edges)), "cut_ends_snapped": lay.snapped,
+               "coast_edges_split": lay.split, "cut_vertices_never_free": int(len(todo)),
+               "predicted_per_tile": [float(lay.predicted.min()), float(lay.predicted.max())]}
+    return TiledResult(pts, tri, bed, btg, _pass_totals(passes), records, seconds,
+                       lay.points[lay.interface_edges], summary)
+
+
+def round1_tasks(lay: Layout, metric: Metric, params: MesherParams, h0: float, isobath=None):
+    """One :func:`mesh_tile` task per non-empty tile, and the global ids of its boundary nodes."""
+    tasks, fixed = [], []
+    tag_of = {(min(a, b), max(a, b)): int(t) for (a, b), t in zip(lay.edges.tolist(), lay.tags.tolist())}
+    for ti, faces in enumerate(lay.tiles):
+        if not faces:
+            continue
+        ids = np.unique(np.concatenate([r for f in faces for r in f]))
+        rings = [[np.searchsorted(ids, r) for r in f] for f in faces]
+        pairs = [(a, b) for f in faces for r in f for a, b in zip(r.tolist(), np.roll(r, -1).tolist())]
+        e = np.searchsorted(ids, np.asarray(pairs, np.int64).reshape(-1, 2))
+        tags = np.array([tag_of[(min(a, b), max(a, b))] for a, b in pairs], np.int8)
+        pts = lay.points[ids]
+        tasks.append(({"points": pts, "rings": rings, "edges": e, "tags": tags,
+                       "metric": _sub_metric(metric, pts), "params": params, "h0": h0,
+                       "predicted": float(lay.predicted[ti]), "tile": ti,
+                       "isobath": isobath if params.move_coast else None},))
+        fixed.append(ids)
+    return tasks, fixed
+
+
+def _pass_totals(passes: list) -> list[dict]:
+    """One record per (round, pass number), summed over the tiles that ran it."""
+    out: dict[tuple, dict] = {}
+    for rnd, plist in passes:
+        for q in plist:
+            r = out.setdefault((rnd, q["pass"]), {"round": rnd, "pass": q["pass"], "tiles": 0, "vertices": 0,
+                                                  "elements": 0, "metric_seconds": 0.0, "mmg_seconds": 0.0})
+            r["tiles"] += 1
+            for key in ("vertices", "elements", "metric_seconds", "mmg_seconds"):
+                r[key] += q[key]
+    return [out[k] for k in sorted(out)]
+
+
+#: Full-pass equivalents a tile costs (a cheap seed and a cheap pass ≈ 1/7 of a full pass each,
+#: two full passes), for the ETA before the first tile has finished.
+TILE_PASSES = 2.3
+
+
+def _round(ex, fn, tasks, rnd, cancel, t0, rate):
+    """Run one round's tasks; yields Progress (heartbeats and finished tiles); returns
+    (results in task order, records)."""
+    from ...executor import Tick
+
+    total = len(tasks)
+    results = [None] * total
+    records = []
+    done = 0
+    elements = 0
+    work = [float(t[0].get("predicted", len(t[0].get("triangles", ())))) for t in tasks]
+    # a task's cost: its predicted elements over MMG2D's rate, for the passes a tile runs
+    # (a cheap seed and pass, about two full passes)
+    cost = [TILE_PASSES * w / rate(w) for w in work]
+    eta = Eta(cost, sum(cost) / max(getattr(ex, "workers", 1), 1))
+    for item in ex.run(fn, tasks, cancel):
+        if isinstance(item, Tick):
+            left = eta.left()
+            yield Progress("tile", done, total, 0, elements, time.perf_counter() - t0,
+                           f"round {rnd}: {done}/{total} tiles, {elements:,} elements, about {left:.0f} s left",
+                           data={"heartbeat": item.seconds, "eta": left, "round": rnd})
+            continue
+        i, res = item
+        results[i] = res
+        done += 1
+        elements += len(res["triangles"])
+        eta.finished(cost[i])
+        left = eta.left()
+        records.append({"round": rnd, "tile": i, "predicted": work[i], "elements": int(len(res["triangles"])),
+                        "seconds": float(res["seconds"]), "cpu_seconds": float(res.get("cpu_seconds", 0.0)),
+                        "passes": [round(p["mmg_seconds"], 3) for p in res["passes"]]})
+        yield Progress("tile", done, total, len(res["points"]), elements, time.perf_counter() - t0,
+                       f"round {rnd}: {done}/{total} tiles, {elements:,} elements, about {left:.0f} s left",
+                       data={"points": res["points"], "triangles": res["triangles"], "round": rnd,
+                             "tile": i, "eta": left})
+    records.sort(key=lambda r: r["tile"])
+    return results, records
+
+
+def iter_tiled_mesh(domain, metric: Metric, params: MesherParams, tp: TilingParams, k: int,
+                    cancel: Callable[[], bool] | None = None) -> Generator[Progress, None, "MeshResult"]:
+    """Mesh ``domain`` in ``k`` tiles: the boundary discretised as for one sea, then the three
+    rounds of :func:`iter_tiled`; yields Progress, returns a
+    :class:`~meshviz.core.meshing.mesher.MeshResult` like :func:`~meshviz.core.meshing.mesher.iter_mesh`."""
+    from ..boundary import discretise
+    from ..isobath import Isobath
+    from ..mesher import MeshResult, finished_mesh
+
+    t0 = time.perf_counter()
+    bnd = discretise(domain, metric, params.hausdorff)
+    timings = {"boundary": time.perf_counter() - t0}
+    yield Progress("boundary", 0, params.max_passes, len(bnd.points), 0, time.perf_counter() - t0,
+                   f"boundary: {len(bnd.edges)} edges")
+    isobath = Isobath(domain) if params.move_coast else None
+    out = yield from iter_tiled(domain, metric, bnd, params, tp, k, cancel, t0, isobath=isobath)
+    mesh = finished_mesh(domain, out.points, out.triangles, out.edges, out.tags)
+    timings.update(out.seconds)
+    timings["total"] = time.perf_counter() - t0
+    # the passes of round 1 and one per migration round: more than max_passes can be
+    yield Progress("done", len(out.passes), max(len(out.passes), params.max_passes), mesh.n_vertices,
+                   mesh.n_elements, timings["total"], f"mesh: {mesh.n_vertices} vertices, {mesh.n_elements} elements")
+    return MeshResult(mesh, bnd, out.passes, timings, None, out.tiles, out.cut_segments, out.summary)

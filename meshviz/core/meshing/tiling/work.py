@@ -1,0 +1,91 @@
+"""What a worker runs: a round-1 tile from its faces, or a migration region from its sub-mesh.
+
+Module-level functions (they pickle), each given the smallest self-contained input (the tile's
+boundary or sub-mesh and the bathymetry sub-grid it needs) and returning plain arrays.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..boundary import Boundary
+from ...metric.paper import Metric
+from ..mmg import initial_triangulation
+from ..passes import iter_passes, iter_seed
+from ...progress import drain
+
+
+def _cpu() -> float:
+    """CPU seconds of this process and its reaped children (the MMG2D passes), user + system."""
+    import resource
+
+    a, b = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return a.ru_utime + a.ru_stime + b.ru_utime + b.ru_stime
+
+
+def _runner(cancel_name):
+    """Passes inside a task: in a killable child with a Dask cancel event; inline when the
+    task itself already runs in a child (serial executor)."""
+    from ...executor import call, cancel_from_event, run_inline
+
+    if cancel_name:
+        return call, cancel_from_event(cancel_name)
+    return run_inline, None
+
+
+def mesh_tile(task: dict, cancel_name: str | None = None) -> dict:
+    """Round-1 task: triangulate the tile's faces, seed, and run the pass loop.
+
+    ``task`` holds ``points`` (p, 2), ``rings`` (per face, index arrays), ``edges`` (e, 2),
+    ``tags`` (e,), ``metric`` (a sub-grid metric), ``params`` (MesherParams), ``h0`` (seeding
+    size, projected m) and ``predicted``. Returns plain arrays: ``points``, ``triangles``,
+    ``edges``, ``tags``, plus ``passes`` and ``seconds``.
+    """
+
+    t0, c0 = time.perf_counter(), _cpu()
+    run, cancel = _runner(cancel_name)
+    pts = task["points"]
+    tri = []
+    for rings in task["rings"]:
+        ids = np.concatenate(rings)
+        offsets = np.cumsum([0] + [len(r) for r in rings])
+        ring_edges = np.concatenate([np.column_stack([np.arange(a, b), np.r_[np.arange(a + 1, b), a]])
+                                     for a, b in zip(offsets[:-1], offsets[1:])])
+        face = Boundary(pts[ids], ring_edges, np.zeros(len(ring_edges), np.int8), offsets, 0.0)
+        _, t = initial_triangulation(face)
+        tri.append(ids[t])
+    tri = np.vstack(tri)
+    p = task["params"]
+    # Full passes from the start, not the one sea's cheap pass 1: a cheap pass does not count
+    # towards the settling of the vertex count, so a tile needs a full pass more. CPU s of fine
+    # tiles 0, 5, 20 and 33 of 46 (quiet machine): cheap seed + cheap pass 1 + full passes
+    # 43 / - / 21 / -; full seed + cheap pass 1 + full passes 24.9 / 25.7 / 17.7 / 11.6; full
+    # seed + full passes 14.8 / 18.8 / 7.7 / 10.6.
+    out = drain(iter_seed(pts, tri, task["edges"], task["tags"], task["h0"], cancel, run))
+    res = drain(iter_passes(*out, task["metric"], p, cancel, run, predicted=task["predicted"],
+                            isobath=task.get("isobath"), split=False, cheap_first=False))
+    return {"points": res.points, "triangles": res.triangles, "edges": res.edges, "tags": res.tags,
+            "passes": res.passes, "seconds": time.perf_counter() - t0, "cpu_seconds": _cpu() - c0}
+
+
+def remesh_region(task: dict, cancel_name: str | None = None) -> dict:
+    """Round-2/3 task: the pass loop on a sub-mesh (``points``, ``triangles``, ``edges``,
+    ``tags``, ``metric``, ``params``); its boundary edges stay required."""
+
+    t0, c0 = time.perf_counter(), _cpu()
+    run, cancel = _runner(cancel_name)
+    res = drain(iter_passes(task["points"], task["triangles"], task["edges"], task["tags"],
+                            task["metric"], task["params"], cancel, run, split=False))
+    return {"points": res.points, "triangles": res.triangles, "edges": res.edges, "tags": res.tags,
+            "passes": res.passes, "seconds": time.perf_counter() - t0, "cpu_seconds": _cpu() - c0}
+
+
+def _sub_metric(metric: Metric, xy: np.ndarray) -> Metric:
+    """The metric on the sub-grid covering ``xy`` (the whole metric if it cannot be restricted)."""
+    restricted = getattr(metric, "restricted", None)
+    if restricted is None:
+        return metric
+    return restricted((float(xy[:, 0].min()), float(xy[:, 0].max()),
+                       float(xy[:, 1].min()), float(xy[:, 1].max())))

@@ -1,0 +1,535 @@
+"""Meshing from the window: the whole sea, a view ("Mesh this view") or tiles, on a worker; the
+live remesh after a slider step; what is stale.
+
+The mesh controller owns the :class:`~meshviz.ui.workers.meshrunner.MeshRunner`, the debounce timer that
+starts a mesh after a parameter change, the buttons of the Parameters dock that start one, and
+the progress bar and Cancel button of the status bar. It keeps the meshes shown: the last full
+mesh, a view mesh with the full one dimmed around it, the tiles of a tiled run as they finish,
+and the passes of a warm remesh as they land.
+
+**Live remesh.** A slider step remeshes *warm* (``iter_warm``: MMG2D started from the mesh
+shown, adapting it to the new metric) when a mesh of the same bathymetry is there, else cold
+(:func:`~meshviz.core.pipeline.iter_run`). Each pass that lands is shown at once, dimmed and
+marked "pass k, not final" (:mod:`meshviz.ui.model.landed`). A new slider value does not discard the
+running job's work: the job is superseded at its next landed pass, and the next job starts warm
+from that newest mesh.
+
+**Stale.** Until the mesh for the panel's values lands, the mesh shown is dimmed, a banner on
+the map names the values it was made with (:mod:`meshviz.ui.model.labels`) and the histograms say
+"previous parameters".
+"""
+
+from __future__ import annotations
+
+import time
+from types import SimpleNamespace
+
+from qtpy import QtWidgets
+
+from meshviz.core.errors import MeshvizError
+from meshviz.core.pipeline import iter_run
+from meshviz.core.meshing.tiling import TilingParams, tile_count
+from meshviz.core.meshing.warm import iter_warm
+
+from ..model import memory
+from ..cameras import view_box
+from ...core.meshing.estimate import estimate_run
+from ..model.geometry import Piece, around, build_geometry, gauges_of, tile_geometry
+from ..model.landed import as_previous, pass_job
+from ...core.region import iter_region_run, view_region
+from ..model.labels import describe_tides, stale_banner
+from ..workers.meshrunner import MeshRunner
+from . import single_shot
+
+#: Milliseconds after the metric of a parameter change lands before meshing starts (a slider
+#: drag gives one mesh, not one per step).
+DEBOUNCE_MS = 300
+#: Above this predicted size a parameter change does not start meshing by itself (the fine
+#: preset over the whole box takes minutes), and "Full mesh" / "Remesh" ask first with the
+#: predicted cost (:mod:`meshviz.core.meshing.estimate`).
+AUTO_MESH_LIMIT = 400_000
+#: Tiling of "Mesh this view": from 150 k predicted elements on, so that a view at the fine
+#: parameters uses both cores (a whole-domain run tiles from the core's 400 k).
+REGION_TILING = TilingParams(threshold=150_000)
+#: Seconds between two "still running" messages in the status bar.
+HEARTBEAT_S = 2.0
+
+
+def box_text(box) -> str:
+    """'W…E°E S…N°N' of a lon/lat box (degrees)."""
+    w, e, s, n = box
+    return f"{w:.2f}…{e:.2f}°E {s:.2f}…{n:.2f}°N"
+
+
+def _tile_job(post, points, triangles, generation):
+    """Worker: a finished tile's wireframe geometry."""
+    return tile_geometry(points, triangles), generation
+
+
+class MeshController:
+    """Meshing jobs and the meshes they give (see the module docstring)."""
+
+    def __init__(self, window):
+        self.window = window
+        # automatic tiling, as the CLI's default: above its threshold (400 k predicted elements)
+        # a run is split into tiles meshed in parallel
+        self.runner = runner = MeshRunner(window, tiling=TilingParams())
+        runner.progress.connect(self._on_progress)
+        runner.finished.connect(self._on_mesh)
+        runner.failed.connect(self._on_failed)
+        runner.cancelled.connect(self.update_stale)
+        runner.busy_changed.connect(self._on_busy)
+        self.debounce = single_shot(window, DEBOUNCE_MS, self.start_mesh)
+        self.full_geometry = None      # last full mesh
+        self.region = None             # lon/lat box of "Mesh this view"
+        self.region_geometry = None
+        self.around_piece = None       # the full mesh dimmed around the region
+        self.tile_pieces: list = []    # tiles of the running tiled mesh, drawn as they finish
+        self.pass_geometry = None      # the newest landed pass of a warm job, while it runs
+        self.landed = None             # its mesh and parameters, as soon as it lands
+        self.warm = False              # the running job is a warm remesh
+        self.superseded = False        # the parameters changed while it ran
+        self.pending = False           # a start waits for the running job's next pass
+        self.last_start = None         # (kind, "warm" / "cold") of the last job started
+        self._beat_shown = 0.0
+        self.warm_failure = None       # the last warm remesh's error, retried cold
+        self._build_buttons(window.param_panel)
+        self.progress = QtWidgets.QProgressBar()
+        self.progress.setFixedWidth(220)
+        self.progress.setVisible(False)
+        self.cancel_button = QtWidgets.QPushButton("Cancel")
+        self.cancel_button.setVisible(False)
+        self.cancel_button.clicked.connect(self.cancel_mesh)
+        window.statusBar().addPermanentWidget(self.progress)
+        window.statusBar().addPermanentWidget(self.cancel_button)
+
+    def _build_buttons(self, panel) -> None:
+        panel.remesh_requested.connect(self.remesh)
+        self.view_button = QtWidgets.QPushButton("Mesh this view")
+        self.view_button.setObjectName("meshView")
+        self.view_button.setToolTip("mesh only the visible region at the current parameters; "
+                                    "the rest keeps the last full mesh, dimmer")
+        self.view_button.clicked.connect(lambda: self.mesh_view())
+        self.clear_view_button = QtWidgets.QPushButton("Full mesh")
+        self.clear_view_button.setObjectName("fullMesh")
+        self.clear_view_button.setToolTip("drop the view mesh and mesh the whole domain (above "
+                                          f"{AUTO_MESH_LIMIT:,} predicted elements it asks first)")
+        self.clear_view_button.clicked.connect(self.full_mesh)
+        row = QtWidgets.QHBoxLayout()
+        row.addWidget(self.view_button)
+        row.addWidget(self.clear_view_button)
+        panel.layout().insertLayout(2, row)
+
+    # -- state -------------------------------------------------------------------------------------
+    def reset(self) -> None:
+        """A new bathymetry: no mesh, nothing running."""
+        self.stop()
+        self.full_geometry = self.region_geometry = self.around_piece = None
+        self.region = None
+        self.tile_pieces = []
+        self._forget_passes()
+
+    def _forget_passes(self) -> None:
+        self.pass_geometry = self.landed = None
+        self.superseded = self.pending = False
+
+    def stop(self) -> None:
+        """Stop the running job and the pending start (no message)."""
+        self.debounce.stop()
+        self.pending = False
+        self.runner.cancel()
+
+    @property
+    def busy(self) -> bool:
+        return self.debounce.isActive() or self.runner.busy or self.pending
+
+    def current_geometry(self):
+        """The newest finished mesh of the current run: the view mesh when one is shown, else
+        the full one (what Compare keeps)."""
+        return self.region_geometry or self.full_geometry
+
+    def shown_geometry(self):
+        """The newest mesh on the map: a landed pass of a warm job, else the finished one."""
+        return self.pass_geometry or self.current_geometry()
+
+    def pieces(self) -> tuple:
+        """What the map draws of the current meshes: the newest landed pass, the full mesh, or
+        the view mesh with the full one dimmed around it."""
+        if self.pass_geometry is not None:
+            return (Piece(self.pass_geometry),)
+        if self.region_geometry is not None:
+            return tuple(p for p in (self.around_piece, Piece(self.region_geometry)) if p is not None)
+        if self.full_geometry is not None:
+            return (Piece(self.full_geometry),)
+        return ()
+
+    def extra_pieces(self) -> tuple:
+        """Pieces the wireframe draws over the others while a job runs (finished tiles)."""
+        return tuple(self.tile_pieces)
+
+    # -- what is stale -----------------------------------------------------------------------------
+    def stale(self) -> bool:
+        """The mesh shown is not the finished mesh of the panel's parameters."""
+        w = self.window
+        if w.compare.shown() is not None:
+            return False  # A / B are shown on purpose (the banner still names their values)
+        g = self.shown_geometry()
+        if g is None:
+            return False
+        return g is self.pass_geometry or g.result.params.metric != w.params.metric \
+            or g.result.params.tides != w.params.tides
+
+    def banner(self) -> tuple[str | None, str]:
+        """(text, kind) of the map's banner: what the mesh shown was made with when that is not
+        the panel's values, the pass shown of a running warm job; (None, "") otherwise."""
+        w = self.window
+        slot = w.compare.shown()
+        if slot is not None:
+            text = stale_banner(slot.result.params, w.params)
+            if not text:
+                return None, ""
+            return f"mesh {w.compare.showing} — " + text.removeprefix("mesh of the "), "info"
+        g = self.shown_geometry()
+        if g is None:
+            return None, ""
+        made = g.result.params
+        if g is self.pass_geometry:
+            r = g.result
+            if made.metric == w.params.metric and made.tides == w.params.tides:
+                what = "final pass, measuring the gauges" if r.final else "not final"
+                return f"pass {r.number} of the current parameters, {what}", "stale"
+            return (stale_banner(made, w.params, self._doing())
+                    .replace("mesh of the previous", f"pass {r.number} of the previous"), "stale")
+        text = stale_banner(made, w.params, self._doing())
+        return (text, "stale") if text else (None, "")
+
+    def _doing(self) -> str:
+        """What happens next to a stale mesh (the banner's last words)."""
+        w, m = self.window, self.window.metrics
+        if self.busy or w.tasks.busy("metric"):
+            return "meshing the new values…"
+        pred = m.region_predicted if self.region is not None and m.region_predicted is not None \
+            else m.predicted
+        if pred is not None and pred > AUTO_MESH_LIMIT:
+            return f"≈ {pred:,} elements: too large to remesh automatically, press Remesh"
+        return "press Remesh" if not m.auto else ""
+
+    def update_stale(self) -> None:
+        """Dim the mesh layers and mark the histograms while the mesh shown is stale; repaint
+        the banner."""
+        w = self.window
+        stale = self.stale()
+        for layer in w.layers.values():
+            layer.set_stale(stale)
+        text, _ = self.banner()
+        w.hist_panel.set_stale(text if stale else None)
+        w.render_soon()
+
+    # -- after a parameter change ------------------------------------------------------------------
+    def _progressive(self) -> bool:
+        """The running job lands its passes one by one (a warm remesh that did not fall back
+        to a cold run)."""
+        return self.runner.busy and self.warm
+
+    def parameters_changed(self) -> None:
+        """New parameters were set. With automatic remeshing, a running warm job is superseded
+        at its next landed pass (its work is kept); any other running job is cancelled now."""
+        if self.window.metrics.auto:
+            if self._progressive():
+                self.superseded = True
+                self.debounce.stop()
+            else:
+                self.cancel_mesh(quiet=True)
+        self.update_stale()
+
+    def metric_ready(self, seconds: float) -> None:
+        """The metric of the current parameters is on the map: say what it predicts, and mesh
+        it (debounced) when remeshing is automatic and the prediction is within the limit."""
+        w, m = self.window, self.window.metrics
+        pred = m.region_predicted if self.region is not None and m.region_predicted is not None \
+            else m.predicted
+        big = pred > AUTO_MESH_LIMIT
+        what = "in view" if self.region is not None else ""
+        w.status(f"metric updated in {1e3 * seconds:.0f} ms; "
+                 f"predicted ≈ {pred:,} elements {what}".rstrip()
+                 + (f" ({describe_tides(w.params)})" if w.params.tides.enabled else "")
+                 + ("; too large to remesh automatically — press Remesh or Mesh this view"
+                    if big else ""))
+        if m.auto and not big:
+            self.schedule_mesh()
+        self.update_stale()
+
+    def schedule_mesh(self) -> None:
+        """(Re)start the debounce timer; a running cold mesh is cancelled at once (a warm one
+        is superseded at its next pass)."""
+        if not self._progressive():
+            self.runner.cancel()
+        self.debounce.start()
+
+    # -- starting ----------------------------------------------------------------------------------
+    def remesh(self) -> int:
+        """The Remesh button: the view when one is meshed, else the whole domain (asking first
+        above the automatic limit)."""
+        if self.region is not None:
+            return self.mesh_view(self.region)
+        return self.full_mesh(keep_region=True)
+
+    def full_mesh(self, keep_region: bool = False) -> int:
+        """The "Full mesh" button: drop the view mesh and mesh the whole domain. Above
+        :data:`AUTO_MESH_LIMIT` predicted elements it asks first, with the predicted size, time
+        and memory (:meth:`estimate`); returns the job's generation (0: not started)."""
+        est = self.estimate()
+        if est is not None and est.elements > AUTO_MESH_LIMIT and not self._confirm(est):
+            self.window.status("full mesh not started (" + est.text().splitlines()[0] + ")")
+            return 0
+        if not keep_region:
+            self.region = None
+            self.region_geometry = self.around_piece = None
+            self.window._set_pieces()
+        return self.start_mesh(force_cold=est is not None and est.elements > AUTO_MESH_LIMIT)
+
+    def clear_region(self) -> None:
+        """Drop the view mesh; mesh the whole domain again (as "Full mesh")."""
+        self.full_mesh()
+
+    def estimate(self):
+        """The predicted cost of meshing the whole sea at the current parameters
+        (:class:`~meshviz.core.meshing.estimate.RunEstimate`), or None before a bathymetry is loaded."""
+        w = self.window
+        if w.prepared is None:
+            return None
+        mf = w.prepared.metric(w.params.metric, w.params.tides)
+        n = w.prepared.predicted_elements(w.params.metric, w.params.tides)
+        tiling = self.runner.tiling or TilingParams()
+        return estimate_run(n, w.params.mesher.max_passes, tile_count(mf, tiling, n), tiling.workers)
+
+    def _confirm(self, est) -> bool:
+        w = self.window
+        text = f"Mesh the whole domain?\n\n{est.text()}"
+        self.question = text
+        if not w.interactive_errors:  # headless: never start a run of this size unasked
+            return False
+        box = QtWidgets.QMessageBox
+        return box.question(w, "Full mesh", text, box.Yes | box.No, box.No) == box.Yes
+
+    def start_mesh(self, force_cold: bool = False) -> int:
+        """Mesh the view region when one is set, else the whole domain (in the background):
+        warm from the newest mesh shown when there is one (a slider step), else cold. While a
+        superseded warm job runs, the start waits for its next landed pass."""
+        self.debounce.stop()
+        if self.region is not None:
+            return self.mesh_view(self.region)
+        w = self.window
+        if self._progressive() and self.superseded:
+            self.pending = True  # started by _on_pass, from the mesh that lands next
+            self.update_stale()
+            return self.runner.generation
+        self.pending = False
+        prepared, params, tiling = w.prepared, w.params, self.runner.tiling
+        base = None if force_cold else self._warm_base()
+        self.superseded = False
+        self.progress.setRange(0, 0)
+        if base is not None:
+            self.warm = True
+            self.last_start = ("full", "warm")
+            landed = self.landed
+
+            def make(cancel):  # on the job's thread
+                previous = as_previous(base, landed) if landed is not None else base
+                return iter_warm(previous, params, cancel, tiling=tiling)
+
+            gen = self.runner.start("full", (prepared, params, None), make, build_geometry)
+            w.status(f"remeshing warm from the mesh shown (run {gen})…")
+        else:
+            self.warm = False
+            self.last_start = ("full", "cold")
+            gen = self.runner.start("full", (prepared, params, None),
+                                    lambda cancel: iter_run(prepared, params, cancel, tiling=tiling),
+                                    build_geometry)
+            w.status(f"meshing (run {gen})…")
+        self.update_stale()
+        return gen
+
+    def _warm_base(self):
+        """The RunResult a warm job starts from: the last full mesh — or, when a pass of a later
+        job has landed (:attr:`landed`), that pass in its place (:func:`~meshviz.ui.model.landed.as_previous`,
+        on the job's thread); None for a cold start (no mesh of this bathymetry yet, a
+        prediction above the automatic limit, tiles asked for)."""
+        w, m = self.window, self.window.metrics
+        full = self.full_geometry
+        if full is None or full.result.prepared is not w.prepared:
+            return None
+        tiles = self.runner.tiling.tiles if self.runner.tiling is not None else None
+        if (m.predicted is not None and m.predicted > AUTO_MESH_LIMIT) or (tiles or 1) > 1:
+            return None  # a run in tiles (by size, or asked for) starts cold
+        if self.landed is not None and self.landed.base is not full.result:
+            self.landed = None  # a pass of a job before the last finished mesh
+        return full.result
+
+    def mesh_view(self, box=None) -> int:
+        """Mesh only ``box`` (W, E, S, N degrees; default: the visible region) at the current
+        parameters; the rest of the map keeps the last full mesh, dimmer. Returns the job's
+        generation (0 when the view cannot be meshed)."""
+        w = self.window
+        self.debounce.stop()
+        self.pending = False
+        try:
+            box = tuple(float(v) for v in box) if box is not None else view_region(
+                w.prepared, view_box(w.plotter))
+            w.prepared.bathymetry.subset(box)  # refuses a box holding < 2 × 2 nodes
+        except MeshvizError as exc:
+            w.report_error("Mesh this view", str(exc))
+            return 0
+        self.region = box
+        self._forget_passes()
+        prepared, params, full = w.prepared, w.params, self.full_geometry
+        land = None if w.coastline is None else w.coastline.land
+
+        def finish(result):
+            return build_geometry(result), (around(full, box) if full is not None else None)
+
+        self.progress.setRange(0, 0)
+        self.warm = False
+        self.last_start = ("region", "cold")
+        gen = self.runner.start("region", (prepared, params, box),
+                                lambda cancel: iter_region_run(prepared, params, box, cancel, land=land,
+                                                               tiling=REGION_TILING),
+                                finish)
+        w.status(f"meshing the view {box_text(box)} (run {gen})…")
+        self.update_stale()
+        return gen
+
+    def cancel_mesh(self, quiet: bool = False) -> None:
+        self.debounce.stop()
+        self.pending = False
+        if self.runner.busy:
+            self.runner.cancel()
+            if not quiet:
+                self.window.status("meshing cancelled")
+        self.update_stale()
+
+    # -- while it runs -----------------------------------------------------------------------------
+    def _on_busy(self, busy: bool) -> None:
+        self.progress.setVisible(busy)
+        self.cancel_button.setVisible(busy)
+        if not busy and self.tile_pieces:
+            self.tile_pieces = []
+            self.window._set_pieces()
+
+    def _on_progress(self, prog) -> None:
+        w = self.window
+        if prog.total:
+            # a QProgressBar repaints at once on a new value (14 ms here): only on a change
+            if self.progress.maximum() != prog.total:
+                self.progress.setRange(0, prog.total)
+            if self.progress.value() != min(prog.step, prog.total):
+                self.progress.setValue(min(prog.step, prog.total))
+        # every repaint composites the whole window through (software) OpenGL, about 50 ms of
+        # CPU taken from the meshing: the "still running" beats (two a second) are shown every
+        # HEARTBEAT_S only
+        now = time.perf_counter()
+        if not prog.heartbeat or now - self._beat_shown >= HEARTBEAT_S:
+            self._beat_shown = now if prog.heartbeat else 0.0
+            w.status(f"{prog.message}  ({prog.seconds:.1f} s)")
+        data = prog.data if isinstance(prog.data, dict) else {}
+        if prog.stage == "tile" and "triangles" in data and data.get("round") == 1:
+            gen = self.runner.generation
+            w.tasks.submit(f"tile:{gen}:{data.get('tile')}", _tile_job, data["points"],
+                           data["triangles"], gen, on_done=self._on_tile)
+        elif prog.stage == "warm" and data.get("mesh") is not None:
+            self._on_pass(data)
+        elif prog.stage == "warm" and "cold" in data:
+            # the core meshes from scratch (the change is too large): nothing will land before
+            # the end, so a new slider value cancels it at once, as any cold job
+            self.warm = False
+            if self.superseded:
+                self.superseded = False
+                self.runner.cancel()
+                if self.pending:
+                    self.start_mesh()
+
+    def _on_pass(self, data) -> None:
+        """A pass of the running warm job landed: keep it as the newest mesh, show it (its
+        gauges and geometry by a worker) and, when the job is superseded, stop it there and
+        start the next one from this mesh."""
+        w = self.window
+        full = self.full_geometry
+        self.landed = landed = SimpleNamespace(
+            mesh=data["mesh"], params=data["params"], number=int(data.get("pass", 0)),
+            final=bool(data.get("final")), base=None if full is None else full.result)
+        w.tasks.submit("pass", pass_job, w.prepared, landed.mesh, landed.params, landed.number,
+                       landed.final, landed, on_done=self._on_pass_geometry,
+                       on_error=lambda m: w.report_error("Pass", m))
+        if self.superseded:
+            self.superseded = False
+            self.runner.cancel()  # its finished work is kept: the next job starts from it
+            if self.pending:
+                self.start_mesh()
+
+    def _on_pass_geometry(self, output) -> None:
+        landed, geom = output
+        if landed is not self.landed:
+            return  # a newer pass landed meanwhile
+        w = self.window
+        self.pass_geometry = geom
+        w.compare.show_current()
+        w._set_pieces()
+        w.hist_panel.show_geometry(geom, keep_previous=True,
+                                   title=f"pass {landed.number}" + ("" if landed.final else ", not final"))
+        w.picking.clear_highlight()
+        self.update_stale()
+
+    def _on_tile(self, output) -> None:
+        """A finished round-1 tile of the running mesh: draw its wireframe now."""
+        geom, gen = output
+        if gen != self.runner.generation or not self.runner.busy:
+            return
+        self.tile_pieces.append(Piece(geom))
+        self.window._set_pieces()
+
+    def _on_failed(self, message: str) -> None:
+        warm = self.warm
+        self.pending = self.warm = self.superseded = False
+        if warm and not message.startswith(("BudgetError", "ParameterError")):
+            # a warm remesh that fails is not the user's problem: a cold run of the same values
+            # follows, and the status says why (a budget or a bad value would fail cold too)
+            self.warm_failure = message.splitlines()[0]
+            self.start_mesh(force_cold=True)
+            self.window.status(f"the warm remesh failed ({self.warm_failure}); meshing from scratch")
+            return
+        self.window.report_error("Meshing failed", message)
+        self.update_stale()
+
+    def _on_mesh(self, fin) -> None:
+        w = self.window
+        prepared, params, box = fin.request
+        if prepared is not w.prepared:
+            return
+        self.warm = self.superseded = False
+        if fin.kind == "full":
+            self.full_geometry = fin.payload
+            self.region = None
+            self.region_geometry = self.around_piece = None
+            geom = self.full_geometry
+        else:
+            geom, self.around_piece = fin.payload
+            self.region_geometry = geom
+        self.pass_geometry = self.landed = None
+        w.tasks.cancel("pass")
+        previous = w.hist_panel.geometry_shown
+        w.compare.show_current()
+        w._set_pieces()
+        w.hist_panel.show_geometry(geom, keep_previous=previous is not None,
+                                   title=("view " + box_text(box)) if box else "")
+        w.picking.clear_highlight()
+        r = geom.result
+        q = gauges_of(r)
+        tides = f" ({describe_tides(r.params)})" if r.params.tides.enabled else ""
+        w.status(f"{'view ' if box else ''}mesh{tides}: {r.mesh.n_vertices:,} vertices, "
+                 f"{r.mesh.n_elements:,} elements, β {q.beta.mean():.3f}, γ {q.gamma.mean():.3f} "
+                 f"({fin.seconds:.1f} s)")
+        self.update_stale()
+        memory.trim()  # the previous mesh's arrays, given back
+        w.mesh_shown.emit(r)
+        if self.pending:
+            self.start_mesh()

@@ -1,0 +1,2 @@
+"""Background work for the GUI: latest-wins task channels and the meshing runner.
+"""

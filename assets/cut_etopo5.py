@@ -25,8 +25,8 @@ import numpy as np
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))  # run from a checkout without installing meshviz
 
-from meshviz.core.inputs.bathymetry import load  # noqa: E402
 from meshviz.core.errors import MeshvizError  # noqa: E402
+from meshviz.core.inputs.bathymetry import load  # noqa: E402
 
 DEFAULT_SOURCE = pathlib.Path("/usr/share/ferret-vis/data/etopo5.cdf")
 DEFAULT_OUTPUT = HERE.parent / "meshviz" / "data" / "etopo5_nw_europe.nc"

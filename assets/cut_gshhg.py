@@ -76,9 +76,9 @@ def main(argv: list[str] | None = None) -> int:
     tmp.write_text("\n".join(header) + "\n" + text, encoding="utf-8")
     tmp.replace(args.output)
 
+    from meshviz.core.errors import MeshvizError
     from meshviz.core.inputs.bathymetry import default_asset_path, load
     from meshviz.core.inputs.coastline import load_coastline
-    from meshviz.core.errors import MeshvizError
 
     try:
         coast = load_coastline(args.output, BBOX, load(default_asset_path()))

@@ -206,8 +206,9 @@ def live_steps(app, win, steps: int):
 
 
 def main():
-    import meshviz.ui.qtcompat  # noqa: F401
     from qtpy import QtWidgets
+
+    import meshviz.ui.qtcompat  # noqa: F401
 
     steps = int(sys.argv[sys.argv.index("--steps") + 1]) if "--steps" in sys.argv else 21
     base = Path(sys.argv[sys.argv.index("--base") + 1]) if "--base" in sys.argv else None
@@ -268,7 +269,7 @@ def main():
     times, previews = [], []
     shown = []
     win.metric_shown.connect(shown.append)
-    for i in range(9):
+    for _ in range(9):
         mp = replace(win.params.metric, h_star=win.params.metric.h_star * 1.03)  # nothing cached
         n = len(shown)
         win.last_preview_seconds = None
@@ -286,7 +287,7 @@ def main():
     sl = win.param_panel.sliders["h_star"]
 
     def burst():  # a drag: a slider step every 50 ms, events processed all the while
-        for i in range(10):
+        for _i in range(10):
             sl.setValue(sl.value() + 3)
             end = time.perf_counter() + 0.05
             while time.perf_counter() < end:

@@ -48,7 +48,8 @@ def synthetic_mesh(triangles: int, cache: Path) -> Mesh:
     if not path.is_file():
         import shapely
 
-        from meshviz.core.meshing.mmg import ccw as _ccw, mmg_pass
+        from meshviz.core.meshing.mmg import ccw as _ccw
+        from meshviz.core.meshing.mmg import mmg_pass
 
         h = np.sqrt((4 / np.sqrt(3)) * WIDTH * HEIGHT / triangles)  # equilateral of side h
         nx, ny = int(round(WIDTH / h)), int(round(HEIGHT / h))

@@ -14,10 +14,10 @@ import argparse
 import time
 
 from meshviz.core.inputs.bathymetry import default_asset_path, load
+from meshviz.core.meshing.tiling import TilingParams, seam_gauges
 from meshviz.core.params import PRESETS
 from meshviz.core.pipeline import iter_run, prepare
 from meshviz.core.progress import drain
-from meshviz.core.meshing.tiling import TilingParams, seam_gauges
 
 
 def main() -> None:

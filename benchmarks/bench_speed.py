@@ -160,7 +160,7 @@ def warm_rows(with_quality: bool = True) -> list[dict]:
     from meshviz.core import COARSE, default_asset_path, load
     from meshviz.core.pipeline import iter_run, prepare
     from meshviz.core.progress import drain
-    from meshviz.core.meshing.warm import iter_warm
+    from meshviz.core.remesh import iter_warm
 
     prepared = prepare(load(default_asset_path()), COARSE)
     base = drain(iter_run(prepared, COARSE))

@@ -44,9 +44,9 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # benchmarks.bench_io, run from anywhere
 
-from benchmarks.bench_io import mesh_data as synthetic_data, synthetic_mesh  # noqa: E402
+from benchmarks.bench_io import mesh_data as synthetic_data  # noqa: E402
+from benchmarks.bench_io import synthetic_mesh
 from meshviz.core.io import prepare_payload, write_mesh  # noqa: E402
-
 
 # -- the libraries, each handed what meshviz writes --------------------------------------------
 

@@ -39,14 +39,14 @@ import numpy as np
 
 from meshviz.core.gauges import hydrostatic
 from meshviz.core.gauges.anisotropy import element_sizes, region_table
+from meshviz.core.gauges.quality import assess
 from meshviz.core.inputs.bathymetry import default_asset_path, load
 from meshviz.core.meshing.mesher import iter_mesh
 from meshviz.core.meshing.optimise import iter_optimise
+from meshviz.core.meshing.tiling import TilingParams, seam_gauges
 from meshviz.core.params import COARSE, TABLE1
 from meshviz.core.pipeline import prepare
 from meshviz.core.progress import drain
-from meshviz.core.gauges.quality import assess
-from meshviz.core.meshing.tiling import TilingParams, seam_gauges
 
 ROOT = Path(__file__).resolve().parents[1]
 

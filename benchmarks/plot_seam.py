@@ -21,11 +21,11 @@ import numpy as np  # noqa: E402
 import shapely  # noqa: E402
 
 from meshviz.core.inputs.bathymetry import default_asset_path, load  # noqa: E402
-from meshviz.core.atomic import atomic_path  # noqa: E402
+from meshviz.core.io.atomic import atomic_path  # noqa: E402
+from meshviz.core.meshing.tiling import TilingParams  # noqa: E402
 from meshviz.core.params import PRESETS  # noqa: E402
 from meshviz.core.pipeline import iter_run, prepare  # noqa: E402
 from meshviz.core.progress import drain  # noqa: E402
-from meshviz.core.meshing.tiling import TilingParams  # noqa: E402
 
 
 def main() -> None:

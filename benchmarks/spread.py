@@ -43,8 +43,8 @@ def one_run(ulps: int, record: str | None) -> dict:
     figures and hashes as a dict."""
     import numpy as np
 
-    from meshviz.core.meshing import passes
     from meshviz.core.inputs.bathymetry import default_asset_path, load
+    from meshviz.core.meshing import passes
     from meshviz.core.metric.paper import MetricField
     from meshviz.core.params import COARSE
     from meshviz.core.pipeline import iter_run, prepare

@@ -37,9 +37,9 @@ def headless():
 
 def interactive(fine: bool):
     import numpy as np
+    from qtpy import QtWidgets
 
     import meshviz.ui.qtcompat  # noqa: F401
-    from qtpy import QtWidgets
 
     app = QtWidgets.QApplication.instance() or QtWidgets.QApplication([])
     from meshviz.core.params import FINE
@@ -93,8 +93,9 @@ def explorer():
     """The figures of docs/explorer.md."""
     import time
 
-    import meshviz.ui.qtcompat  # noqa: F401
     from qtpy import QtWidgets
+
+    import meshviz.ui.qtcompat  # noqa: F401
 
     app = QtWidgets.QApplication.instance() or QtWidgets.QApplication([])
     from meshviz.ui.app import MainWindow

@@ -21,7 +21,7 @@ import shapely  # noqa: E402
 
 from meshviz.core.inputs.bathymetry import default_asset_path, load  # noqa: E402
 from meshviz.core.inputs.coastline import load_coastline  # noqa: E402
-from meshviz.core.atomic import atomic_path  # noqa: E402
+from meshviz.core.io.atomic import atomic_path  # noqa: E402
 from meshviz.core.params import COARSE  # noqa: E402
 from meshviz.core.pipeline import prepare  # noqa: E402
 

@@ -22,5 +22,8 @@ fi
 .venv/bin/python -m pip install -q --upgrade pip
 .venv/bin/python -m pip install -q -e '.[gui,test]'
 
+# The linter first (pyproject.toml [tool.ruff]): a style error fails the command as a test would.
+.venv/bin/ruff check .
+
 # GUI tests need a real X server: under QT_QPA_PLATFORM=offscreen the VTK view is blank.
 exec xvfb-run -a -s "-screen 0 1280x1024x24" .venv/bin/python -m pytest "$@"

@@ -34,11 +34,11 @@ from pathlib import Path
 
 import numpy as np
 
+from meshviz.core.gauges.anisotropy import element_sizes
+from meshviz.core.io.atomic import atomic_path
 from meshviz.core.params import COARSE, TideParams
 from meshviz.core.pipeline import iter_run, prepare
 from meshviz.core.progress import drain
-from meshviz.core.gauges.anisotropy import element_sizes
-from meshviz.core.atomic import atomic_path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the test-data writers live in tests/
 from tests import synthetic_tides as syn  # noqa: E402

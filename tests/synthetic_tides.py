@@ -16,7 +16,7 @@ from typing import Callable
 
 import numpy as np
 
-from meshviz.core.atomic import atomic_path
+from meshviz.core.io.atomic import atomic_path
 from meshviz.core.metric.tides.ellipse import ellipse
 
 

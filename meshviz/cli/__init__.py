@@ -12,7 +12,8 @@ moment, start-up included, prints ``meshviz: interrupted`` and exits with 130 (S
 ``meshviz: terminated (SIGTERM)``, 143; SIGHUP: ``meshviz: hung up (SIGHUP)``, 129), with the
 same clean-up: nothing is left in ``--out``; argparse usage
 errors are one line too and exit with 2. Nothing is imported at module level beyond the
-standard library, so that an interrupt during the (slow) imports of numpy, netCDF4 or mmgpy is caught like any other. Nothing
+standard library, so that an interrupt during the (slow) imports of numpy, netCDF4 or mmgpy is caught like
+any other. Nothing
 here imports Qt except inside ``meshviz gui``.
 """
 
@@ -26,7 +27,10 @@ PROG = "meshviz"
 
 def subcommands() -> tuple:
     """The subcommand modules, in the order ``--help`` lists them."""
-    from . import cmd_extrude as extrude, cmd_gui as gui, cmd_info as info, cmd_mesh as mesh
+    from . import cmd_extrude as extrude
+    from . import cmd_gui as gui
+    from . import cmd_info as info
+    from . import cmd_mesh as mesh
 
     return (mesh, info, extrude, gui)
 

@@ -39,8 +39,14 @@ def add_parser(sub) -> None:
 def cmd_extrude(args: argparse.Namespace, argv: Sequence[str]) -> int:
     import numpy as np
 
-    from meshviz.core.extrude import (ExtrudeParams, column_hc, depth_from_bathymetry, extrude,
-                                      read_surface, write_prisms)
+    from meshviz.core.extrude import (
+        ExtrudeParams,
+        column_hc,
+        depth_from_bathymetry,
+        extrude,
+        read_surface,
+        write_prisms,
+    )
 
     if not str(args.out).lower().endswith(".vtu"):
         raise ParameterError(f"--out must name a .vtu file, got {args.out!r}")

@@ -139,7 +139,7 @@ def _report_lines(s: dict) -> list[str]:
 
 
 def _bbox(values, unit: str) -> str:
-    from meshviz.core.inputs.bathymetry import format_bbox
+    from meshviz.core.geo.projection import format_bbox
 
     return "n/a" if values is None else format_bbox(values, unit)
 

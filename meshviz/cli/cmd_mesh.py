@@ -19,17 +19,26 @@ from pathlib import Path
 from typing import Sequence
 
 from meshviz.core.errors import BudgetError, ParameterError, WriteError, one_line
+from meshviz.core.geo.regions import REGIONS
 from meshviz.core.io import FORMATS
 from meshviz.core.params import PRESETS
-from meshviz.core.geo.regions import REGIONS
 
 from . import domainflags as domain_flags
-from .common import (ProgressLine, hgrad_type, interrupt_once, km_type, list_type, positive_int,
-                     preset_default, seconds_type, warnings_as_lines)
+from .common import (
+    ProgressLine,
+    hgrad_type,
+    interrupt_once,
+    km_type,
+    list_type,
+    positive_int,
+    preset_default,
+    seconds_type,
+    warnings_as_lines,
+)
 from .domainflags import add_arguments as add_domain_arguments
 from .resolve import resolve_params
-from .tideflags import add_arguments as add_tide_arguments
 from .summary import print_summary
+from .tideflags import add_arguments as add_tide_arguments
 
 #: Formats written when --format is not given.
 DEFAULT_FORMATS = ("nc", "msh", "vtu")
@@ -204,8 +213,8 @@ def add_parser(sub) -> None:
 def _load_bathymetry(args, bbox=None):
     """The sources of ``--bathymetry`` (the bundled asset by default) over ``--bbox`` (or
     ``bbox``), as a Mosaic."""
-    from meshviz.core.inputs import bathymetry
     from meshviz.core.errors import ParameterError
+    from meshviz.core.inputs import bathymetry
     from meshviz.core.inputs.mosaic import build_mosaic, load_sources
 
     paths = args.bathymetry or [bathymetry.default_asset_path()]
@@ -260,7 +269,7 @@ def _remove_if_empty(out: Path) -> None:
 
 
 def _write_json(path: Path, data: dict) -> None:
-    from meshviz.core.atomic import atomic_path
+    from meshviz.core.io.atomic import atomic_path
 
     text = json.dumps(data, indent=2, ensure_ascii=False, allow_nan=False) + "\n"
     with atomic_path(path) as tmp:
@@ -313,14 +322,14 @@ def cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
 
 
 def _cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
-    from meshviz.core.inputs.bathymetry import is_default_asset
-    from meshviz.core.atomic import staged_directory
-    from meshviz.core.io.many import write_many
-    from meshviz.core.inputs.paramfile import BARE_METRES
-    from meshviz.core.pipeline import prepare
-    from meshviz.core.io.lock import output_lock
     from meshviz.core.gauges.report import build_report
     from meshviz.core.geo.segments import segment_table
+    from meshviz.core.inputs.bathymetry import is_default_asset
+    from meshviz.core.inputs.paramfile import BARE_METRES
+    from meshviz.core.io.atomic import staged_directory
+    from meshviz.core.io.lock import output_lock
+    from meshviz.core.io.many import write_many
+    from meshviz.core.pipeline import prepare
 
     progress = ProgressLine(sys.stderr, enabled=not args.quiet)
     created = False
@@ -463,8 +472,8 @@ def _coastline_path(text):
 
 def _regions(specs) -> tuple:
     """REGIONS plus the ``--region NAME W E S N`` boxes."""
-    from meshviz.core.gauges.anisotropy import Region
     from meshviz.core.errors import ParameterError
+    from meshviz.core.gauges.anisotropy import Region
 
     extra = []
     for name, *box in specs or []:

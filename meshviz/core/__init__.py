@@ -21,7 +21,7 @@ _EXPORTS = {
     "COARSE": "params", "FINE": "params", "PRESETS": "params", "TABLE1": "params",
     "DomainParams": "params", "MesherParams": "params", "MetricParams": "params", "Params": "params",
     "Prepared": "pipeline", "RunResult": "pipeline", "iter_run": "pipeline", "prepare": "pipeline",
-    "run": "pipeline", "iter_warm": "meshing.warm",
+    "run": "pipeline", "iter_warm": "remesh",
 }
 
 __all__ = list(_EXPORTS)

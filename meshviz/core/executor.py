@@ -17,7 +17,8 @@ process can be neither cancelled nor interrupted cleanly. Every pass therefore r
   of processes (the default) or an existing scheduler (``tcp://HOST:PORT``). dask is imported only
   when one is created, and is installed by the ``parallel`` extra (``pip install
   'meshviz[parallel]'``): without it a tiled run on more than one worker fails with a
-  :class:`~meshviz.core.errors.MeshvizError` naming the extra. Cancel sets a cluster-wide :class:`distributed.Event` that tasks poll (their
+  :class:`~meshviz.core.errors.MeshvizError` naming the extra. Cancel sets a cluster-wide
+  :class:`distributed.Event` that tasks poll (their
   own MMG2D passes run through :func:`call` too), and cancels the futures not yet started.
 
 Both executors yield, in completion order, ``(index, result)`` pairs, and ``Tick`` heartbeats in

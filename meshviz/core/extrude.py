@@ -349,7 +349,7 @@ def read_surface(path) -> Surface:
         depth = ds.variables.get(f"{pre}_node_depth")
         depth = None if depth is None else np.asarray(depth[:], float).reshape(-1)
         try:
-            metric = dict(json.loads(getattr(ds, "parameters"))["metric"])
+            metric = dict(json.loads(ds.parameters)["metric"])
         except (AttributeError, KeyError, TypeError, ValueError):
             metric = {}
         s, depth_min = (_number(metric.get(k)) for k in ("s", "depth_min"))

@@ -17,19 +17,19 @@ from typing import Callable, Generator, Sequence
 
 import numpy as np
 
-from .inputs.bathymetry import Bathymetry
-from .geo.sea import Domain, extract_domain
 from .errors import BudgetError
-from .geo.grid import ProjectedGrid
-from .meshing.mesher import MeshResult, iter_mesh
 from .gauges import hydrostatic
 from .gauges.anisotropy import REGIONS, Region, region_table
-from .metric.paper import Metric, MetricField
+from .gauges.quality import QualityReport, iter_assess
+from .geo.grid import ProjectedGrid
+from .geo.projection import Projector
+from .geo.sea import Domain, extract_domain
+from .inputs.bathymetry import Bathymetry
+from .meshing.mesher import MeshResult, iter_mesh
 from .meshing.optimise import iter_optimise
+from .metric.paper import Metric, MetricField
 from .params import MetricParams, Params, TideParams
 from .progress import Progress, drain
-from .geo.projection import Projector
-from .gauges.quality import QualityReport, iter_assess
 
 
 @dataclass(frozen=True, eq=False)
@@ -249,7 +249,7 @@ def iter_finish(prepared: Prepared, params: Params, domain: Domain, metric: Metr
                 ) -> Generator[Progress, None, RunResult]:
     """After MMG2D: the optimiser (when asked), the validity check, and the gauges against the
     paper's metric (eqs 8–10), the slope regions and eq. 4; returns the :class:`RunResult`. The
-    cold run (:func:`iter_run`) and the warm one (:func:`meshviz.core.meshing.warm.iter_warm`) end
+    cold run (:func:`iter_run`) and the warm one (:func:`meshviz.core.remesh.iter_warm`) end
     here."""
     t0 = time.perf_counter() if t0 is None else t0
     if params.mesher.optimise:

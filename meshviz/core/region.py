@@ -10,14 +10,13 @@ from __future__ import annotations
 from dataclasses import replace
 from typing import Callable, Generator
 
-from meshviz.core.geo.sea import extract_domain
 from meshviz.core.errors import ParameterError
 from meshviz.core.geo.grid import ProjectedGrid
+from meshviz.core.geo.projection import lonlat_box_to_xy, xy_box_to_lonlat
+from meshviz.core.geo.sea import extract_domain
 from meshviz.core.params import Params
 from meshviz.core.pipeline import Prepared, RunResult, iter_run
 from meshviz.core.progress import Progress
-
-from meshviz.core.geo.projection import lonlat_box_to_xy, xy_box_to_lonlat
 
 
 def view_region(prepared: Prepared, view_box_m) -> tuple[float, float, float, float]:

@@ -20,26 +20,26 @@ from meshviz.core.errors import ParameterError
 from meshviz.core.params import PRESETS, Params
 
 from . import KM, qtcompat  # noqa: F401 (PySide6 6.12 None-refcount workaround, first
-from .model import memory
 from .cameras import BOOKMARKS, bookmark_box, fill_box, view_box, zoom_to_box
 from .controllers import single_shot
 from .controllers.compare import CompareController
+from .controllers.files import FileActions
 from .controllers.loading import LoadController, as_sources, sources_text
-from .controllers.remesh import MeshController, box_text
 from .controllers.metricfield import MetricController
 from .controllers.picking import PickingController
+from .controllers.remesh import MeshController, box_text
 from .controllers.section import SectionController
-from .controllers.files import FileActions
-from .model.geometry import Piece, gauges_of
-from .widgets.histogram import HistogramPanel
+from .controllers.tidepanel import TidesController
 from .layers import LAYER_NAMES, Scene, create_layers
+from .model import memory
 from .model.chart import north_angle, x_scale
+from .model.geometry import Piece, gauges_of
+from .model.labels import describe_params, differences
+from .widgets.histogram import HistogramPanel
 from .widgets.legend import scale_bar_length
 from .widgets.mapframe import Decorations, MapFrame
 from .widgets.panels import LayerPanel, StatusLine
-from .model.labels import describe_params, differences
 from .workers.channels import TaskRunner
-from .controllers.tidepanel import TidesController
 
 DEFAULT_LAYERS = ("bathymetry", "mesh", "boundary", "graticule")
 #: The view is taken as settled this long after the camera last moved (level of detail,

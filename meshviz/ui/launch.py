@@ -14,7 +14,6 @@ from . import qtcompat  # noqa: F401 (PySide6 6.12 None-refcount workaround, fir
 from .cameras import BOOKMARKS
 from .layers import MESH_LAYERS
 
-
 #: Window size of a headless figure (the map frame takes all of it).
 HEADLESS_SIZE = (1200, 900)
 

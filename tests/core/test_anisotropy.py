@@ -5,12 +5,12 @@ import dataclasses
 import numpy as np
 import pytest
 
-from meshviz.core.gauges.anisotropy import REGIONS, Region, element_sizes, implied_metric
 from meshviz.core.errors import ParameterError
+from meshviz.core.gauges.anisotropy import REGIONS, Region, element_sizes, implied_metric
+from meshviz.core.metric.tensors import from_sizes
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import iter_run, prepare
 from meshviz.core.progress import drain
-from meshviz.core.metric.tensors import from_sizes
 
 
 def test_implied_metric_of_an_equilateral_triangle_is_the_metric_it_was_mapped_from():

@@ -91,7 +91,7 @@ def import_graph(root: Path = ROOT, package: str = "meshviz") -> dict[str, dict[
         return name or None
 
     graph: dict[str, dict[str, bool]] = {}
-    for m, (path, is_pkg) in modules.items():
+    for m, (_path, is_pkg) in modules.items():
         here = m if is_pkg else m.rpartition(".")[0]
         arrows: dict[str, bool] = {}
 
@@ -283,3 +283,63 @@ def test_import_graph_on_a_hand_made_package(tmp_path):
     # a, c and sub.b are one component (a → c → a, a → sub.b → a): one circle, the shortest
     assert cycles(g) == [["pkg.a", "pkg.c", "pkg.a"]]
     assert external_imports(tmp_path, "pkg")["pkg.a"] == {"typing", "dask"}  # not vtk
+
+
+# -- the core's street plan -------------------------------------------------------------------------
+
+#: Who may import whom inside meshviz.core: a module imports only modules of its own stage or of
+#: a stage listed before it (the order of arrows, which is not the pipeline's order: the
+#: optimiser uses the gauges, the readers project with geo, the writers know only a Mesh).
+STAGES = (
+    ("base", ("errors", "params", "progress", "mesh", "executor")),
+    ("geo", ("geo",)),
+    ("io", ("io",)),
+    ("inputs", ("inputs",)),
+    ("metric", ("metric",)),
+    ("gauges", ("gauges",)),
+    ("meshing", ("meshing",)),
+    ("runs", ("pipeline", "remesh", "region", "extrude")),
+    ("package", ("",)),
+)
+#: The core's top level holds at most this many modules (``__init__`` not counted).
+TOP_LEVEL_LIMIT = 10
+
+
+def stage_of(module: str) -> int | None:
+    """Index in :data:`STAGES` of a meshviz.core module, None outside the core."""
+    if not _in(module, ("meshviz.core",)):
+        return None
+    head = module.split(".")[2] if module.count(".") >= 2 else ""
+    for k, (_, names) in enumerate(STAGES):
+        if head in names:
+            return k
+    raise AssertionError(f"{module} belongs to no stage of the core (add it to STAGES)")
+
+
+def test_every_core_module_has_a_stage(graph):
+    for m in graph:
+        stage_of(m)
+
+
+def test_the_core_imports_only_downwards(graph):
+    bad = sorted(f"{m} ({STAGES[stage_of(m)][0]}) → {w} ({STAGES[stage_of(w)][0]})"
+                 for m, ws in graph.items() if stage_of(m) is not None
+                 for w in ws if stage_of(w) is not None and stage_of(w) > stage_of(m))
+    assert not bad, "arrows back up the core's stages: " + "; ".join(bad)
+
+
+def test_the_core_top_level_is_small():
+    top = sorted(p.stem for p in (ROOT / "meshviz" / "core").glob("*.py") if p.stem != "__init__")
+    assert len(top) <= TOP_LEVEL_LIMIT, f"{len(top)} modules at meshviz/core/: {', '.join(top)}"
+    subpackages = {p.parent.name for p in (ROOT / "meshviz" / "core").glob("*/__init__.py")}
+    assert subpackages == {"inputs", "geo", "metric", "meshing", "gauges", "io"}
+
+
+def test_stage_check_on_a_hand_made_arrow():
+    # the check itself: an arrow from geo up to meshing is found, one down to base is not
+    assert stage_of("meshviz.core.geo.sea") < stage_of("meshviz.core.meshing.passes")
+    assert stage_of("meshviz.core.errors") < stage_of("meshviz.core.geo.sea")
+    assert stage_of("meshviz.core") == len(STAGES) - 1
+    assert stage_of("meshviz.ui.app") is None
+    with pytest.raises(AssertionError):
+        stage_of("meshviz.core.somewhere_new")

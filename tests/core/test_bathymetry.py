@@ -10,9 +10,9 @@ import netCDF4
 import numpy as np
 import pytest
 
+from meshviz.core.errors import BathymetryError, MeshvizError, ParameterError, ReadError
 from meshviz.core.inputs import bathymetry as bm
 from meshviz.core.inputs.bathymetry import Bathymetry, default_asset_path, describe, load
-from meshviz.core.errors import BathymetryError, MeshvizError, ParameterError, ReadError
 
 FERRET_ETOPO5 = pathlib.Path("/usr/share/ferret-vis/data/etopo5.cdf")
 PAPER_BBOX = (-20.0, 13.0, 43.0, 63.0)

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 import shapely
 
-from meshviz.core.meshing.boundary import SHORT, _deviation, _merged, discretise
+from meshviz.core.geo.projection import Projector, utm_crs
 from meshviz.core.geo.sea import Domain, Ring
 from meshviz.core.mesh import COAST, OPEN
+from meshviz.core.meshing.boundary import SHORT, _deviation, _merged, discretise
 from meshviz.core.metric.paper import segment_lengths
 from meshviz.core.params import COARSE
-from meshviz.core.geo.projection import Projector, utm_crs
 from tests.independent import coast_deviation
 
 

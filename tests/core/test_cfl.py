@@ -166,8 +166,9 @@ def test_report_matches_geodesics_and_written_depths(small_run):
 
 
 def test_summary_lines(small_run, capsys):
-    from meshviz.cli.summary import print_summary
     import io
+
+    from meshviz.cli.summary import print_summary
 
     out, r = small_run
     buf = io.StringIO()

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 import shapely
 
+from meshviz.core.errors import ReadError
 from meshviz.core.inputs.bathymetry import Bathymetry
 from meshviz.core.inputs.coastline import load_coastline
-from meshviz.core.errors import ReadError
 from meshviz.core.params import COARSE, FINE
 from meshviz.core.pipeline import prepare
 

@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 import shapely
 
-from meshviz.core.inputs.bathymetry import Bathymetry
+from meshviz.core.geo.projection import Projector, utm_crs
 from meshviz.core.geo.sea import extract_domain
+from meshviz.core.inputs.bathymetry import Bathymetry
 from meshviz.core.mesh import COAST, OPEN
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import prepare
-from meshviz.core.geo.projection import Projector, utm_crs
 
 
 def on_outline(ring_lonlat: np.ndarray, bbox, tol: float) -> tuple[np.ndarray, np.ndarray]:

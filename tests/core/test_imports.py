@@ -3,7 +3,8 @@
 import subprocess
 import sys
 
-BANNED = ("PySide6", "PyQt5", "PyQt6", "qtpy", "pyvista", "pyvistaqt", "vtk", "vtkmodules", "matplotlib", "dask", "distributed")
+BANNED = ("PySide6", "PyQt5", "PyQt6", "qtpy", "pyvista", "pyvistaqt", "vtk", "vtkmodules", "matplotlib", "dask",
+          "distributed")
 
 
 def test_core_imports_no_gui_modules():

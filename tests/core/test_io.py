@@ -13,11 +13,11 @@ import pyproj
 import pytest
 
 from meshviz.core.errors import Cancelled, ReadError, WriteError
-from meshviz.core.io import read_mesh, write_mesh
 from meshviz.core.io import msh as msh_mod
+from meshviz.core.io import read_mesh, write_mesh
 from meshviz.core.io import ugrid as ugrid_mod
 from meshviz.core.io import vtu as vtu_mod
-from meshviz.core.atomic import atomic_path, staged_directory
+from meshviz.core.io.atomic import atomic_path, staged_directory
 from meshviz.core.mesh import COAST, OPEN, Mesh
 
 UTM30 = pyproj.CRS.from_epsg(32630)
@@ -373,7 +373,7 @@ def test_atomic_path_contract(tmp_path):
 
 def test_a_failed_rename_puts_the_old_files_back(tmp_path, monkeypatch):
     """A rerun into a full --out whose second rename fails leaves the first run's files intact."""
-    import meshviz.core.atomic as atomic
+    import meshviz.core.io.atomic as atomic
 
     out = tmp_path / "out"
     out.mkdir()

@@ -6,16 +6,17 @@ import numpy as np
 import pytest
 import shapely
 
-from meshviz.core.meshing.loops import boundary_loops
 from meshviz.core.errors import BudgetError, Cancelled
 from meshviz.core.mesh import COAST, OPEN
+from meshviz.core.meshing.loops import boundary_loops
 from meshviz.core.meshing.mesher import mesh_domain
 from meshviz.core.params import COARSE, MesherParams
 from meshviz.core.pipeline import iter_run, prepare
 from meshviz.core.progress import drain
 from tests.independent import coast_deviation
 
-PARAMS = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=4000.0, h_star=4000.0, h_max=20000.0))
+PARAMS = dataclasses.replace(
+    COARSE, metric=dataclasses.replace(COARSE.metric, h_min=4000.0, h_star=4000.0, h_max=20000.0))
 
 
 @pytest.fixture(scope="module")

@@ -7,8 +7,8 @@ import pytest
 
 from meshviz.core.errors import ParameterError
 from meshviz.core.metric.paper import evaluate, project, unproject
-from meshviz.core.params import COARSE, FINE, MetricParams
 from meshviz.core.metric.tensors import from_sizes, intersect, sizes, spd_exp, spd_log
+from meshviz.core.params import COARSE, FINE, MetricParams
 from tests.conftest import shelf_profile
 
 P = dataclasses.replace(COARSE.metric, depth_min=1e-9, max_anisotropy=1e12)
@@ -169,9 +169,9 @@ def test_intersection_is_the_largest_ellipse_inside_both():
 
 def test_gradient_keeps_its_value_across_the_open_boundary():
     """A slope that runs through the bbox edge: ∇D is differenced one-sided there, not flattened."""
-    from meshviz.core.inputs.bathymetry import Bathymetry
     from meshviz.core.geo.grid import ProjectedGrid
     from meshviz.core.geo.projection import Projector, resolve_crs
+    from meshviz.core.inputs.bathymetry import Bathymetry
 
     lon = np.linspace(-10.0, -8.0, 25)
     lat = np.linspace(55.0, 56.0, 13)
@@ -207,9 +207,9 @@ def test_density_integral_of_a_uniform_metric():
 
 
 def test_sample_field_is_bilinear_and_clamped():
-    from meshviz.core.inputs.bathymetry import Bathymetry
     from meshviz.core.geo.grid import ProjectedGrid
     from meshviz.core.geo.projection import Projector, resolve_crs
+    from meshviz.core.inputs.bathymetry import Bathymetry
 
     lon, lat = np.linspace(-9, -8, 11), np.linspace(55, 56, 11)
     b = Bathymetry(lon, lat, np.full((11, 11), -100.0), "flat", "z")

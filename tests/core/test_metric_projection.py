@@ -16,11 +16,11 @@ import numpy as np
 import pyproj
 import pytest
 
-from meshviz.core.inputs.bathymetry import Bathymetry
 from meshviz.core.geo.grid import ProjectedGrid
+from meshviz.core.geo.projection import Projector
+from meshviz.core.inputs.bathymetry import Bathymetry
 from meshviz.core.metric.paper import MetricField
 from meshviz.core.params import MetricParams
-from meshviz.core.geo.projection import Projector
 
 GEOD = pyproj.Geod(ellps="WGS84")
 #: A steep, oblique slope at 20°W 63°N: far from UTM 30's central meridian (3°W), where the

@@ -19,12 +19,12 @@ import pyproj
 import pytest
 
 from meshviz.cli import main
-from meshviz.core.inputs.bathymetry import Bathymetry
 from meshviz.core.errors import BathymetryError, ParameterError, ReadError
+from meshviz.core.geo.projection import Projector
+from meshviz.core.inputs.bathymetry import Bathymetry
 from meshviz.core.inputs.mosaic import BLEND_CELLS, INSET_DIAGONALS, NestedGrid, build_mosaic
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import prepare
-from meshviz.core.geo.projection import Projector
 
 A = 6_378_137.0
 F = 1 / 298.257223563

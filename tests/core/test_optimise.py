@@ -8,12 +8,12 @@ import pyproj
 import pytest
 
 from meshviz.core.gauges.anisotropy import element_sizes
+from meshviz.core.gauges.quality import assess, shape_gauge
 from meshviz.core.mesh import COAST, Mesh
 from meshviz.core.meshing.optimise import R_SLACK, iter_optimise
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import iter_run, prepare
 from meshviz.core.progress import drain
-from meshviz.core.gauges.quality import assess, shape_gauge
 
 
 class IsotropicMetric:

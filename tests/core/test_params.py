@@ -7,8 +7,8 @@ import pytest
 
 from meshviz.core.errors import ParameterError
 from meshviz.core.inputs.paramfile import length
-from meshviz.core.params import DomainParams, MesherParams, MetricParams, Params
 from meshviz.core.meshing.tiling import TilingParams
+from meshviz.core.params import DomainParams, MesherParams, MetricParams, Params
 
 
 @pytest.mark.parametrize("kwargs", [

@@ -27,8 +27,8 @@ def test_crs_choice_errors():
 
 
 def test_projected_grid_across_the_antimeridian():
-    from meshviz.core.inputs.bathymetry import Bathymetry
     from meshviz.core.geo.grid import ProjectedGrid
+    from meshviz.core.inputs.bathymetry import Bathymetry
 
     lon = np.linspace(178.0, 182.0, 49)  # continuous across 180°
     lat = np.linspace(-18.0, -15.0, 37)

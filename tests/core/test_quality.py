@@ -5,8 +5,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from meshviz.core.meshing.boundary import metric_length
 from meshviz.core.gauges.quality import edge_gauge, shape_gauge
+from meshviz.core.meshing.boundary import metric_length
 
 
 class ConstantMetric:

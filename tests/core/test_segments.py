@@ -10,9 +10,9 @@ import netCDF4
 import numpy as np
 import pytest
 
+from meshviz.core.geo.segments import label_boundary, segment_table
 from meshviz.core.io import read_mesh, write_mesh
 from meshviz.core.mesh import COAST, OPEN
-from meshviz.core.geo.segments import label_boundary, segment_table
 
 meshio = pytest.importorskip("meshio")
 

@@ -115,7 +115,8 @@ def test_foreman_formula_by_hand():
     # a rectilinear current along 120° (north-west), 0.8 m/s, phase 30°
     th, g = np.radians(120.0), np.radians(30.0)
     e = ellipse(0.8 * np.cos(th) * np.exp(-1j * g), 0.8 * np.sin(th) * np.exp(-1j * g))
-    assert (float(e.major[()]), float(e.minor[()]), float(e.inclination[()])) == pytest.approx((0.8, 0.0, 120.0), abs=1e-9)
+    got = (float(e.major[()]), float(e.minor[()]), float(e.inclination[()]))
+    assert got == pytest.approx((0.8, 0.0, 120.0), abs=1e-9)
     assert float(e.phase[()]) == pytest.approx(30.0, abs=1e-9)
 
 

@@ -11,14 +11,14 @@ import pyproj
 import pytest
 
 from meshviz.core.gauges.anisotropy import element_sizes, implied_metric
+from meshviz.core.geo.projection import radii_of_curvature
 from meshviz.core.metric.paper import unproject
+from meshviz.core.metric.tensors import sizes
+from meshviz.core.metric.tides.tidalmetric import shelf_weight
 from meshviz.core.params import COARSE, TideParams
 from meshviz.core.pipeline import iter_run, prepare
 from meshviz.core.progress import drain
-from meshviz.core.geo.projection import radii_of_curvature
-from meshviz.core.metric.tensors import sizes
 from tests import synthetic_tides as syn
-from meshviz.core.metric.tides.tidalmetric import shelf_weight
 
 METRIC = dataclasses.replace(COARSE.metric, **syn.CHANNEL_CASE_SIZES)
 BASE = dataclasses.replace(COARSE, metric=METRIC)

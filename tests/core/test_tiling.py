@@ -11,16 +11,24 @@ import numpy as np
 import psutil
 import pytest
 
-from meshviz.core.meshing.boundary import discretise
 from meshviz.core.errors import Cancelled
 from meshviz.core.executor import SerialExecutor
 from meshviz.core.mesh import COAST, INTERFACE, OPEN
+from meshviz.core.meshing.boundary import discretise
 from meshviz.core.meshing.mesher import finished_mesh, mesh_domain, seed_size
+from meshviz.core.meshing.tiling import (
+    TilingParams,
+    bisect,
+    iter_tiled,
+    layout,
+    merge,
+    mesh_tile,
+    round1_tasks,
+    tile_count,
+)
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import prepare
 from meshviz.core.progress import drain
-from meshviz.core.meshing.tiling import (TilingParams, bisect, iter_tiled, layout, merge, mesh_tile, round1_tasks,
-                                  tile_count)
 
 ROOT = Path(__file__).resolve().parents[2]
 PARAMS = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=4000.0, h_star=4000.0,

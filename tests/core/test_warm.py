@@ -9,13 +9,14 @@ import numpy as np
 import pytest
 import shapely
 
+from meshviz.core.gauges.quality import assess
 from meshviz.core.meshing.loops import boundary_loops
 from meshviz.core.meshing.mesher import finished_mesh
+from meshviz.core.meshing.warm import adjust_islands, change, cold_reason
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import iter_run, prepare
 from meshviz.core.progress import drain
-from meshviz.core.gauges.quality import assess
-from meshviz.core.meshing.warm import adjust_islands, change, cold_reason, iter_warm
+from meshviz.core.remesh import iter_warm
 
 PARAMS = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=4000.0, h_star=4000.0,
                                                                 h_max=20000.0))
@@ -145,10 +146,10 @@ def test_the_gauges_heartbeats_are_not_taken_for_the_finished_mesh(prepared, bas
     """On a big mesh the gauges yield heartbeat Progress (stage "quality", no mesh in its data)
     while they measure; the warm remesh must forward them, not read a mesh from them (it raised
     KeyError on coarse in the explorer, every step then meshed again from scratch)."""
-    import meshviz.core.pipeline as pipeline
+    import meshviz.core.remesh as remesh
     from meshviz.core.progress import Progress
 
-    real = pipeline.iter_finish
+    real = remesh.iter_finish
 
     def with_heartbeats(*args, **kw):
         gen = real(*args, **kw)
@@ -162,7 +163,7 @@ def test_the_gauges_heartbeats_are_not_taken_for_the_finished_mesh(prepared, bas
                 yield Progress("quality", prog.step, prog.total, prog.vertices, prog.elements,
                                prog.seconds, "measuring gauges: 1 s", data={"heartbeat": 1.0})
 
-    monkeypatch.setattr(pipeline, "iter_finish", with_heartbeats)
+    monkeypatch.setattr(remesh, "iter_finish", with_heartbeats)
     new = dataclasses.replace(PARAMS, metric=dataclasses.replace(PARAMS.metric, s=0.8 * PARAMS.metric.s))
     seen = []
     r = drain(iter_warm(base, new), seen.append)

@@ -2,6 +2,7 @@
 A/B comparison and the parameter-file and closing findings of the review (issue 11)."""
 
 import json
+
 import numpy as np
 import pytest
 from qtpy import QtWidgets
@@ -327,8 +328,8 @@ def test_prism_view_section_and_vtu(win, qtbot, tmp_path):
 
 def test_view_region_and_reopening_a_bathymetry(win, qtbot):
     from meshviz.core.inputs.bathymetry import default_asset_path
-    from meshviz.ui.cameras import BOOKMARKS, view_box
     from meshviz.core.region import view_region
+    from meshviz.ui.cameras import BOOKMARKS, view_box
 
     win.set_camera("hebrides")
     w, e, s, n = view_region(win.prepared, view_box(win.plotter))

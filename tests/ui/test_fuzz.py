@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 from qtpy import QtWidgets
 
+from meshviz.core.gauges.quality import HIST_BINS
 from meshviz.core.metric.paper import MetricField
 from meshviz.core.params import COARSE
-from meshviz.core.gauges.quality import HIST_BINS
 
 from .conftest import settle, window
 

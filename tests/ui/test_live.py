@@ -15,7 +15,7 @@ from meshviz.core.errors import Cancelled
 from meshviz.core.params import COARSE, FINE
 from meshviz.core.progress import Progress
 
-from .conftest import wait_idle, wait_mesh
+from .conftest import wait_idle
 
 pytestmark = pytest.mark.gui
 

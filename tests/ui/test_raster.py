@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from meshviz.ui.model.lonlatlines import choose_step, edge_labels, label, lines, view_steps
-from meshviz.ui.widgets.legend import nice_length, scale_bar_length, ticks
 from meshviz.ui.model.raster import map_colours, raster_segments, raster_triangles
+from meshviz.ui.widgets.legend import nice_length, scale_bar_length, ticks
 
 RED = np.array([255, 0, 0, 255], np.uint8)
 

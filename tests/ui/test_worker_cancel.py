@@ -7,9 +7,9 @@ import dataclasses
 import psutil
 import pytest
 
+from meshviz.core.meshing.tiling import TilingParams
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import iter_run, prepare
-from meshviz.core.meshing.tiling import TilingParams
 
 pytestmark = pytest.mark.gui
 

@@ -12,8 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..metric.paper import unproject
 from ..geo.regions import REGIONS, Region  # noqa: F401 (re-exported: the regions measured here)
+from ..metric.paper import unproject
 from ..metric.tensors import sizes
 
 

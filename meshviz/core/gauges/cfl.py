@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..mesh import edge_index
 from ..geo.projection import ecef, radii_of_curvature
+from ..mesh import edge_index
 
 #: Gravitational acceleration, m s⁻² (the issue's value; 9.80665 would change Δt by 0.01 %).
 G = 9.81
@@ -207,8 +207,8 @@ def regions(mesh, selected: np.ndarray, dt: np.ndarray, limit: int = MAX_REGIONS
 
 def _element(mesh, steps: TimeSteps, e: int) -> dict:
     """The limiting element: where it is, its edge and depth, and its realised h⊥ and r."""
-    from .anisotropy import element_sizes
     from ..geo.projection import Projector
+    from .anisotropy import element_sizes
 
     lon, lat = mesh.lonlat[mesh.triangles[e]].mean(axis=0)
     jac = Projector(mesh.crs).jacobian(np.array([lon]), np.array([lat]))

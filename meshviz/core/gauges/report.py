@@ -20,9 +20,9 @@ from typing import Any
 
 import numpy as np
 
-from . import cfl
 from ..mesh import COAST, OPEN
 from ..params import PRESETS, TABLE1
+from . import cfl
 
 #: Version of the report layout; bump when a key changes meaning.
 REPORT_VERSION = 2

@@ -21,12 +21,15 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..inputs.bathymetry import Bathymetry
 from ..errors import BathymetryError, ParameterError
 from .projection import Projector, degrees_to_metres, radii_of_curvature
+
+if TYPE_CHECKING:  # geo sits below inputs: the bathymetry is only a type here
+    from ..inputs.bathymetry import Bathymetry
 
 #: Largest projected grid we build (nodes); about 100 MB of float64 fields.
 MAX_GRID_NODES = 6_000_000

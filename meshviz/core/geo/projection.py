@@ -169,6 +169,19 @@ class Projector:
         return any(w in method for w in ("transverse mercator", "mercator", "stereographic", "lambert conic conformal"))
 
 
+def format_bbox(bbox, unit: str = "°") -> str:
+    """``"W -20° E 13° S 43° N 63°"`` from (west, east, south, north): the one bbox order of
+    every message and of ``meshviz info``; 6 significant digits (metres: whole metres)."""
+    if bbox is None:
+        return "the whole grid"
+    w, e, s, n = (float(v) for v in bbox)
+    if unit == "°":
+        text = [f"{v:.6g}°" for v in (w, e, s, n)]
+    else:
+        text = [f"{v:.0f} {unit}" for v in (w, e, s, n)]
+    return "W {} E {} S {} N {}".format(*text)
+
+
 def box_outline(box, n: int = 21) -> tuple[np.ndarray, np.ndarray]:
     """The four edges of ``box`` (x0, x1, y0, y1) sampled at ``n`` points each, counter-clockwise
     from (x0, y0): x (4n,), y (4n,)."""

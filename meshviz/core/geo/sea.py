@@ -10,16 +10,19 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import contourpy
 import numpy as np
 import shapely
 
-from ..inputs.bathymetry import Bathymetry, format_bbox
 from ..errors import DomainError
 from ..mesh import COAST, OPEN
-from .projection import Projector, geodesic_area
+from .projection import Projector, format_bbox, geodesic_area
 from .segments import nearest_labels
+
+if TYPE_CHECKING:  # geo sits below inputs: the bathymetry is only a type here
+    from ..inputs.bathymetry import Bathymetry
 
 
 _ISOBATH = 1e-3  # metres; see extract_domain

@@ -23,8 +23,9 @@ import netCDF4
 import numpy as np
 
 from meshviz.core.errors import BathymetryError, MeshvizWarning, ParameterError, ReadError
+from meshviz.core.geo.projection import format_bbox
 
-__all__ = ["Bathymetry", "load", "default_asset_path", "describe", "format_bbox",
+__all__ = ["Bathymetry", "load", "default_asset_path", "describe",
            "is_default_asset"]
 
 #: Tolerance in degrees (about 1 cm) for float noise when testing nodes against bbox edges. It is
@@ -324,19 +325,6 @@ def is_default_asset(path) -> bool:
         return pathlib.Path(path).resolve() == default_asset_path().resolve()
     except (ReadError, OSError):
         return False
-
-
-def format_bbox(bbox, unit: str = "°") -> str:
-    """``"W -20° E 13° S 43° N 63°"`` from (west, east, south, north): the one bbox order of
-    every message and of ``meshviz info``; 6 significant digits (metres: whole metres)."""
-    if bbox is None:
-        return "the whole grid"
-    w, e, s, n = (float(v) for v in bbox)
-    if unit == "°":
-        text = [f"{v:.6g}°" for v in (w, e, s, n)]
-    else:
-        text = [f"{v:.0f} {unit}" for v in (w, e, s, n)]
-    return "W {} E {} S {} N {}".format(*text)
 
 
 def describe(b: Bathymetry) -> dict:

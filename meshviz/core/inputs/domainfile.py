@@ -29,12 +29,12 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from .bathymetry import Bathymetry, format_bbox
-from ..geo.sea import Domain, Ring, _oriented
 from ..errors import BathymetryError, ReadError
-from ..mesh import COAST, OPEN
-from ..geo.projection import Projector, geodesic_area
+from ..geo.projection import Projector, format_bbox, geodesic_area
+from ..geo.sea import Domain, Ring, _oriented
 from ..geo.segments import TaggedBoundary
+from ..mesh import COAST, OPEN
+from .bathymetry import Bathymetry
 from .vectorfile import read_vector
 
 __all__ = ["DomainFile", "load_domain", "tag_name"]

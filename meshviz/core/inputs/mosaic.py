@@ -60,10 +60,10 @@ from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
-from .bathymetry import Bathymetry, format_bbox, load
 from ..errors import BathymetryError, MeshvizWarning, ParameterError
 from ..geo.grid import MAX_GRID_NODES, ProjectedGrid, finest_spacing, source_gradient
-from ..geo.projection import Projector, box_outline, ecef, radii_of_curvature
+from ..geo.projection import Projector, box_outline, ecef, format_bbox, radii_of_curvature
+from .bathymetry import Bathymetry, load
 
 if TYPE_CHECKING:  # scipy is imported where a blend needs it: one source loads none of it
     from scipy.interpolate import RegularGridInterpolator

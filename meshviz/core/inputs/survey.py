@@ -23,10 +23,10 @@ import netCDF4
 import numpy as np
 import pyproj
 
-from . import bathymetry as _bathy
-from .bathymetry import Bathymetry
 from ..errors import BathymetryError, ReadError, one_line
 from ..geo.projection import box_outline, radii_of_curvature
+from . import bathymetry as _bathy
+from .bathymetry import Bathymetry
 
 __all__ = ["is_projected", "load_projected", "write_projected"]
 
@@ -231,7 +231,7 @@ def write_projected(path, x: np.ndarray, y: np.ndarray, elevation: np.ndarray,
         Elevation, metres, positive up (NaN = missing), rows along ``y``.
     crs : pyproj.CRS or None
     """
-    from ..atomic import atomic_path
+    from ..io.atomic import atomic_path
 
     path = pathlib.Path(path)
     with atomic_path(path) as tmp, netCDF4.Dataset(tmp, "w") as ds:

@@ -4,7 +4,7 @@ Use :func:`write_mesh` / :func:`read_mesh`. The format is chosen by name (``fmt=
 else by the file name (``fort.14``, ``mesh.2dm``, ...; see :data:`FORMATS`). Each format is one
 module with a ``write(payload)`` function (and ``summarize(path)`` where ``meshviz info`` can
 read it); the modules are imported only when used. Every writer goes through
-:func:`~meshviz.core.atomic.atomic_path`, so a failure leaves neither a partial output nor a
+:func:`~meshviz.core.io.atomic.atomic_path`, so a failure leaves neither a partial output nor a
 temporary file, and any existing file is kept.
 
 The data and attribute conventions are those of :mod:`meshviz.core.io.payload`.

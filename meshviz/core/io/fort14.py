@@ -36,9 +36,9 @@ from pathlib import Path
 
 import numpy as np
 
+from meshviz.core.geo.nodestrings import node_strings, string_names
 from meshviz.core.io.grd import summarize as _summarize
 from meshviz.core.io.grd import write_grd
-from meshviz.core.geo.nodestrings import node_strings, string_names
 from meshviz.core.io.payload import Payload
 
 #: IBTYPE of mainland and island land boundaries (zero normal flow, natural, with slip).

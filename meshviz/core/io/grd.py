@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from meshviz.core.atomic import atomic_path
+from meshviz.core.io.atomic import atomic_path
 from meshviz.core.io.textfmt import write_rows
 
 

@@ -84,6 +84,6 @@ def _write_queue(jobs, mesh, kwargs) -> None:
 
 
 def _write(name: str, path: Path, mesh, kwargs) -> None:
-    from meshviz.core import io  # looked up at call time (tests may patch write_mesh)
+    import meshviz.core.io as io  # looked up at call time (tests may patch write_mesh)
 
     io.write_mesh(path, mesh, fmt=name, **kwargs)

@@ -33,7 +33,7 @@ import numpy as np
 import pyproj
 
 from meshviz.core.errors import ReadError
-from meshviz.core.atomic import atomic_path
+from meshviz.core.io.atomic import atomic_path
 from meshviz.core.io.payload import Payload, tag_name
 from meshviz.core.io.textfmt import write_rows
 
@@ -253,7 +253,7 @@ class _Reader:
 
         n_tri = n_lines = 0
         groups: dict[str, int] = {}
-        for dim, entity, etype, count in blocks:
+        for _dim, entity, etype, count in blocks:
             if etype == 2:
                 n_tri += count
             elif etype == 1:

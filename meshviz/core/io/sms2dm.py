@@ -27,9 +27,9 @@ from pathlib import Path
 import numpy as np
 
 from meshviz.core.errors import ReadError
-from meshviz.core.atomic import atomic_path
-from meshviz.core.io.grd import _edge_counts
 from meshviz.core.geo.nodestrings import node_strings, string_names
+from meshviz.core.io.atomic import atomic_path
+from meshviz.core.io.grd import _edge_counts
 from meshviz.core.io.payload import Payload
 from meshviz.core.io.textfmt import write_rows
 

@@ -36,7 +36,7 @@ import numpy as np
 import pyproj
 
 from meshviz.core.errors import ReadError
-from meshviz.core.atomic import atomic_path
+from meshviz.core.io.atomic import atomic_path
 from meshviz.core.io.payload import Payload, one_line, tag_name
 from meshviz.core.mesh import COAST, OPEN, TAG_NAMES
 

@@ -46,7 +46,7 @@ import numpy as np
 import pyproj
 
 from meshviz.core.errors import ReadError
-from meshviz.core.atomic import atomic_path
+from meshviz.core.io.atomic import atomic_path
 from meshviz.core.io.payload import Payload, one_line, payload_from_arrays, tag_name
 from meshviz.core.mesh import TAG_NAMES
 

@@ -19,8 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from ..geo.sea import Domain, Ring
 from ..errors import DomainError
+from ..geo.sea import Domain, Ring
 from ..metric.paper import Metric, segment_lengths
 
 

@@ -22,9 +22,9 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
+from ..mesh import COAST, signed_areas
 from .isobath import Isobath, deviation
 from .loops import boundary_loops
-from ..mesh import COAST, signed_areas
 
 
 def _area(points: np.ndarray, tri: np.ndarray) -> np.ndarray:

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import shapely
 
-from .loops import boundary_loops
 from ..mesh import COAST
+from .loops import boundary_loops
 
 
 class CoastPins:

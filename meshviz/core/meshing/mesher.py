@@ -19,16 +19,16 @@ from typing import Callable, Generator
 
 import numpy as np
 
-from .boundary import Boundary, discretise
-from ..geo.sea import Domain
 from ..errors import Cancelled
-from .isobath import Isobath
+from ..geo.sea import Domain
 from ..mesh import Mesh
 from ..metric.paper import Metric
-from .mmg import ccw, initial_triangulation
 from ..params import MesherParams
-from .passes import iter_passes, iter_seed, seed_size
 from ..progress import Progress, drain
+from .boundary import Boundary, discretise
+from .isobath import Isobath
+from .mmg import ccw, initial_triangulation
+from .passes import iter_passes, iter_seed, seed_size
 
 
 @dataclass(frozen=True, eq=False)

@@ -10,9 +10,9 @@ import mmgpy
 import numpy as np
 import shapely
 
-from .boundary import Boundary
 from ..errors import MeshingError
 from ..mesh import signed_areas
+from .boundary import Boundary
 
 #: MMG2D options of a cheap pass: splits and collapses only, no edge swaps and no vertex moves.
 #: Such a pass brings the vertex count to the metric at about a seventh of the cost of a full

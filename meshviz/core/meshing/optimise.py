@@ -40,11 +40,11 @@ from collections.abc import Generator
 import numpy as np
 
 from ..gauges.anisotropy import element_sizes
+from ..gauges.quality import shape_gauge
 from ..mesh import Mesh, edge_index, signed_areas
 from ..metric.paper import Metric, segment_lengths
-from ..progress import Progress
-from ..gauges.quality import shape_gauge
 from ..metric.tensors import quadratic_form
+from ..progress import Progress
 
 #: Elements with β below this in the integrated metric are worked on.
 BELOW = 0.6

@@ -34,15 +34,15 @@ from typing import Callable, Generator
 
 import numpy as np
 
-from .coastfit import close_coast, snap_coast
-from .coastpins import CoastPins
 from ..errors import BudgetError, Cancelled
-from .isobath import Isobath, violations
 from ..mesh import INTERFACE
 from ..metric.paper import Metric
-from .mmg import CHEAP, FULL_COST, mmg_pass, mmg_rate
 from ..params import MesherParams
 from ..progress import Progress, drain
+from .coastfit import close_coast, snap_coast
+from .coastpins import CoastPins
+from .isobath import Isobath, violations
+from .mmg import CHEAP, FULL_COST, mmg_pass, mmg_rate
 
 #: Density of the seeding pass relative to the predicted final density: 1/16 and 1/4 gave the
 #: same mesh size and gauges on coarse; 1/16 is 4× cheaper on fine.

@@ -3,11 +3,12 @@
 A cold run meshes from the boundary: discretisation, a seeding pass, a cheap pass and the full
 passes (:mod:`meshviz.core.meshing.passes`). A slider step changes the metric by some tens of per cent
 on about half the vertices (s: the coast and the slope; h_min: the shallows; D*: everything
-between the clips), so the mesh on screen is already close to the new one. :func:`iter_warm`
-starts MMG2D from it: the metric of the new parameters is evaluated **from the bathymetry** at its
-vertices; where it changed (:func:`change` > :data:`CHANGED`) the mesh is first coarsened in a
-cheap pass (:data:`COARSEN`), then the pass loop of a cold run follows (a cheap pass, full passes
-split over the cores until the count settles), then the optimiser and the gauges of a cold run
+between the clips), so the mesh on screen is already close to the new one. The warm remesh
+(:func:`meshviz.core.remesh.iter_warm`, which uses this module's pieces) starts MMG2D from it:
+the metric of the new parameters is evaluated **from the bathymetry** at its vertices; where
+it changed (:func:`change` > :data:`CHANGED`) the mesh is first coarsened in a cheap pass
+(:data:`COARSEN`), then the pass loop of a cold run follows (a cheap pass, full passes split over
+the cores until the count settles), then the optimiser and the gauges of a cold run
 (:func:`meshviz.core.pipeline.iter_finish`). The coast is put back on the new domain's isobath
 after every pass, as in a cold run. Every pass that lands is yielded with its mesh, so the
 explorer shows the new values after the first pass, long before the last.
@@ -22,7 +23,7 @@ parameters drop are filled (their hole triangulated) and islands they keep are c
 elements around them removed, the island's ring discretised to the new metric and the gap
 triangulated), before the passes.
 
-When the change is too large, :func:`cold_reason` says why and :func:`iter_warm` runs a cold
+When the change is too large, :func:`cold_reason` says why and the warm remesh runs a cold
 :func:`~meshviz.core.pipeline.iter_run` instead:
 
 * the domain, mesher or tidal-file parameters changed (the sea itself, or how it is meshed,
@@ -38,18 +39,15 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from typing import Callable, Generator, Sequence
 
 import numpy as np
 import shapely
 
-from ..gauges.anisotropy import REGIONS, Region
 from ..errors import MeshingError
-from .isobath import Isobath
-from .loops import boundary_loops
 from ..mesh import COAST
 from ..params import Params
 from ..progress import Progress
+from .loops import boundary_loops
 
 #: Largest factor by which the predicted element count may change for a warm remesh.
 MAX_RATIO = 2.0
@@ -116,8 +114,8 @@ def _cut(points, triangles, edges, tags, ring_xy, metric, hausdorff):
     ring discretised to ``metric`` and the gap between the two triangulated (no Steiner points;
     the passes that follow adapt it). Raises MeshingError when the cavity is not a simple polygon
     inside the sea."""
-    from .boundary import discretise_ring
     from ..geo.sea import Ring
+    from .boundary import discretise_ring
 
     island = shapely.Polygon(ring_xy)
     ring = Ring(np.zeros_like(ring_xy), ring_xy, np.full(len(ring_xy), COAST, np.int8), 0.0)
@@ -201,78 +199,6 @@ def adjust_islands(points, triangles, edges, tags, old_domain, new_domain, metri
     return points[used], triangles, remap[edges], tags, touched, (len(gone), len(added))
 
 
-def iter_warm(previous, params: Params, cancel: Callable[[], bool] | None = None,
-              regions: Sequence[Region] = REGIONS, tiling=None,
-              ) -> Generator[Progress, None, object]:
-    """Adapt ``previous.mesh`` (a :class:`~meshviz.core.pipeline.RunResult`) to ``params``;
-    yields Progress, returns a :class:`~meshviz.core.pipeline.RunResult` whose gauges are
-    against the paper's metric of ``params``, like a cold run's.
-
-    Each pass that lands yields ``Progress(stage="warm", data={"mesh": Mesh, "pass": k,
-    "final": False, "params": params})`` so that a viewer can show it at once; the finished mesh
-    (after the optimiser) comes as ``final: True`` just before the gauges are measured. When
-    :func:`cold_reason` gives a reason, a Progress says it and a cold run follows (``tiling`` is
-    passed to it). ``result.meshed.warm`` records how the mesh was made.
-    """
-    from .mesher import MeshResult, finished_mesh
-    from ..pipeline import check_budget, iter_finish, iter_run
-
-    prepared = previous.prepared
-    t0 = time.perf_counter()
-
-    def cold(reason):
-        yield Progress("warm", 0, 0, 0, 0, time.perf_counter() - t0, f"meshing from scratch: {reason}",
-                       data={"cold": reason})
-        result = yield from iter_run(prepared, params, cancel, regions, tiling)
-        return dataclasses.replace(result, meshed=dataclasses.replace(result.meshed, warm={"cold": reason}))
-
-    reason = cold_reason(previous, params)
-    if reason is not None:
-        return (yield from cold(reason))
-    metric = prepared.metric(params.metric)
-    mesher_metric = prepared.metric(params.metric, params.tides) if params.tides.enabled else metric
-    predicted = prepared.predicted_elements(params.metric, params.tides)
-    check_budget(predicted, params)
-    domain = prepared.domain(params.metric)
-    m0 = previous.mesh
-    pts, tri, edges, tags = m0.points, m0.triangles, m0.boundary_edges, m0.boundary_tags
-    islands = (0, 0)
-    touched = np.zeros(len(pts), bool)
-    if domain is not previous.domain and len(domain.islands) + len(previous.domain.islands):
-        try:
-            pts, tri, edges, tags, touched, islands = adjust_islands(
-                pts, tri, edges, tags, previous.domain, domain, mesher_metric, params.mesher.hausdorff)
-        except MeshingError as exc:
-            return (yield from cold(f"the islands changed and the old mesh cannot take them ({exc})"))
-    isobath = Isobath(domain) if params.mesher.move_coast else None
-    # the triangles made to fill or cut in islands are new: coarsened as changed ones
-    changed = (change(previous.mesher_metric.tensor_at(pts), mesher_metric.tensor_at(pts)) > CHANGED) | touched
-    passes = yield from _iter_landed(
-        _iter_adapt(pts, tri, edges, tags, changed, mesher_metric, params.mesher, cancel, t0, predicted,
-                    isobath),
-        domain, params, finished_mesh)
-    mesh = finished_mesh(domain, passes.points, passes.triangles, passes.edges, passes.tags)
-    seconds = {"total": time.perf_counter() - t0}
-    warm = {"from": {"D_star": previous.params.metric.D_star, "h_star": previous.params.metric.h_star,
-                     "s": previous.params.metric.s, "h_min": previous.params.metric.h_min,
-                     "h_max": previous.params.metric.h_max},
-            "islands_dropped": islands[0], "islands_added": islands[1],
-            "vertices_changed": int(changed.sum()), "vertices": int(len(changed))}
-    meshed = MeshResult(mesh, previous.meshed.boundary, passes.passes, seconds, passes.coast_fit, warm=warm)
-    finish = iter_finish(prepared, params, domain, metric, mesher_metric, meshed, predicted, regions, t0)
-    while True:  # the optimised mesh is final: show it before the gauges are measured
-        try:
-            prog = next(finish)
-        except StopIteration as stop:
-            return stop.value
-        if prog.stage == "quality" and "mesh" in (prog.data or {}):  # not its heartbeats
-            yield Progress("warm", prog.step, prog.total, prog.vertices, prog.elements, prog.seconds,
-                           "the finished mesh; measuring its gauges",
-                           data={"mesh": prog.data["mesh"], "pass": len(passes.passes), "final": True,
-                                 "params": params})
-        yield prog
-
-
 def change(m0: np.ndarray, m1: np.ndarray) -> np.ndarray:
     """Per point, the largest relative change of a length from metric ``m0`` to ``m1`` (each
     (n, 3) [m11, m12, m22]): max |log √λ| over the eigenvalues λ of m0⁻¹ m1, as a fraction
@@ -288,12 +214,12 @@ def change(m0: np.ndarray, m1: np.ndarray) -> np.ndarray:
     return np.expm1(0.5 * np.maximum(np.abs(np.log(lo)), np.abs(np.log(hi))))
 
 
-def _iter_adapt(pts, tri, edges, tags, changed, metric, p, cancel, t0, predicted, isobath):
+def iter_adapt(pts, tri, edges, tags, changed, metric, p, cancel, t0, predicted, isobath):
     """The coarsening pass where the metric changed (sizes ×:data:`COARSEN`, splits and collapses
     only), then the pass loop of a cold run (a cheap pass, full ones until the count settles);
     returns the :class:`~meshviz.core.meshing.passes.PassResult`."""
-    from .coastpins import CoastPins
     from ..executor import call
+    from .coastpins import CoastPins
     from .mmg import CHEAP, mmg_pass
     from .passes import _timed, free_coast_pass, iter_passes
 
@@ -315,7 +241,7 @@ def _iter_adapt(pts, tri, edges, tags, changed, metric, p, cancel, t0, predicted
                                    isobath=isobath, stage="warm"))
 
 
-def _iter_landed(gen, domain, params, finished_mesh):
+def iter_landed(gen, domain, params, finished_mesh):
     """Forward the pass loop's Progress, adding to each landed pass the Mesh it made."""
     while True:
         try:

@@ -12,7 +12,7 @@ import json
 from qtpy import QtCore, QtWidgets
 
 from meshviz.core.errors import MeshvizError, one_line
-from meshviz.core.atomic import atomic_path
+from meshviz.core.io.atomic import atomic_path
 
 from ..widgets.comparepanel import SLOTS, ComparePanel
 

@@ -11,11 +11,11 @@ import numpy as np
 from qtpy import QtCore, QtGui, QtWidgets
 
 from meshviz.core.errors import MeshvizError, ParameterError, one_line
-from meshviz.core.atomic import atomic_path
 from meshviz.core.geo.projection import resolve_crs
+from meshviz.core.io.atomic import atomic_path
 
-from ..widgets.png import qimage_array, write_png
 from ..model.paramsio import load_params, save_params
+from ..widgets.png import qimage_array, write_png
 
 
 class FileActions:

@@ -17,10 +17,10 @@ from qtpy import QtCore
 
 from meshviz.core.metric.paper import MetricField
 from meshviz.core.params import FINE, PRESETS, Params
+from meshviz.core.region import region_density
 
 from ..layers import GRID_LAYERS
 from ..widgets.panels import ParameterPanel
-from ...core.region import region_density
 
 #: Show a half-resolution preview of the metric layers first when the last full metric took
 #: longer than this (s): it costs a quarter of a full one, so it only pays for slow metrics (a

@@ -11,8 +11,8 @@ import numpy as np
 from qtpy import QtCore
 
 from .. import KM
-from ..widgets.panels import InfoPanel, StatusLine
 from ..model.describe import element_info, format_info, format_readout, readout
+from ..widgets.panels import InfoPanel, StatusLine
 
 
 class PickingController:

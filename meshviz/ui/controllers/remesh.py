@@ -27,17 +27,17 @@ from types import SimpleNamespace
 from qtpy import QtWidgets
 
 from meshviz.core.errors import MeshvizError
-from meshviz.core.pipeline import iter_run
+from meshviz.core.meshing.estimate import estimate_run
 from meshviz.core.meshing.tiling import TilingParams, tile_count
-from meshviz.core.meshing.warm import iter_warm
+from meshviz.core.pipeline import iter_run
+from meshviz.core.region import iter_region_run, view_region
+from meshviz.core.remesh import iter_warm
 
-from ..model import memory
 from ..cameras import view_box
-from ...core.meshing.estimate import estimate_run
+from ..model import memory
 from ..model.geometry import Piece, around, build_geometry, gauges_of, tile_geometry
-from ..model.landed import as_previous, pass_job
-from ...core.region import iter_region_run, view_region
 from ..model.labels import describe_tides, stale_banner
+from ..model.landed import as_previous, pass_job
 from ..workers.meshrunner import MeshRunner
 from . import single_shot
 

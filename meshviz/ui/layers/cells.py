@@ -14,8 +14,7 @@ from ..model.geometry import gauges_of
 from ..model.lod import plan
 from ..model.raster import map_colours
 from ..widgets import colormaps
-from .base import (COAST_COLOUR, DIM, OPEN_COLOUR, Z_FACES, Z_LINES, Z_TOP, Layer, Legend,
-                   rgba, same)
+from .base import COAST_COLOUR, DIM, OPEN_COLOUR, Z_FACES, Z_LINES, Z_TOP, Layer, Legend, rgba, same
 
 
 def _cells_actor(points, cells: np.ndarray, colours, solid, line_width: float, z: float):

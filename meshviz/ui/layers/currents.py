@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 
 from .. import KM
-from ..widgets import colormaps
 from ..model.ellipse_rings import N_POINTS
 from ..model.raster import map_colours
+from ..widgets import colormaps
 from .base import Layer, Legend
 from .cells import _cells_actor
 

@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import KM
 from meshviz.core.geo.projection import xy_box_to_lonlat
 
+from .. import KM
 from ..model import lonlatlines as gr
-from .base import Layer, Z_TOP
+from .base import Z_TOP, Layer
 from .cells import _cells_actor
 
 GRATICULE_COLOUR = (0.35, 0.35, 0.35)

@@ -15,8 +15,8 @@ import math
 
 import numpy as np
 
-from ..widgets import colormaps
 from ..model.raster import map_colours
+from ..widgets import colormaps
 from .base import DIM, Z_LINES, Legend
 from .cells import CellsLayer, _cells_actor, _lod_job
 

@@ -23,7 +23,6 @@ from meshviz.core.gauges.quality import HIST_BINS
 from .. import KM
 from .locator import TriangleLocator
 
-
 #: Bins of the HC_e / s histogram (eq. 4 over its target): 1 is where eq. (5) is met exactly.
 HC_BINS = np.linspace(0.0, 3.0, 31)
 #: Bins of the Δt_e histogram, seconds: log-spaced, ten a decade from 0.1 s to 10⁴ s (a coarse

@@ -59,7 +59,7 @@ def pass_job(post, prepared, mesh, params, number: int, final: bool, key):
 def as_previous(result, landed):
     """``result`` (a RunResult of the same bathymetry) with a landed pass in its place: its
     mesh, the parameters it was made for, their metrics, sea and predicted size — what
-    :func:`meshviz.core.meshing.warm.iter_warm` reads of its ``previous`` — so that the next warm job
+    :func:`meshviz.core.remesh.iter_warm` reads of its ``previous`` — so that the next warm job
     starts from the newest mesh when a new slider value supersedes a job at a pass. The gauges
     are still ``result``'s (the warm remesh measures its own). Worker thread: the sea of other
     parameters is recomputed."""

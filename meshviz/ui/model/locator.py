@@ -24,8 +24,8 @@ class TriangleLocator:
         p = self.points[self.triangles[cand]]  # (k, 3, 2)
         a, b, c = p[:, 0], p[:, 1], p[:, 2]
         v0, v1, v2 = c - a, b - a, np.asarray(xy) - a
-        d00 = (v0 * v0).sum(1); d01 = (v0 * v1).sum(1); d11 = (v1 * v1).sum(1)
-        d20 = (v2 * v0).sum(1); d21 = (v2 * v1).sum(1)
+        d00, d01, d11 = (v0 * v0).sum(1), (v0 * v1).sum(1), (v1 * v1).sum(1)
+        d20, d21 = (v2 * v0).sum(1), (v2 * v1).sum(1)
         den = d00 * d11 - d01 * d01
         u = (d11 * d20 - d01 * d21) / den
         v = (d00 * d21 - d01 * d20) / den

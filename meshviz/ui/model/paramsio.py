@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from meshviz.core.inputs import paramfile
-from meshviz.core.atomic import atomic_path
+from meshviz.core.io.atomic import atomic_path
 from meshviz.core.params import Params
 
 

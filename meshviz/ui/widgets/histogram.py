@@ -83,7 +83,7 @@ class HistogramWidget(QtWidgets.QWidget):
             top = max(float(h.max()) for h, _, _ in layers) or 1.0
             n = len(self.bins) - 1
             bw = r.width() / n
-            for k, (h, col, shrink) in enumerate(layers):
+            for _k, (h, col, shrink) in enumerate(layers):
                 if shrink == 0.0 and len(behind) > 1:  # several overlays: outlines, side by side
                     p.setPen(QtGui.QPen(col.darker(130), 1.5))
                     p.setBrush(QtCore.Qt.NoBrush)

@@ -11,8 +11,8 @@ from qtpy import QtCore, QtGui, QtWidgets
 from meshviz.core.errors import ParameterError
 from meshviz.core.params import MetricParams
 
-from .colormaps import CHOICES
 from ..layers import LAYER_NAMES
+from .colormaps import CHOICES
 
 SLIDER_STEPS = 1000
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from qtpy import QtGui
 
-from meshviz.core.atomic import atomic_path
+from meshviz.core.io.atomic import atomic_path
 
 
 def qimage_array(qimg: QtGui.QImage) -> np.ndarray:

@@ -10,17 +10,17 @@ from typing import TYPE_CHECKING, Callable, Generator
 
 import numpy as np
 
-from ..boundary import Boundary
 from ...mesh import INTERFACE
 from ...metric.paper import Metric
-from ..mmg import mmg_rate
 from ...params import MesherParams
-from ..passes import seed_size
-from ..partition import split_elements
 from ...progress import Eta, Progress
+from ..boundary import Boundary
+from ..mmg import mmg_rate
+from ..partition import split_elements
+from ..passes import seed_size
 from ..submesh import components, edge_keys, layers_from, merge, sub_mesh
-from .tiles import Layout, layout
 from .plan import TilingParams
+from .tiles import Layout, layout
 from .work import _sub_metric, mesh_tile, remesh_region
 
 if TYPE_CHECKING:

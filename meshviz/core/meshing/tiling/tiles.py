@@ -8,10 +8,10 @@ from dataclasses import dataclass
 import numpy as np
 import shapely
 
-from ..boundary import Boundary
 from ...errors import MeshingError
 from ...mesh import INTERFACE
 from ...metric.paper import Metric, segment_lengths
+from ..boundary import Boundary
 from ..partition import bisect
 
 
@@ -98,9 +98,9 @@ def layout(bnd: Boundary, metric: Metric, k: int) -> Layout:
                              poly.boundary) if pieces else np.empty(0)
     scale = max(g.dx, g.dy)
     ends = []  # per piece, per end: ("coast", point) or ("junction", point)
-    for i, (ci, a, b) in enumerate(pieces):
+    for i in range(len(pieces)):
         kinds = []
-        for j, pnt in enumerate((a, b)):
+        for j in range(2):
             d = bdist[i + j * len(pieces)]
             kinds.append("coast" if d < 1e-6 * scale else "junction")
         ends.append(kinds)
@@ -116,7 +116,7 @@ def layout(bnd: Boundary, metric: Metric, k: int) -> Layout:
     split_at: dict[tuple, list] = {}
     end_id = {}
     snapped = 0
-    for i, (ci, a, b) in enumerate(pieces):
+    for i, (_ci, a, b) in enumerate(pieces):
         for j, pnt in enumerate((a, b)):
             if ends[i][j] != "coast":
                 continue
@@ -143,7 +143,7 @@ def layout(bnd: Boundary, metric: Metric, k: int) -> Layout:
     for (va, vb), hits in sorted(split_at.items()):
         hits.sort()
         chain = [va]
-        for t, i, j, pnt in hits:
+        for _t, i, j, pnt in hits:
             nid = n_pts + len(new_pts)
             new_pts.append(pnt)
             end_id[(i, j)] = nid

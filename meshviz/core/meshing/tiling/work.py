@@ -10,11 +10,11 @@ import time
 
 import numpy as np
 
-from ..boundary import Boundary
 from ...metric.paper import Metric
+from ...progress import drain
+from ..boundary import Boundary
 from ..mmg import initial_triangulation
 from ..passes import iter_passes, iter_seed
-from ...progress import drain
 
 
 def _cpu() -> float:

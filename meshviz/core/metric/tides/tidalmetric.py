@@ -42,8 +42,8 @@ import numpy as np
 
 from ...errors import ParameterError
 from ...geo.grid import ProjectedGrid
-from ..paper import MetricField, MetricSample, evaluate, project, unproject
 from ...params import MetricParams, TideParams
+from ..paper import MetricField, MetricSample, evaluate, project, unproject
 from ..tensors import intersect, sizes, spd_exp
 from .field import TidalField
 

@@ -56,16 +56,23 @@ class Mutant:
     issue: bool = False  # one of the nine of issue 17's table
 
 
-T = "tests/core/"
-METRIC = (T + "test_metric.py", T + "test_metric_projection.py")
-GAUGES = (T + "test_quality.py", T + "test_anisotropy.py", T + "test_hydrostatic.py")
-DOMAIN = (T + "test_domain_tags.py", T + "test_boundary.py")
-COAST = (T + "test_boundary.py", T + "test_mesher.py", T + "test_acceptance.py")
-GUARD = (T + "test_optimise.py", T + "test_acceptance.py")
-TILING = (T + "test_tiling.py",)
-IO = (T + "test_model_formats.py", T + "test_ugrid_client.py", T + "test_io.py", T + "test_nodestrings.py")
-INPUT = (T + "test_bathymetry.py", T + "test_params.py", T + "test_cli_inputs.py")
-REPORT = (T + "test_acceptance.py", T + "test_reproduction.py")
+def t(name: str) -> str:
+    """The test file ``name`` wherever it lives under tests/ (the tree mirrors the code's)."""
+    found = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "tests").rglob(name))
+    if len(found) != 1:
+        raise SystemExit(f"mutate.py: {name} matches {found or 'no file'} under tests/")
+    return found[0]
+
+
+METRIC = (t("test_metric.py"), t("test_metric_projection.py"))
+GAUGES = (t("test_quality.py"), t("test_anisotropy.py"), t("test_hydrostatic.py"))
+DOMAIN = (t("test_domain_tags.py"), t("test_boundary.py"))
+COAST = (t("test_boundary.py"), t("test_mesher.py"), t("test_acceptance.py"))
+GUARD = (t("test_optimise.py"), t("test_acceptance.py"))
+TILING = (t("test_tiling.py"),)
+IO = (t("test_model_formats.py"), t("test_ugrid_client.py"), t("test_io.py"), t("test_nodestrings.py"))
+INPUT = (t("test_bathymetry.py"), t("test_params.py"), "tests/cli/test_cmd_inputs.py")
+REPORT = (t("test_acceptance.py"), t("test_reproduction.py"))
 
 MUTANTS: tuple[Mutant, ...] = (
     # ---- the nine of issue 17's table ---------------------------------------------------------
@@ -129,7 +136,7 @@ MUTANTS: tuple[Mutant, ...] = (
            "composite Gauss weights not divided by the piece count", METRIC + GAUGES),
     Mutant("utm-zone", "meshviz/core/geo/projection.py",
            "zone = min(int((lon + 180.0) // 6.0) + 1, 60)", "zone = min(int((lon + 180.0) // 6.0), 60)",
-           "UTM zone off by one", (T + "test_projection.py",) + METRIC),
+           "UTM zone off by one", (t("test_projection.py"),) + METRIC),
     # ---- gauges (quality, anisotropy, hydrostatic) -------------------------------------------
     Mutant("beta-min-edge", "meshviz/core/gauges/quality.py",
            "/ (per * b.max(axis=1))", "/ (per * b.min(axis=1))",
@@ -137,7 +144,7 @@ MUTANTS: tuple[Mutant, ...] = (
     Mutant("band-width", "meshviz/core/gauges/quality.py",
            "inside = (self.lengths >= 1 / SQRT2) & (self.lengths <= SQRT2)",
            "inside = (self.lengths >= 0.5) & (self.lengths <= 2.0)",
-           "the unit band [1/√2, √2] widened to [½, 2]", GAUGES + (T + "test_acceptance.py",)),
+           "the unit band [1/√2, √2] widened to [½, 2]", GAUGES + (t("test_acceptance.py"),)),
     Mutant("summary-median", "meshviz/core/gauges/quality.py",
            "p1, p5, p50 = np.percentile(values, [1, 5, 50])",
            "p1, p5, p50 = np.percentile(values, [1, 5, 95])",

@@ -17,7 +17,7 @@ from meshviz.core.params import COARSE, FINE
 from meshviz.core.pipeline import prepare
 
 pyogrio = pytest.importorskip("pyogrio")
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+ROOT = pathlib.Path(__file__).resolve().parents[3]
 GSHHG = ROOT / "meshviz" / "data" / "gshhg_h_nw_europe.gmt"
 
 

@@ -30,7 +30,7 @@ from meshviz.core.params import COARSE
 from meshviz.core.pipeline import prepare
 from meshviz.core.progress import drain
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 PARAMS = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=4000.0, h_star=4000.0,
                                                                  h_max=20000.0))
 

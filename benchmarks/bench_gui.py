@@ -330,7 +330,7 @@ def main():
         win.param_panel.set_params(replace(win.params.metric, h_min=3000.0, h_star=3000.0), emit=True)
         win.wait_for_mesh()
         win.mesh.full_geometry = None  # no mesh held
-        win._set_pieces()
+        win.set_pieces()
         win.hist_panel.clear()
         win.wait_idle()
         gc.collect()
@@ -366,7 +366,7 @@ def main():
             print(f"  (geometry arrays built in {t1 - t0:.1f} s)")
             win.pieces = ()
             del geom
-        win._set_pieces()
+        win.set_pieces()
 
     if "--region" in sys.argv:
         import meshviz.ui.controllers.remesh as appmod

@@ -48,8 +48,9 @@ def synthetic_mesh(triangles: int, cache: Path) -> Mesh:
     if not path.is_file():
         import shapely
 
+        from meshviz.core.mesh import MeshArrays
         from meshviz.core.meshing.mmg import ccw as _ccw
-        from meshviz.core.meshing.mmg import mmg_pass
+        from meshviz.core.meshing.mmg import constrained_delaunay, mmg_pass
 
         h = np.sqrt((4 / np.sqrt(3)) * WIDTH * HEIGHT / triangles)  # equilateral of side h
         nx, ny = int(round(WIDTH / h)), int(round(HEIGHT / h))
@@ -65,14 +66,11 @@ def synthetic_mesh(triangles: int, cache: Path) -> Mesh:
         # west and north sides open, east and south coast (like the NW European box)
         tags = np.where(np.arange(k) >= 2 * nx + ny, OPEN, COAST).astype(np.int8)
         tags[nx + ny:2 * nx + ny] = OPEN
-        tris = shapely.constrained_delaunay_triangles(shapely.Polygon(ring))
-        coords = shapely.get_coordinates(shapely.get_exterior_ring(shapely.get_parts(tris)))
-        lookup = {tuple(p): i for i, p in enumerate(ring.tolist())}
-        tri = np.array([[lookup[tuple(c)] for c in t] for t in
-                        coords.reshape(-1, 4, 2)[:, :3].tolist()])
+        tri = constrained_delaunay(shapely.Polygon(ring), ring)
         tensor = np.tile([1 / h**2, 0.0, 1 / h**2], (k, 1))
         t0 = time.perf_counter()
-        pts, tri, e, tg = mmg_pass(ring, _ccw(ring, tri), edges, tags, tensor)
+        out = mmg_pass(MeshArrays(ring, _ccw(ring, tri), edges, tags), tensor)
+        pts, tri, e, tg = out.points, out.triangles, out.edges, out.tags
         print(f"# synthetic mesh: {len(tri):,} triangles, {len(pts):,} vertices in "
               f"{time.perf_counter() - t0:.0f} s (one MMG2D pass, h = {h:.0f} m)", flush=True)
         cache.mkdir(parents=True, exist_ok=True)

@@ -23,6 +23,7 @@ import numpy as np
 
 from meshviz.core.inputs.bathymetry import default_asset_path, load
 from meshviz.core.io import write_mesh
+from meshviz.core.mesh import MeshArrays
 from meshviz.core.meshing.mmg import mmg_pass
 from meshviz.core.params import PRESETS
 from meshviz.core.pipeline import iter_run, prepare
@@ -52,7 +53,7 @@ def one_run(preset: str, out: Path) -> dict:
     t["quality"] = result.seconds["quality"]
     # one bare MMG2D pass at the final size: remesh the final mesh with its own metric
     tb = time.perf_counter()
-    mmg_pass(m.points, m.triangles, m.boundary_edges, m.boundary_tags, tensor, params.mesher.hgrad)
+    mmg_pass(MeshArrays.of(m), tensor, params.mesher.hgrad)
     t["bare_mmg_pass"] = time.perf_counter() - tb
     t["vertices"], t["elements"] = m.n_vertices, m.n_elements
     s = result.quality.summary()

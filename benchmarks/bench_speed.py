@@ -159,7 +159,7 @@ def warm_rows(with_quality: bool = True) -> list[dict]:
     """A warm remesh of coarse for each slider at ±20 %, beside a cold run of the same values."""
     from meshviz.core import COARSE, default_asset_path, load
     from meshviz.core.pipeline import iter_run, prepare
-    from meshviz.core.progress import drain
+    from meshviz.core.progress import ColdStart, MeshLanded, drain
     from meshviz.core.remesh import iter_warm
 
     prepared = prepare(load(default_asset_path()), COARSE)
@@ -173,13 +173,12 @@ def warm_rows(with_quality: bool = True) -> list[dict]:
         t0 = time.perf_counter()
 
         def seen(p):
-            d = p.data if isinstance(p.data, dict) else {}
-            if p.stage == "warm" and "mesh" in d:
+            if isinstance(p, MeshLanded):
                 marks.setdefault("first", time.perf_counter() - t0)
-                if d["final"]:
+                if p.final:
                     marks["final"] = time.perf_counter() - t0
-            if "cold" in d:
-                marks["cold"] = d["cold"]
+            if isinstance(p, ColdStart):
+                marks["cold"] = p.reason
 
         r = drain(iter_warm(base, params), seen)
         row = {"step": f"{name} ×{f:g}", "first_pass_s": marks.get("first"), "final_mesh_s": marks.get("final"),

@@ -60,7 +60,7 @@ def one_run(ulps: int, record: str | None) -> dict:
         def recording(*args, **kw):
             # each pass runs in a forked child: the file, not a counter, says whether the first
             # metric pass (the seeding pass's tensor is one constant, isotropic) was recorded
-            if len(args) > 4 and np.ptp(args[4][:, 0]) > 0 and not Path(record).exists():
+            if len(args) > 1 and np.ptp(args[1][:, 0]) > 0 and not Path(record).exists():
                 Path(record).write_bytes(pickle.dumps((args, kw)))
             return real(*args, **kw)
 
@@ -96,7 +96,8 @@ def mmg_once(path: str) -> str:
 
     args, kw = pickle.loads(Path(path).read_bytes())
     out = mmg_pass(*args, **kw)
-    return hashlib.sha1(b"".join(np.ascontiguousarray(a).tobytes() for a in out)).hexdigest()[:12]
+    arrays = (out.points, out.triangles, out.edges, out.tags)
+    return hashlib.sha1(b"".join(np.ascontiguousarray(a).tobytes() for a in arrays)).hexdigest()[:12]
 
 
 def child(argv: list[str], env: dict | None = None) -> dict:

@@ -10,6 +10,7 @@ import warnings
 
 from meshviz.core.errors import one_line
 from meshviz.core.params import PRESETS
+from meshviz.core.progress import Heartbeat, TileDone
 
 from .signals import Terminated, interrupt_once  # noqa: F401 - used by the subcommands
 
@@ -169,24 +170,22 @@ class ProgressLine:
     def progress(self, p) -> None:
         """Show a :class:`~meshviz.core.progress.Progress`: passes, tiles done / total, and
         heartbeats (elapsed time and ETA of a running pass or round)."""
-        beat = getattr(p, "heartbeat", False)
+        beat = isinstance(p, Heartbeat)
         if beat and not self._beat_due():
             return
-        data = p.data if isinstance(getattr(p, "data", None), dict) else {}
         if p.stage == "tile":
-            eta = data.get("eta")
+            left = p.left if isinstance(p, (Heartbeat, TileDone)) else None
+            rnd = (p.round if isinstance(p, (Heartbeat, TileDone)) else None) or 1
             note = ""
-            if eta is not None and p.step < p.total:  # past every estimate: say so, not "~0 s"
-                note = f"~{eta:.0f} s left" if eta >= 1.0 else "the last tiles are taking longer"
-            self.show(f"tiles r{data.get('round', 1)}", step=int(p.step), total=p.total, unit="tile",
+            if left is not None and p.step < p.total:  # past every estimate: say so, not "~0 s"
+                note = f"~{left:.0f} s left" if left >= 1.0 else "the last tiles are taking longer"
+            self.show(f"tiles r{rnd}", step=int(p.step), total=p.total, unit="tile",
                       elements=p.elements or None, note=note)
             return
         passes = p.stage in ("remesh", "done")
         note = ""
         if beat:
-            eta = data.get("eta") or 0.0
-            left = eta - data["heartbeat"]
-            note = f"running {data['heartbeat']:.0f} s" + (f", ~{left:.0f} s left" if left > 0 else "")
+            note = f"running {p.running:.0f} s" + (f", ~{p.left:.0f} s left" if p.left else "")
         self.show(p.stage, step=int(p.step) if passes else None, total=p.total if passes else None,
                   vertices=p.vertices, elements=p.elements or None, note=note)
 

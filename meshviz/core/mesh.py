@@ -1,4 +1,5 @@
-"""The triangulation value produced by the mesher and consumed by quality, writers and the GUI."""
+"""The triangulation values: :class:`MeshArrays` between the meshing stages, and :class:`Mesh`,
+the validated mesh the mesher returns and the gauges, the writers and the GUI consume."""
 
 from __future__ import annotations
 
@@ -13,6 +14,43 @@ COAST = 1
 OPEN = 2
 INTERFACE = 3
 TAG_NAMES = {COAST: "coast", OPEN: "open"}
+
+
+@dataclass(frozen=True, eq=False)
+class MeshArrays:
+    """A triangulation between the meshing stages, before it is a validated :class:`Mesh`.
+
+    Attributes
+    ----------
+    points : (n, 2) float64
+        Vertex coordinates, projected metres.
+    triangles : (m, 3) int
+        Vertex indices of each triangle (orientation not yet normalised).
+    edges : (k, 2) int
+        Vertex indices of the boundary edges (coast, open sea, and the INTERFACE of a tile or a
+        region being remeshed).
+    tags : (k,) int8
+        :data:`COAST`, :data:`OPEN` or :data:`INTERFACE` of each boundary edge (other tags may
+        be used while a pass is split in parts).
+    """
+
+    points: np.ndarray
+    triangles: np.ndarray
+    edges: np.ndarray
+    tags: np.ndarray
+
+    @property
+    def n_vertices(self) -> int:
+        return int(len(self.points))
+
+    @property
+    def n_elements(self) -> int:
+        return int(len(self.triangles))
+
+    @classmethod
+    def of(cls, mesh: "Mesh") -> "MeshArrays":
+        """The arrays of a finished :class:`Mesh` (shared, not copied)."""
+        return cls(mesh.points, mesh.triangles, mesh.boundary_edges, mesh.boundary_tags)
 
 
 @dataclass(frozen=True, eq=False)
@@ -111,8 +149,8 @@ def edge_index(triangles: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     t = triangles
     m = len(t)
     e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-    # 1-D keys, sorted, then deduplicated: numpy 2.4's np.unique hashes integer arrays and
-    # took 28 s on the 13.5 M keys of a fine mesh, where the sort takes 2 s.
+    # 1-D keys, sorted, then deduplicated: numpy 2.4's np.unique hashes integer arrays, an
+    # order of magnitude slower than this sort on a fine mesh.
     key = e.min(axis=1) * n + e.max(axis=1)
     order = np.argsort(key, kind="stable")
     ks = key[order]

@@ -29,7 +29,7 @@ from .meshing.mesher import MeshResult, iter_mesh
 from .meshing.optimise import iter_optimise
 from .metric.paper import Metric, MetricField
 from .params import MetricParams, Params, TideParams
-from .progress import Progress, drain
+from .progress import Heartbeat, Measuring, Progress, drain, relay
 
 
 @dataclass(frozen=True, eq=False)
@@ -183,54 +183,90 @@ class RunResult:
         return self.meshed.mesh
 
 
+@dataclass(frozen=True, eq=False)
+class Targets:
+    """What a run of some parameters aims at, decided before meshing.
+
+    Attributes
+    ----------
+    metric : Metric
+        The reference metric: the paper's (eqs 2–7 with the depth floor and the anisotropy cap),
+        against which the headline gauges are measured.
+    mesher_metric : Metric
+        What MMG2D is handed: ``metric`` itself, or with the tides on its intersection with the
+        tidal metric of section 5.
+    predicted : int
+        The density integral's element count for ``mesher_metric`` over the sea.
+    domain : Domain
+        The sea for these parameters (islands and channels below the size thresholds removed).
+    """
+
+    metric: Metric
+    mesher_metric: Metric
+    predicted: int
+    domain: Domain
+
+
+def targets(prepared: Prepared, params: Params) -> Targets:
+    """The :class:`Targets` of ``params``; raises :class:`BudgetError` when the density integral
+    predicts more than ``params.mesher.max_elements`` elements.
+
+    The reference of the headline gauges is always the paper's metric (eqs 2–7, depth floor and
+    anisotropy cap only); every conditioning tried lowered the gauges against it
+    (docs/parameters.md, "What the mesher is handed"), so MMG2D gets the paper's metric itself,
+    or, with the tides on, its intersection with the tidal metric, whose gauges are then
+    reported second.
+    """
+    metric = prepared.metric(params.metric)
+    mesher_metric = prepared.metric(params.metric, params.tides) if params.tides.enabled else metric
+    predicted = prepared.predicted_elements(params.metric, params.tides)
+    check_budget(predicted, params)
+    return Targets(metric, mesher_metric, predicted, prepared.domain(params.metric))
+
+
 def iter_run(
     prepared: Prepared, params: Params, cancel: Callable[[], bool] | None = None,
     regions: Sequence[Region] = REGIONS, tiling=None,
 ) -> Generator[Progress, None, RunResult]:
     """Mesh and assess; yields :class:`Progress`, returns :class:`RunResult`.
 
-    ``tiling`` (:class:`meshviz.core.meshing.tiling.TilingParams` or None) meshes in parallel tiles when
-    the prediction is above its threshold or tiles are asked for.
+    ``tiling`` (:class:`meshviz.core.meshing.tiling.TilingParams` or None) meshes in parallel
+    tiles when the prediction is above its threshold or tiles are asked for.
 
     ``regions`` are the lon/lat boxes whose realised anisotropy is reported
-    (:data:`~meshviz.core.gauges.anisotropy.REGIONS` by default). Raises :class:`BudgetError` before
-    meshing when the density integral predicts more than ``params.mesher.max_elements`` elements.
+    (:data:`~meshviz.core.gauges.anisotropy.REGIONS` by default). Raises :class:`BudgetError`
+    before meshing when the density integral predicts more than ``params.mesher.max_elements``
+    elements.
     """
     t0 = time.perf_counter()
-    # The reference of the headline gauges is always the paper's metric (eqs 2–7, depth floor
-    # and anisotropy cap only). Every conditioning tried (averaging along the isobaths,
-    # isotropic log-Euclidean Gaussians, smoothing D before differencing, MMG2D gradation)
-    # lowered the gauges against it on coarse (docs/parameters.md, "What the mesher is
-    # handed"), so MMG2D gets the paper's metric itself, or, with the tides on, its
-    # intersection with the tidal metric of section 5, whose gauges are then reported second.
-    metric = prepared.metric(params.metric)
-    mesher_metric = prepared.metric(params.metric, params.tides) if params.tides.enabled else metric
-    predicted = prepared.predicted_elements(params.metric, params.tides)
-    check_budget(predicted, params)
-    domain = prepared.domain(params.metric)
-    k = 1
-    if tiling is not None:
-        from .meshing.tiling.plan import tile_count
-
-        k = tile_count(mesher_metric, tiling, predicted)
-        if k == 1 and (tiling.workers not in (None, 1) or tiling.scheduler):
-            import warnings
-
-            from .errors import MeshvizWarning
-
-            where = f"the Dask scheduler {tiling.scheduler}" if tiling.scheduler else f"{tiling.workers} workers"
-            warnings.warn(f"these parameters predict {predicted:,} elements, below the "
-                          f"{tiling.threshold:,} from which a mesh is tiled: it is meshed in one "
-                          f"piece on this machine, not on {where} (--tiles K tiles it anyway)",
-                          MeshvizWarning, stacklevel=2)
+    aims = targets(prepared, params)
+    k = 1 if tiling is None else _tile_count(aims, tiling)
     if k > 1:
         from .meshing.tiling.run import iter_tiled_mesh
 
-        meshed = yield from iter_tiled_mesh(domain, mesher_metric, params.mesher, tiling, k, cancel)
+        meshed = yield from iter_tiled_mesh(aims.domain, aims.mesher_metric, params.mesher, tiling, k, cancel)
     else:
-        meshed = yield from iter_mesh(domain, mesher_metric, params.mesher, cancel)
-    return (yield from iter_finish(prepared, params, domain, metric, mesher_metric, meshed, predicted,
-                                   regions, t0))
+        meshed = yield from iter_mesh(aims.domain, aims.mesher_metric, params.mesher, cancel)
+    return (yield from iter_finish(prepared, params, aims, meshed, regions, t0))
+
+
+def _tile_count(aims: Targets, tiling) -> int:
+    """The pipeline's choice of one sea or tiles; a warning when workers or a scheduler were
+    asked for a job that does not tile."""
+    from .meshing.tiling.plan import tile_count
+
+    k = tile_count(aims.mesher_metric, tiling, aims.predicted)
+    if k == 1 and (tiling.workers not in (None, 1) or tiling.scheduler):
+        import warnings
+
+        from .errors import MeshvizWarning
+
+        where = f"the Dask scheduler {tiling.scheduler}" if tiling.scheduler else f"{tiling.workers} workers"
+        warnings.warn(f"these parameters predict {aims.predicted:,} elements, below the "
+                      f"{tiling.threshold:,} from which a mesh is tiled: it is meshed in one "
+                      f"piece on this machine, not on {where} (--tiles K tiles it anyway)",
+                      MeshvizWarning, stacklevel=3)
+    return k
 
 
 def check_budget(predicted: int, params: Params) -> None:
@@ -243,57 +279,57 @@ def check_budget(predicted: int, params: Params) -> None:
         )
 
 
-def iter_finish(prepared: Prepared, params: Params, domain: Domain, metric: Metric,
-                mesher_metric: Metric, meshed: MeshResult, predicted: int,
+def _optimised(prepared: Prepared, params: Params, aims: Targets, meshed: MeshResult, t0: float):
+    """The optimiser's flips and moves on ``meshed`` (when asked), validated again."""
+    if not params.mesher.optimise:
+        return meshed
+    t = time.perf_counter()
+    mesh, info = yield from iter_optimise(meshed.mesh, aims.mesher_metric, prepared.projector, t0)
+    # flips and moves keep every triangle positive by construction; checked again here,
+    # since every mesh meshviz returns or writes is validated
+    mesh.validate()
+    return dataclasses.replace(meshed, mesh=mesh, optimised=info,
+                               seconds={**meshed.seconds, "optimise": time.perf_counter() - t})
+
+
+def iter_finish(prepared: Prepared, params: Params, aims: Targets, meshed: MeshResult,
                 regions: Sequence[Region] = REGIONS, t0: float | None = None,
                 ) -> Generator[Progress, None, RunResult]:
     """After MMG2D: the optimiser (when asked), the validity check, and the gauges against the
     paper's metric (eqs 8–10), the slope regions and eq. 4; returns the :class:`RunResult`. The
     cold run (:func:`iter_run`) and the warm one (:func:`meshviz.core.remesh.iter_warm`) end
-    here."""
+    here. Yields a :class:`Measuring` with the finished mesh before the gauges, then heartbeats."""
     t0 = time.perf_counter() if t0 is None else t0
-    if params.mesher.optimise:
-        t = time.perf_counter()
-        mesh, info = yield from iter_optimise(meshed.mesh, mesher_metric, prepared.projector, t0)
-        # flips and moves keep every triangle positive by construction; checked again here,
-        # since every mesh meshviz returns or writes is validated
-        mesh.validate()
-        meshed = dataclasses.replace(meshed, mesh=mesh, optimised=info,
-                                     seconds={**meshed.seconds, "optimise": time.perf_counter() - t})
+    meshed = yield from _optimised(prepared, params, aims, meshed, t0)
     # every boundary edge named: coast, open-west/south/east/north, or a domain file's tag
     from .geo.segments import label_boundary
 
-    meshed = dataclasses.replace(meshed, mesh=label_boundary(meshed.mesh, domain, prepared.bathymetry.bbox))
+    meshed = dataclasses.replace(meshed, mesh=label_boundary(meshed.mesh, aims.domain, prepared.bathymetry.bbox))
     t1 = time.perf_counter()
     npass = len(meshed.passes)
     mesh = meshed.mesh
-    yield Progress("quality", npass, npass, mesh.n_vertices, mesh.n_elements,
-                   t1 - t0, "measuring gauges", data={"mesh": mesh})
+    yield Measuring("quality", npass, npass, mesh.n_vertices, mesh.n_elements, t1 - t0, "measuring gauges",
+                    mesh=mesh)
 
-    def beats(gen):  # heartbeats while the edge lengths are measured
-        while True:
-            try:
-                s = next(gen)
-            except StopIteration as stop:
-                return stop.value
-            yield Progress("quality", npass, npass, mesh.n_vertices, mesh.n_elements,
-                           time.perf_counter() - t0, f"measuring gauges: {s:.0f} s", data={"heartbeat": s})
+    def beat(s):  # heartbeats while the edge lengths are measured
+        return Heartbeat("quality", npass, npass, mesh.n_vertices, mesh.n_elements, time.perf_counter() - t0,
+                         f"measuring gauges: {s:.0f} s", running=s)
 
-    quality = yield from beats(iter_assess(mesh, metric, "paper"))
-    quality_mesher = None if mesher_metric is metric else (
-        yield from beats(iter_assess(mesh, mesher_metric, "paper ∩ tidal")))
-    anisotropy = region_table(mesh, metric, regions)
+    quality = yield from relay(iter_assess(mesh, aims.metric, "paper"), beat)
+    quality_mesher = None if aims.mesher_metric is aims.metric else (
+        yield from relay(iter_assess(mesh, aims.mesher_metric, "paper ∩ tidal"), beat))
+    anisotropy = region_table(mesh, aims.metric, regions)
     depth = prepared.grid.sample(mesh.points)[0]
     hydro = hydrostatic.summary(mesh.triangles, depth, params.metric.s, params.metric.depth_min)
     seams = None
     if meshed.cuts is not None:
         from .meshing.tiling.seams import seam_gauges
 
-        seams = seam_gauges(mesh, metric, quality.beta, quality.gamma, quality.edges, meshed.cuts)
+        seams = seam_gauges(mesh, aims.metric, quality.beta, quality.gamma, quality.edges, meshed.cuts)
     t2 = time.perf_counter()
     seconds = {**prepared.seconds, "mesh": meshed.seconds, "quality": t2 - t1, "run": t2 - t0}
-    return RunResult(prepared, params, domain, metric, mesher_metric, meshed, quality,
-                     quality_mesher, anisotropy, hydro, predicted, seconds, seams)
+    return RunResult(prepared, params, aims.domain, aims.metric, aims.mesher_metric, meshed, quality,
+                     quality_mesher, anisotropy, hydro, aims.predicted, seconds, seams)
 
 
 def run(bathy: Bathymetry, params: Params, on_progress=None, cancel=None, tiling=None) -> RunResult:

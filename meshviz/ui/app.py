@@ -47,9 +47,8 @@ DEFAULT_LAYERS = ("bathymetry", "mesh", "boundary", "graticule")
 VIEW_SETTLE_MS = 150
 #: Layers that depend on the view (refreshed when it settles).
 VIEW_LAYERS = ("mesh", "beta", "gamma", "hc", "cfl", "boundary", "ellipses", "graticule")
-#: Renders asked for by layer updates come at least this far apart (s): each costs 0.1–0.7 s of
-#: CPU with software OpenGL (more on a busy machine), taken from the meshing beside it. Panning
-#: and zooming render at once, as the interactor does.
+#: Renders asked for by layer updates come at least this far apart (s): with a software OpenGL
+#: each takes CPU from the meshing beside it. Panning and zooming render at once.
 RENDER_GAP_S = 0.25
 #: Layers drawn from the meshes shown (refreshed when they change).
 MESH_VIEW_LAYERS = ("mesh", "beta", "gamma", "hc", "cfl", "boundary", "ellipses")
@@ -286,7 +285,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         self.setWindowTitle(f"meshviz — {names}")
         self.status(f"{names}: grid {prepared.grid.shape[1]}×{prepared.grid.shape[0]}, "
                     f"{len(prepared.sea.rings)} rings")
-        self._refresh(("bathymetry", "boundary", "graticule", "tides"))
+        self.refresh(("bathymetry", "boundary", "graticule", "tides"))
         self.metrics.start()
 
     def wait_loaded(self, timeout_s: float = 300.0) -> bool:
@@ -310,11 +309,11 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         """The geometry whose histograms and gauges are shown (newest piece on the map)."""
         return self.compare.shown() or self.mesh.shown_geometry()
 
-    def _set_pieces(self) -> None:
+    def set_pieces(self) -> None:
         """The meshes on the map for what is shown (current / A / B), and their layers."""
         slot = self.compare.shown()
         self.pieces = (Piece(slot),) if slot is not None else self.mesh.pieces()
-        self._refresh(MESH_VIEW_LAYERS)
+        self.refresh(MESH_VIEW_LAYERS)
         self.section.source_changed()
 
     def view_box_km(self):
@@ -324,7 +323,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         return Scene(self.prepared, self.metrics.metric_field, self.pieces, self.result,
                      self.view_box_km(), tuple(self.plotter.window_size), scale)
 
-    def _refresh(self, names=None, scale: float = 1.0) -> None:
+    def refresh(self, names=None, scale: float = 1.0) -> None:
         """Bring the visible layers ``names`` up to date: cheap parts now, the rest by workers."""
         if self.prepared is None or self.plotter is None:
             return
@@ -364,7 +363,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         self.layer_panel.set_checked(name, on)
         self._colour_bar_room()
         if on:
-            self._refresh((name,))
+            self.refresh((name,))
         self.render_soon()
 
     def _colour_bar_room(self) -> None:
@@ -379,7 +378,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
 
     def set_layer_cmap(self, name: str, cmap: str) -> None:
         self.layers[name].set_cmap(cmap)
-        self._refresh((name,))
+        self.refresh((name,))
 
     def show_only(self, names) -> None:
         names = parse_layers(names)
@@ -427,7 +426,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
     def _view_settled(self) -> None:
         self.view_timer.stop()
         self._cam_state = self._camera_state()
-        self._refresh(VIEW_LAYERS)
+        self.refresh(VIEW_LAYERS)
 
     # ================================================================ decorations ==============
     def decorations(self) -> Decorations:

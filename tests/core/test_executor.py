@@ -44,7 +44,9 @@ def _square(n: int):
     pts, tri = initial_triangulation(bnd)
     iso = np.zeros((len(pts), 3))
     iso[:, 0] = iso[:, 2] = 1 / h**2
-    return pts, tri, edges, np.ones(k, np.int8), iso
+    from meshviz.core.mesh import MeshArrays
+
+    return MeshArrays(pts, tri, edges, np.ones(k, np.int8)), iso
 
 
 def test_call_returns_result_and_yields_heartbeats():
@@ -77,9 +79,9 @@ def test_a_real_mmg_pass_in_a_child_equals_the_same_pass_inline():
             child = stop.value
             break
     inline = mmg_pass(*args)
-    assert len(child[1]) > 1_000
-    for a, b in zip(child, inline):
-        np.testing.assert_array_equal(a, b)
+    assert child.n_elements > 1_000
+    for name in ("points", "triangles", "edges", "tags"):
+        np.testing.assert_array_equal(getattr(child, name), getattr(inline, name))
 
 
 def test_cancel_kills_a_running_mmg_pass_at_once():

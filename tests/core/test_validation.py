@@ -74,7 +74,8 @@ def test_an_invalid_merged_tiled_mesh_is_not_handed_on(synthetic_bathymetry, mon
 
     def broken(*args, **kwargs):
         out = yield from real(*args, **kwargs)
-        return dc.replace(out, triangles=out.triangles[1:])  # a hole: the boundary no longer matches
+        # a hole: the boundary no longer matches
+        return dc.replace(out, mesh=dc.replace(out.mesh, triangles=out.mesh.triangles[1:]))
 
     monkeypatch.setattr(tiling_run, "iter_tiled", broken)
     with pytest.raises(MeshingError, match="boundary"):

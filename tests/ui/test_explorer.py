@@ -176,7 +176,7 @@ def test_level_of_detail_raster_when_zoomed_out(win, qtbot):
         assert 0 < n_drawn <= BUDGET["triangles"]
     finally:
         win.pieces = saved
-        win._set_pieces()
+        win.set_pieces()
         win.show_only(["bathymetry", "mesh", "boundary", "graticule"])
         win.set_camera("full")
         wait_idle(qtbot, win)

@@ -13,7 +13,6 @@ from qtpy import QtCore, QtWidgets
 
 from meshviz.core.errors import Cancelled
 from meshviz.core.params import COARSE, FINE
-from meshviz.core.progress import Progress
 
 from .conftest import wait_idle
 
@@ -206,24 +205,25 @@ class FakeWarm:
         return self._run(previous, params, cancel)
 
     def _run(self, previous, params, cancel):
+        from meshviz.core.mesh import MeshArrays
         from meshviz.core.meshing.mesher import finished_mesh
         from meshviz.core.meshing.mmg import mmg_pass
         from meshviz.core.pipeline import iter_run
+        from meshviz.core.progress import MeshLanded
 
         prepared, mesh = previous.prepared, previous.mesh
         tensor = prepared.metric(params.metric).tensor_at(mesh.points)
-        pts, tri, e, t = mmg_pass(mesh.points, mesh.triangles, mesh.boundary_edges, mesh.boundary_tags, tensor)
-        first = finished_mesh(prepared.domain(params.metric), pts, tri, e, t)
+        first = finished_mesh(prepared.domain(params.metric), mmg_pass(MeshArrays.of(mesh), tensor))
         self.passes.append(first)
-        yield Progress("warm", 1, 2, first.n_vertices, first.n_elements, 0.0, "pass 1",
-                       data={"mesh": first, "pass": 1, "final": False, "params": params})
+        yield MeshLanded("warm", 1, 2, first.n_vertices, first.n_elements, 0.0, "pass 1",
+                         mesh=first, number=1, final=False, params=params)
         while not self.gate.wait(0.05):
             if cancel is not None and cancel():
                 raise Cancelled("meshing cancelled")
         result = yield from iter_run(prepared, params, cancel)
         self.passes.append(result.mesh)
-        yield Progress("warm", 2, 2, result.mesh.n_vertices, result.mesh.n_elements, 0.0, "pass 2",
-                       data={"mesh": result.mesh, "pass": 2, "final": True, "params": params})
+        yield MeshLanded("warm", 2, 2, result.mesh.n_vertices, result.mesh.n_elements, 0.0, "pass 2",
+                         mesh=result.mesh, number=2, final=True, params=params)
         return result
 
 

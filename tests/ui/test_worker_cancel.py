@@ -10,6 +10,7 @@ import pytest
 from meshviz.core.meshing.tiling import TilingParams
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import iter_run, prepare
+from meshviz.core.progress import Heartbeat, TileDone
 
 pytestmark = pytest.mark.gui
 
@@ -29,7 +30,7 @@ def test_cancel_kills_the_running_pass(qtbot, asset):
     runner.progress.connect(seen.append)
     before = _children()
     runner.start("full", (prepared, params, None), lambda cancel: iter_run(prepared, params, cancel))
-    qtbot.waitUntil(lambda: any(p.heartbeat for p in seen), timeout=60_000)
+    qtbot.waitUntil(lambda: any(isinstance(p, Heartbeat) for p in seen), timeout=60_000)
     assert _children() - before  # the pass runs in a child process
     runner.cancel()
     assert runner.wait(10_000)
@@ -49,7 +50,7 @@ def test_tiles_are_forwarded(qtbot, synthetic_bathymetry):
     runner.start("full", (prepared, params, None),
                  lambda cancel: iter_run(prepared, params, cancel, tiling=runner.tiling))
     qtbot.waitUntil(lambda: bool(done), timeout=60_000)
-    tiles = [p for p in seen if p.stage == "tile" and not p.heartbeat]
+    tiles = [p for p in seen if isinstance(p, TileDone)]
     assert [p.step for p in tiles if p.data["round"] == 1] == [1, 2]
     assert all(len(p.data["triangles"]) > 0 for p in tiles)
     assert done[0].payload.mesh.n_elements > 100

@@ -22,6 +22,7 @@ import shapely
 from ..errors import DomainError
 from ..geo.sea import Domain, Ring
 from ..metric.paper import Metric, segment_lengths
+from .isobath import chord_ratio
 
 
 @dataclass(frozen=True, eq=False)
@@ -70,13 +71,7 @@ def _deviation(poly: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]
     idx = np.arange(len(poly))
     c = np.clip(np.searchsorted(u, idx, side="right") - 1, 0, len(u) - 2)
     inner = (idx > u[c]) & (idx < u[c + 1])
-    a, b = pts[c], pts[c + 1]
-    ab = b - a
-    ln = np.hypot(ab[:, 0], ab[:, 1])
-    ap = poly - a
-    t = np.clip(np.einsum("ij,ij->i", ap, ab) / np.maximum(ln * ln, 1e-300), 0, 1)
-    d = np.hypot(*(ap - t[:, None] * ab).T) / np.maximum(ln, 1e-300)
-    d = np.where(inner, d, 0.0)
+    d = np.where(inner, chord_ratio(poly, pts[c], pts[c + 1]), 0.0)
     worst = np.zeros(len(u) - 1)
     np.maximum.at(worst, c, d)
     arg = np.full(len(u) - 1, -1, np.int64)

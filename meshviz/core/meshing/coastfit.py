@@ -25,6 +25,7 @@ import shapely
 from ..mesh import COAST, signed_areas
 from .isobath import Isobath, deviation
 from .loops import boundary_loops
+from .mmg import constrained_delaunay
 
 
 def _area(points: np.ndarray, tri: np.ndarray) -> np.ndarray:
@@ -171,12 +172,8 @@ def _retriangulated(points, tris, a, b, p, pid):
     poly = shapely.Polygon(xy)
     if not poly.is_valid:
         return None
-    parts = shapely.get_parts(shapely.constrained_delaunay_triangles(poly))
-    coords = shapely.get_coordinates(shapely.get_exterior_ring(parts)).reshape(-1, 4, 2)[:, :3]
-    lookup = {tuple(q): i for i, q in enumerate(xy.tolist())}
-    try:
-        local = np.array([[lookup[tuple(q)] for q in tr] for tr in coords.tolist()])
-    except KeyError:
+    local = constrained_delaunay(poly, xy)
+    if local is None:
         return None
     local = np.where((_area(xy, local) < 0)[:, None], local[:, [0, 2, 1]], local)
     # The patch's interior vertices (the third vertex, for a vertex star) are dropped with it.

@@ -23,13 +23,11 @@ from dataclasses import dataclass
 from meshviz.core.meshing.mmg import FULL_COST, mmg_rate
 from meshviz.core.meshing.passes import SPLIT_ABOVE, SPLIT_PARTS
 
-#: Peak memory of the meshing process per element: the fine preset's one-tile run peaked at
-#: 1.72 GB for 4.5 M elements (README, "Speed and memory": ``/usr/bin/time -v``); tiled on 2
-#: workers, 2.57 GB over all processes.
+#: Peak memory of the meshing, bytes per element, in one piece and tiled (all processes summed):
+#: the fine preset's runs (docs/performance.md, "Constants and the measurements behind them").
 MESHER_BYTES = {"one": 1.72e9 / 4.5e6, "tiled": 2.57e9 / 4.5e6}
-#: The window's copy of a mesh per element (the result, its gauges, the map geometry and
-#: locator, the layers' VTK arrays): RSS +92 MB for a 177 k-element mesh (h_min = h* = 3 km) with
-#: the mesh, β and HC layers shown (``benchmarks/bench_gui.py --memory``).
+#: The window's copy of a mesh, bytes per element (the result, its gauges, the map geometry and
+#: locator, the layers' VTK arrays; ``benchmarks/bench_gui.py --memory``).
 WINDOW_BYTES = 550.0
 
 

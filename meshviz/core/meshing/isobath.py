@@ -21,6 +21,17 @@ from ..geo.sea import Domain
 from ..mesh import COAST
 
 
+def chord_ratio(pts: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance of each point of ``pts`` (s, 2) from the segment a → b ((s, 2) each, or (2,)),
+    divided by the segment's length: the one measure of how far a chord strays from the line it
+    replaces (a coast edge from the isobath, a boundary chord from its source polyline)."""
+    ab = b - a
+    ln = np.hypot(ab[..., 0], ab[..., 1])
+    ap = pts - a
+    t = np.clip(np.einsum("...i,...i->...", ap, ab) / np.maximum(ln * ln, 1e-300), 0, 1)
+    return np.hypot(*(ap - t[..., None] * ab).T) / np.maximum(ln, 1e-300)
+
+
 @dataclass(frozen=True, eq=False)
 class Isobath:
     """The source rings of a :class:`Domain` (projected metres), for snapping and deviations."""
@@ -99,12 +110,7 @@ class Isobath:
         largest distance of a source vertex it spans, divided by its length (k,), and that
         vertex's index in its ring (−1 where the chord spans none)."""
         chord, idx, g = self.spans(ring, u0, u1)
-        pts = self._vertices[0][g]
-        ab = b - a
-        ln2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
-        ap = pts - a[chord]
-        t = np.clip(np.einsum("ij,ij->i", ap, ab[chord]) / ln2[chord], 0, 1)
-        ratio = np.hypot(*(ap - t[:, None] * ab[chord]).T) / np.sqrt(ln2[chord])
+        ratio = chord_ratio(self._vertices[0][g], a[chord], b[chord])
         worst = np.zeros(len(ring))
         np.maximum.at(worst, chord, ratio)
         arg = np.full(len(ring), -1, np.int64)
@@ -116,11 +122,7 @@ class Isobath:
         """Distances of one chord's span vertices from the chord a → b, divided by its length:
         (ratios (s,), ring vertex indices (s,)), in order along the ring."""
         _, idx, g = self.spans(np.array([ring]), np.array([u0]), np.array([u1]))
-        pts = self._vertices[0][g]
-        ab = chord_b - chord_a
-        ln = float(np.hypot(*ab))
-        t = np.clip((pts - chord_a) @ ab / max(ln * ln, 1e-300), 0, 1)
-        return np.hypot(*(pts - chord_a - t[:, None] * ab).T) / max(ln, 1e-300), idx
+        return chord_ratio(self._vertices[0][g], np.asarray(chord_a, float), np.asarray(chord_b, float)), idx
 
 
 def deviation(points: np.ndarray, edges: np.ndarray, tags: np.ndarray, isobath: Isobath) -> dict:

@@ -13,22 +13,20 @@ loop in every tile.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 from typing import Callable, Generator
 
 import numpy as np
 
-from ..errors import Cancelled
 from ..geo.sea import Domain
-from ..mesh import Mesh
+from ..mesh import Mesh, MeshArrays
 from ..metric.paper import Metric
 from ..params import MesherParams
 from ..progress import Progress, drain
 from .boundary import Boundary, discretise
 from .isobath import Isobath
 from .mmg import ccw, initial_triangulation
-from .passes import iter_passes, iter_seed, seed_size
+from .passes import Runner, iter_passes, iter_seed, seed_size
 
 
 @dataclass(frozen=True, eq=False)
@@ -56,11 +54,12 @@ class MeshResult:
     warm: dict | None = None
 
 
-def finished_mesh(domain: Domain, pts, tri, edges, tags) -> Mesh:
+def finished_mesh(domain: Domain, arrays: MeshArrays) -> Mesh:
     """The validated :class:`Mesh` (counter-clockwise triangles, lon/lat) from pass arrays."""
+    pts = arrays.points
     lon, lat = domain.projector.inverse(pts[:, 0], pts[:, 1])
-    mesh = Mesh(pts, ccw(pts, tri).astype(np.int64), np.asarray(edges, np.int64),
-                np.asarray(tags, np.int8), domain.crs, np.column_stack([lon, lat]))
+    mesh = Mesh(pts, ccw(pts, arrays.triangles).astype(np.int64), np.asarray(arrays.edges, np.int64),
+                np.asarray(arrays.tags, np.int8), domain.crs, np.column_stack([lon, lat]))
     mesh.validate()
     return mesh
 
@@ -79,34 +78,28 @@ def iter_mesh(
     ``result = yield from iter_mesh(...)`` or :func:`mesh_domain`.
     """
     p = params or MesherParams()
-    t0 = time.perf_counter()
+    runner = Runner(cancel=cancel)
     timings = {}
-
-    def check():
-        if cancel is not None and cancel():
-            raise Cancelled("meshing cancelled")
-
     bnd = discretise(domain, metric, p.hausdorff)
-    timings["boundary"] = time.perf_counter() - t0
-    yield Progress("boundary", 0, p.max_passes, len(bnd.points), 0, time.perf_counter() - t0,
+    timings["boundary"] = runner.elapsed()
+    yield Progress("boundary", 0, p.max_passes, len(bnd.points), 0, runner.elapsed(),
                    f"boundary: {len(bnd.edges)} edges")
-    check()
+    runner.check()
     isobath = Isobath(domain) if p.move_coast else None
     pts, tri = initial_triangulation(bnd)
-    edges, tags = bnd.edges, bnd.tags
-    timings["triangulate"] = time.perf_counter() - t0 - timings["boundary"]
-    yield Progress("triangulate", 0, p.max_passes, len(pts), len(tri), time.perf_counter() - t0,
+    arrays = MeshArrays(pts, tri, bnd.edges, bnd.tags)
+    timings["triangulate"] = runner.elapsed() - timings["boundary"]
+    yield Progress("triangulate", 0, p.max_passes, len(pts), len(tri), runner.elapsed(),
                    f"initial triangulation: {len(tri)} triangles")
     h0 = seed_size(metric)
-    pts, tri, edges, tags = yield from iter_seed(pts, tri, edges, tags, h0, cancel, t0=t0, total=p.max_passes)
-    yield Progress("seed", 0, p.max_passes, len(pts), len(tri), time.perf_counter() - t0,
-                   f"seeding pass: {len(pts)} vertices at {h0 / 1e3:.1f} km")
+    arrays = yield from iter_seed(arrays, h0, runner, total=p.max_passes)
+    yield Progress("seed", 0, p.max_passes, arrays.n_vertices, arrays.n_elements, runner.elapsed(),
+                   f"seeding pass: {arrays.n_vertices} vertices at {h0 / 1e3:.1f} km")
     g = metric.grid
     predicted = metric.density(g.depth > 0)
-    out = yield from iter_passes(pts, tri, edges, tags, metric, p, cancel, t0=t0, predicted=predicted,
-                                 isobath=isobath)
-    mesh = finished_mesh(domain, out.points, out.triangles, out.edges, out.tags)
-    timings["total"] = time.perf_counter() - t0
+    out = yield from iter_passes(arrays, metric, p, runner, isobath, predicted)
+    mesh = finished_mesh(domain, out.mesh)
+    timings["total"] = runner.elapsed()
     yield Progress("done", len(out.passes), p.max_passes, mesh.n_vertices, mesh.n_elements, timings["total"],
                    f"mesh: {mesh.n_vertices} vertices, {mesh.n_elements} elements")
     return MeshResult(mesh, bnd, out.passes, timings, out.coast_fit)

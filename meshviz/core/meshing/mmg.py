@@ -11,26 +11,37 @@ import numpy as np
 import shapely
 
 from ..errors import MeshingError
-from ..mesh import signed_areas
+from ..mesh import MeshArrays, signed_areas
 from .boundary import Boundary
 
 #: MMG2D options of a cheap pass: splits and collapses only, no edge swaps and no vertex moves.
-#: Such a pass brings the vertex count to the metric at about a seventh of the cost of a full
-#: pass (on coarse: 0.43 s against 3.2 s on the same input); the swaps and moves, most of a
-#: full pass, are worth doing on the passes that follow, when the vertices sample the metric.
+#: It brings the vertex count to the metric for a fraction of a full pass's cost; the swaps and
+#: moves pay on the passes that follow, once the vertices sample the metric.
 CHEAP = {"nomove": 1, "noswap": 1}
 
-#: How much more a full pass costs than a cheap one on the same mesh (for ETAs; 3.2 s / 0.43 s
-#: on coarse).
+#: How much more a full pass costs than a cheap one on the same mesh, for ETAs
+#: (docs/performance.md, "Constants and the measurements behind them").
 FULL_COST = 7.0
 
 
 def mmg_rate(n: float) -> float:
     """Predicted MMG2D throughput of a full pass, output elements per second, for a pass making
-    ``n``: fitted to single passes with an analytic anisotropic metric on a square, gradation
-    off, on a 2-core machine (46 k → 50 k/s, 192 k → 34 k/s, 754 k → 24 k/s, 3.0 M → 18 k/s).
-    For ETAs only."""
+    ``n``: a power law fitted to single passes with an analytic anisotropic metric on a square,
+    gradation off (docs/performance.md). For ETAs only."""
     return 50e3 * (max(n, 1.0) / 46e3) ** -0.245
+
+
+def constrained_delaunay(poly: shapely.Polygon, points: np.ndarray) -> np.ndarray | None:
+    """The constrained Delaunay triangles (GEOS, through shapely) of ``poly`` as (t, 3) int64
+    indices into ``points`` (p, 2), the polygon's vertices (a coordinate that occurs twice maps
+    to its last row); None when GEOS made a vertex that is not one of them."""
+    tris = shapely.get_parts(shapely.constrained_delaunay_triangles(poly))
+    coords = shapely.get_coordinates(shapely.get_exterior_ring(tris)).reshape(-1, 4, 2)[:, :3]
+    lookup = {tuple(p): i for i, p in enumerate(points.tolist())}
+    try:
+        return np.array([[lookup[tuple(c)] for c in t] for t in coords.tolist()], np.int64).reshape(-1, 3)
+    except KeyError:
+        return None
 
 
 def initial_triangulation(boundary: Boundary) -> tuple[np.ndarray, np.ndarray]:
@@ -41,15 +52,10 @@ def initial_triangulation(boundary: Boundary) -> tuple[np.ndarray, np.ndarray]:
     poly = boundary.polygon()
     if not poly.is_valid:
         raise MeshingError(f"the discrete boundary is not a valid polygon: {shapely.is_valid_reason(poly)}")
-    tris = shapely.constrained_delaunay_triangles(poly)
-    coords = shapely.get_coordinates(shapely.get_exterior_ring(shapely.get_parts(tris)))
-    coords = coords.reshape(-1, 4, 2)[:, :3]
-    lookup = {tuple(p): i for i, p in enumerate(boundary.points.tolist())}
-    try:
-        tri = np.array([[lookup[tuple(c)] for c in t] for t in coords.tolist()], np.int32)
-    except KeyError:
-        raise MeshingError("the constrained triangulation introduced a vertex off the boundary") from None
-    return boundary.points, ccw(boundary.points, tri)
+    tri = constrained_delaunay(poly, boundary.points)
+    if tri is None:
+        raise MeshingError("the constrained triangulation introduced a vertex off the boundary")
+    return boundary.points, ccw(boundary.points, tri.astype(np.int32))
 
 
 def ccw(points: np.ndarray, tri: np.ndarray) -> np.ndarray:
@@ -62,9 +68,9 @@ def ccw(points: np.ndarray, tri: np.ndarray) -> np.ndarray:
     return tri
 
 
-def mmg_pass(points, triangles, edges, tags, tensor, hgrad=None, hausd=None, required=None,
-             options=None):
-    """One MMG2D remeshing pass; returns (points, triangles, edges, tags).
+def mmg_pass(mesh: MeshArrays, tensor: np.ndarray, hgrad: float | None = None, hausd: float | None = None,
+             required: np.ndarray | None = None, options: dict | None = None) -> MeshArrays:
+    """One MMG2D remeshing pass of ``mesh``; returns the remeshed :class:`MeshArrays`.
 
     Runs in the calling process: use it through :mod:`meshviz.core.meshing.passes`, which runs it in a
     killable child (:mod:`meshviz.core.executor`).
@@ -75,6 +81,7 @@ def mmg_pass(points, triangles, edges, tags, tensor, hgrad=None, hausd=None, req
     because mmgpy silently misreads a Fortran-ordered array. ``options`` are further MMG2D
     switches (e.g. :data:`CHEAP`).
     """
+    points, triangles, edges, tags = mesh.points, mesh.triangles, mesh.edges, mesh.tags
     m = mmgpy.MmgMesh2D()
     m.set_mesh_size(vertices=len(points), triangles=len(triangles), edges=len(edges))
     m.set_vertices(np.ascontiguousarray(points, np.float64))
@@ -93,4 +100,4 @@ def mmg_pass(points, triangles, edges, tags, tensor, hgrad=None, hausd=None, req
     pts = np.asarray(m.get_vertices(), np.float64)
     tri = np.asarray(m.get_triangles(), np.int64)
     e, refs = m.get_edges_with_refs()
-    return pts, ccw(pts, tri), np.asarray(e, np.int64), np.asarray(refs, np.int8)
+    return MeshArrays(pts, ccw(pts, tri), np.asarray(e, np.int64), np.asarray(refs, np.int8))

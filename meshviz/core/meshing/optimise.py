@@ -44,7 +44,7 @@ from ..gauges.quality import shape_gauge
 from ..mesh import Mesh, edge_index, signed_areas
 from ..metric.paper import Metric, segment_lengths
 from ..metric.tensors import quadratic_form
-from ..progress import Progress
+from ..progress import Heartbeat, Progress
 
 #: Elements with β below this in the integrated metric are worked on.
 BELOW = 0.6
@@ -397,9 +397,8 @@ def iter_optimise(mesh: Mesh, metric: Metric, projector,
             except StopIteration as stop:
                 outs = stop.value
                 break
-            yield Progress("optimise", 0, 1, mesh.n_vertices, mesh.n_elements, time.perf_counter() - t0,
-                           f"flips and vertex moves in {PARTS} parts: {tick.seconds:.0f} s",
-                           data={"heartbeat": tick.seconds})
+            yield Heartbeat("optimise", 0, 1, mesh.n_vertices, mesh.n_elements, time.perf_counter() - t0,
+                            f"flips and vertex moves in {PARTS} parts: {tick.seconds:.0f} s", running=tick.seconds)
         for part, out in zip(parts, outs):
             t, f, m = apply(out)
             triangles[part] = t

@@ -37,17 +37,21 @@ When the change is too large, :func:`cold_reason` says why and the warm remesh r
 
 from __future__ import annotations
 
-import dataclasses
-import time
+from dataclasses import dataclass
+from typing import Generator
 
 import numpy as np
 import shapely
 
 from ..errors import MeshingError
-from ..mesh import COAST
-from ..params import Params
-from ..progress import Progress
+from ..mesh import COAST, MeshArrays
+from ..metric.tensors import relative_eigenvalues
+from ..params import MesherParams, Params
+from ..progress import MeshLanded, PassLanded, Progress, relay
+from .coastpins import CoastPins
 from .loops import boundary_loops
+from .mmg import CHEAP, constrained_delaunay
+from .passes import CoastFit, PassContext, PassResult, PassStep, Runner, iter_free_coast_pass, iter_mmg, iter_passes
 
 #: Largest factor by which the predicted element count may change for a warm remesh.
 MAX_RATIO = 2.0
@@ -56,14 +60,8 @@ MAX_RATIO = 2.0
 CHANGED = 0.03
 #: Before the passes, the changed vertices' sizes are multiplied by this in a cheap pass (the
 #: mesh there coarsened), so that the passes reach the new density from below, as a cold run's
-#: do from its seed. Without it a change inside MMG2D's tolerance band ([1/√2, √2] in edge
-#: length) is never acted on: D* +20 % gave 3 % fewer vertices than a cold run and γ −0.007.
-#: Measured on coarse against cold runs of the new values (``benchmarks/bench_speed.py --warm``:
-#: s, h_min, D* at ±20 %): β −0.0031 … +0.0006, γ −0.0074 … +0.0030, which is the size of MMG2D's
-#: own last-bit noise (γ 0.854–0.858 over 11 cold meshes, docs/testing.md). 1.5 and 1.7 were
-#: tried: neither was better on every step, and both failed test_warm's band case (γ −0.008).
-#: Remeshing only the elements near the changed vertices (their share: 50–70 % for every
-#: slider) was tried and left γ 0.01–0.02 low.
+#: do from its seed; without it a change inside MMG2D's tolerance band is never acted on (the
+#: values tried: docs/performance.md, "The warm remesh").
 COARSEN = 2.0
 
 
@@ -94,22 +92,31 @@ def _loop_polygons(points: np.ndarray, edges: np.ndarray):
     return loops, [shapely.Polygon(points[lp]) for lp in loops]
 
 
-def _fill(points, triangles, edges, tags, loop):
+@dataclass(frozen=True, eq=False)
+class _Surgery:
+    """Arrays after a fill or a cut: the new ``mesh``, which of the old triangles were kept
+    ((m_old,) bool) and how many new ones follow them."""
+
+    mesh: MeshArrays
+    kept: np.ndarray
+    made: int
+
+
+def _fill(mesh: MeshArrays, loop: np.ndarray) -> _Surgery:
     """Triangulate the hole bounded by ``loop`` (vertex ids): the island is dropped."""
+    points, edges = mesh.points, mesh.edges
     poly = shapely.Polygon(points[loop])
     if not poly.is_valid:
         poly = shapely.make_valid(poly)
-    tris = shapely.get_parts(shapely.constrained_delaunay_triangles(poly))
-    coords = shapely.get_coordinates(shapely.get_exterior_ring(tris)).reshape(-1, 4, 2)[:, :3]
-    lookup = {tuple(p): int(i) for i, p in zip(loop.tolist(), points[loop].tolist())}
-    new = np.array([[lookup[tuple(c)] for c in t] for t in coords.tolist()], np.int64)
+    new = loop[constrained_delaunay(poly, points[loop])]
     on_loop = np.zeros(len(points), bool)
     on_loop[loop] = True
     keep = ~(on_loop[edges[:, 0]] & on_loop[edges[:, 1]])
-    return np.vstack([triangles, new]), edges[keep], tags[keep], np.ones(len(triangles), bool), len(new)
+    out = MeshArrays(points, np.vstack([mesh.triangles, new]), edges[keep], mesh.tags[keep])
+    return _Surgery(out, np.ones(mesh.n_elements, bool), len(new))
 
 
-def _cut(points, triangles, edges, tags, ring_xy, metric, hausdorff):
+def _cut(mesh: MeshArrays, ring_xy: np.ndarray, metric, hausdorff: float) -> _Surgery:
     """Cut the island ``ring_xy`` (p, 2) into the mesh: the elements near it are removed, its
     ring discretised to ``metric`` and the gap between the two triangulated (no Steiner points;
     the passes that follow adapt it). Raises MeshingError when the cavity is not a simple polygon
@@ -117,6 +124,7 @@ def _cut(points, triangles, edges, tags, ring_xy, metric, hausdorff):
     from ..geo.sea import Ring
     from .boundary import discretise_ring
 
+    points, triangles = mesh.points, mesh.triangles
     island = shapely.Polygon(ring_xy)
     ring = Ring(np.zeros_like(ring_xy), ring_xy, np.full(len(ring_xy), COAST, np.int8), 0.0)
     ring_pts = discretise_ring(ring, metric, hausdorff)
@@ -136,21 +144,15 @@ def _cut(points, triangles, edges, tags, ring_xy, metric, hausdorff):
         poly = shapely.Polygon(outer, [ring_pts])
         if not poly.is_valid:
             continue
-        ids = {tuple(p): int(i) for i, p in enumerate(points.tolist())}
-        base = len(points)
-        for j, q in enumerate(ring_pts.tolist()):
-            ids[tuple(q)] = base + j
-        tris = shapely.get_parts(shapely.constrained_delaunay_triangles(poly))
-        coords = shapely.get_coordinates(shapely.get_exterior_ring(tris)).reshape(-1, 4, 2)[:, :3]
-        try:
-            new = np.array([[ids[tuple(c)] for c in t] for t in coords.tolist()], np.int64)
-        except KeyError:
-            raise MeshingError("the triangulation of an island's cavity added a vertex") from None
-        m = len(ring_pts)
+        all_points = np.vstack([points, ring_pts])
+        new = constrained_delaunay(poly, all_points)
+        if new is None:
+            raise MeshingError("the triangulation of an island's cavity added a vertex")
+        base, m = len(points), len(ring_pts)
         ring_edges = np.column_stack([base + np.arange(m), base + (np.arange(m) + 1) % m])
-        return (np.vstack([points, ring_pts]), np.vstack([triangles[~take], new]),
-                np.vstack([edges, ring_edges]), np.concatenate([tags, np.full(m, COAST, np.int8)]),
-                ~take, len(new))
+        out = MeshArrays(all_points, np.vstack([triangles[~take], new]), np.vstack([mesh.edges, ring_edges]),
+                         np.concatenate([mesh.tags, np.full(m, COAST, np.int8)]))
+        return _Surgery(out, ~take, len(new))
     raise MeshingError("no simple cavity could be cut around an island to add")
 
 
@@ -160,97 +162,94 @@ def _local_size(metric, xy: np.ndarray) -> float:
     return float(np.max(s.h_par) * np.median(metric.grid.scale))
 
 
-def adjust_islands(points, triangles, edges, tags, old_domain, new_domain, metric, hausdorff: float):
-    """Fill the islands ``new_domain`` drops and cut in those it adds; returns the arrays, the
-    (n,) bool of the vertices of the triangles made, and the ``(dropped, added)`` counts. Islands
-    are matched by overlap of their rings."""
+@dataclass(frozen=True, eq=False)
+class Islands:
+    """What :func:`adjust_islands` returns: the adjusted ``mesh``, the (n,) bool of the vertices
+    of the triangles it made (``touched``), and the counts of islands ``dropped`` and ``added``."""
+
+    mesh: MeshArrays
+    touched: np.ndarray
+    dropped: int
+    added: int
+
+
+def _matched(a: shapely.Polygon, pool: list) -> bool:
+    rep = shapely.point_on_surface(a)
+    return any(p.contains(rep) or a.contains(shapely.point_on_surface(p)) for p in pool)
+
+
+def adjust_islands(mesh: MeshArrays, old_domain, new_domain, metric, hausdorff: float) -> Islands:
+    """Fill the islands ``new_domain`` drops and cut in those it adds (the ``metric`` and the
+    Hausdorff bound discretise the added rings). Islands are matched by overlap of their rings."""
     old = [shapely.Polygon(r.xy) for r in old_domain.islands]
     new = [shapely.Polygon(r.xy) for r in new_domain.islands]
-
-    def matched(a, pool):
-        rep = shapely.point_on_surface(a)
-        return any(p.contains(rep) or a.contains(shapely.point_on_surface(p)) for p in pool)
-
-    gone = [i for i, a in enumerate(old) if not matched(a, new)]
-    added = [j for j, b in enumerate(new) if not matched(b, old)]
-    fresh = np.zeros(len(triangles), bool)  # the triangles made here
+    gone = [i for i, a in enumerate(old) if not _matched(a, new)]
+    added = [j for j, b in enumerate(new) if not _matched(b, old)]
+    fresh = np.zeros(mesh.n_elements, bool)  # the triangles made here
     if gone:
-        loops, polys = _loop_polygons(points, edges)
+        loops, polys = _loop_polygons(mesh.points, mesh.edges)
         for i in gone:
             rep = shapely.point_on_surface(old[i])
             # the loop of the island: the smallest boundary loop around its point
             around = [k for k, pg in enumerate(polys) if pg.is_valid and pg.contains(rep)]
             if not around:
                 raise MeshingError("the mesh has no hole for an island the new parameters drop")
-            k = min(around, key=lambda k: polys[k].area)
-            triangles, edges, tags, kept, n_new = _fill(points, triangles, edges, tags, loops[k])
-            fresh = np.concatenate([fresh[kept], np.ones(n_new, bool)])
+            done = _fill(mesh, loops[min(around, key=lambda k: polys[k].area)])
+            mesh, fresh = done.mesh, np.concatenate([fresh[done.kept], np.ones(done.made, bool)])
     for j in added:
-        points, triangles, edges, tags, kept, n_new = _cut(points, triangles, edges, tags,
-                                                           new_domain.islands[j].xy, metric, hausdorff)
-        fresh = np.concatenate([fresh[kept], np.ones(n_new, bool)])
+        done = _cut(mesh, new_domain.islands[j].xy, metric, hausdorff)
+        mesh, fresh = done.mesh, np.concatenate([fresh[done.kept], np.ones(done.made, bool)])
     # a cavity's inner vertices belong to no triangle any more: drop them, renumber the rest
-    used = np.zeros(len(points), bool)
-    used[triangles.ravel()] = True
+    used = np.zeros(mesh.n_vertices, bool)
+    used[mesh.triangles.ravel()] = True
     remap = np.cumsum(used) - 1
-    triangles = remap[triangles]
+    triangles = remap[mesh.triangles]
     touched = np.zeros(int(used.sum()), bool)
     touched[triangles[fresh].ravel()] = True
-    return points[used], triangles, remap[edges], tags, touched, (len(gone), len(added))
+    out = MeshArrays(mesh.points[used], triangles, remap[mesh.edges], mesh.tags)
+    return Islands(out, touched, len(gone), len(added))
 
 
 def change(m0: np.ndarray, m1: np.ndarray) -> np.ndarray:
     """Per point, the largest relative change of a length from metric ``m0`` to ``m1`` (each
     (n, 3) [m11, m12, m22]): max |log √λ| over the eigenvalues λ of m0⁻¹ m1, as a fraction
     (exp − 1). 0 where the metrics are equal."""
-    a, b, c = m0[:, 0], m0[:, 1], m0[:, 2]
-    det0 = a * c - b * b
-    i11, i12, i22 = c / det0, -b / det0, a / det0
-    p11, p12 = i11 * m1[:, 0] + i12 * m1[:, 1], i11 * m1[:, 1] + i12 * m1[:, 2]
-    p21, p22 = i12 * m1[:, 0] + i22 * m1[:, 1], i12 * m1[:, 1] + i22 * m1[:, 2]
-    tr, det = p11 + p22, p11 * p22 - p12 * p21
-    disc = np.sqrt(np.maximum(0.25 * tr * tr - det, 0.0))
-    lo, hi = np.maximum(0.5 * tr - disc, 1e-300), 0.5 * tr + disc
+    lo, hi = relative_eigenvalues(m0, m1)
+    lo = np.maximum(lo, 1e-300)
     return np.expm1(0.5 * np.maximum(np.abs(np.log(lo)), np.abs(np.log(hi))))
 
 
-def iter_adapt(pts, tri, edges, tags, changed, metric, p, cancel, t0, predicted, isobath):
-    """The coarsening pass where the metric changed (sizes ×:data:`COARSEN`, splits and collapses
-    only), then the pass loop of a cold run (a cheap pass, full ones until the count settles);
-    returns the :class:`~meshviz.core.meshing.passes.PassResult`."""
-    from ..executor import call
-    from .coastpins import CoastPins
-    from .mmg import CHEAP, mmg_pass
-    from .passes import _timed, free_coast_pass, iter_passes
-
-    tensor = metric.tensor_at(pts)
+def iter_adapt(mesh: MeshArrays, changed: np.ndarray, metric, params: MesherParams, runner: Runner,
+               isobath=None, predicted: float | None = None) -> Generator[Progress, None, PassResult]:
+    """The coarsening pass where the metric changed (the ``changed`` (n,) vertices' sizes
+    ×:data:`COARSEN`, splits and collapses only), then the pass loop of a cold run (a cheap
+    pass, full ones until the count settles); returns the
+    :class:`~meshviz.core.meshing.passes.PassResult`."""
+    p = params
+    tensor = metric.tensor_at(mesh.points)
     tensor[changed] /= COARSEN ** 2
     what = "coarsening where the metric changed"
-    yield Progress("warm", 0, p.max_passes, len(pts), len(tri), time.perf_counter() - t0,
-                   f"{what}: {int(changed.sum()):,} of {len(pts):,} vertices")
+    yield Progress(runner.stage, 0, p.max_passes, mesh.n_vertices, mesh.n_elements, runner.elapsed(),
+                   f"{what}: {int(changed.sum()):,} of {mesh.n_vertices:,} vertices")
+    step = PassStep(0, CHEAP, 0.0, what)
     if isobath is not None:
         hausd = p.hausdorff * metric.size_bounds[0] * float(np.median(metric.grid.scale))
-        pts, tri, edges, tags = yield from free_coast_pass(
-            pts, tri, edges, tags, tensor, p, hausd, isobath, CoastPins(), 0,
-            lambda: time.perf_counter() - t0, run=call, cancel=cancel, t0=t0, options=CHEAP)
+        ctx = PassContext(p, runner, CoastFit(hausd, isobath, CoastPins()))
+        mesh = yield from iter_free_coast_pass(mesh, tensor, ctx, step)
     else:
-        pts, tri, edges, tags = yield from _timed(call, mmg_pass, (pts, tri, edges, tags, tensor, p.hgrad, None,
-                                                                    None, CHEAP),
-                                                  cancel, "warm", 0, p.max_passes, len(pts), len(tri), t0, 0.0, what)
-    return (yield from iter_passes(pts, tri, edges, tags, metric, p, cancel, t0=t0, predicted=predicted,
-                                   isobath=isobath, stage="warm"))
+        mesh = yield from iter_mmg(mesh, tensor, PassContext(p, runner), step)
+    return (yield from iter_passes(mesh, metric, p, runner, isobath, predicted))
 
 
-def iter_landed(gen, domain, params, finished_mesh):
-    """Forward the pass loop's Progress, adding to each landed pass the Mesh it made."""
-    while True:
-        try:
-            prog = next(gen)
-        except StopIteration as stop:
-            return stop.value
-        data = prog.data if isinstance(prog.data, dict) else {}
-        if "arrays" in data:
-            mesh = finished_mesh(domain, *data["arrays"])
-            prog = dataclasses.replace(prog, data={"mesh": mesh, "pass": data["pass"], "final": False,
-                                                   "params": params})
-        yield prog
+def iter_landed(gen, domain, params: Params, finished_mesh):
+    """Forward the pass loop's events, each landed pass (:class:`PassLanded`) as the
+    :class:`MeshLanded` of the validated Mesh it made (``finished_mesh(domain, arrays)``)."""
+
+    def landed(prog):
+        if not isinstance(prog, PassLanded):
+            return prog
+        return MeshLanded(prog.stage, prog.step, prog.total, prog.vertices, prog.elements, prog.seconds,
+                          prog.message, mesh=finished_mesh(domain, prog.mesh), number=prog.number,
+                          final=False, params=params)
+
+    return (yield from relay(gen, landed))

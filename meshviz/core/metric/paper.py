@@ -21,6 +21,7 @@ import numpy as np
 
 from ..geo.grid import ProjectedGrid
 from ..params import MetricParams
+from .tensors import from_sizes
 
 
 @dataclass(frozen=True, eq=False)
@@ -178,11 +179,8 @@ def unproject(tensor: np.ndarray, jac: np.ndarray) -> np.ndarray:
 def _true_tensor(h_par: np.ndarray, h_perp: np.ndarray, normal: np.ndarray) -> np.ndarray:
     """Eq. (2) in true east/north metres: S + (3,) [m11, m12, m22] from the sizes (S) and the
     unit ∇D direction ``normal`` (S + (2,)); the privileged direction v is normal to it."""
-    nx, ny = normal[..., 0], normal[..., 1]
-    vx, vy = -ny, nx  # along the isobaths
-    a = 1.0 / h_par**2
-    b = 1.0 / h_perp**2
-    return np.stack([vx * vx * a + nx * nx * b, vx * vy * (a - b), vy * vy * a + ny * ny * b], axis=-1)
+    along = np.stack([-normal[..., 1], normal[..., 0]], axis=-1)  # along the isobaths
+    return from_sizes(along, h_par, h_perp)
 
 
 def tensor(depth: np.ndarray, grad: np.ndarray, jac: np.ndarray, p: MetricParams) -> np.ndarray:

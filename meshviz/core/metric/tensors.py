@@ -83,6 +83,29 @@ def quadratic_form(t: np.ndarray, v: np.ndarray) -> np.ndarray:
     return t[..., 0] * v[..., 0] ** 2 + 2 * t[..., 1] * v[..., 0] * v[..., 1] + t[..., 2] * v[..., 1] ** 2
 
 
+def _relative(t1: np.ndarray, t2: np.ndarray):
+    """N = t1⁻¹ t2 (a 2×2 with real positive eigenvalues; its eigenvectors are the basis that
+    diagonalises both tensors) as (n11, n12, n21, n22), its trace and the half-gap of its
+    eigenvalues (their mean ± that gap)."""
+    a1, b1, c1 = t1[..., 0], t1[..., 1], t1[..., 2]
+    det1 = a1 * c1 - b1 * b1
+    a2, b2, c2 = t2[..., 0], t2[..., 1], t2[..., 2]
+    n11 = (c1 * a2 - b1 * b2) / det1
+    n12 = (c1 * b2 - b1 * c2) / det1
+    n21 = (a1 * b2 - b1 * a2) / det1
+    n22 = (a1 * c2 - b1 * b2) / det1
+    tr, dt = n11 + n22, n11 * n22 - n12 * n21
+    disc = np.sqrt(np.maximum(0.25 * tr * tr - dt, 0.0))
+    return (n11, n12, n21, n22), tr, disc
+
+
+def relative_eigenvalues(t1: np.ndarray, t2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues (smaller, larger) of t1⁻¹ t2 for SPD tensors [m11, m12, m22] (S + (3,)): the
+    squared factors by which lengths measured in ``t1`` grow in ``t2``, at least and at most."""
+    _, tr, disc = _relative(t1, t2)
+    return 0.5 * tr - disc, 0.5 * tr + disc
+
+
 def intersect(t1: np.ndarray, t2: np.ndarray) -> np.ndarray:
     """Metric intersection by simultaneous reduction (Frey & George 2000, §10.6).
 
@@ -96,16 +119,7 @@ def intersect(t1: np.ndarray, t2: np.ndarray) -> np.ndarray:
     t1, t2 : S + (3,) float64
         SPD tensors [m11, m12, m22].
     """
-    a1, b1, c1 = t1[..., 0], t1[..., 1], t1[..., 2]
-    # N = t1⁻¹ t2, a 2×2 with real positive eigenvalues; its eigenvectors are the common basis.
-    det1 = a1 * c1 - b1 * b1
-    a2, b2, c2 = t2[..., 0], t2[..., 1], t2[..., 2]
-    n11 = (c1 * a2 - b1 * b2) / det1
-    n12 = (c1 * b2 - b1 * c2) / det1
-    n21 = (a1 * b2 - b1 * a2) / det1
-    n22 = (a1 * c2 - b1 * b2) / det1
-    tr, dt = n11 + n22, n11 * n22 - n12 * n21
-    disc = np.sqrt(np.maximum(0.25 * tr * tr - dt, 0.0))
+    (n11, n12, n21, n22), tr, disc = _relative(t1, t2)
     l1, l2 = 0.5 * tr + disc, 0.5 * tr - disc
     # eigenvectors of N: (n12, l − n11) or (l − n22, n21), whichever is longer
     def vec(lam):

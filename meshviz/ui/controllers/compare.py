@@ -65,7 +65,7 @@ class CompareController:
             return
         self.showing = name
         self.panel.set_showing(name)
-        w._set_pieces()
+        w.set_pieces()
         g = w.shown_geometry()
         if g is not None:
             w.hist_panel.show_geometry(g, keep_previous=False,

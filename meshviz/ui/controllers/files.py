@@ -133,12 +133,12 @@ class FileActions:
         rastered = [n for n, lay in self.layers.items()
                     if isinstance(lay, CellsLayer) and lay.visible and "raster" in lay.modes()]
         if scale > 1 and rastered:
-            self._refresh(rastered, scale=scale)
+            self.refresh(rastered, scale=scale)
             self.wait_idle()
         self.plotter.render()
         img = np.asarray(self.plotter.screenshot(None, return_img=True, scale=scale))
         if scale > 1 and rastered:
-            self._refresh(rastered, scale=1.0)
+            self.refresh(rastered, scale=1.0)
         return img
 
     def map_image(self, scale: int = 1, caption: bool = False) -> np.ndarray:

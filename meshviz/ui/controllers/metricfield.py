@@ -24,7 +24,7 @@ from ..widgets.panels import ParameterPanel
 
 #: Show a half-resolution preview of the metric layers first when the last full metric took
 #: longer than this (s): it costs a quarter of a full one, so it only pays for slow metrics (a
-#: large grid, tides); the paper's metric on the bundled grid takes ≈ 0.1 s.
+#: large grid, tides).
 PREVIEW_ABOVE = 0.3
 
 
@@ -175,7 +175,7 @@ class MetricController:
         self.predicted = upd.predicted
         self.region_predicted = upd.region_predicted
         self.metric_seconds = upd.seconds
-        w._refresh(GRID_LAYERS + (("ellipses",) if w.result is None else ()))
+        w.refresh(GRID_LAYERS + (("ellipses",) if w.result is None else ()))
         w.plotter.render()
         t0, self._param_t0 = self._param_t0, None
         self.last_metric_seconds = time.perf_counter() - t0 if t0 is not None else upd.seconds

@@ -30,6 +30,7 @@ from meshviz.core.errors import MeshvizError
 from meshviz.core.meshing.estimate import estimate_run
 from meshviz.core.meshing.tiling import TilingParams, tile_count
 from meshviz.core.pipeline import iter_run
+from meshviz.core.progress import ColdStart, Heartbeat, MeshLanded, TileDone
 from meshviz.core.region import iter_region_run, view_region
 from meshviz.core.remesh import iter_warm
 
@@ -285,7 +286,7 @@ class MeshController:
         if not keep_region:
             self.region = None
             self.region_geometry = self.around_piece = None
-            self.window._set_pieces()
+            self.window.set_pieces()
         return self.start_mesh(force_cold=est is not None and est.elements > AUTO_MESH_LIMIT)
 
     def clear_region(self) -> None:
@@ -414,31 +415,30 @@ class MeshController:
         self.cancel_button.setVisible(busy)
         if not busy and self.tile_pieces:
             self.tile_pieces = []
-            self.window._set_pieces()
+            self.window.set_pieces()
 
     def _on_progress(self, prog) -> None:
         w = self.window
         if prog.total:
-            # a QProgressBar repaints at once on a new value (14 ms here): only on a change
+            # a QProgressBar repaints the window at once on a new value: only on a change
             if self.progress.maximum() != prog.total:
                 self.progress.setRange(0, prog.total)
             if self.progress.value() != min(prog.step, prog.total):
                 self.progress.setValue(min(prog.step, prog.total))
-        # every repaint composites the whole window through (software) OpenGL, about 50 ms of
-        # CPU taken from the meshing: the "still running" beats (two a second) are shown every
-        # HEARTBEAT_S only
+        # a repaint composites the whole window through (software) OpenGL, CPU taken from the
+        # meshing (docs/performance.md): the "still running" beats are shown every HEARTBEAT_S
+        beat = isinstance(prog, Heartbeat)
         now = time.perf_counter()
-        if not prog.heartbeat or now - self._beat_shown >= HEARTBEAT_S:
-            self._beat_shown = now if prog.heartbeat else 0.0
+        if not beat or now - self._beat_shown >= HEARTBEAT_S:
+            self._beat_shown = now if beat else 0.0
             w.status(f"{prog.message}  ({prog.seconds:.1f} s)")
-        data = prog.data if isinstance(prog.data, dict) else {}
-        if prog.stage == "tile" and "triangles" in data and data.get("round") == 1:
+        if isinstance(prog, TileDone) and prog.round == 1:
             gen = self.runner.generation
-            w.tasks.submit(f"tile:{gen}:{data.get('tile')}", _tile_job, data["points"],
-                           data["triangles"], gen, on_done=self._on_tile)
-        elif prog.stage == "warm" and data.get("mesh") is not None:
-            self._on_pass(data)
-        elif prog.stage == "warm" and "cold" in data:
+            w.tasks.submit(f"tile:{gen}:{prog.tile}", _tile_job, prog.points, prog.triangles, gen,
+                           on_done=self._on_tile)
+        elif isinstance(prog, MeshLanded):
+            self._on_pass(prog)
+        elif isinstance(prog, ColdStart):
             # the core meshes from scratch (the change is too large): nothing will land before
             # the end, so a new slider value cancels it at once, as any cold job
             self.warm = False
@@ -448,15 +448,15 @@ class MeshController:
                 if self.pending:
                     self.start_mesh()
 
-    def _on_pass(self, data) -> None:
+    def _on_pass(self, prog: MeshLanded) -> None:
         """A pass of the running warm job landed: keep it as the newest mesh, show it (its
         gauges and geometry by a worker) and, when the job is superseded, stop it there and
         start the next one from this mesh."""
         w = self.window
         full = self.full_geometry
         self.landed = landed = SimpleNamespace(
-            mesh=data["mesh"], params=data["params"], number=int(data.get("pass", 0)),
-            final=bool(data.get("final")), base=None if full is None else full.result)
+            mesh=prog.mesh, params=prog.params, number=prog.number, final=prog.final,
+            base=None if full is None else full.result)
         w.tasks.submit("pass", pass_job, w.prepared, landed.mesh, landed.params, landed.number,
                        landed.final, landed, on_done=self._on_pass_geometry,
                        on_error=lambda m: w.report_error("Pass", m))
@@ -473,7 +473,7 @@ class MeshController:
         w = self.window
         self.pass_geometry = geom
         w.compare.show_current()
-        w._set_pieces()
+        w.set_pieces()
         w.hist_panel.show_geometry(geom, keep_previous=True,
                                    title=f"pass {landed.number}" + ("" if landed.final else ", not final"))
         w.picking.clear_highlight()
@@ -485,7 +485,7 @@ class MeshController:
         if gen != self.runner.generation or not self.runner.busy:
             return
         self.tile_pieces.append(Piece(geom))
-        self.window._set_pieces()
+        self.window.set_pieces()
 
     def _on_failed(self, message: str) -> None:
         warm = self.warm
@@ -518,7 +518,7 @@ class MeshController:
         w.tasks.cancel("pass")
         previous = w.hist_panel.geometry_shown
         w.compare.show_current()
-        w._set_pieces()
+        w.set_pieces()
         w.hist_panel.show_geometry(geom, keep_previous=previous is not None,
                                    title=("view " + box_text(box)) if box else "")
         w.picking.clear_highlight()

@@ -123,7 +123,7 @@ class TidesController:
         w.prepared = prepared
         w.params = replace(w.params, tides=tp)
         self.panel.set_state(tp.tidal_fraction, tp.path)
-        w._refresh(("tides",))
+        w.refresh(("tides",))
         w.set_metric_params(w.params.metric)
 
     def set_fraction(self, value: float) -> None:

@@ -25,8 +25,8 @@ from .locator import TriangleLocator
 
 #: Bins of the HC_e / s histogram (eq. 4 over its target): 1 is where eq. (5) is met exactly.
 HC_BINS = np.linspace(0.0, 3.0, 31)
-#: Bins of the Δt_e histogram, seconds: log-spaced, ten a decade from 0.1 s to 10⁴ s (a coarse
-#: mesh of the paper's sea has Δt_e from ≈ 10 s on the deep slope to ≈ 10³ s in the shallows).
+#: Bins of the Δt_e histogram, seconds: log-spaced, ten a decade from 0.1 s to 10⁴ s, wide enough
+#: for a shelf sea's deep slope and shallows at any of the presets.
 CFL_BINS = np.geomspace(0.1, 1e4, 51)
 
 

@@ -1,7 +1,7 @@
 """A pass of a warm remesh that has landed, made displayable while the job goes on.
 
 The core's warm remesh (``iter_warm``) yields each MMG2D pass as it lands,
-``Progress(stage="warm", data={"mesh", "pass", "final", "params"})``; the explorer shows it at
+a :class:`~meshviz.core.progress.MeshLanded`; the explorer shows it at
 once, dimmed and marked "pass k, not final", with its gauges measured against the paper's
 metric like a finished run's (eqs 8–10), so the histograms and the β layer follow the passes too.
 """

@@ -23,11 +23,9 @@ import numpy as np
 
 from .raster import raster_segments, raster_triangles
 
-#: Cells drawn as geometry at most, per layer; above that the layer becomes a texture. On llvmpipe
-#: (benchmarks/bench_gui.py, a 1210 × 850 view) the bathymetry image costs ≈ 20 ms of CPU a
-#: frame, 80 k lines ≈ 30 ms, 54 k triangles ≈ 15 ms and a translucent texture 15–35 ms: these
-#: budgets keep a layer within about the cost of its texture (the coarse mesh's 81 k edges stay
-#: geometry).
+#: Cells drawn as geometry at most, per layer; above that the layer becomes a texture. The
+#: budgets keep a layer within about the cost of its texture on a software OpenGL
+#: (docs/performance.md, "The explorer"), and a coarse mesh's edges as geometry.
 BUDGET = {"triangles": 100_000, "edges": 100_000, "boundary": 40_000}
 #: The planned box is the view grown by this fraction of its size on every side.
 MARGIN = 0.5

@@ -17,8 +17,7 @@ import sys
 
 #: mallopt parameters (malloc.h).
 M_MMAP_THRESHOLD, M_ARENA_MAX = -3, -8
-#: Arrays from this size on are mapped on their own (numpy's big ones: a 46 k-element mesh's
-#: per-edge arrays are ~0.5 MB).
+#: Arrays from this size on are mapped on their own (numpy's big per-edge arrays of a mesh).
 MMAP_THRESHOLD = 256 * 1024
 #: Arenas at most: the GUI thread, the mesh job and a few tasks.
 ARENAS = 4

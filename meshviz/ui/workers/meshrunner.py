@@ -11,7 +11,7 @@ running job to stop, and drops messages of an older generation, so a stale mesh 
 Cancel is immediate: the core runs every MMG2D pass in a child process that it kills when
 ``cancel`` turns True (polled every 0.5 s, :mod:`meshviz.core.executor`), and a tiled run
 (``MeshRunner.tiling``) cancels every tile. Tiled runs report each finished tile as a
-``Progress(stage="tile", data={"points", "triangles", ...})``, forwarded like any progress, so
+a :class:`~meshviz.core.progress.TileDone`, forwarded like any progress, so
 the window can draw tiles as they finish.
 
 A job is ``make(cancel) -> generator`` (the full domain: ``iter_run``; a region:

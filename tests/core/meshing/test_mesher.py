@@ -12,7 +12,7 @@ from meshviz.core.meshing.loops import boundary_loops
 from meshviz.core.meshing.mesher import mesh_domain
 from meshviz.core.params import COARSE, MesherParams
 from meshviz.core.pipeline import iter_run, prepare
-from meshviz.core.progress import drain
+from meshviz.core.progress import Heartbeat, drain
 from tests.independent import coast_deviation
 
 PARAMS = dataclasses.replace(
@@ -83,7 +83,7 @@ def test_island_is_a_hole_and_boundary_stays_on_the_isobath(result):
 
 def test_progress_is_reported_and_gauges_are_good(result):
     r, progress = result
-    progress = [p for p in progress if not p.heartbeat]  # beats come as a pass runs long
+    progress = [p for p in progress if not isinstance(p, Heartbeat)]  # beats come as a pass runs long
     stages = [p.stage for p in progress]
     k = stages.count("remesh")
     # the sequence the generator promises: boundary, triangulate, seed, passes 1..k, done,

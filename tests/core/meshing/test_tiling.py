@@ -13,9 +13,10 @@ import pytest
 
 from meshviz.core.errors import Cancelled
 from meshviz.core.executor import SerialExecutor
-from meshviz.core.mesh import COAST, INTERFACE, OPEN
+from meshviz.core.mesh import COAST, INTERFACE, OPEN, MeshArrays
 from meshviz.core.meshing.boundary import discretise
 from meshviz.core.meshing.mesher import finished_mesh, mesh_domain, seed_size
+from meshviz.core.meshing.passes import Runner
 from meshviz.core.meshing.tiling import (
     TilingParams,
     bisect,
@@ -26,9 +27,10 @@ from meshviz.core.meshing.tiling import (
     round1_tasks,
     tile_count,
 )
+from meshviz.core.meshing.tiling.run import TileRun
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import prepare
-from meshviz.core.progress import drain
+from meshviz.core.progress import TileDone, drain
 
 ROOT = Path(__file__).resolve().parents[3]
 PARAMS = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=4000.0, h_star=4000.0,
@@ -95,7 +97,7 @@ def test_round_one_tiles_share_their_cut_nodes_and_merge_conforming(setup):
     shared = {v for v, s in enumerate(tiles_of) if len(s) > 1}
     assert shared == set(remap[cut_nodes].tolist())
     np.testing.assert_array_equal(pts[remap[cut_nodes]], lay.points[cut_nodes])
-    mesh = finished_mesh(domain, pts, tri, bed, btg)
+    mesh = finished_mesh(domain, MeshArrays(pts, tri, bed, btg))
     mesh.validate()  # conforming, boundary = the coast/open edges, every vertex used
 
 
@@ -103,13 +105,13 @@ def test_round_one_tiles_share_their_cut_nodes_and_merge_conforming(setup):
 def serial(setup):
     domain, metric, bnd = setup
     with SerialExecutor() as ex:
-        out = drain(iter_tiled(domain, metric, bnd, PARAMS.mesher, TilingParams(tiles=3), 3, executor=ex))
+        out = drain(iter_tiled(bnd, metric, PARAMS.mesher, TileRun(TilingParams(tiles=3), 3, ex)))
     return out
 
 
 def test_tiled_mesh_is_valid_and_close_to_one_tile(setup, serial):
     domain, metric, bnd = setup
-    mesh = finished_mesh(domain, serial.points, serial.triangles, serial.edges, serial.tags)
+    mesh = finished_mesh(domain, serial.mesh)
     one = mesh_domain(domain, metric, PARAMS.mesher).mesh
     assert abs(mesh.n_elements / one.n_elements - 1) < 0.03
     assert mesh.areas().sum() == pytest.approx(bnd.polygon().area, rel=1e-9)
@@ -124,23 +126,24 @@ def test_same_mesh_on_two_dask_workers(setup, serial):
     domain, metric, bnd = setup
     with DaskExecutor(workers=2) as ex:
         assert ex.workers == 2
-        out = drain(iter_tiled(domain, metric, bnd, PARAMS.mesher, TilingParams(tiles=3), 3, executor=ex))
-    np.testing.assert_array_equal(out.points, serial.points)
-    np.testing.assert_array_equal(out.triangles, serial.triangles)
-    np.testing.assert_array_equal(out.edges, serial.edges)
+        out = drain(iter_tiled(bnd, metric, PARAMS.mesher, TileRun(TilingParams(tiles=3), 3, ex)))
+    np.testing.assert_array_equal(out.mesh.points, serial.mesh.points)
+    np.testing.assert_array_equal(out.mesh.triangles, serial.mesh.triangles)
+    np.testing.assert_array_equal(out.mesh.edges, serial.mesh.edges)
 
 
 def test_tile_progress_carries_the_finished_tile(setup):
     domain, metric, bnd = setup
     seen = []
     with SerialExecutor() as ex:
-        drain(iter_tiled(domain, metric, bnd, PARAMS.mesher, TilingParams(tiles=2), 2, executor=ex),
+        drain(iter_tiled(bnd, metric, PARAMS.mesher, TileRun(TilingParams(tiles=2), 2, ex)),
               seen.append)
-    tiles = [p for p in seen if p.stage == "tile" and not p.heartbeat]
-    first = [p for p in tiles if p.data["round"] == 1]
+    tiles = [p for p in seen if isinstance(p, TileDone)]
+    assert all(p.stage == "tile" for p in tiles)
+    first = [p for p in tiles if p.round == 1]
     assert [p.step for p in first] == [1, 2] and all(p.total == 2 for p in first)
-    assert first[-1].elements == sum(len(p.data["triangles"]) for p in first)
-    assert all(p.data["points"].shape[1] == 2 and p.data["triangles"].shape[1] == 3 for p in tiles)
+    assert first[-1].elements == sum(len(p.triangles) for p in first)
+    assert all(p.points.shape[1] == 2 and p.triangles.shape[1] == 3 for p in tiles)
 
 
 def test_cancel_stops_every_tile(setup):
@@ -153,7 +156,7 @@ def test_cancel_stops_every_tile(setup):
         return count[0] > 3
 
     with SerialExecutor() as ex, pytest.raises(Cancelled):
-        drain(iter_tiled(domain, metric, bnd, PARAMS.mesher, TilingParams(tiles=3), 3, cancel, executor=ex))
+        drain(iter_tiled(bnd, metric, PARAMS.mesher, TileRun(TilingParams(tiles=3), 3, ex), Runner(cancel=cancel)))
     assert {p.pid for p in psutil.Process().children(recursive=True)} == before
 
 
@@ -215,7 +218,7 @@ def test_round_three_frees_the_cut_vertices_round_two_kept(setup, monkeypatch):
         if getattr(mod, "split_elements", None) is split:
             monkeypatch.setattr(mod, "split_elements", lambda p, t, el, k: split(p, t, el, max(k, 4)))
     ex = RecordingExecutor()
-    out = drain(iter_tiled(domain, metric, bnd, PARAMS.mesher, TilingParams(tiles=3), 3, executor=ex))
+    out = drain(iter_tiled(bnd, metric, PARAMS.mesher, TileRun(TilingParams(tiles=3), 3, ex)))
     names = [fn for fn, _ in ex.rounds]
     assert names == ["mesh_tile", "remesh_region", "remesh_region"]  # rounds 1, 2 and 3 ran
     cut, kept_after_two = _never_free(ex.rounds[:2])
@@ -224,7 +227,7 @@ def test_round_three_frees_the_cut_vertices_round_two_kept(setup, monkeypatch):
     assert never == set()
     assert out.summary["cut_vertices_never_free"] == 0
     assert {r["round"] for r in out.tiles} == {1, 2, 3}
-    mesh = finished_mesh(domain, out.points, out.triangles, out.edges, out.tags)
+    mesh = finished_mesh(domain, out.mesh)
     mesh.validate()
 
 

@@ -10,12 +10,13 @@ import pytest
 import shapely
 
 from meshviz.core.gauges.quality import assess
+from meshviz.core.mesh import MeshArrays
 from meshviz.core.meshing.loops import boundary_loops
 from meshviz.core.meshing.mesher import finished_mesh
 from meshviz.core.meshing.warm import adjust_islands, change, cold_reason
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import iter_run, prepare
-from meshviz.core.progress import drain
+from meshviz.core.progress import Heartbeat, MeshLanded, drain
 from meshviz.core.remesh import iter_warm
 
 PARAMS = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=4000.0, h_star=4000.0,
@@ -74,13 +75,13 @@ def test_warm_matches_a_cold_run_of_the_new_parameters(warm, prepared, base):
 
 def test_every_landed_pass_is_shown_before_the_final_mesh(warm):
     r, progress = warm
-    landed = [p for p in progress if p.stage == "warm" and isinstance(p.data, dict) and "mesh" in p.data]
-    assert len(landed) >= 2
-    assert [p.data["final"] for p in landed] == [False] * (len(landed) - 1) + [True]
+    landed = [p for p in progress if isinstance(p, MeshLanded)]
+    assert len(landed) >= 2 and all(p.stage == "warm" for p in landed)
+    assert [p.final for p in landed] == [False] * (len(landed) - 1) + [True]
     for p in landed:
-        p.data["mesh"].validate()
-        assert p.data["params"] == NEW
-    final = landed[-1].data["mesh"]
+        p.mesh.validate()
+        assert p.params == NEW
+    final = landed[-1].mesh
     assert np.array_equal(final.points, r.mesh.points) and np.array_equal(final.triangles, r.mesh.triangles)
     # the gauges come after the final mesh is shown
     assert [p.stage for p in progress].index("quality") > progress.index(landed[-1])
@@ -107,19 +108,19 @@ def test_islands_are_filled_and_cut_in(base, prepared):
     no_island = dom.with_min_island_area(1e30)
     metric = prepared.metric(PARAMS.metric)
     # dropped: the hole is filled, the mesh has one boundary loop fewer and covers the island
-    p, t, e, g, touched, counts = adjust_islands(m.points, m.triangles, m.boundary_edges, m.boundary_tags, dom,
-                                        no_island, metric, PARAMS.mesher.hausdorff)
-    assert counts == (1, 0)
-    filled = finished_mesh(no_island, p, t, e, g)
+    out = adjust_islands(MeshArrays.of(m), dom, no_island, metric, PARAMS.mesher.hausdorff)
+    assert (out.dropped, out.added) == (1, 0)
+    touched = out.touched
+    filled = finished_mesh(no_island, out.mesh)
     assert len(boundary_loops(filled.boundary_edges)) == len(boundary_loops(m.boundary_edges)) - 1
     c = shapely.point_on_surface(island)
     tri = shapely.polygons(filled.points[filled.triangles])
     assert shapely.contains(tri, c).any()
     # added back: a new hole whose vertices lie on the island's ring, no element inside it
     assert 0 < touched.sum() < 0.2 * len(touched)
-    p, t, e, g, touched, counts = adjust_islands(p, t, e, g, no_island, dom, metric, PARAMS.mesher.hausdorff)
-    assert counts == (0, 1)
-    cut = finished_mesh(dom, p, t, e, g)
+    out = adjust_islands(out.mesh, no_island, dom, metric, PARAMS.mesher.hausdorff)
+    assert (out.dropped, out.added) == (0, 1)
+    cut = finished_mesh(dom, out.mesh)
     assert len(boundary_loops(cut.boundary_edges)) == len(boundary_loops(m.boundary_edges))
     inner = island.buffer(-PARAMS.mesher.hausdorff * PARAMS.metric.h_min)
     cen = cut.points[cut.triangles].mean(axis=1)
@@ -147,27 +148,24 @@ def test_the_gauges_heartbeats_are_not_taken_for_the_finished_mesh(prepared, bas
     while they measure; the warm remesh must forward them, not read a mesh from them (it raised
     KeyError on coarse in the explorer, every step then meshed again from scratch)."""
     import meshviz.core.remesh as remesh
-    from meshviz.core.progress import Progress
+    from meshviz.core.progress import Measuring, relay
 
     real = remesh.iter_finish
 
     def with_heartbeats(*args, **kw):
-        gen = real(*args, **kw)
-        while True:
-            try:
-                prog = next(gen)
-            except StopIteration as stop:
-                return stop.value
-            yield prog
-            if prog.stage == "quality" and "mesh" in (prog.data or {}):
-                yield Progress("quality", prog.step, prog.total, prog.vertices, prog.elements,
-                               prog.seconds, "measuring gauges: 1 s", data={"heartbeat": 1.0})
+        def beat_after(prog):
+            if isinstance(prog, Measuring):
+                return prog, Heartbeat("quality", prog.step, prog.total, prog.vertices, prog.elements,
+                                       prog.seconds, "measuring gauges: 1 s", running=1.0)
+            return prog
+
+        return (yield from relay(real(*args, **kw), beat_after))
 
     monkeypatch.setattr(remesh, "iter_finish", with_heartbeats)
     new = dataclasses.replace(PARAMS, metric=dataclasses.replace(PARAMS.metric, s=0.8 * PARAMS.metric.s))
     seen = []
     r = drain(iter_warm(base, new), seen.append)
-    finals = [p for p in seen if p.stage == "warm" and (p.data or {}).get("final")]
-    assert len(finals) == 1 and finals[0].data["mesh"] is not None
-    assert any((p.data or {}).get("heartbeat") == 1.0 for p in seen)  # forwarded
+    finals = [p for p in seen if isinstance(p, MeshLanded) and p.final]
+    assert len(finals) == 1 and finals[0].mesh is not None
+    assert any(isinstance(p, Heartbeat) and p.running == 1.0 for p in seen)  # forwarded
     assert r.meshed.warm is not None and "cold" not in r.meshed.warm

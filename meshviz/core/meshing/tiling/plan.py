@@ -7,17 +7,13 @@ from dataclasses import dataclass
 from ...errors import ParameterError
 from ...metric.paper import Metric
 
-#: Predicted elements above which a mesh is tiled automatically. From the fine runs on this
-#: machine kind (benchmarks/bench_tiling.py; docs/parallel.md, "When to tile"): tiling pays from
-#: ≈ 200 k elements on 2 workers (Dask start-up 2–5 s, partition, migration rounds ≈ 1.5 % of
-#: the work); 400 k keeps the explorer's interactive meshes (auto-remeshed below 400 k) off a
+#: Predicted elements above which a mesh is tiled automatically: above where tiling starts to
+#: pay (docs/parallel.md, "When to tile"), so that the explorer's interactive meshes stay off a
 #: cluster that would first have to start.
 AUTO_THRESHOLD = 400_000
 
-#: Target predicted elements per tile: MMG2D's throughput falls a little with size (a 100 k fine
-#: tile ≈ 23 k elements per CPU second and pass, one 4.4 M fine pass 15–21 k/s), and the fine
-#: preset gives 54 tiles: enough to balance up to ~16 workers, while the round-2 bands around
-#: the cuts stay ≈ 6 % of the mesh.
+#: Target predicted elements per tile: enough tiles to balance many workers while the round-2
+#: bands around the cuts stay a small share of the mesh (docs/performance.md).
 TILE_ELEMENTS = 100_000
 
 

@@ -10,14 +10,14 @@ from typing import TYPE_CHECKING, Callable, Generator
 
 import numpy as np
 
-from ...mesh import INTERFACE
+from ...mesh import INTERFACE, MeshArrays
 from ...metric.paper import Metric
 from ...params import MesherParams
-from ...progress import Eta, Progress
+from ...progress import Eta, Heartbeat, Progress, TileDone
 from ..boundary import Boundary
 from ..mmg import mmg_rate
 from ..partition import split_elements
-from ..passes import seed_size
+from ..passes import Runner, seed_size
 from ..submesh import components, edge_keys, layers_from, merge, sub_mesh
 from .plan import TilingParams
 from .tiles import Layout, layout
@@ -28,13 +28,20 @@ if TYPE_CHECKING:
 
 
 @dataclass(frozen=True, eq=False)
-class TiledResult:
-    """Arrays of the merged mesh and the records of every tile."""
+class TileRun:
+    """How a tiled run is made: the ``tiling`` parameters, the tile count ``k`` the pipeline
+    chose, and the executor (None: one started for the run from ``tiling`` and closed after)."""
 
-    points: np.ndarray
-    triangles: np.ndarray
-    edges: np.ndarray
-    tags: np.ndarray
+    tiling: TilingParams
+    k: int
+    executor: object = None
+
+
+@dataclass(frozen=True, eq=False)
+class TiledResult:
+    """The merged mesh's arrays and the records of every tile."""
+
+    mesh: MeshArrays
     passes: list
     tiles: list
     seconds: dict
@@ -42,17 +49,19 @@ class TiledResult:
     summary: dict = field(default_factory=dict)
 
 
-def iter_tiled(domain, metric: Metric, bnd: Boundary, params: MesherParams, tp: TilingParams, k: int,
-               cancel: Callable[[], bool] | None = None, t0: float | None = None,
-               executor=None, isobath=None) -> Generator[Progress, None, TiledResult]:
-    """Mesh in ``k`` tiles (three rounds, see the module docstring); yields Progress ("tile"
-    carries each finished tile's points and triangles), returns :class:`TiledResult`."""
+def iter_tiled(bnd: Boundary, metric: Metric, params: MesherParams, run: TileRun, runner: Runner | None = None,
+               isobath=None) -> Generator[Progress, None, TiledResult]:
+    """Mesh the sea inside the discretised boundary ``bnd`` in ``run.k`` tiles (three rounds,
+    see the package docstring); ``runner`` gives the cancel and the clock, ``isobath`` the
+    moving coast. Yields Progress (a :class:`TileDone` for each finished tile), returns
+    :class:`TiledResult`."""
     from ...executor import make_executor
 
-    t0 = time.perf_counter() if t0 is None else t0
+    runner = runner or Runner()
+    k, tp = run.k, run.tiling
     seconds = {}
     ts = time.perf_counter()
-    own = executor is None
+    own = run.executor is None
     if own:  # start the cluster (worker processes import numpy, mmgpy: seconds) while we partition
         import concurrent.futures
 
@@ -62,51 +71,23 @@ def iter_tiled(domain, metric: Metric, bnd: Boundary, params: MesherParams, tp: 
     try:
         lay = layout(bnd, metric, k)
         seconds["partition"] = time.perf_counter() - ts
-        yield Progress("partition", 0, k, len(lay.points), 0, time.perf_counter() - t0,
+        yield Progress("partition", 0, k, len(lay.points), 0, runner.elapsed(),
                        f"{k} tiles, {len(lay.interface_edges)} cut edges "
                        f"(work {lay.predicted.min():,.0f}–{lay.predicted.max():,.0f} predicted elements)")
         tasks, fixed = round1_tasks(lay, metric, params, seed_size(metric), isobath)
-        ex = starting.result() if own else executor
-        results, records = yield from _round(ex, mesh_tile, tasks, 1, cancel, t0, mmg_rate)
-        pts, tri, remap, _, bed, btg = merge(lay.points, np.empty((0, 3), np.int64), results, fixed,
-                                             shared_only_on_cuts=True)
+        ex = starting.result() if own else run.executor
+        results, records = yield from _round(ex, mesh_tile, tasks, 1, runner)
+        merged = merge(lay.points, np.empty((0, 3), np.int64), results, fixed, shared_only_on_cuts=True)
+        pts, tri, remap, _, bed, btg = merged
         outer = lay.tags != INTERFACE
         # round-1 cut vertices off the coast: every one must be interior to a later region
         todo = remap[np.setdiff1d(np.unique(lay.interface_edges), np.unique(lay.edges[outer]))]
-        passes = [(1, r["passes"]) for r in results]
-        band = layers_from(tri, len(pts), todo, tp.band_layers)
-        # Migration rounds: one pass each (the sub-meshes are already adapted).
-        # The coast stays where round 1 fitted it: only the cut regions move.
-        mig = dataclasses.replace(params, max_passes=1, move_coast=False)
+        state = _Migration(MeshArrays(pts, tri, bed, btg), todo, layers_from(tri, len(pts), todo, tp.band_layers),
+                           [(1, r["passes"]) for r in results], records)
         for rnd in (2, 3):
-            elements = np.flatnonzero(band)
-            if not len(elements):
+            if not state.band.any():
                 break
-            if rnd == 2:  # bands split into pieces of equal element count
-                labels = split_elements(pts, tri, elements, max(1, min(k, math.ceil(len(elements) / 20_000))))
-            else:  # small discs around the round-1 cut vertices a round-2 piece boundary kept
-                labels = components(tri, elements)
-            bkeys = dict(zip(edge_keys(bed, len(pts)).tolist(), btg.tolist()))
-            freed = np.zeros(len(pts), bool)
-            tasks, fixed = [], []
-            for g in np.unique(labels):
-                lp, lt, le, ltag, ids = sub_mesh(pts, tri, bkeys, elements[labels == g])
-                boundary_ids = ids[np.unique(le)]
-                freed[ids] = True
-                freed[boundary_ids] = False
-                tasks.append(({"points": lp, "triangles": lt, "edges": le, "tags": ltag,
-                               "metric": _sub_metric(metric, lp), "params": mig},))
-                fixed.append(boundary_ids)
-            results, recs = yield from _round(ex, remesh_region, tasks, rnd, cancel, t0, mmg_rate)
-            records += recs
-            passes.extend((rnd, r["passes"]) for r in results)
-            still = todo[~freed[todo]]
-            keep = np.ones(len(tri), bool)
-            keep[elements] = False
-            pts, tri, remap, _, _, _ = merge(pts, tri[keep], results, fixed)
-            bed = remap[bed]  # global boundary edges are required in every region: unchanged
-            todo = remap[still]
-            band = layers_from(tri, len(pts), todo, 2)
+            state = yield from _migrate(state, rnd, ex, metric, params, runner, k)
         seconds["rounds"] = time.perf_counter() - ts - seconds["partition"]
     finally:
         if own:
@@ -114,13 +95,62 @@ def iter_tiled(domain, metric: Metric, bnd: Boundary, params: MesherParams, tp: 
                 starting.result().close()
             except Exception:  # noqa: BLE001 — it never started: its error was raised above
                 pass
+    records = state.records
     rounds = sorted({r["round"] for r in records})
     summary = {"tiles": {str(r): sum(1 for x in records if x["round"] == r) for r in rounds},
                "cut_edges": int(len(lay.interface_edges)), "cut_ends_snapped": lay.snapped,
-               "coast_edges_split": lay.split, "cut_vertices_never_free": int(len(todo)),
+               "coast_edges_split": lay.split, "cut_vertices_never_free": int(len(state.todo)),
                "predicted_per_tile": [float(lay.predicted.min()), float(lay.predicted.max())]}
-    return TiledResult(pts, tri, bed, btg, _pass_totals(passes), records, seconds,
+    return TiledResult(state.mesh, _pass_totals(state.passes), records, seconds,
                        lay.points[lay.interface_edges], summary)
+
+
+@dataclass(frozen=True, eq=False)
+class _Migration:
+    """Between the rounds of a tiled run: the merged ``mesh`` (its edges the global boundary),
+    the round-1 cut vertices never free yet (``todo``), the (m,) elements of the next round's
+    band, the passes (round, records) and the tile records so far."""
+
+    mesh: MeshArrays
+    todo: np.ndarray
+    band: np.ndarray
+    passes: list
+    records: list
+
+
+def _migrate(state: _Migration, rnd: int, ex, metric: Metric, params: MesherParams, runner: Runner, k: int):
+    """Migration round ``rnd`` (2: the bands split into pieces of equal element count; 3: small
+    discs around the cut vertices round 2 kept): one pass each, the sub-meshes already adapted,
+    the coast where round 1 fitted it. Returns the next :class:`_Migration`."""
+    mig = dataclasses.replace(params, max_passes=1, move_coast=False)
+    m = state.mesh
+    pts, tri = m.points, m.triangles
+    elements = np.flatnonzero(state.band)
+    if rnd == 2:
+        labels = split_elements(pts, tri, elements, max(1, min(k, math.ceil(len(elements) / 20_000))))
+    else:
+        labels = components(tri, elements)
+    bkeys = dict(zip(edge_keys(m.edges, len(pts)).tolist(), m.tags.tolist()))
+    freed = np.zeros(len(pts), bool)
+    tasks, fixed = [], []
+    for g in np.unique(labels):
+        lp, lt, le, ltag, ids = sub_mesh(pts, tri, bkeys, elements[labels == g])
+        boundary_ids = ids[np.unique(le)]
+        freed[ids] = True
+        freed[boundary_ids] = False
+        tasks.append(({"points": lp, "triangles": lt, "edges": le, "tags": ltag,
+                       "metric": _sub_metric(metric, lp), "params": mig},))
+        fixed.append(boundary_ids)
+    results, recs = yield from _round(ex, remesh_region, tasks, rnd, runner)
+    still = state.todo[~freed[state.todo]]
+    keep = np.ones(len(tri), bool)
+    keep[elements] = False
+    pts, tri, remap, _, _, _ = merge(pts, tri[keep], results, fixed)
+    todo = remap[still]
+    # the global boundary edges are required in every region: unchanged but renumbered
+    merged = MeshArrays(pts, tri, remap[m.edges], m.tags)
+    return _Migration(merged, todo, layers_from(tri, len(pts), todo, 2),
+                      state.passes + [(rnd, r["passes"]) for r in results], state.records + recs)
 
 
 def round1_tasks(lay: Layout, metric: Metric, params: MesherParams, h0: float, isobath=None):
@@ -162,9 +192,9 @@ def _pass_totals(passes: list) -> list[dict]:
 TILE_PASSES = 2.3
 
 
-def _round(ex, fn, tasks, rnd, cancel, t0, rate):
-    """Run one round's tasks; yields Progress (heartbeats and finished tiles); returns
-    (results in task order, records)."""
+def _round(ex, fn, tasks, rnd: int, runner: Runner):
+    """Run one round's tasks; yields Progress (heartbeats and a :class:`TileDone` per finished
+    tile); returns (results in task order, records)."""
     from ...executor import Tick
 
     total = len(tasks)
@@ -174,15 +204,14 @@ def _round(ex, fn, tasks, rnd, cancel, t0, rate):
     elements = 0
     work = [float(t[0].get("predicted", len(t[0].get("triangles", ())))) for t in tasks]
     # a task's cost: its predicted elements over MMG2D's rate, for the passes a tile runs
-    # (a cheap seed and pass, about two full passes)
-    cost = [TILE_PASSES * w / rate(w) for w in work]
+    cost = [TILE_PASSES * w / mmg_rate(w) for w in work]
     eta = Eta(cost, sum(cost) / max(getattr(ex, "workers", 1), 1))
-    for item in ex.run(fn, tasks, cancel):
+    for item in ex.run(fn, tasks, runner.cancel):
         if isinstance(item, Tick):
             left = eta.left()
-            yield Progress("tile", done, total, 0, elements, time.perf_counter() - t0,
-                           f"round {rnd}: {done}/{total} tiles, {elements:,} elements, about {left:.0f} s left",
-                           data={"heartbeat": item.seconds, "eta": left, "round": rnd})
+            yield Heartbeat("tile", done, total, 0, elements, runner.elapsed(),
+                            f"round {rnd}: {done}/{total} tiles, {elements:,} elements, about {left:.0f} s left",
+                            running=item.seconds, left=left, round=rnd)
             continue
         i, res = item
         results[i] = res
@@ -193,10 +222,9 @@ def _round(ex, fn, tasks, rnd, cancel, t0, rate):
         records.append({"round": rnd, "tile": i, "predicted": work[i], "elements": int(len(res["triangles"])),
                         "seconds": float(res["seconds"]), "cpu_seconds": float(res.get("cpu_seconds", 0.0)),
                         "passes": [round(p["mmg_seconds"], 3) for p in res["passes"]]})
-        yield Progress("tile", done, total, len(res["points"]), elements, time.perf_counter() - t0,
+        yield TileDone("tile", done, total, len(res["points"]), elements, runner.elapsed(),
                        f"round {rnd}: {done}/{total} tiles, {elements:,} elements, about {left:.0f} s left",
-                       data={"points": res["points"], "triangles": res["triangles"], "round": rnd,
-                             "tile": i, "eta": left})
+                       points=res["points"], triangles=res["triangles"], round=rnd, tile=i, left=left)
     records.sort(key=lambda r: r["tile"])
     return results, records
 
@@ -210,16 +238,16 @@ def iter_tiled_mesh(domain, metric: Metric, params: MesherParams, tp: TilingPara
     from ..isobath import Isobath
     from ..mesher import MeshResult, finished_mesh
 
-    t0 = time.perf_counter()
+    runner = Runner(cancel=cancel)
     bnd = discretise(domain, metric, params.hausdorff)
-    timings = {"boundary": time.perf_counter() - t0}
-    yield Progress("boundary", 0, params.max_passes, len(bnd.points), 0, time.perf_counter() - t0,
+    timings = {"boundary": runner.elapsed()}
+    yield Progress("boundary", 0, params.max_passes, len(bnd.points), 0, runner.elapsed(),
                    f"boundary: {len(bnd.edges)} edges")
     isobath = Isobath(domain) if params.move_coast else None
-    out = yield from iter_tiled(domain, metric, bnd, params, tp, k, cancel, t0, isobath=isobath)
-    mesh = finished_mesh(domain, out.points, out.triangles, out.edges, out.tags)
+    out = yield from iter_tiled(bnd, metric, params, TileRun(tp, k), runner, isobath)
+    mesh = finished_mesh(domain, out.mesh)
     timings.update(out.seconds)
-    timings["total"] = time.perf_counter() - t0
+    timings["total"] = runner.elapsed()
     # the passes of round 1 and one per migration round: more than max_passes can be
     yield Progress("done", len(out.passes), max(len(out.passes), params.max_passes), mesh.n_vertices,
                    mesh.n_elements, timings["total"], f"mesh: {mesh.n_vertices} vertices, {mesh.n_elements} elements")

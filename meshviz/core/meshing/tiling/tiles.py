@@ -75,15 +75,32 @@ def layout(bnd: Boundary, metric: Metric, k: int) -> Layout:
     w = dens[inside]
     # a cut through a cell of predicted density ρ crosses about √ρ edges per cell width
     boxes, cuts, _ = bisect(xy, w, k, _bounds(poly, g), cost=np.sqrt(w))
-    pts = [bnd.points]
-    n_pts = len(bnd.points)
+    scale = max(g.dx, g.dy)
+    pieces = _pieces(cuts, poly)
+    ends, stops = _junctions(pieces, cuts, poly, scale)
     bedges = {tuple(e): int(t) for e, t in zip(bnd.edges.tolist(), bnd.tags.tolist())}
-    lines = shapely.linestrings(np.stack([bnd.points[bnd.edges[:, 0]], bnd.points[bnd.edges[:, 1]]], 1))
-    tree = shapely.STRtree(lines)
-    edge_ids = list(bedges)
+    end_id, split_at, snapped = _snap_ends(bnd, poly, pieces, ends, list(bedges))
+    new_pts = _split_boundary(bedges, split_at, end_id, len(bnd.points))
+    fixed = np.vstack([bnd.points, np.asarray(new_pts).reshape(-1, 2)])
+    cut_pts, cut_edges = _discretise_cuts(pieces, cuts, stops, end_id, fixed, bedges, metric)
+    points = np.vstack([fixed, np.asarray(cut_pts).reshape(-1, 2)])
+    be = np.asarray(list(bedges), np.int64).reshape(-1, 2)
+    bt = np.asarray(list(bedges.values()), np.int8)
+    ce = np.asarray(cut_edges, np.int64).reshape(-1, 2)
+    edges = np.vstack([be, ce])
+    tags = np.concatenate([bt, np.full(len(ce), INTERFACE, np.int8)])
+    tiles = _faces(points, edges, poly, boxes)
+    predicted = np.zeros(len(boxes))
+    for ti, box in enumerate(boxes):
+        x0, x1, y0, y1 = box
+        m = (xy[:, 0] >= x0) & (xy[:, 0] < x1) & (xy[:, 1] >= y0) & (xy[:, 1] < y1)
+        predicted[ti] = w[m].sum()
+    return Layout(points, edges, tags, tiles, boxes, predicted, snapped, sum(len(v) for v in split_at.values()))
 
-    # 1. raw pieces: each cut ∩ sea, straight segments
-    pieces = []  # [cut index, a (2,), b (2,)]
+
+def _pieces(cuts, poly) -> list:
+    """1. The raw pieces: each cut ∩ sea as straight segments, ``[cut index, a (2,), b (2,)]``."""
+    pieces = []
     for ci, cut in enumerate(cuts):
         seg = shapely.LineString(cut.segment())
         inter = shapely.intersection(seg, poly)
@@ -92,18 +109,17 @@ def layout(bnd: Boundary, metric: Metric, k: int) -> Layout:
                 continue
             c = np.asarray(part.coords)
             pieces.append([ci, c[0].copy(), c[-1].copy()])
-    # 2. junctions: a piece end inside the sea lies on an earlier cut (its sub-box edge)
+    return pieces
+
+
+def _junctions(pieces: list, cuts, poly, scale: float):
+    """2. Per piece, per end, "coast" (on the sea's boundary) or "junction" (inside the sea, on
+    an earlier cut: its sub-box edge); and per piece the junctions other pieces end at on it."""
     stops = [[] for _ in pieces]
     bdist = shapely.distance(shapely.points(np.array([p[1] for p in pieces] + [p[2] for p in pieces])),
                              poly.boundary) if pieces else np.empty(0)
-    scale = max(g.dx, g.dy)
-    ends = []  # per piece, per end: ("coast", point) or ("junction", point)
-    for i in range(len(pieces)):
-        kinds = []
-        for j in range(2):
-            d = bdist[i + j * len(pieces)]
-            kinds.append("coast" if d < 1e-6 * scale else "junction")
-        ends.append(kinds)
+    ends = [["coast" if bdist[i + j * len(pieces)] < 1e-6 * scale else "junction" for j in range(2)]
+            for i in range(len(pieces))]
     for i, (ci, a, b) in enumerate(pieces):
         for j, pnt in enumerate((a, b)):
             if ends[i][j] != "junction":
@@ -112,7 +128,16 @@ def layout(bnd: Boundary, metric: Metric, k: int) -> Layout:
             if host is None:
                 raise MeshingError("a tile cut ends inside the sea away from any other cut")
             stops[host].append(pnt.copy())
-    # 3. cut ends on the boundary: snap to the nearer vertex of the crossed edge, or split it
+    return ends, stops
+
+
+def _snap_ends(bnd: Boundary, poly, pieces: list, ends: list, edge_ids: list):
+    """3. Cut ends on the boundary: snapped to the nearer vertex of the crossed edge (or the
+    farther one at a reflex vertex), or, where neither keeps the cut inside the sea, the edge is
+    to be split there. Returns ({(piece, end): vertex id}, {edge: [(t, piece, end, point)]},
+    the number snapped)."""
+    lines = shapely.linestrings(np.stack([bnd.points[bnd.edges[:, 0]], bnd.points[bnd.edges[:, 1]]], 1))
+    tree = shapely.STRtree(lines)
     split_at: dict[tuple, list] = {}
     end_id = {}
     snapped = 0
@@ -138,7 +163,12 @@ def layout(bnd: Boundary, metric: Metric, k: int) -> Layout:
                     break
             else:
                 split_at.setdefault((va, vb), []).append((t, i, j, pnt.copy()))
-    # split boundary edges (rare): new vertices appended after the boundary's
+    return end_id, split_at, snapped
+
+
+def _split_boundary(bedges: dict, split_at: dict, end_id: dict, n_pts: int) -> list:
+    """Split the boundary edges of ``split_at`` (rare) in ``bedges`` in place, the new vertices
+    numbered after the boundary's ``n_pts``; records their ids in ``end_id``; returns them."""
     new_pts = []
     for (va, vb), hits in sorted(split_at.items()):
         hits.sort()
@@ -152,11 +182,15 @@ def layout(bnd: Boundary, metric: Metric, k: int) -> Layout:
         tag = bedges.pop((va, vb))
         for u, v in zip(chain[:-1], chain[1:]):
             bedges[(u, v)] = tag
-    base = n_pts + len(new_pts)
-    pts.append(np.asarray(new_pts).reshape(-1, 2))
+    return new_pts
+
+
+def _discretise_cuts(pieces: list, cuts, stops: list, end_id: dict, fixed: np.ndarray, bedges: dict,
+                     metric: Metric):
+    """4. Every piece discretised span by span to the metric, the junctions nodes shared by both
+    cuts; the new nodes numbered after ``fixed`` (the boundary's). Returns (new points, edges)."""
+    base = len(fixed)
     bkeys = {(min(a, b), max(a, b)) for a, b in bedges}
-    fixed_pts = np.vstack(pts)
-    # 4. discretise every piece span by span, junctions as nodes shared by both cuts
     node_of = {}  # exact junction coordinates -> id
     cut_pts = []
     cut_edges = []
@@ -176,8 +210,8 @@ def layout(bnd: Boundary, metric: Metric, k: int) -> Layout:
         chain = [ida] + [node(p) for p in inner] + [idb]
         seq = [chain[0]]
         for u, v in zip(chain[:-1], chain[1:]):
-            pu = fixed_pts[u] if u < base else cut_pts[u - base]
-            pv = fixed_pts[v] if v < base else cut_pts[v - base]
+            pu = fixed[u] if u < base else cut_pts[u - base]
+            pv = fixed[v] if v < base else cut_pts[v - base]
             for q in _discretise_span(np.asarray(pu), np.asarray(pv), metric):
                 seq.append(base + len(cut_pts))
                 cut_pts.append(q)
@@ -187,19 +221,7 @@ def layout(bnd: Boundary, metric: Metric, k: int) -> Layout:
         if seq[0] == seq[-1] and len(seq) <= 2:
             continue
         cut_edges.extend(zip(seq[:-1], seq[1:]))
-    points = np.vstack(pts + [np.asarray(cut_pts).reshape(-1, 2)])
-    be = np.asarray(list(bedges), np.int64).reshape(-1, 2)
-    bt = np.asarray(list(bedges.values()), np.int8)
-    ce = np.asarray(cut_edges, np.int64).reshape(-1, 2)
-    edges = np.vstack([be, ce])
-    tags = np.concatenate([bt, np.full(len(ce), INTERFACE, np.int8)])
-    tiles = _faces(points, edges, poly, boxes)
-    predicted = np.zeros(len(boxes))
-    for ti, box in enumerate(boxes):
-        x0, x1, y0, y1 = box
-        m = (xy[:, 0] >= x0) & (xy[:, 0] < x1) & (xy[:, 1] >= y0) & (xy[:, 1] < y1)
-        predicted[ti] = w[m].sum()
-    return Layout(points, edges, tags, tiles, boxes, predicted, snapped, sum(len(v) for v in split_at.values()))
+    return cut_pts, cut_edges
 
 
 def _bounds(poly, g) -> tuple[float, float, float, float]:

@@ -10,11 +10,12 @@ import time
 
 import numpy as np
 
+from ...mesh import MeshArrays
 from ...metric.paper import Metric
 from ...progress import drain
 from ..boundary import Boundary
 from ..mmg import initial_triangulation
-from ..passes import iter_passes, iter_seed
+from ..passes import Runner, iter_passes, iter_seed
 
 
 def _cpu() -> float:
@@ -58,16 +59,13 @@ def mesh_tile(task: dict, cancel_name: str | None = None) -> dict:
         tri.append(ids[t])
     tri = np.vstack(tri)
     p = task["params"]
-    # Full passes from the start, not the one sea's cheap pass 1: a cheap pass does not count
-    # towards the settling of the vertex count, so a tile needs a full pass more. CPU s of fine
-    # tiles 0, 5, 20 and 33 of 46 (quiet machine): cheap seed + cheap pass 1 + full passes
-    # 43 / - / 21 / -; full seed + cheap pass 1 + full passes 24.9 / 25.7 / 17.7 / 11.6; full
-    # seed + full passes 14.8 / 18.8 / 7.7 / 10.6.
-    out = drain(iter_seed(pts, tri, task["edges"], task["tags"], task["h0"], cancel, run))
-    res = drain(iter_passes(*out, task["metric"], p, cancel, run, predicted=task["predicted"],
-                            isobath=task.get("isobath"), split=False, cheap_first=False))
-    return {"points": res.points, "triangles": res.triangles, "edges": res.edges, "tags": res.tags,
-            "passes": res.passes, "seconds": time.perf_counter() - t0, "cpu_seconds": _cpu() - c0}
+    # Full passes from the start: a cheap pass 1 does not count towards the settling of the
+    # vertex count, so a tile would need a full pass more (docs/performance.md, "The pass loop").
+    runner = Runner(run, cancel, split=False)
+    seeded = drain(iter_seed(MeshArrays(pts, tri, task["edges"], task["tags"]), task["h0"], runner))
+    res = drain(iter_passes(seeded, task["metric"], p, runner, task.get("isobath"), task["predicted"],
+                            cheap_first=False))
+    return _result(res, t0, c0)
 
 
 def remesh_region(task: dict, cancel_name: str | None = None) -> dict:
@@ -76,9 +74,16 @@ def remesh_region(task: dict, cancel_name: str | None = None) -> dict:
 
     t0, c0 = time.perf_counter(), _cpu()
     run, cancel = _runner(cancel_name)
-    res = drain(iter_passes(task["points"], task["triangles"], task["edges"], task["tags"],
-                            task["metric"], task["params"], cancel, run, split=False))
-    return {"points": res.points, "triangles": res.triangles, "edges": res.edges, "tags": res.tags,
+    mesh = MeshArrays(task["points"], task["triangles"], task["edges"], task["tags"])
+    res = drain(iter_passes(mesh, task["metric"], task["params"], Runner(run, cancel, split=False)))
+    return _result(res, t0, c0)
+
+
+def _result(res, t0: float, c0: float) -> dict:
+    """A task's plain result: the arrays of its :class:`~meshviz.core.meshing.passes.PassResult`,
+    its passes, wall and CPU seconds since ``t0`` / ``c0``."""
+    m = res.mesh
+    return {"points": m.points, "triangles": m.triangles, "edges": m.edges, "tags": m.tags,
             "passes": res.passes, "seconds": time.perf_counter() - t0, "cpu_seconds": _cpu() - c0}
 
 

@@ -51,6 +51,6 @@ def test_tiles_are_forwarded(qtbot, synthetic_bathymetry):
                  lambda cancel: iter_run(prepared, params, cancel, tiling=runner.tiling))
     qtbot.waitUntil(lambda: bool(done), timeout=60_000)
     tiles = [p for p in seen if isinstance(p, TileDone)]
-    assert [p.step for p in tiles if p.data["round"] == 1] == [1, 2]
-    assert all(len(p.data["triangles"]) > 0 for p in tiles)
+    assert [p.step for p in tiles if p.round == 1] == [1, 2]
+    assert all(len(p.triangles) > 0 for p in tiles)
     assert done[0].payload.mesh.n_elements > 100

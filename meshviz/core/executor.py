@@ -69,7 +69,7 @@ def _pdeathsig() -> None:
         pass
 
 
-def _child_main(wfd: int, fn: Callable, args: tuple, mask=None) -> None:
+def _child_main(wfd: int, fn: Callable, args: tuple, mask=None, body: Callable | None = None) -> None:
     try:
         os.setpgid(0, 0)  # out of the terminal's foreground group: Ctrl-C goes to the parent only
         _pdeathsig()
@@ -80,6 +80,10 @@ def _child_main(wfd: int, fn: Callable, args: tuple, mask=None) -> None:
         signal.signal(signal.SIGHUP, signal.SIG_DFL)
         if mask is not None:
             signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+        if body is not None:  # :func:`stream`'s child sends its own frames
+            body()
+            os.close(wfd)
+            return
         try:
             payload = ("ok", fn(*args))
         except BaseException as exc:  # noqa: BLE001 — everything goes back to the parent
@@ -175,6 +179,97 @@ def fork_map(fn: Callable, arg_list: Sequence[Sequence], cancel: Callable[[], bo
             raise value
         out.append(value)
     return out
+
+
+def _stream_main(wfd: int, gen_fn: Callable, args: tuple, mask=None) -> None:
+    """The child of :func:`stream`: each item of ``gen_fn(*args)`` and then its value (or its
+    exception), pickled, each frame prefixed with its length."""
+    def send(obj) -> None:
+        data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+        view = memoryview(len(data).to_bytes(8, "little") + data)
+        while view:
+            view = view[os.write(wfd, view[: 1 << 24]):]
+
+    def run() -> None:
+        gen = gen_fn(*args)
+        while True:
+            try:
+                item = next(gen)
+            except StopIteration as stop:
+                send(("ok", stop.value))
+                return
+            send(("item", item))
+
+    _child_main(wfd, None, (), mask, body=lambda: _guarded(run, send))
+
+
+def _guarded(run: Callable, send: Callable) -> None:
+    try:
+        run()
+    except BaseException as exc:  # noqa: BLE001 — everything goes back to the parent
+        try:
+            pickle.dumps(exc)
+        except Exception:  # an unpicklable exception: send its text
+            exc = MeshvizError(f"{type(exc).__name__}: {exc}")
+        send(("err", exc, traceback.format_exc(limit=6)))
+
+
+def stream(gen_fn: Callable, args: Sequence = (), cancel: Callable[[], bool] | None = None,
+           tick: float = TICK) -> Generator[Any, None, Any]:
+    """Run the generator ``gen_fn(*args)`` in a killable child process, yielding its items here
+    as they come and returning its value: a whole job (a run, a remesh) off this process, so
+    that its Python work does not compete for this process's interpreter (the explorer's GUI).
+
+    Items and the value travel pickled (the arguments are inherited by the fork). Cancel (polled
+    every ``tick`` s while no item comes), closing the generator or any error here kills the
+    child and its own children; the child's exception is raised here; :class:`ChildError` if it
+    died without a value.
+    """
+    rfd, wfd = os.pipe()
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+    pid = os.fork()
+    if pid == 0:  # pragma: no cover — the child
+        os.close(rfd)
+        _stream_main(wfd, gen_fn, tuple(args), mask)
+    signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+    os.close(wfd)
+    buf = bytearray()
+    reaped = False
+    try:
+        while True:
+            ready, _, _ = select.select([rfd], [], [], tick)
+            if not ready:
+                if cancel is not None and cancel():
+                    raise Cancelled("meshing cancelled")
+                continue
+            chunk = os.read(rfd, 1 << 24)
+            if not chunk:
+                os.waitpid(pid, 0)
+                reaped = True
+                raise ChildError(f"the child process ({getattr(gen_fn, '__name__', 'job')}) died without a "
+                                 "result (killed, or out of memory?)")
+            buf += chunk
+            while len(buf) >= 8 and len(buf) >= 8 + int.from_bytes(buf[:8], "little"):
+                n = int.from_bytes(buf[:8], "little")
+                msg = pickle.loads(bytes(buf[8:8 + n]))
+                del buf[:8 + n]
+                if msg[0] == "item":
+                    yield msg[1]
+                    if cancel is not None and cancel():
+                        raise Cancelled("meshing cancelled")
+                    continue
+                os.waitpid(pid, 0)
+                reaped = True
+                if msg[0] == "err":
+                    exc = msg[1]
+                    if hasattr(exc, "add_note"):
+                        exc.add_note("in the child process:\n" + msg[2])
+                    raise exc
+                return msg[1]
+    finally:
+        os.close(rfd)
+        if not reaped:  # its MMG2D children die with it (PR_SET_PDEATHSIG)
+            _kill(pid)
 
 
 def call(fn: Callable, args: Sequence = (), cancel: Callable[[], bool] | None = None,

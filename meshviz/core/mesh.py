@@ -104,12 +104,13 @@ class Mesh:
         edges (v0 v1), (v1 v2), (v2 v0)): :func:`edge_index` of this mesh."""
         return edge_index(self.triangles, self.n_vertices)
 
-    def validate(self) -> None:
+    def validate(self, patch: bool = False) -> None:
         """Check validity (costly, O(m log m)); raise MeshingError naming the first problem.
 
         Every triangle counter-clockwise with positive area; conforming (an edge belongs to one
         or two triangles, never more); the edges of a single triangle are exactly the tagged
-        boundary edges; every tag is COAST or OPEN; every vertex is used.
+        boundary edges; every tag is COAST or OPEN (or INTERFACE, the rim of a ``patch`` of a
+        mesh: :mod:`meshviz.core.meshing.patch`); every vertex is used.
         """
         from .errors import MeshingError
 
@@ -126,7 +127,8 @@ class Mesh:
         bkey = np.unique(b.min(1) * n + b.max(1))
         if len(bkey) != len(b) or not np.array_equal(bkey, key[count == 1]):
             raise MeshingError("the tagged boundary edges differ from the mesh's boundary")
-        if not np.isin(self.boundary_tags, list(TAG_NAMES)).all():
+        allowed = [*TAG_NAMES, INTERFACE] if patch else list(TAG_NAMES)
+        if not np.isin(self.boundary_tags, allowed).all():
             raise MeshingError("a boundary edge has no coast/open tag")
         if np.bincount(t.ravel(), minlength=n).min() == 0:
             raise MeshingError("a vertex belongs to no triangle")

@@ -10,16 +10,24 @@ new parameters.
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 from typing import Callable, Generator, Sequence
 
 import numpy as np
+import shapely
 
 from .errors import MeshingError
+from .gauges import hydrostatic
 from .gauges.anisotropy import REGIONS, Region
-from .mesh import MeshArrays
+from .gauges.quality import assess
+from .mesh import INTERFACE, Mesh, MeshArrays
 from .meshing.isobath import Isobath
 from .meshing.mesher import MeshResult, finished_mesh
+from .meshing.mmg import ccw
+from .meshing.optimise import iter_optimise
 from .meshing.passes import Runner
+from .meshing.patch import iter_patch, patch_elements
+from .meshing.tiling.seams import seam_gauges
 from .meshing.warm import CHANGED, Islands, adjust_islands, change, cold_reason, iter_adapt, iter_landed
 from .params import Params
 from .pipeline import iter_finish, iter_run, targets
@@ -89,3 +97,139 @@ def _record(before: Params, islands: Islands, changed: np.ndarray) -> dict:
     return {"from": {"D_star": m.D_star, "h_star": m.h_star, "s": m.s, "h_min": m.h_min, "h_max": m.h_max},
             "islands_dropped": islands.dropped, "islands_added": islands.added,
             "vertices_changed": int(changed.sum()), "vertices": int(len(changed))}
+
+
+#: The view is grown by this fraction of its size on every side before it is meshed, so that
+#: the frozen rim's old sizes stay out of it (docs/performance.md, "The view-first remesh").
+VIEW_MARGIN = 0.3
+#: Above this share of the mesh's elements in the view's patch a view-first remesh does not pay:
+#: the whole sea is remeshed at once.
+VIEW_SHARE = 0.5
+
+
+@dataclass(frozen=True, eq=False)
+class ViewResult:
+    """The sea in view meshed to new parameters before the rest: a patch of the mesh shown.
+
+    It has the attributes of a :class:`~meshviz.core.pipeline.RunResult` that the explorer reads,
+    for the patch: ``meshed.mesh`` is the patch (its rim edges INTERFACE, validated as a patch),
+    its gauges are against the paper's metric of ``params`` (eqs 8–10), as a cold run's.
+
+    Attributes
+    ----------
+    base : RunResult
+        The finished run the patch was cut from (its mesh holds the rest of the sea).
+    replaced : (m_base,) bool
+        The base mesh's elements the patch replaces.
+    view_box : tuple
+        The view (x0, x1, y0, y1), projected metres, before the margin.
+    seams : dict
+        β and γ near the rim against the rest of the patch
+        (:func:`~meshviz.core.meshing.tiling.seams.seam_gauges`).
+    """
+
+    prepared: object
+    params: Params
+    domain: object
+    metric: object
+    mesher_metric: object
+    meshed: MeshResult
+    quality: object
+    quality_mesher: object
+    hydrostatic: dict
+    predicted_elements: int
+    base: object
+    replaced: np.ndarray
+    view_box: tuple
+    seams: dict
+    seconds: dict
+
+    @property
+    def mesh(self):
+        return self.meshed.mesh
+
+
+def view_patch(previous, view_box_m, margin: float = VIEW_MARGIN) -> np.ndarray | None:
+    """(m,) bool: the elements of ``previous.mesh`` a view-first remesh of ``view_box_m`` (x0,
+    x1, y0, y1 projected metres) meshes again, or None when they are more than
+    :data:`VIEW_SHARE` of the mesh or none (remesh the whole sea instead)."""
+    replaced = patch_elements(previous.mesh, view_box_m, margin)
+    share = replaced.mean() if len(replaced) else 1.0
+    return replaced if 0 < share <= VIEW_SHARE else None
+
+
+def view_reason(previous, params: Params) -> str | None:
+    """Why the sea in view cannot be meshed first from ``previous`` for ``params`` (the sea
+    itself changed), or None."""
+    if params.domain != previous.params.domain:
+        return "the domain parameters changed (CRS, grid spacing, islands or channels)"
+    return None
+
+
+def iter_view_first(previous, params: Params, view_box_m, cancel: Callable[[], bool] | None = None,
+                    margin: float = VIEW_MARGIN) -> Generator[Progress, None, ViewResult]:
+    """Mesh the part of the sea in ``view_box_m`` (x0, x1, y0, y1 projected metres) to
+    ``params`` first: the patch of ``previous.mesh`` (a RunResult) around the view
+    (:func:`view_patch`), meshed as a cold run meshes the sea against its frozen rim
+    (:func:`~meshviz.core.meshing.patch.iter_patch`), then the optimiser's flips and moves, then
+    its gauges. Yields Progress (stage "view"), returns the :class:`ViewResult`. Raises
+    :class:`~meshviz.core.errors.MeshingError` when the view cannot go first (:func:`view_reason`,
+    no patch, an island the patch cannot take); the caller then remeshes the whole sea.
+    """
+    runner = Runner(cancel=cancel, stage="view", split=False)
+    reason = view_reason(previous, params)
+    replaced = view_patch(previous, view_box_m, margin) if reason is None else None
+    if replaced is None:
+        raise MeshingError(reason or "the view holds most of the sea (or none of it)")
+    prepared = previous.prepared
+    aims = targets(prepared, params)
+    isobath = Isobath(aims.domain) if params.mesher.move_coast else None
+    base = previous.mesh
+    if aims.domain is not previous.domain and _islands_differ(previous.domain, aims.domain, base, replaced):
+        raise MeshingError("the islands in view change with these parameters")
+    patch = yield from iter_patch(base, replaced, aims.mesher_metric, params.mesher, isobath, runner)
+    mesh = patch_mesh(patch.mesh, aims.domain)
+    optimised = None
+    if params.mesher.optimise:
+        mesh, optimised = yield from iter_optimise(mesh, aims.mesher_metric, prepared.projector, runner.t0)
+    mesh.validate(patch=True)
+    yield Measuring("view", len(patch.passes), len(patch.passes), mesh.n_vertices, mesh.n_elements,
+                    runner.elapsed(), "measuring the view's gauges", mesh=mesh)
+    quality, quality_mesher, hydro, seams = _view_gauges(prepared, params, aims, mesh)
+    meshed = MeshResult(mesh, previous.meshed.boundary, patch.passes, {"total": runner.elapsed()},
+                        patch.coast_fit, optimised=optimised)
+    return ViewResult(prepared, params, aims.domain, aims.metric, aims.mesher_metric, meshed, quality,
+                      quality_mesher, hydro, aims.predicted, previous, patch.replaced, tuple(view_box_m), seams,
+                      {"view": runner.elapsed()})
+
+
+def _view_gauges(prepared, params: Params, aims, mesh: Mesh):
+    """The gauges of the view's patch against the paper's metric (and the mesher's when it
+    differs), eq. 4 on its depths, and its seam at the rim."""
+    quality = assess(mesh, aims.metric, "paper")
+    quality_mesher = None if aims.mesher_metric is aims.metric else assess(mesh, aims.mesher_metric, "paper ∩ tidal")
+    depth = prepared.grid.sample(mesh.points)[0]
+    hydro = hydrostatic.summary(mesh.triangles, depth, params.metric.s, params.metric.depth_min)
+    rim = mesh.boundary_edges[mesh.boundary_tags == INTERFACE]
+    seams = seam_gauges(mesh, aims.metric, quality.beta, quality.gamma, quality.edges, mesh.points[rim])
+    return quality, quality_mesher, hydro, seams
+
+
+def patch_mesh(arrays: MeshArrays, domain) -> Mesh:
+    """A patch's arrays as a :class:`Mesh` (counter-clockwise, lon/lat), not yet validated."""
+    pts = arrays.points
+    lon, lat = domain.projector.inverse(pts[:, 0], pts[:, 1])
+    return Mesh(pts, ccw(pts, arrays.triangles).astype(np.int64), np.asarray(arrays.edges, np.int64),
+                np.asarray(arrays.tags, np.int8), domain.crs, np.column_stack([lon, lat]))
+
+
+def _islands_differ(old, new, mesh: Mesh, replaced: np.ndarray) -> bool:
+    """Whether the islands of the two domains differ inside the patch's elements."""
+    c = mesh.points[mesh.triangles[replaced]]
+    outline = shapely.union_all(shapely.polygons(c))
+
+    def inside(domain):
+        return {tuple(np.round(shapely.Polygon(r.xy).representative_point().coords[0], 3))
+                for r in domain.islands if outline.intersects(shapely.Polygon(r.xy))}
+
+    return inside(old) != inside(new)

@@ -30,7 +30,7 @@ from .controllers.picking import PickingController
 from .controllers.remesh import MeshController, box_text
 from .controllers.section import SectionController
 from .controllers.tidepanel import TidesController
-from .layers import LAYER_NAMES, Scene, create_layers
+from .layers import LAYER_NAMES, NODATA_COLOUR, Scene, create_layers
 from .model import memory
 from .model.chart import north_angle, x_scale
 from .model.geometry import Piece, gauges_of
@@ -77,6 +77,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
     """
 
     mesh_shown = QtCore.Signal(object)   # RunResult just drawn
+    view_shown = QtCore.Signal(object)   # ViewResult (the sea in view meshed first) just drawn
     metric_shown = QtCore.Signal(float)  # seconds from a parameter change to its metric layers
 
     def __init__(self, params: Params | None = None, bathymetry=None, bbox=None, layers=None,
@@ -152,7 +153,9 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         if self.plotter is not None:
             return
         pl = self.frame.build_view()
-        pl.set_background("white")
+        # beyond the grid there is no data: drawn as the layers draw their no-data cells, so a
+        # map that fills its frame past the grid's edge reads as "no data", not as blank
+        pl.set_background(NODATA_COLOUR)
         pl.enable_parallel_projection()
         pl.enable_2d_style()
         # translucent layers (a dimmed mesh) blended in drawing order: order-independent
@@ -398,13 +401,14 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
 
     def frame_box(self, box_m, margin: float = 0.03, render: bool = True) -> None:
         """Show the projected box ``box_m`` (x0, x1, y0, y1 metres) and ``margin`` of it around,
-        the map filling its frame with data: the box is widened (or heightened) to the shape of
-        the room beside the docks as far as the grid reaches, and the map takes the shape of
-        what is left, so no band beyond the grid is shown."""
+        the map filling the room beside the docks: the box is widened (or heightened) to the
+        room's shape, within the grid as far as the grid reaches and beyond it (drawn as no
+        data) where the grid is narrower than the room."""
         g = self.prepared.grid if self.prepared is not None else None
         limit = (g.x[0], g.x[-1], g.y[0], g.y[-1]) if g is not None else None
-        box = fill_box(box_m, margin, self.frame.room_aspect(), limit)
-        self.frame.set_aspect((box[1] - box[0]) / (box[3] - box[2]))
+        aspect = self.frame.room_aspect()
+        box = fill_box(fill_box(box_m, margin, aspect, limit), 0.0, aspect)
+        self.frame.set_aspect(None)
         zoom_to_box(self.plotter, box, 0.0)
         self._view_settled()
         if render:
@@ -427,6 +431,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         self.view_timer.stop()
         self._cam_state = self._camera_state()
         self.refresh(VIEW_LAYERS)
+        self.mesh.view_changed()
 
     # ================================================================ decorations ==============
     def decorations(self) -> Decorations:

@@ -193,3 +193,71 @@ def test_eta_counts_down_and_extrapolates_the_work_done():
     now[0] = 100.0
     eta2.finished(1.0)
     assert eta2.left() == 100.0
+
+
+# -- a whole job in a child: stream ----------------------------------------------------------------
+
+def _events(n, size):
+    """A job: n events carrying arrays, then a value that says what was sent."""
+    for i in range(n):
+        yield i, np.full(size, float(i))
+    return {"sent": n, "pid": os.getpid()}
+
+
+def _fails_after(n):
+    for i in range(n):
+        yield i
+    raise MeshingError(f"failed after {n}")
+
+
+def _sleeps_then_meshes():
+    # a long MMG2D pass of its own, run inside the job's child: cancel must stop it there
+    yield "started"
+    mmg_pass(*_square(3_000_000))
+    yield "never"
+
+
+def test_stream_forwards_every_event_in_order_and_returns_the_value():
+    from meshviz.core.executor import stream
+    from meshviz.core.progress import drain
+
+    got = []
+    value = drain(stream(_events, (5, 300_000)), got.append)  # 2.4 MB a frame: several reads each
+    assert [i for i, _ in got] == list(range(5))
+    assert all(a.shape == (300_000,) and (a == i).all() for i, a in got)
+    assert value["sent"] == 5 and value["pid"] != os.getpid()  # made in another process
+    assert _children() == set()
+
+
+def test_stream_raises_the_childs_error_after_its_events():
+    from meshviz.core.executor import stream
+
+    got = []
+    with pytest.raises(MeshingError, match="failed after 3"):
+        for e in stream(_fails_after, (3,)):
+            got.append(e)
+    assert got == [0, 1, 2] and _children() == set()
+
+
+def test_cancel_and_close_kill_the_streamed_job_and_its_passes():
+    from meshviz.core.executor import stream
+
+    before = _children()
+    asked = []
+    gen = stream(_sleeps_then_meshes, (), cancel=lambda: bool(asked), tick=0.05)
+    assert next(gen) == "started"
+    # the job's child is running its pass
+    t0 = time.perf_counter()
+    while len(_children() - before) < 1 and time.perf_counter() - t0 < 60:
+        time.sleep(0.01)
+    asked.append(True)
+    with pytest.raises(Cancelled):
+        next(gen)
+    t0 = time.perf_counter()
+    while _children() - before and time.perf_counter() - t0 < 30:
+        time.sleep(0.05)
+    assert _children() == before
+    gen = stream(_events, (100, 10))
+    next(gen)
+    gen.close()
+    assert _children() == before

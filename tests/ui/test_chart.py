@@ -11,6 +11,8 @@ import numpy as np
 import pytest
 from qtpy import QtWidgets
 
+from meshviz.ui.layers import NODATA_COLOUR
+
 from .conftest import wait_idle
 
 pytestmark = pytest.mark.gui
@@ -139,9 +141,16 @@ def test_the_map_fills_its_frame_in_every_camera(win, qtbot):
         wait_idle(qtbot, win)
         img = win.vtk_image()
         white = (img.reshape(-1, 3) >= 254).all(axis=1).mean()
-        assert white < 0.002, f"{name}: {100 * white:.2f} % of the map is beyond the data"
-        # the frame's rectangle is the map's
-        assert win.frame.map_rect().width() == img.shape[1] and win.frame.map_rect().height() == img.shape[0]
+        assert white < 0.002, f"{name}: {100 * white:.2f} % of the map is blank"
+        # the map takes the whole room beside the docks, and the frame's rectangle is the map's
+        room, rect = win.frame.room(), win.frame.map_rect()
+        assert (rect.width(), rect.height()) == (room.width(), room.height()), name
+        assert rect.width() == img.shape[1] and rect.height() == img.shape[0]
+        # past the grid's edge (the full extent is wider than the grid) the map says "no data"
+        if name == "full":
+            nodata = np.round(np.array(NODATA_COLOUR) * 255)
+            share = (np.abs(img.reshape(-1, 3) - nodata) <= 2).all(axis=1).mean()
+            assert 0.0 < share < 0.6
     win.set_camera("full")
     win.show_only(["bathymetry", "mesh", "boundary", "graticule"])
 

@@ -232,7 +232,9 @@ def test_passes_are_shown_as_they_land_and_a_new_value_supersedes_at_the_next(wi
 
     wait_current(qtbot, win)
     fake = FakeWarm()
-    monkeypatch.setattr(meshmod, "iter_warm", fake)
+    # the controller's warm job, in this process (the fake's gate is a thread event)
+    monkeypatch.setattr(meshmod, "warm_job", lambda previous, params, tiling, cancel: fake(previous, params, cancel,
+                                                                                          tiling))
     base = win.result
     shown = []
     win.mesh_shown.connect(shown.append)
@@ -246,7 +248,10 @@ def test_passes_are_shown_as_they_land_and_a_new_value_supersedes_at_the_next(wi
         text, kind = win.mesh.banner()
         assert kind == "stale" and text.startswith("pass 1 of the current parameters, not final")
         assert all(o == pytest.approx(0.35) for o in _mesh_opacity(win))
-        assert "pass 1, not final" in win.hist_panel.stats.text()
+        # one state, one label: the histograms and the stats say what the banner says
+        assert win.hist_panel.beta.note == "pass 1, current parameters, not final"
+        assert win.hist_panel.stats.text().startswith("pass 1, current parameters, not final")
+        assert "previous" not in win.hist_panel.stale.text()
         assert win.runner.busy and shown == []
         # a new value while the job waits: it is not cancelled now ...
         gen = win.runner.generation
@@ -254,6 +259,7 @@ def test_passes_are_shown_as_they_land_and_a_new_value_supersedes_at_the_next(wi
         qtbot.waitUntil(lambda: not win.tasks.busy("metric") and not win.debounce.isActive(), timeout=60_000)
         assert win.runner.busy and win.runner.generation == gen and win.mesh.pending
         assert "pass 1 of the previous parameters: h_min 7.2 km (now 7.9 km)" in win.mesh.banner()[0]
+        assert win.hist_panel.beta.note == "pass 1, previous parameters"
         # ... but at its next pass, and the next job starts from that pass's mesh
         fake.gate.set()
         qtbot.waitUntil(lambda: len(fake.calls) == 2, timeout=180_000)
@@ -300,11 +306,11 @@ def test_a_failed_warm_remesh_is_retried_cold(win, qtbot, monkeypatch):
 
     wait_current(qtbot, win)
 
-    def broken(previous, params, cancel=None, tiling=None):
+    def broken(previous, params, tiling=None, cancel=None):
         raise MeshingError("non-conforming mesh: an edge is shared by 4 triangles")
         yield  # a generator, as iter_warm
 
-    monkeypatch.setattr(meshmod, "iter_warm", broken)
+    monkeypatch.setattr(meshmod, "warm_job", broken)
     n_errors = len(win.errors)
     win.param_panel.set_value("D_star", 30.0)
     qtbot.waitUntil(lambda: win.mesh.last_start == ("full", "cold"), timeout=120_000)

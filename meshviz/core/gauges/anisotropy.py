@@ -112,7 +112,7 @@ def region_table(mesh, metric, regions=REGIONS) -> list[dict]:
     cs = metric.at(cxy)
     clon, clat = g.projector.inverse(cxy[:, 0], cxy[:, 1])
     _, h_perp, r = element_sizes(pts, tri, g.sample(cxy)[2])
-    grid_m = metric.on_grid
+    grid_m = metric.sizes_on_grid
     glon, glat = g.lonlat
     out = []
     for reg in regions:

@@ -56,6 +56,23 @@ class MetricSample:
         return self.h_par / self.h_perp
 
 
+@dataclass(frozen=True, eq=False)
+class MetricSizes:
+    """The sizes of the metric at a set of points, without its tensor (what the maps of h∥, h⊥,
+    r and ‖∇D/D‖⁻¹ and the density integral need): the fields of :class:`MetricSample` of the
+    same names."""
+
+    depth: np.ndarray
+    lengthscale: np.ndarray
+    h_par: np.ndarray
+    h_perp: np.ndarray
+
+    @property
+    def anisotropy(self) -> np.ndarray:
+        """r = h_par / h_perp ≥ 1."""
+        return self.h_par / self.h_perp
+
+
 @runtime_checkable
 class Metric(Protocol):
     """What the mesher, the gauges, tiling and the GUI need of a metric field.
@@ -77,6 +94,10 @@ class Metric(Protocol):
 
     @property
     def size_bounds(self) -> tuple[float, float]: ...
+
+    @property
+    def sizes_on_grid(self) -> "MetricSizes | MetricSample":
+        """h∥, h⊥, r, the depth and the length scale at every node of ``grid`` (ny, nx)."""
 
     def at(self, xy: np.ndarray) -> "MetricSample":
         """Sizes, direction and tensor at points ``xy`` (n, 2)."""
@@ -245,6 +266,14 @@ class MetricField:
         g = self.grid
         return evaluate(g.depth, g.grad, g.jac, self.params)
 
+    @cached_property
+    def sizes_on_grid(self) -> MetricSizes:
+        """The sizes at every node of ``grid`` (ny, nx), without the tensor and its projection:
+        the same values as :attr:`on_grid`'s, for a fraction of its cost."""
+        g = self.grid
+        h_par, h_perp, lengthscale, _, _ = sizes_from_depth(g.depth, g.grad, self.params)
+        return MetricSizes(np.asarray(g.depth, float), lengthscale, h_par, h_perp)
+
     @property
     def size_bounds(self) -> tuple[float, float]:
         return self.params.h_min, self.params.h_max
@@ -265,7 +294,7 @@ class MetricField:
         A triangle equilateral with unit edges in the metric has area √3/4 there; the cell area
         is true area (projected cell area / |det J|).
         """
-        m = self.on_grid
+        m = self.sizes_on_grid
         cell = self.grid.dx * self.grid.dy / self.grid.scale**2
         return (4.0 / np.sqrt(3.0)) * cell / (m.h_par * m.h_perp)
 

@@ -89,12 +89,15 @@ class FileActions:
             self.export_mesh(path)
 
     def export_mesh(self, path) -> bool:
-        """Write the mesh shown (a view mesh when one is shown) with its metric and β."""
+        """Write the newest finished mesh (the "Mesh this view" region when one is shown; not a
+        pass or the sea in view meshed first, which are parts of a mesh being made) with its
+        metric and β."""
         from meshviz.core.io import write_mesh
 
         from ..model.geometry import gauges_of
 
-        r = self.result
+        g = self.mesh.current_geometry()
+        r = None if g is None else g.result
         if r is None:
             self.report_error("Export mesh", "no mesh yet")
             return False

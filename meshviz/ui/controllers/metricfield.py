@@ -80,7 +80,7 @@ def metric_job(post, prepared, mp, tides, classes, preview: bool, region):
             vals[cls.name] = (up, clim)
         post(MetricUpdate(prepared, mp, None, vals, 0, None, time.perf_counter() - t0, True, tides))
     mf = prepared.metric(mp, tides)
-    mf.on_grid  # noqa: B018 (computed here, off the GUI thread)
+    mf.sizes_on_grid  # noqa: B018 (computed here, off the GUI thread)
     vals = {cls.name: cls.compute(prepared, mf) for cls in classes}
     predicted = int(round(mf.density(prepared.sea_mask)))
     rp = int(round(region_density(prepared, mf, region))) if region is not None else None

@@ -7,16 +7,23 @@ the progress bar and Cancel button of the status bar. It keeps the meshes shown:
 mesh, a view mesh with the full one dimmed around it, the tiles of a tiled run as they finish,
 and the passes of a warm remesh as they land.
 
-**Live remesh.** A slider step remeshes *warm* (``iter_warm``: MMG2D started from the mesh
-shown, adapting it to the new metric) when a mesh of the same bathymetry is there, else cold
-(:func:`~meshviz.core.pipeline.iter_run`). Each pass that lands is shown at once, dimmed and
-marked "pass k, not final" (:mod:`meshviz.ui.model.landed`). A new slider value does not discard the
-running job's work: the job is superseded at its next landed pass, and the next job starts warm
-from that newest mesh.
+**The view first.** A parameter change meshes the part of the sea in view first
+(:func:`~meshviz.core.remesh.iter_view_first`, on its own runner: the patch of the mesh shown
+around the view, meshed as a cold run meshes the sea against its frozen rim) and shows it at once,
+the rest of the previous mesh dimmed around it; the whole sea is meshed from scratch beside it
+(:func:`~meshviz.core.pipeline.iter_run`, its thread and MMG2D children at a lower CPU priority,
+so that the view's work goes first) and replaces both when it lands. While a slider is dragged,
+the view follows the values it passes (one view job at a time, the newest values next) and the
+whole sea waits for the drag to end. A pan or zoom while the whole sea is meshed makes the new
+view the next one meshed.
 
-**Stale.** Until the mesh for the panel's values lands, the mesh shown is dimmed, a banner on
-the map names the values it was made with (:mod:`meshviz.ui.model.labels`) and the histograms say
-"previous parameters".
+**The whole view.** When the view holds most of the sea (:data:`~meshviz.core.remesh.VIEW_SHARE`)
+the first thing worth showing is the whole sea: a slider step remeshes it *warm* (``iter_warm``:
+MMG2D started from the mesh shown) and shows each pass as it lands, dimmed and marked "pass k,
+not final" (:mod:`meshviz.ui.model.landed`); a new value supersedes the job at its next landed pass.
+
+**Stale.** Until the mesh for the panel's values lands, what is shown is named in the banner,
+the histograms and the stats in the same words (:func:`~meshviz.ui.model.labels.shown_labels`).
 """
 
 from __future__ import annotations
@@ -29,17 +36,17 @@ from qtpy import QtWidgets
 from meshviz.core.errors import MeshvizError
 from meshviz.core.meshing.estimate import estimate_run
 from meshviz.core.meshing.tiling import TilingParams, tile_count
-from meshviz.core.pipeline import iter_run
 from meshviz.core.progress import ColdStart, Heartbeat, MeshLanded, TileDone
 from meshviz.core.region import iter_region_run, view_region
-from meshviz.core.remesh import iter_warm
+from meshviz.core.remesh import view_patch
 
 from ..cameras import view_box
 from ..model import memory
-from ..model.geometry import Piece, around, build_geometry, gauges_of, tile_geometry
-from ..model.labels import describe_tides, stale_banner
+from ..model.geometry import Piece, around, around_elements, build_geometry, gauges_of, tile_geometry
+from ..model.labels import describe_tides, shown_labels, stale_banner
 from ..model.landed import as_previous, pass_job
 from ..workers.meshrunner import MeshRunner
+from ..workers.offprocess import cold_job, view_job, warm_job
 from . import single_shot
 
 #: Milliseconds after the metric of a parameter change lands before meshing starts (a slider
@@ -54,6 +61,29 @@ AUTO_MESH_LIMIT = 400_000
 REGION_TILING = TilingParams(threshold=150_000)
 #: Seconds between two "still running" messages in the status bar.
 HEARTBEAT_S = 2.0
+#: CPU niceness of the whole-sea job's thread and its MMG2D children while a view job may run
+#: beside it (Linux: per thread, inherited by the children it forks).
+SEA_NICE = 5
+
+
+def _lower_priority() -> None:
+    """Lower this thread's CPU priority (and its future children's) by :data:`SEA_NICE`."""
+    import os
+    import threading
+
+    try:
+        os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), SEA_NICE)
+    except (AttributeError, OSError):  # not Linux, or not allowed: the same priority, slower view
+        pass
+
+
+def _view_finish(base):
+    """The view job's last step, on its thread: the patch's geometry and the base mesh dimmed
+    around it."""
+    def finish(result):
+        return build_geometry(result), around_elements(base, result.replaced)
+
+    return finish
 
 
 def box_text(box) -> str:
@@ -94,13 +124,20 @@ class MeshController:
         self.last_start = None         # (kind, "warm" / "cold") of the last job started
         self._beat_shown = 0.0
         self.warm_failure = None       # the last warm remesh's error, retried cold
+        self.view_runner = MeshRunner(window)
+        self.view_runner.finished.connect(self._on_view)
+        self.view_runner.failed.connect(self._on_view_failed)
+        self.view_geometry = None      # the sea in view meshed first (a ViewResult's geometry)
+        self.view_around = None        # the full mesh dimmed around it
+        self.view_pending = False      # newer values (or a new view) wait for the running view job
+        window.param_panel.released.connect(self._released)
         self._build_buttons(window.param_panel)
         self.progress = QtWidgets.QProgressBar()
         self.progress.setFixedWidth(220)
         self.progress.setVisible(False)
         self.cancel_button = QtWidgets.QPushButton("Cancel")
         self.cancel_button.setVisible(False)
-        self.cancel_button.clicked.connect(self.cancel_mesh)
+        self.cancel_button.clicked.connect(lambda: self.cancel_mesh(view=True))
         window.statusBar().addPermanentWidget(self.progress)
         window.statusBar().addPermanentWidget(self.cancel_button)
 
@@ -133,16 +170,23 @@ class MeshController:
     def _forget_passes(self) -> None:
         self.pass_geometry = self.landed = None
         self.superseded = self.pending = False
+        self._forget_view()
+
+    def _forget_view(self) -> None:
+        self.view_geometry = self.view_around = None
+        self.view_pending = False
+        self.view_runner.cancel()
 
     def stop(self) -> None:
-        """Stop the running job and the pending start (no message)."""
+        """Stop the running jobs and the pending start (no message)."""
         self.debounce.stop()
         self.pending = False
         self.runner.cancel()
+        self.view_runner.cancel()
 
     @property
     def busy(self) -> bool:
-        return self.debounce.isActive() or self.runner.busy or self.pending
+        return self.debounce.isActive() or self.runner.busy or self.pending or self.view_runner.busy
 
     def current_geometry(self):
         """The newest finished mesh of the current run: the view mesh when one is shown, else
@@ -150,14 +194,18 @@ class MeshController:
         return self.region_geometry or self.full_geometry
 
     def shown_geometry(self):
-        """The newest mesh on the map: a landed pass of a warm job, else the finished one."""
-        return self.pass_geometry or self.current_geometry()
+        """The newest mesh on the map: a landed pass of a warm job, the sea in view meshed
+        first, else the finished one."""
+        return self.pass_geometry or self.view_geometry or self.current_geometry()
 
     def pieces(self) -> tuple:
-        """What the map draws of the current meshes: the newest landed pass, the full mesh, or
-        the view mesh with the full one dimmed around it."""
+        """What the map draws of the current meshes: the newest landed pass, the sea in view
+        meshed first with the full mesh dimmed around it, the full mesh, or the "Mesh this
+        view" region with the full one dimmed around it."""
         if self.pass_geometry is not None:
             return (Piece(self.pass_geometry),)
+        if self.view_geometry is not None:
+            return (self.view_around, Piece(self.view_geometry))
         if self.region_geometry is not None:
             return tuple(p for p in (self.around_piece, Piece(self.region_geometry)) if p is not None)
         if self.full_geometry is not None:
@@ -177,12 +225,28 @@ class MeshController:
         g = self.shown_geometry()
         if g is None:
             return False
-        return g is self.pass_geometry or g.result.params.metric != w.params.metric \
+        return g is self.pass_geometry or g is self.view_geometry or g.result.params.metric != w.params.metric \
             or g.result.params.tides != w.params.tides
+
+    def labels(self):
+        """What is on the map in words (:class:`~meshviz.ui.model.labels.ShownLabels`), for the
+        banner, the histograms and the stats alike; None when nothing is shown."""
+        w = self.window
+        g = self.shown_geometry()
+        if g is None:
+            return None
+        made = g.result.params
+        if g is self.pass_geometry:
+            r = g.result
+            return shown_labels("pass", made, w.params, r.number, r.final, self._doing())
+        if g is self.view_geometry:
+            return shown_labels("view", made, w.params, doing=self._doing(view=True))
+        return shown_labels("mesh", made, w.params, doing=self._doing())
 
     def banner(self) -> tuple[str | None, str]:
         """(text, kind) of the map's banner: what the mesh shown was made with when that is not
-        the panel's values, the pass shown of a running warm job; (None, "") otherwise."""
+        the panel's values, the pass shown of a running warm job, the view meshed first;
+        (None, "") otherwise."""
         w = self.window
         slot = w.compare.shown()
         if slot is not None:
@@ -190,23 +254,14 @@ class MeshController:
             if not text:
                 return None, ""
             return f"mesh {w.compare.showing} — " + text.removeprefix("mesh of the "), "info"
-        g = self.shown_geometry()
-        if g is None:
-            return None, ""
-        made = g.result.params
-        if g is self.pass_geometry:
-            r = g.result
-            if made.metric == w.params.metric and made.tides == w.params.tides:
-                what = "final pass, measuring the gauges" if r.final else "not final"
-                return f"pass {r.number} of the current parameters, {what}", "stale"
-            return (stale_banner(made, w.params, self._doing())
-                    .replace("mesh of the previous", f"pass {r.number} of the previous"), "stale")
-        text = stale_banner(made, w.params, self._doing())
-        return (text, "stale") if text else (None, "")
+        lab = self.labels()
+        return (None, "") if lab is None or lab.banner is None else (lab.banner, lab.kind)
 
-    def _doing(self) -> str:
+    def _doing(self, view: bool = False) -> str:
         """What happens next to a stale mesh (the banner's last words)."""
         w, m = self.window, self.window.metrics
+        if view and (self.runner.busy or self.debounce.isActive() or self.pending):
+            return "meshing the whole sea…"
         if self.busy or w.tasks.busy("metric"):
             return "meshing the new values…"
         pred = m.region_predicted if self.region is not None and m.region_predicted is not None \
@@ -216,14 +271,13 @@ class MeshController:
         return "press Remesh" if not m.auto else ""
 
     def update_stale(self) -> None:
-        """Dim the mesh layers and mark the histograms while the mesh shown is stale; repaint
-        the banner."""
+        """Dim the mesh layers while what is in colour is not of the panel's values, and name
+        what is shown in the banner, the histograms and the stats."""
         w = self.window
-        stale = self.stale()
+        lab = self.labels() if w.compare.shown() is None else None
         for layer in w.layers.values():
-            layer.set_stale(stale)
-        text, _ = self.banner()
-        w.hist_panel.set_stale(text if stale else None)
+            layer.set_stale(lab is not None and lab.dim)
+        w.hist_panel.set_state(None if lab is None else lab.note, None if lab is None else lab.banner)
         w.render_soon()
 
     # -- after a parameter change ------------------------------------------------------------------
@@ -233,15 +287,98 @@ class MeshController:
         return self.runner.busy and self.warm
 
     def parameters_changed(self) -> None:
-        """New parameters were set. With automatic remeshing, a running warm job is superseded
-        at its next landed pass (its work is kept); any other running job is cancelled now."""
+        """New parameters were set. With automatic remeshing the sea in view is meshed first
+        (:meth:`request_view`) when it can be; a running warm job is superseded at its next
+        landed pass (its work is kept); any other running job is cancelled now."""
         if self.window.metrics.auto:
             if self._progressive():
                 self.superseded = True
                 self.debounce.stop()
             else:
                 self.cancel_mesh(quiet=True)
+            self.request_view()
         self.update_stale()
+
+    # -- the view first ----------------------------------------------------------------------------
+    def _view_base(self):
+        """The geometry of the finished whole-sea mesh a view job cuts its patch from, and the
+        patch's elements for the view now; (None, None) when the view cannot go first (no mesh of
+        this bathymetry, a "Mesh this view" region, other domain parameters, the view holding
+        most of the sea)."""
+        w = self.window
+        full = self.full_geometry
+        if full is None or full.result.prepared is not w.prepared or self.region is not None \
+                or w.plotter is None or full.result.params.domain != w.params.domain:
+            return None, None
+        replaced = view_patch(full.result, view_box(w.plotter))
+        return (full, replaced) if replaced is not None else (None, None)
+
+    def view_first(self) -> bool:
+        """Whether a parameter change meshes the sea in view first (else the whole sea at once)."""
+        return self._view_base()[0] is not None
+
+    def request_view(self) -> int:
+        """Mesh the sea in view at the panel's values first (:func:`~meshviz.core.remesh.iter_view_first`),
+        or, while a view job runs, once it lands (one job at a time, the newest values next).
+        Returns the job's generation (0: not started)."""
+        full, _ = self._view_base()
+        if full is None:
+            return 0
+        if self.view_runner.busy:
+            self.view_pending = True
+            return self.view_runner.generation
+        self.view_pending = False
+        w = self.window
+        params, box = w.params, view_box(w.plotter)
+        base = full.result
+        return self.view_runner.start("view", (w.prepared, params, box),
+                                      lambda cancel: view_job(base, params, box, cancel),
+                                      _view_finish(full))
+
+    def view_changed(self) -> None:
+        """The map's view settled after a pan or zoom: while the whole sea of the panel's values
+        is being meshed, the new view is meshed first."""
+        if self.view_geometry is None and not self.runner.busy:
+            return
+        g = self.view_geometry
+        if g is not None and tuple(g.result.view_box) == tuple(view_box(self.window.plotter)):
+            return
+        if self.runner.busy or self.debounce.isActive() or self.pending:
+            self.request_view()
+
+    def _on_view(self, fin) -> None:
+        """A view job landed: show it, the rest of the full mesh dimmed around it; start the
+        next one when newer values (or a new view) wait."""
+        w = self.window
+        prepared, params, box = fin.request
+        full = self.full_geometry
+        geom, around_piece = fin.payload
+        if prepared is not w.prepared or full is None or geom.result.base is not full.result:
+            return  # a newer whole-sea mesh landed meanwhile
+        self.view_geometry, self.view_around = geom, around_piece
+        w.compare.show_current()
+        w.set_pieces()
+        w.hist_panel.show_geometry(geom, keep_previous=True, title="the sea in view")
+        w.picking.clear_highlight()
+        q = gauges_of(geom.result)
+        w.status(f"the sea in view: {geom.result.mesh.n_elements:,} elements, β {q.beta.mean():.3f}, "
+                 f"γ {q.gamma.mean():.3f} ({fin.seconds:.2f} s); the whole sea follows")
+        self.update_stale()
+        w.view_shown.emit(geom.result)
+        if self.view_pending:
+            self.request_view()
+
+    def _on_view_failed(self, message: str) -> None:
+        """A view that cannot go first is no error: the whole sea follows as it would."""
+        self.view_pending = False
+        self.window.status(f"the sea in view is meshed with the rest ({message.splitlines()[0]})")
+        self.update_stale()
+
+    def _released(self) -> None:
+        """A slider was let go: the whole sea of the last values now (the drag deferred it)."""
+        w = self.window
+        if w.metrics.auto and not self.runner.busy and not w.tasks.busy("metric") and self.stale():
+            self.schedule_mesh()
 
     def metric_ready(self, seconds: float) -> None:
         """The metric of the current parameters is on the map: say what it predicts, and mesh
@@ -261,10 +398,19 @@ class MeshController:
         self.update_stale()
 
     def schedule_mesh(self) -> None:
-        """(Re)start the debounce timer; a running cold mesh is cancelled at once (a warm one
-        is superseded at its next pass)."""
+        """Mesh the whole sea of the panel's values: at once for the first mesh of a bathymetry
+        and after a step when the view went first (the view job runs beside it); after the
+        debounce on the warm path; after the release while a slider is held. A running cold
+        mesh is cancelled at once (a warm one is superseded at its next pass)."""
         if not self._progressive():
             self.runner.cancel()
+        if self.window.param_panel.dragging:
+            self.debounce.stop()  # the whole sea waits for the release (:meth:`_released`)
+            return
+        first = self.full_geometry is None or self.full_geometry.result.prepared is not self.window.prepared
+        if first or (self.view_first() and not self._progressive()):
+            self.start_mesh()  # nothing to wait for: the first mesh of a bathymetry, or after a step
+            return
         self.debounce.start()
 
     # -- starting ----------------------------------------------------------------------------------
@@ -327,7 +473,8 @@ class MeshController:
             return self.runner.generation
         self.pending = False
         prepared, params, tiling = w.prepared, w.params, self.runner.tiling
-        base = None if force_cold else self._warm_base()
+        view_first = self.view_first()
+        base = None if force_cold or view_first else self._warm_base()
         self.superseded = False
         self.progress.setRange(0, 0)
         if base is not None:
@@ -335,19 +482,23 @@ class MeshController:
             self.last_start = ("full", "warm")
             landed = self.landed
 
-            def make(cancel):  # on the job's thread
+            def make(cancel):  # on the job's thread; the job itself in a child process
                 previous = as_previous(base, landed) if landed is not None else base
-                return iter_warm(previous, params, cancel, tiling=tiling)
+                return warm_job(previous, params, tiling, cancel)
 
             gen = self.runner.start("full", (prepared, params, None), make, build_geometry)
             w.status(f"remeshing warm from the mesh shown (run {gen})…")
         else:
             self.warm = False
             self.last_start = ("full", "cold")
-            gen = self.runner.start("full", (prepared, params, None),
-                                    lambda cancel: iter_run(prepared, params, cancel, tiling=tiling),
-                                    build_geometry)
-            w.status(f"meshing (run {gen})…")
+
+            def cold(cancel):  # on the job's thread; the job itself in a child process
+                if view_first:
+                    _lower_priority()  # the view's job goes first (the child inherits it)
+                return cold_job(prepared, params, tiling, cancel)
+
+            gen = self.runner.start("full", (prepared, params, None), cold, build_geometry)
+            w.status(f"meshing the whole sea (run {gen})…")
         self.update_stale()
         return gen
 
@@ -400,9 +551,13 @@ class MeshController:
         self.update_stale()
         return gen
 
-    def cancel_mesh(self, quiet: bool = False) -> None:
+    def cancel_mesh(self, quiet: bool = False, view: bool = False) -> None:
+        """Stop the whole-sea job (and, with ``view``, the view job): the Cancel button."""
         self.debounce.stop()
         self.pending = False
+        if view:
+            self.view_runner.cancel()
+            self.view_pending = False
         if self.runner.busy:
             self.runner.cancel()
             if not quiet:
@@ -474,8 +629,7 @@ class MeshController:
         self.pass_geometry = geom
         w.compare.show_current()
         w.set_pieces()
-        w.hist_panel.show_geometry(geom, keep_previous=True,
-                                   title=f"pass {landed.number}" + ("" if landed.final else ", not final"))
+        w.hist_panel.show_geometry(geom, keep_previous=True)
         w.picking.clear_highlight()
         self.update_stale()
 
@@ -515,6 +669,8 @@ class MeshController:
             geom, self.around_piece = fin.payload
             self.region_geometry = geom
         self.pass_geometry = self.landed = None
+        if fin.kind == "full":
+            self._forget_view()
         w.tasks.cancel("pass")
         previous = w.hist_panel.geometry_shown
         w.compare.show_current()

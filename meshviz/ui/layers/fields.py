@@ -199,7 +199,7 @@ class LengthscaleLayer(GridLayer):
 
     @classmethod
     def values(cls, prepared, metric):
-        v = metric.on_grid.lengthscale * KM
+        v = metric.sizes_on_grid.lengthscale * KM
         return np.where(np.isfinite(v) & (v > 0), v, np.nan)
 
     @classmethod
@@ -223,7 +223,7 @@ class HparLayer(GridLayer):
 
     @classmethod
     def values(cls, prepared, metric):
-        return metric.on_grid.h_par * KM
+        return metric.sizes_on_grid.h_par * KM
 
     @classmethod
     def clim(cls, v, prepared, metric):
@@ -238,7 +238,7 @@ class HperpLayer(GridLayer):
 
     @classmethod
     def values(cls, prepared, metric):
-        return metric.on_grid.h_perp * KM
+        return metric.sizes_on_grid.h_perp * KM
 
     @classmethod
     def clim(cls, v, prepared, metric):
@@ -253,7 +253,7 @@ class AnisotropyLayer(GridLayer):
 
     @classmethod
     def values(cls, prepared, metric):
-        return metric.on_grid.anisotropy
+        return metric.sizes_on_grid.anisotropy
 
     @classmethod
     def clim(cls, v, prepared, metric):

@@ -231,6 +231,22 @@ class Piece:
         return np.nonzero(self.keep[kind])[0]
 
 
+def around_elements(geometry: MeshGeometry, replaced: np.ndarray) -> Piece:
+    """``geometry`` dimmed, without its ``replaced`` (m,) elements and the edges only they hold —
+    the patch a view-first remesh has meshed again (worker thread). The rim's edges stay, drawn
+    with the rest."""
+    mesh = geometry.result.mesh
+    keep_tri = ~np.asarray(replaced, bool)
+    _, ee = mesh.edges_and_index()  # the same sorted edges as the geometry's (the gauges')
+    keep_edge = np.zeros(len(geometry.edges), bool)
+    keep_edge[ee[keep_tri].ravel()] = True
+    n = mesh.n_vertices
+    kept_keys = np.unique(np.sort(geometry.edges[keep_edge], axis=1) @ np.array([n, 1]))
+    bnd = np.sort(geometry.boundary, axis=1) @ np.array([n, 1])
+    keep = {"triangles": keep_tri, "edges": keep_edge, "boundary": np.isin(bnd, kept_keys)}
+    return Piece(geometry, dim=True, keep=keep)
+
+
 def around(geometry: MeshGeometry, lonlat_box) -> Piece:
     """``geometry`` dimmed, without the cells whose centre lies inside ``lonlat_box``
     (west, east, south, north) degrees — the region a finer mesh now covers (worker thread)."""

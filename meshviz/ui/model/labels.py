@@ -8,6 +8,8 @@ panel's, a banner on the map names the ones that differ (:func:`differences`,
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 from meshviz.core.params import Params
 
 #: (field, label, display scale, unit) of the metric parameters as the panel shows them.
@@ -63,3 +65,58 @@ def stale_banner(made: Params, now: Params, doing: str = "") -> str | None:
     if not diff:
         return None
     return "mesh of the previous parameters: " + ", ".join(diff) + (f" — {doing}" if doing else "")
+
+
+@dataclass(frozen=True)
+class ShownLabels:
+    """One state of the map in words, for the banner, the histograms and the stats alike.
+
+    Attributes
+    ----------
+    banner : str or None
+        The map's banner (None: no banner, the finished mesh of the panel's values is shown).
+    kind : str
+        The banner's style: "stale" (not yet the finished mesh of the panel's values), "info".
+    note : str
+        What the histograms show, in a few words ("" for the finished mesh of the panel's
+        values): "view mesh, current parameters", "pass 2, current parameters, not final",
+        "previous parameters".
+    current : bool
+        Whether the mesh shown (or the part of it in colour) was made with the panel's values.
+    dim : bool
+        Whether the mesh layers are drawn dimmer: what is in colour is not yet a finished mesh of
+        the panel's values (a mesh of other values, a pass that is not final).
+    """
+
+    banner: str | None
+    kind: str
+    note: str
+    current: bool
+    dim: bool = False
+
+
+def shown_labels(what: str, made: Params, now: Params, number: int = 0, final: bool = False,
+                 doing: str = "") -> ShownLabels:
+    """The words for a ``what`` ("mesh": a finished mesh; "view": the sea in view meshed first,
+    the rest of the previous mesh dimmed; "pass": a landed pass ``number`` of a remesh, ``final``
+    when it is the finished mesh being measured) made with ``made`` while the panel holds
+    ``now``; ``doing`` says what happens next."""
+    diff = differences(made, now)
+    tail = f" — {doing}" if doing else ""
+    if what == "view":
+        if not diff:
+            return ShownLabels("view mesh of the current parameters; the rest of the sea (dimmed) is "
+                               "the previous mesh" + tail, "stale", "view mesh, current parameters", True)
+        return ShownLabels("view mesh of earlier values: " + ", ".join(diff) + tail, "stale",
+                           "view mesh, earlier values", False, True)
+    if what == "pass":
+        state = "final pass, measuring the gauges" if final else "not final"
+        if not diff:
+            return ShownLabels(f"pass {number} of the current parameters, {state}", "stale",
+                               f"pass {number}, current parameters, {state}", True, not final)
+        return ShownLabels(f"pass {number} of the previous parameters: " + ", ".join(diff) + tail, "stale",
+                           f"pass {number}, previous parameters", False, True)
+    if not diff:
+        return ShownLabels(None, "", "", True)
+    return ShownLabels("mesh of the previous parameters: " + ", ".join(diff) + tail, "stale",
+                       "previous parameters", False, True)

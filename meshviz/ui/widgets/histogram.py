@@ -63,14 +63,22 @@ class HistogramWidget(QtWidgets.QWidget):
         self.overlays = []
         self.update()
 
+    def heading(self, metrics) -> str:
+        """The title with the note when both fit the widget's width, else the title alone (the
+        panel's state line above the histograms names what is shown in full), elided if it must."""
+        width = self.width() - 4
+        text = self.title + (f" — {self.note}" if self.note else "")
+        if metrics.horizontalAdvance(text) <= width:
+            return text
+        return metrics.elidedText(self.title, QtCore.Qt.ElideRight, width)
+
     def paintEvent(self, event):  # noqa: N802 (Qt API)
         p = QtGui.QPainter(self)
         p.setRenderHint(QtGui.QPainter.Antialiasing, False)
         r = self.rect().adjusted(30, 18, -8, -20)
         p.fillRect(self.rect(), QtGui.QColor("white"))
         p.setPen(QtGui.QColor("black"))
-        p.drawText(QtCore.QRectF(0, 0, self.width(), 16), QtCore.Qt.AlignCenter,
-                   self.title + (f" — {self.note}" if self.note else ""))
+        p.drawText(QtCore.QRectF(0, 0, self.width(), 16), QtCore.Qt.AlignCenter, self.heading(p.fontMetrics()))
         p.drawRect(r)
         if self.overlays:
             behind = [(h, self._light(c), 0.0) for _, h, c in self.overlays]
@@ -156,11 +164,10 @@ class HistogramPanel(QtWidgets.QWidget):
         self.stale.setWordWrap(True)
         self.stale.setStyleSheet("background: #fff1c2; color: #8a5a00; padding: 3px;")
         self.stale.setVisible(False)
-        self.beta = HistogramWidget("shape gauge β_e (eq. 8)", "#1f6fb4")
-        self.gamma = HistogramWidget("edge gauge γ_f (eq. 10)", "#b4441f")
+        self.beta = HistogramWidget("β_e (eq. 8)", "#1f6fb4")
+        self.gamma = HistogramWidget("γ_f (eq. 10)", "#b4441f")
         self.hc = HistogramWidget("HC_e / s (eq. 4)", "#6a3d9a", bins=HC_BINS, marker=1.0)
-        self.cfl = HistogramWidget("dt_e, s (Courant 1), line at dt_max", "#b8860b",
-                                   bins=CFL_BINS, log=True)
+        self.cfl = HistogramWidget("Δt_e s, Courant 1 (line: Δt_max)", "#b8860b", bins=CFL_BINS, log=True)
         self.stats = QtWidgets.QLabel("no mesh yet")
         self.stats.setTextInteractionFlags(QtCore.Qt.TextSelectableByMouse)
         self.stats.setObjectName("histogramStats")
@@ -170,6 +177,7 @@ class HistogramPanel(QtWidgets.QWidget):
         lay.addStretch(1)
         self.geometry_shown = None
         self._title = ""
+        self._note = ""
 
     @property
     def widgets(self) -> tuple:
@@ -186,7 +194,7 @@ class HistogramPanel(QtWidgets.QWidget):
         if geometry.hist_cfl is not None:
             self.cfl.marker = geometry.dt_max
             self.cfl.set_histogram(geometry.hist_cfl, keep_previous)
-        self._set_stats(stats_text(geometry.result, title, geometry))
+        self._set_stats(stats_text(geometry.result, self._head(), geometry))
 
     def _set_stats(self, text: str) -> None:
         # a wrapped QLabel in a dock is laid out at its one-line height and clipped: ask for
@@ -196,17 +204,25 @@ class HistogramPanel(QtWidgets.QWidget):
         width = self.width() - margins.left() - margins.right()
         self.stats.setMinimumHeight(self.stats.heightForWidth(width) if width > 50 else 0)
 
-    def set_stale(self, text: str | None) -> None:
-        """Mark the figures as the previous parameters' (``text`` names them), or clear it."""
+    def set_state(self, note: str | None, text: str | None = None) -> None:
+        """Name what the figures show: ``note`` in a few words ("view mesh, current parameters",
+        "previous parameters"; None or "" for the finished mesh of the panel's values) on every
+        histogram and the stats, ``text`` (the map's banner) on the state line above them."""
         for w in self.widgets:
-            w.note = "previous parameters" if text else ""
+            w.note = note or ""
             w.update()
         self.stale.setText(text or "")
         self.stale.setVisible(bool(text))
+        self._note = note or ""
         if self.geometry_shown is not None:
-            head = "previous parameters" + (f" ({self._title})" if self._title else "")
-            self._set_stats(stats_text(self.geometry_shown.result, head if text else self._title,
-                                       self.geometry_shown))
+            self._set_stats(stats_text(self.geometry_shown.result, self._head(), self.geometry_shown))
+
+    def _head(self) -> str:
+        """The stats' first line: the state and the title of what is shown."""
+        note = self._note
+        if note and self._title:
+            return f"{note} ({self._title})"
+        return note or self._title
 
     def set_overlays(self, slots: dict) -> None:
         """A / B overlays: ``{"A": geometry or None, "B": …}``."""
@@ -225,7 +241,7 @@ class HistogramPanel(QtWidgets.QWidget):
         for w in self.widgets:
             w.clear()
         self.cfl.marker = None
-        self.set_stale(None)
+        self.set_state(None)
         self._set_stats("no mesh yet")
         self.geometry_shown = None
 

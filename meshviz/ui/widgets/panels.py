@@ -128,6 +128,8 @@ class ParameterPanel(QtWidgets.QWidget):
     invalid = QtCore.Signal(str)
     preset_requested = QtCore.Signal(str)
     remesh_requested = QtCore.Signal()
+    #: A slider was let go after a drag (the values it passed through were emitted already).
+    released = QtCore.Signal()
 
     def __init__(self, params: MetricParams, parent=None):
         super().__init__(parent)
@@ -147,6 +149,7 @@ class ParameterPanel(QtWidgets.QWidget):
             sp.setRange(*k.valid)
             sp.setKeyboardTracking(False)
             sl.valueChanged.connect(lambda i, k=k: self._slider_moved(k, i))
+            sl.sliderReleased.connect(self.released.emit)
             sp.valueChanged.connect(lambda v, k=k: self._spin_changed(k, v))
             self.sliders[k.field], self.spins[k.field] = sl, sp
             form.addWidget(lab, row, 0)
@@ -191,6 +194,11 @@ class ParameterPanel(QtWidgets.QWidget):
         self._set_message("")
         if emit:
             self.params_changed.emit(params)
+
+    @property
+    def dragging(self) -> bool:
+        """Whether a slider is held by the mouse (its values stream in as it moves)."""
+        return any(sl.isSliderDown() for sl in self.sliders.values())
 
     def set_fine_prediction(self, elements: int | None) -> None:
         """Tooltip of the Fine button with the size the density integral predicts for it on the

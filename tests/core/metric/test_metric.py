@@ -220,3 +220,19 @@ def test_sample_field_is_bilinear_and_clamped():
     v = g.sample_field(field, pts)
     assert v[0] == pytest.approx([2 * pts[0, 0] + 3 * pts[0, 1], 7.0])
     assert v[1, 0] == pytest.approx(2 * g.x[0] + 3 * g.y[0])  # outside: the nearest edge node
+
+
+def test_the_sizes_alone_are_the_sizes_of_the_full_sample(coarse_prepared):
+    """The maps and the density read ``sizes_on_grid`` (no tensor); it must hold the very
+    values ``on_grid`` holds, and the density integral be the one of the full sample."""
+    from meshviz.core.params import COARSE
+
+    mf = coarse_prepared.metric(COARSE.metric).with_params(COARSE.metric)  # a fresh cache
+    sizes = mf.sizes_on_grid
+    assert "on_grid" not in mf.__dict__  # the tensor was not computed for them
+    full = mf.on_grid
+    for name in ("depth", "lengthscale", "h_par", "h_perp", "anisotropy"):
+        np.testing.assert_array_equal(getattr(sizes, name), getattr(full, name))
+    cell = mf.grid.dx * mf.grid.dy / mf.grid.scale**2
+    by_hand = (4.0 / np.sqrt(3.0)) * cell / (full.h_par * full.h_perp)
+    np.testing.assert_array_equal(mf.density_on_grid(), by_hand)

@@ -153,8 +153,13 @@ class TidalMetric:
         g = self.grid
         return self._combined(g.depth, g.grad, g.jac, self._log_shape)
 
-    # (4/√3) · true cell area / (h_par h_perp) of ``on_grid``, and its sum over a mask: the paper
-    # metric's own formulas, which read only ``on_grid`` and ``grid``.
+    @property
+    def sizes_on_grid(self) -> MetricSample:
+        """The combined sizes at every node (the intersection's sizes need its tensor)."""
+        return self.on_grid
+
+    # (4/√3) · true cell area / (h_par h_perp) of ``sizes_on_grid``, and its sum over a mask: the
+    # paper metric's own formulas, which read only ``sizes_on_grid`` and ``grid``.
     density_on_grid = MetricField.density_on_grid
     density = MetricField.density
 

@@ -67,7 +67,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     previous = None
     try:
         from .signals import catch_termination
+        from .streams import prepare_streams
 
+        prepare_streams()
         previous = catch_termination()
         return _main(list(sys.argv[1:] if argv is None else argv))
     except KeyboardInterrupt as exc:  # Ctrl-C, or Terminated (SIGTERM, SIGHUP)
@@ -103,12 +105,9 @@ def _main(argv: list[str]) -> int:
         err(str(exc) or type(exc).__name__)
         return 1
     except BrokenPipeError:  # `meshviz info ... | head`: the reader has all it wanted
-        import os
+        from .streams import silence_stdout
 
-        try:
-            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no error at exit
-        except (OSError, ValueError):
-            pass
+        silence_stdout()  # no error at exit
         return 141  # 128 + SIGPIPE, as a shell reports it
     except OSError as exc:
         err(os_message(exc))

@@ -17,15 +17,21 @@ PROG = "meshviz"
 
 
 def err(message: str) -> None:
-    """Print ``meshviz: error: <message>`` on one line of stderr."""
-    ProgressLine.break_line()
-    print(f"{PROG}: error: {one_line(message)}", file=sys.stderr, flush=True)
+    """Print ``meshviz: error: <message>`` on one line of stderr (never raises)."""
+    _say(f"{PROG}: error: {one_line(message)}")
 
 
 def warn(message: str) -> None:
-    """Print ``meshviz: warning: <message>`` on one line of stderr."""
+    """Print ``meshviz: warning: <message>`` on one line of stderr (never raises)."""
+    _say(f"{PROG}: warning: {one_line(message)}")
+
+
+def _say(line: str) -> None:
     ProgressLine.break_line()
-    print(f"{PROG}: warning: {one_line(message)}", file=sys.stderr, flush=True)
+    try:
+        print(line, file=sys.stderr, flush=True)
+    except (OSError, ValueError):
+        pass  # stderr closed or broken: there is nowhere left to say it
 
 
 @contextlib.contextmanager

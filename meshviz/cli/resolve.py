@@ -98,7 +98,7 @@ def _warn_implausible(params, given: dict, toml: dict, where: str) -> None:
                 text += " is"
             else:
                 text += f" is {f.value:g} m (bare numbers in a parameter file are metres),"
-                if f.below:
+                if f.below and b.field in ("h_star", "h_min", "h_max", "grid_spacing"):
                     advice = f'write {b.field} = "{raw:g} km" for kilometres'
         else:
             continue  # a preset's value

@@ -49,7 +49,8 @@ def _cfl_lines(f: dict) -> list[str]:
     return lines
 
 
-def print_summary(report: dict, stream) -> None:
+def summary_lines(report: dict) -> list[str]:
+    """The summary of a ``meshviz mesh`` run, one string per line, from its report."""
     c = report["counts"]
     g = report["gauges"]
     t1 = report.get("table1") or {}
@@ -145,8 +146,17 @@ def print_summary(report: dict, stream) -> None:
     lines.append(f"  {'passes':<10} {len(report['passes']):>12}   "
                  f"time {report['timings'].get('total', 0):.1f} s{opt}")
     lines.append(f"  {'files':<10} " + ", ".join(report["files"].values()))
-    try:
-        stream.write("\n".join(lines) + "\n")
-        stream.flush()
-    except BrokenPipeError:  # pragma: no cover - e.g. `meshviz mesh … | head -1`
-        pass
+    return lines
+
+
+def print_summary(report: dict, stream) -> None:
+    """Print the summary of ``report`` on ``stream`` (stdout); never raises: the run is done
+    and its files written whatever happens to stdout (closed, broken, full, any encoding). A
+    failure other than a reader that went away is one warning on stderr."""
+    from .streams import write_out
+
+    why = write_out("\n".join(summary_lines(report)) + "\n", stream)
+    if why:
+        from .common import warn
+
+        warn(f"the summary could not be printed on stdout ({why}); report.json holds it")

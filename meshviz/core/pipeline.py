@@ -122,7 +122,8 @@ def prepare(bathy, params: Params, coastline=None, domain=None) -> Prepared:
 
         mosaic = as_mosaic(bathy)
         bathy = mosaic.base
-    projector = Projector.for_bbox(params.domain.crs, bathy.bbox)  # lon centred on the bbox
+    # lon centred on the bbox; a polar cap or a box across a pole gets the polar stereographic
+    projector = Projector.for_grid(params.domain.crs, bathy)
     grid = (ProjectedGrid.from_bathymetry(bathy, projector, params.domain.grid_spacing)
             if mosaic is None else mosaic.projected_grid(projector, params.domain.grid_spacing))
     t1 = time.perf_counter()

@@ -252,7 +252,7 @@ def test_implausible_values_are_warned_naming_the_unit(tmp_path, capsys, monkeyp
         "meshviz: warning: --h-max 1e+06 km is over 1000 km, an implausible element size: is "
         "that what you meant?",
         f'meshviz: warning: {toml}: D_star = "20 km" is over 11 km, an implausible depth (the '
-        "deepest ocean is 11 km): is that what you meant?",
+        "paper's are 10 and 25 m; the deepest ocean is 11 km): is that what you meant?",
         f"meshviz: warning: {toml}: s = 1e+06 is over 1, an implausible hydrostatic-consistency "
         "factor (the paper's are 0.05 and 0.3): is that what you meant?",
         "meshviz: warning: --max-anisotropy 500 is over 100, an implausible anisotropy cap (the "

@@ -26,13 +26,18 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import BathymetryError, ParameterError
-from .projection import Projector, degrees_to_metres, radii_of_curvature
+from .polar import closed, is_polar
+from .projection import Projector, degrees_to_metres, format_bbox, polar_extent, radii_of_curvature
 
 if TYPE_CHECKING:  # geo sits below inputs: the bathymetry is only a type here
     from ..inputs.bathymetry import Bathymetry
 
 #: Largest projected grid we build (nodes); about 100 MB of float64 fields.
 MAX_GRID_NODES = 6_000_000
+#: Within this many node spacings of a pole the Jacobian is evaluated at every node (elsewhere
+#: at every 8th and interpolated): the interpolation error of a rotation by 1/r over 8 nodes is
+#: below 1e-4 beyond it.
+POLAR_SAMPLES = 300
 
 
 def bilinear(axes: tuple[np.ndarray, np.ndarray], values: np.ndarray, pts: np.ndarray) -> np.ndarray:
@@ -216,6 +221,8 @@ class ProjectedGrid:
         ``spacing`` (m) defaults to the finest source spacing over the bbox (the east–west
         spacing at the latitude farthest from the equator), so no source detail is lost.
         """
+        if is_polar(bathy):  # across the seam and up to the pole, not clipped short of them
+            bathy = closed(bathy)
         depth_src, east, north = source_gradient(bathy)
         axes = (bathy.lat, bathy.lon)
 
@@ -238,22 +245,10 @@ class ProjectedGrid:
         (clipped to ``bbox``). :meth:`from_bathymetry` hands the bilinear resampling of one
         grid; :mod:`meshviz.core.inputs.mosaic` hands a blend of several."""
         w, e, s, n = bbox
-        # Outline of the bbox, densified, to find its projected extent.
-        t = np.linspace(0.0, 1.0, 201)
-        blon = np.concatenate([w + (e - w) * t, np.full_like(t, e), e - (e - w) * t, np.full_like(t, w)])
-        blat = np.concatenate([np.full_like(t, s), s + (n - s) * t, np.full_like(t, n), n - (n - s) * t])
-        bx, by = projector.forward(blon, blat)
-        if not (np.all(np.isfinite(bx)) and np.all(np.isfinite(by))):
-            raise ParameterError(f"the bbox cannot be projected to {projector.crs.name}")
-        nx = int(math.ceil((bx.max() - bx.min()) / spacing)) + 1
-        ny = int(math.ceil((by.max() - by.min()) / spacing)) + 1
-        if nx * ny > MAX_GRID_NODES:
-            raise ParameterError(
-                f"projected grid of {nx}×{ny} nodes at {spacing / 1e3:g} km spacing is too large "
-                f"(max {MAX_GRID_NODES}); give a coarser grid_spacing or a smaller bbox"
-            )
-        x = bx.min() + spacing * np.arange(nx)
-        y = by.min() + spacing * np.arange(ny)
+        check_grid_size(bbox, projector, spacing, source)
+        nx, ny, (x0, _, y0, _) = grid_shape(bbox, projector, spacing)
+        x = x0 + spacing * np.arange(nx)
+        y = y0 + spacing * np.arange(ny)
         X, Y = np.meshgrid(x, y)
         lon, lat = projector.inverse(X, Y)
         # pyproj answers in [-180, 180); bring longitudes next to the grid's (which may run
@@ -261,6 +256,11 @@ class ProjectedGrid:
         c = 0.5 * (w + e)
         lon = c + ((lon - c + 180.0) % 360.0 - 180.0)
         jac = _subsampled(lambda lo, la: projector.jacobian(lo, la), lon, lat).reshape(ny, nx, 2, 2)
+        # Near a pole the east/north frame turns by 1/r per metre: interpolated from every 8th
+        # node it would average rotations into near-zero matrices. Evaluate it at each node there.
+        near_pole = np.abs(lat) > 90.0 - POLAR_SAMPLES * spacing / 111_000.0
+        if near_pole.any():
+            jac[near_pole] = projector.jacobian(lon[near_pole], lat[near_pole])
         # Beyond the data, the nearest edge value (the gradient was differenced one-sided there).
         lon = np.clip(lon, w, e)
         lat = np.clip(lat, s, n)
@@ -273,9 +273,45 @@ class ProjectedGrid:
 
 def finest_spacing(bathy: Bathymetry) -> float:
     """The finest node spacing of a lon/lat grid over its bbox, metres: the east–west spacing at
-    the latitude farthest from the equator, or the north–south one if smaller."""
+    the latitude farthest from the equator, or the north–south one if smaller. A grid reaching a
+    pole is taken at its equatorward edge: its meridians converge there, so ever finer
+    east–west steps near the pole are no resolution of the data."""
     dlon = float(np.median(np.diff(bathy.lon)))
     dlat = float(np.median(np.diff(bathy.lat)))
     far = max(abs(bathy.lat[0]), abs(bathy.lat[-1]))
+    if polar_extent((bathy.lon[0], bathy.lon[-1], bathy.lat[0], bathy.lat[-1]), (dlon, dlat))[1]:
+        far = min(abs(bathy.lat[0]), abs(bathy.lat[-1]))
     sx, sy = degrees_to_metres(dlon, dlat, min(far, 85.0))
     return min(sx, sy)
+
+
+def grid_shape(bbox, projector: Projector, spacing: float) -> tuple[int, int, tuple]:
+    """(nx, ny, projected extent (x0, x1, y0, y1)) of the grid of ``spacing`` m covering the
+    lon/lat ``bbox`` in ``projector``'s CRS (its outline densified). ParameterError when the
+    bbox cannot be projected."""
+    w, e, s, n = bbox
+    t = np.linspace(0.0, 1.0, 201)
+    blon = np.concatenate([w + (e - w) * t, np.full_like(t, e), e - (e - w) * t, np.full_like(t, w)])
+    blat = np.concatenate([np.full_like(t, s), s + (n - s) * t, np.full_like(t, n), n - (n - s) * t])
+    bx, by = projector.forward(blon, blat)
+    if not (np.all(np.isfinite(bx)) and np.all(np.isfinite(by))):
+        raise ParameterError(f"the bbox {format_bbox(bbox)} cannot be projected to "
+                             f"{projector.crs.name}: give a --crs that covers it")
+    nx = int(math.ceil((bx.max() - bx.min()) / spacing)) + 1
+    ny = int(math.ceil((by.max() - by.min()) / spacing)) + 1
+    return nx, ny, (float(bx.min()), float(bx.max()), float(by.min()), float(by.max()))
+
+
+def check_grid_size(bbox, projector: Projector, spacing: float, source: str = "") -> None:
+    """ParameterError, naming ``--grid-spacing``, when the projected grid of ``spacing`` m over
+    ``bbox`` would hold more than :data:`MAX_GRID_NODES` nodes (found from the bbox alone, before
+    any data is read)."""
+    nx, ny, _ = grid_shape(bbox, projector, spacing)
+    if nx * ny <= MAX_GRID_NODES:
+        return
+    need = spacing * math.sqrt(nx * ny / MAX_GRID_NODES) * 1.01
+    raise ParameterError(
+        f"{source + ': ' if source else ''}the projected grid of {nx:,} × {ny:,} nodes at "
+        f"{spacing / 1e3:.3g} km spacing (the grid's finest, unless grid_spacing is given) is too "
+        f"large (at most {MAX_GRID_NODES:,} nodes): give --grid-spacing {need / 1e3:.2g} (km) or "
+        "more (grid_spacing in a parameter file, metres), or a smaller --bbox")

@@ -54,11 +54,67 @@ def utm_crs(lon: float, lat: float) -> pyproj.CRS:
     return pyproj.CRS.from_epsg((32600 if lat >= 0 else 32700) + zone)
 
 
-def resolve_crs(spec: str | None, bbox: tuple[float, float, float, float]) -> pyproj.CRS:
-    """The CRS named by ``spec`` (any pyproj input), or UTM of the bbox centre when None."""
-    if spec is None:
-        w, e, s, n = bbox
+#: UTM's own latitudes: beyond them the Universal Polar Stereographic takes over (as in the
+#: military grid reference system), EPSG:32661 (north) and EPSG:32761 (south).
+UTM_NORTH, UTM_SOUTH = 84.0, -80.0
+#: Latitude (degrees) poleward of which :meth:`Projector.jacobian` steps along geodesics.
+POLAR_JACOBIAN = 89.9
+UPS_EPSG = {"north": 32661, "south": 32761}
+
+
+def polar_extent(bbox, cell=(0.0, 0.0)) -> tuple[bool, str | None]:
+    """(whether the box spans all longitudes, the pole it reaches: "north", "south" or None)
+    for ``bbox`` (W, E, S, N degrees) of a grid whose nodes are ``cell`` = (dlon, dlat) apart:
+    a grid of 0..359.917 at 5′ spans all longitudes, one ending at 89.958°N reaches the pole."""
+    w, e, s, n = (float(v) for v in bbox)
+    dlon, dlat = (abs(float(v)) for v in cell)
+    full = e - w + dlon >= 360.0 - 1e-6
+    pole = "north" if n + dlat >= 90.0 - 1e-9 else "south" if s - dlat <= -90.0 + 1e-9 else None
+    if n + dlat >= 90.0 - 1e-9 and s - dlat <= -90.0 + 1e-9:
+        pole = "both"
+    return full, pole
+
+
+def default_crs(bbox, cell=(0.0, 0.0)) -> pyproj.CRS:
+    """The CRS meshviz meshes ``bbox`` (W, E, S, N degrees; grid nodes ``cell`` apart) in when
+    none is given.
+
+    UTM of the bbox centre, where UTM is defined: the box within 80°S–84°N and no wider than
+    180° of longitude (the transverse Mercator fails 90° from its meridian). Otherwise the
+    Universal Polar Stereographic of the pole on the box's side (EPSG:32661 / 32761): a polar
+    cap, a box across a pole or beyond UTM's latitudes is one planar domain there, with no
+    boundary along 180°. Refused (ParameterError, saying why and what to give): a box reaching
+    both poles, a band around the Earth that reaches neither (it has no map without a cut), a
+    polar box that crosses the equator.
+    """
+    w, e, s, n = (float(v) for v in bbox)
+    full, pole = polar_extent(bbox, cell)
+    where = format_bbox(bbox)
+    if pole == "both":
+        raise ParameterError(f"the bbox {where} reaches both poles: the whole globe has no "
+                             "planar map; give a --bbox of one region (e.g. S 60 N 90 for the "
+                             "Arctic)")
+    if full and pole is None:
+        raise ParameterError(f"the bbox {where} spans all 360° of longitude but reaches no pole: "
+                             "a band around the Earth has no planar map without a cut; give a "
+                             f"--bbox that reaches the pole (N 90 or S -90) or is narrower than "
+                             f"360° (e.g. W {w:g} E {w + 359:g})")
+    if pole is None and s >= UTM_SOUTH and n <= UTM_NORTH and e - w <= 180.0:
         return utm_crs(0.5 * (w + e), 0.5 * (s + n))
+    side = pole or ("north" if s >= 0.0 else "south" if n <= 0.0 else None)
+    if side is None or (side == "north" and s < 0.0) or (side == "south" and n > 0.0):
+        raise ParameterError(f"the bbox {where} needs a polar projection (beyond UTM's "
+                             f"{UTM_SOUTH:g}..{UTM_NORTH:g}° or wider than 180°) but crosses the "
+                             "equator: give a --crs that suits it, or a smaller --bbox")
+    return pyproj.CRS.from_epsg(UPS_EPSG[side])
+
+
+def resolve_crs(spec: str | None, bbox: tuple[float, float, float, float],
+                cell=(0.0, 0.0)) -> pyproj.CRS:
+    """The CRS named by ``spec`` (any pyproj input), or :func:`default_crs` of the bbox when
+    None."""
+    if spec is None:
+        return default_crs(bbox, cell)
     try:
         crs = pyproj.CRS.from_user_input(spec)
     except pyproj.exceptions.CRSError as exc:
@@ -99,6 +155,16 @@ class Projector:
         """
         return cls(resolve_crs(spec, bbox), 0.5 * (float(bbox[0]) + float(bbox[1])))
 
+    @classmethod
+    def for_grid(cls, spec: str | None, grid) -> "Projector":
+        """:meth:`for_bbox` of a lon/lat grid (anything with increasing ``lon``, ``lat``
+        arrays): its bbox and node spacing say whether it spans all longitudes or reaches a
+        pole (:func:`polar_extent`), which decides the default CRS (:func:`default_crs`)."""
+        lon, lat = np.asarray(grid.lon, float), np.asarray(grid.lat, float)
+        cell = (float(np.median(np.diff(lon))), float(np.median(np.diff(lat))))
+        bbox = (float(lon[0]), float(lon[-1]), float(lat[0]), float(lat[-1]))
+        return cls(resolve_crs(spec, bbox, cell), 0.5 * (bbox[0] + bbox[1]))
+
     @cached_property
     def _fwd(self) -> pyproj.Transformer:
         return pyproj.Transformer.from_crs(WGS84, self.crs, always_xy=True)
@@ -138,6 +204,14 @@ class Projector:
         lon = np.asarray(lon, float)
         lat = np.asarray(lat, float)
         d = 1e-4
+        polar = np.abs(lat) > POLAR_JACOBIAN
+        if polar.any():
+            # within a few km of a pole lat ± d leaves the sphere and cos φ vanishes: step a
+            # true 10 m east and north along geodesics there instead
+            out = np.empty(lon.shape + (2, 2))
+            out[~polar] = self.jacobian(lon[~polar], lat[~polar])
+            out[polar] = self._geodesic_jacobian(lon[polar], lat[polar])
+            return out
         xe1, ye1 = self.forward(lon + d, lat)
         xe0, ye0 = self.forward(lon - d, lat)
         xn1, yn1 = self.forward(lon, lat + d)
@@ -148,6 +222,21 @@ class Projector:
         col_e = np.stack([(xe1 - xe0) / de, (ye1 - ye0) / de], axis=-1)
         col_n = np.stack([(xn1 - xn0) / dn, (yn1 - yn0) / dn], axis=-1)
         return np.stack([col_e, col_n], axis=-1)
+
+    def _geodesic_jacobian(self, lon: np.ndarray, lat: np.ndarray) -> np.ndarray:
+        """J from the projected images of true 10 m steps east and north (geodesics on WGS 84),
+        central differences; (n,) → (n, 2, 2)."""
+        geod = pyproj.Geod(ellps="WGS84")
+        step = 10.0
+        cols = []
+        for azimuth in (90.0, 0.0):
+            a = np.full(lon.shape, azimuth)
+            lo1, la1, _ = geod.fwd(lon, lat, a, np.full(lon.shape, step))
+            lo0, la0, _ = geod.fwd(lon, lat, a + 180.0, np.full(lon.shape, step))
+            x1, y1 = self.forward(lo1, la1)
+            x0, y0 = self.forward(lo0, la0)
+            cols.append(np.stack([(x1 - x0) / (2 * step), (y1 - y0) / (2 * step)], axis=-1))
+        return np.stack(cols, axis=-1)
 
     def scale_factor(self, lon: np.ndarray, lat: np.ndarray) -> np.ndarray:
         """Point scale factor k ≥ 0 (projected length / true length on the ellipsoid).

@@ -21,12 +21,14 @@ class Region:
         from ..errors import ParameterError
 
         w, e, s, n = self.bbox
-        if not (w < e and s < n and -90 <= s and n <= 90):
-            raise ParameterError(f"region {self.name!r}: bbox must be W < E, S < N in degrees, "
-                                 f"got {self.bbox}")
-        if not (0 <= self.depth[0] < self.depth[1]):
-            raise ParameterError(f"region {self.name!r}: depth band must be 0 ≤ lo < hi m, "
-                                 f"got {self.depth}")
+        if not (w < e and s < n and -90 <= s and n <= 90 and e - w <= 360):
+            shown = " ".join(f"{k} {v:.6g}°" for k, v in zip("WESN", self.bbox))
+            raise ParameterError(f"region {self.name}: its box must have W < E, S < N, "
+                                 f"latitudes within ±90°, in degrees, got {shown}")
+        lo, hi = self.depth
+        if not (0 <= lo < hi):
+            raise ParameterError(f"region {self.name}: its depth band must be 0 ≤ shallowest < "
+                                 f"deepest, in m, got {lo:g} to {hi:g} m")
 
 
 #: The regions of Fig. 4 and 5 and the other slopes of the domain (slope = depth 200–2500 m).

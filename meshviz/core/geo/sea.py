@@ -8,6 +8,7 @@ threshold are dropped. Ring segments lying on the bbox edge are the open boundar
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import TYPE_CHECKING
@@ -18,8 +19,9 @@ import shapely
 
 from ..errors import DomainError
 from ..mesh import COAST, OPEN
+from .polar import closed, is_polar, joined, open_sides
 from .projection import Projector, format_bbox, geodesic_area
-from .segments import nearest_labels
+from .segments import nearest_labels, side_labels
 
 if TYPE_CHECKING:  # geo sits below inputs: the bathymetry is only a type here
     from ..inputs.bathymetry import Bathymetry
@@ -164,15 +166,21 @@ class Domain:
         return shapely.contains_xy(self.polygon, xy[:, 0], xy[:, 1])
 
 
-def _ring_tags(lonlat: np.ndarray, bbox: tuple[float, float, float, float]) -> np.ndarray:
-    """OPEN for segments lying along one bbox edge, COAST otherwise."""
+def _ring_tags(lonlat: np.ndarray, bbox: tuple[float, float, float, float],
+               sides=(True, True, True, True)) -> np.ndarray:
+    """OPEN for segments lying along one bbox edge (of those ``sides`` W, E, S, N that are open
+    boundary), COAST otherwise."""
     w, e, s, n = bbox
     lon, lat = lonlat[:, 0], lonlat[:, 1]
     tol = 1e-7 * max(e - w, n - s)
     nxt = np.roll(np.arange(len(lon)), -1)
     tags = np.full(len(lon), COAST, np.int8)
-    for on in (np.abs(lon - w) < tol, np.abs(lon - e) < tol, np.abs(lat - s) < tol, np.abs(lat - n) < tol):
-        tags[on & on[nxt]] = OPEN
+    pole = np.abs(lat) > 90.0 - 1e-9  # on every meridian: on the west and the east edge
+    edges = (pole | (np.abs(lon - w) < tol), pole | (np.abs(lon - e) < tol), np.abs(lat - s) < tol,
+             np.abs(lat - n) < tol)
+    for on, side in zip(edges, sides):
+        if side:
+            tags[on & on[nxt]] = OPEN
     return tags
 
 
@@ -218,30 +226,9 @@ def extract_domain(bathy: Bathymetry, projector: Projector, min_island_area: flo
     DomainError
         If the bbox holds no water at all.
     """
-    z = np.where(np.isfinite(bathy.elevation), bathy.elevation, 1.0)
-    if not (z < 0).any():
-        raise DomainError(f"{bathy.source}: the bbox {format_bbox(bathy.bbox)} holds no sea "
-                          "(all land)")
-    gen = contourpy.contour_generator(
-        bathy.lon, bathy.lat, z, fill_type=contourpy.FillType.OuterOffset, name="serial"
-    )
-    # Contour at +1 mm, not 0: ETOPO-style integer grids have many nodes exactly at 0 m (397 in the
-    # asset), where a level-0 contour passes through the node and rings touch (pinch points the
-    # mesher cannot use). +1 mm counts 0 m nodes as water; that choice gives 26 islands ≥ 36 km²
-    # and 45 in all, the hole counts implied by Euler's formula on Table 1 (−1 mm gives 31 / 68).
-    polys, offsets = gen.filled(-1e12, _ISOBATH)
-    # Snap the tiny bbox tolerance away and clean touching rings (saddles of marching squares).
-    geoms = [shapely.Polygon(p[o[0]:o[1]], [p[a:b] for a, b in zip(o[1:-1], o[2:])]) for p, o in zip(polys, offsets)]
-    cleaned = []
-    for g in geoms:
-        g = shapely.make_valid(g) if not g.is_valid else g
-        cleaned.extend(getattr(g, "geoms", [g]))
-    cleaned = [g for g in cleaned if isinstance(g, shapely.Polygon) and not g.is_empty]
-    if land is not None:
-        cleaned = _minus_land(cleaned, land)
-    if not cleaned:
-        raise DomainError(f"{bathy.source}: no sea polygon could be formed from the 0 m isobath"
-                          + (" outside the coastline's land" if land is not None else ""))
+    if is_polar(bathy):
+        return _polar_domain(bathy, projector, min_island_area, land)
+    cleaned = _water(bathy, land)
     areas = [geodesic_area(*np.asarray(g.exterior.coords)[:-1].T) for g in cleaned]
     main = int(np.argmax(areas))
     sea = cleaned[main]
@@ -262,4 +249,71 @@ def extract_domain(bathy: Bathymetry, projector: Projector, min_island_area: flo
         dropped_bodies_area=float(sum(areas) - areas[main]),
         _all_islands=tuple(holes),
     )
+    return dom.with_min_island_area(min_island_area)
+
+
+def _water(bathy: Bathymetry, land) -> list:
+    """The water polygons of ``bathy`` (lon/lat) inside its bbox, minus ``land``; DomainError
+    when there are none."""
+    z = np.where(np.isfinite(bathy.elevation), bathy.elevation, 1.0)
+    if not (z < 0).any():
+        raise DomainError(f"{bathy.source}: the bbox {format_bbox(bathy.bbox)} holds no sea "
+                          "(all land); if the grid's values are depths, give --positive down")
+    gen = contourpy.contour_generator(
+        bathy.lon, bathy.lat, z, fill_type=contourpy.FillType.OuterOffset, name="serial"
+    )
+    # Contour at +1 mm, not 0: ETOPO-style integer grids have many nodes exactly at 0 m (397 in the
+    # asset), where a level-0 contour passes through the node and rings touch (pinch points the
+    # mesher cannot use). +1 mm counts 0 m nodes as water; that choice gives 26 islands ≥ 36 km²
+    # and 45 in all, the hole counts implied by Euler's formula on Table 1 (−1 mm gives 31 / 68).
+    polys, offsets = gen.filled(-1e12, _ISOBATH)
+    # Snap the tiny bbox tolerance away and clean touching rings (saddles of marching squares).
+    geoms = [shapely.Polygon(p[o[0]:o[1]], [p[a:b] for a, b in zip(o[1:-1], o[2:])]) for p, o in zip(polys, offsets)]
+    cleaned = []
+    for g in geoms:
+        g = shapely.make_valid(g) if not g.is_valid else g
+        cleaned.extend(getattr(g, "geoms", [g]))
+    cleaned = [g for g in cleaned if isinstance(g, shapely.Polygon) and not g.is_empty]
+    if land is not None:
+        cleaned = _minus_land(cleaned, land)
+    if not cleaned:
+        raise DomainError(f"{bathy.source}: no sea polygon could be formed from the 0 m isobath"
+                          + (" outside the coastline's land" if land is not None else ""))
+    return cleaned
+
+
+def _polar_domain(bathy: Bathymetry, projector: Projector, min_island_area: float,
+                  land) -> Domain:
+    """:func:`extract_domain` of a grid that spans all longitudes or reaches a pole: the water
+    contoured on the closed grid and joined across the seam in the projected plane
+    (:mod:`meshviz.core.geo.polar`); the open boundary is the bbox sides that exist, labelled
+    by side."""
+    grid = closed(bathy)
+    parts = joined(_water(grid, land), projector)
+    if not parts:
+        raise DomainError(f"{bathy.source}: no sea polygon could be formed from the 0 m isobath")
+    sides = open_sides(bathy)
+    bbox = grid.bbox
+
+    def ring(coords, ccw: bool, island: bool) -> Ring:
+        xy = _oriented(np.asarray(coords, float)[:-1], ccw)
+        lon, lat = projector.inverse(xy[:, 0], xy[:, 1])
+        ll = np.column_stack([lon, lat])
+        tags = np.full(len(xy), COAST, np.int8) if island else _ring_tags(ll, bbox, sides)
+        return Ring(ll, xy, tags, geodesic_area(lon, lat))
+
+    areas = [ring(p.exterior.coords, True, False).area for p in parts]
+    main = int(np.argmax(areas))
+    exterior = ring(parts[main].exterior.coords, True, False)
+    holes = sorted((ring(h.coords, False, True) for h in parts[main].interiors),
+                   key=lambda r: -r.area)
+    tagged = side_labels((exterior, *holes), bbox, sides, projector)
+    exterior = dataclasses.replace(exterior, labels=tagged.labels[:len(exterior.xy)])
+    start, kept = len(exterior.xy), []
+    for h in holes:
+        kept.append(dataclasses.replace(h, labels=tagged.labels[start:start + len(h.xy)]))
+        start += len(h.xy)
+    dom = Domain(exterior, tuple(kept), projector, dropped_bodies=len(parts) - 1,
+                 dropped_bodies_area=float(sum(areas) - areas[main]), _all_islands=tuple(kept),
+                 tagged=tagged)
     return dom.with_min_island_area(min_island_area)

@@ -33,7 +33,7 @@ import shapely
 from ..mesh import COAST, OPEN, TAG_NAMES, Mesh
 
 __all__ = ["SIDES", "SIDE_LABELS", "COAST_LABEL", "TaggedBoundary", "label_boundary",
-           "nearest_labels", "segment_table"]
+           "nearest_labels", "segment_table", "side_labels"]
 
 #: The sides of a bbox, counter-clockwise from the west (the walk with the water on the left).
 SIDES = ("west", "south", "east", "north")
@@ -80,14 +80,36 @@ def nearest_labels(tagged: TaggedBoundary, points: np.ndarray, kinds: np.ndarray
     return labels
 
 
-def side_of(lonlat: np.ndarray, bbox) -> np.ndarray:
+def side_of(lonlat: np.ndarray, bbox, sides=(True, True, True, True)) -> np.ndarray:
     """Index into :data:`SIDES` of the bbox side nearest each point (n, 2) lon/lat degrees;
-    east–west distances scaled by cos(lat)."""
+    east–west distances scaled by cos(lat); only the ``sides`` (W, E, S, N) that exist."""
     w, e, s, n = bbox
     lon, lat = lonlat[:, 0], lonlat[:, 1]
     c = np.cos(np.radians(lat))
     d = np.stack([np.abs(lon - w) * c, np.abs(lat - s), np.abs(lon - e) * c, np.abs(lat - n)])
+    west, east, south, north = sides
+    d[~np.array([west, south, east, north])] = np.inf
     return np.argmin(d, axis=0)
+
+
+def side_labels(rings, bbox, sides, projector) -> TaggedBoundary:
+    """The boundary of ``rings`` (:class:`~meshviz.core.geo.sea.Ring`, in order) as tagged
+    pieces, one per segment: open segments labelled by the bbox side (of ``sides``, W E S N)
+    nearest their middle (in the plane of ``projector``: a pole has no longitude to average),
+    coast segments :data:`COAST_LABEL`. What a polar domain, whose sides are not all there,
+    labels its edges by."""
+    pieces, labels, kinds = [], [], []
+    for r in rings:
+        nxt = np.roll(r.xy, -1, axis=0)
+        pieces.extend(shapely.linestrings(np.stack([r.xy, nxt], axis=1)))
+        mid = np.column_stack(projector.inverse(*(0.5 * (r.xy + nxt)).T))
+        side = np.array([SIDE_LABELS[s] for s in SIDES])[side_of(mid, bbox, sides)]
+        labels.append(np.where(r.tags == OPEN, side, COAST_LABEL))
+        kinds.append(r.tags)
+    labels, kinds = np.concatenate(labels).astype(np.int64), np.concatenate(kinds)
+    names = {COAST_LABEL: TAG_NAMES[COAST]} if (kinds == COAST).any() else {}
+    names.update({SIDE_LABELS[s]: f"open-{s}" for s in SIDES if (labels == SIDE_LABELS[s]).any()})
+    return TaggedBoundary(np.asarray(pieces, dtype=object), labels, kinds, names)
 
 
 def label_boundary(mesh: Mesh, domain, bbox) -> Mesh:

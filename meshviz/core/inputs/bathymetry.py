@@ -15,15 +15,26 @@ from __future__ import annotations
 import importlib.resources
 import math
 import pathlib
-import re
 import warnings
 from dataclasses import dataclass
 
-import netCDF4
 import numpy as np
 
 from meshviz.core.errors import BathymetryError, MeshvizWarning, ParameterError, ReadError
-from meshviz.core.geo.projection import format_bbox
+from meshviz.core.geo.projection import degrees_to_metres, format_bbox
+
+from .fills import implausible_nodes
+from .ncfind import (
+    attr,
+    coordinate_values,
+    direction,
+    find_coordinates,
+    find_variable,
+    open_dataset,
+    to_float,
+    warn_if_radians,
+)
+from .units import metres_per
 
 __all__ = ["Bathymetry", "load", "default_asset_path", "describe",
            "is_default_asset"]
@@ -36,31 +47,6 @@ _TOL = 1e-7
 #: The bundled ETOPO-5 cut of the paper's domain: package data of ``meshviz.data`` (its
 #: provenance and cut script are in assets/ of the source tree).
 ASSET_PACKAGE, ASSET_NAME = "meshviz.data", "etopo5_nw_europe.nc"
-
-#: Data-variable names tried in order (case-insensitive) when ``variable`` is not given.
-_DATA_NAMES = (
-    "elevation", "z", "rose", "topo", "topography", "bathymetry", "bathy", "depth",
-    "height", "altitude", "elev", "band1",
-)
-#: CF standard names of a depth (positive down) and of a height (positive up).
-_DOWN_STANDARD_NAMES = frozenset({
-    "sea_floor_depth_below_geoid", "sea_floor_depth_below_sea_surface",
-    "sea_floor_depth_below_mean_sea_level", "sea_floor_depth_below_reference_ellipsoid",
-    "sea_floor_depth", "depth",
-})
-_UP_STANDARD_NAMES = frozenset({
-    "height_above_reference_ellipsoid", "altitude", "height", "height_above_geoid",
-    "height_above_mean_sea_level", "surface_altitude", "bedrock_altitude",
-})
-#: Units (lower case, blanks and underscores removed) that make a coordinate lon or lat.
-_LON_UNITS = frozenset({"degreeseast", "degreeeast", "degreese", "degreee", "degeast", "dege"})
-_LAT_UNITS = frozenset({"degreesnorth", "degreenorth", "degreesn", "degreen", "degnorth", "degn"})
-#: Coordinate names, also as a suffix after "_" (ferret's ``ETOPO05_X`` / ``ETOPO05_Y``).
-_LON_NAME = re.compile(r"^(?:.*_)?(?:x|lons?|long|longitudes?)$", re.IGNORECASE)
-_LAT_NAME = re.compile(r"^(?:.*_)?(?:y|lats?|latitudes?)$", re.IGNORECASE)
-_KM_UNITS = frozenset({"km", "kilometer", "kilometers", "kilometre", "kilometres"})
-#: First word of the units of a length (lower case): what an elevation or depth may be in.
-_LENGTH_UNITS = frozenset({"m", "meter", "meters", "metre", "metres"}) | _KM_UNITS
 
 
 @dataclass(frozen=True, eq=False)
@@ -147,7 +133,7 @@ class Bathymetry:
         west, east, south, north = _check_bbox(bbox)
         rows = _window(self.lat, south, north)
         runs = _lon_runs(self.lon, west, east)
-        _check_window(self.source, self.lat[rows], runs, bbox, self.bbox)
+        _check_window(self.source, self.lat[rows], runs, bbox, self.lon, self.lat)
         lon = np.concatenate([self.lon[lo:hi] + shift for lo, hi, shift in runs])
         elev = np.concatenate([self.elevation[rows, lo:hi] for lo, hi, _ in runs], axis=1)
         keep = _increasing_mask(lon)
@@ -197,84 +183,191 @@ def load(path, bbox=None, *, variable: str | None = None,
         raise ParameterError(f'positive must be "up" or "down", got "{positive}"')
     window = None if bbox is None else _check_bbox(bbox)
     path = pathlib.Path(path)
-    with _open(path) as ds:
-        var = _find_variable(ds, path, variable)
-        coords = _find_coordinates(ds, var, path)
-        (lon_dim, lon_coord), (lat_dim, lat_coord) = coords["lon"], coords["lat"]
-        lon_axis = _Axis.from_file(_coordinate_values(lon_coord, path), path, lon_coord.name,
-                                   wrap=True)
-        lat_axis = _Axis.from_file(_coordinate_values(lat_coord, path), path, lat_coord.name,
-                                   wrap=False)
-        west, east, south, north = window if window else (*lon_axis.whole(), -math.inf, math.inf)
-        rows = _window(lat_axis.values, south, north)
-        runs = _lon_runs(lon_axis.values, west, east)
-        _check_window(path, lat_axis.values[rows], runs, bbox, lon_axis.bbox + lat_axis.bbox)
-        direction = _direction(var, path, positive)
-        values = _read_runs(var, path, lon_dim, lat_dim, lon_axis, lat_axis, rows, runs)
-        scale = 1000.0 if _unit_word(var) in _KM_UNITS else 1.0
-        name = var.name
+    with open_dataset(path) as ds:
+        w = _open_window(ds, path, variable, window, bbox)
+        check_source_size(w)
+        sign, how = direction(w.var, path, positive)
+        values = _read_runs(w.var, path, w.lon_dim, w.lat_dim, w.lon_axis, w.lat_axis, w.rows,
+                            w.runs)
+        scale = metres_per(attr(w.var, "units")) or 1.0
+        name = w.var.name
+    lon_axis, lat_axis, rows, runs = w.lon_axis, w.lat_axis, w.rows, w.runs
     lon = np.concatenate([lon_axis.values[lo:hi] + shift for lo, hi, shift in runs])
     keep = _increasing_mask(lon)
     raw = values[:, keep]
     lat = lat_axis.values[rows]
     # "+ 0.0" turns the -0.0 of a negated zero depth into a plain 0.0.
-    elevation = (-scale if direction == "down" else scale) * raw + 0.0
+    elevation = (-scale if sign == "down" else scale) * raw + 0.0
     implausible = _implausible(path, name, raw, elevation, lon[keep], lat)
     where = "the whole grid" if bbox is None else f"bbox {format_bbox(bbox)}"
     if np.isnan(elevation).all():
         raise BathymetryError(f"{path}: variable {name!r} has only missing values inside "
-                              f"{where}" + (f" ({implausible} of them implausible values taken "
+                              f"{where}" + (f" ({implausible:,} of them implausible values taken "
                                             "as missing)" if implausible else ""))
+    if how in ("depth name", "assumed"):
+        _warn_direction(path, name, how, elevation)
     out = Bathymetry(lon[keep], lat, elevation, str(path), name)
     if window is not None:
         _warn_if_clipped(path, window, out, lon_axis, lat_axis, runs, rows)
     return out
 
 
-#: Elevations no place on Earth has, m, positive up: deeper than 11 000 m (the Challenger Deep
-#: is 10 935 m deep) or higher than 9 000 m (Everest, 8 849 m).
-DEEPEST, HIGHEST = -11_000.0, 9_000.0
-#: File values of this magnitude or more (in the file's own units) are fill values nobody
-#: declared (-1e30, 9.96921e36, -3.4e38 ...), whatever the units.
-FILL_MAGNITUDE = 1e20
+#: Most nodes of one source grid meshviz reads: about 1.3 GB of float64 fields (the grid, D and
+#: its gradient) for 40 M nodes; GEBCO's 15″ over the paper's whole box is 38 M.
+MAX_SOURCE_NODES = 40_000_000
+
+
+@dataclass(frozen=True, eq=False)
+class GridWindow:
+    """The part of a file's grid inside a bbox, as its coordinates give it, before any data
+    is read (:func:`peek`): what the size checks need.
+
+    Attributes
+    ----------
+    source : str
+        The file.
+    variable : str
+        The data variable.
+    lon, lat : (nx,), (ny,) float64
+        The window's node longitudes (continuous, increasing) and latitudes, degrees.
+    """
+
+    source: str
+    variable: str
+    lon: np.ndarray
+    lat: np.ndarray
+    dtype_size: int = 4
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return (int(self.lat.size), int(self.lon.size))
+
+    @property
+    def nodes(self) -> int:
+        return int(self.lat.size) * int(self.lon.size)
+
+    @property
+    def bbox(self) -> tuple[float, float, float, float]:
+        return (float(self.lon[0]), float(self.lon[-1]), float(self.lat[0]), float(self.lat[-1]))
+
+
+@dataclass(frozen=True, eq=False)
+class _OpenWindow:
+    """A window of an open file: its variable, the coordinates' positions and the index runs."""
+
+    var: object
+    lon_dim: int
+    lat_dim: int
+    lon_axis: "_Axis"
+    lat_axis: "_Axis"
+    rows: slice
+    runs: list
+
+    def grid_window(self, path) -> GridWindow:
+        lon = np.concatenate([self.lon_axis.values[lo:hi] + shift for lo, hi, shift in self.runs])
+        lon = lon[_increasing_mask(lon)]
+        return GridWindow(str(path), self.var.name, lon, self.lat_axis.values[self.rows],
+                          int(getattr(self.var.dtype, "itemsize", 4) or 4))
+
+
+def _open_window(ds, path, variable, window, bbox) -> _OpenWindow:
+    """The variable, coordinates and window of an open file (nothing but coordinates read)."""
+    var = find_variable(ds, path, variable)
+    coords = find_coordinates(var, path)
+    (lon_dim, lon_coord), (lat_dim, lat_coord) = coords["lon"], coords["lat"]
+    lon_axis = _Axis.from_file(coordinate_values(lon_coord, path, "lon"), path, lon_coord.name,
+                               wrap=True)
+    lat_axis = _Axis.from_file(coordinate_values(lat_coord, path, "lat"), path, lat_coord.name,
+                               wrap=False)
+    warn_if_radians(path, lon_coord, lat_coord, lon_axis.values, lat_axis.values)
+    west, east, south, north = window if window else (*lon_axis.whole(), -math.inf, math.inf)
+    rows = _window(lat_axis.values, south, north)
+    runs = _lon_runs(lon_axis.values, west, east)
+    _check_window(path, lat_axis.values[rows], runs, bbox, lon_axis.values, lat_axis.values)
+    return _OpenWindow(var, lon_dim, lat_dim, lon_axis, lat_axis, rows, runs)
+
+
+def peek(path, bbox=None, *, variable: str | None = None) -> GridWindow:
+    """The window of ``path``'s grid inside ``bbox`` from its coordinates only (the data are
+    not read): for the size checks made before loading. Raises as :func:`load` does for a
+    missing file, variable or coordinates, or a bbox outside the grid."""
+    window = None if bbox is None else _check_bbox(bbox)
+    path = pathlib.Path(path)
+    with open_dataset(path) as ds:
+        return _open_window(ds, path, variable, window, bbox).grid_window(path)
+
+
+def check_source_size(w) -> None:
+    """BathymetryError, before anything is read, when the window ``w`` (:class:`GridWindow` or
+    :class:`_OpenWindow`) holds more than :data:`MAX_SOURCE_NODES` nodes."""
+    if isinstance(w, _OpenWindow):
+        ny = w.rows.stop - w.rows.start
+        nx = sum(hi - lo for lo, hi, _ in w.runs)
+        source, name = "", w.var.name
+    else:
+        (ny, nx), source, name = w.shape, w.source, w.variable
+    if ny * nx <= MAX_SOURCE_NODES:
+        return
+    factor = math.ceil(math.sqrt(ny * nx / MAX_SOURCE_NODES))
+    raise BathymetryError(
+        f"{source + ': ' if source else ''}the grid of {name!r} holds {ny:,} × {nx:,} = "
+        f"{ny * nx:,} nodes inside the bbox, more than the {MAX_SOURCE_NODES:,} meshviz reads "
+        f"at once (about {ny * nx * 32 / 1e9:.0f} GB of fields); give a --bbox about {factor} "
+        f"times narrower each way, or a copy of the grid {factor} times coarser (e.g. gdal_"
+        f"translate -r average -outsize {100 / factor:.0f}% {100 / factor:.0f}%)")
+
+
+def _warn_direction(path, name: str, how: str, elevation: np.ndarray) -> None:
+    """Say which way the values were taken when no attribute of the file says it."""
+    valid = elevation[np.isfinite(elevation)]
+    sea = float(np.mean(valid < 0)) if valid.size else math.nan
+    if how == "depth name":
+        why = "its name says depth: its values are taken as depths (positive down)"
+        other = "up"
+    else:
+        why = "its values are taken as elevations (positive up)"
+        other = "down"
+    warnings.warn(f"{path}: variable {name!r} has no positive or standard_name attribute; {why}, "
+                  f"which makes {100 * sea:.0f} % of the nodes with data sea; if that is "
+                  f"wrong, give --positive {other}", MeshvizWarning, stacklevel=3)
 
 
 def _implausible(path, name: str, raw: np.ndarray, elevation: np.ndarray, lon: np.ndarray,
-                 lat: np.ndarray) -> int:
+                 lat: np.ndarray, cell_m: float | None = None, unit: str = "°") -> int:
     """Set implausible nodes of ``elevation`` (in place) to NaN; warn once, naming what was
     found, how many and where; return their number.
 
     ``raw`` (ny, nx) holds the file's values, ``elevation`` (ny, nx) the same in metres,
-    positive up; implausible: ``|raw| >= FILL_MAGNITUDE``, elevation < :data:`DEEPEST` or
-    > :data:`HIGHEST`.
+    positive up, on the axes ``lon`` (nx,), ``lat`` (ny,) (degrees, or metres of a projected
+    grid with ``unit`` "m"); ``cell_m`` the node spacing, m (default: from ``lon``, ``lat``). What is
+    implausible is :func:`meshviz.core.inputs.fills.implausible_nodes`'s.
     """
-    with np.errstate(invalid="ignore"):
-        fill = np.abs(raw) >= FILL_MAGNITUDE
-        deep = ~fill & (elevation < DEEPEST)
-        high = ~fill & (elevation > HIGHEST)
-    bad = fill | deep | high
-    count = int(bad.sum())
-    if not count:
+    if cell_m is None:
+        cell_m = _cell_m(lon, lat)
+    found = implausible_nodes(raw, elevation, cell_m)
+    if not found:
         return 0
-    found = []
-    if fill.any():
-        distinct = np.unique(raw[fill])
-        shown = ", ".join(f"{v:g}" for v in distinct[:3]) + (", ..." if distinct.size > 3 else "")
-        found.append(f"{int(fill.sum()):,} of magnitude ≥ 1e20 ({shown}: fill values the "
-                     "file does not declare)")
-    if deep.any():
-        found.append(f"{int(deep.sum()):,} deeper than {-DEEPEST:,.0f} m (down to "
-                     f"{-elevation[deep].min():,.0f} m)")
-    if high.any():
-        found.append(f"{int(high.sum()):,} higher than {HIGHEST:,.0f} m (up to "
-                     f"{elevation[high].max():,.0f} m)")
+    bad = np.logical_or.reduce([f.mask for f in found])
+    count = int(bad.sum())
     jj, ii = np.nonzero(bad)
     box = (lon[ii].min(), lon[ii].max(), lat[jj].min(), lat[jj].max())
     elevation[bad] = np.nan
     warnings.warn(f"{path}: {count:,} nodes of {name!r} hold implausible values, taken as "
-                  f"missing data (land to the mesher, never a depth): {'; '.join(found)}; "
-                  f"within {format_bbox(box)}", MeshvizWarning, stacklevel=3)
+                  f"missing data (land to the mesher, never a depth): "
+                  f"{'; '.join(f.what for f in found)}; within {format_bbox(box, unit)}",
+                  MeshvizWarning, stacklevel=3)
     return count
+
+
+def _cell_m(lon: np.ndarray, lat: np.ndarray) -> float:
+    """The larger node spacing of a lon/lat grid, m (east–west at the latitude nearest the
+    equator, north–south)."""
+    if lon.size < 2 or lat.size < 2:
+        return 0.0
+    dlon = float(np.median(np.diff(lon)))
+    dlat = float(np.median(np.diff(lat)))
+    near = 0.0 if lat[0] <= 0.0 <= lat[-1] else float(min(abs(lat[0]), abs(lat[-1])))
+    return max(degrees_to_metres(dlon, dlat, near))
 
 
 def _warn_if_clipped(path, window, b: Bathymetry, lon_axis, lat_axis, runs, rows) -> None:
@@ -439,178 +532,25 @@ def _increasing_mask(lon: np.ndarray) -> np.ndarray:
     return keep
 
 
-def _check_window(source, lat: np.ndarray, runs, bbox, grid_bbox) -> None:
-    """Raise :class:`BathymetryError` unless the window has at least 2 × 2 nodes."""
+def _check_window(source, lat: np.ndarray, runs, bbox, lon_all: np.ndarray,
+                  lat_all: np.ndarray) -> None:
+    """Raise :class:`BathymetryError` unless the window has at least 2 × 2 nodes, saying
+    whether the bbox misses the grid or falls between its nodes."""
     nx = sum(hi - lo for lo, hi, _ in runs)
     if lat.size >= 2 and nx >= 2:
         return
-    where = "is outside" if lat.size == 0 or nx == 0 else "holds fewer than 2 x 2 nodes of"
-    raise BathymetryError(f"{source}: bbox {format_bbox(bbox)} {where} the grid "
-                          f"(grid bbox {format_bbox(grid_bbox)})")
-
-
-# --------------------------------------------------------------------------------------------
-# netCDF discovery
-
-
-def _open(path: pathlib.Path) -> netCDF4.Dataset:
-    """Open ``path`` read-only, turning every failure into a one-line :class:`ReadError`."""
-    if not path.exists():
-        raise ReadError(f"bathymetry file not found: {path}")
-    if not path.is_file():
-        raise ReadError(f"bathymetry path is not a file: {path}")
-    try:
-        ds = netCDF4.Dataset(path, "r")
-    except (OSError, RuntimeError, ValueError) as exc:
-        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise ReadError(f"{path}: not a readable netCDF file ({reason})") from None
-    # Masked arrays (and scale_factor / add_offset) are turned into NaN float64 by _to_float.
-    ds.set_auto_maskandscale(True)
-    return ds
-
-
-def _attr(var, name: str) -> str:
-    """String attribute ``name`` of ``var``, stripped; ``""`` if absent."""
-    value = getattr(var, name, "")
-    return value.strip() if isinstance(value, str) else ""
-
-
-def _list_variables(ds) -> str:
-    items = [f"{v.name}{v.dimensions}".replace("'", "").replace(",)", ")")
-             for v in ds.variables.values()]
-    return ", ".join(items) if items else "none"
-
-
-def _unit_word(var) -> str:
-    """First word of the variable's units, lower case ("" if none): "m", "km", "degc", ..."""
-    words = re.split(r"[\s(),;]+", _attr(var, "units").lower())
-    return next((w for w in words if w), "")
-
-
-def _is_length(var) -> bool:
-    """Units absent or a length: what an elevation or depth may carry."""
-    word = _unit_word(var)
-    return word == "" or word in _LENGTH_UNITS
-
-
-def _not_length(var) -> str:
-    return f"{var.name} is in {_attr(var, 'units')!r}"
-
-
-def _find_variable(ds, path: pathlib.Path, name: str | None):
-    """The data variable: ``name`` if given, else by CF standard_name, then by name, then the
-    only 2-D grid left; only variables whose units are a length (or absent) qualify."""
-    if name is not None:
-        if name not in ds.variables:
-            raise ReadError(f"{path}: no variable {name!r}; variables: {_list_variables(ds)}")
-        var = ds.variables[name]
-        if var.ndim < 2:
-            raise ReadError(f"{path}: variable {name!r} is {var.ndim}-D, expected a 2-D grid")
-        if not _is_length(var):
-            raise ReadError(f"{path}: variable {name!r} is in {_attr(var, 'units')!r}, not a "
-                            "length: it cannot be an elevation or a depth")
-        return var
-    coords = {d for v in ds.variables.values() for d in v.dimensions}
-    grids = [v for v in ds.variables.values() if v.ndim >= 2 and v.name not in coords]
-    lengths = [v for v in grids if _is_length(v)]
-    known = _DOWN_STANDARD_NAMES | _UP_STANDARD_NAMES
-    by_standard_name = [v for v in lengths if _attr(v, "standard_name").lower() in known]
-    if len(by_standard_name) == 1:
-        return by_standard_name[0]
-    by_name = {v.name.lower(): v for v in (by_standard_name or lengths)}
-    for candidate in _DATA_NAMES:
-        if candidate in by_name:
-            return by_name[candidate]
-    if len(lengths) == 1 and not _attr(lengths[0], "standard_name"):
-        return lengths[0]
-    refused = [v for v in grids if not _is_length(v)]
-    why = (f"; not a length: {', '.join(_not_length(v) for v in refused)}" if refused else "")
-    raise ReadError(f"{path}: no elevation/depth variable found (choose one with --variable "
-                    f"NAME){why}; variables: {_list_variables(ds)}")
-
-
-def _coordinate_kind(var) -> str | None:
-    """``"lon"``, ``"lat"`` or None for a 1-D variable, from standard_name, units, axis, name."""
-    standard_name = _attr(var, "standard_name").lower()
-    if standard_name in ("longitude", "latitude"):
-        return standard_name[:3]
-    units = re.sub(r"[\s_]", "", _attr(var, "units").lower())
-    if units in _LON_UNITS:
-        return "lon"
-    if units in _LAT_UNITS:
-        return "lat"
-    # Units that are not some form of "degrees" (e.g. metres of a projected grid) rule out
-    # geographic coordinates, whatever the name or axis says.
-    if units and not units.startswith(("deg", "°")):
-        return None
-    axis = _attr(var, "axis").upper()
-    if axis == "X" or _LON_NAME.match(var.name):
-        return "lon"
-    if axis == "Y" or _LAT_NAME.match(var.name):
-        return "lat"
-    return None
-
-
-def _dimension_coordinates(ds, dim: str) -> list:
-    """1-D variables on dimension ``dim``, the one named like the dimension first."""
-    found = [v for v in ds.variables.values() if v.dimensions == (dim,)]
-    return sorted(found, key=lambda v: v.name != dim)
-
-
-def _find_coordinates(ds, var, path: pathlib.Path) -> dict[str, tuple[int, object]]:
-    """``{"lon": (position, coordinate variable), "lat": (...)}`` for the dims of ``var``."""
-    found = {}
-    for position, dim in enumerate(var.dimensions):
-        for coord in _dimension_coordinates(ds, dim):
-            kind = _coordinate_kind(coord)
-            if kind is not None and kind not in found:
-                found[kind] = (position, coord)
-                break
-    if "lon" not in found or "lat" not in found:
-        raise ReadError(f"{path}: no 1-D lon/lat coordinates found for variable {var.name!r} "
-                        f"on dimensions {var.dimensions}")
-    used = {position for position, _ in found.values()}
-    for position, dim in enumerate(var.dimensions):
-        if position not in used and var.shape[position] != 1:
-            raise ReadError(f"{path}: variable {var.name!r} has extra dimension {dim!r} of size "
-                            f"{var.shape[position]}; only lon/lat (and size-1 dims) are supported")
-    return found
-
-
-def _coordinate_values(coord, path: pathlib.Path) -> np.ndarray:
-    """Values of a lon or lat coordinate variable, float64 degrees."""
-    values = _to_float(coord[:])
-    if values.size < 2 or not np.all(np.isfinite(values)):
-        raise ReadError(f"{path}: coordinate {coord.name!r} has missing values or < 2 nodes")
-    return values
-
-
-def _direction(var, path, positive: str | None) -> str:
-    """``"down"`` if the values are depths, else ``"up"``: ``positive`` if given, else the
-    variable's ``positive`` attribute, else its standard_name.
-
-    Raises
-    ------
-    BathymetryError
-        ``positive`` contradicts what the variable says of itself (meshing the land instead of
-        the sea would follow).
-    """
-    said = _attr(var, "positive").lower()
-    standard_name = _attr(var, "standard_name").lower()
-    own = said if said in ("up", "down") else (
-        "down" if standard_name in _DOWN_STANDARD_NAMES else
-        "up" if standard_name in _UP_STANDARD_NAMES else None)
-    if positive is None:
-        return own or "up"
-    positive = str(positive).lower()
-    if own is not None and positive != own:
-        because = (f'positive = "{said}"' if said in ("up", "down")
-                   else f'standard_name = "{standard_name}"')
+    grid_bbox = (float(lon_all[0]), float(lon_all[-1]), float(lat_all[0]), float(lat_all[-1]))
+    w, e, s, n = _check_bbox(bbox)
+    dlon, dlat = float(np.median(np.diff(lon_all))), float(np.median(np.diff(lat_all)))
+    near_lat = _window(lat_all, s - dlat, n + dlat)
+    near_lon = sum(hi - lo for lo, hi, _ in _lon_runs(lon_all, w - dlon, e + dlon))
+    if near_lat.stop > near_lat.start and near_lon > 0:
         raise BathymetryError(
-            f"{path}: --positive {positive} contradicts variable {var.name!r}, whose "
-            f"{because} says its values are positive {own}; drop --positive (the file's "
-            "attributes are used) or fix the file")
-    return positive
+            f"{source}: bbox {format_bbox(bbox)} holds {lat.size} × {nx} nodes of the grid "
+            f"(lat × lon; its nodes are {dlon:.4g}° apart in longitude and {dlat:.4g}° in "
+            f"latitude): a bbox must hold at least 2 × 2 nodes; widen it")
+    raise BathymetryError(f"{source}: bbox {format_bbox(bbox)} is outside the grid "
+                          f"(grid bbox {format_bbox(grid_bbox)})")
 
 
 # --------------------------------------------------------------------------------------------
@@ -661,9 +601,7 @@ class _Axis:
         return slice(n - hi, n - lo) if self.flipped else slice(lo, hi)
 
 
-def _to_float(data) -> np.ndarray:
-    """A plain float64 array with NaN where ``data`` is masked (fill / missing values)."""
-    return np.ma.filled(np.ma.asanyarray(data).astype(np.float64), np.nan)
+_to_float = to_float
 
 
 def _read_runs(var, path, lon_dim: int, lat_dim: int, lon_axis: _Axis, lat_axis: _Axis,

@@ -17,17 +17,17 @@ from pathlib import Path
 
 from ..errors import ParameterError, ReadError, one_line
 from ..params import PRESETS, FieldError, Params, shown
+from .units import KNOWN, METRES_PER, hint, unit_phrase
 
 _OFF = ("off", "none", "false", "no")
 
 #: Parameters that are lengths, per section: they accept unit strings.
 LENGTH_FIELDS = {"metric": ("D_star", "h_star", "h_min", "h_max", "depth_min"),
                  "domain": ("grid_spacing",)}
-#: Unit spellings -> metres per unit.
-LENGTH_UNITS = {"m": 1.0, "metre": 1.0, "metres": 1.0, "meter": 1.0, "meters": 1.0,
-                "km": 1e3, "kilometre": 1e3, "kilometres": 1e3, "kilometer": 1e3,
-                "kilometers": 1e3}
-_QUANTITY = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([A-Za-z]+)\s*\Z")
+#: Unit spellings -> metres per unit (m, km, cm, ft, fathom, nmi, ...: :mod:`meshviz.core.inputs.units`).
+LENGTH_UNITS = METRES_PER
+_QUANTITY = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([A-Za-z][A-Za-z _\-]*?)"
+                       r"\s*\Z")
 
 #: The note the budget error carries when lengths came from a file.
 BARE_METRES = 'bare numbers in a parameter file are metres: write h_min = "6 km" for kilometres'
@@ -61,10 +61,11 @@ def length(value, name: str = "value"):
     if not isinstance(value, str):
         return value
     match = _QUANTITY.match(value)
-    if not match or match.group(2).lower() not in LENGTH_UNITS:
+    unit = unit_phrase(match.group(2)) if match else ""
+    if unit not in LENGTH_UNITS:
         raise ParameterError(f'{name} must be a length such as 25000, "25 km" or "500 m" '
-                             f"(units: m, km), got {shown(value)}")
-    return float(match.group(1)) * LENGTH_UNITS[match.group(2).lower()]
+                             f"(units: {KNOWN}), got {shown(value)}{hint(unit)}")
+    return float(match.group(1)) * LENGTH_UNITS[unit]
 
 
 def merged_dict(data: dict, preset: str | None = None, where: str = "") -> tuple[str, dict]:

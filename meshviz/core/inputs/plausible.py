@@ -47,23 +47,29 @@ class Bound:
 
 _SIZE = "element size"
 _DEPTH = "depth (the deepest ocean is 11 km)"
+_DEPTH_REF = "depth (the paper's are 10 and 25 m; the deepest ocean is 11 km)"
 #: The table. Sizes: 10 m (a harbour model's finest) to 1000 km (a tenth of an ocean basin);
-#: depths: the deepest ocean; s: the paper's s is below 1 (δσ, a fraction of the water
-#: column); anisotropy: the paper's largest factor is about 10.
+#: depths: a decimetre to the deepest ocean; s: the paper's s is below 1 (δσ, a fraction of the
+#: water column) and above a thousandth; anisotropy: the paper's largest factor is about 10.
 BOUNDS: tuple[Bound, ...] = (
     Bound("metric", "h_star", 10.0, 1e6, "m", _SIZE),
     Bound("metric", "h_min", 10.0, 1e6, "m", _SIZE),
     Bound("metric", "h_max", 10.0, 1e6, "m", _SIZE),
     Bound("domain", "grid_spacing", 10.0, 1e6, "m", "grid spacing"),
-    Bound("metric", "D_star", None, 11_000.0, "m", _DEPTH),
-    Bound("metric", "depth_min", None, 11_000.0, "m", _DEPTH),
-    Bound("metric", "s", None, 1.0, "", "hydrostatic-consistency factor (the paper's are "
-                                         "0.05 and 0.3)"),
+    Bound("metric", "D_star", 0.1, 11_000.0, "m", _DEPTH_REF),
+    Bound("metric", "depth_min", 0.1, 11_000.0, "m", _DEPTH_REF),
+    Bound("metric", "s", 1e-3, 1.0, "", "hydrostatic-consistency factor (the paper's are "
+                                        "0.05 and 0.3)"),
     Bound("metric", "max_anisotropy", None, 100.0, "", "anisotropy cap (the paper's "
                                                       "largest factor is about 10)"),
     Bound("domain", "island_area_factor", None, 1e4, "", "island area factor"),
     Bound("domain", "channel_factor", None, 10.0, "", "channel factor"),
     Bound("tides", "tidal_depth", None, 11_000.0, "m", _DEPTH),
+    Bound("tides", "tidal_fraction", 1e-3, 100.0, "", "tidal fraction (the default is 0.25)"),
+    Bound("tides", "min_speed", None, 10.0, "m/s", "current speed (the fastest tides run at "
+                                                   "about 5 m/s)"),
+    Bound("mesher", "hausdorff", 1e-3, 10.0, "", "Hausdorff bound (a fraction of the local "
+                                                 "size; the default is 0.25)"),
 )
 
 

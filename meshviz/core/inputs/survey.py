@@ -26,7 +26,9 @@ import pyproj
 from ..errors import BathymetryError, ReadError, one_line
 from ..geo.projection import box_outline, radii_of_curvature
 from . import bathymetry as _bathy
-from .bathymetry import Bathymetry
+from .bathymetry import MAX_SOURCE_NODES, Bathymetry
+from .ncfind import attr, direction, find_variable, open_dataset, to_float
+from .units import metres_per
 
 __all__ = ["is_projected", "load_projected", "write_projected"]
 
@@ -35,21 +37,17 @@ _Y_NAMES = ("y", "northing", "northings", "projection_y_coordinate")
 
 
 def _length_scale(var) -> float | None:
-    """Metres per unit of a coordinate variable: 1 for metres, 1000 for km, None otherwise."""
-    word = _bathy._unit_word(var)
-    if word in ("m", "meter", "meters", "metre", "metres"):
-        return 1.0
-    if word in _bathy._KM_UNITS:
-        return 1000.0
-    return None
+    """Metres per unit of a coordinate variable (m, km, ft, US survey foot, ...: see
+    :mod:`meshviz.core.inputs.units`), None when it is not a length."""
+    return metres_per(attr(var, "units")) if attr(var, "units") else None
 
 
 def _xy_kind(var) -> str | None:
     """``"x"``, ``"y"`` or None for a 1-D coordinate variable in metres or km."""
     if var.ndim != 1 or _length_scale(var) is None:
         return None
-    standard_name = _bathy._attr(var, "standard_name").lower()
-    axis = _bathy._attr(var, "axis").upper()
+    standard_name = attr(var, "standard_name").lower()
+    axis = attr(var, "axis").upper()
     name = var.name.lower()
     if standard_name == "projection_x_coordinate" or axis == "X" or name in _X_NAMES:
         return "x"
@@ -71,7 +69,7 @@ def _coordinates(ds, var) -> dict:
 
 def _crs(ds, var, path) -> pyproj.CRS:
     """The projected CRS of ``var`` from its ``grid_mapping`` variable (WKT or CF parameters)."""
-    name = _bathy._attr(var, "grid_mapping")
+    name = attr(var, "grid_mapping")
     gm = ds.variables.get(name.split(":")[0].strip()) if name else None
     if gm is None:
         raise ReadError(f"{path}: {var.name!r} is on x/y coordinates in metres but names no CRS "
@@ -93,8 +91,8 @@ def _crs(ds, var, path) -> pyproj.CRS:
 def is_projected(path) -> bool:
     """Whether ``path`` is a netCDF grid on projected x/y coordinates (never raises)."""
     try:
-        with _bathy._open(pathlib.Path(path)) as ds:
-            var = _bathy._find_variable(ds, pathlib.Path(path), None)
+        with open_dataset(pathlib.Path(path)) as ds:
+            var = find_variable(ds, pathlib.Path(path), None)
             return len(_coordinates(ds, var)) == 2
     except (ReadError, OSError, RuntimeError, ValueError):
         return False
@@ -141,8 +139,8 @@ def load_projected(path, bbox=None, *, variable: str | None = None,
     """
     path = pathlib.Path(path)
     window = None if bbox is None else _bathy._check_bbox(bbox)
-    with _bathy._open(path) as ds:
-        var = _bathy._find_variable(ds, path, variable)
+    with open_dataset(path) as ds:
+        var = find_variable(ds, path, variable)
         coords = _coordinates(ds, var)
         if len(coords) != 2:
             raise ReadError(f"{path}: no 1-D x/y coordinates in metres for {var.name!r}")
@@ -163,12 +161,17 @@ def load_projected(path, bbox=None, *, variable: str | None = None,
             if i1 - i0 < 2 or j1 - j0 < 2:
                 raise BathymetryError(f"{path}: the survey does not overlap the bbox "
                                       f"{_bathy.format_bbox(window)}")
+        if (i1 - i0) * (j1 - j0) > MAX_SOURCE_NODES:
+            raise BathymetryError(
+                f"{path}: the survey's grid holds {j1 - j0:,} × {i1 - i0:,} nodes inside the "
+                f"bbox, more than the {MAX_SOURCE_NODES:,} meshviz reads at once; give a smaller "
+                "--bbox, or a coarser copy of the survey")
         index = [0] * var.ndim
         n_x, n_y = x.size, y.size
         index[xdim] = slice(n_x - i1, n_x - i0) if xflip else slice(i0, i1)
         index[ydim] = slice(n_y - j1, n_y - j0) if yflip else slice(j0, j1)
         try:
-            block = _bathy._to_float(var[tuple(index)])
+            block = to_float(var[tuple(index)])
         except (OSError, RuntimeError, ValueError, IndexError) as exc:
             raise ReadError(f"{path}: cannot read variable {var.name!r} ({exc})") from None
         if xdim < ydim:
@@ -177,11 +180,13 @@ def load_projected(path, bbox=None, *, variable: str | None = None,
             block = block[::-1]
         if xflip:
             block = block[:, ::-1]
-        sign = -1.0 if _bathy._direction(var, path, positive) == "down" else 1.0
-        scale = 1000.0 if _bathy._unit_word(var) in _bathy._KM_UNITS else 1.0
+        sign = -1.0 if direction(var, path, positive)[0] == "down" else 1.0
+        scale = metres_per(attr(var, "units")) or 1.0
         name = var.name
     x, y = x[i0:i1], y[j0:j1]
     elev = sign * scale * block + 0.0
+    # fills are taken out before the resampling below would smear them into their neighbours
+    _bathy._implausible(path, name, block, elev, x, y, min(abs(dx), abs(dy)), unit="m")
     if np.isnan(elev).all():
         raise BathymetryError(f"{path}: variable {name!r} has only missing values over "
                               f"{_bathy.format_bbox(window)}")
@@ -198,6 +203,11 @@ def load_projected(path, bbox=None, *, variable: str | None = None,
     dlon = math.degrees(step / (float(n_rad[0]) * math.cos(math.radians(near_equator))))
     lon = w + dlon * np.arange(max(int(math.floor((e - w) / dlon)) + 1, 2))
     lat = s + dlat * np.arange(max(int(math.floor((n - s) / dlat)) + 1, 2))
+    if lon.size * lat.size > MAX_SOURCE_NODES:
+        raise BathymetryError(
+            f"{path}: the survey read onto lon/lat at its own {step:.0f} m would hold "
+            f"{lat.size:,} × {lon.size:,} nodes, more than the {MAX_SOURCE_NODES:,} meshviz "
+            "reads at once; give a smaller --bbox, or a coarser copy of the survey")
     LON, LAT = np.meshgrid(lon, lat)
     px, py = to_xy.transform(LON, LAT)
     from scipy.interpolate import RegularGridInterpolator  # only when a survey is read

@@ -23,9 +23,10 @@ the bbox, a domain file's tag) is an open boundary of its own, in the stated ord
 vertex. Consecutive strings share their end node. The land strings of the outer boundary come
 in the order of that walk, then the islands. Land strings of the outer boundary are mainland,
 IBTYPE 20; islands are IBTYPE 21 (both: zero normal flow, natural boundary condition, free
-tangential slip: the types ADCIRC recommends over 0 and 1). Islands, and an outer boundary with
-no open part, are closed by repeating the first node. Each count line ends with the string's
-name after ``=`` (ADCIRC reads the numbers list-directed and skips the rest).
+tangential slip: the types ADCIRC recommends over 0 and 1). Islands, an outer boundary with no
+open part, and an outer boundary that is all open, are closed by repeating the first node.
+Each count line ends with the string's name after ``=`` (ADCIRC reads the numbers
+list-directed and skips the rest).
 
 Depths are ``node_data["depth"]`` raised to the payload's ``min_depth`` where shallower.
 """
@@ -57,8 +58,10 @@ def write(p: Payload) -> Path:
     lands = [(np.append(s.nodes, s.nodes[0]) if s.closed else s.nodes,
               IBTYPE_ISLAND if s.island else IBTYPE_MAINLAND) for s in strings.land]
     title = str(p.global_attrs.get("source") or "meshviz")[:80]  # e.g. "meshviz 0.1.0"
-    write_grd(p.path, title, p.lonlat, depth, p.triangles,
-              [(s.nodes, IBTYPEE_OPEN) for s in strings.open], lands, names)
+    # an open ring (a domain all open sea, a polar cap's edge) is closed like a land ring
+    opens = [(np.append(s.nodes, s.nodes[0]) if s.closed else s.nodes, IBTYPEE_OPEN)
+             for s in strings.open]
+    write_grd(p.path, title, p.lonlat, depth, p.triangles, opens, lands, names)
     return p.path
 
 

@@ -17,13 +17,16 @@ Layout (SCHISM manual, "hgrid.gr3")::
 ``hgrid.ll`` is the same file with longitude / latitude (degrees) as coordinates. Boundary
 strings are those of :func:`~meshviz.core.geo.nodestrings.node_strings` (as in fort.14: one
 open boundary per open segment, in the stated order), water on the left, outer boundary first;
-closed strings are not repeated (SCHISM closes islands itself). Each count line ends with the
-string's name after ``=``. Depths are raised to the payload's ``min_depth`` where shallower.
+closed land strings are not repeated (SCHISM closes islands itself); an open string that is a
+whole ring repeats its first node. Each count line ends with the string's name after ``=``.
+Depths are raised to the payload's ``min_depth`` where shallower.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+
+import numpy as np
 
 from meshviz.core.geo.nodestrings import node_strings, string_names
 from meshviz.core.io.grd import summarize as _summarize
@@ -42,7 +45,9 @@ def write(p: Payload, lonlat: bool = False) -> Path:
     crs = "lon/lat degrees (WGS 84)" if lonlat else f"{p.crs.name}, metres"
     write_grd(p.path, f"meshviz grid, {crs}, depth m positive down",
               p.lonlat if lonlat else p.points, depth, p.triangles,
-              [(s.nodes, None) for s in strings.open],
+              # an open ring is closed by its first node again: SCHISM closes only islands
+              [(np.append(s.nodes, s.nodes[0]) if s.closed else s.nodes, None)
+               for s in strings.open],
               [(s.nodes, ISLAND if s.island else LAND) for s in strings.land],
               string_names(strings, p))
     return p.path

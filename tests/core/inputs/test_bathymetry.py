@@ -391,8 +391,9 @@ def test_only_the_window_is_read(tmp_path, grid_1deg, monkeypatch):
 
     monkeypatch.setattr(bm, "_to_float", spy)
     load(path, (-20.0, 13.0, -5.0, 5.0))
-    # lon and lat coordinates, then two slices either side of 0°E: 20 + 14 columns.
-    assert reads[2:] == [(11, 20), (11, 14)]
+    # the data only (the coordinates are read by ncfind): two slices either side of 0°E, 20 + 14
+    # columns
+    assert reads == [(11, 20), (11, 14)]
 
 
 # --------------------------------------------------------------------------------------------
@@ -445,9 +446,11 @@ def test_subset_accepts_0_360_longitudes(bathy):
 def test_subset_outside_grid_raises(bathy):
     with pytest.raises(BathymetryError, match="synthetic.*outside"):
         bathy.subset((10.0, 20.0, 40.0, 45.0))
-    with pytest.raises(BathymetryError, match="synthetic.*outside"):
+    # a bbox between the nodes is inside the grid: said so, with the spacing (issue 27)
+    with pytest.raises(BathymetryError, match=r"synthetic: .* holds 21 × 0 nodes .*0\.5° apart"
+                                              r".*at least 2 × 2 nodes; widen it"):
         bathy.subset((0.1, 0.2, 40.0, 45.0))  # no node in between
-    with pytest.raises(BathymetryError, match="synthetic.*fewer than 2"):
+    with pytest.raises(BathymetryError, match="synthetic: .* holds 21 × 1 nodes"):
         bathy.subset((0.1, 0.6, 40.0, 45.0))  # a single column (0.5)
 
 

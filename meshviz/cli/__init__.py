@@ -19,10 +19,13 @@ here imports Qt except inside ``meshviz gui``.
 
 from __future__ import annotations
 
+import re
 import sys
 from typing import Sequence
 
 PROG = "meshviz"
+#: What a negative number looks like on the command line (argparse then takes it as a value).
+NEGATIVE_NUMBER = re.compile(r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$|^-inf$|^-nan$", re.IGNORECASE)
 
 
 def subcommands() -> tuple:
@@ -45,7 +48,14 @@ def build_parser():
     import argparse
 
     class OneLineParser(argparse.ArgumentParser):
-        """Usage errors as one line (and where to look), not the whole usage block."""
+        """Usage errors as one line (and where to look), not the whole usage block; negative
+        numbers in any spelling (``-8e0``, ``-8.``, ``-.5``) are values, not options."""
+
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            # argparse's own pattern knows only -8 and -8.5: "--bbox -8. -4 55 58" would read
+            # "-8." as an option and say "expected 4 arguments"
+            self._negative_number_matcher = NEGATIVE_NUMBER
 
         def error(self, message):
             self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")

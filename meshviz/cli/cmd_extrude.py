@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import sys
+import os
+from pathlib import Path
 from typing import Sequence
 
 from meshviz.core.errors import ParameterError
@@ -36,21 +37,73 @@ def add_parser(sub) -> None:
     x.set_defaults(handler=cmd_extrude)
 
 
+#: ExtrudeParams field -> its flag, for messages.
+_FLAGS = {"levels": "--levels", "stretch": "--stretch", "min_depth": "--min-depth"}
+#: No sea is deeper (m).
+DEEPEST_SEA = 11_000.0
+
+
+def check_out(out) -> Path:
+    """``--out``: a .vtu file whose directory exists and can be written, checked before any
+    work (WriteError / ParameterError naming ``--out`` and what to do)."""
+    from meshviz.core.errors import WriteError
+
+    path = Path(out)
+    if not str(out).lower().endswith(".vtu"):
+        raise ParameterError(f"--out must name a .vtu file, got {out!r}")
+    if path.is_dir():
+        raise WriteError(f"--out {path} is a directory: give the .vtu file to write")
+    if path.is_symlink() and not path.exists():
+        raise WriteError(f"--out {path} is a symbolic link to {os.readlink(path)}, which does "
+                         "not exist: give another file name, or remove the link")
+    parent = path.parent
+    if not parent.is_dir():
+        raise WriteError(f"cannot write --out {path}: the directory {parent} does not exist; "
+                         "create it first")
+    probe = parent / f".meshviz-probe-{os.getpid()}"
+    try:
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        raise WriteError(f"cannot write --out {path}: {exc.strerror or exc}") from None
+    return path
+
+
+def _params(args):
+    """ExtrudeParams from the flags, a failure worded with the flag; depths deeper than any
+    sea refused."""
+    from meshviz.core.extrude import ExtrudeParams
+
+    for flag, value in (("--min-depth", args.min_depth), ("--depth-floor", args.depth_floor)):
+        if value is not None and value > DEEPEST_SEA:
+            raise ParameterError(f"{flag} {value:g} m is deeper than any sea "
+                                 f"({DEEPEST_SEA:,.0f} m): every column would be that deep")
+    try:
+        return ExtrudeParams(levels=args.levels, stretch=args.stretch, min_depth=args.min_depth)
+    except ParameterError as exc:
+        text = str(exc)
+        for name, flag in _FLAGS.items():
+            if text.startswith(name + " "):
+                raise ParameterError(flag + text[len(name):]) from None
+        raise
+
+
 def cmd_extrude(args: argparse.Namespace, argv: Sequence[str]) -> int:
+    from .common import warnings_as_lines
+
+    with warnings_as_lines():  # a grid's warnings as "meshviz: warning:" lines
+        return _cmd_extrude(args, argv)
+
+
+def _cmd_extrude(args: argparse.Namespace, argv: Sequence[str]) -> int:
     import numpy as np
 
-    from meshviz.core.extrude import (
-        ExtrudeParams,
-        column_hc,
-        depth_from_bathymetry,
-        extrude,
-        read_surface,
-        write_prisms,
-    )
+    from meshviz.core.extrude import column_hc, depth_from_bathymetry, extrude, read_surface, write_prisms
 
-    if not str(args.out).lower().endswith(".vtu"):
-        raise ParameterError(f"--out must name a .vtu file, got {args.out!r}")
-    params = ExtrudeParams(levels=args.levels, stretch=args.stretch, min_depth=args.min_depth)
+    from .streams import write_out
+
+    out = check_out(args.out)
+    params = _params(args)
     surf = read_surface(args.mesh)
     lonlat = surf.lonlat
     if lonlat is None and surf.crs is not None:
@@ -74,10 +127,10 @@ def cmd_extrude(args: argparse.Namespace, argv: Sequence[str]) -> int:
         raise ParameterError(f"--depth-floor must be a positive number of metres, got {floor!r}")
     prisms = extrude(surf.points, surf.triangles, depth, params)
     hc = column_hc(surf.triangles, depth, floor) / s if s is not None else None
-    write_prisms(args.out, prisms, hc, surf.crs)
-    print(f"{args.out}: {len(surf.triangles):,} columns × {params.levels} σ-layers = "
-          f"{len(prisms.wedges):,} wedges (VTK_WEDGE); depth from {where}, "
-          f"{prisms.depth.min():.0f}–{prisms.depth.max():.0f} m"
-          + (f"; HC/s (s = {s:g}) median {np.median(hc):.2f}, max {hc.max():.2f}" if hc is not None
-             else "; no s known, so no HC/s (give --s)"), file=sys.stdout)
+    write_prisms(out, prisms, hc, surf.crs)
+    write_out(f"{args.out}: {len(surf.triangles):,} columns × {params.levels} σ-layers = "
+              f"{len(prisms.wedges):,} wedges (VTK_WEDGE); depth from {where}, "
+              f"{prisms.depth.min():.0f}–{prisms.depth.max():.0f} m"
+              + (f"; HC/s (s = {s:g}) median {np.median(hc):.2f}, max {hc.max():.2f}" if hc is not None
+                 else "; no s known, so no HC/s (give --s)") + "\n")
     return 0

@@ -17,6 +17,8 @@ from typing import Sequence
 
 from meshviz.core.errors import ReadError
 
+from .streams import write_out
+
 #: First bytes of netCDF-3 (classic, 64-bit offset, CDF-5) and netCDF-4 (HDF5) files.
 _NETCDF_MAGIC = (b"CDF\x01", b"CDF\x02", b"CDF\x05", b"\x89HDF\r\n\x1a\n")
 
@@ -70,6 +72,13 @@ def kind_of(path: Path) -> str:
 
 
 def cmd_info(args: argparse.Namespace, argv: Sequence[str]) -> int:
+    from .common import warnings_as_lines
+
+    with warnings_as_lines():  # a grid's warnings as "meshviz: warning:" lines
+        return _cmd_info(args, argv)
+
+
+def _cmd_info(args: argparse.Namespace, argv: Sequence[str]) -> int:
     from meshviz.core.gauges.report import plain
 
     path = Path(args.file)
@@ -82,6 +91,8 @@ def cmd_info(args: argparse.Namespace, argv: Sequence[str]) -> int:
         from meshviz.core.io import read_mesh
 
         info = plain({"kind": "mesh", **read_mesh(path)})
+        if info.get("format") == "nc":
+            info.setdefault("depth_range", check_faces(path))
         lines = _mesh_lines(info)
     elif kind == "report":
         info = plain({"kind": "report", **_read_report(path)})
@@ -91,11 +102,47 @@ def cmd_info(args: argparse.Namespace, argv: Sequence[str]) -> int:
 
         info = plain({"kind": "bathymetry", **describe(load(path, variable=args.variable))})
         lines = _bathymetry_lines(info)
-    if args.json:
-        print(json.dumps(info, indent=2, ensure_ascii=False))
-    else:
-        print("\n".join(lines))
+    text = json.dumps(info, indent=2, ensure_ascii=False) if args.json else "\n".join(lines)
+    why = write_out(text + "\n")
+    if why:
+        from meshviz.core.errors import WriteError
+
+        raise WriteError(f"cannot print the summary of {path}: stdout: {why}")
+    if why == "":
+        raise BrokenPipeError  # the reader went away: 141, as for any pipe
     return 0
+
+
+def check_faces(path: Path):
+    """ReadError unless every face of a UGRID mesh indexes an existing vertex (its
+    ``start_index`` and ``_FillValue`` honoured): a file whose faces point past its nodes is
+    corrupt, and a summary of its counts would mislead. Returns the range of its node depth
+    ``mesh_node_depth`` (m, positive down), or None when it has none."""
+    import netCDF4
+    import numpy as np
+
+    with netCDF4.Dataset(path) as ds:
+        ds.set_auto_mask(False)
+        topo = next(v for v in ds.variables.values()
+                    if getattr(v, "cf_role", None) == "mesh_topology")
+        faces = ds.variables[str(topo.face_node_connectivity).split()[0]]
+        x = ds.variables[str(topo.node_coordinates).split()[0]]
+        n, start = int(x.shape[0]), int(getattr(faces, "start_index", 0))
+        f = np.asarray(faces[:], dtype=np.int64)
+        fill = getattr(faces, "_FillValue", None)
+        d = ds.variables.get(f"{topo.name}_node_depth")
+        depth = None if d is None or d.shape != (n,) else np.asarray(d[:], float)
+    real = f if fill is None else np.where(f == int(fill), start, f)
+    bad = ((real < start) | (real >= start + n)).any(axis=1)
+    if bad.any():
+        k = int(np.flatnonzero(bad)[0])
+        raise ReadError(f"{path}: {int(bad.sum()):,} of {len(f):,} faces index vertices that do "
+                        f"not exist (face {k + start} has {', '.join(str(v) for v in f[k])}; the "
+                        f"file has {n:,} nodes numbered from {start}): the file is corrupt, "
+                        "write it again")
+    if depth is None or not np.isfinite(depth).any():
+        return None
+    return [float(np.nanmin(depth)), float(np.nanmax(depth))]
 
 
 def _read_report(path: Path) -> dict:

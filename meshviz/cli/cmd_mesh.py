@@ -24,6 +24,7 @@ from meshviz.core.io import FORMATS
 from meshviz.core.params import PRESETS
 
 from . import domainflags as domain_flags
+from . import meshchecks
 from .common import (
     ProgressLine,
     hgrad_type,
@@ -149,6 +150,10 @@ def add_parser(sub) -> None:
                    help=f"safeguard: sea channels and spikes narrower than F·h_min are removed, "
                         f"dimensionless, 0 = keep all (default: "
                         f"{preset_default(lambda p: p.domain.channel_factor)})")
+    g.add_argument("--grid-spacing", dest="grid_spacing", type=float, metavar="KM", default=None,
+                   help="spacing of the projected grid D and ∇D are sampled on, km (default: the "
+                        "bathymetry's finest node spacing; a fine grid over a large bbox needs a "
+                        "coarser one)")
     g = m.add_argument_group("mesher (MMG2D)")
     g.add_argument("--hgrad", type=hgrad_type, metavar="G|off", default=argparse.SUPPRESS,
                    help=f"metric gradation, > 1, or 'off' (default: "
@@ -225,6 +230,13 @@ def _load_bathymetry(args, bbox=None):
     return build_mosaic(sources, None if args.blend is None else args.blend * 1e3)
 
 
+def _paths(args) -> list:
+    """The ``--bathymetry`` files, the bundled asset by default."""
+    from meshviz.core.inputs import bathymetry
+
+    return [Path(p) for p in (args.bathymetry or [bathymetry.default_asset_path()])]
+
+
 def _load_coastline(path, bathy, snap_km=None):
     from meshviz.core.inputs.coastline import load_coastline
 
@@ -247,6 +259,9 @@ def check_out(out: Path) -> bool:
     """
     if out.exists() and not out.is_dir():
         raise WriteError(f"--out {out} exists and is not a directory")
+    if out.is_symlink() and not out.exists():
+        raise WriteError(f"--out {out} is a symbolic link to {os.readlink(out)}, which does not "
+                         "exist: create that directory, or give another --out")
     created = not out.exists()
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -347,7 +362,7 @@ def _cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
             check_scheduler(args.scheduler)
         coastline_path = _coastline_path(args.coastline)
         domain_path = domain_flags.check(args, coastline_path)
-        _check_distances(args)
+        meshchecks.check_options(args)
         created = check_out(out)
         # One run per --out at a time; released (and its file removed) however this ends.
         stack.enter_context(output_lock(out))
@@ -362,13 +377,15 @@ def _cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
             if len(args.bathymetry or []) > 1:
                 raise ParameterError("--domain takes one --bathymetry: the floor it puts under the "
                                      "drawn sea's land is defined for one grid")
-            domain = domain_flags.load(args, domain_path)
+            domain = domain_flags.load(args, domain_path, _paths(args)[0])
+            meshchecks.check_sizes(_paths(args), args.bbox or domain.bbox, args.variable, params)
             read_as_is = domain_flags.bathymetry_for(domain, args,
                                                      lambda bbox: _load_bathymetry(args, bbox).base)
             floored_grid, floored = domain.floored(read_as_is, params.metric.depth_min)
             bathy = as_mosaic(floored_grid)
             floor = {"grid_nodes": floored}
         else:
+            meshchecks.check_sizes(_paths(args), args.bbox, args.variable, params)
             bathy = _load_bathymetry(args)
         coastline = (_load_coastline(coastline_path, bathy, args.coast_snap)
                      if coastline_path else None)
@@ -393,10 +410,16 @@ def _cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
             node_data, face_data, attrs = mesh_data(result)
             depths = _model_depths(node_data["depth"], args)
             progress.show("write", vertices=mesh.n_vertices, elements=mesh.n_elements)
-            write_many(stage, mesh, args.formats, node_data=node_data, face_data=face_data,
-                       attrs=attrs, min_depth=args.min_output_depth or None,
-                       on_tick=lambda s: progress.beat("write", s, vertices=mesh.n_vertices,
-                                                       elements=mesh.n_elements))
+            try:
+                write_many(stage, mesh, args.formats, node_data=node_data, face_data=face_data,
+                           attrs=attrs, min_depth=args.min_output_depth or None,
+                           on_tick=lambda s: progress.beat("write", s, vertices=mesh.n_vertices,
+                                                           elements=mesh.n_elements))
+            except (WriteError, OSError, RuntimeError) as exc:
+                full = meshchecks.disk_full(out, exc)  # "NetCDF: HDF error" says no more
+                if full is None:
+                    raise
+                raise WriteError(full) from None
             files = {name: out / FORMATS[name].filename for name in args.formats}
             t_write = time.perf_counter() - tw
             report = build_report(
@@ -422,18 +445,6 @@ def _cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
     return 0
 
 
-def _check_distances(args) -> None:
-    """--min-output-depth and --coast-snap, before anything is loaded."""
-    import math
-
-    from meshviz.core.errors import ParameterError
-
-    for flag, value, what in (("--min-output-depth", args.min_output_depth, "a depth ≥ 0 m"),
-                              ("--coast-snap", args.coast_snap, "a distance ≥ 0 km")):
-        if value is not None and not (math.isfinite(value) and value >= 0):
-            raise ParameterError(f"{flag} must be {what}, got {value:g}")
-
-
 def _model_depths(depth, args) -> dict | None:
     """What --min-output-depth did to the model formats' depths (None when none is written)."""
     import numpy as np
@@ -452,6 +463,7 @@ def _domain_record(domain, floor: dict, params) -> dict:
     return {"file": domain.source, "tag_field": domain.tag_field,
             "open_tags": sorted(domain.open_tags), "tags": domain.names(),
             "features": domain.features, "islands": len(domain.islands),
+            "joined_ends": [{"lon": x, "lat": y, "gap_km": km} for (x, y), km in domain.joins],
             "depth_floor_m": float(params.metric.depth_min),
             "grid_nodes_floored": int(floor["grid_nodes"]),
             "mesh_nodes_floored": int(floor["mesh_nodes"])}
@@ -482,7 +494,10 @@ def _regions(specs) -> tuple:
         except ValueError:
             raise ParameterError(f"--region {name}: W E S N must be numbers in degrees, "
                                  f"got {' '.join(box)}") from None
-        extra.append(Region(name, bbox))
+        try:
+            extra.append(Region(name, bbox))
+        except ParameterError as exc:
+            raise ParameterError(f"--{exc}") from None  # "region NAME: ..." names the flag
     return (*REGIONS, *extra)
 
 

@@ -74,12 +74,16 @@ def hgrad_type(text: str) -> float | None:
 
 
 def positive_int(text: str) -> int:
+    """An integer ≥ 1 (``--workers``, ``--levels``, ``--tiles``, ...): argparse names the flag
+    in its one-line usage error."""
     try:
         value = float(text.replace("_", ""))
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
     if not value.is_integer():
         raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}")
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer ≥ 1, got {text!r}")
     return int(value)
 
 
@@ -183,7 +187,9 @@ class ProgressLine:
             eta = data.get("eta")
             note = ""
             if eta is not None and p.step < p.total:  # past every estimate: say so, not "~0 s"
-                note = f"~{eta:.0f} s left" if eta >= 1.0 else "the last tiles are taking longer"
+                note = (f"~{eta:.0f} s left" if eta >= 1.0 else
+                        "the last tiles are taking longer" if p.step > 0 else
+                        "no tile has finished yet")
             self.show(f"tiles r{data.get('round', 1)}", step=int(p.step), total=p.total, unit="tile",
                       elements=p.elements or None, note=note)
             return

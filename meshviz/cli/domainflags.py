@@ -46,6 +46,11 @@ def add_arguments(m) -> None:
                    help="comma-separated tags of --tag-field that are open sea (fort.14 / gr3 "
                         "open boundaries, one per tagged piece); the others are coast "
                         "(default: none)")
+    g.add_argument("--domain-snap", dest="domain_snap", type=float, metavar="KM", default=None,
+                   help="line ends of --domain closer than KM to another line's end are joined "
+                        "(a GIS's snapping tolerance leaves such gaps), with a warning listing "
+                        "where; wider gaps are refused, naming them, km (default: one cell of "
+                        "the bathymetry grid)")
 
 
 def check(args, coastline_path) -> Path | None:
@@ -53,8 +58,8 @@ def check(args, coastline_path) -> Path | None:
     from meshviz.core.inputs.vectorfile import check_vector_path
 
     if args.domain is None:
-        if args.tag_field is not None or args.open_tags:
-            raise ParameterError("--tag-field and --open-tags go with --domain FILE")
+        if args.tag_field is not None or args.open_tags or args.domain_snap is not None:
+            raise ParameterError("--tag-field, --open-tags and --domain-snap go with --domain FILE")
         return None
     if coastline_path is not None:
         raise ParameterError("--domain and --coastline cannot be combined: the domain file's "
@@ -64,11 +69,30 @@ def check(args, coastline_path) -> Path | None:
     return check_vector_path(args.domain, "domain")
 
 
-def load(args, path: Path):
+def load(args, path: Path, bathymetry=None):
+    """The domain file, its line ends joined within ``--domain-snap`` (default: one cell of
+    ``bathymetry``'s grid, found from its coordinates alone)."""
     from meshviz.core.inputs.domainfile import load_domain
 
     return load_domain(path, tag_field=args.tag_field, open_tags=args.open_tags or (),
-                       region=args.bbox)
+                       region=args.bbox, snap_km=args.domain_snap,
+                       cell=None if args.domain_snap is not None else grid_cell(bathymetry))
+
+
+def grid_cell(path):
+    """(dlon, dlat) degrees between the nodes of the lon/lat grid at ``path`` (its coordinates
+    only are read), or None for a grid in a projected CRS (its spacing is in metres)."""
+    if path is None:
+        return None
+    import numpy as np
+
+    from meshviz.core.inputs.bathymetry import peek
+    from meshviz.core.inputs.survey import is_projected
+
+    if is_projected(path):
+        return None
+    w = peek(path)
+    return (float(np.median(np.diff(w.lon))), float(np.median(np.diff(w.lat))))
 
 
 def bathymetry_for(domain, args, load_bathymetry):

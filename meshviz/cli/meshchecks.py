@@ -66,9 +66,9 @@ def check_sizes(paths, bbox, variables, params) -> None:
     before the data are read (:func:`meshviz.core.inputs.bathymetry.peek`): a grid too large
     to read names ``--bbox``; a projected grid too large names ``--grid-spacing``. A grid in a
     projected CRS (a survey) is checked by its own reader."""
-    from meshviz.core.geo.grid import check_grid_size
+    from meshviz.core.geo.grid import check_grid_size, finest_spacing
     from meshviz.core.geo.projection import Projector
-    from meshviz.core.inputs.bathymetry import check_source_size, grid_spacing_m, peek
+    from meshviz.core.inputs.bathymetry import check_source_size, peek
     from meshviz.core.inputs.survey import is_projected
 
     variables = list(variables or [])
@@ -80,7 +80,7 @@ def check_sizes(paths, bbox, variables, params) -> None:
         check_source_size(window)
         if k == 0:
             projector = Projector.for_grid(params.domain.crs, window)
-            spacing = params.domain.grid_spacing or grid_spacing_m(window)
+            spacing = params.domain.grid_spacing or finest_spacing(window)
             check_grid_size(window.bbox, projector, spacing, str(path))
         else:
             return  # later sources are read over the first's extent only (checked on reading)

@@ -26,6 +26,7 @@ FLAGS = {
     "max_anisotropy": ("metric", "max_anisotropy", 1.0, "--max-anisotropy", ""),
     "island_area_factor": ("domain", "island_area_factor", 1.0, "--island-area-factor", ""),
     "channel_factor": ("domain", "channel_factor", 1.0, "--channel-factor", ""),
+    "grid_spacing": ("domain", "grid_spacing", 1e3, "--grid-spacing", "km"),
     "hgrad": ("mesher", "hgrad", 1.0, "--hgrad", ""),
     "move_coast": ("mesher", "move_coast", None, "--fixed-coast", ""),
     "optimise": ("mesher", "optimise", None, "--no-optimise", ""),

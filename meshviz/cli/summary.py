@@ -25,6 +25,20 @@ def _spacing(src: dict) -> str:
     return spacing_text(*src["spacing_m"]) + ("" if src.get("epsg") == 4326 else f" in {src['crs']}")
 
 
+def _worst_beta(beta: dict) -> str:
+    """The worst β, and what a 0 means: eq. 8 gives 0 where an element's three edge lengths in
+    the metric (integrated along the edges) break the triangle inequality, which a metric that
+    varies across the element allows; the triangle itself is not degenerate (every mesh is
+    validated)."""
+    worst = beta.get("min")
+    p1 = beta.get("p1")
+    tail = f", 1 % below {p1:.3f}" if p1 is not None else ""
+    if worst is not None and worst < 5e-4:
+        return ("worst β 0 (the metric varies so much across some elements that their metric "
+                f"edge lengths break the triangle inequality; not degenerate triangles){tail}")
+    return f"worst β {_num(worst)}{tail}"
+
+
 def _where(lon: float, lat: float) -> str:
     return f"{abs(lon):.2f}°{'W' if lon < 0 else 'E'} {abs(lat):.2f}°{'S' if lat < 0 else 'N'}"
 
@@ -85,7 +99,7 @@ def summary_lines(report: dict) -> list[str]:
                   f"{_num(g['mesher'][key]['mean'])})" if g.get("mesher") else "")
         lines.append(f"  {sym + ' (' + key + ')':<10} {_num(gp[key]['mean']):>12}{paper}{mesher}")
     tides = report.get("tides")
-    lines.append(f"  {'quality':<10} against the paper's metric: worst β {_num(gp['beta']['min'])}, "
+    lines.append(f"  {'quality':<10} against the paper's metric: {_worst_beta(gp['beta'])}, "
                  f"{gp['beta']['below_0.5']:,} elements with β < 0.5, "
                  f"{100 * gp['edges_in_unit_band']:.1f} % of edges in [1/√2, √2]")
     regions = [a for a in report.get("anisotropy", []) if a["mesh"].get("count")]

@@ -77,18 +77,23 @@ def test_extrude_depth_from_the_bathymetry(tmp_path, capsys):
     assert "depth from" in capsys.readouterr().out and out.exists()
 
 
-@pytest.mark.parametrize("args,msg", [
-    (["--levels", "0"], "levels"),
-    (["--out", "prisms.txt"], ".vtu"),
-    (["--min-depth", "-1"], "min_depth"),
+@pytest.mark.parametrize("args,msg,rc", [
+    (["--levels", "0"], "argument --levels: expected an integer ≥ 1", 2),  # a usage error
+    (["--levels", "201"], "--levels must be an integer in 1..200", 1),
+    (["--out", "prisms.txt"], ".vtu", 1),
+    (["--min-depth", "-1"], "--min-depth must be a positive number", 1),
+    (["--min-depth", "1e9"], "--min-depth 1e+09 m is deeper than any sea", 1),
+    (["--depth-floor", "2e4"], "--depth-floor 20000 m is deeper than any sea", 1),
+    (["--stretch", "50"], "--stretch must be a number in [0, 20]", 1),
 ])
-def test_extrude_refuses_bad_input(tmp_path, capsys, monkeypatch, args, msg):
+def test_extrude_refuses_bad_input(tmp_path, capsys, monkeypatch, args, msg, rc):
     monkeypatch.chdir(tmp_path)
     _surface(tmp_path / "m.nc")
     argv = ["extrude", "m.nc", "--out", "p.vtu", *args]
-    assert main(argv) == 1
+    assert main(argv) == rc
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and msg in err and err.startswith("meshviz: error: ")
+    assert err.count("\n") == 1 and msg in err and err.startswith("meshviz")
+    assert ": error: " in err
     assert not (tmp_path / "p.vtu").exists() and not list(tmp_path.glob(".*tmp"))
 
 

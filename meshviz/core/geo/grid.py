@@ -312,6 +312,6 @@ def check_grid_size(bbox, projector: Projector, spacing: float, source: str = ""
     need = spacing * math.sqrt(nx * ny / MAX_GRID_NODES) * 1.01
     raise ParameterError(
         f"{source + ': ' if source else ''}the projected grid of {nx:,} × {ny:,} nodes at "
-        f"{spacing / 1e3:.3g} km spacing (the grid's finest, unless grid_spacing is given) is too "
-        f"large (at most {MAX_GRID_NODES:,} nodes): give --grid-spacing {need / 1e3:.2g} (km) or "
-        "more (grid_spacing in a parameter file, metres), or a smaller --bbox")
+        f"{spacing / 1e3:.3g} km spacing is too large (at most {MAX_GRID_NODES:,} nodes): give "
+        f"--grid-spacing {need / 1e3:.2g} (km) or more (by default the spacing is the "
+        "bathymetry's finest; grid_spacing in a parameter file, in metres), or a smaller --bbox")

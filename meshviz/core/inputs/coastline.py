@@ -238,8 +238,10 @@ def land_from_lines(lines, region, bathymetry, where: str = "coastline",
     parts = shapely.get_parts(shapely.clip_by_rect(merged, w, s, e, n))
     parts = parts[(shapely.get_type_id(parts) == shapely.GeometryType.LINESTRING)
                   & ~shapely.is_empty(parts)]
-    parts = _joined_where_ends_meet(parts, edge, tol)
+    # before any joining: the noded union that joins lines touching at a point would also
+    # split lines that cross, and the crossing would then be named as a line end
     _refuse_crossings(parts, where)
+    parts = _joined_where_ends_meet(parts, edge, tol)
     gaps = []
     if len(_dangling_ends(parts, edge, tol)):
         connectors, gaps = _close_gaps(parts, (w, e, s, n), edge, tol, snap)

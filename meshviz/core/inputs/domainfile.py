@@ -24,12 +24,13 @@ a shallow sea there, and the report counts those nodes.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 import shapely
 
-from ..errors import BathymetryError, ReadError
+from ..errors import BathymetryError, MeshvizWarning, ReadError
 from ..geo.projection import Projector, format_bbox, geodesic_area
 from ..geo.sea import Domain, Ring, _oriented
 from ..geo.segments import TaggedBoundary
@@ -41,6 +42,7 @@ __all__ = ["DomainFile", "load_domain", "tag_name"]
 
 #: Tag of every segment when the file has no tag field.
 UNTAGGED = COAST
+_KM_PER_DEG = 111.32
 
 
 def tag_name(tag: int, open_tags) -> str:
@@ -68,6 +70,8 @@ class DomainFile:
         The attribute the tags came from.
     features : int
         Features read.
+    joins : tuple of ((lon, lat), km)
+        Where line ends were joined within the snapping distance, and how far apart they were.
     """
 
     exterior: np.ndarray
@@ -77,6 +81,8 @@ class DomainFile:
     source: str
     tag_field: str | None
     features: int
+    #: Line ends joined within the snapping distance: ((lon, lat) degrees, gap km) each.
+    joins: tuple = ()
 
     @property
     def bbox(self) -> tuple[float, float, float, float]:
@@ -181,6 +187,15 @@ class DomainFile:
         return Domain(exterior, islands, projector, _all_islands=islands, tagged=tagged)
 
 
+def _at(reason: str) -> str:
+    """" at 5.12340°E 56.12340°N" from GEOS's "Self-intersection[x y]" in lon/lat, else ""."""
+    try:
+        x, y = (float(v) for v in reason[reason.index("[") + 1:reason.index("]")].split()[:2])
+    except (ValueError, IndexError):
+        return ""
+    return f" at {x:.5f}°E {y:.5f}°N"
+
+
 def _where(reason: str, projector: Projector) -> str:
     """" at 5.1234°E 56.1234°N" from GEOS's "Self-intersection[x y]", else ""."""
     try:
@@ -206,8 +221,16 @@ def _densified(lonlat: np.ndarray, tags: np.ndarray, step: float | None):
     return pts, tags[i]
 
 
+def default_snap_km(cell, lat: float) -> float:
+    """One cell of a bathymetry grid whose nodes are ``cell`` = (dlon, dlat) degrees apart, km:
+    the larger of its east–west and north–south spacings at latitude ``lat`` (as
+    :func:`meshviz.core.inputs.coastline.default_snap_km`)."""
+    dlon, dlat = (abs(float(v)) for v in cell)
+    return max(dlon * _KM_PER_DEG * math.cos(math.radians(lat)), dlat * _KM_PER_DEG)
+
+
 def load_domain(path, *, tag_field: str | None = None, open_tags=(),
-                region=None) -> DomainFile:
+                region=None, snap_km: float | None = None, cell=None) -> DomainFile:
     """Read the closed loops of a domain file (see the module docstring).
 
     Parameters
@@ -221,13 +244,22 @@ def load_domain(path, *, tag_field: str | None = None, open_tags=(),
         The tags that are open boundary.
     region : (west, east, south, north), optional
         Degrees; only features there are read (``east`` past 180 across the antimeridian).
+    snap_km : float, optional
+        Line ends this close (km) to the end of another line are joined (both moved to their
+        middle), with one warning listing where: a GIS that drew the lines with a snapping
+        tolerance leaves such gaps. Default: one cell of the bathymetry grid (``cell``), else
+        0 (ends must meet).
+    cell : (dlon, dlat), optional
+        Node spacing of the bathymetry grid, degrees, for the default ``snap_km``.
 
     Raises
     ------
     ReadError
         Missing or unreadable file, no such field, tags that are not integers, geometries
-        that are neither polygons nor lines, lines that do not close into loops (naming
-        where), loops outside the largest one or nested in an island.
+        that are neither polygons nor lines, lines or polygons that cross themselves or each
+        other (naming where), line ends farther apart than ``snap_km`` (naming each, with the
+        distance to the nearest other end), loops outside the largest one or nested in an
+        island.
     """
     open_tags = frozenset(int(t) for t in open_tags)
     if open_tags and tag_field is None:
@@ -240,10 +272,11 @@ def load_domain(path, *, tag_field: str | None = None, open_tags=(),
     polygon_types = {shapely.GeometryType.POLYGON, shapely.GeometryType.MULTIPOLYGON}
     line_types = {shapely.GeometryType.LINESTRING, shapely.GeometryType.MULTILINESTRING,
                   shapely.GeometryType.LINEARRING}
+    joins = ()
     if kinds <= polygon_types:
         loops = _polygon_loops(data.geoms, tags, path)
     elif kinds <= line_types:
-        loops = _line_loops(data.geoms, tags, path)
+        loops, joins = _line_loops(data.geoms, tags, path, snap_km, cell)
     else:
         raise ReadError(f"{path}: a domain is polygons or lines joined into closed loops, got "
                         f"{', '.join(sorted(shapely.GeometryType(t).name for t in kinds))}")
@@ -254,7 +287,7 @@ def load_domain(path, *, tag_field: str | None = None, open_tags=(),
                         f"not found in {tag_field!r} (tags there: "
                         f"{', '.join(str(t) for t in sorted(set(tags.tolist())))})")
     return DomainFile(exterior[0], exterior[1], tuple(islands), open_tags, str(path), tag_field,
-                      len(data.geoms))
+                      len(data.geoms), joins)
 
 
 def _tags(values, path, field, count) -> np.ndarray:
@@ -276,6 +309,12 @@ def _tags(values, path, field, count) -> np.ndarray:
 def _polygon_loops(geoms, tags, path) -> list[tuple[np.ndarray, np.ndarray]]:
     """The rings of the union of the polygons; a segment gets the tag of the polygon whose
     boundary it lies on (the nearest)."""
+    for k, g in enumerate(geoms):
+        reason = shapely.is_valid_reason(g)
+        if reason.startswith(("Self-intersection", "Ring Self-intersection")):
+            where = _at(reason)
+            raise ReadError(f"{path}: the polygon of feature {k + 1} crosses itself{where}: a "
+                            "boundary cannot cross itself; fix the file there")
     polys = shapely.make_valid(geoms)
     union = shapely.union_all(polys)
     parts = [g for g in shapely.get_parts(union) if isinstance(g, shapely.Polygon)]
@@ -293,13 +332,18 @@ def _polygon_loops(geoms, tags, path) -> list[tuple[np.ndarray, np.ndarray]]:
     return loops
 
 
-def _line_loops(geoms, tags, path) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Lines joined end to end into closed loops, each segment with its line's tag.
+def _line_loops(geoms, tags, path, snap_km=None, cell=None):
+    """(loops, joins): lines joined end to end into closed loops, each segment with its line's
+    tag, and where ends were snapped together.
 
-    Ends meet when they are within 1e-9 of the extent of each other (what a GIS snaps to).
-    Every meeting point must join exactly two line ends.
+    Ends meet when they are within 1e-9 of the extent of each other (what a GIS snaps to), or,
+    failing that, within ``snap_km`` of one dangling end of another line (:func:`_snapped`).
+    Every meeting point must join exactly two line ends. Lines that cross are refused first,
+    naming where (the ends they leave would be a wrong diagnosis).
     """
     from scipy.spatial import cKDTree
+
+    from .coastline import _crossings
 
     lines, line_tags = [], []
     for g, t in zip(geoms, tags):
@@ -312,6 +356,12 @@ def _line_loops(geoms, tags, path) -> list[tuple[np.ndarray, np.ndarray]]:
                 line_tags.append(int(t))
     if not lines:
         raise ReadError(f"{path}: no line in the domain file")
+    crossings = _crossings(np.array([shapely.LineString(xy) for xy in lines], dtype=object))
+    if crossings:
+        shown = "; ".join(f"{x:.5f}°E {y:.5f}°N" for x, y in crossings[:5])
+        more = f" and {len(crossings) - 5} more places" if len(crossings) > 5 else ""
+        raise ReadError(f"{path}: the domain's lines cross at {shown}{more}: a boundary cannot "
+                        "cross itself; fix the file there")
     ends = np.array([[xy[0], xy[-1]] for xy in lines]).reshape(-1, 2)
     extent = float(np.ptp(ends, axis=0).max()) or 1.0
     tol = 1e-9 * extent
@@ -328,7 +378,14 @@ def _line_loops(geoms, tags, path) -> list[tuple[np.ndarray, np.ndarray]]:
         ra, rb = find(a), find(b)
         if ra != rb:
             parent[ra] = rb
-    node = np.array([find(i) for i in range(len(ends))]).reshape(-1, 2)
+    node = np.array([find(i) for i in range(len(ends))])
+    _refuse_forks(node, ends, path)
+    if snap_km is None:
+        snap_km = 0.0 if cell is None else default_snap_km(cell, float(np.mean(ends[:, 1])))
+    joins = _snapped(ends, node, lines, float(snap_km), path)
+    for i in range(len(ends)):
+        node[i] = find(node[i])
+    node = node.reshape(-1, 2)
     degree = np.bincount(node.ravel(), minlength=len(ends))
     bad = np.flatnonzero((degree != 0) & (degree != 2))
     if len(bad):
@@ -368,7 +425,71 @@ def _line_loops(geoms, tags, path) -> list[tuple[np.ndarray, np.ndarray]]:
             raise ReadError(f"{path}: a domain loop at {xy[0, 0]:.5f}°E {xy[0, 1]:.5f}°N has "
                             "fewer than 3 points")
         loops.append((xy, np.concatenate(seg_tags)))
-    return loops
+    return loops, joins
+
+
+def _refuse_forks(node: np.ndarray, ends: np.ndarray, path) -> None:
+    """ReadError where three or more line ends meet (a boundary cannot fork)."""
+    degree = np.bincount(node, minlength=len(ends))
+    forks = np.flatnonzero(degree > 2)
+    if len(forks):
+        i = int(forks[0])
+        x, y = ends[np.flatnonzero(node == i)[0]]
+        more = f" (and at {len(forks) - 1} more points)" if len(forks) > 1 else ""
+        raise ReadError(f"{path}: the domain's lines do not join end to end into closed loops "
+                        f"at {x:.5f}°E {y:.5f}°N: {degree[i]} line ends meet there{more}")
+
+
+def _km(a, b) -> float:
+    """Distance between lon/lat points, km (equirectangular at their middle latitude)."""
+    mid = math.radians(0.5 * (a[1] + b[1]))
+    return _KM_PER_DEG * math.hypot((b[0] - a[0]) * math.cos(mid), b[1] - a[1])
+
+
+def _snapped(ends, node, lines, snap_km: float, path) -> tuple:
+    """Join the dangling ends (an end no other end meets) in pairs within ``snap_km``, nearest
+    first, each once: both ends move to their middle and share one node (``node`` is updated in
+    place). ReadError naming every dangling end left, with the nearest other end and the
+    distance to it; one warning listing the joins. Returns the joins, ((lon, lat), km) each."""
+    counts = np.bincount(node, minlength=len(ends))
+    loose = [i for i in range(len(ends)) if counts[node[i]] == 1]
+    pairs = sorted((_km(ends[a], ends[b]), a, b) for k, a in enumerate(loose) for b in loose[k + 1:]
+                   if a // 2 != b // 2 or len(lines[a // 2]) > 2)
+    taken, joins = set(), []
+    for km, a, b in pairs:
+        if km > snap_km or a in taken or b in taken:
+            continue
+        taken.update((a, b))
+        mid = 0.5 * (ends[a] + ends[b])
+        for i in (a, b):
+            ends[i] = mid
+            lines[i // 2][0 if i % 2 == 0 else -1] = mid
+        node[node == node[a]] = node[b]
+        joins.append(((float(mid[0]), float(mid[1])), float(km)))
+    left = [i for i in loose if i not in taken]
+    if left:
+        gaps, seen = [], set()
+        for i in left:
+            others = [j for j in left if j != i]
+            j = min(others, key=lambda j: _km(ends[i], ends[j])) if others else None
+            key = (i,) if j is None else tuple(sorted((i, j)))
+            if key not in seen:
+                seen.add(key)
+                gaps.append(f"{ends[i][0]:.5f}°E {ends[i][1]:.5f}°N meets no other end" if j is None
+                            else f"{_km(ends[i], ends[j]):.3g} km between {ends[i][0]:.5f}°E "
+                                 f"{ends[i][1]:.5f}°N and {ends[j][0]:.5f}°E {ends[j][1]:.5f}°N")
+        more = f"; and {len(gaps) - 4} more" if len(gaps) > 4 else ""
+        raise ReadError(f"{path}: the domain's lines do not join end to end into closed loops: "
+                        f"{len(gaps)} gap(s) wider than --domain-snap {snap_km:.3g} km: "
+                        f"{'; '.join(gaps[:4])}{more}; give a wider --domain-snap or fix the "
+                        "file there")
+    if joins:
+        shown = "; ".join(f"{km:.3g} km at {x:.5f}°E {y:.5f}°N" for (x, y), km in joins[:10])
+        more = f"; and {len(joins) - 10} more" if len(joins) > 10 else ""
+        warnings.warn(f"{path}: {len(joins)} gap(s) between line ends joined (within "
+                      f"--domain-snap {snap_km:.3g} km): {shown}{more}", MeshvizWarning,
+                      stacklevel=4)
+    return tuple(joins)
 
 
 def _nest(loops, path):

@@ -91,8 +91,10 @@ def test_polygons_get_the_tag_of_the_polygon_each_side_came_from(tmp_path):
 
 
 @pytest.mark.parametrize("lines, needle", [
-    (LINES[1:4], r"do not join end to end into closed loops at -9\.00000°E 55\.00000°N: a line "
-                 r"ends there without meeting another \(and at 1 more points\)"),
+    # one line missing: the gap it leaves, from one end to the other (issue 27: --domain-snap)
+    (LINES[1:4], r"do not join end to end into closed loops: 1 gap\(s\) wider than --domain-snap "
+                 r"0 km: 334 km between -9\.00000°E 55\.00000°N and -9\.00000°E 58\.00000°N; give a "
+                 r"wider --domain-snap or fix the file there"),
     (LINES[:4] + LINES[5:] + [shapely.LineString([(W, N), (-8.0, 57.0)])],
      r"at -9\.00000°E 58\.00000°N: 3 line ends meet there"),
 ])

@@ -14,7 +14,7 @@ from meshviz.bookmarks import BOOKMARKS
 from meshviz.core.errors import MeshvizError, one_line
 from meshviz.core.params import PRESETS
 
-from .common import err, list_type, scale_type
+from .common import err, km_type, list_type, scale_type
 from .tideflags import add_arguments as add_tide_arguments
 from .tideflags import tide_params
 
@@ -26,8 +26,13 @@ def add_parser(sub) -> None:
     u.add_argument("--preset", choices=sorted(PRESETS), default=None,
                    help="Table 1 column to start from (default: the 'preset' key of --params, "
                         "else coarse)")
-    u.add_argument("--bathymetry", metavar="FILE", default=None,
-                   help="netCDF bathymetry (default: the bundled ETOPO-5 cut)")
+    u.add_argument("--bathymetry", metavar="FILE", action="append", default=None,
+                   help="netCDF bathymetry; repeatable, as for meshviz mesh: the first sets the "
+                        "domain and each later one wins where it has data (default: the "
+                        "bundled ETOPO-5 cut)")
+    u.add_argument("--blend", type=km_type, metavar="KM", default=None,
+                   help="width of the band over which a later --bathymetry fades in from its "
+                        "edge, km; 0 = a hard switch (default: 3 cells of the coarser grid)")
     u.add_argument("--bbox", nargs=4, type=float, metavar=("W", "E", "S", "N"), default=None,
                    help="region in degrees (default: the whole grid)")
     u.add_argument("--crs", default=None, help="projected CRS (default: UTM of the bbox centre)")
@@ -57,11 +62,26 @@ def _has_display() -> bool:
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
-def cmd_gui(args: argparse.Namespace, argv: Sequence[str]) -> int:
+def _check(args) -> None:
+    """The flags that launch() would refuse only after Qt and the window are up."""
+    from meshviz.core.errors import ParameterError
+
     if args.screenshot and not str(args.screenshot).lower().endswith(".png"):
         # the map is saved as PNG whatever the name says; a .jpg holding PNG bytes misleads
-        err(f"--screenshot must name a .png file, got {args.screenshot}")
-        return 1
+        raise ParameterError(f"--screenshot must name a .png file, got {args.screenshot}")
+    if not (float(args.scale).is_integer() and 1 <= args.scale <= 8):
+        raise ParameterError(f"--scale must be an integer in 1..8 (the screen size times it), "
+                             f"got {args.scale:g}")
+    if args.blend is not None and len(args.bathymetry or []) < 2:
+        raise ParameterError("--blend needs two or more --bathymetry files")
+    for path in args.bathymetry or []:
+        if not os.path.isfile(path):
+            raise ParameterError(f"--bathymetry {path}: " + ("no such file" if not os.path.exists(path)
+                                                               else "not a file"))
+
+
+def cmd_gui(args: argparse.Namespace, argv: Sequence[str]) -> int:
+    _check(args)
     if not os.environ.get("QT_QPA_PLATFORM") and not _has_display():
         # Qt would abort the whole process (core dump) when no display is reachable. A headless
         # --screenshot runs itself under a private virtual X server instead (Xvfb: the VTK view
@@ -84,10 +104,13 @@ def cmd_gui(args: argparse.Namespace, argv: Sequence[str]) -> int:
     # raise inside one of them and be swallowed. The window ends as any program does.
     for s in (signal.SIGTERM, signal.SIGHUP):
         signal.signal(s, signal.SIG_DFL)
+    bathymetry = args.bathymetry
+    if bathymetry is not None and len(bathymetry) == 1:
+        bathymetry = bathymetry[0]
     return int(launch(
-        preset=args.preset, bathymetry=args.bathymetry, bbox=args.bbox, params_file=args.params,
+        preset=args.preset, bathymetry=bathymetry, bbox=args.bbox, params_file=args.params,
         layers=args.layers, camera=args.camera, screenshot=args.screenshot, scale=args.scale,
         crs=args.crs, coastline=args.coastline, caption=args.caption, view_bbox=args.view_bbox,
-        **extra,
+        blend_km=args.blend, **extra,
     ) or 0)
 

@@ -502,7 +502,13 @@ def _regions(specs) -> tuple:
 
 
 def _tiling(args):
+    import logging
+
     from meshviz.core.meshing.tiling import TilingParams
+
+    # distributed logs a lost scheduler as a raw "distributed.client - ERROR" line; the run's
+    # own one-line error says it (meshviz.core.executor)
+    logging.getLogger("distributed.client").setLevel(logging.CRITICAL)
 
     return TilingParams(tiles=args.tiles, workers=args.workers, scheduler=args.scheduler)
 

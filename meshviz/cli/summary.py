@@ -25,6 +25,19 @@ def _spacing(src: dict) -> str:
     return spacing_text(*src["spacing_m"]) + ("" if src.get("epsg") == 4326 else f" in {src['crs']}")
 
 
+def _reason(why: str, inp: dict) -> str:
+    """A reason the run is not Table 1's, as the inputs were: the bundled grid blended with
+    other sources is not "not the bundled asset"."""
+    sources = inp.get("sources") or []
+    if why.startswith("bathymetry is not the bundled") and len(sources) > 1:
+        from meshviz.core.inputs.bathymetry import is_default_asset
+
+        if is_default_asset(sources[0]["path"]):
+            others = ", ".join(Path(src["path"]).name for src in sources[1:])
+            return f"the bundled ETOPO-5 grid is blended with {others}"
+    return why
+
+
 def _worst_beta(beta: dict) -> str:
     """The worst β, and what a 0 means: eq. 8 gives 0 where an element's three edge lengths in
     the metric (integrated along the edges) break the triangle inequality, which a metric that
@@ -73,7 +86,7 @@ def summary_lines(report: dict) -> list[str]:
     rows = t1.get("rows", {}) if t1.get("comparable") else {}
     inp = report["input"]
     epsg = f"EPSG:{inp['crs_epsg']}" if inp.get("crs_epsg") else "custom CRS"
-    why = t1.get("not_comparable_because") or []
+    why = [_reason(w, inp) for w in t1.get("not_comparable_because") or []]
     names = " + ".join(Path(src["path"]).name for src in inp.get("sources") or []) \
         or Path(inp["bathymetry"]).name
     lines = [f"{PROG}: mesh of {names} "

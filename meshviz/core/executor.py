@@ -341,6 +341,7 @@ class DaskExecutor:
                         raise exc if isinstance(exc, MeshvizError) else MeshvizError(
                             f"a tile task failed: {type(exc).__name__}: {exc}")
                     if f.status == "cancelled":
+                        self._check_scheduler()
                         raise Cancelled("meshing cancelled")
                     yield index[f.key], f.result()
                     f.release()
@@ -352,6 +353,16 @@ class DaskExecutor:
                     self.client.cancel(futures, force=True)
                 except Exception:  # noqa: BLE001 — the cluster may already be gone
                     pass
+
+    def _check_scheduler(self) -> None:
+        """MeshvizError when the client has lost its scheduler: it cancels every future the
+        moment the connection drops (status "connecting", then "closed"), which is no user's
+        cancel, and the run cannot resume."""
+        if self.client.status != "running":
+            raise MeshvizError(
+                f"lost the Dask scheduler {self.address}: the connection dropped and its tasks "
+                "were cancelled (nothing was written); start the scheduler again, or mesh "
+                "without --scheduler")
 
     def _check_workers(self) -> None:
         """Raise MeshvizError when the cluster has had no worker for ``lost_after`` s

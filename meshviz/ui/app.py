@@ -81,7 +81,8 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
     metric_shown = QtCore.Signal(float)  # seconds from a parameter change to its metric layers
 
     def __init__(self, params: Params | None = None, bathymetry=None, bbox=None, layers=None,
-                 auto_mesh: bool = True, interactive_errors: bool = True, coastline=None):
+                 auto_mesh: bool = True, interactive_errors: bool = True, coastline=None,
+                 blend_km: float | None = None):
         super().__init__()
         memory.tune()  # RSS flat over remeshes (glibc: meshviz.ui.model.memory)
         self.setWindowTitle("meshviz")
@@ -135,7 +136,9 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         bar.setFixedHeight(max(bar.sizeHint().height(), self.mesh.cancel_button.sizeHint().height() + 6))
         self._build_menu()
         self.frame.provider = self.decorations
-        self.open_bathymetry(bathymetry)  # None: the bundled grid
+        # None: the bundled grid; several files: blended (meshviz gui --bathymetry A --bathymetry B)
+        self.loading.open(bathymetry, self.bbox, self.coastline_path,
+                          blend=None if blend_km is None else float(blend_km) * 1e3)
         self.map_timer = QtCore.QTimer(self)
         self.map_timer.setInterval(30)
         self.map_timer.timeout.connect(lambda: self.frame.view_imported() and self.build_map())
@@ -286,6 +289,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         self.setWindowTitle(f"meshviz — {names}")
         self.status(f"{names}: grid {prepared.grid.shape[1]}×{prepared.grid.shape[0]}, "
                     f"{len(prepared.sea.rings)} rings")
+        self.loading.show_warnings()  # what the readers and the blend warned about
         self._refresh(("bathymetry", "boundary", "graticule", "tides"))
         self.metrics.start()
 

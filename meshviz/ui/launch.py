@@ -36,7 +36,7 @@ def _check_box(box, what: str):
 
 def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=None,
            camera=None, screenshot=None, scale=1, crs=None, caption=False, view_bbox=None,
-           tides=None, coastline=None) -> int:
+           tides=None, coastline=None, blend_km=None) -> int:
     """Open the meshviz window, or render one screenshot of the map and return.
 
     Parameters
@@ -44,8 +44,10 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
     preset : {"coarse", "fine"}, optional
         Starting parameters (Table 1); ``params_file`` (TOML) overrides them. Default: the
         file's ``preset`` key, else coarse.
-    bathymetry : path, optional
-        netCDF bathymetry; default: the bundled ETOPO-5 cut.
+    bathymetry : path or sequence of paths, optional
+        netCDF bathymetry, or several blended in priority order (the first sets the domain,
+        each later one wins where it has data, :mod:`meshviz.core.inputs.mosaic`); default: the
+        bundled ETOPO-5 cut.
     bbox : (west, east, south, north), optional
         Degrees: the part of the bathymetry loaded (the whole map).
     params_file : path, optional
@@ -70,6 +72,9 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
         Tidal file and parameters (section 5; overrides the parameters').
     coastline : path, optional
         Land polygons or coastline lines cutting the sea (see :mod:`meshviz.core.inputs.coastline`).
+    blend_km : float, optional
+        With several bathymetries: the band over which a later one fades in, km (None: 3 cells
+        of the coarser grid; 0: a hard switch).
 
     Returns
     -------
@@ -97,7 +102,7 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
     shown = parse_layers(layers)
     if camera is not None and camera not in BOOKMARKS:
         raise ParameterError(f"unknown camera {camera!r} (known: {', '.join(BOOKMARKS)})")
-    if screenshot is not None and not (1 <= int(scale) <= 8):
+    if screenshot is not None and not (float(scale).is_integer() and 1 <= scale <= 8):
         raise ParameterError(f"scale must be an integer in 1..8, got {scale!r}")
     view_bbox = _check_box(view_bbox, "the view box")
     app = _application()
@@ -105,8 +110,12 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
     needs_mesh = bool(set(shown) & set(MESH_LAYERS))
     # With a view box only the region is meshed: the whole map is not meshed by itself.
     auto = (not headless or needs_mesh) and view_bbox is None
+    if blend_km is not None and not isinstance(bathymetry, (list, tuple)):
+        raise ParameterError("--blend needs two or more --bathymetry files")
+    if isinstance(bathymetry, (list, tuple)):
+        bathymetry = tuple(str(p) for p in bathymetry)
     win = MainWindow(params, bathymetry, bbox, shown, auto_mesh=auto, interactive_errors=not headless,
-                     coastline=coastline)
+                     coastline=coastline, blend_km=blend_km)
     if headless:  # the figure is the map alone: give it the room of the panels
         for dock in win.docks.values():
             dock.hide()

@@ -52,15 +52,24 @@ class FileActions:
         file or one of its values (the CRS too) cannot be used — the current parameters stay."""
         try:
             params = load_params(path)
-            if params.domain != self.params.domain and self.prepared is not None:
+            # a CRS the file names is checked whether or not the bathymetry has loaded yet; the
+            # default one (UTM or polar) needs the grid's box
+            box = None if self.prepared is None else self.prepared.bathymetry.bbox
+            if params.domain.crs is not None or (params.domain != self.params.domain
+                                                 and box is not None):
                 try:
-                    resolve_crs(params.domain.crs, self.prepared.bathymetry.bbox)
+                    resolve_crs(params.domain.crs, box)
                 except MeshvizError as exc:  # the core's message names the CRS, not the file
                     raise ParameterError(f"{path}: {exc}") from None
         except MeshvizError as exc:
             self.report_error("Cannot load parameters", str(exc))
             return False
+        # the grid being read was prepared with the old domain (CRS, grid spacing): read it again
+        stale = self.loading.pending if (params.domain != self.params.domain
+                                         and self.loading.busy) else None
         self.set_params(params)
+        if stale is not None:
+            self.loading.restart(stale)  # (set_params may have asked for a reopen meanwhile)
         self.status(f"parameters loaded from {path}")
         return True
 

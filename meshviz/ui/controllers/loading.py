@@ -39,7 +39,25 @@ def open_job(post, path, bbox, params, coastline_path=None, blend=None):
     priority order, ``blend`` the band width in metres, None: the core's default; None as a
     file: the bundled grid); the sea cut by a coastline file's land when one is given; the
     tides of ``params`` read onto the grid when enabled. ``post(step)`` is called with the
-    index in :data:`STEPS` of the step starting. Returns the sources as a tuple of paths."""
+    index in :data:`STEPS` of the step starting. Returns (the sources as a tuple of paths, the
+    Prepared, the coastline path, the Coastline, the warnings given meanwhile as lines: a fill
+    value taken as missing, a source that never wins, a bbox beyond the grid ...)."""
+    import warnings
+
+    from meshviz.core.errors import MeshvizWarning
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", MeshvizWarning)
+        out = _open(post, path, bbox, params, coastline_path, blend)
+    said = []
+    for w in caught:  # each once, in order: the mosaic repeats a source's own warnings
+        text = one_line(w.message)
+        if issubclass(w.category, MeshvizWarning) and text not in said:
+            said.append(text)
+    return (*out, tuple(said))
+
+
+def _open(post, path, bbox, params, coastline_path=None, blend=None):
     from meshviz.core.inputs.bathymetry import default_asset_path, load  # netCDF4: here, not at start
 
     post(0)
@@ -92,6 +110,11 @@ class LoadController:
         #: The region (W, E, S, N degrees) and blend band (m) the sources shown were read with:
         #: Add bathymetry and a reopen keep them.
         self.bbox = self.blend = None
+        #: The warnings of the last load that succeeded, each one line (also in the status bar
+        #: and the log: the "meshviz.ui" logger).
+        self.warnings: tuple[str, ...] = ()
+        #: The load being made: (path, bbox, coastline_path, blend), for :meth:`restart`.
+        self.pending = None
         self.progress = QtWidgets.QProgressBar()
         self.progress.setObjectName("loadProgress")
         self.progress.setRange(0, len(STEPS))
@@ -126,12 +149,36 @@ class LoadController:
             self._opened(out, bbox, blend)
             return True
         what = coastline_path or as_sources(path)[-1] or "the bundled bathymetry"
+        self.pending = (path, bbox, coastline_path, blend)
         self._step(0, what)
         w.tasks.submit("open", open_job, path, bbox, params, coastline_path, blend,
                        on_done=lambda out: self._opened(out, bbox, blend),
                        on_partial=lambda step: self._step(step, what),
                        on_error=lambda m: self._failed(path, coastline_path, m))
         return True
+
+    def restart(self, pending=None) -> bool:
+        """Submit the load being made (or ``pending``, one that was: :attr:`pending`) again
+        with the window's parameters, which changed while it read (a parameter file with
+        another domain); False when there is none."""
+        pending = pending or (self.pending if self.busy else None)
+        if pending is None:
+            return False
+        path, bbox, coastline_path, blend = pending
+        return self.open(path, bbox, coastline_path, blend=blend)
+
+    def show_warnings(self) -> None:
+        """The last load's warnings in the status bar (the first, and how many more) and, each,
+        in the log (the "meshviz.ui" logger, which prints warnings on stderr)."""
+        if not self.warnings:
+            return
+        import logging
+
+        log = logging.getLogger("meshviz.ui")
+        for text in self.warnings:
+            log.warning(text)
+        more = f" (and {len(self.warnings) - 1} more warnings)" if len(self.warnings) > 1 else ""
+        self.window.status(f"warning: {self.warnings[0]}{more}", error=True)
 
     def _step(self, step: int, what) -> None:
         self.progress.setVisible(True)
@@ -146,6 +193,7 @@ class LoadController:
 
     def _failed(self, path, coastline_path, message: str) -> None:
         w = self.window
+        self.pending = None
         self.progress.setVisible(False)
         coast = coastline_path is not None and coastline_path != w.coastline_path
         sources = as_sources(path)
@@ -162,10 +210,12 @@ class LoadController:
                        "Cannot add bathymetry" if adding else "Cannot open bathymetry", text)
 
     def _opened(self, output, bbox=None, blend=None) -> None:
-        paths, prepared, coastline_path, coastline = output
+        paths, prepared, coastline_path, coastline, said = output
         w = self.window
+        self.pending = None
         self.progress.setVisible(False)
         self.error = None
+        self.warnings = said
         warm_projector(prepared.projector)
         self._set_banner(None)
         self.bbox, self.blend = bbox, blend

@@ -25,7 +25,6 @@ ASCII = {
     "±": "+/-", "√": "sqrt", "∩": "&", "·": "*", "²": "^2", "³": "^3", "⁻¹": "^-1",
     "−": "-", "–": "-", "—": "--", "…": "...", "′": "'", "″": '"', "→": "->", "µ": "u",
     "μ": "u", "’": "'", "‘": "'", "“": '"', "”": '"',
-    "°W": "W", "°E": "E", "°N": "N", "°S": "S",
 }
 #: Characters meshviz's messages use, to test whether a stream can encode them.
 _SAMPLE = "β×°≤√⊥"
@@ -56,7 +55,10 @@ def _ascii(text: str) -> str:
 def _handler(exc: UnicodeError):
     if not isinstance(exc, UnicodeEncodeError):
         raise exc
-    return _ascii(exc.object[exc.start:exc.end]), exc.end
+    run = exc.object[exc.start:exc.end]
+    if run.endswith("°") and exc.object[exc.end:exc.end + 1] in ("N", "S", "E", "W"):
+        run = run[:-1]  # 5.52°W is 5.52W: the compass letter says it is an angle
+    return _ascii(run), exc.end
 
 
 codecs.register_error(HANDLER, _handler)

@@ -104,10 +104,12 @@ class ProjectedGrid:
     depth : (ny, nx) float64
         D = max(−elevation, 0), metres (0 on land and where data is missing).
     grad : (ny, nx, 2) float64
-        ∇D per **true** metre (dimensionless slope), components along true **east and north**.
+        ∇D per **true** metre (dimensionless slope), components along true **east and north**;
+        on a grid that comes near a pole, along a true frame turned to the projected axes
+        (:func:`_plane_frame`), in which ``jac`` is given too.
     jac : (ny, nx, 2, 2) float64
         Jacobian J of the projection: projected metres per true metre, columns east and north
-        (:meth:`Projector.jacobian`).
+        (:meth:`Projector.jacobian`), or the turned frame's.
     projector : Projector
     """
 
@@ -267,8 +269,24 @@ class ProjectedGrid:
         elev, d, ge, gn = fields(lon, lat)
         if not np.isfinite(elev).any():
             raise BathymetryError(f"{source}: no finite elevation inside the bbox")
-        return cls(x=x, y=y, elevation=elev, depth=d, grad=np.stack([ge, gn], axis=-1), jac=jac,
-                   projector=projector)
+        grad = np.stack([ge, gn], axis=-1)
+        if near_pole.any():
+            grad, jac = _plane_frame(grad, jac)
+        return cls(x=x, y=y, elevation=elev, depth=d, grad=grad, jac=jac, projector=projector)
+
+
+def _plane_frame(grad: np.ndarray, jac: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """∇D and J in a true frame turned at each node to the projected axes: ``R ∇D`` and
+    ``J Rᵀ``, R the rotation of J's polar decomposition (J = R S; for a conformal CRS the
+    meridian convergence). The metric J⁻ᵀ M J⁻¹ is the same in either frame; but around a pole
+    true east and north turn through 360°, and fields in them cannot be interpolated between
+    nodes, while these vary smoothly (J Rᵀ is symmetric, k I for a conformal CRS)."""
+    u, _, vt = np.linalg.svd(jac)
+    rot = u @ vt
+    flip = np.linalg.det(rot) < 0  # a reflection (x east, y south): keep J's handedness in S
+    rot[flip] = (u[flip] * np.array([1.0, -1.0])) @ vt[flip]
+    turned = np.einsum("...ij,...j->...i", rot, grad)
+    return turned, jac @ np.swapaxes(rot, -1, -2)
 
 
 def finest_spacing(bathy: Bathymetry) -> float:

@@ -122,8 +122,11 @@ def _round_patches(raw, elevation, valid, value: float) -> Finding | None:
         return None
     mask = np.isin(labels, index[bad])
     ringed = bad & has_ring
-    around = (f": far outside the values around them, {low[ringed].min():,.0f} to "
-              f"{top[ringed].max():,.0f} m" if ringed.any() else "")
+    around = ""
+    if ringed.any():
+        lo, hi = low[ringed].min(), top[ringed].max()
+        around = (f": far outside the value around them, {lo:,.0f} m" if lo == hi else
+                  f": far outside the values around them, {lo:,.0f} to {hi:,.0f} m")
     return Finding(mask, f"{int(mask.sum()):,} at {value:g} (a round fill value the file does "
                          f"not declare{around})")
 

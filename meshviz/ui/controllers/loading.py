@@ -122,6 +122,12 @@ class LoadController:
         self.progress.setFormat("loading %v/%m")
         self.progress.setVisible(False)
         window.statusBar().addPermanentWidget(self.progress)
+        # the load's warnings stay in view (the status line is soon another step's)
+        self.warning_label = QtWidgets.QLabel()
+        self.warning_label.setObjectName("loadWarnings")
+        self.warning_label.setStyleSheet("color: #b35900")
+        self.warning_label.setVisible(False)
+        window.statusBar().addPermanentWidget(self.warning_label)
 
     @property
     def busy(self) -> bool:
@@ -168,8 +174,11 @@ class LoadController:
         return self.open(path, bbox, coastline_path, blend=blend)
 
     def show_warnings(self) -> None:
-        """The last load's warnings in the status bar (the first, and how many more) and, each,
-        in the log (the "meshviz.ui" logger, which prints warnings on stderr)."""
+        """The last load's warnings in the status bar (the first, and how many more: the line
+        at once, and a label that stays until the next load, all of them in its tooltip) and,
+        each, in the log (the "meshviz.ui" logger, which prints warnings on stderr)."""
+        label = self.warning_label
+        label.setVisible(bool(self.warnings))
         if not self.warnings:
             return
         import logging
@@ -179,6 +188,10 @@ class LoadController:
             log.warning(text)
         more = f" (and {len(self.warnings) - 1} more warnings)" if len(self.warnings) > 1 else ""
         self.window.status(f"warning: {self.warnings[0]}{more}", error=True)
+        first = self.warnings[0]
+        label.setText(f"⚠ {len(self.warnings)} warning{'s' if len(self.warnings) > 1 else ''}: "
+                      f"{first if len(first) <= 70 else first[:67] + '…'}")
+        label.setToolTip("\n".join(self.warnings))
 
     def _step(self, step: int, what) -> None:
         self.progress.setVisible(True)

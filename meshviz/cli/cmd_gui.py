@@ -36,6 +36,9 @@ def add_parser(sub) -> None:
     u.add_argument("--bbox", nargs=4, type=float, metavar=("W", "E", "S", "N"), default=None,
                    help="region in degrees (default: the whole grid)")
     u.add_argument("--crs", default=None, help="projected CRS (default: UTM of the bbox centre)")
+    u.add_argument("--grid-spacing", dest="grid_spacing", type=km_type, metavar="KM", default=None,
+                   help="spacing of the projected grid D and ∇D are sampled on, km (default: the "
+                        "bathymetry's finest node spacing)")
     u.add_argument("--coastline", metavar="FILE", default=None,
                    help="land polygons or coastline lines cutting the sea (as meshviz mesh)")
     u.add_argument("--params", metavar="FILE.toml", default=None, help="parameter file (metres)")
@@ -72,6 +75,8 @@ def _check(args) -> None:
     if not (float(args.scale).is_integer() and 1 <= args.scale <= 8):
         raise ParameterError(f"--scale must be an integer in 1..8 (the screen size times it), "
                              f"got {args.scale:g}")
+    if args.grid_spacing is not None and not args.grid_spacing > 0:
+        raise ParameterError(f"--grid-spacing must be a distance > 0 km, got {args.grid_spacing:g}")
     if args.blend is not None and len(args.bathymetry or []) < 2:
         raise ParameterError("--blend needs two or more --bathymetry files")
     for path in args.bathymetry or []:
@@ -111,6 +116,6 @@ def cmd_gui(args: argparse.Namespace, argv: Sequence[str]) -> int:
         preset=args.preset, bathymetry=bathymetry, bbox=args.bbox, params_file=args.params,
         layers=args.layers, camera=args.camera, screenshot=args.screenshot, scale=args.scale,
         crs=args.crs, coastline=args.coastline, caption=args.caption, view_bbox=args.view_bbox,
-        blend_km=args.blend, **extra,
+        blend_km=args.blend, grid_spacing_km=args.grid_spacing, **extra,
     ) or 0)
 

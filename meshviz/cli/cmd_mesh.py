@@ -477,7 +477,9 @@ def _coastline_path(text):
     from meshviz.core.inputs.coastline import bundled_coastline_path
     from meshviz.core.inputs.vectorfile import check_vector_path
 
-    if text == "gshhg" and not Path(text).exists():
+    here = Path(text)
+    # a directory called gshhg (an --out of an earlier run) is not a coastline file
+    if text == "gshhg" and not (here.is_file() or (here.is_dir() and any(here.glob("*.shp")))):
         return bundled_coastline_path()
     return check_vector_path(text, "coastline")
 

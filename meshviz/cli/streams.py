@@ -115,5 +115,7 @@ def write_out(text: str, stream=None) -> str | None:
     except OSError as exc:
         silence_stdout()
         return exc.strerror or type(exc).__name__
+    except UnicodeEncodeError as exc:  # a stream prepare_streams could not give the fallback
+        return f"its encoding {exc.encoding} cannot write {exc.object[exc.start:exc.end]!r}"
     except ValueError:  # closed file
         return "it is closed"

@@ -22,6 +22,7 @@ from .gauges import hydrostatic
 from .gauges.anisotropy import REGIONS, Region, region_table
 from .gauges.quality import QualityReport, iter_assess
 from .geo.grid import ProjectedGrid
+from .geo.polar import is_polar
 from .geo.projection import Projector
 from .geo.sea import Domain, extract_domain
 from .inputs.bathymetry import Bathymetry
@@ -137,6 +138,11 @@ def prepare(bathy, params: Params, coastline=None, domain=None) -> Prepared:
                         params.domain.channel_factor, {"grid": t1 - t0, "domain": t2 - t1},
                         mosaic=mosaic)
     if params.tides.enabled:
+        from .errors import ParameterError
+
+        if getattr(grid, "turned", False) or is_polar(bathy):  # the ellipses are east/north
+            raise ParameterError("tides are not supported within a few hundred km of a pole (the "
+                                 "grid's east/north frame turns there): mesh it without --tides")
         from .metric.tides.prepare import with_tides
 
         prepared = with_tides(prepared, params.tides)

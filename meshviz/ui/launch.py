@@ -36,7 +36,7 @@ def _check_box(box, what: str):
 
 def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=None,
            camera=None, screenshot=None, scale=1, crs=None, caption=False, view_bbox=None,
-           tides=None, coastline=None, blend_km=None) -> int:
+           tides=None, coastline=None, blend_km=None, grid_spacing_km=None) -> int:
     """Open the meshviz window, or render one screenshot of the map and return.
 
     Parameters
@@ -75,6 +75,9 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
     blend_km : float, optional
         With several bathymetries: the band over which a later one fades in, km (None: 3 cells
         of the coarser grid; 0: a hard switch).
+    grid_spacing_km : float, optional
+        Spacing of the projected grid, km (overrides the parameters'; None: theirs, else the
+        bathymetry's finest).
 
     Returns
     -------
@@ -99,6 +102,8 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
         params = replace(params, tides=tides)
     if crs:
         params = replace(params, domain=replace(params.domain, crs=crs))
+    if grid_spacing_km is not None:
+        params = replace(params, domain=replace(params.domain, grid_spacing=float(grid_spacing_km) * 1e3))
     shown = parse_layers(layers)
     if camera is not None and camera not in BOOKMARKS:
         raise ParameterError(f"unknown camera {camera!r} (known: {', '.join(BOOKMARKS)})")

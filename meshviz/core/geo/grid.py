@@ -120,6 +120,8 @@ class ProjectedGrid:
     grad: np.ndarray
     jac: np.ndarray
     projector: Projector
+    #: ``grad`` and ``jac`` are in the turned frame (a grid near a pole, :func:`_plane_frame`).
+    turned: bool = False
 
     @property
     def crs(self):
@@ -212,7 +214,7 @@ class ProjectedGrid:
         return ProjectedGrid(x=self.x[i0:i1].copy(), y=self.y[j0:j1].copy(),
                              elevation=self.elevation[cut].copy(), depth=self.depth[cut].copy(),
                              grad=self.grad[cut].copy(), jac=self.jac[cut].copy(),
-                             projector=self.projector)
+                             projector=self.projector, turned=self.turned)
 
     @classmethod
     def from_bathymetry(
@@ -270,9 +272,11 @@ class ProjectedGrid:
         if not np.isfinite(elev).any():
             raise BathymetryError(f"{source}: no finite elevation inside the bbox")
         grad = np.stack([ge, gn], axis=-1)
-        if near_pole.any():
+        turned = bool(near_pole.any())
+        if turned:
             grad, jac = _plane_frame(grad, jac)
-        return cls(x=x, y=y, elevation=elev, depth=d, grad=grad, jac=jac, projector=projector)
+        return cls(x=x, y=y, elevation=elev, depth=d, grad=grad, jac=jac, projector=projector,
+                   turned=turned)
 
 
 def _plane_frame(grad: np.ndarray, jac: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

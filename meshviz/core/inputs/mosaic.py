@@ -593,7 +593,7 @@ def describe_source(src: Source, index: int, blend: float, area_km2: float, shar
     }
 
 
-_GRID_FIELDS = ("x", "y", "elevation", "depth", "grad", "jac", "projector")
+_GRID_FIELDS = ("x", "y", "elevation", "depth", "grad", "jac", "projector", "turned")
 
 
 @dataclass(frozen=True, eq=False)

@@ -124,3 +124,16 @@ def test_a_box_across_the_pole_has_its_sides_and_no_top():
     assert (ext.tags == OPEN).all()
     names = {int(k): v for k, v in sea.tagged.names.items()}
     assert set(names.values()) == {"open-west", "open-south", "open-east"}
+
+
+def test_tides_near_a_pole_are_refused():
+    """The tidal ellipses are read in east/north, which a polar grid turns: refused, not meshed
+    in the wrong frame."""
+    import dataclasses
+
+    from meshviz.core.params import TideParams
+
+    params = dataclasses.replace(COARSE, tides=TideParams(path="atlas"))
+    with pytest.raises(ParameterError, match="tides are not supported within a few hundred km of "
+                                             "a pole"):
+        prepare(_cap().subset((-180, 180, 75, 90)), params)

@@ -111,6 +111,15 @@ def summary_lines(report: dict) -> list[str]:
         mesher = (f"  (against the mesher's, the paper's ∩ the tidal metric: "
                   f"{_num(g['mesher'][key]['mean'])})" if g.get("mesher") else "")
         lines.append(f"  {sym + ' (' + key + ')':<10} {_num(gp[key]['mean']):>12}{paper}{mesher}")
+    return lines + _detail_lines(report)
+
+
+def _detail_lines(report: dict) -> list[str]:
+    """The summary after the counts and the means: quality, slope, tides, eq. 4, time step,
+    segments, domain, depths, prediction, area, sources, coastline, passes, files."""
+    c, g, inp = report["counts"], report["gauges"], report["input"]
+    gp = g["paper"]
+    lines = []
     tides = report.get("tides")
     lines.append(f"  {'quality':<10} against the paper's metric: {_worst_beta(gp['beta'])}, "
                  f"{gp['beta']['below_0.5']:,} elements with β < 0.5, "

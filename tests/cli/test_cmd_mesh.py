@@ -404,7 +404,16 @@ def test_gui_passes_options(capsys, monkeypatch):
     assert seen == {"preset": "fine", "bathymetry": None, "bbox": [-8.0, -4.0, 55.0, 58.0],
                     "params_file": None, "layers": ["metric", "mesh"], "camera": "north",
                     "screenshot": "a.png", "scale": 2, "crs": "EPSG:32630", "coastline": None,
-                    "caption": True, "view_bbox": [-6.0, -5.0, 56.0, 57.0]}
+                    "caption": True, "view_bbox": [-6.0, -5.0, 56.0, 57.0], "blend_km": None,
+                    "grid_spacing_km": None}
+    # several bathymetries, blended as meshviz mesh blends them, and the grid's spacing (issue 27)
+    a, b = Path(__file__), Path(__file__).with_name("test_cmd_info.py")  # files that exist
+    assert main(["gui", "--bathymetry", str(a), "--bathymetry", str(b), "--blend", "5",
+                 "--grid-spacing", "2", "--screenshot", "a.png"]) == 0
+    assert seen["bathymetry"] == [str(a), str(b)] and seen["blend_km"] == 5.0
+    assert seen["grid_spacing_km"] == 2.0
+    assert main(["gui", "--bathymetry", str(a), "--blend", "5"]) == 1
+    assert capsys.readouterr().err == "meshviz: error: --blend needs two or more --bathymetry files\n"
 
 
 def test_mesh_does_not_import_qt(tmp_path):

@@ -147,7 +147,6 @@ def test_a_quoted_line_is_what_the_run_says(here, capsys, name):
 
 
 def test_the_lock_line(here, capsys):
-    from meshviz.core.io.lock import output_lock
 
     out = Path("out")
     out.mkdir()

@@ -198,7 +198,7 @@ def load(path, bbox=None, *, variable: str | None = None,
     lat = lat_axis.values[rows]
     # "+ 0.0" turns the -0.0 of a negated zero depth into a plain 0.0.
     elevation = (-scale if sign == "down" else scale) * raw + 0.0
-    implausible = _implausible(path, name, raw, elevation, lon[keep], lat)
+    implausible = _implausible(path, name, raw, elevation, (lon[keep], lat))
     where = "the whole grid" if bbox is None else f"bbox {format_bbox(bbox)}"
     if np.isnan(elevation).all():
         raise BathymetryError(f"{path}: variable {name!r} has only missing values inside "
@@ -332,16 +332,17 @@ def _warn_direction(path, name: str, how: str, elevation: np.ndarray) -> None:
                   f"wrong, give --positive {other}", MeshvizWarning, stacklevel=3)
 
 
-def _implausible(path, name: str, raw: np.ndarray, elevation: np.ndarray, lon: np.ndarray,
-                 lat: np.ndarray, cell_m: float | None = None, unit: str = "°") -> int:
+def _implausible(path, name: str, raw: np.ndarray, elevation: np.ndarray, axes,
+                 cell_m: float | None = None) -> int:
     """Set implausible nodes of ``elevation`` (in place) to NaN; warn once, naming what was
     found, how many and where; return their number.
 
     ``raw`` (ny, nx) holds the file's values, ``elevation`` (ny, nx) the same in metres,
-    positive up, on the axes ``lon`` (nx,), ``lat`` (ny,) (degrees, or metres of a projected
-    grid with ``unit`` "m"); ``cell_m`` the node spacing, m (default: from ``lon``, ``lat``). What is
+    positive up, on ``axes`` = (x (nx,), y (ny,)[, unit]): lon/lat degrees, or metres of a
+    projected grid with unit "m"; ``cell_m`` the node spacing, m (default: from lon/lat). What is
     implausible is :func:`meshviz.core.inputs.fills.implausible_nodes`'s.
     """
+    lon, lat, unit = (*axes, "°")[:3]
     if cell_m is None:
         cell_m = _cell_m(lon, lat)
     found = implausible_nodes(raw, elevation, cell_m)

@@ -345,17 +345,7 @@ def _line_loops(geoms, tags, path, snap_km=None, cell=None):
 
     from .coastline import _crossings
 
-    lines, line_tags = [], []
-    for g, t in zip(geoms, tags):
-        for part in shapely.get_parts(g):
-            xy = shapely.get_coordinates(part)
-            keep = np.concatenate([[True], np.any(np.diff(xy, axis=0) != 0, axis=1)])
-            xy = xy[keep]
-            if len(xy) >= 2:
-                lines.append(xy)
-                line_tags.append(int(t))
-    if not lines:
-        raise ReadError(f"{path}: no line in the domain file")
+    lines, line_tags = _lines_of(geoms, tags, path)
     crossings = _crossings(np.array([shapely.LineString(xy) for xy in lines], dtype=object))
     if crossings:
         shown = "; ".join(f"{x:.5f}°E {y:.5f}°N" for x, y in crossings[:5])
@@ -426,6 +416,22 @@ def _line_loops(geoms, tags, path, snap_km=None, cell=None):
                             "fewer than 3 points")
         loops.append((xy, np.concatenate(seg_tags)))
     return loops, joins
+
+
+def _lines_of(geoms, tags, path) -> tuple[list, list]:
+    """The lines' coordinates (repeated points dropped) and each one's tag."""
+    lines, line_tags = [], []
+    for g, t in zip(geoms, tags):
+        for part in shapely.get_parts(g):
+            xy = shapely.get_coordinates(part)
+            keep = np.concatenate([[True], np.any(np.diff(xy, axis=0) != 0, axis=1)])
+            xy = xy[keep]
+            if len(xy) >= 2:
+                lines.append(xy)
+                line_tags.append(int(t))
+    if not lines:
+        raise ReadError(f"{path}: no line in the domain file")
+    return lines, line_tags
 
 
 def _refuse_forks(node: np.ndarray, ends: np.ndarray, path) -> None:

@@ -110,6 +110,14 @@ def _axis(values: np.ndarray, scale: float, path, name: str) -> tuple[np.ndarray
     return values, bool(flipped)
 
 
+def _check_nodes(path, ny: int, nx: int, what: str) -> None:
+    """BathymetryError, before the data are read or resampled, over MAX_SOURCE_NODES nodes."""
+    if ny * nx > MAX_SOURCE_NODES:
+        raise BathymetryError(f"{path}: {what} {ny:,} × {nx:,} nodes inside the bbox, more than "
+                              f"the {MAX_SOURCE_NODES:,} meshviz reads at once; give a smaller "
+                              "--bbox, or a coarser copy of the survey")
+
+
 def load_projected(path, bbox=None, *, variable: str | None = None,
                    positive: str | None = None) -> tuple[Bathymetry, pyproj.CRS, tuple[float, float]]:
     """Read a projected grid (the part over ``bbox``) and resample it onto lon/lat.
@@ -161,11 +169,7 @@ def load_projected(path, bbox=None, *, variable: str | None = None,
             if i1 - i0 < 2 or j1 - j0 < 2:
                 raise BathymetryError(f"{path}: the survey does not overlap the bbox "
                                       f"{_bathy.format_bbox(window)}")
-        if (i1 - i0) * (j1 - j0) > MAX_SOURCE_NODES:
-            raise BathymetryError(
-                f"{path}: the survey's grid holds {j1 - j0:,} × {i1 - i0:,} nodes inside the "
-                f"bbox, more than the {MAX_SOURCE_NODES:,} meshviz reads at once; give a smaller "
-                "--bbox, or a coarser copy of the survey")
+        _check_nodes(path, j1 - j0, i1 - i0, "the survey's grid holds")
         index = [0] * var.ndim
         n_x, n_y = x.size, y.size
         index[xdim] = slice(n_x - i1, n_x - i0) if xflip else slice(i0, i1)
@@ -186,7 +190,7 @@ def load_projected(path, bbox=None, *, variable: str | None = None,
     x, y = x[i0:i1], y[j0:j1]
     elev = sign * scale * block + 0.0
     # fills are taken out before the resampling below would smear them into their neighbours
-    _bathy._implausible(path, name, block, elev, x, y, min(abs(dx), abs(dy)), unit="m")
+    _bathy._implausible(path, name, block, elev, (x, y, "m"), min(abs(dx), abs(dy)))
     if np.isnan(elev).all():
         raise BathymetryError(f"{path}: variable {name!r} has only missing values over "
                               f"{_bathy.format_bbox(window)}")
@@ -203,11 +207,8 @@ def load_projected(path, bbox=None, *, variable: str | None = None,
     dlon = math.degrees(step / (float(n_rad[0]) * math.cos(math.radians(near_equator))))
     lon = w + dlon * np.arange(max(int(math.floor((e - w) / dlon)) + 1, 2))
     lat = s + dlat * np.arange(max(int(math.floor((n - s) / dlat)) + 1, 2))
-    if lon.size * lat.size > MAX_SOURCE_NODES:
-        raise BathymetryError(
-            f"{path}: the survey read onto lon/lat at its own {step:.0f} m would hold "
-            f"{lat.size:,} × {lon.size:,} nodes, more than the {MAX_SOURCE_NODES:,} meshviz "
-            "reads at once; give a smaller --bbox, or a coarser copy of the survey")
+    _check_nodes(path, lat.size, lon.size, f"the survey read onto lon/lat at its own {step:.0f} m "
+                 "would hold")
     LON, LAT = np.meshgrid(lon, lat)
     px, py = to_xy.transform(LON, LAT)
     from scipy.interpolate import RegularGridInterpolator  # only when a survey is read

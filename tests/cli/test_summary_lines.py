@@ -11,7 +11,7 @@ import pytest
 from meshviz.cli.common import ProgressLine
 from meshviz.cli.summary import summary_lines
 from meshviz.core.inputs.bathymetry import default_asset_path
-from meshviz.core.progress import Progress
+from meshviz.core.progress import Heartbeat, TileDone
 
 
 @pytest.fixture(scope="module")
@@ -61,10 +61,17 @@ def test_the_bundled_grid_blended_is_said_so(report):
 
 
 def test_no_tile_has_finished_yet():
+    """An 8-tile round: before any tile has finished the estimate is no estimate, and the line
+    says so, not "the last tiles are taking longer"."""
     buf = io.StringIO()
     line = ProgressLine(buf)
-    for done, eta in ((0, 0.0), (3, 0.4), (3, 12.0)):
-        line.progress(Progress("tile", done, 8, 0, 0, 1.0, "", data={"round": 1, "eta": eta}))
+    line.BEAT_EVERY = 0.0  # every heartbeat shown (the line is not a terminal here)
+    line.progress(Heartbeat(stage="tile", step=0, total=8, vertices=0, elements=0, seconds=1.0,
+                            running=1.0, left=0.0, round=1))
+    for done, left in ((3, 0.4), (3, 12.0)):
+        line.progress(TileDone(stage="tile", step=done, total=8, vertices=0, elements=0,
+                               seconds=2.0, points=None, triangles=None, round=1, tile=done,
+                               left=left))
     shown = buf.getvalue().splitlines()
     assert shown[0].endswith("no tile has finished yet")
     assert shown[1].endswith("the last tiles are taking longer") and shown[2].endswith("~12 s left")

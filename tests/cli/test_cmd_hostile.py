@@ -339,14 +339,14 @@ def test_a_full_or_closed_stdout_is_one_warning(runs):
 
 
 def test_a_reader_that_goes_away(tmp_path, grid):
-    """`meshviz mesh … | head -1`: the first line read, then the pipe closed; exit 0, no word."""
+    """`meshviz mesh … | head -0`: the reader gone before the summary is written (EPIPE on
+    the write, and on the interpreter's last flush unless it is silenced); exit 0, no word."""
     p = subprocess.Popen([sys.executable, "-m", "meshviz", "mesh", "--bathymetry", str(grid), *FAST,
                           "--out", str(tmp_path / "o")], stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, env=_env())
-    first = p.stdout.readline()
-    p.stdout.close()
+    p.stdout.close()  # the read end: nobody will read the summary
     err = p.stderr.read().decode()
-    assert p.wait(timeout=600) == 0 and first.startswith(b"meshviz: mesh of") and err == ""
+    assert p.wait(timeout=600) == 0 and err == "", err
     assert (tmp_path / "o" / "report.json").exists()
 
 

@@ -45,6 +45,7 @@ def _load(path, **kw):
 @pytest.mark.parametrize("value, kind", [
     (-9999.0, "a round fill value"),       # inside the plausible range: found by its context
     (-999.0, "a round fill value"),        # 999 m in a 100 m sea
+    (999.0, "a round fill value"),         # a 999 m hill in it: above the values around it
     (-32767.0, "deeper than 11,000 m"),
     (-99999.0, "deeper than 11,000 m"),
     (-1e30, "magnitude ≥ 1e20"),

@@ -18,15 +18,21 @@ PROG = "meshviz"
 
 
 def err(message: str) -> None:
-    """Print ``meshviz: error: <message>`` on one line of stderr."""
-    ProgressLine.break_line()
-    print(f"{PROG}: error: {one_line(message)}", file=sys.stderr, flush=True)
+    """Print ``meshviz: error: <message>`` on one line of stderr (never raises)."""
+    _say(f"{PROG}: error: {one_line(message)}")
 
 
 def warn(message: str) -> None:
-    """Print ``meshviz: warning: <message>`` on one line of stderr."""
+    """Print ``meshviz: warning: <message>`` on one line of stderr (never raises)."""
+    _say(f"{PROG}: warning: {one_line(message)}")
+
+
+def _say(line: str) -> None:
     ProgressLine.break_line()
-    print(f"{PROG}: warning: {one_line(message)}", file=sys.stderr, flush=True)
+    try:
+        print(line, file=sys.stderr, flush=True)
+    except (OSError, ValueError):
+        pass  # stderr closed or broken: there is nowhere left to say it
 
 
 @contextlib.contextmanager
@@ -69,12 +75,16 @@ def hgrad_type(text: str) -> float | None:
 
 
 def positive_int(text: str) -> int:
+    """An integer ≥ 1 (``--workers``, ``--levels``, ``--tiles``, ...): argparse names the flag
+    in its one-line usage error."""
     try:
         value = float(text.replace("_", ""))
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
     if not value.is_integer():
         raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}")
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer ≥ 1, got {text!r}")
     return int(value)
 
 
@@ -178,7 +188,9 @@ class ProgressLine:
             rnd = (p.round if isinstance(p, (Heartbeat, TileDone)) else None) or 1
             note = ""
             if left is not None and p.step < p.total:  # past every estimate: say so, not "~0 s"
-                note = f"~{left:.0f} s left" if left >= 1.0 else "the last tiles are taking longer"
+                note = (f"~{left:.0f} s left" if left >= 1.0 else
+                        "the last tiles are taking longer" if p.step > 0 else
+                        "no tile has finished yet")
             self.show(f"tiles r{rnd}", step=int(p.step), total=p.total, unit="tile",
                       elements=p.elements or None, note=note)
             return

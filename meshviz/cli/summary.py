@@ -25,6 +25,33 @@ def _spacing(src: dict) -> str:
     return spacing_text(*src["spacing_m"]) + ("" if src.get("epsg") == 4326 else f" in {src['crs']}")
 
 
+def _reason(why: str, inp: dict) -> str:
+    """A reason the run is not Table 1's, as the inputs were: the bundled grid blended with
+    other sources is not "not the bundled asset"."""
+    sources = inp.get("sources") or []
+    if why.startswith("bathymetry is not the bundled") and len(sources) > 1:
+        from meshviz.core.inputs.bathymetry import is_default_asset
+
+        if is_default_asset(sources[0]["path"]):
+            others = ", ".join(Path(src["path"]).name for src in sources[1:])
+            return f"the bundled ETOPO-5 grid is blended with {others}"
+    return why
+
+
+def _worst_beta(beta: dict) -> str:
+    """The worst β, and what a 0 means: eq. 8 gives 0 where an element's three edge lengths in
+    the metric (integrated along the edges) break the triangle inequality, which a metric that
+    varies across the element allows; the triangle itself is not degenerate (every mesh is
+    validated)."""
+    worst = beta.get("min")
+    p1 = beta.get("p1")
+    tail = f", 1 % below {p1:.3f}" if p1 is not None else ""
+    if worst is not None and worst < 5e-4:
+        return ("worst β 0 (the metric varies so much across some elements that their metric "
+                f"edge lengths break the triangle inequality; not degenerate triangles){tail}")
+    return f"worst β {_num(worst)}{tail}"
+
+
 def _where(lon: float, lat: float) -> str:
     return f"{abs(lon):.2f}°{'W' if lon < 0 else 'E'} {abs(lat):.2f}°{'S' if lat < 0 else 'N'}"
 
@@ -49,7 +76,8 @@ def _cfl_lines(f: dict) -> list[str]:
     return lines
 
 
-def print_summary(report: dict, stream) -> None:
+def summary_lines(report: dict) -> list[str]:
+    """The summary of a ``meshviz mesh`` run, one string per line, from its report."""
     c = report["counts"]
     g = report["gauges"]
     t1 = report.get("table1") or {}
@@ -58,7 +86,7 @@ def print_summary(report: dict, stream) -> None:
     rows = t1.get("rows", {}) if t1.get("comparable") else {}
     inp = report["input"]
     epsg = f"EPSG:{inp['crs_epsg']}" if inp.get("crs_epsg") else "custom CRS"
-    why = t1.get("not_comparable_because") or []
+    why = [_reason(w, inp) for w in t1.get("not_comparable_because") or []]
     names = " + ".join(Path(src["path"]).name for src in inp.get("sources") or []) \
         or Path(inp["bathymetry"]).name
     lines = [f"{PROG}: mesh of {names} "
@@ -83,8 +111,17 @@ def print_summary(report: dict, stream) -> None:
         mesher = (f"  (against the mesher's, the paper's ∩ the tidal metric: "
                   f"{_num(g['mesher'][key]['mean'])})" if g.get("mesher") else "")
         lines.append(f"  {sym + ' (' + key + ')':<10} {_num(gp[key]['mean']):>12}{paper}{mesher}")
+    return lines + _detail_lines(report)
+
+
+def _detail_lines(report: dict) -> list[str]:
+    """The summary after the counts and the means: quality, slope, tides, eq. 4, time step,
+    segments, domain, depths, prediction, area, sources, coastline, passes, files."""
+    c, g, inp = report["counts"], report["gauges"], report["input"]
+    gp = g["paper"]
+    lines = []
     tides = report.get("tides")
-    lines.append(f"  {'quality':<10} against the paper's metric: worst β {_num(gp['beta']['min'])}, "
+    lines.append(f"  {'quality':<10} against the paper's metric: {_worst_beta(gp['beta'])}, "
                  f"{gp['beta']['below_0.5']:,} elements with β < 0.5, "
                  f"{100 * gp['edges_in_unit_band']:.1f} % of edges in [1/√2, √2]")
     regions = [a for a in report.get("anisotropy", []) if a["mesh"].get("count")]
@@ -145,8 +182,17 @@ def print_summary(report: dict, stream) -> None:
     lines.append(f"  {'passes':<10} {len(report['passes']):>12}   "
                  f"time {report['timings'].get('total', 0):.1f} s{opt}")
     lines.append(f"  {'files':<10} " + ", ".join(report["files"].values()))
-    try:
-        stream.write("\n".join(lines) + "\n")
-        stream.flush()
-    except BrokenPipeError:  # pragma: no cover - e.g. `meshviz mesh … | head -1`
-        pass
+    return lines
+
+
+def print_summary(report: dict, stream) -> None:
+    """Print the summary of ``report`` on ``stream`` (stdout); never raises: the run is done
+    and its files written whatever happens to stdout (closed, broken, full, any encoding). A
+    failure other than a reader that went away is one warning on stderr."""
+    from .streams import write_out
+
+    why = write_out("\n".join(summary_lines(report)) + "\n", stream)
+    if why:
+        from .common import warn
+
+        warn(f"the summary could not be printed on stdout ({why}); report.json holds it")

@@ -122,3 +122,47 @@ def test_at_the_full_extent_the_whole_sea_goes_at_once(win, qtbot):
     assert not win.mesh.view_first()
     assert win.mesh.request_view() == 0
     assert np.isfinite(win.result.quality.beta).all()
+
+
+def test_a_pan_while_the_whole_sea_is_meshed_meshes_the_new_view_first(win, qtbot, monkeypatch):
+    import threading
+
+    import meshviz.ui.controllers.remesh as meshmod
+    from meshviz.core.errors import Cancelled
+    from meshviz.core.pipeline import iter_run
+
+    gate = threading.Event()
+
+    def held_cold(prepared, params, tiling, cancel):  # the whole sea waits for the test's gate
+        while not gate.wait(0.05):
+            if cancel():
+                raise Cancelled("meshing cancelled")
+        return (yield from iter_run(prepared, params, cancel, tiling=tiling))
+
+    make_current(qtbot, win)
+    win.set_camera("irish-sea")
+    wait_idle(qtbot, win)
+    monkeypatch.setattr(meshmod, "cold_job", held_cold)
+    seen = []
+    win.view_shown.connect(seen.append)
+    old = win.param_panel.params
+    try:
+        win.param_panel.set_value("h_min", 7.0)
+        qtbot.waitUntil(lambda: bool(seen) and win.mesh.runner.busy, timeout=300_000)
+        first = view_box(win.plotter)
+        assert tuple(seen[0].view_box) == tuple(first)
+        win.set_camera("north-channel")  # a pan while the whole sea is being meshed
+        box = view_box(win.plotter)
+        qtbot.waitUntil(lambda: any(tuple(v.view_box) == tuple(box) for v in seen), timeout=300_000)
+        v = next(v for v in seen if tuple(v.view_box) == tuple(box))
+        assert v.params.metric == win.param_panel.params and _spans(v.meshed.mesh, box)
+        assert win.result is v and win.mesh.runner.busy  # shown before the whole sea
+        gate.set()
+        qtbot.waitUntil(lambda: _idle(win) and win.result is win.full_geometry.result
+                        and win.result.params.metric == win.param_panel.params, timeout=300_000)
+    finally:
+        gate.set()
+        win.view_shown.disconnect(seen.append)
+        win.param_panel.set_params(old)
+        make_current(qtbot, win)
+        win.set_camera("full")

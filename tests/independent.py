@@ -94,10 +94,13 @@ def read_ugrid(path) -> dict:
             v = ds.variables[getattr(topo, attr)]
             return np.asarray(v[:], np.int64) - int(getattr(v, "start_index", 0))
 
-        x, y = (ds.variables[n][:] for n in topo.node_coordinates.split()[:2])
+        x, y = ds.variables["mesh_node_x"][:], ds.variables["mesh_node_y"][:]
         lon = ds.variables["mesh_node_lon"][:]
         lat = ds.variables["mesh_node_lat"][:]
-        tag = next(v for v in ds.variables.values() if getattr(v, "location", "") == "boundary")
+        boundary = conn("boundary_node_connectivity")
+        # the tags are data on the edges (UGRID has no location "boundary")
+        at = {tuple(e): i for i, e in enumerate(conn("edge_node_connectivity").tolist())}
+        tag = np.asarray(ds.variables["mesh_edge_boundary_tag"][:])
+        tags = tag[[at[tuple(sorted(e))] for e in boundary.tolist()]]
         return {"points": np.column_stack([x, y]), "lonlat": np.column_stack([lon, lat]),
-                "triangles": conn("face_node_connectivity"),
-                "boundary": conn("boundary_node_connectivity"), "tags": np.asarray(tag[:])}
+                "triangles": conn("face_node_connectivity"), "boundary": boundary, "tags": tags}

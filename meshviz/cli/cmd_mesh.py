@@ -21,6 +21,7 @@ from typing import Sequence
 from meshviz.core.errors import BudgetError, ParameterError, WriteError, one_line
 from meshviz.core.geo.regions import REGIONS
 from meshviz.core.io import FORMATS
+from meshviz.core.outputs import MIN_OUTPUT_DEPTH
 from meshviz.core.params import PRESETS
 
 from . import domainflags as domain_flags
@@ -42,19 +43,18 @@ from .tideflags import add_arguments as add_tide_arguments
 
 #: Formats written when --format is not given.
 DEFAULT_FORMATS = ("nc", "msh", "vtu")
-#: The model formats' smallest depth, m (--min-output-depth): ADCIRC without wetting and
-#: drying needs every depth positive and its users floor the grid at about a metre; SCHISM
-#: reads any depth but dries cells shallower than its h0 (1 cm by default).
-MIN_OUTPUT_DEPTH = 1.0
-MODEL_FORMATS = ("fort14", "gr3", "ll", "2dm")
-#: The formats --format takes (``ll`` comes with ``gr3``).
-CLI_FORMATS = tuple(name for name in FORMATS if name != "ll")
+#: The formats --format takes (the companions come with theirs: ``ll`` with ``gr3``, ...).
+CLI_FORMATS = tuple(name for name in FORMATS if not FORMATS[name].companion)
+#: What ``--format all`` writes: every format, MSH in ASCII (``msh-bin`` writes the same file).
+ALL_FORMATS = tuple(name for name in CLI_FORMATS if name != "msh-bin")
 REPORT = "report.json"
 
 
 def format_list(text: str) -> list[str]:
     """``--format nc,fort14,gr3`` → the format names to write, companions added (gr3 → ll)."""
     names = list_type(text)
+    if names == ["all"]:
+        names = list(ALL_FORMATS)
     unknown = [n for n in names if n not in CLI_FORMATS]
     if unknown or not names:
         raise argparse.ArgumentTypeError(
@@ -72,6 +72,11 @@ def format_list(text: str) -> list[str]:
             f"formats {', '.join(n for n in out if FORMATS[n].filename in clash)} would both "
             f"write {', '.join(sorted(clash))}; choose one")
     return out
+
+
+def _files(name: str) -> str:
+    """The files a format writes: its own and its companions' (``hgrid.gr3 + hgrid.ll``)."""
+    return " + ".join(FORMATS[n].filename for n in (name, *FORMATS[name].companions))
 
 
 def add_parser(sub) -> None:
@@ -195,16 +200,17 @@ def add_parser(sub) -> None:
                    help="output directory (created if missing; checked before meshing)")
     m.add_argument("--format", dest="formats", type=format_list, metavar="LIST",
                    default=list(DEFAULT_FORMATS),
-                   help=f"comma-separated formats to write, from {', '.join(CLI_FORMATS)}: "
-                        + "; ".join(f"{n} = {FORMATS[n].filename}" for n in CLI_FORMATS)
-                        + " (gr3 also writes hgrid.ll in lon/lat; default: "
-                        + ",".join(DEFAULT_FORMATS) + ")")
+                   help=f"comma-separated formats to write, or 'all' ({','.join(ALL_FORMATS)}): "
+                        + "; ".join(f"{n} = {_files(n)}" for n in CLI_FORMATS)
+                        + " (default: " + ",".join(DEFAULT_FORMATS) + ")")
     m.add_argument("--min-output-depth", dest="min_output_depth", type=float, metavar="M",
                    default=MIN_OUTPUT_DEPTH,
-                   help="fort.14, hgrid.gr3 / .ll and mesh.2dm write depths shallower than M "
-                        "as M, m: a model without wetting and drying needs a positive depth "
-                        "everywhere; 0 writes the depths as they are; mesh.nc, mesh.msh and "
-                        f"mesh.vtu keep them as they are (default: {MIN_OUTPUT_DEPTH:g})")
+                   help="the model grids (" + ", ".join(_files(n) for n in CLI_FORMATS
+                                                        if FORMATS[n].model)
+                        + ") write depths shallower than M as M, m: a model without wetting and "
+                        "drying needs a positive depth everywhere; 0 writes the depths as they "
+                        "are; mesh.nc, mesh.msh and mesh.vtu keep them as they are (default: "
+                        f"{MIN_OUTPUT_DEPTH:g})")
     m.add_argument("--quiet", action="store_true",
                    help="no progress indicator on stderr (the summary is still printed)")
     m.set_defaults(handler=cmd_mesh)
@@ -276,46 +282,6 @@ def _write_json(path: Path, data: dict) -> None:
         tmp.write_text(text, encoding="utf-8")
 
 
-def mesh_data(result) -> tuple[dict, dict, dict]:
-    """(node_data, face_data, attrs) written with the mesh.
-
-    The metric is sampled once at the vertices. Derived fields are float32: 7 significant
-    digits, far below their own accuracy (depths from whole-metre ETOPO-5), at half the bytes;
-    coordinates stay float64 and bit-exact.
-    """
-    import numpy as np
-
-    from meshviz.core.gauges.report import meshviz_version, plain
-
-    mesh = result.mesh
-    sample = result.metric.at(mesh.points)
-    node_data = {
-        "metric": np.asarray(sample.tensor, np.float32),
-        "depth": np.asarray(sample.depth, np.float32),
-        "h_par": np.asarray(sample.h_par, np.float32),
-        "h_perp": np.asarray(sample.h_perp, np.float32),
-    }
-    face_data = {"beta": np.asarray(result.quality.beta, np.float32)}
-    attrs = {
-        "global": {
-            "title": "meshviz anisotropic mesh (Legrand et al. 2007)",
-            "source": f"meshviz {meshviz_version()}",
-            "bathymetry": str(result.prepared.bathymetry.source),
-            "parameters": json.dumps(plain(result.params.to_dict())),
-        },
-    }
-    mosaic = result.prepared.mosaic
-    if mosaic is not None and len(mosaic.sources) > 1:
-        # which source each vertex's depth came from, for `meshviz info` and GIS viewers
-        from meshviz.core.inputs.mosaic import vertex_sources
-
-        node_data["bathymetry_source"], table = vertex_sources(mosaic, mesh.lonlat)
-        attrs["global"]["bathymetry_sources"] = json.dumps(plain(table), ensure_ascii=False)
-        attrs["bathymetry_source"] = {"long_name": "bathymetry source with the most weight "
-                                                   "(1 = the first --bathymetry)"}
-    return node_data, face_data, attrs
-
-
 def cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
     with warnings_as_lines():
         return _cmd_mesh(args, argv)
@@ -329,6 +295,7 @@ def _cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
     from meshviz.core.io.atomic import staged_directory
     from meshviz.core.io.lock import output_lock
     from meshviz.core.io.many import write_many
+    from meshviz.core.outputs import run_outputs
     from meshviz.core.pipeline import prepare
 
     progress = ProgressLine(sys.stderr, enabled=not args.quiet)
@@ -390,11 +357,12 @@ def _cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
         interrupt_once()
         with staged_directory(out) as stage:
             tw = time.perf_counter()
-            node_data, face_data, attrs = mesh_data(result)
-            depths = _model_depths(node_data["depth"], args)
+            outputs = run_outputs(result)
+            depths = _model_depths(outputs.node_data["depth"], args)
             progress.show("write", vertices=mesh.n_vertices, elements=mesh.n_elements)
-            write_many(stage, mesh, args.formats, node_data=node_data, face_data=face_data,
-                       attrs=attrs, min_depth=args.min_output_depth or None,
+            write_many(stage, mesh, args.formats, node_data=outputs.node_data,
+                       face_data=outputs.face_data, attrs=outputs.attrs,
+                       min_depth=args.min_output_depth or None,
                        on_tick=lambda s: progress.beat("write", s, vertices=mesh.n_vertices,
                                                        elements=mesh.n_elements))
             files = {name: out / FORMATS[name].filename for name in args.formats}
@@ -438,7 +406,7 @@ def _model_depths(depth, args) -> dict | None:
     """What --min-output-depth did to the model formats' depths (None when none is written)."""
     import numpy as np
 
-    written = [f for f in args.formats if f in MODEL_FORMATS]
+    written = [f for f in args.formats if FORMATS[f].model]
     if not written:
         return None
     m = float(args.min_output_depth)

@@ -323,9 +323,8 @@ def read_surface(path) -> Surface:
                 raise ReadError(f"{path}: the mesh names {name!r}, which the file lacks")
             return ds.variables[name]
 
-        xname, yname = topo.node_coordinates.split()[:2]
-        xv = var(xname)
-        x, y = np.asarray(xv[:], float), np.asarray(var(yname)[:], float)
+        xv, yv = _projected_xy(ds, topo, var)
+        x, y = np.asarray(xv[:], float), np.asarray(yv[:], float)
         fv = var(topo.face_node_connectivity)
         faces = np.asarray(fv[:], np.int64)
         if faces.ndim != 2 or faces.shape[1] != 3:
@@ -335,7 +334,7 @@ def read_surface(path) -> Surface:
             raise ReadError(f"{path}: some faces are not triangles (fill values)")
         faces = faces - int(getattr(fv, "start_index", 0))
         crs = None
-        gm = getattr(xv, "grid_mapping", None)
+        gm = "projected_crs" if xv.name != topo.node_coordinates.split()[0] else getattr(xv, "grid_mapping", None)
         if gm and gm in ds.variables:
             wkt = getattr(ds.variables[gm], "crs_wkt", None) or getattr(ds.variables[gm], "spatial_ref", None)
             if wkt:
@@ -356,6 +355,18 @@ def read_surface(path) -> Surface:
     finally:
         ds.close()
     return Surface(np.column_stack([x, y]), faces, lonlat, crs, depth, s, depth_min)
+
+
+def _projected_xy(ds, topo, var):
+    """The node x / y in metres: the projection coordinates beside lon/lat node coordinates
+    (mesh.nc since 0.2, :mod:`meshviz.core.io.ugrid`), else the node coordinates."""
+    from meshviz.core.io.ugrid import node_xy
+
+    found = node_xy(ds, topo, ("projection_x_coordinate", "projection_y_coordinate"))
+    if found is not None:
+        return found
+    xname, yname = topo.node_coordinates.split()[:2]
+    return var(xname), var(yname)
 
 
 def _number(v) -> float | None:

@@ -298,7 +298,7 @@ STAGES = (
     ("metric", ("metric",)),
     ("gauges", ("gauges",)),
     ("meshing", ("meshing",)),
-    ("runs", ("pipeline", "remesh", "region", "extrude")),
+    ("runs", ("pipeline", "remesh", "region", "extrude", "outputs")),
     ("package", ("",)),
 )
 #: The core's top level holds at most this many modules (``__init__`` not counted).

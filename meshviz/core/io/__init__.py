@@ -75,6 +75,10 @@ class Format:
         Formats the CLI writes along with this one (``gr3`` brings ``ll``).
     readable : bool
         Whether :func:`read_mesh` can summarise it.
+    model : bool
+        A model grid: depths floored at ``min_depth`` (:func:`write_mesh`).
+    companion : bool
+        Written only along with another format (``ll`` with ``gr3``), not asked for alone.
     """
 
     name: str
@@ -85,13 +89,16 @@ class Format:
     options: dict = field(default_factory=dict)
     companions: tuple[str, ...] = ()
     readable: bool = False
+    model: bool = False
+    companion: bool = False
 
     def load(self):
         return importlib.import_module(self.module)
 
 
-#: The registry, in the order help texts list it. The first format claiming a suffix wins
-#: when a format is picked by file name (``.msh`` is ASCII unless ``msh-bin`` is asked for).
+#: The registry, in the order help texts list it. A file name selects the format whose suffix
+#: is the longest that ends it (``mesh_net.nc`` is D-Flow FM, ``mesh.nc`` UGRID); ``.msh`` is
+#: ASCII unless ``msh-bin`` is asked for by name.
 FORMATS: dict[str, Format] = {f.name: f for f in (
     Format("nc", "meshviz.core.io.ugrid", (".nc",), "mesh.nc",
            "UGRID-1.0 netCDF-4 with the CRS and every data array", readable=True),
@@ -103,14 +110,37 @@ FORMATS: dict[str, Format] = {f.name: f for f in (
     Format("vtu", "meshviz.core.io.vtu", (".vtu",), "mesh.vtu",
            "VTK XML unstructured grid, zlib-compressed binary (ParaView)", readable=True),
     Format("fort14", "meshviz.core.io.fort14", (".14",), "fort.14",
-           "ADCIRC grid in lon/lat with depth and boundary strings", readable=True),
+           "ADCIRC grid in lon/lat with depth and boundary strings", readable=True, model=True),
     Format("gr3", "meshviz.core.io.gr3", (".gr3",), "hgrid.gr3",
            "SCHISM hgrid.gr3 in metres of the CRS, with depth and boundary strings",
-           companions=("ll",), readable=True),
+           companions=("ll",), readable=True, model=True),
     Format("ll", "meshviz.core.io.gr3", (".ll",), "hgrid.ll",
-           "SCHISM hgrid.ll: hgrid.gr3 in lon/lat", {"lonlat": True}, readable=True),
+           "SCHISM hgrid.ll: hgrid.gr3 in lon/lat", {"lonlat": True}, readable=True, model=True,
+           companion=True),
     Format("2dm", "meshviz.core.io.sms2dm", (".2dm",), "mesh.2dm",
-           "SMS 2DM (QGIS) with bed elevation and boundary node strings", readable=True),
+           "SMS 2DM (QGIS) with bed elevation and boundary node strings", readable=True,
+           model=True),
+    Format("dflowfm", "meshviz.core.io.dflowfm", ("_net.nc",), "mesh_net.nc",
+           "D-Flow FM (Delft3D FM) UGRID net file: nodes, edges, faces, bed level, the CRS",
+           readable=True, model=True),
+    Format("mike", "meshviz.core.io.mike", (".mesh",), "mesh.mesh",
+           "MIKE 21/3 FM mesh: bathymetry, land and open-boundary codes, the projection",
+           readable=True, model=True),
+    Format("telemac", "meshviz.core.io.selafin", (".slf",), "mesh.slf",
+           "TELEMAC SELAFIN geometry (double precision) with the bottom elevation",
+           companions=("cli",), readable=True, model=True),
+    Format("cli", "meshviz.core.io.telemac_cli", (".cli",), "mesh.cli",
+           "TELEMAC boundary conditions: land and prescribed-elevation open nodes",
+           readable=True, model=True, companion=True),
+    Format("fvcom", "meshviz.core.io.fvcom", ("_grd.dat",), "mesh_grd.dat",
+           "FVCOM grid (metres of the CRS), with mesh_dep.dat and mesh_obc.dat",
+           {"part": "grd"}, companions=("fvcom-dep", "fvcom-obc"), readable=True, model=True),
+    Format("fvcom-dep", "meshviz.core.io.fvcom", ("_dep.dat",), "mesh_dep.dat",
+           "FVCOM depths, m positive down", {"part": "dep"}, readable=True, model=True,
+           companion=True),
+    Format("fvcom-obc", "meshviz.core.io.fvcom", ("_obc.dat",), "mesh_obc.dat",
+           "FVCOM open-boundary nodes (type 1: elevation)", {"part": "obc"}, readable=True,
+           model=True, companion=True),
 )}
 
 
@@ -123,9 +153,12 @@ def format_named(name: str) -> Format:
 
 
 def format_for_path(path: str | os.PathLike) -> Format | None:
-    """The format a file name selects (``fort.14`` -> fort14), or None."""
-    suffix = Path(path).suffix.lower()
-    return next((f for f in FORMATS.values() if suffix in f.suffixes), None)
+    """The format a file name selects (``fort.14`` -> fort14, ``x_net.nc`` -> dflowfm), or None:
+    the one with the longest suffix ending the name."""
+    name = Path(path).name.lower()
+    hits = [(len(s), -k, f) for k, f in enumerate(FORMATS.values()) for s in f.suffixes
+            if name.endswith(s) and len(name) > len(s)]
+    return max(hits, key=lambda h: h[:2])[2] if hits else None
 
 
 def write_mesh(

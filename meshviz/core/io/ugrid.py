@@ -3,26 +3,33 @@
 Layout (``n`` vertices, ``m`` triangles, ``e`` edges, ``k`` boundary edges)::
 
     dimensions: node = n, face = m, edge = e, boundary = k, two = 2, three = 3 (+ other widths)
-    int   mesh                          cf_role = "mesh_topology", topology_dimension = 2, ...
-    f8    mesh_node_x(node)             projection_x_coordinate, m
-    f8    mesh_node_y(node)             projection_y_coordinate, m
-    f8    mesh_node_lon(node)           longitude, degrees_east
+    int   mesh                          cf_role = "mesh_topology", topology_dimension = 2,
+                                        node_coordinates = "mesh_node_lon mesh_node_lat"
+    int   crs                           WGS 84 (EPSG:4326): the CRS of the node coordinates
+    int   projected_crs                 the mesh's own CRS (e.g. EPSG:32630): that of x / y
+    f8    mesh_node_lon(node)           longitude, degrees_east (the UGRID node coordinates)
     f8    mesh_node_lat(node)           latitude, degrees_north
+    f8    mesh_node_x(node)             projection_x_coordinate, m of projected_crs
+    f8    mesh_node_y(node)             projection_y_coordinate, m of projected_crs
     i4    mesh_face_nodes(face, three)  face_node_connectivity, start_index = 0, counter-clockwise
     i4    mesh_edge_nodes(edge, two)    edge_node_connectivity: every edge, sorted
     i4    mesh_boundary_nodes(boundary, two)  boundary_node_connectivity, the boundary edges
-    i1    mesh_boundary_tag(boundary)   location = "boundary", flag_values = 1, 2 (coast open)
-    i4    mesh_boundary_segment(boundary)  the segment of each boundary edge: flag_values =
-                                        its labels (1 coast, 11 open-west, 12 open-south ...,
+    i1    mesh_edge_boundary_tag(edge)  0 interior, 1 coast, 2 open (flag_values, flag_meanings)
+    i4    mesh_edge_boundary_segment(edge)  0 interior, else the segment of the boundary edge:
+                                        its label (1 coast, 11 open-west, 12 open-south ...,
                                         or a domain file's tags), flag_meanings = their names
-    int   crs                           crs_wkt, spatial_ref and the CF grid-mapping attributes
     *     mesh_node_<name>(node[, w])   node_data, e.g. mesh_node_metric(node, three)
     *     mesh_face_<name>(face[, w])   face_data, e.g. mesh_face_beta(face)
 
-Every variable located on the mesh (coordinates and data) carries ``grid_mapping = "crs"``, so
-xugrid, GDAL/MDAL and CF tools find the CRS; node data also carry
-``coordinates = "mesh_node_x mesh_node_y mesh_node_lon mesh_node_lat"``. Every array is
-compressed (zlib, level :data:`LEVEL`, with the shuffle filter).
+Why lon/lat are the node coordinates: uxarray takes the two ``node_coordinates`` as longitude
+and latitude (its areas and plots assume a sphere), and xugrid wants one grid mapping per mesh
+that agrees with the coordinates' standard names. So every variable on the mesh carries
+``grid_mapping = "crs"``, WGS 84, and the mesh's projected x / y, bit-exact in metres, are
+auxiliary node variables whose CRS is the variable ``projected_crs`` (named in their
+``long_name`` and ``comment``). The boundary is data on the edges (UGRID has no data
+location "boundary"): every boundary edge's kind and segment, 0 on interior edges. Node data
+carry ``coordinates = "mesh_node_lon mesh_node_lat mesh_node_x mesh_node_y"``. Every array is
+compressed (zlib, level :data:`~meshviz.core.io.netcdf.LEVEL`, with the shuffle filter).
 """
 
 from __future__ import annotations
@@ -37,14 +44,18 @@ import pyproj
 
 from meshviz.core.errors import ReadError
 from meshviz.core.io.atomic import atomic_path
+from meshviz.core.io.netcdf import boundary_edge_index, create_var, crs_attrs, width_dim
 from meshviz.core.io.payload import Payload, one_line, tag_name
 from meshviz.core.mesh import COAST, OPEN, TAG_NAMES
 
 TOPOLOGY = "mesh"
-#: zlib level with the shuffle filter. At the fine size level 4 is 1.9 % smaller for 24 % more
-#: CPU, level 9 2.9 % smaller for 4.6 times the CPU (benchmarks/bench_io.py --compare).
-LEVEL = 1
-_WIDTH_NAMES = {1: "one", 2: "two", 3: "three", 4: "four", 5: "five", 6: "six"}
+#: The grid-mapping variable of the mesh's own (projected) CRS, that of mesh_node_x / y.
+PROJECTED = "projected_crs"
+#: The CRS of the node coordinates (lon/lat are computed on WGS 84).
+WGS84 = pyproj.CRS.from_epsg(4326)
+#: The flag of interior edges in the edge boundary variables.
+INTERIOR = 0
+COORDS = f"{TOPOLOGY}_node_lon {TOPOLOGY}_node_lat {TOPOLOGY}_node_x {TOPOLOGY}_node_y"
 # Attributes the writer owns: a caller's attrs must not break the UGRID/CF structure.
 _STRUCTURAL = {"mesh", "location", "coordinates", "grid_mapping", "_FillValue"}
 
@@ -69,78 +80,79 @@ def write(p: Payload) -> Path:
 
 
 def _write_dataset(ds: netCDF4.Dataset, p: Payload) -> None:
-    triangles = p.triangles
     edges = p.mesh.edges()
     ds.setncatts(_global_attrs(p))
-    ds.createDimension("node", p.n)
-    ds.createDimension("face", len(triangles))
-    ds.createDimension("edge", len(edges))
-    ds.createDimension("boundary", p.edges.shape[0])
-
-    topo = ds.createVariable(TOPOLOGY, "i4")
-    topo.setncatts({
+    for name, size in (("node", p.n), ("face", p.m), ("edge", len(edges)),
+                       ("boundary", p.edges.shape[0])):
+        ds.createDimension(name, size)
+    ds.createVariable(TOPOLOGY, "i4").setncatts({
         "cf_role": "mesh_topology",
         "long_name": "Topology data of 2D unstructured mesh",
         "topology_dimension": np.int32(2),
-        "node_coordinates": f"{TOPOLOGY}_node_x {TOPOLOGY}_node_y",
+        "node_coordinates": f"{TOPOLOGY}_node_lon {TOPOLOGY}_node_lat",
         "face_node_connectivity": f"{TOPOLOGY}_face_nodes",
         "edge_node_connectivity": f"{TOPOLOGY}_edge_nodes",
         "boundary_node_connectivity": f"{TOPOLOGY}_boundary_nodes",
-        "node_dimension": "node",
         "face_dimension": "face",
         "edge_dimension": "edge",
     })
-
-    crs = ds.createVariable("crs", "i4")
-    crs.setncatts(_crs_attrs(p.crs))
-
-    xy = {"units": "m", "grid_mapping": "crs", "mesh": TOPOLOGY, "location": "node"}
-    _var(ds, "mesh_node_x", p.points[:, 0], ("node",),
-         {"standard_name": "projection_x_coordinate", "long_name": "node x", **xy})
-    _var(ds, "mesh_node_y", p.points[:, 1], ("node",),
-         {"standard_name": "projection_y_coordinate", "long_name": "node y", **xy})
-    _var(ds, "mesh_node_lon", p.lonlat[:, 0], ("node",),
-         {"standard_name": "longitude", "long_name": "node longitude", "units": "degrees_east"})
-    _var(ds, "mesh_node_lat", p.lonlat[:, 1], ("node",),
-         {"standard_name": "latitude", "long_name": "node latitude", "units": "degrees_north"})
-
-    _var(ds, "mesh_face_nodes", triangles.astype(np.int32), ("face", _width_dim(ds, 3)), {
-        "cf_role": "face_node_connectivity",
-        "long_name": "vertices of each triangle, counter-clockwise",
-        "start_index": np.int32(0),
-    })
-    _var(ds, "mesh_edge_nodes", edges.astype(np.int32), ("edge", _width_dim(ds, 2)), {
-        "cf_role": "edge_node_connectivity",
-        "long_name": "vertices of each edge",
-        "start_index": np.int32(0),
-    })
-    _var(ds, "mesh_boundary_nodes", p.edges.astype(np.int32), ("boundary", _width_dim(ds, 2)), {
-        "cf_role": "boundary_node_connectivity",
-        "long_name": "vertices of each boundary edge (coastline, islands, open sea)",
-        "start_index": np.int32(0),
-    })
-    _var(ds, "mesh_boundary_tag", p.tags, ("boundary",), {
-        "long_name": "boundary edge type",
-        "mesh": TOPOLOGY,
-        "location": "boundary",
-        "flag_values": np.array([COAST, OPEN], dtype=np.int8),
-        "flag_meanings": f"{TAG_NAMES[COAST]} {TAG_NAMES[OPEN]}",
-    })
-
-    labels = np.unique(p.labels)
-    _var(ds, "mesh_boundary_segment", p.labels.astype(np.int32), ("boundary",), {
-        "long_name": "boundary segment of each boundary edge (coast, open sides, domain tags)",
-        "mesh": TOPOLOGY,
-        "location": "boundary",
-        "flag_values": labels.astype(np.int32),
-        "flag_meanings": " ".join(p.label_name(t) for t in labels),
-    })
-
-    coords = "mesh_node_x mesh_node_y mesh_node_lon mesh_node_lat"
+    ds.createVariable("crs", "i4").setncatts(crs_attrs(WGS84))
+    ds.createVariable(PROJECTED, "i4").setncatts(crs_attrs(p.crs))
+    _coordinates(ds, p)
+    _connectivity(ds, p, edges)
+    _boundary(ds, p, edges)
     for name, a in p.node_data.items():
-        _data_var(ds, f"mesh_node_{name}", a, "node", p.var_attrs[name], coords)
+        _data_var(ds, f"{TOPOLOGY}_node_{name}", a, "node", p.var_attrs[name], COORDS)
     for name, a in p.face_data.items():
-        _data_var(ds, f"mesh_face_{name}", a, "face", p.var_attrs[name], None)
+        _data_var(ds, f"{TOPOLOGY}_face_{name}", a, "face", p.var_attrs[name], None)
+
+
+def _coordinates(ds: netCDF4.Dataset, p: Payload) -> None:
+    on_node = {"mesh": TOPOLOGY, "location": "node"}
+    ll = {"grid_mapping": "crs", **on_node}
+    create_var(ds, f"{TOPOLOGY}_node_lon", p.lonlat[:, 0], ("node",),
+               {"standard_name": "longitude", "long_name": "node longitude",
+                "units": "degrees_east", **ll})
+    create_var(ds, f"{TOPOLOGY}_node_lat", p.lonlat[:, 1], ("node",),
+               {"standard_name": "latitude", "long_name": "node latitude",
+                "units": "degrees_north", **ll})
+    where = f"metres of the CRS in variable {PROJECTED} ({p.crs.name})"
+    # no grid_mapping here: xugrid refuses a mesh whose variables name two grid mappings
+    for axis, column in (("x", 0), ("y", 1)):
+        create_var(ds, f"{TOPOLOGY}_node_{axis}", p.points[:, column], ("node",), {
+            "standard_name": f"projection_{axis}_coordinate", "long_name": f"node {axis}, {where}",
+            "units": "m", "comment": f"CRS: {PROJECTED}", **on_node})
+
+
+def _connectivity(ds: netCDF4.Dataset, p: Payload, edges: np.ndarray) -> None:
+    for name, a, dim, width, role, what in (
+            ("face_nodes", p.triangles, "face", 3, "face_node_connectivity",
+             "vertices of each triangle, counter-clockwise"),
+            ("edge_nodes", edges, "edge", 2, "edge_node_connectivity", "vertices of each edge"),
+            ("boundary_nodes", p.edges, "boundary", 2, "boundary_node_connectivity",
+             "vertices of each boundary edge (coastline, islands, open sea)")):
+        create_var(ds, f"{TOPOLOGY}_{name}", a.astype(np.int32), (dim, width_dim(ds, width)),
+                   {"cf_role": role, "long_name": what, "start_index": np.int32(0)})
+
+
+def _boundary(ds: netCDF4.Dataset, p: Payload, edges: np.ndarray) -> None:
+    """The kind and the segment of every boundary edge, as data on the edges (0: interior)."""
+    at = boundary_edge_index(edges, p.edges, p.n)
+    tag = np.zeros(len(edges), np.int8)
+    tag[at] = p.tags
+    segment = np.zeros(len(edges), np.int32)
+    segment[at] = p.labels
+    labels = np.unique(p.labels)
+    on_edge = {"mesh": TOPOLOGY, "location": "edge", "grid_mapping": "crs"}
+    create_var(ds, f"{TOPOLOGY}_edge_boundary_tag", tag, ("edge",), {
+        "long_name": "boundary edge type (0 on interior edges)",
+        "flag_values": np.array([INTERIOR, COAST, OPEN], dtype=np.int8),
+        "flag_meanings": f"interior {TAG_NAMES[COAST]} {TAG_NAMES[OPEN]}", **on_edge})
+    create_var(ds, f"{TOPOLOGY}_edge_boundary_segment", segment, ("edge",), {
+        "long_name": "boundary segment of each boundary edge (coast, open sides, domain tags; "
+                     "0 on interior edges)",
+        "flag_values": np.concatenate([[INTERIOR], labels]).astype(np.int32),
+        "flag_meanings": " ".join(["interior", *(p.label_name(t) for t in labels)]), **on_edge})
 
 
 def _global_attrs(p: Payload) -> dict[str, Any]:
@@ -155,63 +167,21 @@ def _global_attrs(p: Payload) -> dict[str, Any]:
     return out
 
 
-def _crs_attrs(crs: pyproj.CRS) -> dict[str, Any]:
-    """CF grid-mapping attributes plus the WKT under both names GDAL and CF tools read."""
-    try:
-        cf = crs.to_cf()
-    except Exception:  # pyproj raises assorted errors for CRSs CF cannot describe
-        cf = {}
-    wkt = crs.to_wkt()
-    out: dict[str, Any] = {}
-    for key, value in cf.items():
-        if isinstance(value, (str, int, float, np.number)):
-            out[key] = value
-        elif isinstance(value, (list, tuple)) and all(isinstance(v, (int, float)) for v in value):
-            out[key] = np.asarray(value, dtype=float)  # e.g. LCC standard_parallel (35, 65)
-    out["crs_wkt"] = wkt
-    out["spatial_ref"] = wkt
-    epsg = crs.to_epsg()
-    if epsg:
-        out["epsg_code"] = f"EPSG:{epsg}"
-    out.setdefault("long_name", crs.name)
-    return out
-
-
-def _width_dim(ds: netCDF4.Dataset, w: int) -> str:
-    name = _WIDTH_NAMES.get(w, f"n{w}")
-    if name not in ds.dimensions:
-        ds.createDimension(name, w)
-    return name
-
-
-def _var(ds: netCDF4.Dataset, name: str, a: np.ndarray, dims: tuple[str, ...], attrs: dict,
-         fill_value: Any = False) -> netCDF4.Variable:
-    # fill_value=False: no _FillValue; every value written is real data (NaN stays NaN).
-    # Chunks along the first dimension of at most 2**20 rows: whole-variable chunks would make
-    # any partial read (e.g. `meshviz info`) decompress everything.
-    chunks = [min(len(ds.dimensions[d]), 1 << 20) or 1 for d in dims[:1]]
-    chunks += [len(ds.dimensions[d]) for d in dims[1:]]
-    v = ds.createVariable(name, a.dtype, dims, fill_value=fill_value, zlib=True,
-                          complevel=LEVEL, shuffle=True, chunksizes=chunks)
-    v.setncatts(attrs)
-    v[...] = a
-    return v
-
-
 def _data_var(ds: netCDF4.Dataset, name: str, a: np.ndarray, location: str, attrs: dict,
               coords: str | None) -> netCDF4.Variable:
-    dims: tuple[str, ...] = (location,) if a.ndim == 1 else (location, _width_dim(ds, a.shape[1]))
+    dims: tuple[str, ...] = (location,) if a.ndim == 1 else (location, width_dim(ds, a.shape[1]))
     user = {k: v for k, v in attrs.items() if k not in _STRUCTURAL}
     fill = attrs.get("_FillValue", False)
     meta = {**user, "mesh": TOPOLOGY, "location": location, "grid_mapping": "crs"}
     if coords:
         meta["coordinates"] = coords
-    return _var(ds, name, a, dims, meta, fill_value=fill)
+    return create_var(ds, name, a, dims, meta, fill_value=fill)
 
 
 # --------------------------------------------------------------------------------------------
 # Summary reader: counts from the dimensions, extents from the coordinates, tag counts from the
-# boundary tags; nothing else is read.
+# boundary variables (on the edges, or on the boundary dimension in files of meshviz ≤ 0.1);
+# nothing else is read.
 
 
 def summarize(path: Path) -> dict[str, Any]:
@@ -227,43 +197,57 @@ def summarize(path: Path) -> dict[str, Any]:
         ds.close()
 
 
-def _summarize(path: Path, ds: netCDF4.Dataset) -> dict[str, Any]:
+def find_topology(path: Path, ds: netCDF4.Dataset) -> netCDF4.Variable:
+    """The 2-D mesh_topology variable of ``ds``, or ReadError."""
     topo = next((v for v in ds.variables.values()
                  if getattr(v, "cf_role", None) == "mesh_topology"
                  and int(getattr(v, "topology_dimension", 0)) == 2), None)
     if topo is None:
         raise ReadError(
             f"cannot read {path}: no 2-D UGRID mesh_topology variable (not a mesh file)")
+    return topo
 
-    def var(attr: str) -> netCDF4.Variable | None:
-        name = getattr(topo, attr, None)
-        if name is None:
-            return None
-        if name.split()[0] not in ds.variables:
-            raise ReadError(f"cannot read {path}: mesh {topo.name!r} has no valid {attr}")
-        return ds.variables[name.split()[0]]
 
+def topology_var(path: Path, ds: netCDF4.Dataset, topo, attr: str) -> netCDF4.Variable | None:
+    """The variable the topology names under ``attr``; None when it names none."""
+    name = getattr(topo, attr, None)
+    if name is None:
+        return None
+    if name.split()[0] not in ds.variables:
+        raise ReadError(f"cannot read {path}: mesh {topo.name!r} has no valid {attr}")
+    return ds.variables[name.split()[0]]
+
+
+def node_xy(ds: netCDF4.Dataset, topo, standard: tuple[str, str]) -> tuple | None:
+    """The node variables with the standard names ``standard`` (x, y), or None."""
+    n = ds.variables[topo.node_coordinates.split()[0]].shape
+    found = [next((v for v in ds.variables.values() if getattr(v, "standard_name", None) == s
+                   and v.shape == n), None) for s in standard]
+    return None if None in found else tuple(found)
+
+
+def _summarize(path: Path, ds: netCDF4.Dataset) -> dict[str, Any]:
+    topo = find_topology(path, ds)
     coord_names = getattr(topo, "node_coordinates", "").split()
     if len(coord_names) < 2 or not all(c in ds.variables for c in coord_names[:2]):
         raise ReadError(f"cannot read {path}: mesh {topo.name!r} has no valid node_coordinates")
-    x, y = (ds.variables[c] for c in coord_names[:2])
-    faces = var("face_node_connectivity")
+    faces = topology_var(path, ds, topo, "face_node_connectivity")
     if faces is None:
         raise ReadError(f"cannot read {path}: mesh {topo.name!r} has no face_node_connectivity")
-    edges = var("edge_node_connectivity")
-    boundary = var("boundary_node_connectivity")
-    xv, yv = np.asarray(x[:], dtype=float), np.asarray(y[:], dtype=float)
-
+    edges = topology_var(path, ds, topo, "edge_node_connectivity")
+    boundary = topology_var(path, ds, topo, "boundary_node_connectivity")
+    projected = node_xy(ds, topo, ("projection_x_coordinate", "projection_y_coordinate"))
+    lonlat = node_xy(ds, topo, ("longitude", "latitude"))
     summary: dict[str, Any] = {
-        "n_vertices": int(xv.size),
+        "n_vertices": int(ds.variables[coord_names[0]].size),
         "n_elements": int(faces.shape[0]),
         "n_edges": None if edges is None else int(edges.shape[0]),
         "n_boundary_edges": 0 if boundary is None else int(boundary.shape[0]),
         "tag_counts": {name: 0 for name in TAG_NAMES.values()},
         "segment_counts": {},
-        "bbox": _bbox(xv, yv),
-        "lonlat_bbox": None,
-        "crs": _crs_name(ds, x),
+        "bbox": None if projected is None else _bbox(*projected),
+        "lonlat_bbox": None if lonlat is None else _bbox(*lonlat),
+        "crs": _crs_name(ds, ds.variables[coord_names[0]], projected),
         "node_data": [],
         "face_data": [],
         "global_attrs": {k: _plain(ds.getncattr(k)) for k in ds.ncattrs()},
@@ -271,28 +255,25 @@ def _summarize(path: Path, ds: netCDF4.Dataset) -> dict[str, Any]:
     if boundary is None and edges is not None and not _covers_faces(edges, faces):
         # Files of meshviz ≤ 0.1 listed only the boundary edges as the mesh's edges.
         summary["n_boundary_edges"], summary["n_edges"] = int(edges.shape[0]), None
-
-    lon = lat = None
-    skip = set(coord_names) | {faces.name}
+    skip = set(coord_names) | {faces.name} | {v.name for v in projected or ()}
     for v in ds.variables.values():
-        sn = getattr(v, "standard_name", None)
-        if sn == "longitude" and v.ndim == 1 and v.size == xv.size:
-            lon = v
-        elif sn == "latitude" and v.ndim == 1 and v.size == xv.size:
-            lat = v
-        if getattr(v, "mesh", None) != topo.name or v.name in skip:
-            continue
-        location = getattr(v, "location", None)
-        if location in ("boundary", "edge") and hasattr(v, "flag_meanings"):
-            segments = v.name == f"{topo.name}_boundary_segment"
-            _count_tags(summary["segment_counts" if segments else "tag_counts"], v)
-        elif location in ("node", "face"):
-            prefix = f"{topo.name}_{location}_"
-            short = v.name[len(prefix):] if v.name.startswith(prefix) else v.name
-            summary[f"{location}_data"].append(short)
-    if lon is not None and lat is not None:
-        summary["lonlat_bbox"] = _bbox(np.asarray(lon[:], float), np.asarray(lat[:], float))
+        if getattr(v, "mesh", None) == topo.name and v.name not in skip:
+            _classify(summary, topo.name, v)
     return summary
+
+
+def _classify(summary: dict, topology: str, v: netCDF4.Variable) -> None:
+    """Count a boundary variable's tags into the summary, or list a data variable's name."""
+    location = getattr(v, "location", None)
+    boundary_var = hasattr(v, "flag_meanings") and (
+        location == "boundary" or (location == "edge" and "_boundary_" in v.name))
+    if boundary_var:
+        segments = v.name.endswith("boundary_segment")
+        _count_tags(summary["segment_counts" if segments else "tag_counts"], v)
+    elif location in ("node", "face"):
+        prefix = f"{topology}_{location}_"
+        short = v.name[len(prefix):] if v.name.startswith(prefix) else v.name
+        summary[f"{location}_data"].append(short)
 
 
 def _covers_faces(edges: netCDF4.Variable, faces: netCDF4.Variable) -> bool:
@@ -302,35 +283,48 @@ def _covers_faces(edges: netCDF4.Variable, faces: netCDF4.Variable) -> bool:
 
 
 def _count_tags(counts: dict[str, int], v: netCDF4.Variable) -> None:
+    """Edges per flag meaning (interior edges, flag 0 on the edges, are not counted)."""
     values = np.asarray(v[:]).ravel()
+    if getattr(v, "location", None) == "edge":
+        values = values[values != INTERIOR]
     meanings = str(v.flag_meanings).split()
     flags = np.atleast_1d(getattr(v, "flag_values", np.arange(1, len(meanings) + 1)))
     for flag, meaning in zip(flags.tolist(), meanings):
-        counts[meaning] = int(np.count_nonzero(values == flag))
+        if meaning != "interior":
+            counts[meaning] = int(np.count_nonzero(values == flag))
     known = np.isin(values, flags)
     for t in np.unique(values[~known]).tolist():
         counts[tag_name(t)] = int(np.count_nonzero(values == t))
 
 
-def _crs_name(ds: netCDF4.Dataset, x: netCDF4.Variable) -> str | None:
-    gm = ds.variables.get(getattr(x, "grid_mapping", ""), None)
+def _crs_name(ds: netCDF4.Dataset, x: netCDF4.Variable, projected) -> str | None:
+    """The mesh's CRS: ``projected_crs`` where the file has projected x / y beside lon/lat
+    node coordinates, else the grid mapping of the node coordinates."""
+    gm = ds.variables.get(PROJECTED) if projected is not None else None
     if gm is None:
-        return None
+        gm = ds.variables.get(getattr(x, "grid_mapping", ""), None)
+    crs = None if gm is None else grid_mapping_crs(gm)
+    return None if crs is None else crs.name
+
+
+def grid_mapping_crs(gm: netCDF4.Variable) -> pyproj.CRS | None:
+    """The CRS of a grid-mapping variable (its WKT, else its CF attributes), or None."""
     for attr in ("crs_wkt", "spatial_ref"):
         wkt = getattr(gm, attr, None)
         if wkt:
             try:
-                return pyproj.CRS.from_wkt(wkt).name
+                return pyproj.CRS.from_wkt(wkt)
             except pyproj.exceptions.CRSError:
                 continue
     try:
-        return pyproj.CRS.from_cf({k: gm.getncattr(k) for k in gm.ncattrs()}).name
+        return pyproj.CRS.from_cf({k: gm.getncattr(k) for k in gm.ncattrs()})
     except Exception:  # from_cf raises several types for incomplete attribute sets
         return None
 
 
-def _bbox(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float, float] | None:
+def _bbox(x, y) -> tuple[float, float, float, float] | None:
     """(west, east, south, north) of the points, or None without points."""
+    x, y = np.asarray(x[:], float), np.asarray(y[:], float)
     if x.size == 0:
         return None
     return (float(np.nanmin(x)), float(np.nanmax(x)), float(np.nanmin(y)), float(np.nanmax(y)))

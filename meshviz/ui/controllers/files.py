@@ -7,6 +7,8 @@ out of a Qt slot.
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 from qtpy import QtCore, QtGui, QtWidgets
 
@@ -16,6 +18,15 @@ from meshviz.core.io.atomic import atomic_path
 
 from ..model.paramsio import load_params, save_params
 from ..widgets.png import qimage_array, write_png
+
+
+def export_filter() -> str:
+    """The save dialog's filter: one entry per format of the core's registry, by its suffixes."""
+    from meshviz.core.io import FORMATS
+
+    rows = [f"{re.split(r'[:,(]| with | in ', f.description)[0].strip()} (*{' *'.join(f.suffixes)})"
+            for f in FORMATS.values() if f.suffixes and not f.companion]
+    return ";;".join(rows + ["All files (*)"])
 
 
 class FileActions:
@@ -83,24 +94,22 @@ class FileActions:
         if self.result is None:
             self.report_error("Export mesh", "no mesh yet")
             return
-        path, _ = QtWidgets.QFileDialog.getSaveFileName(
-            self, "Export mesh", "mesh.nc", "UGRID netCDF (*.nc);;Gmsh (*.msh);;VTK (*.vtu)")
+        path, _ = QtWidgets.QFileDialog.getSaveFileName(self, "Export mesh", "mesh.nc", export_filter())
         if path:
             self.export_mesh(path)
 
     def export_mesh(self, path) -> bool:
-        """Write the mesh shown (a view mesh when one is shown) with its metric and β."""
-        from meshviz.core.io import write_mesh
-
-        from ..model.geometry import gauges_of
+        """Write the mesh shown (a view mesh when one is shown) as ``meshviz mesh`` writes it:
+        the same node and face data and boundary segments (:func:`meshviz.core.outputs.run_outputs`),
+        in the format the file name selects."""
+        from meshviz.core.outputs import run_outputs
 
         r = self.result
         if r is None:
             self.report_error("Export mesh", "no mesh yet")
             return False
         try:
-            write_mesh(path, r.mesh, node_data={"metric": r.metric.tensor_at(r.mesh.points)},
-                       face_data={"beta": gauges_of(r).beta})
+            run_outputs(r).write(path)
         except MeshvizError as exc:
             self.report_error("Cannot export mesh", str(exc))
             return False

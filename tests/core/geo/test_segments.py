@@ -122,18 +122,20 @@ def test_ugrid_boundary_segments_with_their_names(tmp_path, island_mesh):
     mesh, _, west, south = _west_and_south_open(island_mesh)
     path = write_mesh(tmp_path / "mesh.nc", mesh)
     with netCDF4.Dataset(path) as ds:
-        v = ds["mesh_boundary_segment"]
-        assert v.location == "boundary" and v.mesh == "mesh"
-        assert v.flag_values.tolist() == [1, 11, 12]
-        assert v.flag_meanings == "coast open-west open-south"
-        seg = v[:]
+        v = ds["mesh_edge_boundary_segment"]
+        assert v.location == "edge" and v.mesh == "mesh"
+        assert v.flag_values.tolist() == [0, 1, 11, 12]
+        assert v.flag_meanings == "interior coast open-west open-south"
+        seg = dict(zip(map(tuple, ds["mesh_edge_nodes"][:].tolist()), v[:].tolist()))
         edges = ds["mesh_boundary_nodes"][:]
     np.testing.assert_array_equal(edges, mesh.boundary_edges)
-    np.testing.assert_array_equal(seg, np.where(west, 11, np.where(south, 12, 1)))
+    np.testing.assert_array_equal([seg[tuple(sorted(e))] for e in edges.tolist()],
+                                  np.where(west, 11, np.where(south, 12, 1)))
     assert read_mesh(path)["segment_counts"] == {"coast": 14, "open-west": 5, "open-south": 5}
     xugrid = pytest.importorskip("xugrid")
     uds = xugrid.open_dataset(path)
-    assert uds["mesh_boundary_segment"].attrs["flag_meanings"] == "coast open-west open-south"
+    assert uds["mesh_edge_boundary_segment"].attrs["flag_meanings"] == \
+        "interior coast open-west open-south"
 
 
 def test_vtu_boundary_segment_cell_data(tmp_path, island_mesh):

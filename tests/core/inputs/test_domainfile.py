@@ -198,10 +198,12 @@ def test_the_tags_in_every_format(meshed):
     with netCDF4.Dataset(out / "mesh.nc") as ds:
         lon, lat = ds["mesh_node_lon"][:], ds["mesh_node_lat"][:]
         e = ds["mesh_boundary_nodes"][:]
-        kind = ds["mesh_boundary_tag"][:]
-        seg = ds["mesh_boundary_segment"]
-        labels, meanings = seg[:], seg.flag_meanings
-    assert meanings == "coast-1 coast-5 open-100 open-101 open-102"
+        at = {tuple(x): i for i, x in enumerate(ds["mesh_edge_nodes"][:].tolist())}
+        on = [at[tuple(sorted(x))] for x in e.tolist()]  # each boundary edge in the edge list
+        kind = ds["mesh_edge_boundary_tag"][:][on]
+        seg = ds["mesh_edge_boundary_segment"]
+        labels, meanings = seg[:][on], seg.flag_meanings
+    assert meanings == "interior coast-1 coast-5 open-100 open-101 open-102"
     # each edge's tag from where it lies, computed here from the drawing
     mlon, mlat = lon[e].mean(axis=1), lat[e].mean(axis=1)
     isle = shapely.Polygon(ISLAND).buffer(0.01)

@@ -78,7 +78,9 @@ def test_ugrid_round_trip(tmp_path, mesh, data):
         assert ds.title and ds.history
         topo = ds["mesh"]
         assert topo.cf_role == "mesh_topology" and topo.topology_dimension == 2
-        assert topo.node_coordinates == "mesh_node_x mesh_node_y"
+        # lon/lat are the UGRID node coordinates (uxarray reads them as such), x/y auxiliary
+        assert topo.node_coordinates == "mesh_node_lon mesh_node_lat"
+        assert "node_dimension" not in topo.ncattrs()  # not a UGRID term (ugrid-checks A106)
         assert topo.face_node_connectivity == "mesh_face_nodes"
         assert topo.edge_node_connectivity == "mesh_edge_nodes"
         assert topo.face_dimension == "face"
@@ -88,8 +90,9 @@ def test_ugrid_round_trip(tmp_path, mesh, data):
         np.testing.assert_array_equal(ds["mesh_node_lon"][:], mesh.lonlat[:, 0])
         np.testing.assert_array_equal(ds["mesh_node_lat"][:], mesh.lonlat[:, 1])
         assert ds["mesh_node_x"].standard_name == "projection_x_coordinate"
-        assert ds["mesh_node_x"].grid_mapping == "crs"
+        assert ds["mesh_node_x"].units == "m" and "grid_mapping" not in ds["mesh_node_x"].ncattrs()
         assert ds["mesh_node_lat"].standard_name == "latitude"
+        assert ds["mesh_node_lat"].grid_mapping == "crs"
 
         faces = ds["mesh_face_nodes"]
         assert faces.dtype == np.int32 and faces.start_index == 0
@@ -104,15 +107,23 @@ def test_ugrid_round_trip(tmp_path, mesh, data):
         # The boundary in UGRID's boundary_node_connectivity, with its tags
         assert topo.boundary_node_connectivity == "mesh_boundary_nodes"
         np.testing.assert_array_equal(ds["mesh_boundary_nodes"][:], mesh.boundary_edges)
-        tag = ds["mesh_boundary_tag"]
-        assert tag.dtype == np.int8 and tag.location == "boundary"
-        np.testing.assert_array_equal(tag[:], mesh.boundary_tags)
-        assert list(tag.flag_values) == [1, 2] and tag.flag_meanings == "coast open"
+        # the tags as data on the edges: each boundary edge's own, 0 on the interior ones
+        tag = ds["mesh_edge_boundary_tag"]
+        assert tag.dtype == np.int8 and tag.location == "edge" and tag.dimensions == ("edge",)
+        assert list(tag.flag_values) == [0, 1, 2] and tag.flag_meanings == "interior coast open"
+        by_edge = {tuple(e): t for e, t in zip(edges.tolist(), tag[:].tolist())}
+        want = {tuple(sorted(e)): t for e, t in zip(mesh.boundary_edges.tolist(),
+                                                    mesh.boundary_tags.tolist())}
+        assert {e: t for e, t in by_edge.items() if t} == want
 
-        crs = ds["crs"]
-        assert pyproj.CRS.from_wkt(crs.crs_wkt) == UTM30
-        assert crs.spatial_ref == crs.crs_wkt
-        assert crs.grid_mapping_name == "transverse_mercator"
+        crs = ds["crs"]  # of the node coordinates
+        assert pyproj.CRS.from_wkt(crs.crs_wkt) == pyproj.CRS.from_epsg(4326)
+        assert crs.grid_mapping_name == "latitude_longitude"
+        projected = ds["projected_crs"]  # of mesh_node_x / y
+        assert pyproj.CRS.from_wkt(projected.crs_wkt) == UTM30
+        assert projected.spatial_ref == projected.crs_wkt
+        assert projected.grid_mapping_name == "transverse_mercator"
+        assert projected.epsg_code == "EPSG:32630"
 
         metric = ds["mesh_node_metric"]
         assert metric.dimensions == ("node", "three")
@@ -151,7 +162,7 @@ def test_ugrid_crs_with_list_valued_cf_attribute(tmp_path, mesh):
     path = tmp_path / "mesh.nc"
     write_mesh(path, dataclasses.replace(mesh, crs=lcc))
     with netCDF4.Dataset(path) as ds:
-        gm = ds["crs"]
+        gm = ds["projected_crs"]
         np.testing.assert_array_equal(gm.standard_parallel, [35.0, 65.0])
         assert gm.grid_mapping_name == "lambert_conformal_conic"
         assert pyproj.CRS.from_wkt(gm.crs_wkt) == lcc

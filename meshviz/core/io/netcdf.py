@@ -1,0 +1,70 @@
+"""netCDF pieces the UGRID writers share (mesh.nc, the D-Flow FM net file): compressed
+variables, width dimensions, CF grid-mapping attributes, and where each boundary edge sits in
+the mesh's edge list."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import netCDF4
+import numpy as np
+import pyproj
+
+#: zlib level with the shuffle filter. At the fine size level 4 is 1.9 % smaller for 24 % more
+#: CPU, level 9 2.9 % smaller for 4.6 times the CPU (benchmarks/bench_io.py --compare).
+LEVEL = 1
+_WIDTH_NAMES = {1: "one", 2: "two", 3: "three", 4: "four", 5: "five", 6: "six"}
+
+
+def crs_attrs(crs: pyproj.CRS) -> dict[str, Any]:
+    """CF grid-mapping attributes plus the WKT under both names GDAL and CF tools read, and
+    ``epsg_code`` ("EPSG:32630") where the CRS has one."""
+    try:
+        cf = crs.to_cf()
+    except Exception:  # pyproj raises assorted errors for CRSs CF cannot describe
+        cf = {}
+    wkt = crs.to_wkt()
+    out: dict[str, Any] = {}
+    for key, value in cf.items():
+        if isinstance(value, (str, int, float, np.number)):
+            out[key] = value
+        elif isinstance(value, (list, tuple)) and all(isinstance(v, (int, float)) for v in value):
+            out[key] = np.asarray(value, dtype=float)  # e.g. LCC standard_parallel (35, 65)
+    out["crs_wkt"] = wkt
+    out["spatial_ref"] = wkt
+    epsg = crs.to_epsg()
+    if epsg:
+        out["epsg_code"] = f"EPSG:{epsg}"
+    out.setdefault("long_name", crs.name)
+    return out
+
+
+def width_dim(ds: netCDF4.Dataset, w: int, names: dict[int, str] | None = None) -> str:
+    """The dimension of size ``w`` ("two", "three", ... or ``names[w]``), made when missing."""
+    name = (names or {}).get(w) or _WIDTH_NAMES.get(w, f"n{w}")
+    if name not in ds.dimensions:
+        ds.createDimension(name, w)
+    return name
+
+
+def create_var(ds: netCDF4.Dataset, name: str, a: np.ndarray, dims: tuple[str, ...], attrs: dict,
+               fill_value: Any = False) -> netCDF4.Variable:
+    """A zlib-compressed variable holding ``a``; ``fill_value=False``: no _FillValue (every value
+    written is real data; NaN stays NaN)."""
+    # Chunks along the first dimension of at most 2**20 rows: whole-variable chunks would make
+    # any partial read (e.g. `meshviz info`) decompress everything.
+    chunks = [min(len(ds.dimensions[d]), 1 << 20) or 1 for d in dims[:1]]
+    chunks += [len(ds.dimensions[d]) for d in dims[1:]]
+    v = ds.createVariable(name, a.dtype, dims, fill_value=fill_value, zlib=True,
+                          complevel=LEVEL, shuffle=True, chunksizes=chunks)
+    v.setncatts(attrs)
+    v[...] = a
+    return v
+
+
+def boundary_edge_index(edges: np.ndarray, boundary: np.ndarray, n: int) -> np.ndarray:
+    """(k,) index into ``edges`` (e, 2), sorted with i < j as :meth:`Mesh.edges` gives them, of
+    each boundary edge (k, 2) in any orientation; ``n`` vertices."""
+    keys = edges[:, 0] * n + edges[:, 1]
+    b = np.sort(boundary, axis=1)
+    return np.searchsorted(keys, b[:, 0] * n + b[:, 1])

@@ -1,7 +1,8 @@
 """``meshviz info``: summarise a bathymetry grid, a mesh file or a run's report.json.
 
-Every format meshviz writes is read (mesh.nc, mesh.msh, mesh.vtu, fort.14, hgrid.gr3,
-hgrid.ll, mesh.2dm, report.json), and netCDF bathymetry grids whatever their suffix (.nc,
+Every format meshviz writes is read (every file of :data:`meshviz.core.io.FORMATS`:
+mesh.nc, mesh.msh, mesh.vtu, fort.14, hgrid.gr3, hgrid.ll, mesh.2dm, mesh_net.nc, mesh.mesh,
+mesh.slf, mesh.cli, mesh_grd.dat, mesh_dep.dat, mesh_obc.dat; and report.json), and netCDF bathymetry grids whatever their suffix (.nc,
 .cdf, .grd, .nc4: found by their first bytes); anything else is "unsupported format". Only
 what is printed is read (for a mesh: the counts from the file's dimensions or section headers,
 the coordinates for the extents, the boundary tags). Every bbox is printed in one order,
@@ -23,15 +24,22 @@ _NETCDF_MAGIC = (b"CDF\x01", b"CDF\x02", b"CDF\x05", b"\x89HDF\r\n\x1a\n")
 
 def add_parser(sub) -> None:
     i = sub.add_parser("info", help="summarise a bathymetry grid, a mesh file or a report.json",
-                       description="Summarise a bathymetry (netCDF grid), a mesh written by "
-                                   "meshviz (mesh.nc UGRID, .msh, .vtu, fort.14, hgrid.gr3, "
-                                   "hgrid.ll, .2dm) or a run's report.json.")
+                       description="Summarise a bathymetry (netCDF grid), a file written by "
+                                   "meshviz mesh (" + ", ".join(
+                                       f.filename for f in _formats().values() if f.readable
+                                       and f.name != "msh-bin") + ") or a run's report.json.")
     i.add_argument("file", metavar="FILE")
     i.add_argument("--variable", metavar="NAME", default=None,
                    help="for a bathymetry: the elevation or depth variable to summarise "
                         "(default: found as meshviz mesh finds it)")
     i.add_argument("--json", action="store_true", help="print the summary as JSON")
     i.set_defaults(handler=cmd_info)
+
+
+def _formats():
+    from meshviz.core.io import FORMATS
+
+    return FORMATS
 
 
 def _is_ugrid(path: Path) -> bool:
@@ -66,7 +74,7 @@ def kind_of(path: Path) -> str:
         return "mesh" if _is_ugrid(path) else "bathymetry"
     suffixes = ", ".join(s for f in FORMATS.values() if f.readable for s in f.suffixes)
     raise ReadError(f"cannot read {path}: unsupported format (meshviz info reads netCDF "
-                    f"bathymetry grids, meshes ({suffixes}, fort.14) and report.json)")
+                    f"bathymetry grids, meshes ({suffixes}) and report.json)")
 
 
 def cmd_info(args: argparse.Namespace, argv: Sequence[str]) -> int:
@@ -148,15 +156,17 @@ def _mesh_lines(s: dict) -> list[str]:
     tags = s.get("tag_counts") or {}
     tag_text = ", ".join(f"{k} {v:,}" for k, v in tags.items())
     attrs = s.get("global_attrs") or {}
-    lines = [
-        "kind: mesh",
-        f"file: {s['path']} ({s['format']})",
-        f"vertices: {s['n_vertices']:,}",
-        f"elements: {s['n_elements']:,} triangles",
-    ]
-    if s.get("n_edges") is not None:
-        lines.append(f"edges: {s['n_edges']:,}")
-    lines.append(f"boundary edges: {s['n_boundary_edges']:,}" + (f" ({tag_text})" if tag_text else ""))
+    lines = ["kind: mesh", f"file: {s['path']} ({s['format']})"]
+    # a companion file (mesh.cli, mesh_obc.dat, mesh_dep.dat) may hold no nodes or no cells
+    for key, what in (("n_vertices", "vertices"), ("n_elements", "elements"), ("n_edges", "edges")):
+        if s.get(key) is not None:
+            lines.append(f"{what}: {s[key]:,}" + (" triangles" if key == "n_elements" else ""))
+    if s.get("n_boundary_edges") is not None:
+        lines.append(f"boundary edges: {s['n_boundary_edges']:,}" + (f" ({tag_text})" if tag_text else ""))
+    if s.get("n_boundary_nodes") is not None:
+        lines.append(f"boundary nodes: {s['n_boundary_nodes']:,}")
+    if s.get("liquid_boundaries") is not None:
+        lines.append(f"liquid boundaries: {s['liquid_boundaries']}")
     segments = s.get("segment_counts") or {}
     if segments:
         lines.append("boundary segments: " + ", ".join(f"{k} {v:,}" for k, v in segments.items())

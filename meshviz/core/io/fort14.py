@@ -2,7 +2,7 @@
 
 Layout (ADCIRC's fort.14 description; ``NE NP`` then nodes, elements, boundaries)::
 
-    AGRID                                  a title line
+    AGRID                                  title: the CRS code first (EPSG:4326), then the source
     NE NP                                  triangles, nodes
     JN X Y DP                              NP lines: 1-based node number, longitude, latitude
                                            (degrees; ICS = 2), depth in m, positive down
@@ -35,12 +35,15 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pyproj
 
 from meshviz.core.geo.nodestrings import node_strings, string_names
 from meshviz.core.io.grd import summarize as _summarize
-from meshviz.core.io.grd import write_grd
+from meshviz.core.io.grd import grd_title, write_grd
 from meshviz.core.io.payload import Payload
 
+#: The CRS of fort.14's coordinates (ICS = 2).
+WGS84 = pyproj.CRS.from_epsg(4326)
 #: IBTYPE of mainland and island land boundaries (zero normal flow, natural, with slip).
 IBTYPE_MAINLAND = 20
 IBTYPE_ISLAND = 21
@@ -56,7 +59,8 @@ def write(p: Payload) -> Path:
     names = string_names(strings, p)
     lands = [(np.append(s.nodes, s.nodes[0]) if s.closed else s.nodes,
               IBTYPE_ISLAND if s.island else IBTYPE_MAINLAND) for s in strings.land]
-    title = str(p.global_attrs.get("source") or "meshviz")[:80]  # e.g. "meshviz 0.1.0"
+    source = str(p.global_attrs.get("source") or "meshviz")[:32]  # e.g. "meshviz 0.1.0"
+    title = grd_title(WGS84, f"{source}: lon/lat, depth m positive down")
     write_grd(p.path, title, p.lonlat, depth, p.triangles,
               [(s.nodes, IBTYPEE_OPEN) for s in strings.open], lands, names)
     return p.path

@@ -2,7 +2,7 @@
 
 Layout (SCHISM manual, "hgrid.gr3")::
 
-    title line
+    title line                              the CRS code first (EPSG:32630; EPSG:4326 in .ll)
     NE NP                                   triangles, nodes
     i x y depth                             NP lines: 1-based node, coordinates, depth in m,
                                             positive down
@@ -27,7 +27,8 @@ from pathlib import Path
 
 from meshviz.core.geo.nodestrings import node_strings, string_names
 from meshviz.core.io.grd import summarize as _summarize
-from meshviz.core.io.grd import write_grd
+from meshviz.core.io.fort14 import WGS84
+from meshviz.core.io.grd import grd_title, write_grd
 from meshviz.core.io.payload import Payload
 
 #: SCHISM's land-boundary flags.
@@ -40,7 +41,8 @@ def write(p: Payload, lonlat: bool = False) -> Path:
     depth = p.model_depth("hgrid.ll" if lonlat else "hgrid.gr3")
     strings = node_strings(p.points, p.triangles, p.edges, p.tags, p.labels, p.lonlat)
     crs = "lon/lat degrees (WGS 84)" if lonlat else f"{p.crs.name}, metres"
-    write_grd(p.path, f"meshviz grid, {crs}, depth m positive down",
+    title = grd_title(WGS84 if lonlat else p.crs, f"meshviz grid, {crs}, depth m positive down")
+    write_grd(p.path, title,
               p.lonlat if lonlat else p.points, depth, p.triangles,
               [(s.nodes, None) for s in strings.open],
               [(s.nodes, ISLAND if s.island else LAND) for s in strings.land],

@@ -129,7 +129,7 @@ def summarize(path: Path, geographic: bool, kind: str) -> dict:
         "segment_counts": segments,
         "bbox": None if geographic else bbox,  # metres of a projected CRS only
         "lonlat_bbox": bbox if geographic else None,
-        "crs": "WGS 84 (lon/lat)" if geographic else _crs_from_title(title),
+        "crs": _crs_from_title(title) or ("WGS 84 (lon/lat)" if geographic else None),
         "node_data": ["depth"],
         "face_data": [],
         "global_attrs": {"title": title},
@@ -172,9 +172,32 @@ def _strings(lines: list[bytes]) -> list[dict]:
     return out
 
 
+def crs_token(crs) -> str | None:
+    """The CRS as one word pyproj parses (``EPSG:32630``), or None when it has no authority code."""
+    found = crs.to_authority(min_confidence=90) if crs is not None else None
+    return None if found is None else f"{found[0]}:{found[1]}"
+
+
+def grd_title(crs, text: str) -> str:
+    """A title line that starts with the CRS's code, then ``text``: pyschism takes the first
+    word of the title that pyproj parses as the grid's CRS, and words such as a version
+    number ("0.1.0") parse too, so the code comes first."""
+    token = crs_token(crs)
+    return (f"{token} {text}" if token else text)[:80]
+
+
 def _crs_from_title(title: str) -> str | None:
-    """The CRS name meshviz writes in hgrid.gr3's title ("meshviz grid, <name>, metres, ..."),
-    or None."""
+    """The CRS a grd title names: its first word when pyproj parses it as an authority code
+    (``EPSG:32630 meshviz grid, ...``), else the name in meshviz's older titles
+    ("meshviz grid, <name>, metres, ..."), else None."""
+    import pyproj
+
+    words = title.split()
+    if words and ":" in words[0]:
+        try:
+            return pyproj.CRS.from_user_input(words[0]).name
+        except pyproj.exceptions.CRSError:
+            pass
     parts = [p.strip() for p in title.split(",")]
     if len(parts) >= 3 and parts[0] == "meshviz grid" and parts[2] == "metres":
         return parts[1]

@@ -38,8 +38,8 @@ import numpy as np
 import pyproj
 
 from meshviz.core.geo.nodestrings import node_strings, string_names
-from meshviz.core.io.grd import summarize as _summarize
 from meshviz.core.io.grd import grd_title, write_grd
+from meshviz.core.io.grd import summarize as _summarize
 from meshviz.core.io.payload import Payload
 
 #: The CRS of fort.14's coordinates (ICS = 2).

@@ -26,9 +26,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from meshviz.core.geo.nodestrings import node_strings, string_names
-from meshviz.core.io.grd import summarize as _summarize
 from meshviz.core.io.fort14 import WGS84
 from meshviz.core.io.grd import grd_title, write_grd
+from meshviz.core.io.grd import summarize as _summarize
 from meshviz.core.io.payload import Payload
 
 #: SCHISM's land-boundary flags.

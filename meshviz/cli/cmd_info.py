@@ -4,8 +4,9 @@ Every format meshviz writes is read (every file of :data:`meshviz.core.io.FORMAT
 mesh.nc, mesh.msh, mesh.vtu, fort.14, hgrid.gr3, hgrid.ll, mesh.2dm, mesh_net.nc, mesh.mesh,
 mesh.slf, mesh.cli, mesh_grd.dat, mesh_dep.dat, mesh_obc.dat; and report.json), and netCDF
 bathymetry grids whatever their suffix (.nc, .cdf, .grd, .nc4: found by their first bytes);
-anything else is "unsupported format". Only what is printed is read (for a mesh: the counts from the file's dimensions or section headers,
-the coordinates for the extents, the boundary tags). Every bbox is printed in one order,
+anything else is "unsupported format". Only what is printed is read (for a mesh: the counts
+from the file's dimensions or section headers, the coordinates for the extents, the boundary
+tags). Every bbox is printed in one order,
 W E S N, with its unit.
 """
 

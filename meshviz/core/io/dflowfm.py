@@ -102,8 +102,7 @@ def _crs_attrs(p: Payload) -> dict[str, Any]:
     out = crs_attrs(p.crs)
     epsg = p.crs.to_epsg() or 0
     out.update({"name": p.crs.name, "epsg": np.int32(epsg),
-                "EPSG_code": f"EPSG:{epsg}" if epsg else "", "wkt": out["crs_wkt"],
-                "proj4_params": p.crs.to_proj4() or ""})
+                "EPSG_code": f"EPSG:{epsg}" if epsg else "", "wkt": out["crs_wkt"]})
     return out
 
 

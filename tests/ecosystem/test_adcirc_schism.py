@@ -1,11 +1,10 @@
-"""fort.14 and hgrid.gr3 / hgrid.ll read by the modelling ecosystem's own readers: adcircpy and
-ocsmesh (ADCIRC fort.14), pyschism (SCHISM).
+"""fort.14 and hgrid.gr3 / hgrid.ll read by the modelling ecosystem's own readers: pyschism
+(SCHISM; in the ``models`` extra, so in the main test environment), adcircpy and ocsmesh
+(ADCIRC fort.14).
 
-They do not install into the main test environment: adcircpy 1.2.7 needs pandas < 3 and
-matplotlib's removed ``cm.get_cmap``; pyschism 0.1.15 needs the udunits2 C library and brings
-about 140 packages; ocsmesh 2.2.0 is 1.2 GB with its GDAL/rasterio stack.
-``scripts/check_model_readers.sh`` builds a separate environment with all three and runs this
-file; in the main suite these tests are skipped.
+adcircpy 1.2.7 needs pandas < 3 and matplotlib's removed ``cm.get_cmap``; ocsmesh 2.2.0 is
+1.2 GB with its GDAL/rasterio stack: ``scripts/check_model_readers.sh`` builds a separate
+environment with both and runs this file; in the main suite their tests are skipped.
 """
 
 from __future__ import annotations
@@ -20,6 +19,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from conftest import make_island_mesh  # noqa: E402
 
 from meshviz.core.io import write_mesh  # noqa: E402
+from meshviz.core.mesh import OPEN  # noqa: E402
 
 pytestmark = pytest.mark.filterwarnings("ignore")
 
@@ -52,25 +52,34 @@ def test_adcircpy_reads_fort14(written):
     assert island[0] == island[-1] and set(island) == {15, 16, 21, 22}
 
 
-@pytest.mark.parametrize("name, lonlat", [("hgrid.gr3", False), ("hgrid.ll", True)])
-def test_pyschism_reads_hgrid(written, name, lonlat):
+@pytest.mark.parametrize("fmt, epsg", [("gr3", 32630), ("ll", 4326), ("fort14", 4326)])
+@pytest.mark.parametrize("which", ["island", "hebrides"])
+def test_pyschism_reads_grid_crs_depth_and_boundaries(request, which, fmt, epsg):
+    """pyschism with no crs given: the CRS from the title; the open strings and the land and
+    island strings cover the mesh's open and land edges, one string per report segment."""
     pytest.importorskip("pyschism")
+    import pyproj
     from pyschism.mesh import Hgrid
 
-    path, mesh, depth = written
-    h = Hgrid.open(path / name, crs="EPSG:4326" if lonlat else "EPSG:32630")
-    np.testing.assert_allclose(h.coords, mesh.lonlat if lonlat else mesh.points, rtol=0,
-                               atol=1e-12)
-    np.testing.assert_array_equal(np.asarray(h.values).ravel(), -depth)  # pyschism: -depth
-    opens = h.boundaries.open  # pyschism gives 0-based node indexes
-    assert len(opens) == 1
-    assert [int(v) for v in opens.iloc[0]["indexes"]] == [30, 24, 18, 12, 6, 0]
-    land = h.boundaries.land
-    assert len(land) == 1
-    assert [int(v) for v in land.iloc[0]["indexes"]] == \
-        [0, 1, 2, 3, 4, 5, 11, 17, 23, 29, 35, 34, 33, 32, 31, 30]
-    islands = h.boundaries.interior
-    assert len(islands) == 1 and {int(v) for v in islands.iloc[0]["indexes"]} == {14, 15, 20, 21}
+    from tests.ecosystem.conftest import edge_set, string_edges
+
+    w = request.getfixturevalue(which)
+    h = Hgrid.open(w.path(fmt))
+    assert pyproj.CRS.from_user_input(h.crs) == pyproj.CRS.from_epsg(epsg)
+    mesh = w.mesh
+    np.testing.assert_allclose(h.coords, mesh.lonlat if epsg == 4326 else mesh.points, rtol=0,
+                               atol=1e-12 if epsg == 4326 else 0)
+    np.testing.assert_array_equal(np.asarray(h.values).ravel(), -w.model_depth)  # -depth, m
+    opens = [list(r) for r in h.boundaries.open["indexes"]]  # 0-based
+    lands = [list(r) for r in h.boundaries.land["indexes"]]
+    islands = [list(r) for r in h.boundaries.interior["indexes"]]
+    rows = w.segments
+    assert [len(s) for s in opens] == [r["nodes"] for r in rows if r["kind"] == "open"]
+    assert len(lands) + len(islands) == sum(r["kind"] == "coast" for r in rows)
+    assert len(islands) == sum(r["island"] for r in rows)
+    assert string_edges(opens) == edge_set(mesh.boundary_edges[mesh.boundary_tags == OPEN])
+    assert string_edges(lands + islands, closed=[False] * len(lands) + [True] * len(islands)) == \
+        edge_set(mesh.boundary_edges[mesh.boundary_tags != OPEN])
 
 
 def test_ocsmesh_reads_fort14(written):

@@ -2,14 +2,15 @@
 # Set up everything the test suite needs on a fresh Debian machine, then run the whole suite.
 # Debian packages (root / apt-get): Xvfb and the xcb / GL libraries Qt and VTK need,
 # ferret-datasets (NOAA ETOPO-5, to check that the bundled asset equals a fresh cut) and gmt with
-# gmt-gshhg-high (GSHHG, to check that assets/gshhg_h_nw_europe.gmt equals a fresh cut).
+# gmt-gshhg-high (GSHHG, to check that assets/gshhg_h_nw_europe.gmt equals a fresh cut);
+# libudunits2-0, the C library pyschism (a SCHISM grid reader of the models extra) loads.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 DEBS=(xvfb xauth ferret-datasets libgl1 libegl1 libgl1-mesa-dri libglx-mesa0 libegl-mesa0
       libxkbcommon-x11-0 libxcb-icccm4 libxcb-keysyms1 libxcb-cursor0 libxcb-image0
       libxcb-render-util0 libxcb-shape0 libxcb-randr0 libxcb-xkb1 libfontconfig1 libdbus-1-3
-      gmt gmt-gshhg-high)
+      gmt gmt-gshhg-high libudunits2-0)
 missing=()
 for p in "${DEBS[@]}"; do dpkg -s "$p" >/dev/null 2>&1 || missing+=("$p"); done
 if [ ${#missing[@]} -gt 0 ]; then

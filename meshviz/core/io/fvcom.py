@@ -88,8 +88,9 @@ def summarize(path: Path) -> dict:
            "crs": None, "node_data": [], "face_data": [], "global_attrs": {}}
     if "obc node number" in heads:
         q = heads["obc node number"]
-        rows = np.loadtxt(io.BytesIO(b"\n".join(lines[1:1 + q])), dtype=np.int64, ndmin=2)
-        types = np.unique(rows[:, 2]) if q else []
+        rows = (np.loadtxt(io.BytesIO(b"\n".join(lines[1:1 + q])), dtype=np.int64, ndmin=2)
+                if q else np.zeros((0, 3), np.int64))
+        types = np.unique(rows[:, 2])
         return {**out, "strings": [{"kind": "open", "name": f"type {t}", "type": int(t),
                                     "nodes": int(np.count_nonzero(rows[:, 2] == t))}
                                    for t in types], "n_boundary_nodes": q}

@@ -360,9 +360,7 @@ def _cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
             outputs = run_outputs(result)
             depths = _model_depths(outputs.node_data["depth"], args)
             progress.show("write", vertices=mesh.n_vertices, elements=mesh.n_elements)
-            write_many(stage, mesh, args.formats, node_data=outputs.node_data,
-                       face_data=outputs.face_data, attrs=outputs.attrs,
-                       min_depth=args.min_output_depth or None,
+            write_many(stage, outputs, args.formats, min_depth=args.min_output_depth or None,
                        on_tick=lambda s: progress.beat("write", s, vertices=mesh.n_vertices,
                                                        elements=mesh.n_elements))
             files = {name: out / FORMATS[name].filename for name in args.formats}

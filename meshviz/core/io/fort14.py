@@ -38,7 +38,7 @@ import numpy as np
 import pyproj
 
 from meshviz.core.geo.nodestrings import node_strings, string_names
-from meshviz.core.io.grd import grd_title, write_grd
+from meshviz.core.io.grd import GrdStrings, grd_title, write_grd
 from meshviz.core.io.grd import summarize as _summarize
 from meshviz.core.io.payload import Payload
 
@@ -62,7 +62,7 @@ def write(p: Payload) -> Path:
     source = str(p.global_attrs.get("source") or "meshviz")[:32]  # e.g. "meshviz 0.1.0"
     title = grd_title(WGS84, f"{source}: lon/lat, depth m positive down")
     write_grd(p.path, title, p.lonlat, depth, p.triangles,
-              [(s.nodes, IBTYPEE_OPEN) for s in strings.open], lands, names)
+              GrdStrings([(s.nodes, IBTYPEE_OPEN) for s in strings.open], lands, names))
     return p.path
 
 

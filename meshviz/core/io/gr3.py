@@ -27,7 +27,7 @@ from pathlib import Path
 
 from meshviz.core.geo.nodestrings import node_strings, string_names
 from meshviz.core.io.fort14 import WGS84
-from meshviz.core.io.grd import grd_title, write_grd
+from meshviz.core.io.grd import GrdStrings, grd_title, write_grd
 from meshviz.core.io.grd import summarize as _summarize
 from meshviz.core.io.payload import Payload
 
@@ -42,11 +42,10 @@ def write(p: Payload, lonlat: bool = False) -> Path:
     strings = node_strings(p.points, p.triangles, p.edges, p.tags, p.labels, p.lonlat)
     crs = "lon/lat degrees (WGS 84)" if lonlat else f"{p.crs.name}, metres"
     title = grd_title(WGS84 if lonlat else p.crs, f"meshviz grid, {crs}, depth m positive down")
-    write_grd(p.path, title,
-              p.lonlat if lonlat else p.points, depth, p.triangles,
-              [(s.nodes, None) for s in strings.open],
-              [(s.nodes, ISLAND if s.island else LAND) for s in strings.land],
-              string_names(strings, p))
+    write_grd(p.path, title, p.lonlat if lonlat else p.points, depth, p.triangles,
+              GrdStrings([(s.nodes, None) for s in strings.open],
+                         [(s.nodes, ISLAND if s.island else LAND) for s in strings.land],
+                         string_names(strings, p)))
     return p.path
 
 

@@ -19,6 +19,7 @@ the counts list-directed and ignore the rest of the line.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -27,10 +28,27 @@ from meshviz.core.io.atomic import atomic_path
 from meshviz.core.io.textfmt import write_rows
 
 
+@dataclass(frozen=True)
+class GrdStrings:
+    """The boundary strings of a grd file.
+
+    Attributes
+    ----------
+    opens, lands : lists of ((p,) int, type)
+        0-based node strings in order; the type follows the count (None: none, as gr3's open
+        boundaries).
+    names : (open names, land names), optional
+        A name per string, written after its count line's "=" comment (``... boundary 2:
+        open-west``).
+    """
+
+    opens: list
+    lands: list
+    names: tuple | None = None
+
+
 def write_grd(path: Path, title: str, xy: np.ndarray, depth: np.ndarray, triangles: np.ndarray,
-              opens: list[tuple[np.ndarray, int | None]],
-              lands: list[tuple[np.ndarray, int]],
-              names: tuple[list[str], list[str]] | None = None) -> None:
+              strings: GrdStrings) -> None:
     """Write the layout above, atomically.
 
     Parameters
@@ -41,13 +59,10 @@ def write_grd(path: Path, title: str, xy: np.ndarray, depth: np.ndarray, triangl
         Metres, positive down.
     triangles : (m, 3) int
         0-based, counter-clockwise.
-    opens, lands : lists of ((p,) int, type)
-        0-based node strings in order; the type follows the count (None: none, as gr3's open
-        boundaries).
-    names : (open names, land names), optional
-        A name per string, written after its count line's "=" comment (``... boundary 2:
-        open-west``).
+    strings : GrdStrings
+        The open and land strings.
     """
+    opens, lands, names = strings.opens, strings.lands, strings.names
     n, m = len(xy), len(triangles)
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as f:
@@ -129,7 +144,7 @@ def summarize(path: Path, geographic: bool, kind: str) -> dict:
         "segment_counts": segments,
         "bbox": None if geographic else bbox,  # metres of a projected CRS only
         "lonlat_bbox": bbox if geographic else None,
-        "crs": _crs_from_title(title) or ("WGS 84 (lon/lat)" if geographic else None),
+        "crs": "WGS 84 (lon/lat)" if geographic else _crs_from_title(title),
         "node_data": ["depth"],
         "face_data": [],
         "global_attrs": {"title": title},

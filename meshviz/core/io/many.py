@@ -25,19 +25,22 @@ from pathlib import Path
 
 #: Relative cost of each format at equal size (measured: benchmarks/bench_io.py): the formats
 #: are dealt to the processes longest first, so that they finish together.
-_COST = {"nc": 8, "vtu": 6, "msh": 5, "fort14": 5, "gr3": 5, "ll": 5, "2dm": 5, "msh-bin": 1}
+_COST = {"nc": 8, "vtu": 6, "msh": 5, "fort14": 5, "gr3": 5, "ll": 5, "2dm": 5, "msh-bin": 1,
+         "dflowfm": 6, "mike": 4, "telemac": 1, "cli": 1, "fvcom": 4, "fvcom-dep": 2,
+         "fvcom-obc": 1}
 
 
-def write_many(directory: str | os.PathLike, mesh, formats, *, node_data=None, face_data=None,
-               attrs=None, workers: int | None = None,
+def write_many(directory: str | os.PathLike, outputs, formats, *, workers: int | None = None,
                min_depth: float | None = None, on_tick=None) -> dict[str, Path]:
-    """Write ``mesh`` in each of ``formats`` (names of :data:`meshviz.core.io.FORMATS`) into
+    """Write ``outputs`` in each of ``formats`` (names of :data:`meshviz.core.io.FORMATS`) into
     ``directory``, under each format's file name.
 
-    Parameters are those of :func:`meshviz.core.io.write_mesh`; ``workers`` caps the processes
-    (default: the environment variable ``MESHVIZ_WRITERS``, else the CPU count; 1 writes in
-    this process). ``on_tick(seconds)`` is called every 0.5 s while child processes write (a
-    heartbeat). Returns ``{format name: path}`` in the order of ``formats``.
+    ``outputs`` has the attributes ``mesh``, ``node_data``, ``face_data`` and ``attrs`` (a
+    :class:`meshviz.core.outputs.Outputs`), the arguments of :func:`meshviz.core.io.write_mesh`,
+    as is ``min_depth``; ``workers`` caps the processes (default: the environment variable
+    ``MESHVIZ_WRITERS``, else the CPU count; 1 writes in this process). ``on_tick(seconds)`` is
+    called every 0.5 s while child processes write (a heartbeat). Returns ``{format name:
+    path}`` in the order of ``formats``.
 
     Raises
     ------
@@ -48,8 +51,9 @@ def write_many(directory: str | os.PathLike, mesh, formats, *, node_data=None, f
 
     directory = Path(directory)
     paths = {name: directory / FORMATS[name].filename for name in formats}
-    kwargs = {"node_data": node_data, "face_data": face_data, "attrs": attrs,
-              "min_depth": min_depth}
+    mesh = outputs.mesh
+    kwargs = {"node_data": outputs.node_data, "face_data": outputs.face_data,
+              "attrs": outputs.attrs, "min_depth": min_depth}
     workers = workers or int(os.environ.get("MESHVIZ_WRITERS", 0)) or os.cpu_count() or 1
     n = min(len(paths), workers)
     if n <= 1 or sys.platform != "linux":

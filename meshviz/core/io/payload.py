@@ -249,10 +249,12 @@ def prepare_payload(
     faces = _cell_dict(face_data, cells, "face_data", fail)
     if min_depth is not None and not (np.isfinite(min_depth) and min_depth >= 0):
         raise fail(f"min_depth must be a depth ≥ 0 m, got {min_depth!r}")
-    return dataclasses.replace(
-        _finish(path, points, cells, edges, tags.astype(np.int8), crs, lonlat, nodes, faces,
-                attrs, fail, mesh), labels=labels, label_names=names,
-        min_depth=None if min_depth is None else float(min_depth))
+    fields = {"points": points, "cells": cells, "edges": edges, "tags": tags.astype(np.int8),
+              "crs": crs, "lonlat": lonlat, "node_data": nodes, "cell_data": faces,
+              "source": mesh}
+    return dataclasses.replace(_finish(path, fields, attrs, fail), labels=labels,
+                               label_names=names,
+                               min_depth=None if min_depth is None else float(min_depth))
 
 
 def payload_from_arrays(
@@ -291,18 +293,21 @@ def payload_from_arrays(
         blocks[name] = _index_array(conn, f"cells[{name!r}]", CELL_NODES[name], n, fail)
     nodes = _node_dict(point_data, n, fail)
     faces = _cell_dict(cell_data, blocks, "cell_data", fail)
-    return _finish(path, pts, blocks, np.zeros((0, 2), np.int64), np.zeros(0, np.int8),
-                   None if crs is None else _crs(crs, fail), None, nodes, faces, attrs, fail)
+    fields = {"points": pts, "cells": blocks, "edges": np.zeros((0, 2), np.int64),
+              "tags": np.zeros(0, np.int8), "crs": None if crs is None else _crs(crs, fail),
+              "lonlat": None, "node_data": nodes, "cell_data": faces}
+    return _finish(path, fields, attrs, fail)
 
 
-def _finish(path, points, cells, edges, tags, crs, lonlat, nodes, faces, attrs, fail,
-            mesh=None) -> Payload:
+def _finish(path: Path, fields: dict, attrs, fail) -> Payload:
+    """The Payload of validated ``fields`` (every attribute but the attributes and the
+    labels), once the data names and ``attrs`` are checked."""
+    nodes, faces = fields["node_data"], fields["cell_data"]
     both = nodes.keys() & faces.keys()
     if both:
         raise fail(f"data name(s) {sorted(both)} used in both node and cell data")
     global_attrs, var_attrs = _attrs(attrs, set(nodes) | set(faces), fail)
-    return Payload(path, points, cells, edges, tags, crs, lonlat, nodes, faces, global_attrs,
-                   var_attrs, mesh)
+    return Payload(path=path, global_attrs=global_attrs, var_attrs=var_attrs, **fields)
 
 
 def one_line(exc: BaseException) -> str:

@@ -238,6 +238,54 @@ def summarize(path: Path) -> dict[str, Any]:
     """Summary of a ``.vtu`` file for :func:`meshviz.core.io.read_mesh`."""
     with open(path, "rb") as fh:
         data = fh.read()
+    piece, read = _open_piece(path, data)
+    points = read(piece.find("./Points/DataArray"))
+    types = read(piece.find("./Cells/DataArray[@Name='types']"))
+    point_arrays = {el.get("Name"): el for el in piece.findall("./PointData/DataArray")}
+    cell_arrays = {el.get("Name"): el for el in piece.findall("./CellData/DataArray")}
+    lines = types == VTK_LINE
+    counts = {name: 0 for name in TAG_NAMES.values()}
+    if "boundary_tag" in cell_arrays:
+        tags = read(cell_arrays["boundary_tag"])[lines]
+        for t in np.unique(tags).tolist():
+            counts[tag_name(t)] = int(np.count_nonzero(tags == t))
+    lonlat_bbox = None
+    if "lon" in point_arrays and "lat" in point_arrays:
+        lonlat_bbox = _bbox(read(point_arrays["lon"]), read(point_arrays["lat"]))
+    crs, global_attrs, meta = _comments(data[:data.find(b"<UnstructuredGrid")])
+    segment_counts = {}
+    if "boundary_segment" in cell_arrays:
+        seg = read(cell_arrays["boundary_segment"])[lines]
+        flags = meta.get("boundary_segment", {}) if isinstance(meta, dict) else {}
+        names = dict(zip(flags.get("flag_values", []),
+                         str(flags.get("flag_meanings", "")).split()))
+        for t in np.unique(seg).tolist():
+            segment_counts[names.get(t, str(t))] = int(np.count_nonzero(seg == t))
+    xy = points.reshape(-1, 3)[:, :2]
+    return {
+        "n_vertices": int(xy.shape[0]),
+        "n_elements": int(np.count_nonzero(types == VTK_TRIANGLE)),
+        "n_edges": None,
+        "n_boundary_edges": int(np.count_nonzero(lines)),
+        "tag_counts": counts,
+        "segment_counts": segment_counts,
+        "bbox": _bbox(xy[:, 0], xy[:, 1]),
+        "lonlat_bbox": lonlat_bbox,
+        "crs": crs,
+        "node_data": [n for n in point_arrays if n not in ("lon", "lat")],
+        "face_data": [n for n in cell_arrays if n not in ("boundary_tag", "boundary_segment")],
+        "global_attrs": global_attrs,
+    }
+
+
+def _bbox(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float, float] | None:
+    if len(x) == 0:
+        return None
+    return (float(x.min()), float(x.max()), float(y.min()), float(y.max()))
+
+
+def _open_piece(path: Path, data: bytes):
+    """The single Piece of a VTU file and a function reading one of its DataArrays."""
     start = data.find(b"<AppendedData")
     try:
         if start < 0:
@@ -257,7 +305,6 @@ def summarize(path: Path) -> dict[str, Any]:
     if len(pieces) != 1:
         raise ReadError(
             f"cannot read {path}: {len(pieces)} pieces; only single-piece VTU is supported")
-    piece = pieces[0]
     compressor = root.get("compressor")
     if compressor not in (None, "vtkZLibDataCompressor"):
         raise ReadError(f"cannot read {path}: compressor {compressor} is not supported")
@@ -286,22 +333,11 @@ def summarize(path: Path) -> dict[str, Any]:
         ncomp = int(el.get("NumberOfComponents") or 1)
         return a.reshape(-1, ncomp) if ncomp > 1 else a
 
-    points = read(piece.find("./Points/DataArray"))
-    types = read(piece.find("./Cells/DataArray[@Name='types']"))
-    point_arrays = {el.get("Name"): el for el in piece.findall("./PointData/DataArray")}
-    cell_arrays = {el.get("Name"): el for el in piece.findall("./CellData/DataArray")}
+    return pieces[0], read
 
-    lines = types == VTK_LINE
-    counts = {name: 0 for name in TAG_NAMES.values()}
-    if "boundary_tag" in cell_arrays:
-        tags = read(cell_arrays["boundary_tag"])[lines]
-        for t in np.unique(tags).tolist():
-            counts[tag_name(t)] = int(np.count_nonzero(tags == t))
-    lonlat_bbox = None
-    if "lon" in point_arrays and "lat" in point_arrays:
-        lon, lat = read(point_arrays["lon"]), read(point_arrays["lat"])
-        lonlat_bbox = (float(lon.min()), float(lon.max()), float(lat.min()), float(lat.max()))
-    head = data[:data.find(b"<UnstructuredGrid")]
+
+def _comments(head: bytes) -> tuple[str | None, dict, dict]:
+    """(CRS name, global attributes, all attributes) from meshviz's XML comments."""
     crs = None
     match = _CRS_COMMENT.search(head)
     if match:
@@ -317,30 +353,7 @@ def summarize(path: Path) -> dict[str, Any]:
             global_attrs = meta.get("global", {})
         except (ValueError, UnicodeDecodeError, AttributeError):
             global_attrs, meta = {}, {}
-    segment_counts = {}
-    if "boundary_segment" in cell_arrays:
-        seg = read(cell_arrays["boundary_segment"])[lines]
-        flags = meta.get("boundary_segment", {}) if isinstance(meta, dict) else {}
-        names = dict(zip(flags.get("flag_values", []),
-                         str(flags.get("flag_meanings", "")).split()))
-        for t in np.unique(seg).tolist():
-            segment_counts[names.get(t, str(t))] = int(np.count_nonzero(seg == t))
-    xy = points.reshape(-1, 3)[:, :2]
-    return {
-        "n_vertices": int(xy.shape[0]),
-        "n_elements": int(np.count_nonzero(types == VTK_TRIANGLE)),
-        "n_edges": None,
-        "n_boundary_edges": int(np.count_nonzero(lines)),
-        "tag_counts": counts,
-        "segment_counts": segment_counts,
-        "bbox": (tuple(float(v) for v in (xy[:, 0].min(), xy[:, 0].max(), xy[:, 1].min(),
-                                          xy[:, 1].max())) if len(xy) else None),
-        "lonlat_bbox": lonlat_bbox,
-        "crs": crs,
-        "node_data": [n for n in point_arrays if n not in ("lon", "lat")],
-        "face_data": [n for n in cell_arrays if n not in ("boundary_tag", "boundary_segment")],
-        "global_attrs": global_attrs,
-    }
+    return crs, global_attrs, meta
 
 
 def _decode(data: bytes, pos: int, header: np.dtype, compressed: bool) -> bytes:

@@ -67,7 +67,7 @@ def test_write_read(tmp_path, which, fmt):
         lon, lat = mesh.lonlat.T
         assert s["lonlat_bbox"] == (lon.min(), lon.max(), lat.min(), lat.max())
     if s["crs"] is not None:
-        assert s["crs"] == ("WGS 84" if fmt in ("fort14", "ll") else "WGS 84 / UTM zone 30N")
+        assert s["crs"] == ("WGS 84 (lon/lat)" if fmt in ("fort14", "ll") else "WGS 84 / UTM zone 30N")
     if s.get("depth_range") is not None:
         assert s["depth_range"] == ((FLOOR if f.model else 10.0), 45.0)
     if s["tag_counts"]:

@@ -1,7 +1,7 @@
 """Sizes and write times of every mesh format at the fine preset's size, on a synthetic mesh.
 
 Usage: python benchmarks/bench_io.py [--triangles 4350000] [--cache DIR] [--formats nc,msh,...]
-       [--out DIR] [--compare]
+       [--out DIR] [--compare] [--yardstick PATH]
 
 The fine preset makes ~4.35 M triangles and ~2.2 M vertices (docs/reproducing-table1.md), and
 takes ~9 min to run end to end. This benchmark instead meshes a 2 400 km × 2 300 km rectangle in
@@ -13,7 +13,11 @@ well the connectivity compresses.
 
 It prints, per format, the file size and the write time (median of --repeat runs), then the
 totals of the default formats (nc, msh, vtu) against the targets (≤ 350 MB, ≤ 10 s), the time
-of `meshviz info` on each readable file and its peak memory. With --compare it also prints the
+of `meshviz info` on each readable file and its peak memory, and every format (``--format
+all``) against the default three, written one after the other and as `meshviz mesh` writes
+them (write_many), with the ratio of the two (the target: ≤ 2). With --yardstick it runs the
+machine-speed yardstick (one bare MMG2D pass) before and after, for the ratios to it. With
+--compare it also prints the
 alternatives that were measured to choose the defaults: netCDF zlib levels 1, 4 and 9, VTU
 zlib levels 1 and 6, MSH ASCII vs binary, float64 vs float32 data.
 """
@@ -34,8 +38,10 @@ from pathlib import Path
 import numpy as np
 import pyproj
 
+from meshviz.cli.cmd_mesh import ALL_FORMATS
 from meshviz.core.io import FORMATS, write_mesh
 from meshviz.core.mesh import COAST, OPEN, Mesh
+from meshviz.core.outputs import Outputs
 
 UTM30 = pyproj.CRS.from_epsg(32630)
 WIDTH, HEIGHT = 2_400e3, 2_300e3  # metres, about the fine mesh's projected extent
@@ -129,11 +135,15 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--triangles", type=int, default=4_350_000)
     p.add_argument("--cache", type=Path, default=Path(tempfile.gettempdir()) / "meshviz-bench")
-    p.add_argument("--formats", default=",".join(n for n in FORMATS))
+    p.add_argument("--formats", default=",".join(n for n in FORMATS if n != "msh-bin"))
     p.add_argument("--out", type=Path, default=None)
     p.add_argument("--repeat", type=int, default=1)
     p.add_argument("--compare", action="store_true")
+    p.add_argument("--yardstick", type=Path, default=None,
+                   help="the yardstick script (/work/shared/tools/yardstick.py), run before and after")
     args = p.parse_args()
+    if args.yardstick:
+        print(f"# yardstick before: {yardstick(args.yardstick):.2f} s", flush=True)
     print(f"# {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"Python {platform.python_version()}, numpy {np.__version__}")
     mesh = synthetic_mesh(args.triangles, args.cache)
@@ -150,6 +160,7 @@ def main() -> None:
         results[name] = (wall, cpu, size, path)
         print(f"{name:<8} {FORMATS[name].filename:<10} {size / 1e6:8.1f} {wall:8.2f} {cpu:8.2f}",
               flush=True)
+    report_all(results, mesh, data, out)
     default = [n for n in ("nc", "msh", "vtu") if n in results]
     total_mb = sum(results[n][2] for n in default) / 1e6
     total_wall = sum(results[n][0] for n in default)
@@ -162,7 +173,7 @@ def main() -> None:
         both = out / "together"
         both.mkdir(exist_ok=True)
         t0, c0 = time.perf_counter(), time.process_time()
-        write_many(both, mesh, default, **data)
+        write_many(both, Outputs(mesh, **data), default)
         print(f"write_many({', '.join(default)}) as `meshviz mesh` writes them, in "
               f"{min(len(default), os.cpu_count() or 1)} processes: "
               f"{time.perf_counter() - t0:.1f} s wall (parent CPU {time.process_time() - c0:.1f} s)")
@@ -171,22 +182,56 @@ def main() -> None:
         print(f"meshviz info {FORMATS[name].filename}: {seconds:.2f} s, peak RSS {rss:.0f} MB")
     if args.compare:
         compare(mesh, out)
+    if args.yardstick:
+        print(f"# yardstick after: {yardstick(args.yardstick):.2f} s")
     print(f"# peak RSS of this process {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
+
+
+def yardstick(script: Path) -> float:
+    """Median seconds of the yardstick's bare MMG2D pass, in a fresh process."""
+    return float(subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                                check=True).stdout.split()[-1])
+
+
+def report_all(results: dict, mesh: Mesh, data: dict, out: Path) -> None:
+    """Every format against nc + msh + vtu: one after the other (the sums of the rows above)
+    and as `meshviz mesh` writes them (write_many, the formats shared among processes)."""
+    from meshviz.core.io.many import write_many
+
+    every = [n for n in ALL_FORMATS if n in results]
+    companions = [c for n in every for c in FORMATS[n].companions if c in results]
+    every += [c for c in companions if c not in every]
+    default = [n for n in ("nc", "msh", "vtu") if n in results]
+    if len(every) <= len(default):
+        return
+    seq_all, seq_default = (sum(results[n][0] for n in names) for names in (every, default))
+    print(f"one after the other: all {len(every)} files {seq_all:.1f} s, nc+msh+vtu "
+          f"{seq_default:.1f} s, ratio {seq_all / seq_default:.2f}")
+    walls = {}
+    for label, names in (("default", default), ("all", [n for n in every if n not in companions])):
+        d = out / f"many_{label}"
+        d.mkdir(exist_ok=True)
+        t0 = time.perf_counter()
+        write_many(d, Outputs(mesh, **data), [*names, *(c for n in names for c in FORMATS[n].companions)])
+        walls[label] = time.perf_counter() - t0
+    print(f"write_many as `meshviz mesh` writes them ({os.cpu_count()} processes): all "
+          f"{walls['all']:.1f} s, nc+msh+vtu {walls['default']:.1f} s, ratio "
+          f"{walls['all'] / walls['default']:.2f} (target ≤ 2)", flush=True)
 
 
 def compare(mesh: Mesh, out: Path) -> None:
     """The alternatives behind the defaults, side by side."""
-    from meshviz.core.io import ugrid, vtu
+    from meshviz.core.io import netcdf, vtu
 
     print("# alternatives")
     for dtype in (np.float64, np.float32):
         data = mesh_data(mesh, dtype)
         for level in (1, 4, 9):
-            ugrid.LEVEL = level
+            netcdf.LEVEL = level
             s, c, size = time_write(mesh, data, "nc", out / "cmp.nc", 1)
             print(f"nc   data {np.dtype(dtype).name} zlib {level}: {size / 1e6:7.1f} MB "
                   f"{s:6.2f} s wall {c:6.2f} s CPU")
-        ugrid.LEVEL = 1
+        netcdf.LEVEL = 1
         for level in (1, 6):
             vtu.LEVEL = level
             s, c, size = time_write(mesh, data, "vtu", out / "cmp.vtu", 1)

@@ -249,12 +249,11 @@ def run_case(label: str, mesh, data, out: Path, repeat: int, formats=("nc", "vtu
 
 def coarse_case():
     """The coarse preset's mesh and the data ``meshviz mesh`` writes with it."""
-    from meshviz.cli.cmd_mesh import mesh_data
     from meshviz.core import COARSE, default_asset_path, load, run
+    from meshviz.core.outputs import run_outputs
 
-    result = run(load(default_asset_path()), COARSE)
-    node, face, attrs = mesh_data(result)
-    return result.mesh, {"node_data": node, "face_data": face, "attrs": attrs}
+    o = run_outputs(run(load(default_asset_path()), COARSE))
+    return o.mesh, {"node_data": o.node_data, "face_data": o.face_data, "attrs": o.attrs}
 
 
 def _version(dist: str) -> str:

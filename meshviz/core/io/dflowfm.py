@@ -49,7 +49,7 @@ def write(p: Payload) -> Path:
     depth = p.model_depth("the D-Flow FM net file")
     if p.crs.is_geographic:
         raise p.fail("the D-Flow FM writer needs a projected CRS (metres)")
-    edges = p.mesh.edges()
+    edges = p.all_edges()
     with atomic_path(p.path) as tmp:
         ds = netCDF4.Dataset(tmp, "w", format="NETCDF4")
         try:

@@ -33,6 +33,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import re
+import weakref
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -61,6 +62,8 @@ DEFAULT_ATTRS: dict[str, dict[str, str]] = {
 }
 
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+#: Every edge of each mesh written in this process (a mesh is hashed by identity).
+_EDGES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 #: A boundary label's name: one word (CF flag_meanings are blank-separated words).
 _LABEL = re.compile(r"[A-Za-z0-9_.+@-]+\Z")
 # Names that would collide with what the writers store themselves (mesh_node_x, ..., the VTU
@@ -142,6 +145,15 @@ class Payload:
 
     def label_name(self, label: int) -> str:
         return self.label_names.get(int(label), str(int(label)))
+
+    def all_edges(self) -> np.ndarray:
+        """Every edge of the source mesh, (e, 2) as :meth:`Mesh.edges` gives them; sorted once
+        per mesh in this process (mesh.nc and the D-Flow FM net file both list them)."""
+        mesh = self.mesh
+        edges = _EDGES.get(mesh)
+        if edges is None:
+            edges = _EDGES[mesh] = mesh.edges()
+        return edges
 
     @property
     def mesh(self) -> Mesh:

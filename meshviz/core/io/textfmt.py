@@ -14,16 +14,26 @@ bit-exactly, in the same precision (float64 as float64, float32 as float32):
   which costs about 0.8 µs a value.
 
 Columns are joined by one space and rows end with a newline; padding never reaches the file.
+
+The model grids print the same columns (node numbers, x and y, the triangles) several times
+over when ``--format all`` writes them in one process: the text of each column piece is kept,
+keyed by its bytes, up to :data:`CACHE_BYTES`, and formatted once.
 """
 
 from __future__ import annotations
 
+import hashlib
+from collections import OrderedDict
 from collections.abc import Iterator, Sequence
 
 import numpy as np
 
 #: Rows formatted per piece: bounded memory (a few tens of MB) and few Python-level calls.
 CHUNK = 1 << 18
+#: Bytes of formatted column pieces kept for reuse (least recently used dropped first).
+CACHE_BYTES = 768 << 20
+_cache: OrderedDict[bytes, np.ndarray] = OrderedDict()
+_cached = [0]
 #: Longest shortest-repr text of a float (sign, 17 digits, point, exponent) per item size.
 _FLOAT_WIDTH = {4: 16, 8: 25}
 #: "0000" ... "9999" as (10000, 4) uint8.
@@ -56,7 +66,7 @@ def rows(columns: Sequence[np.ndarray], chunk: int = CHUNK) -> Iterator[bytes]:
         hi = min(m, lo + chunk)
         parts = []
         for c in columns:
-            parts.append(_matrix(np.asarray(c[lo:hi])))
+            parts.append(_cached_matrix(np.ascontiguousarray(c[lo:hi])))
             parts.append(np.full((hi - lo, 1), ord(" "), np.uint8))
         parts[-1][:] = ord("\n")
         buf = np.concatenate(parts, axis=1)
@@ -67,6 +77,24 @@ def write_rows(f, columns: Sequence[np.ndarray]) -> None:
     """Write :func:`rows` of ``columns`` to the binary file ``f``."""
     for piece in rows(columns):
         f.write(piece)
+
+
+def _cached_matrix(c: np.ndarray) -> np.ndarray:
+    """:func:`_matrix` of ``c``, from the cache when the same values were formatted before."""
+    if c.dtype.kind == "S" or len(c) < 4096:
+        return _matrix(c)
+    key = hashlib.blake2b(c.tobytes(), digest_size=20, person=c.dtype.str.encode()).digest()
+    hit = _cache.get(key)
+    if hit is not None:
+        _cache.move_to_end(key)
+        return hit
+    out = _matrix(c)
+    out.flags.writeable = False  # shared: rows() only reads it
+    _cache[key] = out
+    _cached[0] += out.nbytes
+    while _cached[0] > CACHE_BYTES and _cache:
+        _cached[0] -= _cache.popitem(last=False)[1].nbytes
+    return out
 
 
 def _matrix(c: np.ndarray) -> np.ndarray:

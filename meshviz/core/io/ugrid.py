@@ -80,7 +80,7 @@ def write(p: Payload) -> Path:
 
 
 def _write_dataset(ds: netCDF4.Dataset, p: Payload) -> None:
-    edges = p.mesh.edges()
+    edges = p.all_edges()
     ds.setncatts(_global_attrs(p))
     for name, size in (("node", p.n), ("face", p.m), ("edge", len(edges)),
                        ("boundary", p.edges.shape[0])):

@@ -107,10 +107,21 @@ def mesh_data(mesh: Mesh, dtype=np.float32) -> dict:
             "face_data": {"beta": beta.astype(dtype)}}
 
 
+def cold() -> None:
+    """Forget what this process formatted or sorted before (io.textfmt keeps column text,
+    io.payload every edge of a mesh), so that each timing starts from nothing."""
+    from meshviz.core.io import payload, textfmt
+
+    textfmt._cache.clear()
+    textfmt._cached[0] = 0
+    payload._EDGES.clear()
+
+
 def time_write(mesh, data, fmt: str, path: Path, repeat: int) -> tuple[float, float, int]:
-    """(median wall s, median CPU s of all threads, bytes) of writing ``fmt``."""
+    """(median wall s, median CPU s of all threads, bytes) of writing ``fmt`` alone."""
     wall, cpu = [], []
     for _ in range(repeat):
+        cold()
         t0, c0 = time.perf_counter(), time.process_time()
         write_mesh(path, mesh, **data, fmt=fmt)
         wall.append(time.perf_counter() - t0)
@@ -204,19 +215,22 @@ def report_all(results: dict, mesh: Mesh, data: dict, out: Path) -> None:
     default = [n for n in ("nc", "msh", "vtu") if n in results]
     if len(every) <= len(default):
         return
-    seq_all, seq_default = (sum(results[n][0] for n in names) for names in (every, default))
-    print(f"one after the other: all {len(every)} files {seq_all:.1f} s, nc+msh+vtu "
-          f"{seq_default:.1f} s, ratio {seq_all / seq_default:.2f}")
+    alone = sum(results[n][0] for n in every)
+    print(f"each alone, summed: all {len(every)} files {alone:.1f} s")
     walls = {}
     for label, names in (("default", default), ("all", [n for n in every if n not in companions])):
-        d = out / f"many_{label}"
-        d.mkdir(exist_ok=True)
-        t0 = time.perf_counter()
-        write_many(d, Outputs(mesh, **data), [*names, *(c for n in names for c in FORMATS[n].companions)])
-        walls[label] = time.perf_counter() - t0
-    print(f"write_many as `meshviz mesh` writes them ({os.cpu_count()} processes): all "
-          f"{walls['all']:.1f} s, nc+msh+vtu {walls['default']:.1f} s, ratio "
-          f"{walls['all'] / walls['default']:.2f} (target ≤ 2)", flush=True)
+        names = [*names, *(c for n in names for c in FORMATS[n].companions)]
+        for workers in (1, None):
+            d = out / f"many_{label}_{workers}"
+            d.mkdir(exist_ok=True)
+            cold()
+            t0 = time.perf_counter()
+            write_many(d, Outputs(mesh, **data), names, workers=workers)
+            walls[label, workers] = time.perf_counter() - t0
+    for workers, how in ((1, "in one process"), (None, f"in {os.cpu_count()} processes, as `meshviz mesh`")):
+        print(f"write_many {how}: all {walls['all', workers]:.1f} s, nc+msh+vtu "
+              f"{walls['default', workers]:.1f} s, ratio "
+              f"{walls['all', workers] / walls['default', workers]:.2f} (target ≤ 2)", flush=True)
 
 
 def compare(mesh: Mesh, out: Path) -> None:

@@ -12,7 +12,7 @@ import pytest
 from meshviz.cli import main
 
 SMALL = ["--bbox", "-8", "-4", "55", "58"]
-EVERY = "nc,msh,vtu,fort14,gr3,2dm"
+EVERY = "all"
 
 
 @pytest.fixture(scope="module")
@@ -54,6 +54,54 @@ def test_info_reads_every_mesh_format(written, capsys, name):
     # the open segments by name, as the report lists them (edges = nodes - 1 per string)
     opens = {o["name"]: o["nodes"] - o["strings"] for o in r["open_segments"]}
     assert {k: v for k, v in info["segment_counts"].items() if k.startswith("open")} == opens
+
+
+def test_format_all_writes_every_format(written):
+    from meshviz.core.io import FORMATS
+
+    out, r = written
+    every = {f.filename for f in FORMATS.values()}  # msh-bin shares mesh.msh
+    assert sorted(p.name for p in out.iterdir()) == sorted(every | {"report.json"})
+    assert set(r["files"]) == {n for n in FORMATS if n != "msh-bin"} | {"report"}
+
+
+@pytest.mark.parametrize("name", ["mesh_net.nc", "mesh.mesh", "mesh.slf", "mesh_grd.dat",
+                                  "mesh_dep.dat"])
+def test_info_reads_the_new_model_grids(written, capsys, name):
+    """Counts, extents, CRS and depth range of the D-Flow FM, MIKE, TELEMAC and FVCOM grids,
+    against the report and mesh.nc read with bare netCDF4."""
+    out, r = written
+    c = r["counts"]
+    info = _info(capsys, out / name)
+    with netCDF4.Dataset(out / "mesh.nc") as ds:
+        x, y = ds["mesh_node_x"][:], ds["mesh_node_y"][:]
+        depth = np.maximum(ds["mesh_node_depth"][:], r["model_depths"]["min_output_depth_m"])
+    assert info["n_vertices"] == c["vertices"]
+    assert info["n_elements"] in (None, c["elements"])  # mesh_dep.dat has no cells
+    assert info["n_boundary_edges"] in (None, c["boundary_edges"])
+    assert info["bbox"] == [float(x.min()), float(x.max()), float(y.min()), float(y.max())]
+    assert info["crs"] in (None, r["input"]["crs"])  # FVCOM files hold no CRS
+    np.testing.assert_allclose(info["depth_range"], [depth.min(), depth.max()], rtol=1e-6)
+
+
+@pytest.mark.parametrize("name", ["mesh.cli", "mesh_obc.dat", "mesh.mesh"])
+def test_info_reads_the_boundary_files(written, capsys, name):
+    """The boundary nodes of the TELEMAC .cli, the FVCOM open nodes and the MIKE codes, against
+    the report's segments."""
+    out, r = written
+    info = _info(capsys, out / name)
+    opens = [s for s in r["segments"] if s["kind"] == "open"]
+    strings = info["strings"]
+    open_nodes = sum(b["nodes"] for b in strings if b["kind"] == "open")
+    # each open string's nodes, a node shared by two open strings (a corner) once
+    corners = len(opens) - len({tuple(s["start"]) for s in opens} - {tuple(s["end"]) for s in opens}) \
+        if opens else 0
+    assert sum(s["nodes"] for s in opens) - open_nodes in range(0, corners + 1)
+    if name == "mesh.mesh":
+        assert [b["type"] for b in strings if b["kind"] == "open"] == list(range(2, 2 + len(opens)))
+    if name == "mesh.cli":
+        boundary_nodes = r["counts"]["boundary_edges"]  # one node per boundary edge on rings
+        assert info["n_boundary_nodes"] == boundary_nodes
 
 
 def test_info_of_the_model_formats_against_the_files_themselves(written, capsys):

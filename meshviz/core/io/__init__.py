@@ -9,18 +9,25 @@ temporary file, and any existing file is kept.
 
 The data and attribute conventions are those of :mod:`meshviz.core.io.payload`.
 
-===========  ==============  ==========================================================
-name         file            what
-===========  ==============  ==========================================================
-``nc``       ``mesh.nc``     UGRID-1.0 netCDF-4 (xugrid, QGIS, MDAL, iris), every array
-``msh``      ``mesh.msh``    Gmsh MSH 4.1 ASCII, physical groups and node depth
-``msh-bin``  ``mesh.msh``    the same in MSH 4.1 binary
-``vtu``      ``mesh.vtu``    VTK XML, zlib-compressed appended binary (ParaView), every array
-``fort14``   ``fort.14``     ADCIRC grid: lon/lat, depth, open and land boundary strings
-``gr3``      ``hgrid.gr3``   SCHISM grid in metres of the CRS, with boundary strings
-``ll``       ``hgrid.ll``    the SCHISM grid in lon/lat (written with ``gr3`` by the CLI)
-``2dm``      ``mesh.2dm``    SMS 2DM (QGIS reads it): bed elevation, boundary node strings
-===========  ==============  ==========================================================
+=============  ================  ================================================================
+name           file              what
+=============  ================  ================================================================
+``nc``         ``mesh.nc``       UGRID-1.0 netCDF-4 (xugrid, uxarray, QGIS, iris), every array
+``msh``        ``mesh.msh``      Gmsh MSH 4.1 ASCII, physical groups and node depth
+``msh-bin``    ``mesh.msh``      the same in MSH 4.1 binary
+``vtu``        ``mesh.vtu``      VTK XML, zlib-compressed appended binary (ParaView), every array
+``fort14``     ``fort.14``       ADCIRC grid: lon/lat, depth, open and land boundary strings
+``gr3``        ``hgrid.gr3``     SCHISM grid in metres of the CRS, with boundary strings
+``ll``         ``hgrid.ll``      the SCHISM grid in lon/lat (written with ``gr3`` by the CLI)
+``2dm``        ``mesh.2dm``      SMS 2DM (QGIS reads it): bed elevation, boundary node strings
+``dflowfm``    ``mesh_net.nc``   D-Flow FM net file: nodes, net links, cells, bed level, CRS
+``mike``       ``mesh.mesh``     MIKE 21/3 FM: bathymetry, land and open codes, projection
+``telemac``    ``mesh.slf``      TELEMAC SELAFIN geometry (double precision), bottom elevation
+``cli``        ``mesh.cli``      TELEMAC boundary conditions (written with ``telemac``)
+``fvcom``      ``mesh_grd.dat``  FVCOM grid (metres of the CRS)
+``fvcom-dep``  ``mesh_dep.dat``  FVCOM depths (written with ``fvcom``)
+``fvcom-obc``  ``mesh_obc.dat``  FVCOM open-boundary nodes (written with ``fvcom``)
+=============  ================  ================================================================
 """
 
 from __future__ import annotations
@@ -131,7 +138,7 @@ FORMATS: dict[str, Format] = {f.name: f for f in (
            companions=("cli",), readable=True, model=True),
     Format("cli", "meshviz.core.io.telemac_cli", (".cli",), "mesh.cli",
            "TELEMAC boundary conditions: land and prescribed-elevation open nodes",
-           readable=True, model=True, companion=True),
+           readable=True, companion=True),
     Format("fvcom", "meshviz.core.io.fvcom", ("_grd.dat",), "mesh_grd.dat",
            "FVCOM grid (metres of the CRS), with mesh_dep.dat and mesh_obc.dat",
            {"part": "grd"}, companions=("fvcom-dep", "fvcom-obc"), readable=True, model=True),
@@ -140,7 +147,7 @@ FORMATS: dict[str, Format] = {f.name: f for f in (
            companion=True),
     Format("fvcom-obc", "meshviz.core.io.fvcom", ("_obc.dat",), "mesh_obc.dat",
            "FVCOM open-boundary nodes (type 1: elevation)", {"part": "obc"}, readable=True,
-           model=True, companion=True),
+           companion=True),
 )}
 
 
@@ -181,7 +188,7 @@ def write_mesh(
         The triangulation.
     node_data : mapping of str to (n,) or (n, k) array, optional
         Per-vertex data, e.g. ``{"metric": (n, 3) [m11, m12, m22] in m⁻², "depth": (n,) m}``.
-        ``depth`` (metres, positive down) is required by fort14, gr3, ll and 2dm.
+        ``depth`` (metres, positive down) is required by the model grids (:attr:`Format.model`).
     face_data : mapping of str to (m,) or (m, k) array, optional
         Per-triangle data, e.g. ``{"beta": (m,) shape gauge, dimensionless}``.
     attrs : mapping, optional
@@ -189,7 +196,7 @@ def write_mesh(
     fmt : str, optional
         A name of :data:`FORMATS`; default: chosen by the suffix of ``path``.
     min_depth : float, optional
-        The model formats (fort14, gr3, ll, 2dm) write depths shallower than this, m, as it
+        The model grids (:attr:`Format.model`) write depths shallower than this, m, as it
         (a model grid needs a positive depth where it has no wetting and drying); the other
         formats store ``node_data["depth"]`` as it is. Default: as it is.
 
@@ -223,20 +230,23 @@ def read_mesh(path: str | os.PathLike) -> dict[str, Any]:
     Parameters
     ----------
     path : str or os.PathLike
-        A ``.nc``, ``.msh``, ``.vtu``, ``fort.14``, ``.gr3``, ``.ll`` or ``.2dm`` file.
+        A file of any readable format of :data:`FORMATS`, chosen by its name.
 
     Returns
     -------
     dict
-        ``path`` (str), ``format`` ("nc", "msh" or "vtu"), ``n_vertices``, ``n_elements``
-        (triangles), ``n_edges`` (all edges, or None when the file does not list them),
-        ``n_boundary_edges`` (int), ``tag_counts`` ({"coast": int, "open": int, ...}: boundary
+        ``path`` (str), ``format`` (its name in :data:`FORMATS`), ``n_vertices``, ``n_elements``
+        (triangles; None in a file that holds no nodes or no cells: mesh.cli, mesh_obc.dat),
+        ``n_edges`` (all edges, or None when the file does not list them),
+        ``n_boundary_edges`` (int, or None), ``tag_counts`` ({"coast": int, "open": int, ...}: boundary
         edges per kind), ``segment_counts`` ({"open-west": int, ...}: boundary edges per
         segment), ``bbox`` ((x_min, x_max, y_min, y_max): W E S N of the nodes, metres of
         the CRS), ``lonlat_bbox`` ((W, E, S, N) degrees, or None when the file has no lon/lat),
         ``crs`` (CRS name or None), ``node_data`` / ``face_data`` (lists of data array names,
         as passed to :func:`write_mesh`), ``global_attrs`` (dict; netCDF, VTU and the title
-        of the grd formats). The model formats add ``depth_range`` and ``strings``.
+        of the grd formats). The model formats add ``depth_range`` ((min, max) m, positive
+        down) and, where the file has them, ``strings`` (boundary strings or codes) and
+        ``n_boundary_nodes``.
 
     Raises
     ------

@@ -31,7 +31,7 @@ import numpy as np
 
 from meshviz.core.errors import ReadError
 from meshviz.core.io.atomic import atomic_path
-from meshviz.core.io.netcdf import create_var, crs_attrs
+from meshviz.core.io.netcdf import crs_attrs
 from meshviz.core.io.payload import Payload, one_line
 
 TOPOLOGY = "mesh2d"
@@ -39,6 +39,9 @@ TOPOLOGY = "mesh2d"
 CRS_VAR = "projected_coordinate_system"
 #: D-Flow FM's fill value of connectivity and bed level.
 FILL = -999
+#: netCDF-3 with 64-bit offsets, uncompressed, as hydrolib-core writes net files: every
+#: D-Flow FM version reads it, and it writes at the speed of the disk.
+FORMAT = "NETCDF3_64BIT_OFFSET"
 _DIMS = {"node": f"{TOPOLOGY}_nNodes", "edge": f"{TOPOLOGY}_nEdges",
          "face": f"{TOPOLOGY}_nFaces", "max": f"{TOPOLOGY}_nMax_face_nodes", "two": "Two"}
 
@@ -51,7 +54,7 @@ def write(p: Payload) -> Path:
         raise p.fail("the D-Flow FM writer needs a projected CRS (metres)")
     edges = p.all_edges()
     with atomic_path(p.path) as tmp:
-        ds = netCDF4.Dataset(tmp, "w", format="NETCDF4")
+        ds = netCDF4.Dataset(tmp, "w", format=FORMAT)
         try:
             _write_dataset(ds, p, edges, depth)
         finally:
@@ -67,7 +70,7 @@ def _write_dataset(ds: netCDF4.Dataset, p: Payload, edges: np.ndarray, depth: np
                   "history": f"{now} written by meshviz"})
     for key, size in (("node", p.n), ("edge", len(edges)), ("face", p.m), ("max", 3), ("two", 2)):
         ds.createDimension(_DIMS[key], size)
-    ds.createVariable(TOPOLOGY, "i4").setncatts({
+    ds.createVariable(TOPOLOGY, "i4").setncatts({  # netCDF-3 attributes: no int64
         "cf_role": "mesh_topology", "long_name": "Topology data of 2D mesh",
         "topology_dimension": np.int32(2),
         "node_coordinates": f"{TOPOLOGY}_node_x {TOPOLOGY}_node_y",
@@ -94,6 +97,15 @@ def _write_dataset(ds: netCDF4.Dataset, p: Payload, edges: np.ndarray, depth: np
                    tuple(_DIMS[d] for d in dims),
                    {"cf_role": role, "mesh": TOPOLOGY, "location": dims[0], "long_name": what,
                     "start_index": np.int32(1)}, fill_value=np.int32(FILL))
+
+
+def create_var(ds: netCDF4.Dataset, name: str, a: np.ndarray, dims: tuple[str, ...], attrs: dict,
+               fill_value: Any = None) -> netCDF4.Variable:
+    """An uncompressed variable holding ``a``."""
+    v = ds.createVariable(name, a.dtype, dims, fill_value=fill_value)
+    v.setncatts(attrs)
+    v[...] = a
+    return v
 
 
 def _crs_attrs(p: Payload) -> dict[str, Any]:

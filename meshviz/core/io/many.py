@@ -28,6 +28,9 @@ from pathlib import Path
 _COST = {"nc": 8, "vtu": 6, "msh": 5, "fort14": 5, "gr3": 5, "ll": 5, "2dm": 5, "msh-bin": 1,
          "dflowfm": 6, "mike": 4, "telemac": 1, "cli": 1, "fvcom": 4, "fvcom-dep": 2,
          "fvcom-obc": 1}
+#: Formats that print the same columns: lon/lat nodes with the triangles, or x/y nodes.
+_FAMILY = {"fort14": "lonlat", "ll": "lonlat", "gr3": "metres", "2dm": "metres",
+           "mike": "metres", "fvcom": "metres", "fvcom-dep": "metres"}
 
 
 def write_many(directory: str | os.PathLike, outputs, formats, *, workers: int | None = None,
@@ -62,13 +65,18 @@ def write_many(directory: str | os.PathLike, outputs, formats, *, workers: int |
         return paths
     from meshviz.core.executor import fork_map
 
-    # deal the formats, longest first, to the least loaded of n processes
+    # deal the families of formats, longest first, to the least loaded of n processes: the
+    # formats of one family print the same columns, formatted once per process (io.textfmt)
     queues: list[list[str]] = [[] for _ in range(n)]
     load = [0.0] * n
-    for name in sorted(paths, key=lambda name: -_COST.get(name, 5)):
+    families: dict[str, list[str]] = {}
+    for name in paths:
+        families.setdefault(_FAMILY.get(name, name), []).append(name)
+    for names in sorted(families.values(), key=lambda ns: -sum(_COST.get(x, 5) for x in ns)):
         i = min(range(n), key=load.__getitem__)
-        queues[i].append(name)
-        load[i] += _COST.get(name, 5)
+        queues[i].extend(names)
+        load[i] += sum(_COST.get(x, 5) for x in names)
+    queues = [q for q in queues if q]
     gen = fork_map(_write_queue, [([(name, paths[name]) for name in q], mesh, kwargs) for q in queues])
     while True:
         try:

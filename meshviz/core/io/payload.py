@@ -137,11 +137,15 @@ class Payload:
             object.__setattr__(self, "label_names",
                                {int(t): tag_name(t) for t in np.unique(self.labels)})
 
-    def model_depth(self, why: str) -> np.ndarray:
+    def model_depth(self, why: str, source_precision: bool = False) -> np.ndarray:
         """``node_data["depth"]`` as (n,) float64, raised to :attr:`min_depth` where it is
-        shallower (the depth a model grid gets), or a WriteError saying why it is needed."""
+        shallower (the depth a model grid gets), or a WriteError saying why it is needed.
+        ``source_precision``: in the dtype it was given (float32 depths print shorter and
+        faster as float32, and hold nothing more as float64)."""
         depth = self.require_node_data("depth", why)
-        return depth if self.min_depth is None else np.maximum(depth, self.min_depth)
+        if self.min_depth is not None:
+            depth = np.maximum(depth, self.min_depth)
+        return depth.astype(self.node_data["depth"].dtype) if source_precision else depth
 
     def label_name(self, label: int) -> str:
         return self.label_names.get(int(label), str(int(label)))

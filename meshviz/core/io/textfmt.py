@@ -16,8 +16,9 @@ bit-exactly, in the same precision (float64 as float64, float32 as float32):
 Columns are joined by one space and rows end with a newline; padding never reaches the file.
 
 The model grids print the same columns (node numbers, x and y, the triangles) several times
-over when ``--format all`` writes them in one process: the text of each column piece is kept,
-keyed by its bytes, up to :data:`CACHE_BYTES`, and formatted once.
+over when ``--format all`` writes them in one process: the text of each column piece, and of
+each piece of rows, is kept, keyed by a digest of the values, up to :data:`CACHE_BYTES`, and
+formatted once.
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ import numpy as np
 CHUNK = 1 << 18
 #: Bytes of formatted column pieces kept for reuse (least recently used dropped first).
 CACHE_BYTES = 768 << 20
-_cache: OrderedDict[bytes, np.ndarray] = OrderedDict()
+_cache: OrderedDict[bytes, np.ndarray | bytes] = OrderedDict()
 _cached = [0]
 #: Longest shortest-repr text of a float (sign, 17 digits, point, exponent) per item size.
 _FLOAT_WIDTH = {4: 16, 8: 25}
@@ -64,13 +65,23 @@ def rows(columns: Sequence[np.ndarray], chunk: int = CHUNK) -> Iterator[bytes]:
     m = len(columns[0])
     for lo in range(0, m, chunk):
         hi = min(m, lo + chunk)
+        pieces = [np.ascontiguousarray(c[lo:hi]) for c in columns]
+        keys = [_key(c) for c in pieces]
+        whole = b"rows" + b"".join(keys) if all(keys) else None
+        if whole is not None and whole in _cache:  # the same rows printed before
+            _cache.move_to_end(whole)
+            yield _cache[whole]
+            continue
         parts = []
-        for c in columns:
-            parts.append(_cached_matrix(np.ascontiguousarray(c[lo:hi])))
+        for c, key in zip(pieces, keys):
+            parts.append(_cached_matrix(c, key))
             parts.append(np.full((hi - lo, 1), ord(" "), np.uint8))
         parts[-1][:] = ord("\n")
         buf = np.concatenate(parts, axis=1)
-        yield buf[buf != 0].tobytes()
+        text = buf[buf != 0].tobytes()
+        if whole is not None:
+            _keep(whole, text, len(text))
+        yield text
 
 
 def write_rows(f, columns: Sequence[np.ndarray]) -> None:
@@ -79,21 +90,32 @@ def write_rows(f, columns: Sequence[np.ndarray]) -> None:
         f.write(piece)
 
 
-def _cached_matrix(c: np.ndarray) -> np.ndarray:
-    """:func:`_matrix` of ``c``, from the cache when the same values were formatted before."""
+def _key(c: np.ndarray) -> bytes | None:
+    """A digest of a column piece's values and dtype; None for pieces not worth keeping."""
     if c.dtype.kind == "S" or len(c) < 4096:
+        return None
+    return hashlib.blake2b(c.tobytes(), digest_size=20, person=c.dtype.str.encode()).digest()
+
+
+def _keep(key: bytes, value, nbytes: int) -> None:
+    _cache[key] = value
+    _cached[0] += nbytes
+    while _cached[0] > CACHE_BYTES and _cache:
+        old = _cache.popitem(last=False)[1]
+        _cached[0] -= old.nbytes if isinstance(old, np.ndarray) else len(old)
+
+
+def _cached_matrix(c: np.ndarray, key: bytes | None) -> np.ndarray:
+    """:func:`_matrix` of ``c``, from the cache when the same values were formatted before."""
+    if key is None:
         return _matrix(c)
-    key = hashlib.blake2b(c.tobytes(), digest_size=20, person=c.dtype.str.encode()).digest()
     hit = _cache.get(key)
     if hit is not None:
         _cache.move_to_end(key)
         return hit
     out = _matrix(c)
     out.flags.writeable = False  # shared: rows() only reads it
-    _cache[key] = out
-    _cached[0] += out.nbytes
-    while _cached[0] > CACHE_BYTES and _cache:
-        _cached[0] -= _cache.popitem(last=False)[1].nbytes
+    _keep(key, out, out.nbytes)
     return out
 
 

@@ -84,8 +84,6 @@ def test_model_grids_need_depth_and_leave_nothing(tmp_path, fmt):
     from meshviz.core.errors import WriteError
 
     mesh, _, _, _ = _island()
-    if fmt in ("cli", "fvcom-obc"):
-        pytest.skip("boundary files: no depth in them")
     with pytest.raises(WriteError, match=r"cannot write .*needs node_data\['depth'\]"):
         write_mesh(tmp_path / FORMATS[fmt].filename, mesh, fmt=fmt)
     assert list(tmp_path.iterdir()) == []

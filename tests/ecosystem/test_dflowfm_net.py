@@ -43,3 +43,20 @@ def test_hydrolib_reads_the_net_and_meshkernel_finds_the_cells(written):
     extra = [f for f in faces if f not in ours]
     small_islands = [r for r in written.segments if r["island"] and r["nodes"] <= 6]
     assert ours <= set(faces) and len(extra) == len(small_islands)
+
+
+def test_hydrolib_reads_the_open_boundary_polylines(written):
+    """mesh_bnd.pli: one polyline per open string of the report, named as it, whose points are
+    the string's nodes: together they run along every open edge of the mesh."""
+    from hydrolib.core.dflowfm.polyfile.parser import read_polyfile
+
+    from tests.ecosystem.conftest import open_edges, string_edges
+
+    mesh = written.mesh
+    objects = read_polyfile(written.path("pli"))["objects"]
+    opens = [r for r in written.segments if r["kind"] == "open"]
+    assert [(o.metadata.name, o.metadata.n_rows) for o in objects] == \
+        [(r["name"], r["nodes"]) for r in opens]
+    at = {tuple(p): i for i, p in enumerate(mesh.points.tolist())}
+    lines = [[at[(pt.x, pt.y)] for pt in o.points] for o in objects]
+    assert string_edges(lines) == open_edges(mesh)

@@ -21,6 +21,7 @@ name           file              what
 ``ll``         ``hgrid.ll``      the SCHISM grid in lon/lat (written with ``gr3`` by the CLI)
 ``2dm``        ``mesh.2dm``      SMS 2DM (QGIS reads it): bed elevation, boundary node strings
 ``dflowfm``    ``mesh_net.nc``   D-Flow FM net file: nodes, net links, cells, bed level, CRS
+``pli``        ``mesh_bnd.pli``  D-Flow FM open-boundary polylines (written with ``dflowfm``)
 ``mike``       ``mesh.mesh``     MIKE 21/3 FM: bathymetry, land and open codes, projection
 ``telemac``    ``mesh.slf``      TELEMAC SELAFIN geometry (double precision), bottom elevation
 ``cli``        ``mesh.cli``      TELEMAC boundary conditions (written with ``telemac``)
@@ -129,7 +130,10 @@ FORMATS: dict[str, Format] = {f.name: f for f in (
            model=True),
     Format("dflowfm", "meshviz.core.io.dflowfm", ("_net.nc",), "mesh_net.nc",
            "D-Flow FM (Delft3D FM) UGRID net file: nodes, edges, faces, bed level, the CRS",
-           readable=True, model=True),
+           companions=("pli",), readable=True, model=True),
+    Format("pli", "meshviz.core.io.pli", (".pli",), "mesh_bnd.pli",
+           "D-Flow FM open-boundary polylines, one per open string", readable=True,
+           companion=True),
     Format("mike", "meshviz.core.io.mike", (".mesh",), "mesh.mesh",
            "MIKE 21/3 FM mesh: bathymetry, land and open-boundary codes, the projection",
            readable=True, model=True),

@@ -16,7 +16,7 @@ Layout (``n`` nodes, ``e`` edges, ``m`` triangles; Deltares' UGRID net file)::
 D-Flow FM takes the net links as the mesh and the node z as the bed level (``BedlevType = 3``
 reads it at the nodes). The mesh is Cartesian to D-Flow FM because its grid mapping is a
 projected CRS. The open boundaries are not part of a net file: D-Flow FM takes them as
-polylines (``mesh_bnd.pli``, :mod:`meshviz.core.io.pli`). The depths are raised to the
+polylines (``mesh_bnd.pli``, :mod:`meshviz.core.io.pli`, written with it). The depths are raised to the
 payload's ``min_depth`` first, so every bed level is at most ``-min_depth``.
 """
 

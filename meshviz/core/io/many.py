@@ -27,7 +27,7 @@ from pathlib import Path
 #: are dealt to the processes longest first, so that they finish together.
 _COST = {"nc": 8, "vtu": 6, "msh": 5, "fort14": 5, "gr3": 5, "ll": 5, "2dm": 5, "msh-bin": 1,
          "dflowfm": 6, "mike": 4, "telemac": 1, "cli": 1, "fvcom": 4, "fvcom-dep": 2,
-         "fvcom-obc": 1}
+         "fvcom-obc": 1, "pli": 1}
 #: Formats that print the same columns: lon/lat nodes with the triangles, or x/y nodes.
 _FAMILY = {"fort14": "lonlat", "ll": "lonlat", "gr3": "metres", "2dm": "metres",
            "mike": "metres", "fvcom": "metres", "fvcom-dep": "metres"}

@@ -25,7 +25,7 @@ def test_fvcom_grid_depth_and_open_boundary(written):
     np.testing.assert_array_equal(cells[:, 0], np.arange(1, m + 1))
     np.testing.assert_array_equal(cells[:, 1:4] - 1, mesh.triangles)  # as SMS: FVCOM flips them
     np.testing.assert_array_equal(nodes[:, 1:3], mesh.points)
-    np.testing.assert_array_equal(nodes[:, 3].astype(np.float32), written.model_depth.astype(np.float32))
+    np.testing.assert_array_equal(nodes[:, 3], written.model_depth)
     dep = written.path("fvcom-dep").read_text().splitlines()
     assert dep[0].split("=")[1].strip() == str(n)
     np.testing.assert_array_equal(np.array([ln.split() for ln in dep[1:]], float)[:, 2],

@@ -17,9 +17,7 @@ def test_mikeio_reads_nodes_elements_bathymetry_codes_and_projection(written):
     g = mikeio.Mesh(str(written.path("mike"))).geometry
     assert (g.n_nodes, g.n_elements) == (mesh.n_vertices, mesh.n_elements)
     np.testing.assert_array_equal(g.node_coordinates[:, :2], mesh.points)
-    # z up, m; the depths are float32 (as sampled) and printed as such
-    np.testing.assert_array_equal(g.node_coordinates[:, 2].astype(np.float32),
-                                  -written.model_depth.astype(np.float32))
+    np.testing.assert_array_equal(g.node_coordinates[:, 2], -written.model_depth)  # z up, m
     np.testing.assert_array_equal(np.asarray(g.element_table), mesh.triangles)
     assert pyproj.CRS.from_user_input(g.projection_string).equals(mesh.crs, ignore_axis_order=True)
     codes = np.asarray(g.codes)

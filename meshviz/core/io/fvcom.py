@@ -56,7 +56,7 @@ def write(p: Payload, part: str = "grd") -> Path:
                 write_rows(f, [np.arange(1, len(nodes) + 1), nodes + 1,
                                np.full(len(nodes), ELEVATION)])
                 return p.path
-            depth = p.model_depth(f"FVCOM's {part}.dat", source_precision=True)
+            depth = p.model_depth(f"FVCOM's {part}.dat")
             f.write(f"Node Number = {p.n}\n".encode())
             x, y = p.points[:, 0], p.points[:, 1]
             if part == "dep":

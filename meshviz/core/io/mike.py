@@ -50,7 +50,7 @@ def node_codes(p: Payload) -> tuple[np.ndarray, list[str]]:
 def write(p: Payload) -> Path:
     """Write a Mesh payload as a MIKE FM .mesh; ``node_data["depth"]`` (m, positive down) is
     required."""
-    depth = p.model_depth("the MIKE mesh", source_precision=True)
+    depth = p.model_depth("the MIKE mesh")
     codes, _ = node_codes(p)
     projection = p.crs.to_wkt("WKT1_ESRI")
     tri = p.triangles

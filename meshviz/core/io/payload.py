@@ -137,15 +137,11 @@ class Payload:
             object.__setattr__(self, "label_names",
                                {int(t): tag_name(t) for t in np.unique(self.labels)})
 
-    def model_depth(self, why: str, source_precision: bool = False) -> np.ndarray:
+    def model_depth(self, why: str) -> np.ndarray:
         """``node_data["depth"]`` as (n,) float64, raised to :attr:`min_depth` where it is
-        shallower (the depth a model grid gets), or a WriteError saying why it is needed.
-        ``source_precision``: in the dtype it was given (float32 depths print shorter and
-        faster as float32, and hold nothing more as float64)."""
+        shallower (the depth a model grid gets), or a WriteError saying why it is needed."""
         depth = self.require_node_data("depth", why)
-        if self.min_depth is not None:
-            depth = np.maximum(depth, self.min_depth)
-        return depth.astype(self.node_data["depth"].dtype) if source_precision else depth
+        return depth if self.min_depth is None else np.maximum(depth, self.min_depth)
 
     def label_name(self, label: int) -> str:
         return self.label_names.get(int(label), str(int(label)))
@@ -322,7 +318,8 @@ def _finish(path: Path, fields: dict, attrs, fail) -> Payload:
     both = nodes.keys() & faces.keys()
     if both:
         raise fail(f"data name(s) {sorted(both)} used in both node and cell data")
-    global_attrs, var_attrs = _attrs(attrs, set(nodes) | set(faces), fail)
+    # in the data's own order (a set's order changes with the process's string hashing)
+    global_attrs, var_attrs = _attrs(attrs, [*nodes, *faces], fail)
     return Payload(path=path, global_attrs=global_attrs, var_attrs=var_attrs, **fields)
 
 
@@ -422,9 +419,9 @@ def _cell_dict(data, cells: dict[str, np.ndarray], what: str, fail) -> dict[str,
     return out
 
 
-def _attrs(attrs, names: set[str], fail) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
+def _attrs(attrs, names: list[str], fail) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
     attrs = dict(attrs or {})
-    unknown = set(attrs) - names - {"global"}
+    unknown = set(attrs) - set(names) - {"global"}
     if unknown:
         raise fail(f"attrs has entries {sorted(unknown)} that match no node or cell data name")
     global_attrs = _attr_values(attrs.get("global") or {}, "attrs['global']", fail)

@@ -94,7 +94,9 @@ def _key(c: np.ndarray) -> bytes | None:
     """A digest of a column piece's values and dtype; None for pieces not worth keeping."""
     if c.dtype.kind == "S" or len(c) < 4096:
         return None
-    return hashlib.blake2b(c.tobytes(), digest_size=20, person=c.dtype.str.encode()).digest()
+    h = hashlib.sha1(c.dtype.str.encode())  # the fastest digest here; the data is not hostile
+    h.update(memoryview(c).cast("B"))
+    return h.digest()
 
 
 def _keep(key: bytes, value, nbytes: int) -> None:

@@ -280,7 +280,10 @@ class _Reader:
             pos += 11
             line = self.mm[pos + 2:self.mm.find(b"\n", pos + 2)]
             node_data.append(line.decode("utf-8", "replace").strip().strip('"'))
+        depth = self.depth_values() if "depth" in node_data else None
         return {
+            "depth_range": None if depth is None or not len(depth) else
+            (float(depth.min()), float(depth.max())),
             "n_vertices": int(xy.shape[0]),
             "n_elements": n_tri,
             "n_edges": None,
@@ -295,6 +298,22 @@ class _Reader:
             "face_data": [],
             "global_attrs": {},
         }
+
+    def depth_values(self) -> np.ndarray | None:
+        """The ``depth`` view's values (the $NodeData meshviz writes: one string tag, one real,
+        three integers, then ``tag value`` per node, text or binary), or None."""
+        at = self.mm.find(b'$NodeData\n1\n"depth"\n')
+        if at < 0:
+            return None
+        head = self.mm[at:at + 200].split(b"\n")
+        n = int(head[8])
+        start = at + sum(len(h) + 1 for h in head[:9])
+        if self.binary:
+            rec = np.frombuffer(self.mm, dtype=[("tag", _INT), ("value", _DOUBLE)], count=n,
+                                offset=start)
+            return rec["value"].copy()
+        end = self.mm.find(b"$EndNodeData", start)
+        return np.loadtxt(io.BytesIO(self.mm[start:end]), usecols=1, ndmin=1)
 
     def curve_physicals(self, span: tuple[int, int]) -> dict[int, list[int]]:
         """Curve entity tag -> physical tags, from $Entities."""

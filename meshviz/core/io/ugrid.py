@@ -255,6 +255,10 @@ def _summarize(path: Path, ds: netCDF4.Dataset) -> dict[str, Any]:
     if boundary is None and edges is not None and not _covers_faces(edges, faces):
         # Files of meshviz ≤ 0.1 listed only the boundary edges as the mesh's edges.
         summary["n_boundary_edges"], summary["n_edges"] = int(edges.shape[0]), None
+    depth = ds.variables.get(f"{topo.name}_node_depth")
+    if depth is not None and depth.ndim == 1 and depth.size:
+        d = np.asarray(depth[:], float)
+        summary["depth_range"] = (float(np.nanmin(d)), float(np.nanmax(d)))
     skip = set(coord_names) | {faces.name} | {v.name for v in projected or ()}
     for v in ds.variables.values():
         if getattr(v, "mesh", None) == topo.name and v.name not in skip:

@@ -262,7 +262,10 @@ def summarize(path: Path) -> dict[str, Any]:
         for t in np.unique(seg).tolist():
             segment_counts[names.get(t, str(t))] = int(np.count_nonzero(seg == t))
     xy = points.reshape(-1, 3)[:, :2]
+    depth = read(point_arrays["depth"]) if "depth" in point_arrays else None
     return {
+        "depth_range": None if depth is None or depth.ndim != 1 or not len(depth) else
+        (float(depth.min()), float(depth.max())),
         "n_vertices": int(xy.shape[0]),
         "n_elements": int(np.count_nonzero(types == VTK_TRIANGLE)),
         "n_edges": None,

@@ -204,6 +204,12 @@ def yardstick(script: Path) -> float:
                                 check=True).stdout.split()[-1])
 
 
+def _cpu() -> float:
+    """CPU seconds of this process and of its reaped children (write_many's writers)."""
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def report_all(results: dict, mesh: Mesh, data: dict, out: Path) -> None:
     """Every format against nc + msh + vtu: one after the other (the sums of the rows above)
     and as `meshviz mesh` writes them (write_many, the formats shared among processes)."""
@@ -224,13 +230,14 @@ def report_all(results: dict, mesh: Mesh, data: dict, out: Path) -> None:
             d = out / f"many_{label}_{workers}"
             d.mkdir(exist_ok=True)
             cold()
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), _cpu()
             write_many(d, Outputs(mesh, **data), names, workers=workers)
-            walls[label, workers] = time.perf_counter() - t0
+            walls[label, workers] = (time.perf_counter() - t0, _cpu() - c0)
     for workers, how in ((1, "in one process"), (None, f"in {os.cpu_count()} processes, as `meshviz mesh`")):
-        print(f"write_many {how}: all {walls['all', workers]:.1f} s, nc+msh+vtu "
-              f"{walls['default', workers]:.1f} s, ratio "
-              f"{walls['all', workers] / walls['default', workers]:.2f} (target ≤ 2)", flush=True)
+        (wa, ca), (wd, cd) = walls["all", workers], walls["default", workers]
+        print(f"write_many {how}: all {wa:.1f} s wall ({ca:.1f} s CPU), nc+msh+vtu {wd:.1f} s "
+              f"wall ({cd:.1f} s CPU), ratio {wa / wd:.2f} wall, {ca / cd:.2f} CPU (target ≤ 2)",
+              flush=True)
 
 
 def compare(mesh: Mesh, out: Path) -> None:

@@ -166,8 +166,8 @@ def _mesh_lines(s: dict) -> list[str]:
         lines.append(f"boundary edges: {s['n_boundary_edges']:,}" + (f" ({tag_text})" if tag_text else ""))
     if s.get("n_boundary_nodes") is not None:
         lines.append(f"boundary nodes: {s['n_boundary_nodes']:,}")
-    if s.get("liquid_boundaries") is not None:
-        lines.append(f"liquid boundaries: {s['liquid_boundaries']}")
+    if s.get("open_runs") is not None:
+        lines.append(f"runs of open nodes: {s['open_runs']}")
     segments = s.get("segment_counts") or {}
     if segments:
         lines.append("boundary segments: " + ", ".join(f"{k} {v:,}" for k, v in segments.items())

@@ -28,9 +28,10 @@ from pathlib import Path
 _COST = {"nc": 8, "vtu": 6, "msh": 5, "fort14": 5, "gr3": 5, "ll": 5, "2dm": 5, "msh-bin": 1,
          "dflowfm": 6, "mike": 4, "telemac": 1, "cli": 1, "fvcom": 4, "fvcom-dep": 2,
          "fvcom-obc": 1, "pli": 1}
-#: Formats that print the same columns: lon/lat nodes with the triangles, or x/y nodes.
-_FAMILY = {"fort14": "lonlat", "ll": "lonlat", "gr3": "metres", "2dm": "metres",
-           "mike": "metres", "fvcom": "metres", "fvcom-dep": "metres"}
+#: The text formats print the same columns (node numbers, x / y or lon/lat, depths, the
+#: triangles), so they go to one process, in this order: each shares most with the one before.
+_TEXT = ("fort14", "ll", "gr3", "fvcom", "fvcom-dep", "2dm", "mike", "msh", "msh-bin")
+_FAMILY = {name: "text" for name in _TEXT}
 
 
 def write_many(directory: str | os.PathLike, outputs, formats, *, workers: int | None = None,
@@ -70,7 +71,7 @@ def write_many(directory: str | os.PathLike, outputs, formats, *, workers: int |
     queues: list[list[str]] = [[] for _ in range(n)]
     load = [0.0] * n
     families: dict[str, list[str]] = {}
-    for name in paths:
+    for name in sorted(paths, key=lambda x: _TEXT.index(x) if x in _TEXT else -1):
         families.setdefault(_FAMILY.get(name, name), []).append(name)
     for names in sorted(families.values(), key=lambda ns: -sum(_COST.get(x, 5) for x in ns)):
         i = min(range(n), key=load.__getitem__)

@@ -75,12 +75,13 @@ def write(p: Payload) -> Path:
 
 def summarize(path: Path) -> dict:
     """Summary of a .cli for :func:`meshviz.core.io.read_mesh`: the boundary nodes by their
-    codes, and the runs of open nodes (TELEMAC's liquid boundaries). A .cli holds no mesh: the
+    codes, and the runs of consecutive open lines. A .cli holds no mesh: the
     counts of nodes and elements are None."""
     table = np.loadtxt(path, usecols=(0, 1, 2, 7, 11, 12), dtype=np.int64, ndmin=2)
     liquid = table[:, 0] != LAND_CODES[0]
-    # runs of liquid nodes; one run may wrap round the end of a ring, counted once here
-    starts = np.flatnonzero(liquid & ~np.roll(liquid, 1)) if liquid.any() else []
+    # runs of consecutive liquid lines (a .cli does not say where one ring ends and the next
+    # begins, so a run across the start of a ring counts twice)
+    starts = np.flatnonzero(liquid & ~np.concatenate([[False], liquid[:-1]]))
     kinds = {tuple(r): int(c) for r, c in zip(*np.unique(table[:, :4], axis=0, return_counts=True))}
     return {
         "n_vertices": None, "n_elements": None, "n_edges": None,
@@ -90,5 +91,5 @@ def summarize(path: Path) -> dict:
         "strings": [{"kind": "open" if k[0] != LAND_CODES[0] else "land",
                      "name": "codes " + " ".join(map(str, k)), "nodes": c, "type": None}
                     for k, c in kinds.items()],
-        "liquid_boundaries": len(starts),
+        "open_runs": len(starts),
     }

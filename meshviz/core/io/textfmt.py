@@ -32,7 +32,7 @@ import numpy as np
 #: Rows formatted per piece: bounded memory (a few tens of MB) and few Python-level calls.
 CHUNK = 1 << 18
 #: Bytes of formatted column pieces kept for reuse (least recently used dropped first).
-CACHE_BYTES = 768 << 20
+CACHE_BYTES = 1 << 30
 _cache: OrderedDict[bytes, np.ndarray | bytes] = OrderedDict()
 _cached = [0]
 #: Longest shortest-repr text of a float (sign, 17 digits, point, exponent) per item size.

@@ -19,10 +19,13 @@ here imports Qt except inside ``meshviz gui``.
 
 from __future__ import annotations
 
+import re
 import sys
 from typing import Sequence
 
 PROG = "meshviz"
+#: What a negative number looks like on the command line (argparse then takes it as a value).
+NEGATIVE_NUMBER = re.compile(r"^-(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?$|^-inf$|^-nan$", re.IGNORECASE)
 
 
 def subcommands() -> tuple:
@@ -45,7 +48,14 @@ def build_parser():
     import argparse
 
     class OneLineParser(argparse.ArgumentParser):
-        """Usage errors as one line (and where to look), not the whole usage block."""
+        """Usage errors as one line (and where to look), not the whole usage block; negative
+        numbers in any spelling (``-8e0``, ``-8.``, ``-.5``) are values, not options."""
+
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            # argparse's own pattern knows only -8 and -8.5: "--bbox -8. -4 55 58" would read
+            # "-8." as an option and say "expected 4 arguments"
+            self._negative_number_matcher = NEGATIVE_NUMBER
 
         def error(self, message):
             self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
@@ -67,7 +77,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     previous = None
     try:
         from .signals import catch_termination
+        from .streams import prepare_streams
 
+        prepare_streams()
         previous = catch_termination()
         return _main(list(sys.argv[1:] if argv is None else argv))
     except KeyboardInterrupt as exc:  # Ctrl-C, or Terminated (SIGTERM, SIGHUP)
@@ -103,12 +115,9 @@ def _main(argv: list[str]) -> int:
         err(str(exc) or type(exc).__name__)
         return 1
     except BrokenPipeError:  # `meshviz info ... | head`: the reader has all it wanted
-        import os
+        from .streams import silence_stdout
 
-        try:
-            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no error at exit
-        except (OSError, ValueError):
-            pass
+        silence_stdout()  # no error at exit
         return 141  # 128 + SIGPIPE, as a shell reports it
     except OSError as exc:
         err(os_message(exc))

@@ -10,6 +10,7 @@ import warnings
 
 from meshviz.core.errors import one_line
 from meshviz.core.params import PRESETS
+from meshviz.core.progress import Heartbeat, TileDone
 
 from .signals import Terminated, interrupt_once  # noqa: F401 - used by the subcommands
 
@@ -17,15 +18,21 @@ PROG = "meshviz"
 
 
 def err(message: str) -> None:
-    """Print ``meshviz: error: <message>`` on one line of stderr."""
-    ProgressLine.break_line()
-    print(f"{PROG}: error: {one_line(message)}", file=sys.stderr, flush=True)
+    """Print ``meshviz: error: <message>`` on one line of stderr (never raises)."""
+    _say(f"{PROG}: error: {one_line(message)}")
 
 
 def warn(message: str) -> None:
-    """Print ``meshviz: warning: <message>`` on one line of stderr."""
+    """Print ``meshviz: warning: <message>`` on one line of stderr (never raises)."""
+    _say(f"{PROG}: warning: {one_line(message)}")
+
+
+def _say(line: str) -> None:
     ProgressLine.break_line()
-    print(f"{PROG}: warning: {one_line(message)}", file=sys.stderr, flush=True)
+    try:
+        print(line, file=sys.stderr, flush=True)
+    except (OSError, ValueError):
+        pass  # stderr closed or broken: there is nowhere left to say it
 
 
 @contextlib.contextmanager
@@ -68,12 +75,16 @@ def hgrad_type(text: str) -> float | None:
 
 
 def positive_int(text: str) -> int:
+    """An integer ≥ 1 (``--workers``, ``--levels``, ``--tiles``, ...): argparse names the flag
+    in its one-line usage error."""
     try:
         value = float(text.replace("_", ""))
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
     if not value.is_integer():
         raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}")
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected an integer ≥ 1, got {text!r}")
     return int(value)
 
 
@@ -169,24 +180,24 @@ class ProgressLine:
     def progress(self, p) -> None:
         """Show a :class:`~meshviz.core.progress.Progress`: passes, tiles done / total, and
         heartbeats (elapsed time and ETA of a running pass or round)."""
-        beat = getattr(p, "heartbeat", False)
+        beat = isinstance(p, Heartbeat)
         if beat and not self._beat_due():
             return
-        data = p.data if isinstance(getattr(p, "data", None), dict) else {}
         if p.stage == "tile":
-            eta = data.get("eta")
+            left = p.left if isinstance(p, (Heartbeat, TileDone)) else None
+            rnd = (p.round if isinstance(p, (Heartbeat, TileDone)) else None) or 1
             note = ""
-            if eta is not None and p.step < p.total:  # past every estimate: say so, not "~0 s"
-                note = f"~{eta:.0f} s left" if eta >= 1.0 else "the last tiles are taking longer"
-            self.show(f"tiles r{data.get('round', 1)}", step=int(p.step), total=p.total, unit="tile",
+            if left is not None and p.step < p.total:  # past every estimate: say so, not "~0 s"
+                note = (f"~{left:.0f} s left" if left >= 1.0 else
+                        "the last tiles are taking longer" if p.step > 0 else
+                        "no tile has finished yet")
+            self.show(f"tiles r{rnd}", step=int(p.step), total=p.total, unit="tile",
                       elements=p.elements or None, note=note)
             return
         passes = p.stage in ("remesh", "done")
         note = ""
         if beat:
-            eta = data.get("eta") or 0.0
-            left = eta - data["heartbeat"]
-            note = f"running {data['heartbeat']:.0f} s" + (f", ~{left:.0f} s left" if left > 0 else "")
+            note = f"running {p.running:.0f} s" + (f", ~{p.left:.0f} s left" if p.left else "")
         self.show(p.stage, step=int(p.step) if passes else None, total=p.total if passes else None,
                   vertices=p.vertices, elements=p.elements or None, note=note)
 

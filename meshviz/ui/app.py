@@ -30,7 +30,7 @@ from .controllers.picking import PickingController
 from .controllers.remesh import MeshController, box_text
 from .controllers.section import SectionController
 from .controllers.tidepanel import TidesController
-from .layers import LAYER_NAMES, Scene, create_layers
+from .layers import LAYER_NAMES, NODATA_COLOUR, Scene, create_layers
 from .model import memory
 from .model.chart import north_angle, x_scale
 from .model.geometry import Piece, gauges_of
@@ -47,9 +47,8 @@ DEFAULT_LAYERS = ("bathymetry", "mesh", "boundary", "graticule")
 VIEW_SETTLE_MS = 150
 #: Layers that depend on the view (refreshed when it settles).
 VIEW_LAYERS = ("mesh", "beta", "gamma", "hc", "cfl", "boundary", "ellipses", "graticule")
-#: Renders asked for by layer updates come at least this far apart (s): each costs 0.1–0.7 s of
-#: CPU with software OpenGL (more on a busy machine), taken from the meshing beside it. Panning
-#: and zooming render at once, as the interactor does.
+#: Renders asked for by layer updates come at least this far apart (s): with a software OpenGL
+#: each takes CPU from the meshing beside it. Panning and zooming render at once.
 RENDER_GAP_S = 0.25
 #: Layers drawn from the meshes shown (refreshed when they change).
 MESH_VIEW_LAYERS = ("mesh", "beta", "gamma", "hc", "cfl", "boundary", "ellipses")
@@ -78,10 +77,12 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
     """
 
     mesh_shown = QtCore.Signal(object)   # RunResult just drawn
+    view_shown = QtCore.Signal(object)   # ViewResult (the sea in view meshed first) just drawn
     metric_shown = QtCore.Signal(float)  # seconds from a parameter change to its metric layers
 
     def __init__(self, params: Params | None = None, bathymetry=None, bbox=None, layers=None,
-                 auto_mesh: bool = True, interactive_errors: bool = True, coastline=None):
+                 auto_mesh: bool = True, interactive_errors: bool = True, coastline=None,
+                 blend_km: float | None = None):
         super().__init__()
         memory.tune()  # RSS flat over remeshes (glibc: meshviz.ui.model.memory)
         self.setWindowTitle("meshviz")
@@ -135,7 +136,9 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         bar.setFixedHeight(max(bar.sizeHint().height(), self.mesh.cancel_button.sizeHint().height() + 6))
         self._build_menu()
         self.frame.provider = self.decorations
-        self.open_bathymetry(bathymetry)  # None: the bundled grid
+        # None: the bundled grid; several files: blended (meshviz gui --bathymetry A --bathymetry B)
+        self.loading.open(bathymetry, self.bbox, self.coastline_path,
+                          blend=None if blend_km is None else float(blend_km) * 1e3)
         self.map_timer = QtCore.QTimer(self)
         self.map_timer.setInterval(30)
         self.map_timer.timeout.connect(lambda: self.frame.view_imported() and self.build_map())
@@ -153,7 +156,9 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         if self.plotter is not None:
             return
         pl = self.frame.build_view()
-        pl.set_background("white")
+        # beyond the grid there is no data: drawn as the layers draw their no-data cells, so a
+        # map that fills its frame past the grid's edge reads as "no data", not as blank
+        pl.set_background(NODATA_COLOUR)
         pl.enable_parallel_projection()
         pl.enable_2d_style()
         # translucent layers (a dimmed mesh) blended in drawing order: order-independent
@@ -286,7 +291,8 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         self.setWindowTitle(f"meshviz — {names}")
         self.status(f"{names}: grid {prepared.grid.shape[1]}×{prepared.grid.shape[0]}, "
                     f"{len(prepared.sea.rings)} rings")
-        self._refresh(("bathymetry", "boundary", "graticule", "tides"))
+        self.loading.show_warnings()  # what the readers and the blend warned about
+        self.refresh(("bathymetry", "boundary", "graticule", "tides"))
         self.metrics.start()
 
     def wait_loaded(self, timeout_s: float = 300.0) -> bool:
@@ -310,11 +316,11 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         """The geometry whose histograms and gauges are shown (newest piece on the map)."""
         return self.compare.shown() or self.mesh.shown_geometry()
 
-    def _set_pieces(self) -> None:
+    def set_pieces(self) -> None:
         """The meshes on the map for what is shown (current / A / B), and their layers."""
         slot = self.compare.shown()
         self.pieces = (Piece(slot),) if slot is not None else self.mesh.pieces()
-        self._refresh(MESH_VIEW_LAYERS)
+        self.refresh(MESH_VIEW_LAYERS)
         self.section.source_changed()
 
     def view_box_km(self):
@@ -324,7 +330,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         return Scene(self.prepared, self.metrics.metric_field, self.pieces, self.result,
                      self.view_box_km(), tuple(self.plotter.window_size), scale)
 
-    def _refresh(self, names=None, scale: float = 1.0) -> None:
+    def refresh(self, names=None, scale: float = 1.0) -> None:
         """Bring the visible layers ``names`` up to date: cheap parts now, the rest by workers."""
         if self.prepared is None or self.plotter is None:
             return
@@ -364,7 +370,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         self.layer_panel.set_checked(name, on)
         self._colour_bar_room()
         if on:
-            self._refresh((name,))
+            self.refresh((name,))
         self.render_soon()
 
     def _colour_bar_room(self) -> None:
@@ -379,7 +385,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
 
     def set_layer_cmap(self, name: str, cmap: str) -> None:
         self.layers[name].set_cmap(cmap)
-        self._refresh((name,))
+        self.refresh((name,))
 
     def show_only(self, names) -> None:
         names = parse_layers(names)
@@ -399,13 +405,14 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
 
     def frame_box(self, box_m, margin: float = 0.03, render: bool = True) -> None:
         """Show the projected box ``box_m`` (x0, x1, y0, y1 metres) and ``margin`` of it around,
-        the map filling its frame with data: the box is widened (or heightened) to the shape of
-        the room beside the docks as far as the grid reaches, and the map takes the shape of
-        what is left, so no band beyond the grid is shown."""
+        the map filling the room beside the docks: the box is widened (or heightened) to the
+        room's shape, within the grid as far as the grid reaches and beyond it (drawn as no
+        data) where the grid is narrower than the room."""
         g = self.prepared.grid if self.prepared is not None else None
         limit = (g.x[0], g.x[-1], g.y[0], g.y[-1]) if g is not None else None
-        box = fill_box(box_m, margin, self.frame.room_aspect(), limit)
-        self.frame.set_aspect((box[1] - box[0]) / (box[3] - box[2]))
+        aspect = self.frame.room_aspect()
+        box = fill_box(fill_box(box_m, margin, aspect, limit), 0.0, aspect)
+        self.frame.set_aspect(None)
         zoom_to_box(self.plotter, box, 0.0)
         self._view_settled()
         if render:
@@ -427,7 +434,8 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
     def _view_settled(self) -> None:
         self.view_timer.stop()
         self._cam_state = self._camera_state()
-        self._refresh(VIEW_LAYERS)
+        self.refresh(VIEW_LAYERS)
+        self.mesh.view_changed()
 
     # ================================================================ decorations ==============
     def decorations(self) -> Decorations:

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..geo.grid import ProjectedGrid
 from ..params import MetricParams
+from .tensors import from_sizes
 
 
 @dataclass(frozen=True, eq=False)
@@ -55,6 +56,23 @@ class MetricSample:
         return self.h_par / self.h_perp
 
 
+@dataclass(frozen=True, eq=False)
+class MetricSizes:
+    """The sizes of the metric at a set of points, without its tensor (what the maps of h∥, h⊥,
+    r and ‖∇D/D‖⁻¹ and the density integral need): the fields of :class:`MetricSample` of the
+    same names."""
+
+    depth: np.ndarray
+    lengthscale: np.ndarray
+    h_par: np.ndarray
+    h_perp: np.ndarray
+
+    @property
+    def anisotropy(self) -> np.ndarray:
+        """r = h_par / h_perp ≥ 1."""
+        return self.h_par / self.h_perp
+
+
 @runtime_checkable
 class Metric(Protocol):
     """What the mesher, the gauges, tiling and the GUI need of a metric field.
@@ -76,6 +94,10 @@ class Metric(Protocol):
 
     @property
     def size_bounds(self) -> tuple[float, float]: ...
+
+    @property
+    def sizes_on_grid(self) -> "MetricSizes | MetricSample":
+        """h∥, h⊥, r, the depth and the length scale at every node of ``grid`` (ny, nx)."""
 
     def at(self, xy: np.ndarray) -> "MetricSample":
         """Sizes, direction and tensor at points ``xy`` (n, 2)."""
@@ -178,11 +200,8 @@ def unproject(tensor: np.ndarray, jac: np.ndarray) -> np.ndarray:
 def _true_tensor(h_par: np.ndarray, h_perp: np.ndarray, normal: np.ndarray) -> np.ndarray:
     """Eq. (2) in true east/north metres: S + (3,) [m11, m12, m22] from the sizes (S) and the
     unit ∇D direction ``normal`` (S + (2,)); the privileged direction v is normal to it."""
-    nx, ny = normal[..., 0], normal[..., 1]
-    vx, vy = -ny, nx  # along the isobaths
-    a = 1.0 / h_par**2
-    b = 1.0 / h_perp**2
-    return np.stack([vx * vx * a + nx * nx * b, vx * vy * (a - b), vy * vy * a + ny * ny * b], axis=-1)
+    along = np.stack([-normal[..., 1], normal[..., 0]], axis=-1)  # along the isobaths
+    return from_sizes(along, h_par, h_perp)
 
 
 def tensor(depth: np.ndarray, grad: np.ndarray, jac: np.ndarray, p: MetricParams) -> np.ndarray:
@@ -247,6 +266,14 @@ class MetricField:
         g = self.grid
         return evaluate(g.depth, g.grad, g.jac, self.params)
 
+    @cached_property
+    def sizes_on_grid(self) -> MetricSizes:
+        """The sizes at every node of ``grid`` (ny, nx), without the tensor and its projection:
+        the same values as :attr:`on_grid`'s, for a fraction of its cost."""
+        g = self.grid
+        h_par, h_perp, lengthscale, _, _ = sizes_from_depth(g.depth, g.grad, self.params)
+        return MetricSizes(np.asarray(g.depth, float), lengthscale, h_par, h_perp)
+
     @property
     def size_bounds(self) -> tuple[float, float]:
         return self.params.h_min, self.params.h_max
@@ -267,7 +294,7 @@ class MetricField:
         A triangle equilateral with unit edges in the metric has area √3/4 there; the cell area
         is true area (projected cell area / |det J|).
         """
-        m = self.on_grid
+        m = self.sizes_on_grid
         cell = self.grid.dx * self.grid.dy / self.grid.scale**2
         return (4.0 / np.sqrt(3.0)) * cell / (m.h_par * m.h_perp)
 

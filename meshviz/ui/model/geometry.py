@@ -25,8 +25,8 @@ from .locator import TriangleLocator
 
 #: Bins of the HC_e / s histogram (eq. 4 over its target): 1 is where eq. (5) is met exactly.
 HC_BINS = np.linspace(0.0, 3.0, 31)
-#: Bins of the Δt_e histogram, seconds: log-spaced, ten a decade from 0.1 s to 10⁴ s (a coarse
-#: mesh of the paper's sea has Δt_e from ≈ 10 s on the deep slope to ≈ 10³ s in the shallows).
+#: Bins of the Δt_e histogram, seconds: log-spaced, ten a decade from 0.1 s to 10⁴ s, wide enough
+#: for a shelf sea's deep slope and shallows at any of the presets.
 CFL_BINS = np.geomspace(0.1, 1e4, 51)
 
 
@@ -229,6 +229,22 @@ class Piece:
         if self.keep is None:
             return np.arange(n)
         return np.nonzero(self.keep[kind])[0]
+
+
+def around_elements(geometry: MeshGeometry, replaced: np.ndarray) -> Piece:
+    """``geometry`` dimmed, without its ``replaced`` (m,) elements and the edges only they hold —
+    the patch a view-first remesh has meshed again (worker thread). The rim's edges stay, drawn
+    with the rest."""
+    mesh = geometry.result.mesh
+    keep_tri = ~np.asarray(replaced, bool)
+    _, ee = mesh.edges_and_index()  # the same sorted edges as the geometry's (the gauges')
+    keep_edge = np.zeros(len(geometry.edges), bool)
+    keep_edge[ee[keep_tri].ravel()] = True
+    n = mesh.n_vertices
+    kept_keys = np.unique(np.sort(geometry.edges[keep_edge], axis=1) @ np.array([n, 1]))
+    bnd = np.sort(geometry.boundary, axis=1) @ np.array([n, 1])
+    keep = {"triangles": keep_tri, "edges": keep_edge, "boundary": np.isin(bnd, kept_keys)}
+    return Piece(geometry, dim=True, keep=keep)
 
 
 def around(geometry: MeshGeometry, lonlat_box) -> Piece:

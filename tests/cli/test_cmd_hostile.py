@@ -105,7 +105,9 @@ def test_a_polar_cap_is_meshed_in_ups_without_a_seam(tmp_path, capsys):
         lonn, latn = ds["mesh_node_lon"][:], ds["mesh_node_lat"][:]
         tri = ds["mesh_face_nodes"][:]
         b = ds["mesh_boundary_nodes"][:]
-        tag = ds["mesh_boundary_tag"][:]
+        # each boundary edge's tag, from the tags on the edges (mesh.nc's boundary is edge data)
+        at = {tuple(e): i for i, e in enumerate(ds["mesh_edge_nodes"][:].tolist())}
+        tag = ds["mesh_edge_boundary_tag"][:][[at[tuple(sorted(e))] for e in b.tolist()]]
     # the pole (2000 km, 2000 km in UPS) lies in one of the triangles: no hole at the pole
     p = np.array([2_000_000.0, 2_000_000.0])
     a, bb, c = (np.column_stack([x, y])[tri[:, k]] for k in range(3))

@@ -36,7 +36,7 @@ def write(p: Payload) -> Path:
     with atomic_path(p.path) as tmp:
         with open(tmp, "wb") as f:
             for k, (s, name) in enumerate(zip(strings.open, names), 1):
-                xy = p.points[s.nodes]
+                xy = p.points[np.append(s.nodes, s.nodes[0]) if s.closed else s.nodes]  # a ring closed
                 f.write(f"* meshviz open boundary {k} of {len(names)}, {crs}, metres\n"
                         f"{name}\n{len(xy)} 2\n".encode())
                 write_rows(f, [xy[:, 0], xy[:, 1]])

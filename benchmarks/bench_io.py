@@ -1,7 +1,7 @@
 """Sizes and write times of every mesh format at the fine preset's size, on a synthetic mesh.
 
 Usage: python benchmarks/bench_io.py [--triangles 4350000] [--cache DIR] [--formats nc,msh,...]
-       [--out DIR] [--compare]
+       [--out DIR] [--compare] [--yardstick PATH]
 
 The fine preset makes ~4.35 M triangles and ~2.2 M vertices (docs/reproducing-table1.md), and
 takes ~9 min to run end to end. This benchmark instead meshes a 2 400 km × 2 300 km rectangle in
@@ -13,7 +13,11 @@ well the connectivity compresses.
 
 It prints, per format, the file size and the write time (median of --repeat runs), then the
 totals of the default formats (nc, msh, vtu) against the targets (≤ 350 MB, ≤ 10 s), the time
-of `meshviz info` on each readable file and its peak memory. With --compare it also prints the
+of `meshviz info` on each readable file and its peak memory, and every format (``--format
+all``) against the default three, written one after the other and as `meshviz mesh` writes
+them (write_many), with the ratio of the two (the target: ≤ 2). With --yardstick it runs the
+machine-speed yardstick (one bare MMG2D pass) before and after, for the ratios to it. With
+--compare it also prints the
 alternatives that were measured to choose the defaults: netCDF zlib levels 1, 4 and 9, VTU
 zlib levels 1 and 6, MSH ASCII vs binary, float64 vs float32 data.
 """
@@ -34,8 +38,10 @@ from pathlib import Path
 import numpy as np
 import pyproj
 
+from meshviz.cli.cmd_mesh import ALL_FORMATS
 from meshviz.core.io import FORMATS, write_mesh
 from meshviz.core.mesh import COAST, OPEN, Mesh
+from meshviz.core.outputs import Outputs
 
 UTM30 = pyproj.CRS.from_epsg(32630)
 WIDTH, HEIGHT = 2_400e3, 2_300e3  # metres, about the fine mesh's projected extent
@@ -99,10 +105,21 @@ def mesh_data(mesh: Mesh, dtype=np.float32) -> dict:
             "face_data": {"beta": beta.astype(dtype)}}
 
 
+def cold() -> None:
+    """Forget what this process formatted or sorted before (io.textfmt keeps column text,
+    io.payload every edge of a mesh), so that each timing starts from nothing."""
+    from meshviz.core.io import payload, textfmt
+
+    textfmt._cache.clear()
+    textfmt._cached[0] = 0
+    payload._EDGES.clear()
+
+
 def time_write(mesh, data, fmt: str, path: Path, repeat: int) -> tuple[float, float, int]:
-    """(median wall s, median CPU s of all threads, bytes) of writing ``fmt``."""
+    """(median wall s, median CPU s of all threads, bytes) of writing ``fmt`` alone."""
     wall, cpu = [], []
     for _ in range(repeat):
+        cold()
         t0, c0 = time.perf_counter(), time.process_time()
         write_mesh(path, mesh, **data, fmt=fmt)
         wall.append(time.perf_counter() - t0)
@@ -127,11 +144,15 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--triangles", type=int, default=4_350_000)
     p.add_argument("--cache", type=Path, default=Path(tempfile.gettempdir()) / "meshviz-bench")
-    p.add_argument("--formats", default=",".join(n for n in FORMATS))
+    p.add_argument("--formats", default=",".join(n for n in FORMATS if n != "msh-bin"))
     p.add_argument("--out", type=Path, default=None)
     p.add_argument("--repeat", type=int, default=1)
     p.add_argument("--compare", action="store_true")
+    p.add_argument("--yardstick", type=Path, default=None,
+                   help="the yardstick script (/work/shared/tools/yardstick.py), run before and after")
     args = p.parse_args()
+    if args.yardstick:
+        print(f"# yardstick before: {yardstick(args.yardstick):.2f} s", flush=True)
     print(f"# {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
           f"Python {platform.python_version()}, numpy {np.__version__}")
     mesh = synthetic_mesh(args.triangles, args.cache)
@@ -148,6 +169,7 @@ def main() -> None:
         results[name] = (wall, cpu, size, path)
         print(f"{name:<8} {FORMATS[name].filename:<10} {size / 1e6:8.1f} {wall:8.2f} {cpu:8.2f}",
               flush=True)
+    report_all(results, mesh, data, out)
     default = [n for n in ("nc", "msh", "vtu") if n in results]
     total_mb = sum(results[n][2] for n in default) / 1e6
     total_wall = sum(results[n][0] for n in default)
@@ -160,7 +182,7 @@ def main() -> None:
         both = out / "together"
         both.mkdir(exist_ok=True)
         t0, c0 = time.perf_counter(), time.process_time()
-        write_many(both, mesh, default, **data)
+        write_many(both, Outputs(mesh, **data), default)
         print(f"write_many({', '.join(default)}) as `meshviz mesh` writes them, in "
               f"{min(len(default), os.cpu_count() or 1)} processes: "
               f"{time.perf_counter() - t0:.1f} s wall (parent CPU {time.process_time() - c0:.1f} s)")
@@ -169,22 +191,66 @@ def main() -> None:
         print(f"meshviz info {FORMATS[name].filename}: {seconds:.2f} s, peak RSS {rss:.0f} MB")
     if args.compare:
         compare(mesh, out)
+    if args.yardstick:
+        print(f"# yardstick after: {yardstick(args.yardstick):.2f} s")
     print(f"# peak RSS of this process {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
+
+
+def yardstick(script: Path) -> float:
+    """Median seconds of the yardstick's bare MMG2D pass, in a fresh process."""
+    return float(subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                                check=True).stdout.split()[-1])
+
+
+def _cpu() -> float:
+    """CPU seconds of this process and of its reaped children (write_many's writers)."""
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+def report_all(results: dict, mesh: Mesh, data: dict, out: Path) -> None:
+    """Every format against nc + msh + vtu: one after the other (the sums of the rows above)
+    and as `meshviz mesh` writes them (write_many, the formats shared among processes)."""
+    from meshviz.core.io.many import write_many
+
+    every = [n for n in ALL_FORMATS if n in results]
+    companions = [c for n in every for c in FORMATS[n].companions if c in results]
+    every += [c for c in companions if c not in every]
+    default = [n for n in ("nc", "msh", "vtu") if n in results]
+    if len(every) <= len(default):
+        return
+    alone = sum(results[n][0] for n in every)
+    print(f"each alone, summed: all {len(every)} files {alone:.1f} s")
+    walls = {}
+    for label, names in (("default", default), ("all", [n for n in every if n not in companions])):
+        names = [*names, *(c for n in names for c in FORMATS[n].companions)]
+        for workers in (1, None):
+            d = out / f"many_{label}_{workers}"
+            d.mkdir(exist_ok=True)
+            cold()
+            t0, c0 = time.perf_counter(), _cpu()
+            write_many(d, Outputs(mesh, **data), names, workers=workers)
+            walls[label, workers] = (time.perf_counter() - t0, _cpu() - c0)
+    for workers, how in ((1, "in one process"), (None, f"in {os.cpu_count()} processes, as `meshviz mesh`")):
+        (wa, ca), (wd, cd) = walls["all", workers], walls["default", workers]
+        print(f"write_many {how}: all {wa:.1f} s wall ({ca:.1f} s CPU), nc+msh+vtu {wd:.1f} s "
+              f"wall ({cd:.1f} s CPU), ratio {wa / wd:.2f} wall, {ca / cd:.2f} CPU (target ≤ 2)",
+              flush=True)
 
 
 def compare(mesh: Mesh, out: Path) -> None:
     """The alternatives behind the defaults, side by side."""
-    from meshviz.core.io import ugrid, vtu
+    from meshviz.core.io import netcdf, vtu
 
     print("# alternatives")
     for dtype in (np.float64, np.float32):
         data = mesh_data(mesh, dtype)
         for level in (1, 4, 9):
-            ugrid.LEVEL = level
+            netcdf.LEVEL = level
             s, c, size = time_write(mesh, data, "nc", out / "cmp.nc", 1)
             print(f"nc   data {np.dtype(dtype).name} zlib {level}: {size / 1e6:7.1f} MB "
                   f"{s:6.2f} s wall {c:6.2f} s CPU")
-        ugrid.LEVEL = 1
+        netcdf.LEVEL = 1
         for level in (1, 6):
             vtu.LEVEL = level
             s, c, size = time_write(mesh, data, "vtu", out / "cmp.vtu", 1)

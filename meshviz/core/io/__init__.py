@@ -9,18 +9,26 @@ temporary file, and any existing file is kept.
 
 The data and attribute conventions are those of :mod:`meshviz.core.io.payload`.
 
-===========  ==============  ==========================================================
-name         file            what
-===========  ==============  ==========================================================
-``nc``       ``mesh.nc``     UGRID-1.0 netCDF-4 (xugrid, QGIS, MDAL, iris), every array
-``msh``      ``mesh.msh``    Gmsh MSH 4.1 ASCII, physical groups and node depth
-``msh-bin``  ``mesh.msh``    the same in MSH 4.1 binary
-``vtu``      ``mesh.vtu``    VTK XML, zlib-compressed appended binary (ParaView), every array
-``fort14``   ``fort.14``     ADCIRC grid: lon/lat, depth, open and land boundary strings
-``gr3``      ``hgrid.gr3``   SCHISM grid in metres of the CRS, with boundary strings
-``ll``       ``hgrid.ll``    the SCHISM grid in lon/lat (written with ``gr3`` by the CLI)
-``2dm``      ``mesh.2dm``    SMS 2DM (QGIS reads it): bed elevation, boundary node strings
-===========  ==============  ==========================================================
+=============  ================  ================================================================
+name           file              what
+=============  ================  ================================================================
+``nc``         ``mesh.nc``       UGRID-1.0 netCDF-4 (xugrid, uxarray, QGIS, iris), every array
+``msh``        ``mesh.msh``      Gmsh MSH 4.1 ASCII, physical groups and node depth
+``msh-bin``    ``mesh.msh``      the same in MSH 4.1 binary
+``vtu``        ``mesh.vtu``      VTK XML, zlib-compressed appended binary (ParaView), every array
+``fort14``     ``fort.14``       ADCIRC grid: lon/lat, depth, open and land boundary strings
+``gr3``        ``hgrid.gr3``     SCHISM grid in metres of the CRS, with boundary strings
+``ll``         ``hgrid.ll``      the SCHISM grid in lon/lat (written with ``gr3`` by the CLI)
+``2dm``        ``mesh.2dm``      SMS 2DM (QGIS reads it): bed elevation, boundary node strings
+``dflowfm``    ``mesh_net.nc``   D-Flow FM net file: nodes, net links, cells, bed level, CRS
+``pli``        ``mesh_bnd.pli``  D-Flow FM open-boundary polylines (written with ``dflowfm``)
+``mike``       ``mesh.mesh``     MIKE 21/3 FM: bathymetry, land and open codes, projection
+``telemac``    ``mesh.slf``      TELEMAC SELAFIN geometry (double precision), bottom elevation
+``cli``        ``mesh.cli``      TELEMAC boundary conditions (written with ``telemac``)
+``fvcom``      ``mesh_grd.dat``  FVCOM grid (metres of the CRS)
+``fvcom-dep``  ``mesh_dep.dat``  FVCOM depths (written with ``fvcom``)
+``fvcom-obc``  ``mesh_obc.dat``  FVCOM open-boundary nodes (written with ``fvcom``)
+=============  ================  ================================================================
 """
 
 from __future__ import annotations
@@ -75,6 +83,10 @@ class Format:
         Formats the CLI writes along with this one (``gr3`` brings ``ll``).
     readable : bool
         Whether :func:`read_mesh` can summarise it.
+    model : bool
+        A model grid: depths floored at ``min_depth`` (:func:`write_mesh`).
+    companion : bool
+        Written only along with another format (``ll`` with ``gr3``), not asked for alone.
     """
 
     name: str
@@ -85,13 +97,16 @@ class Format:
     options: dict = field(default_factory=dict)
     companions: tuple[str, ...] = ()
     readable: bool = False
+    model: bool = False
+    companion: bool = False
 
     def load(self):
         return importlib.import_module(self.module)
 
 
-#: The registry, in the order help texts list it. The first format claiming a suffix wins
-#: when a format is picked by file name (``.msh`` is ASCII unless ``msh-bin`` is asked for).
+#: The registry, in the order help texts list it. A file name selects the format whose suffix
+#: is the longest that ends it (``mesh_net.nc`` is D-Flow FM, ``mesh.nc`` UGRID); ``.msh`` is
+#: ASCII unless ``msh-bin`` is asked for by name.
 FORMATS: dict[str, Format] = {f.name: f for f in (
     Format("nc", "meshviz.core.io.ugrid", (".nc",), "mesh.nc",
            "UGRID-1.0 netCDF-4 with the CRS and every data array", readable=True),
@@ -103,14 +118,40 @@ FORMATS: dict[str, Format] = {f.name: f for f in (
     Format("vtu", "meshviz.core.io.vtu", (".vtu",), "mesh.vtu",
            "VTK XML unstructured grid, zlib-compressed binary (ParaView)", readable=True),
     Format("fort14", "meshviz.core.io.fort14", (".14",), "fort.14",
-           "ADCIRC grid in lon/lat with depth and boundary strings", readable=True),
+           "ADCIRC grid in lon/lat with depth and boundary strings", readable=True, model=True),
     Format("gr3", "meshviz.core.io.gr3", (".gr3",), "hgrid.gr3",
            "SCHISM hgrid.gr3 in metres of the CRS, with depth and boundary strings",
-           companions=("ll",), readable=True),
+           companions=("ll",), readable=True, model=True),
     Format("ll", "meshviz.core.io.gr3", (".ll",), "hgrid.ll",
-           "SCHISM hgrid.ll: hgrid.gr3 in lon/lat", {"lonlat": True}, readable=True),
+           "SCHISM hgrid.ll: hgrid.gr3 in lon/lat", {"lonlat": True}, readable=True, model=True,
+           companion=True),
     Format("2dm", "meshviz.core.io.sms2dm", (".2dm",), "mesh.2dm",
-           "SMS 2DM (QGIS) with bed elevation and boundary node strings", readable=True),
+           "SMS 2DM (QGIS) with bed elevation and boundary node strings", readable=True,
+           model=True),
+    Format("dflowfm", "meshviz.core.io.dflowfm", ("_net.nc",), "mesh_net.nc",
+           "D-Flow FM (Delft3D FM) UGRID net file: nodes, edges, faces, bed level, the CRS",
+           companions=("pli",), readable=True, model=True),
+    Format("pli", "meshviz.core.io.pli", (".pli",), "mesh_bnd.pli",
+           "D-Flow FM open-boundary polylines, one per open string", readable=True,
+           companion=True),
+    Format("mike", "meshviz.core.io.mike", (".mesh",), "mesh.mesh",
+           "MIKE 21/3 FM mesh: bathymetry, land and open-boundary codes, the projection",
+           readable=True, model=True),
+    Format("telemac", "meshviz.core.io.selafin", (".slf",), "mesh.slf",
+           "TELEMAC SELAFIN geometry (double precision) with the bottom elevation",
+           companions=("cli",), readable=True, model=True),
+    Format("cli", "meshviz.core.io.telemac_cli", (".cli",), "mesh.cli",
+           "TELEMAC boundary conditions: land and prescribed-elevation open nodes",
+           readable=True, companion=True),
+    Format("fvcom", "meshviz.core.io.fvcom", ("_grd.dat",), "mesh_grd.dat",
+           "FVCOM grid (metres of the CRS), with mesh_dep.dat and mesh_obc.dat",
+           {"part": "grd"}, companions=("fvcom-dep", "fvcom-obc"), readable=True, model=True),
+    Format("fvcom-dep", "meshviz.core.io.fvcom", ("_dep.dat",), "mesh_dep.dat",
+           "FVCOM depths, m positive down", {"part": "dep"}, readable=True, model=True,
+           companion=True),
+    Format("fvcom-obc", "meshviz.core.io.fvcom", ("_obc.dat",), "mesh_obc.dat",
+           "FVCOM open-boundary nodes (type 1: elevation)", {"part": "obc"}, readable=True,
+           companion=True),
 )}
 
 
@@ -123,9 +164,12 @@ def format_named(name: str) -> Format:
 
 
 def format_for_path(path: str | os.PathLike) -> Format | None:
-    """The format a file name selects (``fort.14`` -> fort14), or None."""
-    suffix = Path(path).suffix.lower()
-    return next((f for f in FORMATS.values() if suffix in f.suffixes), None)
+    """The format a file name selects (``fort.14`` -> fort14, ``x_net.nc`` -> dflowfm), or None:
+    the one with the longest suffix ending the name."""
+    name = Path(path).name.lower()
+    hits = [(len(s), -k, f) for k, f in enumerate(FORMATS.values()) for s in f.suffixes
+            if name.endswith(s) and len(name) > len(s)]
+    return max(hits, key=lambda h: h[:2])[2] if hits else None
 
 
 def write_mesh(
@@ -148,7 +192,7 @@ def write_mesh(
         The triangulation.
     node_data : mapping of str to (n,) or (n, k) array, optional
         Per-vertex data, e.g. ``{"metric": (n, 3) [m11, m12, m22] in m⁻², "depth": (n,) m}``.
-        ``depth`` (metres, positive down) is required by fort14, gr3, ll and 2dm.
+        ``depth`` (metres, positive down) is required by the model grids (:attr:`Format.model`).
     face_data : mapping of str to (m,) or (m, k) array, optional
         Per-triangle data, e.g. ``{"beta": (m,) shape gauge, dimensionless}``.
     attrs : mapping, optional
@@ -156,7 +200,7 @@ def write_mesh(
     fmt : str, optional
         A name of :data:`FORMATS`; default: chosen by the suffix of ``path``.
     min_depth : float, optional
-        The model formats (fort14, gr3, ll, 2dm) write depths shallower than this, m, as it
+        The model grids (:attr:`Format.model`) write depths shallower than this, m, as it
         (a model grid needs a positive depth where it has no wetting and drying); the other
         formats store ``node_data["depth"]`` as it is. Default: as it is.
 
@@ -190,20 +234,23 @@ def read_mesh(path: str | os.PathLike) -> dict[str, Any]:
     Parameters
     ----------
     path : str or os.PathLike
-        A ``.nc``, ``.msh``, ``.vtu``, ``fort.14``, ``.gr3``, ``.ll`` or ``.2dm`` file.
+        A file of any readable format of :data:`FORMATS`, chosen by its name.
 
     Returns
     -------
     dict
-        ``path`` (str), ``format`` ("nc", "msh" or "vtu"), ``n_vertices``, ``n_elements``
-        (triangles), ``n_edges`` (all edges, or None when the file does not list them),
-        ``n_boundary_edges`` (int), ``tag_counts`` ({"coast": int, "open": int, ...}: boundary
+        ``path`` (str), ``format`` (its name in :data:`FORMATS`), ``n_vertices``, ``n_elements``
+        (triangles; None in a file that holds no nodes or no cells: mesh.cli, mesh_obc.dat),
+        ``n_edges`` (all edges, or None when the file does not list them),
+        ``n_boundary_edges`` (int, or None), ``tag_counts`` ({"coast": int, "open": int, ...}: boundary
         edges per kind), ``segment_counts`` ({"open-west": int, ...}: boundary edges per
         segment), ``bbox`` ((x_min, x_max, y_min, y_max): W E S N of the nodes, metres of
         the CRS), ``lonlat_bbox`` ((W, E, S, N) degrees, or None when the file has no lon/lat),
         ``crs`` (CRS name or None), ``node_data`` / ``face_data`` (lists of data array names,
         as passed to :func:`write_mesh`), ``global_attrs`` (dict; netCDF, VTU and the title
-        of the grd formats). The model formats add ``depth_range`` and ``strings``.
+        of the grd formats). The model formats add ``depth_range`` ((min, max) m, positive
+        down) and, where the file has them, ``strings`` (boundary strings or codes) and
+        ``n_boundary_nodes``.
 
     Raises
     ------

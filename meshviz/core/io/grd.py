@@ -19,6 +19,7 @@ the counts list-directed and ignore the rest of the line.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -27,10 +28,27 @@ from meshviz.core.io.atomic import atomic_path
 from meshviz.core.io.textfmt import write_rows
 
 
+@dataclass(frozen=True)
+class GrdStrings:
+    """The boundary strings of a grd file.
+
+    Attributes
+    ----------
+    opens, lands : lists of ((p,) int, type)
+        0-based node strings in order; the type follows the count (None: none, as gr3's open
+        boundaries).
+    names : (open names, land names), optional
+        A name per string, written after its count line's "=" comment (``... boundary 2:
+        open-west``).
+    """
+
+    opens: list
+    lands: list
+    names: tuple | None = None
+
+
 def write_grd(path: Path, title: str, xy: np.ndarray, depth: np.ndarray, triangles: np.ndarray,
-              opens: list[tuple[np.ndarray, int | None]],
-              lands: list[tuple[np.ndarray, int]],
-              names: tuple[list[str], list[str]] | None = None) -> None:
+              strings: GrdStrings) -> None:
     """Write the layout above, atomically.
 
     Parameters
@@ -41,13 +59,10 @@ def write_grd(path: Path, title: str, xy: np.ndarray, depth: np.ndarray, triangl
         Metres, positive down.
     triangles : (m, 3) int
         0-based, counter-clockwise.
-    opens, lands : lists of ((p,) int, type)
-        0-based node strings in order; the type follows the count (None: none, as gr3's open
-        boundaries).
-    names : (open names, land names), optional
-        A name per string, written after its count line's "=" comment (``... boundary 2:
-        open-west``).
+    strings : GrdStrings
+        The open and land strings.
     """
+    opens, lands, names = strings.opens, strings.lands, strings.names
     n, m = len(xy), len(triangles)
     with atomic_path(path) as tmp:
         with open(tmp, "wb") as f:
@@ -172,9 +187,32 @@ def _strings(lines: list[bytes]) -> list[dict]:
     return out
 
 
+def crs_token(crs) -> str | None:
+    """The CRS as one word pyproj parses (``EPSG:32630``), or None when it has no authority code."""
+    found = crs.to_authority(min_confidence=90) if crs is not None else None
+    return None if found is None else f"{found[0]}:{found[1]}"
+
+
+def grd_title(crs, text: str) -> str:
+    """A title line that starts with the CRS's code, then ``text``: pyschism takes the first
+    word of the title that pyproj parses as the grid's CRS, and words such as a version
+    number ("0.1.0") parse too, so the code comes first."""
+    token = crs_token(crs)
+    return (f"{token} {text}" if token else text)[:80]
+
+
 def _crs_from_title(title: str) -> str | None:
-    """The CRS name meshviz writes in hgrid.gr3's title ("meshviz grid, <name>, metres, ..."),
-    or None."""
+    """The CRS a grd title names: its first word when pyproj parses it as an authority code
+    (``EPSG:32630 meshviz grid, ...``), else the name in meshviz's older titles
+    ("meshviz grid, <name>, metres, ..."), else None."""
+    import pyproj
+
+    words = title.split()
+    if words and ":" in words[0]:
+        try:
+            return pyproj.CRS.from_user_input(words[0]).name
+        except pyproj.exceptions.CRSError:
+            pass
     parts = [p.strip() for p in title.split(",")]
     if len(parts) >= 3 and parts[0] == "meshviz grid" and parts[2] == "metres":
         return parts[1]

@@ -25,19 +25,26 @@ from pathlib import Path
 
 #: Relative cost of each format at equal size (measured: benchmarks/bench_io.py): the formats
 #: are dealt to the processes longest first, so that they finish together.
-_COST = {"nc": 8, "vtu": 6, "msh": 5, "fort14": 5, "gr3": 5, "ll": 5, "2dm": 5, "msh-bin": 1}
+_COST = {"nc": 8, "vtu": 6, "msh": 5, "fort14": 5, "gr3": 5, "ll": 5, "2dm": 5, "msh-bin": 1,
+         "dflowfm": 6, "mike": 4, "telemac": 1, "cli": 1, "fvcom": 4, "fvcom-dep": 2,
+         "fvcom-obc": 1, "pli": 1}
+#: The text formats print the same columns (node numbers, x / y or lon/lat, depths, the
+#: triangles), so they go to one process, in this order: each shares most with the one before.
+_TEXT = ("fort14", "ll", "gr3", "fvcom", "fvcom-dep", "2dm", "mike", "msh", "msh-bin")
+_FAMILY = {name: "text" for name in _TEXT}
 
 
-def write_many(directory: str | os.PathLike, mesh, formats, *, node_data=None, face_data=None,
-               attrs=None, workers: int | None = None,
+def write_many(directory: str | os.PathLike, outputs, formats, *, workers: int | None = None,
                min_depth: float | None = None, on_tick=None) -> dict[str, Path]:
-    """Write ``mesh`` in each of ``formats`` (names of :data:`meshviz.core.io.FORMATS`) into
+    """Write ``outputs`` in each of ``formats`` (names of :data:`meshviz.core.io.FORMATS`) into
     ``directory``, under each format's file name.
 
-    Parameters are those of :func:`meshviz.core.io.write_mesh`; ``workers`` caps the processes
-    (default: the environment variable ``MESHVIZ_WRITERS``, else the CPU count; 1 writes in
-    this process). ``on_tick(seconds)`` is called every 0.5 s while child processes write (a
-    heartbeat). Returns ``{format name: path}`` in the order of ``formats``.
+    ``outputs`` has the attributes ``mesh``, ``node_data``, ``face_data`` and ``attrs`` (a
+    :class:`meshviz.core.outputs.Outputs`), the arguments of :func:`meshviz.core.io.write_mesh`,
+    as is ``min_depth``; ``workers`` caps the processes (default: the environment variable
+    ``MESHVIZ_WRITERS``, else the CPU count; 1 writes in this process). ``on_tick(seconds)`` is
+    called every 0.5 s while child processes write (a heartbeat). Returns ``{format name:
+    path}`` in the order of ``formats``.
 
     Raises
     ------
@@ -48,8 +55,9 @@ def write_many(directory: str | os.PathLike, mesh, formats, *, node_data=None, f
 
     directory = Path(directory)
     paths = {name: directory / FORMATS[name].filename for name in formats}
-    kwargs = {"node_data": node_data, "face_data": face_data, "attrs": attrs,
-              "min_depth": min_depth}
+    mesh = outputs.mesh
+    kwargs = {"node_data": outputs.node_data, "face_data": outputs.face_data,
+              "attrs": outputs.attrs, "min_depth": min_depth}
     workers = workers or int(os.environ.get("MESHVIZ_WRITERS", 0)) or os.cpu_count() or 1
     n = min(len(paths), workers)
     if n <= 1 or sys.platform != "linux":
@@ -58,13 +66,18 @@ def write_many(directory: str | os.PathLike, mesh, formats, *, node_data=None, f
         return paths
     from meshviz.core.executor import fork_map
 
-    # deal the formats, longest first, to the least loaded of n processes
+    # deal the families of formats, longest first, to the least loaded of n processes: the
+    # formats of one family print the same columns, formatted once per process (io.textfmt)
     queues: list[list[str]] = [[] for _ in range(n)]
     load = [0.0] * n
-    for name in sorted(paths, key=lambda name: -_COST.get(name, 5)):
+    families: dict[str, list[str]] = {}
+    for name in sorted(paths, key=lambda x: _TEXT.index(x) if x in _TEXT else -1):
+        families.setdefault(_FAMILY.get(name, name), []).append(name)
+    for names in sorted(families.values(), key=lambda ns: -sum(_COST.get(x, 5) for x in ns)):
         i = min(range(n), key=load.__getitem__)
-        queues[i].append(name)
-        load[i] += _COST.get(name, 5)
+        queues[i].extend(names)
+        load[i] += sum(_COST.get(x, 5) for x in names)
+    queues = [q for q in queues if q]
     gen = fork_map(_write_queue, [([(name, paths[name]) for name in q], mesh, kwargs) for q in queues])
     while True:
         try:

@@ -33,6 +33,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import re
+import weakref
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -61,6 +62,8 @@ DEFAULT_ATTRS: dict[str, dict[str, str]] = {
 }
 
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+#: Every edge of each mesh written in this process (a mesh is hashed by identity).
+_EDGES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 #: A boundary label's name: one word (CF flag_meanings are blank-separated words).
 _LABEL = re.compile(r"[A-Za-z0-9_.+@-]+\Z")
 # Names that would collide with what the writers store themselves (mesh_node_x, ..., the VTU
@@ -142,6 +145,15 @@ class Payload:
 
     def label_name(self, label: int) -> str:
         return self.label_names.get(int(label), str(int(label)))
+
+    def all_edges(self) -> np.ndarray:
+        """Every edge of the source mesh, (e, 2) as :meth:`Mesh.edges` gives them; sorted once
+        per mesh in this process (mesh.nc and the D-Flow FM net file both list them)."""
+        mesh = self.mesh
+        edges = _EDGES.get(mesh)
+        if edges is None:
+            edges = _EDGES[mesh] = mesh.edges()
+        return edges
 
     @property
     def mesh(self) -> Mesh:
@@ -249,10 +261,12 @@ def prepare_payload(
     faces = _cell_dict(face_data, cells, "face_data", fail)
     if min_depth is not None and not (np.isfinite(min_depth) and min_depth >= 0):
         raise fail(f"min_depth must be a depth ≥ 0 m, got {min_depth!r}")
-    return dataclasses.replace(
-        _finish(path, points, cells, edges, tags.astype(np.int8), crs, lonlat, nodes, faces,
-                attrs, fail, mesh), labels=labels, label_names=names,
-        min_depth=None if min_depth is None else float(min_depth))
+    fields = {"points": points, "cells": cells, "edges": edges, "tags": tags.astype(np.int8),
+              "crs": crs, "lonlat": lonlat, "node_data": nodes, "cell_data": faces,
+              "source": mesh}
+    return dataclasses.replace(_finish(path, fields, attrs, fail), labels=labels,
+                               label_names=names,
+                               min_depth=None if min_depth is None else float(min_depth))
 
 
 def payload_from_arrays(
@@ -291,18 +305,22 @@ def payload_from_arrays(
         blocks[name] = _index_array(conn, f"cells[{name!r}]", CELL_NODES[name], n, fail)
     nodes = _node_dict(point_data, n, fail)
     faces = _cell_dict(cell_data, blocks, "cell_data", fail)
-    return _finish(path, pts, blocks, np.zeros((0, 2), np.int64), np.zeros(0, np.int8),
-                   None if crs is None else _crs(crs, fail), None, nodes, faces, attrs, fail)
+    fields = {"points": pts, "cells": blocks, "edges": np.zeros((0, 2), np.int64),
+              "tags": np.zeros(0, np.int8), "crs": None if crs is None else _crs(crs, fail),
+              "lonlat": None, "node_data": nodes, "cell_data": faces}
+    return _finish(path, fields, attrs, fail)
 
 
-def _finish(path, points, cells, edges, tags, crs, lonlat, nodes, faces, attrs, fail,
-            mesh=None) -> Payload:
+def _finish(path: Path, fields: dict, attrs, fail) -> Payload:
+    """The Payload of validated ``fields`` (every attribute but the attributes and the
+    labels), once the data names and ``attrs`` are checked."""
+    nodes, faces = fields["node_data"], fields["cell_data"]
     both = nodes.keys() & faces.keys()
     if both:
         raise fail(f"data name(s) {sorted(both)} used in both node and cell data")
-    global_attrs, var_attrs = _attrs(attrs, set(nodes) | set(faces), fail)
-    return Payload(path, points, cells, edges, tags, crs, lonlat, nodes, faces, global_attrs,
-                   var_attrs, mesh)
+    # in the data's own order (a set's order changes with the process's string hashing)
+    global_attrs, var_attrs = _attrs(attrs, [*nodes, *faces], fail)
+    return Payload(path=path, global_attrs=global_attrs, var_attrs=var_attrs, **fields)
 
 
 def one_line(exc: BaseException) -> str:
@@ -401,9 +419,9 @@ def _cell_dict(data, cells: dict[str, np.ndarray], what: str, fail) -> dict[str,
     return out
 
 
-def _attrs(attrs, names: set[str], fail) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
+def _attrs(attrs, names: list[str], fail) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
     attrs = dict(attrs or {})
-    unknown = set(attrs) - names - {"global"}
+    unknown = set(attrs) - set(names) - {"global"}
     if unknown:
         raise fail(f"attrs has entries {sorted(unknown)} that match no node or cell data name")
     global_attrs = _attr_values(attrs.get("global") or {}, "attrs['global']", fail)

@@ -14,16 +14,27 @@ bit-exactly, in the same precision (float64 as float64, float32 as float32):
   which costs about 0.8 µs a value.
 
 Columns are joined by one space and rows end with a newline; padding never reaches the file.
+
+The model grids print the same columns (node numbers, x and y, the triangles) several times
+over when ``--format all`` writes them in one process: the text of each column piece, and of
+each piece of rows, is kept, keyed by a digest of the values, up to :data:`CACHE_BYTES`, and
+formatted once.
 """
 
 from __future__ import annotations
 
+import hashlib
+from collections import OrderedDict
 from collections.abc import Iterator, Sequence
 
 import numpy as np
 
 #: Rows formatted per piece: bounded memory (a few tens of MB) and few Python-level calls.
 CHUNK = 1 << 18
+#: Bytes of formatted column pieces kept for reuse (least recently used dropped first).
+CACHE_BYTES = 1 << 30
+_cache: OrderedDict[bytes, np.ndarray | bytes] = OrderedDict()
+_cached = [0]
 #: Longest shortest-repr text of a float (sign, 17 digits, point, exponent) per item size.
 _FLOAT_WIDTH = {4: 16, 8: 25}
 #: "0000" ... "9999" as (10000, 4) uint8.
@@ -54,19 +65,60 @@ def rows(columns: Sequence[np.ndarray], chunk: int = CHUNK) -> Iterator[bytes]:
     m = len(columns[0])
     for lo in range(0, m, chunk):
         hi = min(m, lo + chunk)
+        pieces = [np.ascontiguousarray(c[lo:hi]) for c in columns]
+        keys = [_key(c) for c in pieces]
+        whole = b"rows" + b"".join(keys) if all(keys) else None
+        if whole is not None and whole in _cache:  # the same rows printed before
+            _cache.move_to_end(whole)
+            yield _cache[whole]
+            continue
         parts = []
-        for c in columns:
-            parts.append(_matrix(np.asarray(c[lo:hi])))
+        for c, key in zip(pieces, keys):
+            parts.append(_cached_matrix(c, key))
             parts.append(np.full((hi - lo, 1), ord(" "), np.uint8))
         parts[-1][:] = ord("\n")
         buf = np.concatenate(parts, axis=1)
-        yield buf[buf != 0].tobytes()
+        text = buf[buf != 0].tobytes()
+        if whole is not None:
+            _keep(whole, text, len(text))
+        yield text
 
 
 def write_rows(f, columns: Sequence[np.ndarray]) -> None:
     """Write :func:`rows` of ``columns`` to the binary file ``f``."""
     for piece in rows(columns):
         f.write(piece)
+
+
+def _key(c: np.ndarray) -> bytes | None:
+    """A digest of a column piece's values and dtype; None for pieces not worth keeping."""
+    if c.dtype.kind == "S" or len(c) < 4096:
+        return None
+    h = hashlib.sha1(c.dtype.str.encode())  # the fastest digest here; the data is not hostile
+    h.update(memoryview(c).cast("B"))
+    return h.digest()
+
+
+def _keep(key: bytes, value, nbytes: int) -> None:
+    _cache[key] = value
+    _cached[0] += nbytes
+    while _cached[0] > CACHE_BYTES and _cache:
+        old = _cache.popitem(last=False)[1]
+        _cached[0] -= old.nbytes if isinstance(old, np.ndarray) else len(old)
+
+
+def _cached_matrix(c: np.ndarray, key: bytes | None) -> np.ndarray:
+    """:func:`_matrix` of ``c``, from the cache when the same values were formatted before."""
+    if key is None:
+        return _matrix(c)
+    hit = _cache.get(key)
+    if hit is not None:
+        _cache.move_to_end(key)
+        return hit
+    out = _matrix(c)
+    out.flags.writeable = False  # shared: rows() only reads it
+    _keep(key, out, out.nbytes)
+    return out
 
 
 def _matrix(c: np.ndarray) -> np.ndarray:

@@ -20,13 +20,13 @@ from .errors import MeshingError
 from .gauges import hydrostatic
 from .gauges.anisotropy import REGIONS, Region
 from .gauges.quality import assess
-from .mesh import INTERFACE, Mesh, MeshArrays
+from .mesh import COAST, INTERFACE, Mesh, MeshArrays
 from .meshing.isobath import Isobath
 from .meshing.mesher import MeshResult, finished_mesh
 from .meshing.mmg import ccw
 from .meshing.optimise import iter_optimise
 from .meshing.passes import Runner
-from .meshing.patch import iter_patch, patch_elements
+from .meshing.patch import PatchIslands, iter_patch, patch_elements
 from .meshing.tiling.seams import seam_gauges
 from .meshing.warm import CHANGED, Islands, adjust_islands, change, cold_reason, iter_adapt, iter_landed
 from .params import Params
@@ -185,9 +185,11 @@ def iter_view_first(previous, params: Params, view_box_m, cancel: Callable[[], b
     aims = targets(prepared, params)
     isobath = Isobath(aims.domain) if params.mesher.move_coast else None
     base = previous.mesh
-    if aims.domain is not previous.domain and _islands_differ(previous.domain, aims.domain, base, replaced):
-        raise MeshingError("the islands in view change with these parameters")
-    patch = yield from iter_patch(base, replaced, aims.mesher_metric, params.mesher, isobath, runner)
+    islands = PatchIslands()
+    if aims.domain is not previous.domain:
+        islands = _patch_islands(previous.domain, aims.domain, base, replaced, aims.mesher_metric,
+                                 params.mesher.hausdorff)
+    patch = yield from iter_patch(base, replaced, aims.mesher_metric, params.mesher, isobath, runner, islands)
     mesh = patch_mesh(patch.mesh, aims.domain)
     optimised = None
     if params.mesher.optimise:
@@ -223,13 +225,22 @@ def patch_mesh(arrays: MeshArrays, domain) -> Mesh:
                 np.asarray(arrays.tags, np.int8), domain.crs, np.column_stack([lon, lat]))
 
 
-def _islands_differ(old, new, mesh: Mesh, replaced: np.ndarray) -> bool:
-    """Whether the islands of the two domains differ inside the patch's elements."""
-    c = mesh.points[mesh.triangles[replaced]]
-    outline = shapely.union_all(shapely.polygons(c))
+def _patch_islands(old, new, mesh: Mesh, replaced: np.ndarray, metric, hausdorff: float) -> PatchIslands:
+    """The islands the new sea ``new`` drops or adds against ``old`` inside the patch, those
+    added discretised to ``metric`` within the Hausdorff bound; MeshingError when one that
+    changes reaches the patch's edge (it cannot be filled or cut in there)."""
+    from .geo.sea import Ring
+    from .meshing.boundary import discretise_ring
+    from .meshing.warm import matched
 
-    def inside(domain):
-        return {tuple(np.round(shapely.Polygon(r.xy).representative_point().coords[0], 3))
-                for r in domain.islands if outline.intersects(shapely.Polygon(r.xy))}
-
-    return inside(old) != inside(new)
+    parts = shapely.get_parts(shapely.union_all(shapely.polygons(mesh.points[mesh.triangles[replaced]])))
+    filled = shapely.union_all([shapely.Polygon(p.exterior) for p in parts])
+    near_old = [shapely.Polygon(r.xy) for r in old.islands if filled.intersects(shapely.Polygon(r.xy))]
+    near_new = [r for r in new.islands if filled.intersects(shapely.Polygon(r.xy))]
+    dropped = [a for a in near_old if not matched(a, [shapely.Polygon(r.xy) for r in near_new])]
+    added = [r for r in near_new if not matched(shapely.Polygon(r.xy), near_old)]
+    if not all(filled.contains(a) for a in dropped) or not all(filled.contains(shapely.Polygon(r.xy)) for r in added):
+        raise MeshingError("an island that changes with these values reaches the edge of the view's patch")
+    rings = tuple(discretise_ring(Ring(np.zeros_like(r.xy), r.xy, np.full(len(r.xy), COAST, np.int8), 0.0),
+                                  metric, hausdorff) for r in added)
+    return PatchIslands(tuple(dropped), rings)

@@ -130,3 +130,37 @@ def test_other_domain_parameters_do_not_go_first(coarse_prepared, base):
     other = dataclasses.replace(NEW, domain=dataclasses.replace(NEW.domain, island_area_factor=4.0))
     with pytest.raises(MeshingError, match="domain"):
         drain(iter_view_first(base, other, _box(coarse_prepared, "irish-sea")))
+
+
+@pytest.mark.parametrize("h_min", [5000.0, 9000.0])
+def test_islands_that_come_or_go_with_h_min_are_those_of_a_cold_run(coarse_prepared, base, h_min):
+    """h_min decides which islands the sea keeps (island_area_factor · h_min²): the view must
+    hold the same islands as a cold run of the new values there — the old sea's holes filled,
+    the new sea's islands cut in — counted by shapely on each mesh's own boundary loops."""
+    from meshviz.core.meshing.loops import boundary_loops
+
+    params = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=h_min))
+    cold = drain(iter_run(coarse_prepared, params))
+    box = _box(coarse_prepared, "hebrides")
+    view = drain(iter_view_first(base, params, box))
+
+    def islands_in_view(mesh):
+        x0, x1, y0, y1 = box
+        found = []
+        interface = {tuple(e) for e in np.sort(mesh.boundary_edges[mesh.boundary_tags == INTERFACE], axis=1).tolist()}
+        for loop in boundary_loops(mesh.boundary_edges):
+            ring = np.sort(np.column_stack([loop, np.roll(loop, -1)]), axis=1)
+            if any(tuple(e) in interface for e in ring.tolist()):
+                continue  # the patch's own rim
+            poly = shapely.Polygon(mesh.points[loop])
+            c = poly.representative_point()
+            if x0 <= c.x <= x1 and y0 <= c.y <= y1 and poly.area < 0.05 * (x1 - x0) * (y1 - y0):
+                found.append(poly)  # an island: a small hole in view
+        return found
+
+    want = islands_in_view(cold.mesh)
+    assert len(want) != len(islands_in_view(base.mesh))  # these values really change the islands in view
+    got = islands_in_view(view.mesh)
+    assert len(got) == len(want)
+    # and they are the same islands: each of the cold run's overlaps one of the view's
+    assert all(any(a.intersects(b) for b in got) for a in want)

@@ -25,7 +25,7 @@ import numpy as np
 import shapely
 
 from ..errors import MeshingError
-from ..mesh import INTERFACE, Mesh, MeshArrays
+from ..mesh import COAST, INTERFACE, Mesh, MeshArrays
 from ..params import MesherParams
 from ..progress import Progress
 from .mmg import ccw, constrained_delaunay
@@ -67,52 +67,93 @@ def patch_elements(mesh: Mesh, box_m, margin: float) -> np.ndarray:
     return (c[:, 0] >= x0 - gx) & (c[:, 0] <= x1 + gx) & (c[:, 1] >= y0 - gy) & (c[:, 1] <= y1 + gy)
 
 
+@dataclass(frozen=True, eq=False)
+class PatchIslands:
+    """How the islands inside a patch change with the new parameters: the old sea's island
+    polygons the new sea drops (``dropped``: the patch covers them), and the new sea's island
+    rings it adds (``added``: (p, 2) projected metres, discretised to the new metric; the patch
+    leaves a hole there)."""
+
+    dropped: tuple = ()
+    added: tuple = ()
+
+
 def iter_patch(mesh: Mesh, replaced: np.ndarray, metric, params: MesherParams, isobath=None,
-               runner: Runner | None = None) -> Generator[Progress, None, Patch]:
+               runner: Runner | None = None, islands: PatchIslands = PatchIslands()
+               ) -> Generator[Progress, None, Patch]:
     """Mesh the ``replaced`` (m,) elements of ``mesh`` again to ``metric``, their rim frozen.
 
-    ``isobath`` moves the coast inside the patch (None: the coast stays). Yields the passes'
-    Progress (their stage the runner's), returns the :class:`Patch`. Raises
-    :class:`~meshviz.core.errors.MeshingError` when the patch's outline cannot be triangulated
-    without new vertices (a pinched selection).
+    ``isobath`` moves the coast inside the patch (None: the coast stays); ``islands`` are those
+    the new parameters drop or add inside it. Yields the passes' Progress (their stage the
+    runner's), returns the :class:`Patch`. Raises :class:`~meshviz.core.errors.MeshingError`
+    when the patch's outline cannot be triangulated without new vertices (a pinched selection)
+    or an added island reaches its rim.
     """
     runner = runner or Runner(split=False)
     bkeys = dict(zip(edge_keys(mesh.boundary_edges, mesh.n_vertices).tolist(), mesh.boundary_tags.tolist()))
     lp, lt, le, ltag, ids = sub_mesh(mesh.points, mesh.triangles, bkeys, np.flatnonzero(replaced))
-    outline = _outline(MeshArrays(lp, lt, le, ltag))
+    outline = _outline(MeshArrays(lp, lt, le, ltag), islands)
     seeded = yield from iter_seed(outline.mesh, seed_size(metric), runner, params.max_passes)
     out: PassResult = yield from iter_passes(seeded, metric, params, runner, isobath,
                                              _predicted(metric, lp, lt))
-    rim = ids[outline.kept][np.unique(outline.mesh.edges[outline.mesh.tags == INTERFACE])]
+    rim_local = np.unique(outline.mesh.edges[outline.mesh.tags == INTERFACE])
+    rim = ids[np.flatnonzero(outline.kept)[rim_local]]  # rim nodes are the sub-mesh's, never a new ring's
     return Patch(out.mesh, replaced, rim, out.passes, out.coast_fit)
 
 
 @dataclass(frozen=True, eq=False)
 class _Outline:
     """A sub-mesh's outline triangulated without its interior vertices: the arrays, and which
-    of the sub-mesh's vertices they kept ((n,) bool)."""
+    of the sub-mesh's vertices, then the added islands' ring vertices, they kept ((n + a,) bool)."""
 
     mesh: MeshArrays
     kept: np.ndarray
 
 
-def _outline(sub: MeshArrays) -> _Outline:
+def _outline(sub: MeshArrays, islands: PatchIslands = PatchIslands()) -> _Outline:
     """The constrained Delaunay triangulation of the sub-mesh's outline (its boundary vertices
-    only), each connected part on its own."""
+    only), each connected part on its own, the holes of ``islands.dropped`` filled and the rings
+    of ``islands.added`` cut in as holes (coast)."""
     poly = shapely.union_all(shapely.polygons(sub.points[sub.triangles]))
+    rings = [np.asarray(r, float) for r in islands.added]
+    points = np.vstack([sub.points, *rings]) if rings else sub.points
+    placed = [False] * len(rings)
     tris = []
     for part in shapely.get_parts(poly):
-        t = constrained_delaunay(part, sub.points)
+        part = _with_islands(part, islands.dropped, rings, placed)
+        t = constrained_delaunay(part, points)
         if t is None:
             raise MeshingError("the patch's outline cannot be triangulated without new vertices")
         tris.append(t)
-    tri = ccw(sub.points, np.vstack(tris))
-    kept = np.zeros(sub.n_vertices, bool)
+    if not all(placed):
+        raise MeshingError("an island the new values keep lies across the view's patch rim")
+    tri = ccw(points, np.vstack(tris))
+    kept = np.zeros(len(points), bool)
     kept[tri.ravel()] = True
-    if not kept[np.unique(sub.edges)].all():
+    # the sub-mesh's boundary edges that stay (a dropped island's ring goes), and the new rings
+    old = kept[sub.edges].all(axis=1)
+    starts = np.cumsum([sub.n_vertices] + [len(r) for r in rings])[:-1]
+    new = [np.column_stack([s + np.arange(len(r)), s + (np.arange(len(r)) + 1) % len(r)])
+           for s, r in zip(starts, rings)]
+    edges = np.vstack([sub.edges[old], *new]) if new else sub.edges[old]
+    tags = np.concatenate([sub.tags[old], np.full(sum(len(r) for r in rings), COAST, np.int8)])
+    if not kept[np.unique(edges)].all():
         raise MeshingError("the patch's outline lost a boundary vertex")
     remap = np.cumsum(kept) - 1
-    return _Outline(MeshArrays(sub.points[kept], remap[tri], remap[sub.edges], sub.tags), kept)
+    return _Outline(MeshArrays(points[kept], remap[tri], remap[edges], tags), kept)
+
+
+def _with_islands(part: shapely.Polygon, dropped: tuple, rings: list, placed: list) -> shapely.Polygon:
+    """``part`` without the holes of the ``dropped`` islands and with the ``rings`` that lie
+    inside it as holes (``placed`` records which did)."""
+    holes = [np.asarray(h.coords)[:-1] for h in part.interiors
+             if not any(shapely.Polygon(h).contains(shapely.point_on_surface(d)) for d in dropped)]
+    for k, r in enumerate(rings):
+        ring = shapely.Polygon(r)
+        if part.contains(ring):
+            holes.append(r)
+            placed[k] = True
+    return shapely.Polygon(np.asarray(part.exterior.coords)[:-1], holes)
 
 
 def _predicted(metric, points: np.ndarray, triangles: np.ndarray) -> float:

@@ -173,7 +173,8 @@ class Islands:
     added: int
 
 
-def _matched(a: shapely.Polygon, pool: list) -> bool:
+def matched(a: shapely.Polygon, pool: list) -> bool:
+    """Whether island polygon ``a`` overlaps one of ``pool`` (a point inside one lies in the other)."""
     rep = shapely.point_on_surface(a)
     return any(p.contains(rep) or a.contains(shapely.point_on_surface(p)) for p in pool)
 
@@ -183,8 +184,8 @@ def adjust_islands(mesh: MeshArrays, old_domain, new_domain, metric, hausdorff: 
     Hausdorff bound discretise the added rings). Islands are matched by overlap of their rings."""
     old = [shapely.Polygon(r.xy) for r in old_domain.islands]
     new = [shapely.Polygon(r.xy) for r in new_domain.islands]
-    gone = [i for i, a in enumerate(old) if not _matched(a, new)]
-    added = [j for j, b in enumerate(new) if not _matched(b, old)]
+    gone = [i for i, a in enumerate(old) if not matched(a, new)]
+    added = [j for j, b in enumerate(new) if not matched(b, old)]
     fresh = np.zeros(mesh.n_elements, bool)  # the triangles made here
     if gone:
         loops, polys = _loop_polygons(mesh.points, mesh.edges)

@@ -41,6 +41,7 @@ from ..params import MesherParams
 from ..progress import Progress, drain
 from .coastfit import close_coast, snap_coast
 from .coastpins import CoastPins
+from .coastrepair import repair_coast
 from .isobath import Isobath, violations
 from .mmg import CHEAP, FULL_COST, mmg_pass, mmg_rate
 
@@ -294,4 +295,7 @@ def iter_passes(points, triangles, edges, tags, metric: Metric, params: MesherPa
         # it re-meshes the coastal band worse than the free passes left it (measured on coarse:
         # β 0.848 → 0.842, elements with β < 0.5 1 316 → 1 706).
         pts, tri, edges, tags, coast_fit = close_coast(pts, tri, edges, tags, isobath, p.hausdorff)
+        # coast vertices closer than the metric allows, merged within the bound (issue 25)
+        pts, tri, edges, tags, merged = repair_coast(pts, tri, edges, tags, isobath, metric, p.hausdorff)
+        coast_fit = {**coast_fit, **merged, "vertices": len(pts), "elements": len(tri)}
     return PassResult(pts, tri, edges, tags, passes, coast_fit)

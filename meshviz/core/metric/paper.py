@@ -241,6 +241,13 @@ class MetricField:
         depth, grad, jac = self.grid.sample(xy)
         return np.ascontiguousarray(tensor(depth, grad, jac, self.params), dtype=np.float64)
 
+    def sizes_at(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(h_par (n,), h_perp (n,) true metres, J (n, 2, 2)) at points (n, 2) from one sample of
+        the grid: what :meth:`at` gives of them, without the tensor and the direction."""
+        depth, grad, jac = self.grid.sample(xy)
+        h_par, h_perp, _, _, _ = sizes_from_depth(depth, grad, self.params)
+        return h_par, h_perp, jac
+
     @cached_property
     def on_grid(self) -> MetricSample:
         """The metric at every node of ``grid``, arrays of shape (ny, nx[, c])."""

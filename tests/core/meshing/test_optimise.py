@@ -104,16 +104,18 @@ def test_poor_elements_are_repaired_and_the_boundary_and_anisotropy_kept(jittere
     assert poor_after < 0.5 * poor_before
     assert after.beta.mean() > before.beta.mean() + 0.01
     assert after.beta.min() >= before.beta.min()
-    # same vertices, triangles and boundary; boundary vertices never move
-    assert (out.n_vertices, out.n_elements) == (mesh.n_vertices, mesh.n_elements)
-    np.testing.assert_array_equal(out.boundary_edges, mesh.boundary_edges)
+    # the boundary kept: the same edges, tags and coordinates; interior vertices moved, added
+    # (splits) or removed (collapses), two triangles per interior vertex (Euler, fixed boundary)
+    added, removed = info["vertices_added"], info["vertices_removed"]
+    assert out.n_vertices == mesh.n_vertices + added - removed
+    assert out.n_elements == mesh.n_elements + 2 * (added - removed)
+    np.testing.assert_array_equal(out.points[out.boundary_edges], mesh.points[mesh.boundary_edges])
     np.testing.assert_array_equal(out.boundary_tags, mesh.boundary_tags)
-    on_boundary = np.unique(mesh.boundary_edges)
-    np.testing.assert_array_equal(out.points[on_boundary], mesh.points[on_boundary])
-    moved = np.flatnonzero((out.points != mesh.points).any(axis=1))
-    assert len(moved) == info["vertices_moved"] > 50
-    lon, lat = prep.projector.inverse(out.points[moved, 0], out.points[moved, 1])
-    np.testing.assert_allclose(out.lonlat[moved], np.column_stack([lon, lat]))
+    # every vertex of the output is an input vertex (moved or not) or a new one, and its lon/lat
+    # is the projection's inverse of its point
+    lon, lat = prep.projector.inverse(out.points[:, 0], out.points[:, 1])
+    np.testing.assert_allclose(out.lonlat, np.column_stack([lon, lat]), atol=1e-9)
+    assert info["vertices_moved"] > 50
     # the guard: no more elements elongated beyond R_SLACK × the metric's r than before
     def too_long(m):
         c = m.points[m.triangles].mean(axis=1)
@@ -148,20 +150,20 @@ def test_a_flip_that_gains_nothing_is_not_made():
 
 
 def test_the_guard_bounds_by_hand(monkeypatch):
-    """_keeps_anisotropy on hand-made values (its measurement, _anisotropy, stubbed with them):
+    """keeps_anisotropy on hand-made values (its measurement, anisotropy, stubbed with them):
     a new triangle may reach 1.2 × the metric's r or the old triangle's r, whichever is larger,
     and no more; h⊥ may fall to 0.8 × the metric's or the old one's, whichever is smaller."""
-    import meshviz.core.meshing.optimise as opt
+    import meshviz.core.meshing.guards as opt
 
     # metric: r 2, h⊥ 1000 m at every centroid; five candidates' realised r and h⊥
     r_new = np.array([2.3, 2.5, 3.0, 3.3, 2.0])
     h_new = np.array([900.0, 900.0, 900.0, 900.0, 450.0])
-    monkeypatch.setattr(opt, "_anisotropy", lambda *a: (r_new, h_new, np.full(5, 2.0), np.full(5, 1000.0)))
+    monkeypatch.setattr(opt, "anisotropy", lambda *a: (r_new, h_new, np.full(5, 2.0), np.full(5, 1000.0)))
     r_old = np.array([1.0, 1.0, 3.0, 3.0, 1.0])
     h_old = np.array([2000.0, 2000.0, 2000.0, 2000.0, 500.0])
-    ok = opt._keeps_anisotropy((None, None, None), (r_old, h_old), metric=None)
+    ok = opt.keeps_anisotropy((None, None, None), (r_old, h_old), metric=None)
     # 2.3 ≤ 2.4; 2.5 > 2.4; 3.0 ≤ the old 3.0; 3.3 > the old 3.0 (not 20 % on top of it);
     # h⊥ 450 < min(800, 500)
     assert ok.tolist() == [True, False, True, False, False]
     h_new[4] = 600.0  # ≥ the old 500 m, though < 0.8 × 1000
-    assert opt._keeps_anisotropy((None, None, None), (r_old, h_old), metric=None)[4]
+    assert opt.keeps_anisotropy((None, None, None), (r_old, h_old), metric=None)[4]

@@ -1,0 +1,188 @@
+"""Splits and collapses in the integrated metric, where flips and vertex moves cannot help.
+
+MMG2D sees the metric only at its vertices. Where the metric changes faster than the mesh
+samples it (a slope crossed by one long edge), an element is too long in the integrated metric
+(eq. 9) and no move of its vertices makes it well shaped: it needs a vertex more. Where MMG2D
+left an interior vertex next to another (at the coast, beside a vertex the coast fit put on the
+isobath), an edge is far shorter than the metric asks, and the vertex is better gone. Two
+operations, each judged as the flips and moves of :mod:`meshviz.core.meshing.optimise` are
+(the worst β of the elements changed must rise by :data:`~meshviz.core.meshing.optimise.MIN_GAIN`,
+every new triangle positive, within the anisotropy guard of :mod:`meshviz.core.meshing.guards`):
+
+1. **Collapse.** An interior vertex v of a poor element whose shortest edge v–u is shorter than
+   :data:`SHORT` in the metric is removed, its triangles joined to u: the ones holding v–u go,
+   the others have v replaced by u. Not made when that would join u to a vertex it is joined to
+   already (the star would fold).
+2. **Split.** An interior edge of a poor element longer than :data:`LONG` in the metric gets a
+   vertex where its metric length is halved, its two triangles becoming four.
+
+Boundary vertices and edges are never touched (the coast keeps its fit to the isobath, and a
+region's rim stays). Operations that share no triangle are made together.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..gauges.quality import shape_gauge
+from ..mesh import signed_areas
+from ..metric.paper import segment_lengths
+from ..metric.tensors import quadratic_form
+from .guards import keeps_anisotropy, old_anisotropy
+from .workmesh import WorkMesh, disjoint, keys_of, partner
+
+#: An edge shorter than this in the metric, at a poor element, is collapsed.
+SHORT = 0.5
+#: An interior edge longer than this in the metric, at a poor element, is split.
+LONG = 1.5
+
+
+def _owners(tri: np.ndarray, first: np.ndarray, cnt: np.ndarray) -> list[np.ndarray]:
+    """Each group's triangle ids as one (groups,) array per slot (-1 for none), for
+    :func:`disjoint`; groups are the star rows ``first[g]:first[g] + cnt[g]``."""
+    out = [np.full(len(first), -1, np.int64) for _ in range(int(cnt.max(initial=0)))]
+    for j, col in enumerate(out):
+        has = cnt > j
+        col[has] = tri[first[has] + j]
+    return out
+
+
+def _shortest(values: np.ndarray, first: np.ndarray, cnt: np.ndarray) -> np.ndarray:
+    """Row index of each group's smallest value (the first such row), (groups,)."""
+    grp = np.repeat(np.arange(len(first)), cnt)
+    order = np.lexsort((np.arange(len(values)), values, grp))
+    return order[first]
+
+
+def collapse_round(s: WorkMesh, below: float, gain_min: float) -> int:
+    """Collapse the short edges of poor interior vertices (module docstring, 1.); returns the
+    number made. ``below``: the β under which an element is poor; ``gain_min``: the smallest
+    gain in the worst β of the elements changed."""
+    worst = s.worst()
+    touched = s.touched("collapse")
+    s.seen("collapse")
+    cand = np.flatnonzero((worst < below) & ~s.boundary & touched)
+    if not len(cand):
+        return 0
+    tri, v, u, w, first, cnt = s.rows(cand)
+    luv = s.length(v, u)
+    arg = _shortest(luv, first, cnt)
+    keep = luv[arg] < SHORT
+    cand, target = cand[keep], u[arg[keep]]
+    if not len(cand):
+        return 0
+    tri, v, u, w, first, cnt = s.rows(cand)
+    grp = np.repeat(np.arange(len(cand)), cnt)
+    tgt = target[grp]
+    gone = (u == tgt) | (w == tgt)  # the two triangles holding v–target
+    two = np.add.reduceat(gone.astype(np.int64), first) == 2
+    # the vertices the target already shares with v (third vertices of the gone triangles)
+    other = np.where(u == tgt, w, u)
+    common = np.full((len(cand), 2), -1, np.int64)
+    gi = np.flatnonzero(gone)
+    slot = np.zeros(len(v), np.int64)
+    slot[gi[1:]] = (grp[gi[1:]] == grp[gi[:-1]]).astype(np.int64)
+    common[grp[gi], np.minimum(slot[gi], 1)] = other[gi]
+    stays = ~gone
+    P = s.p
+    ok = np.ones(len(v), bool)
+    ok[stays] = signed_areas(P[tgt[stays]], P[u[stays]], P[w[stays]]) > 0
+    # a new edge target–x, x not a common vertex, must not exist already: the star would fold
+    x_common = (u == common[grp, 0]) | (u == common[grp, 1])
+    new_edge = stays & ~x_common
+    ok[new_edge] &= s.find(tgt[new_edge], u[new_edge]) < 0
+    ok_v = np.logical_and.reduceat(ok, first) & two
+    need = stays & ok_v[grp]
+    l_tu = np.zeros(len(v))
+    l_tu[need & new_edge] = segment_lengths(P[tgt[need & new_edge]], P[u[need & new_edge]], s.metric)
+    # edges the target has already: to a common vertex (a kept row's u, a gone row's u)
+    on_common = ok_v[grp] & ((stays & ~new_edge) | (gone & (u != tgt)))
+    l_tu[on_common] = s.length(tgt[on_common], u[on_common])
+    # target–w of a row is target–u of the row whose u is this row's w
+    mate = partner(v, u, w, s.n)
+    b_new = np.full(len(v), np.inf)
+    b_new[need] = shape_gauge(np.column_stack([l_tu[need], s.length(u[need], w[need]),
+                                               l_tu[mate[need]]]))
+    gain = np.where(ok_v, np.minimum.reduceat(b_new, first) - worst[cand], -np.inf)
+    good = np.flatnonzero(gain > gain_min)
+    if not len(good):
+        return 0
+    old = old_anisotropy(P[v], P[u], P[w], s.metric, grp, len(cand))
+    rows = np.flatnonzero(np.isin(grp, good) & stays)
+    guard = keeps_anisotropy((P[tgt[rows]], P[u[rows]], P[w[rows]]),
+                             (old[0][grp[rows]], old[1][grp[rows]]), s.metric, at_vertices=True)
+    passed = np.ones(len(cand), bool)
+    np.logical_and.at(passed, grp[rows], guard)
+    good = good[passed[good]]
+    if not len(good):
+        return 0
+    owners = [o[good] for o in _owners(tri, first, cnt)]
+    pick = good[disjoint(np.argsort(-gain[good], kind="stable"), owners, len(s.t))]
+    chosen = np.isin(grp, pick)
+    drop = np.zeros(len(s.t), bool)
+    drop[tri[chosen]] = True
+    sel = chosen & stays
+    made = sel & new_edge
+    known = dict(zip(keys_of(tgt[made], u[made], s.n).tolist(), l_tu[made].tolist()))
+    s.rebuilt(np.flatnonzero(~drop), np.column_stack([tgt[sel], u[sel], w[sel]]), known=known)
+    return len(pick)
+
+
+def split_round(s: WorkMesh, below: float, gain_min: float) -> int:
+    """Split the long interior edges of poor elements (module docstring, 2.); returns the number
+    made. ``below`` and ``gain_min`` as for :func:`collapse_round`."""
+    beta = s.beta()
+    edge, t1, k1, t2, k2 = s.pairs()
+    stale = s.stale["split"]
+    sel = (np.minimum(beta[t1], beta[t2]) < below) & (s.L[edge] > LONG) & (stale[t1] | stale[t2])
+    s.seen("split")
+    t1, k1, t2, k2 = t1[sel], k1[sel], t2[sel], k2[sel]
+    if not len(t1):
+        return 0
+    t, P = s.t, s.p
+    # t1 = (p, q, a), t2 = (q, p, b); the new vertex m on p–q
+    p, q, a = t[t1, k1], t[t1, (k1 + 1) % 3], t[t1, (k1 + 2) % 3]
+    b = t[t2, (k2 + 2) % 3]
+    m = _half_point(P[p], P[q], s.metric)
+    lpm, lmq = segment_lengths(P[p], m, s.metric), segment_lengths(m, P[q], s.metric)
+    lam, lbm = segment_lengths(P[a], m, s.metric), segment_lengths(P[b], m, s.metric)
+    lpa, laq, lqb, lbp = s.length(p, a), s.length(a, q), s.length(q, b), s.length(b, p)
+    worst_new = np.minimum.reduce([shape_gauge(np.column_stack(x)) for x in (
+        (lpm, lam, lpa), (lmq, laq, lam), (lmq, lbm, lqb), (lpm, lbp, lbm))])
+    gain = worst_new - np.minimum(beta[t1], beta[t2])
+    g = np.flatnonzero(gain > gain_min)
+    if not len(g):
+        return 0
+    old = old_anisotropy(np.concatenate([P[p[g]], P[q[g]]]), np.concatenate([P[q[g]], P[p[g]]]),
+                         np.concatenate([P[a[g]], P[b[g]]]), s.metric, np.tile(np.arange(len(g)), 2), len(g))
+    ok = np.ones(len(g), bool)
+    for tri in ((P[p[g]], m[g], P[a[g]]), (m[g], P[q[g]], P[a[g]]), (P[q[g]], m[g], P[b[g]]),
+                (m[g], P[p[g]], P[b[g]])):
+        ok &= keeps_anisotropy(tri, old, s.metric, at_vertices=True)
+    good = g[ok]
+    if not len(good):
+        return 0
+    pick = good[disjoint(np.argsort(-gain[good], kind="stable"), [t1[good], t2[good]], len(t))]
+    n1 = s.n + len(pick)
+    mid = s.n + np.arange(len(pick))
+    pp, qq, aa, bb = p[pick], q[pick], a[pick], b[pick]
+    new_tris = np.concatenate([np.column_stack([pp, mid, aa]), np.column_stack([mid, qq, aa]),
+                               np.column_stack([qq, mid, bb]), np.column_stack([mid, pp, bb])])
+    drop = np.zeros(len(t), bool)
+    drop[t1[pick]] = drop[t2[pick]] = True
+    known = {}
+    for x, y, val in ((pp, mid, lpm), (mid, qq, lmq), (aa, mid, lam), (bb, mid, lbm)):
+        known.update(zip(keys_of(x, y, n1).tolist(), val[pick].tolist()))
+    s.rebuilt(np.flatnonzero(~drop), new_tris, m[pick], known=known)
+    return len(pick)
+
+
+def _half_point(a: np.ndarray, b: np.ndarray, metric) -> np.ndarray:
+    """The point of each segment a → b ((k, 2) each) that halves its metric length, the metric
+    taken constant on each half (its values at the quarter points), (k, 2)."""
+    e = b - a
+    n1 = np.sqrt(quadratic_form(metric.tensor_at(a + 0.25 * e), e))
+    n3 = np.sqrt(quadratic_form(metric.tensor_at(a + 0.75 * e), e))
+    half = 0.25 * (n1 + n3)  # half the length, in units of the whole segment
+    f = np.where(n1 >= n3, half / np.maximum(n1, 1e-300), 0.5 + (half - 0.5 * n1) / np.maximum(n3, 1e-300))
+    return a + f[:, None] * e

@@ -82,7 +82,10 @@ def cmd_info(args: argparse.Namespace, argv: Sequence[str]) -> int:
         from meshviz.core.io import read_mesh
 
         info = plain({"kind": "mesh", **read_mesh(path)})
-        lines = _mesh_lines(info)
+        angles = _ugrid_angles(path) if _is_ugrid(path) else None
+        if angles is not None:
+            info["orthogonality"] = plain(angles)
+        lines = _mesh_lines(info) + _angle_lines(info.get("orthogonality"))
     elif kind == "report":
         info = plain({"kind": "report", **_read_report(path)})
         lines = _report_lines(info)
@@ -134,8 +137,40 @@ def _report_lines(s: dict) -> list[str]:
         md = r["model_depths"]
         lines.append(f"model depths: {md['nodes_raised']:,} nodes raised to "
                      f"{md['min_output_depth_m']:g} m")
+    lines.extend(_angle_lines(r.get("orthogonality")))
     lines.append("files: " + ", ".join(r.get("files", {}).values()))
     return lines
+
+
+def _ugrid_angles(path: Path) -> dict | None:
+    """D-Flow FM's orthogonality and the obtuse triangles of a UGRID file, from its node x/y
+    and face nodes (:mod:`meshviz.core.gauges.orthogonality`); None if it has no triangles."""
+    import netCDF4
+    import numpy as np
+
+    from meshviz.core.gauges.orthogonality import summary
+
+    with netCDF4.Dataset(path) as ds:
+        ds.set_auto_mask(False)
+        topo = next((v for v in ds.variables.values() if getattr(v, "cf_role", "") == "mesh_topology"), None)
+        if topo is None or not hasattr(topo, "face_node_connectivity"):
+            return None
+        faces = ds.variables[topo.face_node_connectivity]
+        tri = np.asarray(faces[:], np.int64) - int(getattr(faces, "start_index", 0))
+        x, y = (np.asarray(ds.variables[n][:], float) for n in topo.node_coordinates.split()[:2])
+    if tri.ndim != 2 or tri.shape[1] != 3:
+        return None
+    return summary(np.column_stack([x, y]), tri)
+
+
+def _angle_lines(o: dict | None) -> list[str]:
+    """The orthogonality and obtuse-triangle line (a report's block or a mesh file's)."""
+    if not o:
+        return []
+    return [f"orthogonality (D-Flow FM): median {o['p50']:.3f}, p99 {o['p99']:.2f}, "
+            f"{100 * o['above_guideline_share']:.1f} % of {o['inner_edges']:,} inner edges above "
+            f"{o['guideline']:g}; obtuse triangles {o['obtuse_count']:,} "
+            f"({100 * o['obtuse_share']:.1f} %), largest angle {o['largest_angle_deg']['max']:.1f}°"]
 
 
 def _bbox(values, unit: str) -> str:

@@ -167,6 +167,14 @@ def add_parser(sub) -> None:
     g.add_argument("--no-optimise", dest="optimise", action="store_false", default=None,
                    help="leave MMG2D's mesh as it is, without the edge flips and interior vertex "
                         "moves where β < 0.6 in the integrated metric (default: optimised)")
+    g.add_argument("--min-dt", dest="min_dt", type=float, metavar="S", default=None,
+                   help="a time step the mesh must allow, s: before meshing, the sizes of the "
+                        "metric MMG2D is handed are raised to at least S·√(gD)/C (the gauges stay "
+                        "against the paper's metric; the report says where and how much) "
+                        "(default: none)")
+    g.add_argument("--courant", dest="courant", type=float, metavar="C", default=None,
+                   help="the Courant number the model runs at, > 0, dimensionless: --min-dt's "
+                        "floor and the report's time steps are at C (default: 1)")
     m.add_argument("--dt", type=seconds_type, metavar="S", default=None,
                    help="a model time step to check, s: the report and the summary add the share "
                         "of elements whose Courant number √(gD)·Δt / (shortest edge) exceeds 1, "

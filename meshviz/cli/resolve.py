@@ -32,6 +32,8 @@ FLAGS = {
     "max_passes": ("mesher", "max_passes", 1, "--max-passes", ""),
     "max_elements": ("mesher", "max_elements", 1, "--max-elements", ""),
     "crs": ("domain", "crs", None, "--crs", ""),
+    "min_dt": ("mesher", "min_dt", 1.0, "--min-dt", "s"),
+    "courant": ("mesher", "courant", 1.0, "--courant", ""),
 }
 
 

@@ -39,6 +39,17 @@ def _cfl_lines(f: dict) -> list[str]:
              f"km, D {e['depth_m']:.0f} m, r {e['anisotropy']:.1f}); p1 {f['p1_s']:.1f} s, p5 "
              f"{f['p5_s']:.1f} s; {100 * f['near_limit_share']:.2f} % of elements within "
              f"{f['near_limit_factor']:g} × Δt"]
+    b = f.get("metric_bound") or {}
+    if b.get("bound_s") is not None:
+        lines.append(f"  {'metric':<10} its own bound Δt ≤ {b['bound_s']:.1f} s (h⊥ {b['h_perp_km']:.2f} km at D "
+                     f"{b['depth_m']:.0f} m, {_where(b['lon'], b['lat'])}): the mesh allows "
+                     f"{f['dt_max_over_bound']:.2f} × that and {f['dt_max_over_p1']:.2f} × its elements' p1")
+    md = f.get("min_dt")
+    if md:
+        lines.append(f"  {'min dt':<10} {md['asked_s']:g} s asked at Courant {md['courant']:g}: the mesh allows "
+                     f"{md['allowed_s']:.1f} s ({'met' if md['met'] else 'NOT met'}, within "
+                     f"{100 * md['tolerance']:g} %); the floored metric's bound "
+                     f"{md['mesher_metric_bound']['bound_s']:.1f} s")
     at = f.get("at_dt")
     if at:
         big = at["over_1_regions"]["largest"]
@@ -47,6 +58,17 @@ def _cfl_lines(f: dict) -> list[str]:
         lines.append(f"  {'at Δt':<10} {at['dt_s']:g} s: {100 * at['over_1_share']:.2f} % of elements "
                      f"({at['over_1_count']:,}) have Courant > 1 (max {at['courant_max']:.2f}){where}")
     return lines
+
+
+def _timestep_lines(t: dict | None) -> list[str]:
+    """With --min-dt: where and how much the metric MMG2D was handed was raised."""
+    if not t:
+        return []
+    return [f"  {'raised':<10} h⊥ and h∥ floored at {t['min_dt_s']:g} s·√(gD)/{t['courant']:g} over "
+            f"{100 * t['area_share']:.1f} % of the sea ({t['area_km2']:,.0f} km², "
+            f"{100 * t['element_share']:.1f} % of elements), h⊥ × {t['h_perp_ratio_median']:.2f} median, "
+            f"× {t['h_perp_ratio_max']:.1f} at most; eq. 5 (HC ≤ s) asked over "
+            f"{100 * t['hc_le_s_before']:.1f} % of the sea before, {100 * t['hc_le_s_after']:.1f} % after"]
 
 
 def print_summary(report: dict, stream) -> None:
@@ -80,8 +102,10 @@ def print_summary(report: dict, stream) -> None:
     for key, sym in (("beta", "β"), ("gamma", "γ")):
         r = rows.get(key)
         paper = f"   Table 1: {r['paper']:.2f} ({_pct(r['rel_diff'])})" if r else ""
-        mesher = (f"  (against the mesher's, the paper's ∩ the tidal metric: "
-                  f"{_num(g['mesher'][key]['mean'])})" if g.get("mesher") else "")
+        label = (g.get("mesher") or {}).get("metric") or "paper ∩ tidal"
+        handed = "the paper's ∩ the tidal metric" if label == "paper ∩ tidal" else label
+        mesher = (f"  (against the mesher's, {handed}: {_num(g['mesher'][key]['mean'])})"
+                  if g.get("mesher") else "")
         lines.append(f"  {sym + ' (' + key + ')':<10} {_num(gp[key]['mean']):>12}{paper}{mesher}")
     tides = report.get("tides")
     lines.append(f"  {'quality':<10} against the paper's metric: worst β {_num(gp['beta']['min'])}, "
@@ -106,6 +130,13 @@ def print_summary(report: dict, stream) -> None:
                      f"{100 * h['share_le_2s']:.1f} %; worst HC/s {h['hc_max'] / h['s']:.2f}; "
                      f"rx0 max {h['rx0_max']:.2f}, p99 {h['rx0_p99']:.2f}")
     lines.extend(_cfl_lines(report.get("cfl")))
+    lines.extend(_timestep_lines(report.get("timestep")))
+    o = report.get("orthogonality")
+    if o:
+        lines.append(f"  {'orthogonal':<10} D-Flow FM's |cos| of edge and circumcentre link: median {o['p50']:.3f}, "
+                     f"p99 {o['p99']:.2f}; {100 * o['above_guideline_share']:.1f} % of inner edges above "
+                     f"{o['guideline']:g}; {100 * o['obtuse_share']:.1f} % of triangles obtuse "
+                     f"(largest angle {o['largest_angle_deg']['max']:.0f}°)")
     opens = report.get("open_segments")
     if opens is not None:
         lands = [r for r in report.get("segments") or [] if r["kind"] != "open"]

@@ -181,6 +181,14 @@ class MesherParams:
         After MMG2D, flip edges and move interior vertices where β < 0.6 in the metric MMG2D was
         handed, integrated along the edges as the gauges do (:mod:`meshviz.core.meshing.optimise`); the
         boundary and the elements' anisotropy are kept. False leaves MMG2D's mesh as it is.
+    min_dt : float or None
+        A time step the mesh must allow, seconds (``--min-dt``): before meshing, both sizes of
+        the metric MMG2D is handed are raised to at least ``min_dt · √(g D) / courant``
+        (:mod:`meshviz.core.metric.timestep`); the headline gauges stay against the paper's
+        metric. None (the default) asks for none.
+    courant : float
+        The Courant number the model runs at, dimensionless, > 0 (``--courant``; 1 by
+        default): the mesh allows Δt = courant × shortest edge / √(g D) per element.
     """
 
     hgrad: float | None = None
@@ -190,6 +198,8 @@ class MesherParams:
     max_elements: int = 6_000_000
     move_coast: bool = True
     optimise: bool = True
+    min_dt: float | None = None
+    courant: float = 1.0
 
     def __post_init__(self) -> None:
         for name in ("move_coast", "optimise"):
@@ -204,6 +214,9 @@ class MesherParams:
         _positive("tolerance", self.tolerance)
         _positive("hausdorff", self.hausdorff)
         _integer("max_elements", self.max_elements, 1)
+        if self.min_dt is not None:
+            _number("min_dt", self.min_dt)
+        _number("courant", self.courant)
 
 
 #: The tidal file families ``TideParams.format`` (``--tide-format``) names; the readers of each

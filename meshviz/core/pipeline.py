@@ -28,6 +28,7 @@ from .inputs.bathymetry import Bathymetry
 from .meshing.mesher import MeshResult, iter_mesh
 from .meshing.optimise import iter_optimise
 from .metric.paper import Metric, MetricField
+from .metric.timestep import with_time_step
 from .params import MetricParams, Params, TideParams
 from .progress import Progress, drain
 
@@ -205,7 +206,9 @@ def iter_run(
     # intersection with the tidal metric of section 5, whose gauges are then reported second.
     metric = prepared.metric(params.metric)
     mesher_metric = prepared.metric(params.metric, params.tides) if params.tides.enabled else metric
-    predicted = prepared.predicted_elements(params.metric, params.tides)
+    mesher_metric = with_time_step(mesher_metric, params.mesher)  # --min-dt: sizes floored for MMG2D
+    predicted = (prepared.predicted_elements(params.metric, params.tides) if mesher_metric is metric
+                 or params.mesher.min_dt is None else int(round(mesher_metric.density(prepared.sea_mask))))
     check_budget(predicted, params)
     domain = prepared.domain(params.metric)
     k = 1
@@ -281,7 +284,7 @@ def iter_finish(prepared: Prepared, params: Params, domain: Domain, metric: Metr
 
     quality = yield from beats(iter_assess(mesh, metric, "paper"))
     quality_mesher = None if mesher_metric is metric else (
-        yield from beats(iter_assess(mesh, mesher_metric, "paper ∩ tidal")))
+        yield from beats(iter_assess(mesh, mesher_metric, getattr(mesher_metric, "label", "paper ∩ tidal"))))
     anisotropy = region_table(mesh, metric, regions)
     depth = prepared.grid.sample(mesh.points)[0]
     hydro = hydrostatic.summary(mesh.triangles, depth, params.metric.s, params.metric.depth_min)

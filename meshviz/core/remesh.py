@@ -20,6 +20,7 @@ from .gauges.anisotropy import REGIONS, Region
 from .meshing.isobath import Isobath
 from .meshing.mesher import MeshResult, finished_mesh
 from .meshing.warm import CHANGED, adjust_islands, change, cold_reason, iter_adapt, iter_landed
+from .metric.timestep import with_time_step
 from .params import Params
 from .pipeline import check_budget, iter_finish, iter_run
 from .progress import Progress
@@ -52,7 +53,9 @@ def iter_warm(previous, params: Params, cancel: Callable[[], bool] | None = None
         return (yield from cold(reason))
     metric = prepared.metric(params.metric)
     mesher_metric = prepared.metric(params.metric, params.tides) if params.tides.enabled else metric
-    predicted = prepared.predicted_elements(params.metric, params.tides)
+    mesher_metric = with_time_step(mesher_metric, params.mesher)  # --min-dt: sizes floored for MMG2D
+    predicted = (prepared.predicted_elements(params.metric, params.tides) if mesher_metric is metric
+                 or params.mesher.min_dt is None else int(round(mesher_metric.density(prepared.sea_mask))))
     check_budget(predicted, params)
     domain = prepared.domain(params.metric)
     m0 = previous.mesh

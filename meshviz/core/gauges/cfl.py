@@ -26,9 +26,13 @@ import numpy as np
 
 from ..geo.projection import ecef, radii_of_curvature
 from ..mesh import edge_index
+from ..metric.timestep import G as TIME_STEP_G
+from ..metric.timestep import bound
 
-#: Gravitational acceleration, m s⁻² (the issue's value; 9.80665 would change Δt by 0.01 %).
-G = 9.81
+#: Gravitational acceleration, m s⁻² (the metric's floor for ``--min-dt`` uses the same).
+G = TIME_STEP_G
+#: ``--min-dt S`` is met when the mesh allows S within this fraction.
+MIN_DT_TOLERANCE = 0.05
 #: Elements with Δt_e ≤ NEAR_LIMIT × dt_max are the "limiting" ones the report counts.
 NEAR_LIMIT = 1.2
 #: Regions (connected groups of flagged elements) the report lists, largest first.
@@ -293,7 +297,42 @@ def run_time_steps(result, g: float = G) -> TimeSteps:
     return mesh_time_steps(result.mesh, vertex_depths(result), g)
 
 
+def metric_bound(metric, sea: np.ndarray, courant: float = 1.0) -> dict:
+    """The time step ``metric`` itself allows at Courant number ``courant``: min over the grid
+    nodes of the sea (``sea`` (ny, nx) bool, D > 0) of C·h⊥/√(g D), h⊥ the smallest size it
+    asks (:func:`meshviz.core.metric.timestep.bound`), and where: ``bound_s``, ``lon``, ``lat``,
+    ``depth_m``, ``h_perp_km``."""
+    g = metric.grid
+    on = metric.on_grid
+    dt = np.where(sea, bound(on.h_perp, g.depth, courant), np.inf)
+    if not np.isfinite(dt).any():
+        return {"bound_s": None}
+    j, i = np.unravel_index(int(np.argmin(dt)), dt.shape)
+    lon, lat = g.lonlat
+    return {"bound_s": float(dt[j, i]), "lon": float(lon[j, i]), "lat": float(lat[j, i]),
+            "depth_m": float(g.depth[j, i]), "h_perp_km": float(on.h_perp[j, i] / 1e3)}
+
+
 def for_run(result, dt: float | None = None) -> dict:
     """:func:`summary` of a finished run (:class:`~meshviz.core.pipeline.RunResult`), with the
-    vertex depths that are written with the mesh (:func:`vertex_depths`)."""
-    return summary(result.mesh, run_time_steps(result), dt)
+    vertex depths that are written with the mesh (:func:`vertex_depths`), and beside it the
+    bound of the paper's metric (:func:`metric_bound`: ``metric_bound``, ``dt_max_over_bound``,
+    ``dt_max_over_p1``); with ``--min-dt`` (``params.mesher.min_dt``) the floored metric's bound
+    and whether the mesh allows the time step asked (``min_dt``)."""
+    out = summary(result.mesh, run_time_steps(result), dt)
+    sea = result.prepared.sea_mask & (result.prepared.grid.depth > 0)
+    paper = metric_bound(result.metric, sea)
+    out["metric_bound"] = paper
+    dt_max = out["dt_max_s"]
+    ok = dt_max is not None and paper["bound_s"]
+    out["dt_max_over_bound"] = dt_max / paper["bound_s"] if ok else None
+    out["dt_max_over_p1"] = dt_max / out["p1_s"] if dt_max is not None and out["p1_s"] else None
+    mp = result.params.mesher
+    out["min_dt"] = None
+    if mp.min_dt is not None and dt_max is not None:
+        allowed = mp.courant * dt_max
+        out["min_dt"] = {"asked_s": float(mp.min_dt), "courant": float(mp.courant), "allowed_s": allowed,
+                         "met": bool(allowed >= (1 - MIN_DT_TOLERANCE) * mp.min_dt),
+                         "tolerance": MIN_DT_TOLERANCE,
+                         "mesher_metric_bound": metric_bound(result.mesher_metric, sea, mp.courant)}
+    return out

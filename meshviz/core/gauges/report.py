@@ -22,7 +22,7 @@ import numpy as np
 
 from ..mesh import COAST, OPEN
 from ..params import PRESETS, TABLE1
-from . import cfl
+from . import cfl, orthogonality
 
 #: Version of the report layout; bump when a key changes meaning.
 REPORT_VERSION = 2
@@ -159,6 +159,23 @@ def _boundary(result, params) -> dict:
         "discrete_boundary_edges": int(len(result.meshed.boundary.edges)),
         "coast_fit": fit,
     }
+
+
+def _timestep(result) -> dict | None:
+    """With ``--min-dt``: the floor's :meth:`~meshviz.core.metric.timestep.TimestepMetric.raised`
+    over the sea, and the share of the mesh's elements whose centroid lies where it raised the
+    metric; None without."""
+    mm = result.mesher_metric
+    if not hasattr(mm, "raised"):
+        return None
+    p = result.params.metric
+    prepared = result.prepared
+    out = mm.raised(prepared.sea_mask & (prepared.grid.depth > 0), p.s, p.depth_min)
+    mesh = result.mesh
+    c = mesh.points[mesh.triangles].mean(axis=1)
+    asked, floored = mm.base.at(c).h_perp, mm.at(c).h_perp
+    out["element_share"] = float((floored > asked).mean()) if len(c) else 0.0
+    return out
 
 
 def _sources(result) -> list[dict]:
@@ -298,6 +315,10 @@ def build_report(
         "anisotropy": result.anisotropy,
         "hydrostatic": result.hydrostatic,
         "cfl": cfl.for_run(result, dt),
+        # what a circumcentre-based model needs (D-Flow FM's orthogonality, obtuse triangles)
+        "orthogonality": orthogonality.summary(mesh.points, mesh.triangles),
+        # --min-dt: where and how much the metric MMG2D was handed was raised, None without
+        "timestep": _timestep(result),
         "table1": table1_comparison(preset, counts, gauges, params, requested_bbox is None,
                                     bundled, coastline,
                                     None if domain_file is None else domain_file.get("file")),

@@ -5,8 +5,9 @@ Layout: the ``parameters`` of ``report.json`` (sections ``[metric]``, ``[domain]
 values the sections then override. Unknown keys and sections are errors.
 
 Lengths (:data:`LENGTH_FIELDS`) are metres when written as bare numbers, or a number with a unit
-as text: ``h_min = "6 km"``, ``D_star = "25 m"`` (units: :data:`LENGTH_UNITS`). ``hgrad = "off"``
-switches MMG2D's gradation off.
+as text: ``h_min = "6 km"``, ``D_star = "25 m"`` (units: :data:`LENGTH_UNITS`); times
+(:data:`TIME_FIELDS`) seconds, or ``min_dt = "30 s"`` (units: :data:`TIME_UNITS`).
+``hgrad = "off"`` switches MMG2D's gradation off.
 """
 
 from __future__ import annotations
@@ -23,6 +24,11 @@ _OFF = ("off", "none", "false", "no")
 #: Parameters that are lengths, per section: they accept unit strings.
 LENGTH_FIELDS = {"metric": ("D_star", "h_star", "h_min", "h_max", "depth_min"),
                  "domain": ("grid_spacing",)}
+#: Parameters that are times, per section: they accept unit strings (``min_dt = "30 s"``).
+TIME_FIELDS = {"mesher": ("min_dt",)}
+#: Unit spellings -> seconds per unit.
+TIME_UNITS = {"s": 1.0, "sec": 1.0, "second": 1.0, "seconds": 1.0, "min": 60.0, "minute": 60.0,
+              "minutes": 60.0, "h": 3600.0, "hour": 3600.0, "hours": 3600.0}
 #: Unit spellings -> metres per unit.
 LENGTH_UNITS = {"m": 1.0, "metre": 1.0, "metres": 1.0, "meter": 1.0, "meters": 1.0,
                 "km": 1e3, "kilometre": 1e3, "kilometres": 1e3, "kilometer": 1e3,
@@ -67,6 +73,18 @@ def length(value, name: str = "value"):
     return float(match.group(1)) * LENGTH_UNITS[match.group(2).lower()]
 
 
+def duration(value, name: str = "value"):
+    """A time in seconds from a bare number (seconds) or text ``"<number> <unit>"`` (s, min,
+    h); anything else unchanged, for the parameter's own check to refuse."""
+    if not isinstance(value, str):
+        return value
+    match = _QUANTITY.match(value)
+    if not match or match.group(2).lower() not in TIME_UNITS:
+        raise ParameterError(f'{name} must be a time such as 30, "30 s" or "2 min" (units: s, min, h), '
+                             f"got {shown(value)}")
+    return float(match.group(1)) * TIME_UNITS[match.group(2).lower()]
+
+
 def merged_dict(data: dict, preset: str | None = None, where: str = "") -> tuple[str, dict]:
     """(preset name, nested parameter dict): ``preset`` (else ``data["preset"]``, else coarse)
     overridden section by section by ``data``, lengths converted to metres. Values are not
@@ -88,12 +106,13 @@ def merged_dict(data: dict, preset: str | None = None, where: str = "") -> tuple
         value = dict(value)
         if isinstance(value.get("hgrad"), str) and value["hgrad"].lower() in _OFF:
             value["hgrad"] = None
-        for name in LENGTH_FIELDS.get(key, ()):
-            if name in value:
-                try:
-                    value[name] = length(value[name], name)
-                except ParameterError as exc:
-                    raise ParameterError(f"{prefix}{exc}") from None
+        for names, convert in ((LENGTH_FIELDS, length), (TIME_FIELDS, duration)):
+            for name in names.get(key, ()):
+                if name in value:
+                    try:
+                        value[name] = convert(value[name], name)
+                    except ParameterError as exc:
+                        raise ParameterError(f"{prefix}{exc}") from None
         merged[key].update(value)
     return preset, merged
 
@@ -105,7 +124,8 @@ def params_from_dict(merged: dict, where: str = "") -> Params:
         return Params.from_dict(merged)
     except FieldError as exc:
         number = isinstance(exc.value, (int, float)) and not isinstance(exc.value, bool)
-        unit = " m" if number and exc.field in LENGTH_FIELDS.get(exc.section or "", ()) else ""
+        unit = (" m" if number and exc.field in LENGTH_FIELDS.get(exc.section or "", ())
+                else " s" if number and exc.field in TIME_FIELDS.get(exc.section or "", ()) else "")
         msg = f"{exc.field} {exc.rule}, got {shown(exc.value)}{unit}"
         raise ParameterError(f"{where}: {msg}" if where else msg) from None
     except ParameterError as exc:

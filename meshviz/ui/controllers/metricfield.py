@@ -101,6 +101,8 @@ class MetricController:
         self.panel.setFixedWidth(340)
         self.panel.auto.setChecked(auto_mesh)
         self.panel.params_changed.connect(self.set_metric_params)
+        self.panel.min_dt_changed.connect(self.set_min_dt)
+        self.panel.set_min_dt(window.params.mesher.min_dt)
         self.panel.invalid.connect(lambda m: window.status(f"invalid parameters: {m}", error=True))
         self.panel.preset_requested.connect(self.apply_preset)
         window.add_dock("Parameters", self.panel, QtCore.Qt.LeftDockWidgetArea)
@@ -143,6 +145,12 @@ class MetricController:
         w.params = replace(w.params, metric=mp)
         w.mesh.parameters_changed()
         self.submit()
+
+    def set_min_dt(self, seconds) -> None:
+        """A time step the mesh must allow (None: none): the mesher's parameter, then a remesh."""
+        w = self.window
+        w.params = replace(w.params, mesher=replace(w.params.mesher, min_dt=seconds))
+        w.mesh.parameters_changed()
 
     def submit(self) -> None:
         """Compute the metric of the current parameters (and its visible layers) on a worker."""
@@ -193,4 +201,5 @@ class MetricController:
         w.params = params
         if domain_changed and w.prepared is not None:
             w.reopen_bathymetry()
+        self.panel.set_min_dt(params.mesher.min_dt)
         self.panel.set_params(params.metric, emit=True)

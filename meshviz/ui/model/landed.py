@@ -12,6 +12,7 @@ import dataclasses
 from dataclasses import dataclass
 
 from meshviz.core.gauges.quality import QualityReport, assess
+from meshviz.core.metric.timestep import with_time_step
 
 from .geometry import build_geometry
 
@@ -66,6 +67,7 @@ def as_previous(result, landed):
     prepared, params = result.prepared, landed.params
     metric = prepared.metric(params.metric)
     mesher = prepared.metric(params.metric, params.tides) if params.tides.enabled else metric
+    mesher = with_time_step(mesher, params.mesher)  # --min-dt
     return dataclasses.replace(
         result, params=params, metric=metric, mesher_metric=mesher,
         domain=prepared.domain(params.metric),

@@ -125,6 +125,7 @@ class ParameterPanel(QtWidgets.QWidget):
     """
 
     params_changed = QtCore.Signal(object)  # MetricParams
+    min_dt_changed = QtCore.Signal(object)  # seconds, or None: no time step asked (--min-dt)
     invalid = QtCore.Signal(str)
     preset_requested = QtCore.Signal(str)
     remesh_requested = QtCore.Signal()
@@ -152,6 +153,16 @@ class ParameterPanel(QtWidgets.QWidget):
             form.addWidget(lab, row, 0)
             form.addWidget(sl, row, 1)
             form.addWidget(sp, row, 2)
+        # the time step the mesh must allow (MesherParams.min_dt): 0 asks for none
+        self.min_dt = SigSpinBox()
+        self.min_dt.setObjectName("spin_min_dt")
+        self.min_dt.setRange(0.0, 1e5)
+        self.min_dt.setKeyboardTracking(False)
+        self.min_dt.setToolTip("a time step the mesh must allow at Courant 1, s: the metric MMG2D is "
+                               "handed is floored at Δt·√(gD); 0 = none (meshviz mesh --min-dt)")
+        self.min_dt.valueChanged.connect(lambda v: self.min_dt_changed.emit(float(v) if v > 0 else None))
+        form.addWidget(QtWidgets.QLabel("min Δt (s)"), len(KNOBS), 0)
+        form.addWidget(self.min_dt, len(KNOBS), 2)
         outer.addLayout(form)
         buttons = QtWidgets.QHBoxLayout()
         self.coarse_button = QtWidgets.QPushButton("Coarse")
@@ -191,6 +202,12 @@ class ParameterPanel(QtWidgets.QWidget):
         self._set_message("")
         if emit:
             self.params_changed.emit(params)
+
+    def set_min_dt(self, seconds: float | None) -> None:
+        """Show ``seconds`` (None: 0, none asked) in the min Δt field without emitting."""
+        self.min_dt.blockSignals(True)
+        self.min_dt.setValue(seconds or 0.0)
+        self.min_dt.blockSignals(False)
 
     def set_fine_prediction(self, elements: int | None) -> None:
         """Tooltip of the Fine button with the size the density integral predicts for it on the

@@ -207,7 +207,7 @@ REFINE_ROUNDS = 6
 RELAX_ROUNDS = 3
 #: The stages of one piece, with their rounds at most (for progress).
 STAGES = (("flips", FLIP_ROUNDS), ("moves", MOVE_ROUNDS), ("refine", REFINE_ROUNDS),
-          ("lengths", RELAX_ROUNDS), ("moves", MOVE_ROUNDS))
+          ("lengths", RELAX_ROUNDS), ("moves", MOVE_ROUNDS), ("time step", REFINE_ROUNDS))
 
 
 def _shape_rounds(s: WorkMesh, counts: dict, flips_first: bool):
@@ -255,6 +255,22 @@ def _relax_rounds(s: WorkMesh, counts: dict):
             break
 
 
+def _cfl_rounds(s: WorkMesh, counts: dict):
+    """With a time step asked (``metric.min_dt``, :mod:`meshviz.core.metric.timestep`): the
+    shortest edges of the elements that do not allow it collapsed (:func:`~meshviz.core.meshing.refine.cfl_round`)."""
+    from .refine import cfl_round
+
+    min_dt = getattr(s.metric, "min_dt", None)
+    if min_dt is None:
+        return
+    for _ in range(REFINE_ROUNDS):
+        k = cfl_round(s, min_dt, getattr(s.metric, "courant", 1.0), BELOW)
+        counts["collapses"] += k
+        yield
+        if not k:
+            break
+
+
 def _iter_work(points: np.ndarray, triangles: np.ndarray, piece: np.ndarray, metric: Metric):
     """Every stage (module docstring) inside ``piece`` (element indices); its rim vertices stay
     and its rim edges are not touched. Yields (round, total, counts) after every round; returns
@@ -272,7 +288,7 @@ def _iter_work(points: np.ndarray, triangles: np.ndarray, piece: np.ndarray, met
     done = 0
     for stage, key in ((_shape_rounds(s, counts, True), "flips_and_moves"),
                        (_refine_rounds(s, counts), "refine"), (_relax_rounds(s, counts), "length_moves"),
-                       (_shape_rounds(s, counts, False), "flips_and_moves")):
+                       (_shape_rounds(s, counts, False), "flips_and_moves"), (_cfl_rounds(s, counts), "refine")):
         c = clock()
         for _ in stage:
             done += 1

@@ -22,6 +22,8 @@ region's rim stays). Operations that share no triangle are made together.
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 
 from ..gauges.quality import shape_gauge
@@ -71,6 +73,73 @@ def collapse_round(s: WorkMesh, below: float, gain_min: float) -> int:
     cand, target = cand[keep], u[arg[keep]]
     if not len(cand):
         return 0
+    return _collapse(s, cand, target, lambda c: c.new_worst - worst[c.cand] - gain_min)
+
+
+def cfl_round(s: WorkMesh, min_dt: float, courant: float, below: float) -> int:
+    """Collapse the shortest edge of the elements that do not allow the time step ``min_dt``
+    s at Courant number ``courant`` (:mod:`meshviz.core.metric.timestep`: Δt_e = C·L_e/√(g D_e),
+    L_e the shortest edge in true metres, D_e the deepest vertex), where the smallest Δt of the
+    elements changed rises and their worst β stays above min(its old value, ``below``); an
+    interior end of that edge goes. Returns the number made."""
+    dt, short = time_steps(s, courant)
+    bad = np.flatnonzero((dt < min_dt) & s.stale["cfl"])
+    s.seen("cfl")
+    if not len(bad):
+        return 0
+    a, b = short[bad, 0], short[bad, 1]
+    v = np.where(~s.boundary[a], a, b)
+    t = np.where(~s.boundary[a], b, a)
+    keep = ~s.boundary[v]
+    v, t = v[keep], t[keep]
+    v, first = np.unique(v, return_index=True)
+    t = t[first]
+    if not len(v):
+        return 0
+    worst = s.worst()
+
+    def gain(c):
+        old = np.minimum.reduceat(dt[c.tri], c.first)
+        new = np.minimum.reduceat(np.where(c.stays, c.new_dt, np.inf), c.first)
+        floor_ok = c.new_worst >= np.minimum(worst[c.cand], below)
+        return np.where(floor_ok, np.minimum(new, min_dt) - np.minimum(old, min_dt), -np.inf)
+
+    # the new triangles are larger than the ones they replace: no sliver to guard against
+    return _collapse(s, v, t, gain, dt_of=courant, guard=False)
+
+
+def time_steps(s: WorkMesh, courant: float):
+    """Δt_e (s) of every triangle of ``s`` at Courant number ``courant`` and its shortest edge's
+    two vertices (m, 2): true lengths from the projected ones and the grid's scale at their
+    midpoints, depths of the vertices from the grid."""
+    from ..metric.timestep import G
+
+    P, t = s.p, s.t
+    depth = np.maximum(s.metric.grid.sample(P)[0], 0.0)
+    ends = np.stack([t, np.roll(t, -1, axis=1)], axis=-1)  # (m, 3, 2) edges v_i → v_i+1
+    lengths = _true_lengths(s, P[ends[..., 0]].reshape(-1, 2), P[ends[..., 1]].reshape(-1, 2)).reshape(-1, 3)
+    k = np.argmin(lengths, axis=1)
+    deep = depth[t].max(axis=1)
+    with np.errstate(divide="ignore"):
+        dt = np.where(deep > 0, courant * lengths[np.arange(len(t)), k] / np.sqrt(G * np.maximum(deep, 1e-300)),
+                      np.inf)
+    return dt, ends[np.arange(len(t)), k]
+
+
+def _true_lengths(s: WorkMesh, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """True lengths (m) of segments a → b (projected), by the grid's scale at their midpoints."""
+    scale = s.metric.grid.sample_field(s.metric.grid.scale[..., None], 0.5 * (a + b))[:, 0]
+    return np.hypot(*(b - a).T) / scale
+
+
+def _collapse(s: WorkMesh, cand: np.ndarray, target: np.ndarray, gain_of, dt_of: float | None = None,
+              guard: bool = True) -> int:
+    """Collapse each vertex ``cand`` (sorted, interior) onto ``target`` where that is valid
+    (every kept triangle positive, no fold), ``gain_of`` (a function of the candidates'
+    candidates: a namespace of their ``cand``, star rows ``tri``, ``first``, ``stays`` and
+    the collapse's ``new_worst`` β and ``new_dt``, returning (len(cand),) gains) is positive and the anisotropy guard
+    passes (with ``guard``); those sharing no triangle together. ``dt_of``: the Courant number
+    when ``gain_of`` reads the new triangles' time steps. Returns the number made."""
     tri, v, u, w, first, cnt = s.rows(cand)
     grp = np.repeat(np.arange(len(cand)), cnt)
     tgt = target[grp]
@@ -103,17 +172,23 @@ def collapse_round(s: WorkMesh, below: float, gain_min: float) -> int:
     b_new = np.full(len(v), np.inf)
     b_new[need] = shape_gauge(np.column_stack([l_tu[need], s.length(u[need], w[need]),
                                                l_tu[mate[need]]]))
-    gain = np.where(ok_v, np.minimum.reduceat(b_new, first) - worst[cand], -np.inf)
-    good = np.flatnonzero(gain > gain_min)
+    c = SimpleNamespace()
+    c.cand, c.tri, c.first, c.stays = cand, tri, first, stays
+    c.new_worst = np.minimum.reduceat(b_new, first)
+    if dt_of is not None:
+        c.new_dt = _new_time_steps(s, tgt, u, w, dt_of)
+    gain = np.where(ok_v, gain_of(c), -np.inf)
+    good = np.flatnonzero(gain > 0)
     if not len(good):
         return 0
-    old = old_anisotropy(P[v], P[u], P[w], s.metric, grp, len(cand))
-    rows = np.flatnonzero(np.isin(grp, good) & stays)
-    guard = keeps_anisotropy((P[tgt[rows]], P[u[rows]], P[w[rows]]),
-                             (old[0][grp[rows]], old[1][grp[rows]]), s.metric, at_vertices=True)
-    passed = np.ones(len(cand), bool)
-    np.logical_and.at(passed, grp[rows], guard)
-    good = good[passed[good]]
+    if guard:
+        old = old_anisotropy(P[v], P[u], P[w], s.metric, grp, len(cand))
+        rows = np.flatnonzero(np.isin(grp, good) & stays)
+        keeps = keeps_anisotropy((P[tgt[rows]], P[u[rows]], P[w[rows]]),
+                                 (old[0][grp[rows]], old[1][grp[rows]]), s.metric, at_vertices=True)
+        passed = np.ones(len(cand), bool)
+        np.logical_and.at(passed, grp[rows], keeps)
+        good = good[passed[good]]
     if not len(good):
         return 0
     owners = [o[good] for o in _owners(tri, first, cnt)]
@@ -126,6 +201,18 @@ def collapse_round(s: WorkMesh, below: float, gain_min: float) -> int:
     known = dict(zip(keys_of(tgt[made], u[made], s.n).tolist(), l_tu[made].tolist()))
     s.rebuilt(np.flatnonzero(~drop), np.column_stack([tgt[sel], u[sel], w[sel]]), known=known)
     return len(pick)
+
+
+def _new_time_steps(s: WorkMesh, a: np.ndarray, b: np.ndarray, c: np.ndarray, courant: float) -> np.ndarray:
+    """Δt (s) of triangles (a, b, c) (vertex ids, (k,) each) at Courant number ``courant``."""
+    from ..metric.timestep import G
+
+    P = s.p
+    depth = np.maximum(s.metric.grid.sample(P[np.concatenate([a, b, c])])[0], 0.0).reshape(3, -1)
+    lengths = np.stack([_true_lengths(s, P[x], P[y]) for x, y in ((a, b), (b, c), (c, a))])
+    deep = depth.max(axis=0)
+    with np.errstate(divide="ignore"):
+        return np.where(deep > 0, courant * lengths.min(axis=0) / np.sqrt(G * np.maximum(deep, 1e-300)), np.inf)
 
 
 def split_round(s: WorkMesh, below: float, gain_min: float) -> int:

@@ -18,7 +18,8 @@ import numpy as np
 from ..gauges.quality import shape_gauge
 from ..mesh import signed_areas
 from ..metric.paper import segment_lengths
-from .guards import keeps_anisotropy, midpoint_lengths, old_anisotropy
+from ..metric.tensors import quadratic_form
+from .guards import keeps_anisotropy, old_anisotropy
 from .workmesh import WorkMesh, disjoint, keys_of, partner
 
 #: Smallest fall of Σ|b − 1| over a vertex's edges for a move to count.
@@ -52,7 +53,10 @@ def relax_round(s: WorkMesh, floor: float) -> int:
     target = np.add.reduceat(ideal, first, axis=0) / cnt[:, None]
     err_old = np.add.reduceat(np.abs(luv - 1.0), first)
     worst_old = np.minimum.reduceat(shape_gauge(np.column_stack([luv, luw, luv[mate]])), first)
-    q_old = midpoint_lengths(P[v], P[u], M)
+    # the estimate: each edge's length scaled by the change of its length in the mean of its
+    # two end tensors (the metric sampled once per vertex position, not per edge)
+    t_u = s.tensor(u)
+    q_old = np.sqrt(quadratic_form(0.5 * (s.tensor(v) + t_u), P[v] - P[u]))
 
     def judged(lv):  # Σ|b − 1| and the worst β of each star with v's edges of lengths lv
         b = shape_gauge(np.column_stack([lv, luw, lv[mate]]))
@@ -66,7 +70,8 @@ def relax_round(s: WorkMesh, floor: float) -> int:
     for k, f in enumerate(STEPS):
         c = (here + f * (target - here))[grp]
         pos = np.logical_and.reduceat(signed_areas(c, P[u], P[w]) > 0, first)
-        err, worst = judged(luv * midpoint_lengths(c, P[u], M) / q_old)
+        t_c = M.tensor_at(here + f * (target - here))[grp]
+        err, worst = judged(luv * np.sqrt(quadratic_form(0.5 * (t_c + t_u), c - P[u])) / q_old)
         better = pos & fits(err, worst) & (err < best_err)
         best[better], best_err[better] = k, err[better]
     good = np.flatnonzero(best >= 0)

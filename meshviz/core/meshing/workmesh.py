@@ -23,7 +23,7 @@ from ..gauges.quality import shape_gauge
 from ..metric.paper import Metric, segment_lengths
 
 #: The operations that keep a stale flag per triangle.
-OPERATIONS = ("flip", "move", "split", "collapse", "length")
+OPERATIONS = ("flip", "move", "split", "collapse", "length", "cfl")
 
 
 def keys_of(u: np.ndarray, v: np.ndarray, n: int) -> np.ndarray:
@@ -127,6 +127,7 @@ class WorkMesh:
         self.boundary[self.edges[self._count == 1].ravel()] = True
         self.stale = {op: np.ones(len(self.t), bool) for op in OPERATIONS}
         self._beta = None
+        self._tensor = np.full((self.n, 3), np.nan)  # the metric at the vertices, as asked for
 
     # --- lookups ------------------------------------------------------------------------------
 
@@ -205,6 +206,14 @@ class WorkMesh:
         """``op`` has examined everything: clear its stale flags."""
         self.stale[op][:] = False
 
+    def tensor(self, verts: np.ndarray) -> np.ndarray:
+        """The metric's projected tensor at ``verts`` (k,) (k, 3), sampled once per position."""
+        miss = verts[np.isnan(self._tensor[verts, 0])]
+        if len(miss):
+            miss = np.unique(miss)
+            self._tensor[miss] = self.metric.tensor_at(self.p[miss])
+        return self._tensor[verts]
+
     def used(self) -> np.ndarray:
         """(n,) bool: vertices of some triangle."""
         out = np.zeros(self.n, bool)
@@ -232,6 +241,7 @@ class WorkMesh:
             new = new[~have[new]]
         e = self.edges[new]
         self.L[new] = segment_lengths(self.p[e[:, 0]], self.p[e[:, 1]], self.metric)
+        self._tensor[verts] = np.nan
         self._touch(np.flatnonzero(hit[self.t].any(axis=1)))
 
     def rewired(self, changed: np.ndarray, known: dict | None = None) -> None:
@@ -250,6 +260,7 @@ class WorkMesh:
             self.p = np.vstack([self.p, new_points])
             old_n, self.n = self.n, len(self.p)
             self.boundary = np.concatenate([self.boundary, np.zeros(self.n - old_n, bool)])
+            self._tensor = np.vstack([self._tensor, np.full((self.n - old_n, 3), np.nan)])
             # keys depend on n: re-key the old edges before matching
             e = self.keys
             self.keys = (e // old_n) * self.n + e % old_n

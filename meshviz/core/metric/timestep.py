@@ -11,8 +11,12 @@ smaller than
 
 and :class:`TimestepMetric` raises both sizes of any metric (the paper's, or the paper's ∩ the
 tidal one) to it, keeping the directions: the tensor's eigenvalues are capped at 1/h_floor², in
-true metres. This conditions the metric MMG2D is handed; the headline gauges stay against the
-paper's metric, and those against this one are reported second (``gauges.mesher``).
+true metres. MMG2D is handed :data:`MARGIN` times that, with D the deepest water within one grid
+node: its edges may be 1/√2 of the size asked, and an element's Δt is set by its deepest
+vertex; the optimiser then collapses the edges of the few elements still short of S
+(:func:`~meshviz.core.meshing.refine.cfl_round`). This conditions the metric MMG2D is
+handed; the headline gauges stay against the paper's metric, and those against this one are
+reported second (``gauges.mesher``).
 """
 
 from __future__ import annotations
@@ -27,6 +31,10 @@ from .tensors import from_sizes, sizes
 
 #: Gravitational acceleration, m s⁻² (the time step's; :mod:`meshviz.core.gauges.cfl` uses it too).
 G = 9.81
+#: The floor asked of MMG2D is this times S·√(g D̂)/C. MMG2D accepts edges down to about 1/√2
+#: of the size it is handed, and an element's time step is set by its shortest edge and its
+#: deepest vertex: without the margin the mesh allows only about two thirds of S.
+MARGIN = float(np.sqrt(2.0))
 
 
 def size_floor(depth: np.ndarray, min_dt: float, courant: float = 1.0, g: float = G) -> np.ndarray:
@@ -87,15 +95,24 @@ class TimestepMetric:
         base = getattr(self.base, "label", "paper ∩ tidal" if hasattr(self.base, "tides") else "paper")
         return f"{base}, sizes ≥ {self.min_dt:g} s · √(gD) / {self.courant:g}"
 
-    def floor(self, depth: np.ndarray) -> np.ndarray:
-        """h_floor (true metres) at depths ``depth`` (m)."""
-        return size_floor(depth, self.min_dt, self.courant)
+    @cached_property
+    def _deepest(self) -> np.ndarray:
+        """(ny, nx, 1) D̂: the deepest grid node within one node of each node, m."""
+        from scipy.ndimage import maximum_filter
+
+        return np.ascontiguousarray(maximum_filter(self.grid.depth, size=3, mode="nearest")[..., None])
+
+    def floor(self, xy: np.ndarray) -> np.ndarray:
+        """The floor handed to MMG2D at points (n, 2): :data:`MARGIN` · S·√(g D̂)/C, true metres,
+        D̂ the deepest water within one grid node (an element spans its vertices' depths)."""
+        deep = self.grid.sample_field(self._deepest, np.asarray(xy, float).reshape(-1, 2))[:, 0]
+        return MARGIN * size_floor(deep, self.min_dt, self.courant)
 
     def at(self, xy: np.ndarray) -> MetricSample:
         xy = np.asarray(xy, float).reshape(-1, 2)
         jac = self.grid.sample(xy)[2]
         s = self.base.at(xy)
-        return _floored(s, jac, self.floor(s.depth))
+        return _floored(s, jac, self.floor(xy))
 
     def tensor_at(self, xy: np.ndarray) -> np.ndarray:
         return np.ascontiguousarray(self.at(xy).tensor, dtype=np.float64)
@@ -110,7 +127,8 @@ class TimestepMetric:
     def on_grid(self) -> MetricSample:
         g = self.grid
         base = self.base.on_grid
-        return _floored(base, g.jac, self.floor(base.depth))
+        floor = MARGIN * size_floor(self._deepest[..., 0], self.min_dt, self.courant)
+        return _floored(base, g.jac, floor)
 
     density_on_grid = MetricField.density_on_grid
     density = MetricField.density
@@ -136,7 +154,8 @@ class TimestepMetric:
         ok_after = (after.h_perp * slope <= s * (1 + 1e-9)) & sea
         ratio = after.h_perp[up] / before.h_perp[up]
         return {
-            "min_dt_s": float(self.min_dt), "courant": float(self.courant),
+            "min_dt_s": float(self.min_dt), "courant": float(self.courant), "margin": MARGIN,
+            "floor": "margin · min_dt · √(g D̂) / courant, D̂ the deepest grid node within one node",
             "area_km2": float(cell[up].sum()) / 1e6,
             "area_share": float(cell[up].sum()) / area if area else 0.0,
             "grid_nodes": int(up.sum()),

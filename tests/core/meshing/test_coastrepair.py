@@ -1,0 +1,86 @@
+"""Coast vertices closer than the metric allows, merged within the Hausdorff bound
+(meshviz.core.meshing.coastrepair); the bound measured with shapely (tests/independent.py)."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from meshviz.core.mesh import COAST, signed_areas
+from meshviz.core.meshing.coastrepair import _within_bound, repair_coast
+from meshviz.core.meshing.isobath import Isobath
+from meshviz.core.meshing.mesher import iter_mesh
+from meshviz.core.params import COARSE
+from meshviz.core.pipeline import prepare
+from meshviz.core.progress import drain
+from tests.independent import coast_deviation
+
+
+@pytest.fixture(scope="module")
+def sea(synthetic_bathymetry):
+    params = dataclasses.replace(COARSE, metric=dataclasses.replace(
+        COARSE.metric, h_min=4000.0, h_star=4000.0, h_max=20000.0, s=0.1))
+    prep = prepare(synthetic_bathymetry, params)
+    domain = prep.domain(params.metric)
+    metric = prep.metric(params.metric)
+    meshed = drain(iter_mesh(domain, metric, params.mesher))
+    return domain, metric, meshed.mesh
+
+
+def test_the_bound_is_the_independent_measure(sea):
+    """For chords between points of one isobath ring, _within_bound says what shapely's
+    measure (tests/independent.py) says: the spanned isobath within 0.25 × the chord."""
+    domain, _, _ = sea
+    iso = Isobath(domain)
+    rng = np.random.default_rng(11)
+    a, b = [], []
+    for ring in (iso.rings[0][:-1], iso.rings[-1][:-1]):  # the outer coast and an island
+        i = rng.integers(0, len(ring), 150)
+        j = (i + rng.integers(2, max(3, len(ring) // 3), 150)) % len(ring)
+        a.append(ring[i])
+        b.append(ring[j])
+    a, b = np.vstack(a), np.vstack(b)
+    ours = _within_bound(iso, a, b, 0.25)
+    pts = np.vstack([a, b])
+    edges = np.column_stack([np.arange(300), 300 + np.arange(300)])
+    dev, off = coast_deviation(pts, edges, np.full(300, COAST), [r.xy for r in domain.rings])
+    assert off == 0
+    np.testing.assert_array_equal(ours, dev <= 0.25 * (1 + 1e-9))
+    assert 20 < ours.sum() < 280  # both answers occur
+
+
+def test_a_coast_vertex_next_to_another_is_merged(sea):
+    """A coast vertex put on the isobath 1 % of a coast edge from its end (as the coast fit's
+    splits make them) is merged away; the coast stays on the isobath within the bound, by
+    shapely's measure, and the mesh stays valid."""
+    domain, metric, mesh = sea
+    iso = Isobath(domain)
+    pts, tri = mesh.points, mesh.triangles
+    edges, tags = mesh.boundary_edges, mesh.boundary_tags
+    coast = np.flatnonzero(tags == COAST)
+    length = np.hypot(*(pts[edges[coast, 1]] - pts[edges[coast, 0]]).T)
+    k = coast[np.argmax(length)]
+    a, b = edges[k]
+    q = iso.nearest((pts[a] + 0.01 * (pts[b] - pts[a]))[None])[0]
+    t = np.flatnonzero(np.isin(tri, [a, b]).sum(axis=1) == 2)[0]
+    c = next(x for x in tri[t] if x not in (a, b))
+    i = list(tri[t]).index(a)
+    a_, b_ = (a, b) if tri[t][(i + 1) % 3] == b else (b, a)
+    n = len(pts)
+    pts2 = np.vstack([pts, q])
+    tri2 = np.vstack([np.delete(tri, t, axis=0), [[a_, n, c], [n, b_, c]]])
+    assert (signed_areas(pts2[tri2[:, 0]], pts2[tri2[:, 1]], pts2[tri2[:, 2]]) > 0).all()
+    edges2 = np.vstack([np.delete(edges, k, axis=0), [[a, n], [n, b]]])
+    tags2 = np.concatenate([np.delete(tags, k), [COAST, COAST]]).astype(np.int8)
+    out_p, out_t, out_e, out_g, fig = repair_coast(pts2, tri2, edges2, tags2, iso, metric, 0.25)
+    assert fig["merged"] >= 1
+    # the added vertex, or the end it was next to, is gone: no coast edge that short is left
+    ce = out_e[out_g == COAST]
+    shortest = np.hypot(*(out_p[ce[:, 1]] - out_p[ce[:, 0]]).T).min()
+    assert shortest > 0.05 * length.max()
+    dev, off = coast_deviation(out_p, out_e, out_g, [r.xy for r in domain.rings])
+    assert off == 0 and dev.max() <= 0.25 * (1 + 1e-9)
+    assert fig["max_deviation"] == pytest.approx(dev.max(), rel=1e-6)
+    m = dataclasses.replace(mesh, points=out_p, triangles=out_t, boundary_edges=out_e, boundary_tags=out_g,
+                            lonlat=np.zeros((len(out_p), 2)))
+    m.validate()

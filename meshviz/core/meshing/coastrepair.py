@@ -155,6 +155,8 @@ def repair_coast(points: np.ndarray, triangles: np.ndarray, edges: np.ndarray, t
     result."""
     n = len(points)
     nb, movable = _coast_links(edges, tags, n)
+    if not movable.any():  # no coast that may change (a tile of open sea)
+        return points, triangles, edges, tags, {"merged": 0, **deviation(points, edges, tags, isobath)}
     # the coastal band: the triangles of every coast vertex that may go, and one ring more
     hit = np.zeros(n, bool)
     hit[np.flatnonzero(movable)] = True

@@ -49,7 +49,7 @@ def edge_table(triangles: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     key = e.min(axis=1) * n + e.max(axis=1)
     order = np.argsort(key, kind="quicksort")
     ks = key[order]
-    first = np.concatenate([[True], ks[1:] != ks[:-1]])
+    first = np.concatenate([[True], ks[1:] != ks[:-1]])[:len(ks)]
     index = np.empty(3 * m, np.int64)
     index[order] = np.cumsum(first) - 1
     uniq = ks[first]

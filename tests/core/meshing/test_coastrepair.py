@@ -84,3 +84,14 @@ def test_a_coast_vertex_next_to_another_is_merged(sea):
     m = dataclasses.replace(mesh, points=out_p, triangles=out_t, boundary_edges=out_e, boundary_tags=out_g,
                             lonlat=np.zeros((len(out_p), 2)))
     m.validate()
+
+
+def test_a_mesh_without_coast_is_left_as_it_is(sea):
+    """A tile of open sea (no coast edge): nothing to merge, the arrays come back unchanged."""
+    from meshviz.core.mesh import OPEN
+
+    domain, metric, mesh = sea
+    tags = np.full(len(mesh.boundary_tags), OPEN, np.int8)
+    out = repair_coast(mesh.points, mesh.triangles, mesh.boundary_edges, tags, Isobath(domain), metric, 0.25)
+    assert out[4]["merged"] == 0
+    np.testing.assert_array_equal(out[1], mesh.triangles)

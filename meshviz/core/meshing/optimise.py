@@ -43,7 +43,7 @@ from ..gauges.quality import shape_gauge
 from ..mesh import Mesh, signed_areas
 from ..metric.paper import Metric, segment_lengths
 from ..metric.tensors import quadratic_form
-from ..progress import Progress
+from ..progress import Heartbeat, Progress
 from .guards import H_SLACK, R_SLACK  # noqa: F401 (the guard's slacks, named here too)
 from .guards import anisotropy as _anisotropy
 from .guards import keeps_anisotropy as _keeps_anisotropy
@@ -391,9 +391,9 @@ def iter_optimise(mesh: Mesh, metric: Metric, projector,
             except StopIteration as stop:
                 outs = stop.value
                 break
-            yield Progress("optimise", 0, 1, n_v, n_e, time.perf_counter() - t0,
-                           f"flips, moves, splits and collapses in {PARTS} parts: {tick.seconds:.0f} s",
-                           data={"heartbeat": tick.seconds})
+            yield Heartbeat("optimise", 0, 1, n_v, n_e, time.perf_counter() - t0,
+                            f"flips, moves, splits and collapses in {PARTS} parts: {tick.seconds:.0f} s",
+                            running=tick.seconds)
         work.take(parts, outs)
         sizes = [len(o[2]) for o in outs]
         pieces = [_seam(work.triangles, work.n, parts, sizes)]

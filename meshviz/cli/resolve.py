@@ -26,6 +26,7 @@ FLAGS = {
     "max_anisotropy": ("metric", "max_anisotropy", 1.0, "--max-anisotropy", ""),
     "island_area_factor": ("domain", "island_area_factor", 1.0, "--island-area-factor", ""),
     "channel_factor": ("domain", "channel_factor", 1.0, "--channel-factor", ""),
+    "grid_spacing": ("domain", "grid_spacing", 1e3, "--grid-spacing", "km"),
     "hgrad": ("mesher", "hgrad", 1.0, "--hgrad", ""),
     "move_coast": ("mesher", "move_coast", None, "--fixed-coast", ""),
     "optimise": ("mesher", "optimise", None, "--no-optimise", ""),
@@ -100,7 +101,7 @@ def _warn_implausible(params, given: dict, toml: dict, where: str) -> None:
                 text += " is"
             else:
                 text += f" is {f.value:g} m (bare numbers in a parameter file are metres),"
-                if f.below:
+                if f.below and b.field in ("h_star", "h_min", "h_max", "grid_spacing"):
                     advice = f'write {b.field} = "{raw:g} km" for kilometres'
         else:
             continue  # a preset's value

@@ -303,7 +303,7 @@ def metric_bound(metric, sea: np.ndarray, courant: float = 1.0) -> dict:
     asks (:func:`meshviz.core.metric.timestep.bound`), and where: ``bound_s``, ``lon``, ``lat``,
     ``depth_m``, ``h_perp_km``."""
     g = metric.grid
-    on = metric.on_grid
+    on = metric.sizes_on_grid
     dt = np.where(sea, bound(on.h_perp, g.depth, courant), np.inf)
     if not np.isfinite(dt).any():
         return {"bound_s": None}

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from ..errors import ParameterError, ReadError, one_line
 from ..params import PRESETS, FieldError, Params, shown
+from .units import KNOWN, METRES_PER, hint, unit_phrase
 
 _OFF = ("off", "none", "false", "no")
 
@@ -29,11 +30,10 @@ TIME_FIELDS = {"mesher": ("min_dt",)}
 #: Unit spellings -> seconds per unit.
 TIME_UNITS = {"s": 1.0, "sec": 1.0, "second": 1.0, "seconds": 1.0, "min": 60.0, "minute": 60.0,
               "minutes": 60.0, "h": 3600.0, "hour": 3600.0, "hours": 3600.0}
-#: Unit spellings -> metres per unit.
-LENGTH_UNITS = {"m": 1.0, "metre": 1.0, "metres": 1.0, "meter": 1.0, "meters": 1.0,
-                "km": 1e3, "kilometre": 1e3, "kilometres": 1e3, "kilometer": 1e3,
-                "kilometers": 1e3}
-_QUANTITY = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([A-Za-z]+)\s*\Z")
+#: Unit spellings -> metres per unit (m, km, cm, ft, fathom, nmi, ...: :mod:`meshviz.core.inputs.units`).
+LENGTH_UNITS = METRES_PER
+_QUANTITY = re.compile(r"\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([A-Za-z][A-Za-z _\-]*?)"
+                       r"\s*\Z")
 
 #: The note the budget error carries when lengths came from a file.
 BARE_METRES = 'bare numbers in a parameter file are metres: write h_min = "6 km" for kilometres'
@@ -67,10 +67,11 @@ def length(value, name: str = "value"):
     if not isinstance(value, str):
         return value
     match = _QUANTITY.match(value)
-    if not match or match.group(2).lower() not in LENGTH_UNITS:
+    unit = unit_phrase(match.group(2)) if match else ""
+    if unit not in LENGTH_UNITS:
         raise ParameterError(f'{name} must be a length such as 25000, "25 km" or "500 m" '
-                             f"(units: m, km), got {shown(value)}")
-    return float(match.group(1)) * LENGTH_UNITS[match.group(2).lower()]
+                             f"(units: {KNOWN}), got {shown(value)}{hint(unit)}")
+    return float(match.group(1)) * LENGTH_UNITS[unit]
 
 
 def duration(value, name: str = "value"):
@@ -79,10 +80,11 @@ def duration(value, name: str = "value"):
     if not isinstance(value, str):
         return value
     match = _QUANTITY.match(value)
-    if not match or match.group(2).lower() not in TIME_UNITS:
+    unit = match.group(2).strip().lower() if match else ""
+    if unit not in TIME_UNITS:
         raise ParameterError(f'{name} must be a time such as 30, "30 s" or "2 min" (units: s, min, h), '
                              f"got {shown(value)}")
-    return float(match.group(1)) * TIME_UNITS[match.group(2).lower()]
+    return float(match.group(1)) * TIME_UNITS[unit]
 
 
 def merged_dict(data: dict, preset: str | None = None, where: str = "") -> tuple[str, dict]:

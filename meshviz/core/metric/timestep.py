@@ -130,6 +130,11 @@ class TimestepMetric:
         floor = MARGIN * size_floor(self._deepest[..., 0], self.min_dt, self.courant)
         return _floored(base, g.jac, floor)
 
+    @property
+    def sizes_on_grid(self) -> MetricSample:
+        """The floored sizes at the grid nodes (:attr:`on_grid`: the floor needs the tensor)."""
+        return self.on_grid
+
     density_on_grid = MetricField.density_on_grid
     density = MetricField.density
 
@@ -145,7 +150,7 @@ class TimestepMetric:
         the sea where the h⊥ asked meets eq. (5), h⊥·‖∇D‖/max(D, depth_min) ≤ s, before
         (``hc_le_s_before``) and after (``hc_le_s_after``)."""
         g = self.grid
-        before, after = self.base.on_grid, self.on_grid
+        before, after = self.base.sizes_on_grid, self.on_grid
         cell = g.dx * g.dy / g.scale**2
         up = sea & (after.h_perp > before.h_perp)
         area = float(cell[sea].sum())

@@ -29,6 +29,7 @@ from .inputs.bathymetry import Bathymetry
 from .meshing.mesher import MeshResult, iter_mesh
 from .meshing.optimise import iter_optimise
 from .metric.paper import Metric, MetricField
+from .metric.timestep import with_time_step
 from .params import MetricParams, Params, TideParams
 from .progress import Heartbeat, Measuring, Progress, drain, relay
 
@@ -201,7 +202,8 @@ class Targets:
         against which the headline gauges are measured.
     mesher_metric : Metric
         What MMG2D is handed: ``metric`` itself, or with the tides on its intersection with the
-        tidal metric of section 5.
+        tidal metric of section 5, floored for ``params.mesher.min_dt`` when a time step is asked
+        (:mod:`meshviz.core.metric.timestep`).
     predicted : int
         The density integral's element count for ``mesher_metric`` over the sea.
     domain : Domain
@@ -226,7 +228,9 @@ def targets(prepared: Prepared, params: Params) -> Targets:
     """
     metric = prepared.metric(params.metric)
     mesher_metric = prepared.metric(params.metric, params.tides) if params.tides.enabled else metric
-    predicted = prepared.predicted_elements(params.metric, params.tides)
+    mesher_metric = with_time_step(mesher_metric, params.mesher)  # --min-dt: sizes floored for MMG2D
+    predicted = (prepared.predicted_elements(params.metric, params.tides) if params.mesher.min_dt is None
+                 else int(round(mesher_metric.density(prepared.sea_mask))))
     check_budget(predicted, params)
     return Targets(metric, mesher_metric, predicted, prepared.domain(params.metric))
 
@@ -324,7 +328,8 @@ def iter_finish(prepared: Prepared, params: Params, aims: Targets, meshed: MeshR
 
     quality = yield from relay(iter_assess(mesh, aims.metric, "paper"), beat)
     quality_mesher = None if aims.mesher_metric is aims.metric else (
-        yield from relay(iter_assess(mesh, aims.mesher_metric, "paper ∩ tidal"), beat))
+        yield from relay(iter_assess(mesh, aims.mesher_metric, getattr(aims.mesher_metric, "label", "paper ∩ tidal")),
+                         beat))
     anisotropy = region_table(mesh, aims.metric, regions)
     depth = prepared.grid.sample(mesh.points)[0]
     hydro = hydrostatic.summary(mesh.triangles, depth, params.metric.s, params.metric.depth_min)

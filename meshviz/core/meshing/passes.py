@@ -35,6 +35,7 @@ from ..params import MesherParams
 from ..progress import Heartbeat, PassLanded, Progress, drain, relay
 from .coastfit import close_coast, snap_coast
 from .coastpins import CoastPins
+from .coastrepair import repair_coast
 from .isobath import Isobath, violations
 from .mmg import CHEAP, FULL_COST, mmg_pass, mmg_rate
 
@@ -344,5 +345,8 @@ def iter_passes(mesh: MeshArrays, metric: Metric, params: MesherParams, runner: 
         # it re-meshes the coastal band worse than the free passes left it (docs/method.md).
         *arrays, coast_fit = close_coast(mesh.points, mesh.triangles, mesh.edges, mesh.tags,
                                          ctx.coast.isobath, p.hausdorff)
+        # coast vertices closer than the metric allows, merged within the bound (issue 25)
+        *arrays, merged = repair_coast(*arrays, ctx.coast.isobath, metric, p.hausdorff)
         mesh = MeshArrays(*arrays)
+        coast_fit = {**coast_fit, **merged, "vertices": mesh.n_vertices, "elements": mesh.n_elements}
     return PassResult(mesh, passes, coast_fit)

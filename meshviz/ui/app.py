@@ -176,10 +176,16 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
 
     # ================================================================ construction =============
     def add_dock(self, title: str, widget, area) -> QtWidgets.QDockWidget:
-        """Put ``widget`` in a dock titled ``title`` (View menu toggles it)."""
+        """Put ``widget`` in a dock titled ``title`` (View menu toggles it), inside a scroll
+        area: content taller than the dock scrolls instead of making the window grow."""
         dock = QtWidgets.QDockWidget(title, self)
         dock.setObjectName(f"dock_{title}")
-        dock.setWidget(widget)
+        scroll = QtWidgets.QScrollArea()
+        scroll.setWidgetResizable(True)
+        scroll.setFrameShape(QtWidgets.QFrame.NoFrame)
+        scroll.setHorizontalScrollBarPolicy(QtCore.Qt.ScrollBarAlwaysOff)
+        scroll.setWidget(widget)
+        dock.setWidget(scroll)
         self.addDockWidget(area, dock)
         self.docks[title] = dock
         return dock

@@ -19,9 +19,23 @@ from meshviz.core.executor import stream
 
 
 def _unlocked(prepared) -> None:
-    """A fork copies a lock held by another thread of the window as held: give the child's copy
-    of the prepared bathymetry a lock of its own (its metric cache's)."""
+    """A fork copies a lock held by another thread of the window as held, and the child would
+    wait on it for ever: give the child's copies fresh ones — the prepared bathymetry's metric
+    cache lock, and the lock every ``functools.cached_property`` of meshviz's classes holds while
+    it computes (Python 3.11 keeps one per property, shared by all instances: a metric map being
+    computed by the window's metric worker at the fork would hold ``sizes_on_grid``'s)."""
+    import functools
+    import sys
+
     object.__setattr__(prepared, "_lock", threading.Lock())
+    for name, module in list(sys.modules.items()):
+        if not name.startswith("meshviz.") or module is None:
+            continue
+        for cls in vars(module).values():
+            if isinstance(cls, type) and cls.__module__ == name:
+                for attr in vars(cls).values():
+                    if isinstance(attr, functools.cached_property) and hasattr(attr, "lock"):
+                        attr.lock = threading.RLock()
 
 
 def portable(result):

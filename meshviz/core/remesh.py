@@ -187,6 +187,7 @@ def iter_view_first(previous, params: Params, view_box_m, cancel: Callable[[], b
     base = previous.mesh
     islands = PatchIslands()
     if aims.domain is not previous.domain:
+        replaced = _around_changed_islands(previous.domain, aims.domain, base, replaced)
         islands = _patch_islands(previous.domain, aims.domain, base, replaced, aims.mesher_metric,
                                  params.mesher.hausdorff)
     patch = yield from iter_patch(base, replaced, aims.mesher_metric, params.mesher, isobath, runner, islands)
@@ -223,6 +224,36 @@ def patch_mesh(arrays: MeshArrays, domain) -> Mesh:
     lon, lat = domain.projector.inverse(pts[:, 0], pts[:, 1])
     return Mesh(pts, ccw(pts, arrays.triangles).astype(np.int64), np.asarray(arrays.edges, np.int64),
                 np.asarray(arrays.tags, np.int8), domain.crs, np.column_stack([lon, lat]))
+
+
+def _changed(old, new) -> list:
+    """The island polygons one of the two seas has and the other lacks."""
+    from .meshing.warm import matched
+
+    a = [shapely.Polygon(r.xy) for r in old.islands]
+    b = [shapely.Polygon(r.xy) for r in new.islands]
+    return [p for p in a if not matched(p, b)] + [p for p in b if not matched(p, a)]
+
+
+def _around_changed_islands(old, new, mesh: Mesh, replaced: np.ndarray, rounds: int = 3) -> np.ndarray:
+    """``replaced`` grown to hold whole every island that changes and reaches it: the elements
+    within one local element size of such an island join the patch (at most ``rounds`` times)."""
+    changed = _changed(old, new)
+    if not changed:
+        return replaced
+    tris = shapely.polygons(mesh.points[mesh.triangles])
+    for _ in range(rounds):
+        parts = shapely.get_parts(shapely.union_all(tris[replaced]))
+        filled = shapely.union_all([shapely.Polygon(p.exterior) for p in parts])
+        crossing = [p for p in changed if filled.intersects(p) and not filled.contains(p)]
+        if not crossing:
+            break
+        grow = np.zeros(len(replaced), bool)
+        for p in crossing:
+            reach = p.buffer(np.sqrt(max(p.area, 1.0)) + 2.0 * float(np.sqrt(np.median(mesh.areas()))))
+            grow |= shapely.intersects(tris, reach)
+        replaced = replaced | grow
+    return replaced
 
 
 def _patch_islands(old, new, mesh: Mesh, replaced: np.ndarray, metric, hausdorff: float) -> PatchIslands:

@@ -167,16 +167,20 @@ def view_reason(previous, params: Params) -> str | None:
 
 
 def iter_view_first(previous, params: Params, view_box_m, cancel: Callable[[], bool] | None = None,
-                    margin: float = VIEW_MARGIN) -> Generator[Progress, None, ViewResult]:
+                    margin: float = VIEW_MARGIN, inline: bool = False) -> Generator[Progress, None, ViewResult]:
     """Mesh the part of the sea in ``view_box_m`` (x0, x1, y0, y1 projected metres) to
     ``params`` first: the patch of ``previous.mesh`` (a RunResult) around the view
     (:func:`view_patch`), meshed as a cold run meshes the sea against its frozen rim
     (:func:`~meshviz.core.meshing.patch.iter_patch`), then the optimiser's flips and moves, then
-    its gauges. Yields Progress (stage "view"), returns the :class:`ViewResult`. Raises
-    :class:`~meshviz.core.errors.MeshingError` when the view cannot go first (:func:`view_reason`,
-    no patch, an island the patch cannot take); the caller then remeshes the whole sea.
+    its gauges. ``inline`` runs its MMG2D passes in this process (for a caller that is itself a
+    killable child: no fork per pass). Yields Progress (stage "view"), returns the
+    :class:`ViewResult`. Raises :class:`~meshviz.core.errors.MeshingError` when the view cannot
+    go first (:func:`view_reason`, no patch, an island the patch cannot take); the caller then
+    remeshes the whole sea.
     """
-    runner = Runner(cancel=cancel, stage="view", split=False)
+    from .executor import run_inline
+
+    runner = Runner(run_inline if inline else None, cancel, stage="view", split=False)
     reason = view_reason(previous, params)
     replaced = view_patch(previous, view_box_m, margin) if reason is None else None
     if replaced is None:

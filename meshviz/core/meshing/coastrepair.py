@@ -111,6 +111,8 @@ def _merge_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.nda
             ok[new_edge] &= s.find(T[new_edge], x[new_edge]) < 0
         valid = np.logical_and.reduceat(ok, first) & (np.add.reduceat(gone.astype(np.int64), first) == 1)
         valid &= _within_bound(isobath, P[tgt], P[oth], hausdorff)
+        # the coast edge made must be new: an island of three coast vertices would fold shut
+        valid &= s.find(tgt, oth) < 0
         if valid.any():
             ends = np.column_stack([tgt, oth, cand])
             valid[valid] &= ~_crossing(P, edges, P[tgt[valid]], P[oth[valid]], ends[valid])
@@ -135,6 +137,12 @@ def _merge_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.nda
     pick = np.sort(good[disjoint(np.argsort(-best_gain[good], kind="stable"), owners, len(s.t))])
     side = best_side[pick]
     tgt, oth = nb[cand[pick], side], nb[cand[pick], 1 - side]
+    # two merges of one round may not make the same coast edge (a four-vertex island would fold)
+    key = np.minimum(tgt, oth) * s.n + np.maximum(tgt, oth)
+    _, first_of = np.unique(key, return_index=True)
+    if len(first_of) < len(pick):
+        once = np.sort(first_of)
+        pick, side, tgt, oth = pick[once], side[once], tgt[once], oth[once]
     chosen = np.isin(grp, pick)
     T = np.zeros(len(v), np.int64)
     T[chosen] = tgt[np.searchsorted(pick, grp[chosen])]

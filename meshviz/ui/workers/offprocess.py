@@ -80,7 +80,7 @@ def _view(base, params, box):
     from meshviz.core.remesh import iter_view_first
 
     _unlocked(base.prepared)
-    return portable((yield from iter_view_first(base, params, box)))
+    return portable((yield from iter_view_first(base, params, box, inline=True)))  # the child is the killable unit
 
 
 def cold_job(prepared, params, tiling, cancel):

@@ -95,3 +95,27 @@ def test_a_mesh_without_coast_is_left_as_it_is(sea):
     out = repair_coast(mesh.points, mesh.triangles, mesh.boundary_edges, tags, Isobath(domain), metric, 0.25)
     assert out[4]["merged"] == 0
     np.testing.assert_array_equal(out[1], mesh.triangles)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("h_min", [7000.0])
+def test_the_repaired_coast_is_a_valid_boundary_on_coarse(coarse_prepared, h_min):
+    """Small islands of three or four coast vertices: no merge may fold one shut (two merges of
+    a round making one coast edge, or a merge making an edge that exists). Coarse at h_min 7 km
+    has such islands; its pass loop must hand on a mesh whose tagged boundary is its boundary."""
+    import dataclasses
+
+    from meshviz.core.meshing.mesher import iter_mesh
+    from meshviz.core.params import COARSE
+    from meshviz.core.progress import drain
+
+    params = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=h_min))
+    metric = coarse_prepared.metric(params.metric)
+    meshed = drain(iter_mesh(coarse_prepared.domain(params.metric), metric, params.mesher))
+    mesh = meshed.mesh  # validated by finished_mesh: raises when the boundary is wrong
+    n = mesh.n_vertices
+    e = np.concatenate([mesh.triangles[:, [0, 1]], mesh.triangles[:, [1, 2]], mesh.triangles[:, [2, 0]]])
+    key, count = np.unique(e.min(1) * n + e.max(1), return_counts=True)
+    tagged = np.sort(mesh.boundary_edges.min(1) * n + mesh.boundary_edges.max(1))
+    np.testing.assert_array_equal(tagged, key[count == 1])  # each boundary edge once, no other
+    assert meshed.coast_fit["merged"] > 0

@@ -208,8 +208,9 @@ def _detail_lines(report: dict) -> list[str]:
     lines.append(f"  {'coastline':<10} max deviation {_num(b['max_deviation'])} × h "
                  f"(bound {b['hausdorff']:g}){off}")
     opt = report.get("optimised")
-    opt = (f"; then {opt['flips']:,} edge flips and {opt['moves']:,} vertex moves in the integrated "
-           f"metric ({report['timings']['mesh']['optimise']:.1f} s)" if opt else "")
+    opt = (f"; then {opt['flips']:,} flips, {opt['moves'] + opt.get('length_moves', 0):,} moves, "
+           f"{opt.get('collapses', 0):,} collapses and {opt.get('splits', 0):,} splits in the "
+           f"integrated metric ({report['timings']['mesh']['optimise']:.1f} s)" if opt else "")
     lines.append(f"  {'passes':<10} {len(report['passes']):>12}   "
                  f"time {report['timings'].get('total', 0):.1f} s{opt}")
     lines.append(f"  {'files':<10} " + ", ".join(report["files"].values()))

@@ -100,9 +100,13 @@ def test_coarse_report_structure(coarse):
     assert b["hausdorff"] == 0.25 and 0 <= b["first_discretisation_max_deviation"] <= 0.25 + 1e-9
     assert {"split", "refused", "max_deviation", "off_isobath"} <= set(b["coast_fit"])
     assert r["passes"] and all({"pass", "vertices", "elements"} <= set(p) for p in r["passes"])
-    # after the last pass the coast fit inserts isobath vertices: it gives the final counts
-    assert r["passes"][-1]["elements"] <= c["elements"] == b["coast_fit"]["elements"]
-    assert b["coast_fit"]["vertices"] == c["vertices"] and b["within_bound"]
+    # after the last pass the coast fit inserts isobath vertices and merges pins; then the
+    # optimiser adds and removes interior vertices only, each changing the triangles by two (Euler)
+    fit, opt = b["coast_fit"], r["optimised"]
+    assert opt["region_elements"] == fit["elements"]
+    dv = opt["vertices_added"] - opt["vertices_removed"]
+    assert c["vertices"] == fit["vertices"] + dv and c["elements"] == fit["elements"] + 2 * dv
+    assert b["within_bound"]
     assert r["timings"]["total"] > 0 and "load" in r["timings"] and "write" in r["timings"]
     assert {Path(p).name for p in r["files"].values()} == set(MESH_FILES)
 

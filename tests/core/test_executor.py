@@ -221,22 +221,24 @@ def test_stream_forwards_every_event_in_order_and_returns_the_value():
     from meshviz.core.executor import stream
     from meshviz.core.progress import drain
 
+    before = _children()  # a child another test left (a Dask worker, a forkserver) is not ours
     got = []
     value = drain(stream(_events, (5, 300_000)), got.append)  # 2.4 MB a frame: several reads each
     assert [i for i, _ in got] == list(range(5))
     assert all(a.shape == (300_000,) and (a == i).all() for i, a in got)
     assert value["sent"] == 5 and value["pid"] != os.getpid()  # made in another process
-    assert _children() == set()
+    assert _children() <= before
 
 
 def test_stream_raises_the_childs_error_after_its_events():
     from meshviz.core.executor import stream
 
+    before = _children()
     got = []
     with pytest.raises(MeshingError, match="failed after 3"):
         for e in stream(_fails_after, (3,)):
             got.append(e)
-    assert got == [0, 1, 2] and _children() == set()
+    assert got == [0, 1, 2] and _children() <= before
 
 
 def test_cancel_and_close_kill_the_streamed_job_and_its_passes():

@@ -2,9 +2,9 @@
 
 Each mutant below is one small bug of the kind a person makes (a transposed inverse, a dropped
 square root, ``|`` for ``&``, a forgotten ``.lower()``), written as a unique snippet of the
-source and its replacement. For each mutant the script copies the repository once into a
-scratch directory (never touching the working tree), applies that one mutant, runs the test
-files relevant to it, and puts the file back:
+source and its replacement. The script copies the repository once into a scratch directory
+(never touching the working tree), applies one mutant at a time, runs tests against it and puts
+the file back:
 
 - **killed**: a test failed (pytest exit 1) or the run timed out;
 - **survived**: every test passed — the tests would not have caught that bug;
@@ -13,16 +13,32 @@ files relevant to it, and puts the file back:
   mutant is not counted either way;
 - **error**: pytest could not run (collection error, exit 2–5): not counted either way.
 
-The kill rate is killed / (killed + survived), printed with the machine, the date and the commit.
-It is a benchmark, not a test: the whole table takes 10–25 minutes on 2 cores (the mutants of the
-coast bound and the guard each run Table 1's coarse mesh).
+Which tests a mutant meets (``--against``):
+
+- ``listed``: the test files listed with it (quick; what its author expected to catch it);
+- ``all``: every test of tests/core and tests/cli, the listed files first (``pytest -x``, so a
+  mutant killed there stops at once; a survivor costs one whole run of the two folders);
+- ``listed+all`` (the default): the listed files, then, for a survivor only, ``all``.
+
+The mutants come in sets (``--set``): ``author`` (written by the author of the tests, who knew
+them), ``review`` (the kinds of bug a reviewer found that every test passed), ``sweep`` (written
+the way a reviewer writes them, across the modules, and their survivors killed by new tests).
+The kill rate is killed / (killed + survived), printed per set and per module (the file's path
+under ``meshviz/``), with the machine, the date and the commit.
+
+It is a benchmark, not a test. Run it under ``nice``; a set takes 5–30 minutes on 2 cores.
 
 Usage::
 
-    .venv/bin/python benchmarks/mutate.py                 # every mutant
-    .venv/bin/python benchmarks/mutate.py --list          # the table (and which are stale)
+    .venv/bin/python benchmarks/mutate.py --list                        # the table (stale ones say so)
+    nice -n 10 .venv/bin/python benchmarks/mutate.py --set review       # one set
+    nice -n 10 .venv/bin/python benchmarks/mutate.py --module core/inputs/survey --against all
     .venv/bin/python benchmarks/mutate.py --only metric-jinvT tags-or --json out.json
-    .venv/bin/python benchmarks/mutate.py --set issue     # only the nine mutants of issue 17
+    .venv/bin/python benchmarks/mutate.py --set sweep --markdown        # the per-module table for docs
+
+To add a mutant, append ``Mutant(id, file, original, mutated, what it breaks, test files)`` to
+the table (a set's tuple, or a new one added to :data:`MUTANTS`); keep ``original`` short but
+unique in its file, and check it with ``--list``.
 """
 
 from __future__ import annotations
@@ -37,10 +53,14 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections import defaultdict
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+#: What ``--against all`` runs, after the mutant's own test files.
+WIDE = ("tests/core", "tests/cli")
+SETS = ("author", "review", "sweep")
 
 
 @dataclass(frozen=True)
@@ -53,17 +73,25 @@ class Mutant:
     mutated: str
     breaks: str
     tests: tuple[str, ...]
-    issue: bool = False  # one of the nine of issue 17's table
+    group: str = "author"
+
+    @property
+    def module(self) -> str:
+        """The module it mutates, as its path under ``meshviz/`` without ``.py``."""
+        return self.file.removeprefix("meshviz/").removesuffix(".py")
 
 
 def t(name: str) -> str:
-    """The test file ``name`` wherever it lives under tests/ (the tree mirrors the code's)."""
-    found = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "tests").rglob(name))
-    if len(found) != 1:
-        raise SystemExit(f"mutate.py: {name} matches {found or 'no file'} under tests/")
-    return found[0]
+    """The test file ``name`` wherever it lives under tests/ but tests/ui (the tree mirrors the code's);
+    ``tests/?/name`` when there is none, which ``--list`` reports and a run skips."""
+    found = sorted(str(p.relative_to(ROOT)) for p in (ROOT / "tests").rglob(name)
+                   if "ui" not in p.relative_to(ROOT).parts)  # the explorer's tests are not run here
+    if len(found) > 1:
+        raise SystemExit(f"mutate.py: {name} matches {found} under tests/")
+    return found[0] if found else f"tests/?/{name}"
 
 
+FIRST = "author"
 METRIC = (t("test_metric.py"), t("test_metric_projection.py"))
 GAUGES = (t("test_quality.py"), t("test_anisotropy.py"), t("test_hydrostatic.py"))
 DOMAIN = (t("test_domain_tags.py"), t("test_boundary.py"))
@@ -74,43 +102,44 @@ IO = (t("test_model_formats.py"), t("test_ugrid_client.py"), t("test_io.py"), t(
 INPUT = (t("test_bathymetry.py"), t("test_params.py"), "tests/cli/test_cmd_inputs.py")
 REPORT = (t("test_acceptance.py"), t("test_reproduction.py"))
 
-MUTANTS: tuple[Mutant, ...] = (
-    # ---- the nine of issue 17's table ---------------------------------------------------------
+#: Written by the author of the tests.
+AUTHOR: tuple[Mutant, ...] = (
+    # ---- the metric, the tags, the coast bound, the guard, round 3, indices, CF sign --------------
     Mutant("metric-jinvT", "meshviz/core/metric/paper.py",
            "a11, a12, a21, a22 = j22 / det, -j12 / det, -j21 / det, j11 / det",
            "a11, a12, a21, a22 = j22 / det, -j21 / det, -j12 / det, j11 / det",
-           "J⁻ᵀ for J⁻¹: the tensor turns by twice the meridian convergence", METRIC, True),
+           "J⁻ᵀ for J⁻¹: the tensor turns by twice the meridian convergence", METRIC, FIRST),
     Mutant("density-scale", "meshviz/core/metric/paper.py",
            "cell = self.grid.dx * self.grid.dy / self.grid.scale**2",
            "cell = self.grid.dx * self.grid.dy / self.grid.scale",
-           "scale for scale²: predicted elements +31 % in EPSG:4087", METRIC, True),
+           "scale for scale²: predicted elements +31 % in EPSG:4087", METRIC, FIRST),
     Mutant("tags-or", "meshviz/core/geo/sea.py",
            "tags[on & on[nxt]] = OPEN", "tags[on | on[nxt]] = OPEN",
-           "coast segments leaving the bbox edge tagged open", DOMAIN, True),
-    Mutant("chord-sqrt", "meshviz/core/meshing/coastfit.py",
+           "coast segments leaving the bbox edge tagged open", DOMAIN, FIRST),
+    Mutant("chord-sqrt", "meshviz/core/meshing/isobath.py",
            "ratio = np.hypot(*(ap - t[:, None] * ab[chord]).T) / np.sqrt(ln2[chord])",
            "ratio = np.hypot(*(ap - t[:, None] * ab[chord]).T) / ln2[chord]",
-           "chord ratio without sqrt: the coast bound is never enforced and reads 0", COAST, True),
+           "chord ratio without sqrt: the coast bound is never enforced and reads 0", COAST, FIRST),
     Mutant("guard-off", "meshviz/core/meshing/optimise.py",
            "    r_old, h_old = old\n",
            "    r_old, h_old = old\n    return np.ones(len(r), bool)\n",
-           "the optimiser's anisotropy guard always true: β bought with slivers", GUARD, True),
-    Mutant("round3-freed", "meshviz/core/meshing/tiling.py",
+           "the optimiser's anisotropy guard always true: β bought with slivers", GUARD, FIRST),
+    Mutant("round3-freed", "meshviz/core/meshing/tiling/run.py",
            "                freed[boundary_ids] = False\n", "",
-           "piece-boundary vertices counted as freed: round 3 never runs", TILING, True),
+           "piece-boundary vertices counted as freed: round 3 never runs", TILING, FIRST),
     Mutant("ugrid-boundary-start", "meshviz/core/io/ugrid.py",
            '"long_name": "vertices of each boundary edge (coastline, islands, open sea)",\n'
            '        "start_index": np.int32(0),',
            '"long_name": "vertices of each boundary edge (coastline, islands, open sea)",\n'
            '        "start_index": np.int32(1),',
-           "start_index = 1 on the 0-based boundary array", IO, True),
+           "start_index = 1 on the 0-based boundary array", IO, FIRST),
     Mutant("fort14-closed-island", "meshviz/core/io/fort14.py",
            "IBTYPE_ISLAND if s.island else IBTYPE_MAINLAND",
            "IBTYPE_ISLAND if s.closed else IBTYPE_MAINLAND",
-           "a closed basin's mainland written as an island (IBTYPE 21)", IO, True),
+           "a closed basin's mainland written as an island (IBTYPE 21)", IO, FIRST),
     Mutant("positive-case", "meshviz/core/inputs/bathymetry.py",
            'said = _attr(var, "positive").lower()', 'said = _attr(var, "positive")',
-           'positive = "Down" read as up, the contradiction check silent', INPUT, True),
+           'positive = "Down" read as up, the contradiction check silent', INPUT, FIRST),
     # ---- metric (eqs 2–7, the safeguards, the projection) -------------------------------------
     Mutant("eq6-sqrt", "meshviz/core/metric/paper.py",
            "p.h_star * np.sqrt(np.maximum(depth, 0.0) / p.D_star)",
@@ -209,13 +238,13 @@ MUTANTS: tuple[Mutant, ...] = (
            "lonlat[moved] = np.column_stack([lon, lat])", "lonlat[moved] = np.column_stack([lat, lon])",
            "moved vertices' lon/lat swapped", GUARD),
     # ---- tiling -------------------------------------------------------------------------------
-    Mutant("bisect-half", "meshviz/core/meshing/tiling.py",
+    Mutant("bisect-half", "meshviz/core/meshing/partition.py",
            "f = k1 / k\n", "f = 0.5\n",
            "odd tile counts split in halves: unequal work", TILING),
-    Mutant("cut-floor", "meshviz/core/meshing/tiling.py",
+    Mutant("cut-floor", "meshviz/core/meshing/tiling/tiles.py",
            "n = max(1, int(round(cum[-1])))", "n = max(1, int(cum[-1]))",
            "cut edges floored, not rounded, to unit metric length", TILING),
-    Mutant("still-inverted", "meshviz/core/meshing/tiling.py",
+    Mutant("still-inverted", "meshviz/core/meshing/tiling/run.py",
            "still = todo[~freed[todo]]", "still = todo[freed[todo]]",
            "round 3 works on the freed vertices, not the kept ones", TILING),
     # ---- writers ------------------------------------------------------------------------------
@@ -264,6 +293,311 @@ MUTANTS: tuple[Mutant, ...] = (
            '"6 km" in a parameter file read as 600 m', INPUT),
 )
 
+#: The kinds of bug a reviewer found that every test passed, one mutant each.
+REVIEW: tuple[Mutant, ...] = (
+    Mutant("survey-km-as-m", "meshviz/core/inputs/survey.py",
+           "    if word in _bathy._KM_UNITS:\n        return 1000.0",
+           "    if word in _bathy._KM_UNITS:\n        return 1.0",
+           "a survey whose x/y are in km read as metres (placed 1000× too small)",
+           (t("test_survey.py"), t("test_mosaic.py")), "review"),
+    Mutant("survey-coarser-step", "meshviz/core/inputs/survey.py",
+           "step = min(abs(dx), abs(dy))", "step = max(abs(dx), abs(dy))",
+           "a survey resampled at its coarser spacing, losing detail along the finer axis",
+           (t("test_survey.py"), t("test_mosaic.py")), "review"),
+    Mutant("survey-dxdy-swapped", "meshviz/core/inputs/survey.py",
+           "str(path), name), crs, (abs(dx), abs(dy))", "str(path), name), crs, (abs(dy), abs(dx))",
+           "a survey's (dx, dy) swapped in the report and the patch decision",
+           (t("test_survey.py"), t("test_mosaic.py")), "review"),
+    Mutant("domain-tag-zero", "meshviz/core/inputs/domainfile.py",
+           "f.is_integer() and f > 0)", "f.is_integer() and f >= 0)",
+           "a domain-file tag 0 accepted (tags must be positive)", (t("test_domainfile.py"),), "review"),
+    Mutant("domain-missing-unfloored", "meshviz/core/inputs/domainfile.py",
+           "dry = inside & ~(z < 0)", "dry = inside & (z >= 0)",
+           "missing bathymetry inside a domain no longer floored at depth_min",
+           (t("test_domainfile.py"),), "review"),
+    Mutant("warm-halving", "meshviz/core/meshing/warm.py",
+           "if not (1.0 / MAX_RATIO <= new / old <= MAX_RATIO):", "if not (new / old <= MAX_RATIO):",
+           "a warm remesh attempted even when the element count halves",
+           (t("test_remesh.py"), t("test_warm.py")), "review"),
+    Mutant("warm-constituent", "meshviz/core/meshing/warm.py",
+           "(t0.enabled, t0.path, t0.format, t0.constituent) != (t1.enabled, t1.path, t1.format, t1.constituent)",
+           "(t0.enabled, t0.path, t0.format) != (t1.enabled, t1.path, t1.format)",
+           "a changed tidal constituent no longer forcing a cold run",
+           (t("test_remesh.py"), t("test_warm.py")), "review"),
+    Mutant("atomic-interrupt-left", "meshviz/core/io/atomic.py",
+           "    except BaseException as exc:\n        try:\n            tmp.unlink",
+           "    except Exception as exc:\n        try:\n            tmp.unlink",
+           "Ctrl-C or SIGTERM during a write leaving the .tmp file",
+           (t("test_atomic.py"), "tests/cli/test_cmd_signals.py"), "review"),
+    Mutant("strings-sw-start", "meshviz/core/geo/nodestrings.py",
+           "return dx * dx + (y.max() - y) ** 2", "return dx * dx + (y - y.min()) ** 2",
+           "the boundary walk starting at the south-west corner instead of the north-west",
+           (t("test_nodestrings.py"), t("test_model_formats.py")), "review"),
+    Mutant("islands-smallest-first", "meshviz/core/geo/nodestrings.py",
+           "islands.sort(key=lambda r: -len(r[0]))", "islands.sort(key=lambda r: len(r[0]))",
+           "island strings listed smallest first instead of largest first",
+           (t("test_nodestrings.py"), t("test_model_formats.py")), "review"),
+    Mutant("prism-sigma-column-major", "meshviz/core/extrude.py",
+           '"sigma": np.repeat(prisms.sigma, prisms.n_surface)', '"sigma": np.tile(prisms.sigma, prisms.n_surface)',
+           "prism σ point data laid out column-major (a wrong σ at each node)",
+           (t("test_extrude.py"), "tests/cli/test_cmd_extrude.py"), "review"),
+    Mutant("rx0-no-abs", "meshviz/core/gauges/hydrostatic.py",
+           "np.abs(d[:, a] - d[:, b]) / (d[:, a] + d[:, b])", "(d[:, a] - d[:, b]) / (d[:, a] + d[:, b])",
+           "rx0 without its absolute value (edges sloping one way not counted)",
+           (t("test_hydrostatic.py"),), "review"),
+    Mutant("coast-lakes-added", "meshviz/core/inputs/coastline.py",
+           "               - sum(geodesic_area(*np.asarray(h.coords)[:-1].T) for h in p.interiors)",
+           "               + sum(geodesic_area(*np.asarray(h.coords)[:-1].T) for h in p.interiors)",
+           "a coastline's land area adding its lakes instead of subtracting them",
+           (t("test_coastline.py"),), "review"),
+    Mutant("gap-no-cos", "meshviz/core/inputs/coastline.py",
+           "math.hypot((b[0] - a[0]) * math.cos(mid), b[1] - a[1])", "math.hypot(b[0] - a[0], b[1] - a[1])",
+           "the coastline gap width ignoring cos(latitude)", (t("test_coastline.py"),), "review"),
+    Mutant("tiles-floored", "meshviz/core/meshing/tiling/plan.py",
+           "return max(2, int(round(predicted / tp.tile_elements)))",
+           "return max(2, int(predicted / tp.tile_elements))",
+           "the automatic tile count floored instead of rounded", (t("test_plan.py"), t("test_tiling.py")), "review"),
+    Mutant("band-one-narrower", "meshviz/core/meshing/tiling/run.py",
+           "band = layers_from(tri, len(pts), todo, tp.band_layers)",
+           "band = layers_from(tri, len(pts), todo, tp.band_layers - 1)",
+           "the element band around seams one layer narrower than asked",
+           (t("test_run.py"), t("test_tiling.py")), "review"),
+    Mutant("cfl-share-of-wet", "meshviz/core/gauges/cfl.py",
+           '"near_limit_share": near.size / m,', '"near_limit_share": near.size / wet.size,',
+           "the CFL near_limit_share divided by the wet elements instead of all elements",
+           (t("test_cfl.py"),), "review"),
+    Mutant("region-p5-in-metres", "meshviz/core/gauges/anisotropy.py",
+           '"h_perp_p5_km": float(np.percentile(h_perp, 5) / 1e3),',
+           '"h_perp_p5_km": float(np.percentile(h_perp, 5)),',
+           "the region table's h_perp_p5_km reported in metres", (t("test_anisotropy.py"),), "review"),
+)
+
+#: Written the way a reviewer writes them, across the modules; their survivors were killed by
+#: new tests.
+SWEEP: tuple[Mutant, ...] = (
+    # ---- time step (cfl) ----------------------------------------------------------------------
+    Mutant("cfl-shallowest", "meshviz/core/gauges/cfl.py",
+           "deepest = np.maximum(np.asarray(depth, float)[triangles].max(axis=1), 0.0)",
+           "deepest = np.maximum(np.asarray(depth, float)[triangles].min(axis=1), 0.0)",
+           "Δt_e from the shallowest vertex, not the deepest", (t("test_cfl.py"),), "sweep"),
+    Mutant("cfl-longest-edge", "meshviz/core/gauges/cfl.py",
+           "shortest = length[index].min(axis=1)", "shortest = length[index].max(axis=1)",
+           "Δt_e from the longest edge", (t("test_cfl.py"),), "sweep"),
+    Mutant("cfl-courant-inverted", "meshviz/core/gauges/cfl.py",
+           '"courant_max": float(dt) / steps.dt_max,', '"courant_max": steps.dt_max / float(dt),',
+           "the largest Courant number at --dt inverted", (t("test_cfl.py"),), "sweep"),
+    Mutant("cfl-limiting-unsorted", "meshviz/core/gauges/cfl.py",
+           "return sel[np.argsort(self.dt[sel], kind=\"stable\")]", "return sel",
+           "the limiting elements not listed smallest Δt first (as documented)", (t("test_cfl.py"),), "sweep"),
+    Mutant("cfl-regions-smallest-first", "meshviz/core/gauges/cfl.py",
+           "for grp in np.argsort(-sizes, kind=\"stable\")[:limit]:",
+           "for grp in np.argsort(sizes, kind=\"stable\")[:limit]:",
+           "CFL regions listed smallest first", (t("test_cfl.py"),), "sweep"),
+    Mutant("cfl-over1-share-wet", "meshviz/core/gauges/cfl.py",
+           '"over_1_share": over.size / m,', '"over_1_share": over.size / wet.size,',
+           "the share over Courant 1 divided by the wet elements", (t("test_cfl.py"),), "sweep"),
+    # ---- mosaic --------------------------------------------------------------------------------
+    Mutant("mosaic-slope-power", "meshviz/core/inputs/mosaic.py",
+           "return 30.0 * t * t * (1.0 - t) ** 2", "return 30.0 * t * (1.0 - t) ** 2",
+           "the smoothstep's slope S' wrong (∇D across a seam)", (t("test_mosaic.py"),), "sweep"),
+    Mutant("mosaic-weights-not-reduced", "meshviz/core/inputs/mosaic.py",
+           "                weights[:i, sel] *= 1.0 - ws[:, 0]\n", "",
+           "the lower sources' weights not reduced: the W_i no longer sum to 1", (t("test_mosaic.py"),), "sweep"),
+    Mutant("mosaic-grad-blend-sign", "meshviz/core/inputs/mosaic.py",
+           "+ (di - d0)[:, None] * gw[sel]", "+ (d0 - di)[:, None] * gw[sel]",
+           "the weight's gradient term of ∇D with the wrong sign", (t("test_mosaic.py"),), "sweep"),
+    Mutant("mosaic-inset-one", "meshviz/core/inputs/mosaic.py",
+           "inset = INSET_DIAGONALS * src.diagonal_m", "inset = src.diagonal_m",
+           "the seam's inset one cell diagonal instead of two", (t("test_mosaic.py"),), "sweep"),
+    Mutant("mosaic-blend-km", "meshviz/core/inputs/mosaic.py",
+           '"blend_km": float(blend) / 1e3,', '"blend_km": float(blend),',
+           "the report's blend_km in metres", (t("test_mosaic.py"),), "sweep"),
+    Mutant("mosaic-source-zero-based", "meshviz/core/inputs/mosaic.py",
+           "return (best + 1).astype(np.int8), table", "return best.astype(np.int8), table",
+           "the vertices' source index 0-based (documented 1-based)", (t("test_mosaic.py"),), "sweep"),
+    # ---- survey --------------------------------------------------------------------------------
+    Mutant("survey-rows-upside-down", "meshviz/core/inputs/survey.py",
+           "        if yflip:\n            block = block[::-1]\n", "",
+           "a north-up survey read upside down", (t("test_survey.py"), t("test_mosaic.py")), "sweep"),
+    Mutant("survey-sign", "meshviz/core/inputs/survey.py",
+           'sign = -1.0 if _bathy._direction(var, path, positive) == "down" else 1.0',
+           'sign = -1.0 if _bathy._direction(var, path, positive) == "up" else 1.0',
+           "a survey's depths read as heights", (t("test_survey.py"), t("test_mosaic.py")), "sweep"),
+    Mutant("survey-window-y-from-x", "meshviz/core/inputs/survey.py",
+           "j0 = max(int(np.searchsorted(y, np.nanmin(by))) - 2, 0)",
+           "j0 = max(int(np.searchsorted(y, np.nanmin(bx))) - 2, 0)",
+           "the bbox window's south row found from the eastings", (t("test_survey.py"), t("test_mosaic.py")), "sweep"),
+    # ---- domain files --------------------------------------------------------------------------
+    Mutant("domain-islands-smallest", "meshviz/core/inputs/domainfile.py",
+           "key=lambda r: -r.area))", "key=lambda r: r.area))",
+           "a domain's islands not ordered largest first", (t("test_domainfile.py"),), "sweep"),
+    Mutant("domain-open-coast-swapped", "meshviz/core/inputs/domainfile.py",
+           "kinds = np.where(np.isin(tags, list(open_tags)), OPEN, COAST).astype(np.int8)",
+           "kinds = np.where(np.isin(tags, list(open_tags)), COAST, OPEN).astype(np.int8)",
+           "the --open-tags pieces made coast and the rest open", (t("test_domainfile.py"),), "sweep"),
+    Mutant("domain-reversed-tags", "meshviz/core/inputs/domainfile.py",
+           "return xy[::-1].copy(), np.roll(tags[::-1], -1)", "return xy[::-1].copy(), tags[::-1]",
+           "a reversed loop's segment tags shifted by one segment", (t("test_domainfile.py"),), "sweep"),
+    # ---- segments and node strings ------------------------------------------------------------
+    Mutant("side-no-cos", "meshviz/core/geo/segments.py",
+           "c = np.cos(np.radians(lat))", "c = np.ones_like(lat)",
+           "the nearest bbox side found without cos(lat)", (t("test_segments.py"),), "sweep"),
+    Mutant("segment-closed-length", "meshviz/core/geo/segments.py",
+           "nodes = np.append(s.nodes, s.nodes[0]) if s.closed else s.nodes", "nodes = s.nodes",
+           "a closed string's length without its closing edge", (t("test_segments.py"),), "sweep"),
+    Mutant("open-strings-unsorted", "meshviz/core/geo/nodestrings.py",
+           "    open_strings.sort(key=lambda s: s.label)\n", "",
+           "open strings in walk order, not by label first", (t("test_nodestrings.py"),), "sweep"),
+    # ---- warm remesh ---------------------------------------------------------------------------
+    Mutant("warm-doubling", "meshviz/core/meshing/warm.py",
+           "if not (1.0 / MAX_RATIO <= new / old <= MAX_RATIO):", "if not (1.0 / MAX_RATIO <= new / old):",
+           "a warm remesh attempted when the element count more than doubles",
+           (t("test_remesh.py"), t("test_warm.py")), "sweep"),
+    Mutant("warm-tide-path", "meshviz/core/meshing/warm.py",
+           "(t0.enabled, t0.path, t0.format, t0.constituent) != (t1.enabled, t1.path, t1.format, t1.constituent)",
+           "(t0.enabled, t0.format, t0.constituent) != (t1.enabled, t1.format, t1.constituent)",
+           "another tidal file no longer forcing a cold run", (t("test_remesh.py"), t("test_warm.py")), "sweep"),
+    # ---- plausibility --------------------------------------------------------------------------
+    Mutant("plausible-edge-flagged", "meshviz/core/inputs/plausible.py",
+           "if (b.low is not None and v < b.low) or (b.high is not None and v > b.high):",
+           "if (b.low is not None and v <= b.low) or (b.high is not None and v > b.high):",
+           "a value exactly on a plausible bound flagged", (t("test_plausible.py"),), "sweep"),
+    Mutant("plausible-km-text", "meshviz/core/inputs/plausible.py",
+           'return f"{v / 1000:g} km"', 'return f"{v:g} km"',
+           "the warning's bound written as 1e+06 km for 1000 km", (t("test_plausible.py"),), "sweep"),
+    # ---- lock and atomic writes ---------------------------------------------------------------
+    Mutant("lock-shared", "meshviz/core/io/lock.py",
+           "fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)", "fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)",
+           "a shared lock: two runs write into one --out", (t("test_lock.py"), "tests/cli/test_cmd_signals.py"), "sweep"),
+    Mutant("lock-file-left", "meshviz/core/io/lock.py",
+           "            os.unlink(path)\n", "            pass\n",
+           "the lock file left in --out after the run", (t("test_lock.py"), "tests/cli/test_cmd_signals.py"), "sweep"),
+    Mutant("atomic-copy-not-rename", "meshviz/core/io/atomic.py",
+           "        _fsync(tmp)\n        os.replace(tmp, path)",
+           "        _fsync(tmp)\n        shutil.copyfile(tmp, path)",
+           "the temporary file copied, not renamed: a .tmp left beside every output",
+           (t("test_atomic.py"),), "sweep"),
+    Mutant("atomic-undo-deletes", "meshviz/core/io/atomic.py",
+           "                    os.replace(backup, dst)", "                    dst.unlink()",
+           "a failed set of renames deletes the old files instead of restoring them",
+           (t("test_atomic.py"),), "sweep"),
+    Mutant("stale-stage-live", "meshviz/core/io/atomic.py",
+           "if pid.isdigit() and _alive(int(pid)):", "if pid.isdigit() and not _alive(int(pid)):",
+           "a live writer's private directory removed, a dead one's kept", (t("test_atomic.py"),), "sweep"),
+    # ---- writers -------------------------------------------------------------------------------
+    Mutant("grd-zero-based-elements", "meshviz/core/io/grd.py",
+           "np.full(m, 3), *(triangles + 1).T]", "np.full(m, 3), *triangles.T]",
+           "fort.14 / gr3 elements 0-based", (t("test_model_formats.py"),), "sweep"),
+    Mutant("grd-ne-np-swapped", "meshviz/core/io/grd.py",
+           'f.write(f"{title}\\n{m} {n}\\n".encode())', 'f.write(f"{title}\\n{n} {m}\\n".encode())',
+           "fort.14 / gr3 header NP NE instead of NE NP", (t("test_model_formats.py"),), "sweep"),
+    Mutant("gr3-ll-swapped", "meshviz/core/io/gr3.py",
+           "p.lonlat if lonlat else p.points", "p.points if lonlat else p.lonlat",
+           "hgrid.gr3 in degrees and hgrid.ll in metres", (t("test_model_formats.py"),), "sweep"),
+    Mutant("min-depth-as-max", "meshviz/core/io/payload.py",
+           "np.maximum(depth, self.min_depth)", "np.minimum(depth, self.min_depth)",
+           "model depths capped at min_depth instead of floored", (t("test_model_formats.py"),), "sweep"),
+    Mutant("2dm-open-strings", "meshviz/core/io/sms2dm.py",
+           "                if s.closed:\n                    ids = np.append(ids, ids[0])\n", "",
+           "2DM islands not closed", (t("test_model_formats.py"),), "sweep"),
+    # ---- tides ---------------------------------------------------------------------------------
+    Mutant("ellipse-no-conj", "meshviz/core/metric/tides/ellipse.py",
+           "wm = 0.5 * np.conj(u - 1j * v)", "wm = 0.5 * (u - 1j * v)",
+           "the clockwise rotary component without its conjugate", (t("test_ellipse.py"), t("test_tides_metric.py")), "sweep"),
+    Mutant("ellipse-incl-diff", "meshviz/core/metric/tides/ellipse.py",
+           "incl = 0.5 * (ep + em)", "incl = 0.5 * (ep - em)",
+           "the inclination from the difference of the phases", (t("test_ellipse.py"), t("test_tides_metric.py")), "sweep"),
+    Mutant("covariance-no-conj", "meshviz/core/metric/tides/ellipse.py",
+           "(u * np.conj(v)).real", "(u * v).real",
+           "⟨u v⟩ without the conjugate", (t("test_ellipse.py"), t("test_tides_metric.py")), "sweep"),
+    Mutant("axes-no-two", "meshviz/core/metric/tides/ellipse.py",
+           "return np.sqrt(2.0 * np.maximum(hi, 0.0)), np.sqrt(2.0 * lo), direction",
+           "return np.sqrt(np.maximum(hi, 0.0)), np.sqrt(lo), direction",
+           "the semi-axes from the covariance without the factor 2", (t("test_ellipse.py"), t("test_tides_metric.py")), "sweep"),
+    Mutant("shelf-weight-linear", "meshviz/core/metric/tides/tidalmetric.py",
+           "return t * t * (3.0 - 2.0 * t)", "return t * (3.0 - 2.0 * t)",
+           "the shelf blend not a smoothstep (1 before its end)", (t("test_tidalmetric.py"), t("test_tides_metric.py")), "sweep"),
+    # ---- extrude -------------------------------------------------------------------------------
+    Mutant("prism-sigma-upside-down", "meshviz/core/extrude.py",
+           "z = -(1.0 - sigma)[:, None] * D[None, :]", "z = -sigma[:, None] * D[None, :]",
+           "σ = 0 at the surface instead of the seabed", (t("test_extrude.py"), "tests/cli/test_cmd_extrude.py"), "sweep"),
+    Mutant("prism-depth-repeat", "meshviz/core/extrude.py",
+           '"depth": np.tile(prisms.depth, prisms.levels + 1)', '"depth": np.repeat(prisms.depth, prisms.levels + 1)',
+           "prism depth point data laid out column-major", (t("test_extrude.py"), "tests/cli/test_cmd_extrude.py"), "sweep"),
+    Mutant("prism-thickness-max", "meshviz/core/extrude.py",
+           "thickness = dsig[k] * D[t].mean(axis=1)", "thickness = dsig[k] * D[t].max(axis=1)",
+           "a wedge's thickness from its deepest column", (t("test_extrude.py"), "tests/cli/test_cmd_extrude.py"), "sweep"),
+    Mutant("sigma-stretch-norm", "meshviz/core/extrude.py",
+           "return np.sinh(stretch * t) / np.sinh(stretch)", "return np.sinh(stretch * t) / stretch",
+           "stretched σ-levels not ending at 1", (t("test_extrude.py"), "tests/cli/test_cmd_extrude.py"), "sweep"),
+    Mutant("prism-hc-repeat", "meshviz/core/extrude.py",
+           'cell_data["hc_over_s"] = np.tile(np.asarray(hc_over_s, float), prisms.levels)',
+           'cell_data["hc_over_s"] = np.repeat(np.asarray(hc_over_s, float), prisms.levels)',
+           "HC/s cell data laid out column-major", (t("test_extrude.py"), "tests/cli/test_cmd_extrude.py"), "sweep"),
+    # ---- anisotropy and hydrostatic consistency -----------------------------------------------
+    Mutant("region-lat-typo", "meshviz/core/gauges/anisotropy.py",
+           "sel = (clon >= w) & (clon <= e) & (clat >= s) & (clat <= n) & (cs.depth >= lo)",
+           "sel = (clon >= w) & (clon <= e) & (clat >= s) & (clat <= e) & (cs.depth >= lo)",
+           "the region's north edge read from its east one", (t("test_anisotropy.py"),), "sweep"),
+    Mutant("sizes-not-unprojected", "meshviz/core/gauges/anisotropy.py",
+           "    if jac is not None:\n        t = unproject(t, jac)\n", "",
+           "realised sizes in projected, not true, metres", (t("test_anisotropy.py"),), "sweep"),
+    Mutant("hc-bands-floored", "meshviz/core/gauges/hydrostatic.py",
+           "mean_d = depth[triangles].mean(axis=1)", "mean_d = d[triangles].mean(axis=1)",
+           "the depth bands by the floored depth, not the true one", (t("test_hydrostatic.py"),), "sweep"),
+    Mutant("floored-share-all", "meshviz/core/gauges/hydrostatic.py",
+           "touches_floor = (depth[triangles] < depth_min).any(axis=1)",
+           "touches_floor = (depth[triangles] < depth_min).all(axis=1)",
+           "the floored share counts elements with every node floored", (t("test_hydrostatic.py"),), "sweep"),
+    # ---- boundary, coastline, bathymetry ------------------------------------------------------
+    Mutant("boundary-long-merge", "meshviz/core/meshing/boundary.py",
+           "SHORT, LONG = 0.5, 1.3", "SHORT, LONG = 0.5, 2.0",
+           "coast edges merged up to metric length 2", (t("test_boundary.py"),), "sweep"),
+    Mutant("coast-land-class-swapped", "meshviz/core/inputs/coastline.py",
+           "land = candidate if _land_fraction(candidate, bathymetry) >= \\",
+           "land = candidate if _land_fraction(candidate, bathymetry) <= \\",
+           "coastline lines: land and water swapped", (t("test_coastline.py"),), "sweep"),
+    Mutant("snap-min", "meshviz/core/inputs/coastline.py",
+           "return max(dlon * _KM_PER_DEG * math.cos(math.radians(mid)), dlat * _KM_PER_DEG)",
+           "return min(dlon * _KM_PER_DEG * math.cos(math.radians(mid)), dlat * _KM_PER_DEG)",
+           "the default snap distance the smaller grid spacing", (t("test_coastline.py"),), "sweep"),
+    Mutant("km-spelling", "meshviz/core/inputs/bathymetry.py",
+           '_KM_UNITS = frozenset({"km", "kilometer", "kilometers", "kilometre", "kilometres"})',
+           '_KM_UNITS = frozenset({"km", "kilometer", "kilometers"})',
+           'a grid in "kilometres" read as metres', (t("test_bathymetry.py"), t("test_survey.py")), "sweep"),
+    # ---- tiling, partition, submesh -----------------------------------------------------------
+    Mutant("tiles-most", "meshviz/core/meshing/tiling/plan.py",
+           "most = max(1, int(predicted // MIN_TILE_ELEMENTS))",
+           "most = max(1, int(predicted // MIN_TILE_ELEMENTS) + 1)",
+           "--tiles lowered to one tile more than the elements allow", (t("test_plan.py"),), "sweep"),
+    Mutant("seam-reach-one", "meshviz/core/meshing/tiling/seams.py",
+           "out[s:s + len(xy)] = d < reach * h", "out[s:s + len(xy)] = d < h",
+           "the seam gauges' band one h wide instead of reach·h", (t("test_seams.py"),), "sweep"),
+    Mutant("snap-far-vertex", "meshviz/core/meshing/tiling/tiles.py",
+           "for near in ((va, vb) if t < 0.5 else (vb, va)):", "for near in ((vb, va) if t < 0.5 else (va, vb)):",
+           "a cut end snapped to the farther vertex of the boundary edge", (t("test_tiles.py"), t("test_tiling.py")), "sweep"),
+    Mutant("bisect-short-axis", "meshviz/core/meshing/partition.py",
+           "axis = 0 if (x1 - x0) >= (y1 - y0) else 1", "axis = 0 if (x1 - x0) < (y1 - y0) else 1",
+           "boxes bisected across their short side", (t("test_partition.py"), t("test_tiling.py")), "sweep"),
+    Mutant("bisect-drops-on-cut", "meshviz/core/meshing/partition.py",
+           "right = idx[v >= at]", "right = idx[v > at]",
+           "points exactly on a cut dropped from both boxes", (t("test_partition.py"), t("test_tiling.py")), "sweep"),
+    Mutant("layers-one-fewer", "meshviz/core/meshing/submesh.py",
+           "    for _ in range(layers):\n", "    for _ in range(layers - 1):\n",
+           "layers_from one element layer short", (t("test_submesh.py"), t("test_tiling.py")), "sweep"),
+    Mutant("submesh-interface-coast", "meshviz/core/meshing/submesh.py",
+           "tags = np.array([bkeys.get(int(x), INTERFACE) for x in uk[cnt == 1]], np.int8)",
+           "tags = np.array([bkeys.get(int(x), 1) for x in uk[cnt == 1]], np.int8)",
+           "a sub-mesh's cut edges tagged coast", (t("test_submesh.py"), t("test_tiling.py")), "sweep"),
+    # ---- the CLI's summary ---------------------------------------------------------------------
+    Mutant("summary-spacing-swapped", "meshviz/cli/summary.py",
+           'return f"{dx:.0f} × {dy:.0f} m" if max(dx, dy) < 2000 else f"{dx / 1e3:.1f} × {dy / 1e3:.1f} km"',
+           'return f"{dy:.0f} × {dx:.0f} m" if max(dx, dy) < 2000 else f"{dx / 1e3:.1f} × {dy / 1e3:.1f} km"',
+           "a source's spacing printed dy × dx", (t("test_summary.py"),), "sweep"),
+)
+
+MUTANTS: tuple[Mutant, ...] = AUTHOR + REVIEW + SWEEP
+
 
 def stamp() -> dict:
     """Machine, date and commit of this run."""
@@ -302,9 +636,12 @@ def check_isolated(repo: Path, python: str) -> None:
         raise SystemExit(f"mutate.py: the scratch copy is not the meshviz imported ({out})")
 
 
-def pytest(repo: Path, python: str, tests, timeout: float) -> tuple[str, int | None, float, str]:
+def pytest(repo: Path, python: str, tests, timeout: float, marker: str | None = None
+           ) -> tuple[str, int | None, float, str]:
     """(outcome, exit code, seconds, last line) of one pytest run in ``repo``."""
     cmd = [python, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests]
+    if marker:
+        cmd += ["-m", marker]
     t0 = time.perf_counter()
     try:
         proc = subprocess.run(cmd, cwd=repo, env=env_for(repo), capture_output=True, text=True,
@@ -331,84 +668,135 @@ def locate(root: Path, m: Mutant) -> tuple[str | None, int]:
     return None, n
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--only", nargs="+", metavar="ID", help="run these mutants only")
-    ap.add_argument("--set", choices=["issue", "own", "all"], default="all")
-    ap.add_argument("--list", action="store_true", help="print the table and stale snippets, run nothing")
-    ap.add_argument("--json", type=Path, help="write the results here")
-    ap.add_argument("--timeout", type=float, default=1200.0, help="seconds per mutant (default 1200)")
-    ap.add_argument("--no-baseline", action="store_true", help="skip the unmutated run of the tests")
-    ap.add_argument("--python", default=sys.executable)
-    a = ap.parse_args(argv)
+def test_runs(m: Mutant, repo: Path, against: str) -> list[list[str]]:
+    """The pytest runs a mutant meets, in order (a later one only for a survivor)."""
+    listed = [x for x in m.tests if (repo / x).exists()]
+    wide = listed + [w for w in WIDE if w not in listed]
+    return {"listed": [listed], "all": [wide], "listed+all": [listed, wide]}[against]
 
-    chosen = [m for m in MUTANTS if (a.set == "all" or m.issue == (a.set == "issue"))
-              and (not a.only or m.id in a.only)]
-    if a.only and len(chosen) != len(set(a.only)):
-        raise SystemExit(f"unknown mutant(s): {sorted(set(a.only) - {m.id for m in chosen})}")
+
+def rate(rows) -> tuple[int, int, float]:
+    k = sum(r["outcome"] == "killed" for r in rows)
+    s = sum(r["outcome"] == "survived" for r in rows)
+    return k, s, (k / (k + s) if k + s else float("nan"))
+
+
+def chosen_mutants(a) -> list[Mutant]:
     if len({m.id for m in MUTANTS}) != len(MUTANTS):
         raise SystemExit("mutant ids must be unique")
-    if a.list:
-        for m in chosen:
-            where, n = locate(ROOT, m)
-            state = "ok" if where == m.file else f"moved to {where}" if where else f"STALE ({n} matches)"
-            print(f"{m.id:<24} {'issue' if m.issue else 'own  '} {m.file:<32} {state:<16} {m.breaks}")
-        return 0
+    sets = set(SETS) if "all" in a.set else set(a.set)
+    chosen = [m for m in MUTANTS if m.group in sets and (not a.only or m.id in a.only)
+              and (not a.module or any(m.module.startswith(p.strip("/")) for p in a.module))]
+    if a.only and len(chosen) != len(set(a.only)):
+        raise SystemExit(f"unknown mutant(s) or not in --set/--module: {sorted(set(a.only) - {m.id for m in chosen})}")
+    return chosen
 
-    info = stamp()
-    print(f"mutation run: {info['date']}, commit {info['commit']}, {info['cpu']}, {info['cores']} cores, "
-          f"load {info['load_average'][0]:.1f}", flush=True)
-    repo = scratch_copy()
-    results = []
-    try:
-        check_isolated(repo, a.python)
-        if not a.no_baseline:
-            files = sorted({t for m in chosen for t in m.tests if (repo / t).exists()})
-            outcome, rc, secs, last = pytest(repo, a.python, files, a.timeout * 2)
-            print(f"baseline ({len(files)} files, unmutated): {last} [{secs:.0f} s]", flush=True)
-            if outcome != "survived":
-                raise SystemExit("mutate.py: the unmutated tests do not pass; fix them first")
-        for m in chosen:
-            where, n = locate(repo, m)
-            if where is None:
-                results.append({**asdict(m), "outcome": "stale", "matches": n, "seconds": 0.0, "last": ""})
-                print(f"{m.id:<24} stale ({n} matches of the snippet)", flush=True)
-                continue
-            path = repo / where
-            pristine = path.read_text(encoding="utf-8")
-            tests = [t for t in m.tests if (repo / t).exists()]
-            path.write_text(pristine.replace(m.original, m.mutated), encoding="utf-8")
-            try:
-                outcome, rc, secs, last = pytest(repo, a.python, tests, a.timeout)
-            finally:
-                path.write_text(pristine, encoding="utf-8")
-            results.append({**asdict(m), "applied_in": where, "outcome": outcome, "returncode": rc,
-                            "seconds": secs, "last": last})
-            print(f"{m.id:<24} {outcome:<9} {secs:6.0f} s  {last}", flush=True)
-    finally:
-        shutil.rmtree(repo.parent, ignore_errors=True)
 
-    def rate(rows):
-        k = sum(r["outcome"] == "killed" for r in rows)
-        s = sum(r["outcome"] == "survived" for r in rows)
-        return k, s, (k / (k + s) if k + s else float("nan"))
+def list_table(chosen) -> int:
+    for m in chosen:
+        where, n = locate(ROOT, m)
+        state = "ok" if where == m.file else f"moved to {where}" if where else f"STALE ({n} matches)"
+        missing = [x for x in m.tests if not (ROOT / x).exists()]
+        if missing:
+            state += f"; no test file {', '.join(missing)}"
+        print(f"{m.id:<28} {m.group:<7} {m.module:<32} {state:<10} {m.breaks}")
+    return 0
 
+
+def report(results, info, markdown: bool) -> None:
     print()
-    for label, rows in (("issue 17's nine", [r for r in results if r["issue"]]),
-                        ("own", [r for r in results if not r["issue"]]), ("all", results)):
+    for label in SETS:
+        rows = [r for r in results if r["group"] == label]
         if not rows:
             continue
         k, s, f = rate(rows)
         other = len(rows) - k - s
-        print(f"{label:<16} killed {k} / {k + s}" + (f"  ({100 * f:.0f} %)" if k + s else "")
+        print(f"{label:<8} killed {k} / {k + s}" + (f"  ({100 * f:.0f} %)" if k + s else "")
               + (f", {other} stale or error" if other else ""))
+    k, s, f = rate(results)
+    print(f"{'all':<8} killed {k} / {k + s}" + (f"  ({100 * f:.0f} %)" if k + s else ""))
+    by_module = defaultdict(list)
+    for r in results:
+        by_module[r["module"]].append(r)
+    print("\nper module:" if not markdown else "\n| module | killed | mutants |\n|---|---|---|")
+    for mod in sorted(by_module):
+        k, s, f = rate(by_module[mod])
+        text = f"{k} / {k + s}" + (f" ({100 * f:.0f} %)" if k + s else "")
+        print(f"| `{mod}` | {text} | {len(by_module[mod])} |" if markdown else f"  {mod:<40} {text}")
     survivors = [r["id"] for r in results if r["outcome"] == "survived"]
     if survivors:
         print("survived:", ", ".join(survivors))
     print(f"machine: {info['cpu']}, {info['cores']} cores; {info['date']}; commit {info['commit']}; "
           f"load at start {info['load_average'][0]:.1f}, at end {os.getloadavg()[0]:.1f}")
+
+
+def run_one(m: Mutant, repo: Path, a) -> dict:
+    where, n = locate(repo, m)
+    row = {**asdict(m), "module": m.module}
+    if where is None:
+        print(f"{m.id:<28} stale ({n} matches of the snippet)", flush=True)
+        return {**row, "outcome": "stale", "matches": n, "seconds": 0.0, "last": ""}
+    path = repo / where
+    pristine = path.read_text(encoding="utf-8")
+    path.write_text(pristine.replace(m.original, m.mutated), encoding="utf-8")
+    try:
+        secs, stage = 0.0, ""
+        for stage_tests in test_runs(m, repo, a.against):
+            outcome, rc, s, last = pytest(repo, a.python, stage_tests, a.timeout, a.marker)
+            secs += s
+            stage = "listed" if stage_tests == [x for x in m.tests if (repo / x).exists()] else "all"
+            if outcome != "survived":
+                break
+    finally:
+        path.write_text(pristine, encoding="utf-8")
+    print(f"{m.id:<28} {outcome:<9} {secs:6.0f} s  [{stage}] {last}", flush=True)
+    return {**row, "applied_in": where, "outcome": outcome, "returncode": rc, "seconds": secs,
+            "stage": stage, "last": last}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--only", nargs="+", metavar="ID", help="run these mutants only")
+    ap.add_argument("--set", nargs="+", choices=[*SETS, "all"], default=["all"])
+    ap.add_argument("--module", nargs="+", metavar="PATH",
+                    help="only the mutants of modules under these paths (e.g. core/inputs/survey, core/io)")
+    ap.add_argument("--against", choices=["listed", "all", "listed+all"], default="listed+all",
+                    help="the tests each mutant meets (default: its listed files, then, for a survivor, "
+                         "all of tests/core and tests/cli)")
+    ap.add_argument("--marker", help="pytest -m expression for every run, e.g. 'not slow'")
+    ap.add_argument("--list", action="store_true", help="print the table and stale snippets, run nothing")
+    ap.add_argument("--json", type=Path, help="write the results here")
+    ap.add_argument("--markdown", action="store_true", help="print the per-module rates as a table")
+    ap.add_argument("--timeout", type=float, default=1800.0, help="seconds per pytest run (default 1800)")
+    ap.add_argument("--no-baseline", action="store_true", help="skip the unmutated run of the tests")
+    ap.add_argument("--python", default=sys.executable)
+    a = ap.parse_args(argv)
+
+    chosen = chosen_mutants(a)
+    if a.list:
+        return list_table(chosen)
+
+    info = stamp()
+    print(f"mutation run: {info['date']}, commit {info['commit']}, {info['cpu']}, {info['cores']} cores, "
+          f"load {info['load_average'][0]:.1f}; {len(chosen)} mutants against {a.against}", flush=True)
+    repo = scratch_copy()
+    results = []
+    try:
+        check_isolated(repo, a.python)
+        if not a.no_baseline:
+            files = sorted({x for m in chosen for run in test_runs(m, repo, a.against) for x in run})
+            outcome, rc, secs, last = pytest(repo, a.python, files, a.timeout * 2, a.marker)
+            print(f"baseline ({len(files)} paths, unmutated): {last} [{secs:.0f} s]", flush=True)
+            if outcome != "survived":
+                raise SystemExit("mutate.py: the unmutated tests do not pass; fix them first")
+        for m in chosen:
+            results.append(run_one(m, repo, a))
+    finally:
+        shutil.rmtree(repo.parent, ignore_errors=True)
+    report(results, info, a.markdown)
     if a.json:
-        a.json.write_text(json.dumps({"stamp": info, "results": results}, indent=1), encoding="utf-8")
+        a.json.write_text(json.dumps({"stamp": info, "against": a.against, "results": results}, indent=1),
+                          encoding="utf-8")
     return 0
 
 

@@ -44,7 +44,12 @@ def iter_warm(previous, params: Params, cancel: Callable[[], bool] | None = None
     def cold(reason):
         yield Progress("warm", 0, 0, 0, 0, time.perf_counter() - t0, f"meshing from scratch: {reason}",
                        data={"cold": reason})
-        result = yield from iter_run(prepared, params, cancel, regions, tiling)
+        prep, old, new = prepared, previous.params.tides, params.tides
+        if new.enabled and (old.path, old.format, old.constituent) != (new.path, new.format, new.constituent):
+            from .metric.tides.prepare import with_tides
+
+            prep = with_tides(prepared, new)  # the previous run's tides were read for another file
+        result = yield from iter_run(prep, params, cancel, regions, tiling)
         return dataclasses.replace(result, meshed=dataclasses.replace(result.meshed, warm={"cold": reason}))
 
     reason = cold_reason(previous, params)

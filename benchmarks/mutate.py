@@ -424,9 +424,9 @@ SWEEP: tuple[Mutant, ...] = (
            'sign = -1.0 if _bathy._direction(var, path, positive) == "up" else 1.0',
            "a survey's depths read as heights", (t("test_survey.py"), t("test_mosaic.py")), "sweep"),
     Mutant("survey-window-y-from-x", "meshviz/core/inputs/survey.py",
-           "j0 = max(int(np.searchsorted(y, np.nanmin(by))) - 2, 0)",
-           "j0 = max(int(np.searchsorted(y, np.nanmin(bx))) - 2, 0)",
-           "the bbox window's south row found from the eastings", (t("test_survey.py"), t("test_mosaic.py")), "sweep"),
+           "j1 = min(int(np.searchsorted(y, np.nanmax(by))) + 2, y.size)",
+           "j1 = min(int(np.searchsorted(y, np.nanmax(bx))) + 2, y.size)",
+           "the bbox window's north row found from the eastings", (t("test_survey.py"), t("test_mosaic.py")), "sweep"),
     # ---- domain files --------------------------------------------------------------------------
     Mutant("domain-islands-smallest", "meshviz/core/inputs/domainfile.py",
            "key=lambda r: -r.area))", "key=lambda r: r.area))",

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import netCDF4
 import numpy as np
+import pyproj
 import pytest
 import shapely
 
@@ -115,6 +116,88 @@ def test_tag_field_and_open_tags_are_checked(tmp_path):
         load_domain(path, tag_field="PhysID", open_tags=[7])
     with pytest.raises(ReadError, match="--open-tags needs --tag-field NAME"):
         load_domain(path, open_tags=[100])
+
+
+@pytest.mark.parametrize("bad", [0, -100, 1.5])
+def test_tags_must_be_positive_integers(tmp_path, bad):
+    from meshviz.core.inputs.domainfile import load_domain
+
+    path = tmp_path / "d.gpkg"
+    geoms = np.asarray(LINES, dtype=object)
+    tags = np.asarray([bad if t == 101 else t for t in TAGS], float)
+    pyogrio.raw.write(str(path), shapely.to_wkb(geoms), field_data=[tags], fields=["PhysID"],
+                      crs="EPSG:4326", driver="GPKG", geometry_type="LineString")
+    with pytest.raises(ReadError, match=rf"the tag .PhysID. of feature 4 is {float(bad)!r}; tags must "
+                                        r"be positive integers"):
+        load_domain(path, tag_field="PhysID")
+
+
+def test_a_clockwise_loop_keeps_each_segment_with_its_tag(tmp_path):
+    """The sea drawn clockwise, west side first: reversed to counter-clockwise, every segment
+    keeps the tag of the line it lies on (checked by hand from the segment's middle)."""
+    from meshviz.core.inputs.domainfile import load_domain
+
+    cw = [shapely.LineString([(W, S), (W, N)]), shapely.LineString([(W, N), (E, N)]),
+          shapely.LineString([(E, N), (E, S)]), shapely.LineString([(E, S), (W, S)])]
+    d = load_domain(_write(tmp_path / "cw.shp", cw, [100, 101, 1, 2]), tag_field="PhysID",
+                    open_tags=[100, 101])
+    ring, tags = d.exterior, d.exterior_tags
+    assert shapely.LinearRing(ring).is_ccw
+    mid = 0.5 * (ring + np.roll(ring, -1, axis=0))
+    want = np.select([mid[:, 0] == W, mid[:, 1] == N, mid[:, 0] == E], [100, 101, 1], 2)
+    np.testing.assert_array_equal(tags, want)
+
+
+def _two_islands(tmp_path):
+    from meshviz.core.inputs.domainfile import load_domain
+
+    small = shapely.LinearRing([(-8.0, 57.0), (-7.9, 57.0), (-7.9, 57.1), (-8.0, 57.1)])
+    big = shapely.LinearRing([(-6.5, 55.5), (-5.5, 55.5), (-5.5, 56.2), (-6.5, 56.2)])
+    lines = LINES[:4] + LINES[5:] + [small, big]
+    return load_domain(_write(tmp_path / "isl.shp", lines, [100, 1, 1, 101, 102, 7, 8]),
+                       tag_field="PhysID", open_tags=[100, 101, 102])
+
+
+def test_the_domain_has_its_islands_largest_first_and_open_tags_open(tmp_path):
+    from meshviz.core.geo.projection import Projector
+
+    d = _two_islands(tmp_path)
+    dom = d.to_domain(Projector(pyproj.CRS.from_epsg(32630)))
+    areas = [shapely.Polygon(r.xy).area for r in dom.islands]
+    assert len(areas) == 2 and areas[0] > 10 * areas[1]
+    assert set(dom.islands[0].labels.tolist()) == {8} and set(dom.islands[1].labels.tolist()) == {7}
+    # the --open-tags pieces are the open boundary (kind OPEN), the rest coast
+    ext = dom.exterior
+    np.testing.assert_array_equal(ext.tags, np.where(np.isin(ext.labels, [100, 101, 102]), OPEN, COAST))
+    west = np.isclose(ext.lonlat[:, 0], W) & np.isclose(np.roll(ext.lonlat[:, 0], -1), W)
+    assert west.any() and (ext.tags[west] == OPEN).all()
+    east = np.isclose(ext.lonlat[:, 0], E) & np.isclose(np.roll(ext.lonlat[:, 0], -1), E)
+    assert east.any() and (ext.tags[east] == COAST).all()
+
+
+def test_floored_sets_land_and_missing_nodes_inside_to_depth_min(tmp_path):
+    """By hand: a 1/4° grid over the domain; nodes inside that are land (≥ 0 m) or missing
+    become −depth_min, sea nodes keep their depth, nodes far outside are untouched."""
+    from meshviz.core.inputs.bathymetry import Bathymetry
+    from meshviz.core.inputs.domainfile import load_domain
+
+    d = load_domain(_write(tmp_path / "d.shp", LINES, TAGS), tag_field="PhysID",
+                    open_tags=[100, 101, 102])
+    lon, lat = np.arange(-10.0, -3.0 + 1e-9, 0.25), np.arange(54.0, 59.0 + 1e-9, 0.25)
+    z = np.full((lat.size, lon.size), -60.0)
+    jm, im = int(np.searchsorted(lat, 56.0)), int(np.searchsorted(lon, -6.0))
+    z[jm, im] = np.nan            # missing, inside
+    z[jm, im + 1] = 12.0          # land, inside
+    z[jm, im + 2] = 0.0           # exactly 0 m counts as land
+    z[0, 0] = np.nan              # missing, far outside (10°W 54°N)
+    z[-1, -1] = 40.0              # land, far outside (3°W 59°N)
+    out, count = d.floored(Bathymetry(lon, lat, z, "grid", "elevation"), 25.0)
+    assert count == 3
+    assert out.elevation[jm, im] == out.elevation[jm, im + 1] == out.elevation[jm, im + 2] == -25.0
+    assert np.isnan(out.elevation[0, 0]) and out.elevation[-1, -1] == 40.0
+    keep = np.ones_like(z, bool)
+    keep[jm, im:im + 3] = False
+    np.testing.assert_array_equal(out.elevation[keep], z[keep])
 
 
 def test_a_loop_outside_the_sea_is_refused(tmp_path):

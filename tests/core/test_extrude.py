@@ -46,6 +46,46 @@ def test_wedges_have_positive_volume_in_vtk():
     assert vol == pytest.approx(np.full(6, 0.5))  # half a unit square × 1 m
 
 
+def test_the_prisms_file_holds_each_nodes_own_sigma_and_depth(tmp_path):
+    """Read back by meshio (not meshviz): at every node σ = 1 + z/D of that node's column, the
+    depth is the column's, and every wedge's HC/s is its column's; four columns of different
+    depths and five layers, so a column-major layout of any array shows."""
+    meshio = pytest.importorskip("meshio")
+    from meshviz.core.extrude import write_prisms
+
+    pts = np.array([[0.0, 0.0], [1000.0, 0.0], [0.0, 1000.0], [1000.0, 1000.0]])
+    tri = np.array([[0, 1, 2], [1, 3, 2]])
+    depth = np.array([10.0, 40.0, 90.0, 160.0])
+    prisms = extrude(pts, tri, depth, ExtrudeParams(levels=5, stretch=2.0))
+    hc = np.array([0.7, 3.0])  # per column (surface triangle)
+    path = write_prisms(tmp_path / "p.vtu", prisms, hc)
+    m = meshio.read(path)
+    z = m.points[:, 2]
+    D = m.point_data["depth"]
+    column_depth = np.tile(depth, 6)  # node k·n + i is vertex i at level k
+    np.testing.assert_allclose(D, column_depth)
+    np.testing.assert_allclose(m.point_data["sigma"], 1.0 + z / D, atol=1e-12)
+    np.testing.assert_allclose(m.point_data["sigma"][::4], sigma_levels(5, 2.0))
+    wedge = m.cells_dict["wedge"]
+    assert wedge.shape == (10, 6)
+    col = m.cell_data_dict["column"]["wedge"]
+    np.testing.assert_allclose(m.cell_data_dict["hc_over_s"]["wedge"], hc[col])
+    # each wedge's thickness: the mean over its three columns of the layer's extent
+    top, bottom = m.points[wedge[:, 3:], 2], m.points[wedge[:, :3], 2]
+    np.testing.assert_allclose(m.cell_data_dict["thickness"]["wedge"], (top - bottom).mean(axis=1))
+    assert (top > bottom).all()  # level k + 1 above level k: σ = 0 at the seabed
+    np.testing.assert_array_equal(m.cell_data_dict["layer"]["wedge"], np.repeat(np.arange(5), 2))
+
+
+def test_stretched_levels_run_from_the_seabed_to_the_surface():
+    for theta in (0.5, 3.0, 8.0):
+        s = sigma_levels(6, theta)
+        assert s[0] == 0.0 and s[-1] == pytest.approx(1.0, abs=1e-15)
+        assert np.all(np.diff(s) > 0) and np.all(np.diff(np.diff(s)) > 0)  # thinnest at the seabed
+        # the bed layer δσ_bed = sinh(θ/N) / sinh(θ) of the docstring
+        assert s[1] == pytest.approx(np.sinh(theta / 6) / np.sinh(theta))
+
+
 def test_section_through_a_triangle():
     pts = np.array([[0.0, 0.0], [10.0, 0.0], [0.0, 10.0]])
     tri = np.array([[0, 1, 2]])

@@ -29,6 +29,21 @@ def test_rx0_is_the_worst_edge():
     assert hydrostatic.element_rx0(TRI, depth)[0] == pytest.approx(0.5)
 
 
+def test_rx0_does_not_depend_on_the_vertex_order():
+    """The same triangle in its six vertex orders (either orientation), and a random mesh
+    against the largest |D_i − D_j| / (D_i + D_j) over every pair of its vertices."""
+    from itertools import permutations
+
+    depth = np.array([100.0, 200.0, 300.0])
+    for order in permutations(range(3)):
+        assert hydrostatic.element_rx0(np.array([order]), depth)[0] == pytest.approx(0.5)
+    rng = np.random.default_rng(7)
+    tri = np.array([rng.permutation(9)[:3] for _ in range(40)])
+    d = rng.uniform(10.0, 500.0, 9)
+    pairs = [max(abs(d[a] - d[b]) / (d[a] + d[b]) for a in t for b in t) for t in tri]
+    np.testing.assert_allclose(hydrostatic.element_rx0(tri, d), pairs, rtol=1e-12)
+
+
 def test_summary_floors_the_coast_and_bands_by_depth():
     tri = np.array([[0, 1, 2], [3, 4, 5]])
     depth = np.array([0.0, 10.0, 30.0, 1000.0, 1010.0, 1020.0])

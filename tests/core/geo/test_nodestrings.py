@@ -82,3 +82,71 @@ def test_touching_rings_are_refused(island_mesh):
     tags = np.append(mesh.boundary_tags, COAST)
     with pytest.raises(WriteError, match="touch at vertex 0"):
         node_strings(mesh.points, mesh.triangles, edges, tags)
+
+
+# ----------------------------------------------------------------------- the stated order
+
+
+def grid_with_holes(nx: int, ny: int, holes):
+    """A hand-made mesh of nx × ny unit cells (vertex j·(nx+1) + i at (i, j)), two CCW
+    triangles per cell except the cells in ``holes``; its boundary edges are the edges of one
+    triangle only."""
+    pts = np.array([(i, j) for j in range(ny + 1) for i in range(nx + 1)], float)
+    tri = []
+    for j in range(ny):
+        for i in range(nx):
+            if (i, j) in holes:
+                continue
+            a = j * (nx + 1) + i
+            tri += [(a, a + 1, a + nx + 2), (a, a + nx + 2, a + nx + 1)]
+    tri = np.array(tri)
+    e = np.sort(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]]), axis=1)
+    uniq, count = np.unique(e, axis=0, return_counts=True)
+    return pts, tri, uniq[count == 1]
+
+
+def test_a_closed_basin_is_walked_from_its_north_west_corner():
+    """All coast: one closed mainland string, starting at the north-west corner (0, 4) and
+    running south first (water on the left, counter-clockwise)."""
+    pts, tri, edges = grid_with_holes(6, 4, set())
+    s = node_strings(pts, tri, edges, np.full(len(edges), COAST))
+    (mainland,) = s.land
+    nw = 4 * 7 + 0
+    assert mainland.closed and mainland.nodes[0] == nw and mainland.nodes[1] == 3 * 7
+    # the same with lon/lat given, the corner of the lon/lat box (a sheared box here)
+    lonlat = np.column_stack([-8.0 + 0.1 * pts[:, 0] + 0.01 * pts[:, 1], 56.0 + 0.1 * pts[:, 1]])
+    (mainland,) = node_strings(pts, tri, edges, np.full(len(edges), COAST), lonlat=lonlat).land
+    assert mainland.nodes[0] == nw
+
+
+def test_islands_come_after_the_mainland_largest_first():
+    """Three islands: a 2 × 2-cell hole (8 nodes, area 4), a 2 × 1 one (6 nodes, area 2) and a
+    single cell (4 nodes, area 1), given in the opposite order of size."""
+    holes = {(1, 1), (4, 1), (5, 1), (1, 4), (2, 4), (1, 5), (2, 5)}
+    pts, tri, edges = grid_with_holes(8, 7, holes)
+    s = node_strings(pts, tri, edges, np.full(len(edges), COAST))
+    mainland, *islands = s.land
+    assert not mainland.island and [i.island for i in islands] == [True] * 3
+    sizes = [len(i.nodes) for i in islands]
+    import shapely
+
+    areas = [shapely.Polygon(pts[i.nodes]).area for i in islands]
+    assert sizes == [8, 6, 4] and areas == [4.0, 2.0, 1.0]
+
+
+def test_open_strings_are_listed_by_label_then_in_walk_order():
+    """West side labelled 14, south side 11, north side 12 (the rest coast): the walk from the
+    north-west corner meets west, south, then north; the list is by label: south, north,
+    west."""
+    pts, tri, edges = grid_with_holes(5, 5, set())
+    mid = 0.5 * (pts[edges[:, 0]] + pts[edges[:, 1]])
+    west, south, north = mid[:, 0] == 0, mid[:, 1] == 0, mid[:, 1] == 5
+    labels = np.select([west, south, north], [14, 11, 12], 1)
+    tags = np.where(labels > 1, OPEN, COAST)
+    s = node_strings(pts, tri, edges, tags, labels)
+    assert [o.label for o in s.open] == [11, 12, 14]
+    south_string, north_string, west_string = s.open
+    np.testing.assert_array_equal(pts[south_string.nodes][:, 1], 0.0)
+    assert pts[south_string.nodes[0], 0] < pts[south_string.nodes[-1], 0]  # west to east
+    assert pts[north_string.nodes[0], 0] > pts[north_string.nodes[-1], 0]  # east to west
+    assert pts[west_string.nodes[0], 1] > pts[west_string.nodes[-1], 1]  # north to south

@@ -49,6 +49,7 @@ import json
 import os
 import platform
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -584,7 +585,7 @@ SWEEP: tuple[Mutant, ...] = (
            "points exactly on a cut dropped from both boxes", (t("test_partition.py"), t("test_tiling.py")), "sweep"),
     Mutant("layers-one-fewer", "meshviz/core/meshing/submesh.py",
            "    for _ in range(layers):\n", "    for _ in range(layers - 1):\n",
-           "layers_from one element layer short", (t("test_submesh.py"), t("test_tiling.py")), "sweep"),
+           "layers_from one element layer short", (t("test_submesh.py"), t("test_run.py")), "sweep"),
     Mutant("submesh-interface-coast", "meshviz/core/meshing/submesh.py",
            "tags = np.array([bkeys.get(int(x), INTERFACE) for x in uk[cnt == 1]], np.int8)",
            "tags = np.array([bkeys.get(int(x), 1) for x in uk[cnt == 1]], np.int8)",
@@ -776,6 +777,8 @@ def main(argv=None) -> int:
     if a.list:
         return list_table(chosen)
 
+    # SIGTERM stops a run as Ctrl-C does: the running pytest is killed, the scratch copy removed
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
     info = stamp()
     print(f"mutation run: {info['date']}, commit {info['commit']}, {info['cpu']}, {info['cores']} cores, "
           f"load {info['load_average'][0]:.1f}; {len(chosen)} mutants against {a.against}", flush=True)

@@ -141,6 +141,42 @@ def test_a_wide_gap_is_crossed_by_the_bathymetry_isobath(tmp_path, bathy):
     assert [g.how for g in joined.gaps] == ["joined"] and _inside(joined.land, -5.8, 56.15)
 
 
+def test_an_east_west_gap_is_measured_on_the_ellipsoid(tmp_path, bathy):
+    """The coast steps 0.1° of longitude east at 56.5°N: a 6.1 km gap by pyproj's geodesic on
+    the mean sphere (cos 56.5° shortens a degree of longitude to 0.55 of one of latitude; the
+    ellipsoid's is 0.35 % longer there), within the 9.3 km snap, so it is joined straight."""
+    import pyproj
+
+    pieces = [shapely.LineString([(-6.0, 54.0), (-6.0, 56.5)]),
+              shapely.LineString([(-5.9, 56.5), (-5.9, 59.0)])]
+    coast, msgs = _land(_write(tmp_path / "step.geojson", pieces), bathy)
+    (gap,) = coast.gaps
+    _, _, metres = pyproj.Geod(a=6_371_008.8, f=0.0).inv(-6.0, 56.5, -5.9, 56.5)
+    assert gap.km == pytest.approx(metres / 1e3, rel=1e-3)
+    _, _, metres = pyproj.Geod(ellps="WGS84").inv(-6.0, 56.5, -5.9, 56.5)
+    assert gap.km == pytest.approx(metres / 1e3, rel=5e-3)
+    assert gap.how == "joined" and len(msgs) == 1 and "1 joined straight" in msgs[0]
+    assert _inside(coast.land, -5.95, 56.0) and not _inside(coast.land, -5.95, 57.0)
+
+
+def test_the_land_area_leaves_out_its_lakes(tmp_path, bathy):
+    """Land polygons with a lake: the area is the land's less the lake's, against pyproj's
+    geodesic area of the same polygon (holes subtracted)."""
+    import pyproj
+
+    land = shapely.Polygon([(-5.0, 55.0), (-2.5, 55.0), (-2.5, 58.0), (-5.0, 58.0)],
+                           [[(-4.0, 56.0), (-3.0, 56.0), (-3.0, 57.0), (-4.0, 57.0)]])
+    coast, _ = _land(_write(tmp_path / "lake.geojson", [land]), bathy)
+    # pyproj sums the rings' signed areas: exterior counter-clockwise, holes clockwise
+    dense = shapely.geometry.polygon.orient(shapely.segmentize(land, 0.01), 1.0)
+    want, _ = pyproj.Geod(ellps="WGS84").geometry_area_perimeter(dense)
+    assert coast.land_area == pytest.approx(abs(want), rel=1e-3)
+    lake, _ = pyproj.Geod(ellps="WGS84").geometry_area_perimeter(shapely.segmentize(
+        shapely.Polygon(land.interiors[0]), 0.01))
+    assert abs(lake) > 0.05 * abs(want)  # the lake matters at this tolerance
+    assert not _inside(coast.land, -3.5, 56.5)  # the lake is water
+
+
 def test_a_line_stopping_short_of_the_edge_and_an_unclosed_island(tmp_path, bathy):
     # the coast stops 2 km short of the bbox's north edge (59°N); the island ring is open
     # by one of its 64 sides (2 km)

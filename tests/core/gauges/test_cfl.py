@@ -104,6 +104,48 @@ def test_summary_of_two_triangles():
     assert json.dumps(s)  # plain JSON values
 
 
+def _strip():
+    """Four 0.01° squares in a row on the equator (8 triangles, two per square, lower one first),
+    the depth rising east: 0 m (a dry square), 40, 90, 160 m at the vertex columns 1–4."""
+    from meshviz.core.mesh import Mesh
+
+    lonlat = np.array([(0.01 * i, 0.01 * j) for j in range(2) for i in range(5)])
+    tri = np.array([t for i in range(4) for t in ((i, i + 1, i + 6), (i, i + 6, i + 5))])
+    depth = np.tile([0.0, 0.0, 40.0, 90.0, 160.0], 2)
+    crs = pyproj.CRS.from_epsg(32631)
+    xy = np.column_stack(pyproj.Transformer.from_crs(4326, crs, always_xy=True).transform(*lonlat.T))
+    ring = np.array([0, 1, 2, 3, 4, 9, 8, 7, 6, 5])
+    mesh = Mesh(xy, tri, np.column_stack([ring, np.roll(ring, -1)]), np.ones(10, np.int8), crs, lonlat)
+    return mesh, depth
+
+
+def test_shares_are_of_all_elements_and_lists_are_in_their_stated_order():
+    mesh, depth = _strip()
+    steps = cfl.mesh_time_steps(mesh, depth)
+    # every wet triangle's shortest edge is a north-south side (1105.74 m on the equator); its
+    # deepest vertex is its square's east column
+    ns = GEOD.inv(0.0, 0.0, 0.0, 0.01)[2]
+    want = np.concatenate([[np.inf, np.inf], ns / np.sqrt(G * np.repeat([40.0, 90.0, 160.0], 2))])
+    np.testing.assert_allclose(steps.dt[2:], want[2:], rtol=1e-9)
+    assert np.isinf(steps.dt[:2]).all()
+    # the limiting elements come smallest Δt first: the deepest square (6, 7), then 4, 5, 2, 3
+    order = steps.limiting(3.0)
+    assert [set(order[k:k + 2].tolist()) for k in (0, 2, 4)] == [{6, 7}, {4, 5}, {2, 3}]
+    assert np.all(np.diff(steps.dt[order]) >= 0)
+    s = cfl.summary(mesh, steps, dt=40.0)
+    assert s["dry_elements"] == 2
+    # shares of all 8 elements, dry ones included (report.json's documented denominators)
+    assert s["near_limit_count"] == 2 and s["near_limit_share"] == 2 / 8
+    assert s["at_dt"]["over_1_count"] == 4 and s["at_dt"]["over_1_share"] == 4 / 8
+    # percentiles are over the wet elements only
+    assert s["median_s"] == pytest.approx(np.median(want[2:]))
+    # regions largest first: the deepest square's two triangles before a lone one elsewhere
+    reg = cfl.regions(mesh, np.array([2, 6, 7]), steps.dt)
+    assert reg["count"] == 2 and [g["elements"] for g in reg["largest"]] == [2, 1]
+    assert reg["largest"][0]["dt_min_s"] == pytest.approx(want[6])
+    assert reg["largest"][0]["bbox"] == pytest.approx([0.03, 0.04, 0.0, 0.01])
+
+
 def test_regions_split_where_elements_do_not_touch(island_mesh):
     mesh, depth = island_mesh
     steps = cfl.mesh_time_steps(mesh, depth)

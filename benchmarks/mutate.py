@@ -497,7 +497,7 @@ SWEEP: tuple[Mutant, ...] = (
            "hgrid.gr3 in degrees and hgrid.ll in metres", (t("test_model_formats.py"),), "sweep"),
     Mutant("min-depth-as-max", "meshviz/core/io/payload.py",
            "np.maximum(depth, self.min_depth)", "np.minimum(depth, self.min_depth)",
-           "model depths capped at min_depth instead of floored", (t("test_model_formats.py"),), "sweep"),
+           "model depths capped at min_depth instead of floored", (t("test_payload.py"), t("test_model_formats.py")), "sweep"),
     Mutant("2dm-open-strings", "meshviz/core/io/sms2dm.py",
            "                if s.closed:\n                    ids = np.append(ids, ids[0])\n", "",
            "2DM islands not closed", (t("test_model_formats.py"),), "sweep"),

@@ -60,6 +60,38 @@ def test_segment_table_lists_each_string_with_nodes_and_true_length(island_mesh)
     assert rows[0]["start"][1] > rows[0]["end"][1]  # north to south, water on the left
 
 
+def test_closed_strings_are_measured_round_their_whole_ring(island_mesh):
+    """A closed basin: the mainland and the island are closed strings, their lengths the whole
+    perimeter (20 km and 4 km in UTM at its central meridian: true length / k0 = 0.9996)."""
+    import dataclasses
+
+    mesh, _ = island_mesh
+    mesh = dataclasses.replace(mesh, boundary_tags=np.full(len(mesh.boundary_edges), COAST, np.int8))
+    rows = segment_table(label_boundary(mesh, NO_FILE, (-3.1, -2.9, 54.1, 54.2)))
+    assert [(r["nodes"], r["island"]) for r in rows] == [(20, False), (4, True)]
+    assert rows[0]["length_km"] == pytest.approx(20.0 / 0.9996, rel=1e-3)
+    assert rows[1]["length_km"] == pytest.approx(4.0 / 0.9996, rel=1e-3)
+    assert rows[0]["start"] == rows[0]["end"]  # a closed ring ends where it starts
+
+
+def test_the_nearest_side_counts_degrees_of_longitude_at_their_length():
+    """At 60°N a degree of longitude is half a degree of latitude long: a point 0.2° east of the
+    west side and 0.15° south of the north side is nearer the west side (0.1° of arc)."""
+    from meshviz.core.geo.segments import SIDES, side_of
+
+    bbox = (-10.0, -4.0, 55.0, 60.0)
+    pts = np.array([[-9.8, 59.85], [-4.1, 59.8], [-7.0, 55.05], [-9.9, 57.0]])
+    assert [SIDES[k] for k in side_of(pts, bbox)] == ["west", "east", "south", "west"]
+    # and against pyproj's geodesic distance to each side (along the parallel / meridian)
+    import pyproj
+
+    geod = pyproj.Geod(ellps="WGS84")
+    for (lon, lat), k in zip(pts, side_of(pts, bbox)):
+        d = [geod.inv(lon, lat, -10.0, lat)[2], geod.inv(lon, lat, lon, 55.0)[2],
+             geod.inv(lon, lat, -4.0, lat)[2], geod.inv(lon, lat, lon, 60.0)[2]]
+        assert k == int(np.argmin(d))
+
+
 def _grd(path):
     """fort.14 / gr3 by the published layout, with the names meshviz writes after "="."""
     lines = [ln.split() for ln in path.read_text().splitlines()]

@@ -71,6 +71,20 @@ def test_merging_drops_a_stub_only_within_the_bound():
     assert 3.0 in out.tolist()
 
 
+def test_merging_never_makes_an_edge_longer_than_long():
+    """A straight run of edges 1, 0.1 and 0.45 (h = 1 km): the 0.1 stub is merged (a chord of
+    1.1), but merging the 0.45 one too would make a chord of 1.55 > LONG = 1.3 in the metric,
+    so it stays, though the line is straight (always within the Hausdorff bound)."""
+    from meshviz.core.meshing.boundary import LONG
+
+    poly = np.array([[0.0, 0.0], [1000.0, 0.0], [1100.0, 0.0], [1550.0, 0.0]])
+    metric = Uniform(1000.0)
+    out = _merged(poly, np.array([0.0, 1.0, 2.0, 3.0]), metric, 0.25)
+    lengths = np.diff(np.interp(out, np.arange(4), poly[:, 0])) / 1000.0
+    assert LONG == 1.3 and out[0] == 0.0 and out[-1] == 3.0
+    assert lengths.max() <= LONG and lengths == pytest.approx([1.1, 0.45])
+
+
 def test_opening_removes_a_spike_and_keeps_the_rest_exactly():
     dom = _square_domain(spike=2_000.0)
     opened = dom.opened(1_500.0)  # removes features narrower than 3 km

@@ -154,12 +154,14 @@ def coarse_job(tmp_path_factory):
     Returns (output directory, CompletedProcess, report dict). Shared by the CLI tests and the
     Table 1 reproduction, so the ~10 s job runs once.
     """
+    from tests.machine import scaled
+
     out = tmp_path_factory.mktemp("coarse") / "out"  # does not exist yet: must be created
     env = dict(os.environ)
     env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
     proc = subprocess.run(
         [sys.executable, "-m", "meshviz", "mesh", "--preset", "coarse", "--out", str(out)],
-        capture_output=True, text=True, env=env, cwd=str(ROOT), timeout=600,
+        capture_output=True, text=True, env=env, cwd=str(ROOT), timeout=scaled(600),
     )
     assert proc.returncode == 0, proc.stderr
     report = json.loads((out / "report.json").read_text(encoding="utf-8"))

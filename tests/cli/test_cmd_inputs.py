@@ -16,6 +16,7 @@ import pytest
 
 from meshviz.cli import main
 from tests.conftest import write_lonlat_grid
+from tests.machine import scaled
 
 ROOT = Path(__file__).resolve().parents[2]
 SMALL = ["--bbox", "-8", "-4", "55", "58"]
@@ -115,7 +116,7 @@ def test_ctrl_c_during_writing_leaves_nothing(tmp_path, workers):
     env = {**_env(), "MESHVIZ_WRITERS": workers}
     proc = subprocess.run([sys.executable, "-c", INTERRUPT_DURING_WRITE, "mesh", *SMALL,
                            "--quiet", "--out", str(out)], start_new_session=True,
-                          capture_output=True, text=True, env=env, timeout=300)
+                          capture_output=True, text=True, env=env, timeout=scaled(300))
     assert proc.returncode == 130, proc.stderr
     assert proc.stderr == "meshviz: interrupted\n" and proc.stdout == ""
     assert sorted(p.name for p in out.iterdir()) == ["keep.txt"]  # no .meshviz-*, no mesh.*
@@ -136,7 +137,7 @@ sys.exit(main(sys.argv[1:]))
 def test_ctrl_c_during_start_up(tmp_path):
     proc = subprocess.run([sys.executable, "-c", INTERRUPT_DURING_START_UP, "mesh", "--out",
                            str(tmp_path / "o")],
-                          capture_output=True, text=True, env=_env(), timeout=120)
+                          capture_output=True, text=True, env=_env(), timeout=scaled(120))
     assert proc.returncode == 130
     assert proc.stderr == "meshviz: interrupted\n"
     assert not (tmp_path / "o").exists()

@@ -15,6 +15,7 @@ import pytest
 
 from meshviz.cli import main
 from meshviz.core.params import PRESETS, TABLE1
+from tests.machine import scaled
 
 ROOT = Path(__file__).resolve().parents[2]
 SMALL = ["--bbox", "-8", "-4", "55", "58"]
@@ -415,7 +416,7 @@ def test_mesh_does_not_import_qt(tmp_path):
             "bad = [m for m in sys.modules if m.startswith(('PySide6', 'PyQt', 'meshviz.ui'))]; "
             "assert not bad, bad")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=_env(),
-                          cwd=str(ROOT), timeout=120)
+                          cwd=str(ROOT), timeout=scaled(120))
     assert proc.returncode == 0, proc.stderr
 
 

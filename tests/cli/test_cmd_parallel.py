@@ -11,6 +11,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.machine import scaled
+
 ROOT = Path(__file__).resolve().parents[2]
 BBOX = ["--bbox", "-8", "-4", "55", "58"]
 
@@ -19,7 +21,7 @@ def _mesh(tmp_path, *args):
     out = tmp_path / "out"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     p = subprocess.run([sys.executable, "-m", "meshviz", "mesh", "--preset", "coarse", *BBOX, *args, "--quiet",
-                        "--out", str(out)], capture_output=True, text=True, env=env, timeout=600)
+                        "--out", str(out)], capture_output=True, text=True, env=env, timeout=scaled(600))
     return p, out
 
 

@@ -4,6 +4,7 @@ as Ctrl-C does, a killed run leaves no process writing, one run per --out at a t
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -13,6 +14,7 @@ from pathlib import Path
 import pytest
 
 from meshviz.cli import main
+from tests.machine import scaled
 
 psutil = pytest.importorskip("psutil")
 ROOT = Path(__file__).resolve().parents[2]
@@ -27,7 +29,7 @@ def _env(**extra):
 
 
 def _wait_for(predicate, what: str, seconds: float = 300.0):
-    end = time.monotonic() + seconds
+    end = time.monotonic() + scaled(seconds)
     while not predicate():
         if time.monotonic() > end:
             raise AssertionError(f"gave up waiting for {what}")
@@ -65,7 +67,7 @@ def test_sigterm_and_sighup_during_writing_leave_nothing(tmp_path, sig, code, wo
     proc = subprocess.run([sys.executable, "-c", SIGNAL_DURING_WRITE, "mesh", *SMALL, "--quiet",
                            "--out", str(out)], start_new_session=True, capture_output=True,
                           text=True, env=_env(SIG=sig, TO=to, MESHVIZ_WRITERS=workers),
-                          timeout=300)
+                          timeout=scaled(300))
     assert proc.returncode == code, proc.stderr
     assert proc.stderr == f"meshviz: {words}\n" and proc.stdout == ""
     # no mesh.*, no .meshviz-* stage, no .meshviz.lock
@@ -94,6 +96,10 @@ def _stop_children(kids):
                   f"child {k.pid} to stop", 30)
 
 
+#: A progress line of ``meshviz mesh`` on a stderr that is not a terminal (cli/common.py).
+PROGRESS = re.compile(r"meshviz: (?!error:|warning:|terminated|interrupted|hung up)\S+ +.* \d+\.\d s(  .*)?\n")
+
+
 @pytest.mark.parametrize("to", ["process", "group"])
 def test_sigterm_during_meshing_stops_mmg2d_too(tmp_path, to):
     """SIGTERM while MMG2D runs in its child: one line, 143, no child left, no --out left."""
@@ -112,8 +118,14 @@ def test_sigterm_during_meshing_stops_mmg2d_too(tmp_path, to):
     else:
         os.kill(p.pid, signal.SIGTERM)
     rest = p.stderr.read()
-    assert p.wait(timeout=120) == 143, "".join(seen) + rest
-    assert rest == "meshviz: terminated (SIGTERM)\n" and p.stdout.read() == ""
+    assert p.wait(timeout=scaled(120)) == 143, "".join(seen) + rest
+    # Progress lines already on their way when the signal arrives may come first (the run does
+    # not stop between the line the test read and the signal); the message is the last line,
+    # and nothing else is printed: no traceback, no line after it.
+    *before, last = rest.splitlines(keepends=True)
+    assert last == "meshviz: terminated (SIGTERM)\n", rest
+    assert all(PROGRESS.match(line) for line in before), rest
+    assert p.stdout.read() == ""
     assert not out.exists()
     _stop_children(kids)
 
@@ -123,7 +135,7 @@ def test_sigterm_while_forking_an_mmg2d_child_is_not_lost(tmp_path, nth):
     out = tmp_path / "new"
     proc = subprocess.run([sys.executable, "-c", SIGNAL_DURING_FORK, "mesh", *SMALL, "--quiet",
                            "--out", str(out)], capture_output=True, text=True,
-                          env=_env(NTH=str(nth)), start_new_session=True, timeout=300)
+                          env=_env(NTH=str(nth)), start_new_session=True, timeout=scaled(300))
     assert proc.returncode == 143, proc.stderr
     assert proc.stderr == "meshviz: terminated (SIGTERM)\n" and proc.stdout == ""
     assert not out.exists()
@@ -157,7 +169,7 @@ def test_sigkill_of_the_parent_stops_its_writers_silently(tmp_path):
     assert writers
     os.kill(p.pid, signal.SIGKILL)
     # communicate() returns only when every holder of the pipes (the writers too) is gone
-    stdout, stderr = p.communicate(timeout=60)
+    stdout, stderr = p.communicate(timeout=scaled(60))
     assert p.returncode == -signal.SIGKILL
     assert stderr == "" and stdout == ""  # no BrokenPipeError traceback from the writers
     for w in writers:

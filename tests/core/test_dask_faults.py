@@ -15,6 +15,7 @@ import pytest
 
 from meshviz.core.errors import MeshvizError
 from meshviz.core.executor import DaskExecutor, Tick, check_scheduler
+from tests.machine import scaled
 
 pytestmark = pytest.mark.slow
 DASK = str(Path(sys.executable).with_name("dask"))
@@ -39,7 +40,7 @@ def scheduler():
             check_scheduler(addr, timeout=2)
             break
         except MeshvizError:
-            if time.monotonic() - t0 > 60:
+            if time.monotonic() - t0 > scaled(60):
                 proc.kill()
                 raise
     yield addr
@@ -53,6 +54,7 @@ def _worker(addr):
 
 
 def _wait_workers(addr, n, timeout=60):
+    timeout = scaled(timeout)
     t0 = time.monotonic()
     while check_scheduler(addr) < n:
         assert time.monotonic() - t0 < timeout, "the worker did not connect"
@@ -81,10 +83,10 @@ def test_the_last_worker_lost_ends_the_run_with_one_error(scheduler):
                 if not killed and time.monotonic() - t0 > 2.0:
                     w.kill()
                     killed = True
-                if time.monotonic() - t0 > 25.0:  # without the check it would wait forever
+                if time.monotonic() - t0 > scaled(25.0):  # without the check it would wait forever
                     break
         # killed at ≈ 2 s, no worker for 3 s, the client's view refreshed every 2 s
-        assert time.monotonic() - t0 < 20.0
+        assert time.monotonic() - t0 < scaled(20.0)
         ex.close()
     finally:
         w.kill()
@@ -122,7 +124,7 @@ def test_an_unreachable_scheduler_is_refused_before_loading(tmp_path):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     # coarse does not tile: the address must be refused all the same
     p = subprocess.run([sys.executable, "-m", "meshviz", "mesh", "--preset", "coarse", "--scheduler", addr,
-                        "--out", str(out)], capture_output=True, text=True, env=env, timeout=300)
+                        "--out", str(out)], capture_output=True, text=True, env=env, timeout=scaled(300))
     assert p.returncode == 1
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("meshviz: error: cannot reach the Dask scheduler")

@@ -16,6 +16,7 @@ import pytest
 from meshviz.core.errors import Cancelled, MeshingError
 from meshviz.core.executor import SerialExecutor, Tick, call, drain_ticks
 from meshviz.core.meshing.mmg import mmg_pass
+from tests.machine import scaled
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -47,17 +48,29 @@ def _square(n: int):
     return pts, tri, edges, np.ones(k, np.int8), iso
 
 
-def test_call_returns_result_and_yields_heartbeats():
+def _wait_for_file(path: str, bound: float) -> str:
+    """In the child: return once ``path`` exists (the parent creates it), at most ``bound`` s."""
+    end = time.monotonic() + bound
+    while not os.path.exists(path) and time.monotonic() < end:
+        time.sleep(0.01)
+    return "released" if os.path.exists(path) else "gave up"
+
+
+def test_call_returns_result_and_yields_heartbeats(tmp_path):
+    """The child runs until the parent has seen three heartbeats (an event, not a time)."""
     before = _children()
-    gen = call(time.sleep, (0.35,), tick=0.1)
+    flag = tmp_path / "release"
+    gen = call(_wait_for_file, (str(flag), scaled(60.0)), tick=0.05)
     ticks = []
     while True:
         try:
             ticks.append(next(gen))
         except StopIteration as stop:
-            assert stop.value is None
+            assert stop.value == "released"
             break
-    assert len(ticks) >= 2 and all(isinstance(t, Tick) for t in ticks)
+        if len(ticks) == 3:
+            flag.touch()
+    assert len(ticks) >= 3 and all(isinstance(t, Tick) for t in ticks)
     assert [t.seconds for t in ticks] == sorted(t.seconds for t in ticks)
     assert _children() == before
 
@@ -102,7 +115,7 @@ def test_cancel_kills_a_running_mmg_pass_at_once():
     assert len(asked) == 1 and ticks_after == 0
     # killed, not finished: a behavioural bound, a fifth of the pass's own length on this
     # machine, not a speed target
-    assert time.perf_counter() - t0 < 12.0
+    assert time.perf_counter() - t0 < scaled(12.0)
     assert _children() == before  # killed and reaped
 
 
@@ -140,7 +153,7 @@ def test_ctrl_c_during_a_pass_exits_130_with_no_child_left(tmp_path):
             break
     kids = [c.pid for c in me.children(recursive=True)]
     os.kill(proc.pid, signal.SIGINT)
-    out, err = proc.communicate(timeout=30)
+    out, err = proc.communicate(timeout=scaled(30))
     err = "".join(lines) + err
     assert proc.returncode == 130, err
     assert "interrupted" in err.splitlines()[-1]

@@ -12,6 +12,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from tests.machine import scaled
+
 ROOT = Path(__file__).resolve().parents[2]
 BBOX = ["--bbox", "-8", "-4", "55", "58"]
 WITHOUT_DASK = ("import sys; sys.modules['distributed'] = sys.modules['dask'] = None; "
@@ -21,7 +23,7 @@ WITHOUT_DASK = ("import sys; sys.modules['distributed'] = sys.modules['dask'] = 
 def _mesh(out: Path, *args):
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     return subprocess.run([sys.executable, "-c", WITHOUT_DASK, "mesh", "--preset", "coarse", *BBOX, *args,
-                           "--quiet", "--out", str(out)], capture_output=True, text=True, env=env, timeout=600)
+                           "--quiet", "--out", str(out)], capture_output=True, text=True, env=env, timeout=scaled(600))
 
 
 def test_tiles_on_workers_without_the_extra_is_one_line_naming_it(tmp_path):

@@ -17,6 +17,12 @@ if str(ROOT) not in sys.path:
 os.environ.setdefault("QT_API", "pyside6")
 
 import meshviz.ui.qtcompat  # noqa: E402,F401  (PySide6 6.12 None-refcount workaround)
+from tests.machine import scaled  # noqa: E402
+
+
+def ms(seconds: float) -> int:
+    """A wait bound written for a quiet machine, in ms for qtbot, scaled to this one now."""
+    return int(1000 * scaled(seconds))
 
 
 def window(qapp, interactive_errors: bool = True, size=None):
@@ -30,9 +36,9 @@ def window(qapp, interactive_errors: bool = True, size=None):
         w.resize(*size)
     w.show()
     qapp.processEvents()
-    assert w.wait_loaded()  # the constructor returns at once; the bathymetry loads meanwhile
+    assert w.wait_loaded(scaled(300.0))  # the constructor returns at once; the bathymetry loads meanwhile
     w.set_camera("full")
-    assert w.wait_idle()
+    assert w.wait_idle(scaled(60.0))
     yield w
     w.close()
     qapp.processEvents()
@@ -43,15 +49,19 @@ def win(qapp):
     yield from window(qapp)
 
 
-def wait_mesh(qtbot, win, timeout=90_000):
-    """Wait until no mesh or background computation is pending and a result is shown."""
+def wait_mesh(qtbot, win, timeout=None):
+    """Wait until no mesh or background computation is pending and a result is shown (the
+    bound, ms, defaults to 90 s on a quiet machine, scaled to this one)."""
     qtbot.waitUntil(lambda: not win.debounce.isActive() and not win.runner.busy
-                    and not win.tasks.busy("metric") and win.result is not None, timeout=timeout)
-    assert win.wait_idle()
+                    and not win.tasks.busy("metric") and win.result is not None,
+                    timeout=timeout or ms(90.0))
+    assert win.wait_idle(scaled(60.0))
 
 
-def make_current(qtbot, win, timeout=180_000):
-    """Bring the mesh shown up to the panel's values (a stale mesh is dimmed) and wait."""
+def make_current(qtbot, win, timeout=None):
+    """Bring the mesh shown up to the panel's values (a stale mesh is dimmed) and wait (the
+    bound, ms, defaults to 180 s on a quiet machine, scaled to this one)."""
+    timeout = timeout or ms(180.0)
     wait_mesh(qtbot, win, timeout)
 
     def current():
@@ -62,14 +72,15 @@ def make_current(qtbot, win, timeout=180_000):
         win.start_mesh()
         qtbot.waitUntil(lambda: current() and not win.runner.busy and not win.debounce.isActive(),
                         timeout=timeout)
-    assert win.wait_idle()
+    assert win.wait_idle(scaled(60.0))
     assert not win.mesh.stale()
 
 
-def wait_idle(qtbot, win, timeout=60_000):
-    """Wait until no background computation (metric, layers) is pending."""
-    qtbot.waitUntil(lambda: not win.tasks.busy(), timeout=timeout)
-    assert win.wait_idle()
+def wait_idle(qtbot, win, timeout=None):
+    """Wait until no background computation (metric, layers) is pending (the bound, ms,
+    defaults to 60 s on a quiet machine, scaled to this one)."""
+    qtbot.waitUntil(lambda: not win.tasks.busy(), timeout=timeout or ms(60.0))
+    assert win.wait_idle(scaled(60.0))
 
 
 def settle(win, qtbot, seconds: float) -> None:

@@ -27,10 +27,12 @@ def _current(win):
             and not win.debounce.isActive() and not win.tasks.busy() and win.mesh.pass_geometry is None)
 
 
-def wait_current(qtbot, win, timeout=180_000):
+def wait_current(qtbot, win, timeout=None):
     """The issue's check: until result.params.metric equals param_panel.params and runner /
-    tasks / debounce are idle."""
-    qtbot.waitUntil(lambda: _current(win), timeout=timeout)
+    tasks / debounce are idle (the bound: 180 s on a quiet machine, scaled to this one)."""
+    from tests.ui.conftest import ms
+
+    qtbot.waitUntil(lambda: _current(win), timeout=timeout or ms(180.0))
     assert win.wait_idle()
 
 

@@ -23,6 +23,7 @@ import pytest
 from meshviz.cli.signals import Terminated
 from meshviz.core.errors import MeshvizError, WriteError
 from meshviz.core.io.atomic import STAGE_PREFIX, atomic_path, remove_stale_stages, staged_directory
+from tests.machine import scaled
 
 ROOT = Path(__file__).resolve().parents[3]
 
@@ -131,7 +132,7 @@ for name, job in jobs.items():
 def test_every_direct_writer_cleans_up_on_a_signal(tmp_path, sig, raised):
     env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     proc = subprocess.run([sys.executable, "-c", WRITERS, str(ROOT), sig, str(tmp_path)],
-                          capture_output=True, text=True, env=env, timeout=600)
+                          capture_output=True, text=True, env=env, timeout=scaled(600))
     assert proc.returncode == 0, proc.stderr
     rows = [json.loads(line) for line in proc.stdout.splitlines()]
     assert len(rows) == 10
@@ -169,7 +170,7 @@ def test_meshviz_extrude_interrupted_while_writing_leaves_nothing(tmp_path, isla
            "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     proc = subprocess.run([sys.executable, "-c", EXTRUDE, "extrude", str(surface), "--out",
                            str(out / "prisms.vtu")], capture_output=True, text=True, env=env,
-                          timeout=300)
+                          timeout=scaled(300))
     assert proc.returncode == code, proc.stderr
     assert proc.stderr == f"meshviz: {words}\n"
     assert list(out.iterdir()) == []

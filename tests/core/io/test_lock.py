@@ -12,6 +12,7 @@ import pytest
 
 from meshviz.core.errors import WriteError
 from meshviz.core.io.lock import LOCK_NAME, output_lock
+from tests.machine import scaled
 
 
 def _kernel_says_locked(path) -> bool:
@@ -45,7 +46,7 @@ def test_a_lock_left_by_a_dead_run_is_taken_over(tmp_path):
     # a process that takes the lock and dies without cleaning up (os._exit)
     code = ("import os, sys; from meshviz.core.io.lock import output_lock\n"
             "cm = output_lock(sys.argv[1]); cm.__enter__(); os._exit(0)")
-    subprocess.run([sys.executable, "-c", code, str(tmp_path)], check=True, timeout=120)
+    subprocess.run([sys.executable, "-c", code, str(tmp_path)], check=True, timeout=scaled(120))
     left = (tmp_path / LOCK_NAME).read_text()
     assert left.strip().isdigit() and int(left) != os.getpid()
     assert not _kernel_says_locked(tmp_path / LOCK_NAME)  # the kernel dropped it with the process

@@ -29,6 +29,7 @@ from meshviz.core.meshing.tiling import (
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import prepare
 from meshviz.core.progress import drain
+from tests.machine import scaled
 
 ROOT = Path(__file__).resolve().parents[3]
 PARAMS = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=4000.0, h_star=4000.0,
@@ -162,7 +163,8 @@ def test_serial_tiles_do_not_import_dask(tmp_path):
             "rc = main(['mesh', '--bbox', '-8', '-4', '55', '58', '--quiet', '--tiles', '2', '--workers', '1', "
             f"'--out', {str(tmp_path / 'o')!r}]); assert rc == 0, rc; "
             "bad = [m for m in sys.modules if m.split('.')[0] in ('dask', 'distributed')]; assert not bad, bad")
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=str(ROOT), timeout=120)
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=str(ROOT),
+                          timeout=scaled(120))
     assert proc.returncode == 0, proc.stderr
 
 

@@ -33,8 +33,8 @@ def test_help_names_the_cameras_without_loading_the_explorer():
     p = _run("-c", code)
     help_text, loaded = p.stdout.splitlines()
     assert loaded == "[]", loaded
-    for name in BOOKMARKS:
-        assert name in help_text
+    listed = help_text.replace("- ", "-")  # argparse wraps lines at hyphens
+    assert f"named camera view: {', '.join(BOOKMARKS)} (default: full)" in listed
 
 
 def test_a_screenshot_must_be_a_png(tmp_path, capsys):

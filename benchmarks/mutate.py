@@ -618,7 +618,7 @@ SWEEP: tuple[Mutant, ...] = (
            "the default band from the finer grid, not the coarser", (t("test_mosaic.py"),), "sweep"),
     Mutant("mosaic-index-zero", "meshviz/core/inputs/mosaic.py",
            '"index": index + 1,', '"index": index,',
-           "report.json's source index 0-based", (t("test_mosaic.py"),), "sweep"),
+           "report.json's source index 0-based", (t("test_mosaic.py"), t("test_survey.py")), "sweep"),
     Mutant("survey-widest-lat", "meshviz/core/inputs/survey.py",
            "near_equator = 0.0 if s <= 0.0 <= n else min(abs(s), abs(n))",
            "near_equator = 0.0 if s <= 0.0 <= n else max(abs(s), abs(n))",

@@ -100,6 +100,56 @@ def test_section_through_a_triangle():
     assert len(section(pts, tri, depth, sigma_levels(2), (20.0, 20.0), (30.0, 30.0)).quads) == 0
 
 
+def test_a_section_lists_its_quads_along_the_line():
+    """Three triangles in a row, numbered against the direction of the section: the quads
+    come in the order the line meets them (s increasing), each triangle's span by hand."""
+    pts = np.array([[0.0, 0.0], [10.0, 0.0], [20.0, 0.0], [30.0, 0.0],
+                    [0.0, 10.0], [10.0, 10.0], [20.0, 10.0], [30.0, 10.0]])
+    tri = np.array([[2, 3, 7], [1, 2, 6], [0, 1, 5]])  # lower-right halves of the three squares
+    depth = np.full(8, 50.0)
+    sec = section(pts, tri, depth, sigma_levels(1), (-5.0, 1.0), (35.0, 1.0))
+    assert sec.column.tolist() == [2, 1, 0]
+    # at y = 1 each half spans x = 1 … 10 past its square's west side (in at the hypotenuse)
+    np.testing.assert_allclose(sec.quads[:, 0, 0], [6.0, 16.0, 26.0])
+    np.testing.assert_allclose(sec.quads[:, 1, 0], [15.0, 25.0, 35.0])
+
+
+def test_depth_from_the_bathymetry_and_the_columns_hc():
+    from meshviz.core.extrude import column_hc, depth_from_bathymetry
+    from meshviz.core.inputs.bathymetry import Bathymetry
+
+    b = Bathymetry(np.array([0.0, 1.0]), np.array([0.0, 1.0]), np.array([[-100.0, -300.0], [-100.0, 50.0]]),
+                   "g", "elevation")
+    d = depth_from_bathymetry(b, np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 0.0], [1.0, 1.0], [5.0, 0.0]]))
+    # bilinear, positive down, land 0 m, outside the grid its nearest edge
+    np.testing.assert_allclose(d, [100.0, 300.0, 200.0, 0.0, 300.0])
+    # HC at the seabed with the depths floored at depth_min (eq. 5): 10, 40, 0 m → 25, 40, 25
+    hc = column_hc(np.array([[0, 1, 2]]), np.array([10.0, 40.0, 0.0]), 25.0)
+    assert hc[0] == pytest.approx((40 - 25) / 30.0)
+
+
+def test_a_one_based_ugrid_surface(tmp_path):
+    """A surface written by another tool with start_index = 1 (netCDF4 by hand)."""
+    import netCDF4
+
+    path = tmp_path / "one.nc"
+    with netCDF4.Dataset(path, "w") as ds:
+        ds.createDimension("node", 4)
+        ds.createDimension("face", 2)
+        ds.createDimension("three", 3)
+        topo = ds.createVariable("mesh2d", "i4")
+        topo.cf_role, topo.topology_dimension = "mesh_topology", 2
+        topo.node_coordinates, topo.face_node_connectivity = "mesh2d_node_x mesh2d_node_y", "mesh2d_face_nodes"
+        for name, v in (("mesh2d_node_x", [0.0, 1.0, 0.0, 1.0]), ("mesh2d_node_y", [0.0, 0.0, 1.0, 1.0]),
+                        ("mesh2d_node_depth", [5.0, 6.0, 7.0, 8.0])):
+            ds.createVariable(name, "f8", ("node",))[:] = v
+        f = ds.createVariable("mesh2d_face_nodes", "i4", ("face", "three"))
+        f.start_index = 1
+        f[:] = [[1, 2, 3], [2, 4, 3]]
+    s = read_surface(path)
+    assert s.triangles.tolist() == [[0, 1, 2], [1, 3, 2]] and s.depth.tolist() == [5.0, 6.0, 7.0, 8.0]
+
+
 def test_read_surface_round_trip(tmp_path):
     import json
 

@@ -134,6 +134,16 @@ def test_shares_are_of_all_elements_and_lists_are_in_their_stated_order():
     assert np.all(np.diff(steps.dt[order]) >= 0)
     s = cfl.summary(mesh, steps, dt=40.0)
     assert s["dry_elements"] == 2
+    # the limiting element as the report gives it, its sizes in km from geodesics
+    from tests.independent import true_element_sizes
+
+    e = s["element"]
+    k = e["index"]
+    assert k in (6, 7) and e["depth_m"] == 160.0 and e["shortest_edge_m"] == pytest.approx(ns, rel=1e-9)
+    h_long, h_short = true_element_sizes(mesh.lonlat, mesh.triangles[k:k + 1])
+    assert e["h_perp_km"] == pytest.approx(h_short[0] / 1e3, rel=1e-3)
+    assert e["h_par_km"] == pytest.approx(h_long[0] / 1e3, rel=1e-3)
+    assert e["anisotropy"] == pytest.approx(h_long[0] / h_short[0], rel=1e-3)
     # shares of all 8 elements, dry ones included (report.json's documented denominators)
     assert s["near_limit_count"] == 2 and s["near_limit_share"] == 2 / 8
     assert s["at_dt"]["over_1_count"] == 4 and s["at_dt"]["over_1_share"] == 4 / 8

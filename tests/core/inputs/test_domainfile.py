@@ -175,6 +175,27 @@ def test_the_domain_has_its_islands_largest_first_and_open_tags_open(tmp_path):
     assert east.any() and (ext.tags[east] == COAST).all()
 
 
+def test_long_sides_are_split_at_the_finer_node_spacing_in_lonlat(tmp_path):
+    """A bathymetry of 0.25° × 0.1° nodes: the domain's sides are split (in lon/lat, so a
+    meridian stays a meridian) into pieces no longer than 0.1°, and keep their tags."""
+    from meshviz.core.geo.projection import Projector
+    from meshviz.core.inputs.bathymetry import Bathymetry
+    from meshviz.core.inputs.domainfile import load_domain
+
+    d = load_domain(_write(tmp_path / "d.shp", LINES, TAGS), tag_field="PhysID", open_tags=[100, 101, 102])
+    lon, lat = np.arange(-10.0, -3.0 + 1e-9, 0.25), np.arange(54.0, 59.0 + 1e-9, 0.1)
+    bathy = Bathymetry(lon, lat, -100.0 * np.ones((lat.size, lon.size)), "g", "elevation")
+    ext = d.to_domain(Projector(pyproj.CRS.from_epsg(32630)), bathy).exterior
+    ll = ext.lonlat
+    step = np.hypot(*(np.roll(ll, -1, axis=0) - ll).T)
+    assert step.max() <= 0.1 + 1e-9 and len(ll) == round(2 * (4.5 + 3.0) / 0.1)
+    west = np.isclose(ll[:, 0], W)
+    assert west.sum() > 25 and np.allclose(ll[west, 0], W)  # the west side is still a meridian
+    mid = 0.5 * (ll + np.roll(ll, -1, axis=0))
+    want = np.where(mid[:, 0] == W, np.where(mid[:, 1] > MID, 100, 102), np.where(mid[:, 1] == N, 101, 1))
+    np.testing.assert_array_equal(ext.labels, want)
+
+
 def test_floored_sets_land_and_missing_nodes_inside_to_depth_min(tmp_path):
     """By hand: a 1/4° grid over the domain; nodes inside that are land (≥ 0 m) or missing
     become −depth_min, sea nodes keep their depth, nodes far outside are untouched."""

@@ -217,6 +217,21 @@ def test_later_source_wins_where_the_base_has_no_data():
     np.testing.assert_allclose(b.weights.sum(axis=0)[:2], 1.0)
 
 
+def test_a_sign_given_once_applies_to_every_source(tmp_path):
+    """Two grids of depths (positive numbers, no attribute saying so) and --positive down given
+    once: both are read as depths, the sea below 0 m."""
+    from meshviz.core.inputs.mosaic import load_sources
+    from tests.conftest import write_lonlat_grid
+
+    lon, lat = np.linspace(-8.0, -4.0, 9), np.linspace(55.0, 58.0, 7)
+    a = write_lonlat_grid(tmp_path / "a.nc", lon, lat, np.full((7, 9), 80.0), name="depth")
+    b = write_lonlat_grid(tmp_path / "b.nc", lon[2:6], lat[2:5], np.full((3, 4), 30.0), name="depth")
+    srcs = load_sources([a, b], positives=["down"])
+    assert [float(np.nanmax(s.bathymetry.elevation)) for s in srcs] == [-80.0, -30.0]
+    srcs = load_sources([a, b], positives=["down", "up"])
+    assert float(np.nanmax(srcs[1].bathymetry.elevation)) == 30.0
+
+
 def test_bad_mosaics():
     with pytest.raises(ParameterError, match="blend"):
         build_mosaic([BASE, FINE], blend=-1.0)

@@ -127,7 +127,9 @@ def test_spacing_is_east_then_north_and_the_finer_one_is_kept(tmp_path):
 
     src = load_source(path)
     assert src.spacing_m == (200.0, 500.0) and src.cell_m == 500.0
-    assert describe_source(src, 0, 0.0, 1.0, 1.0, None)["spacing_m"] == [200.0, 500.0]
+    row = describe_source(src, 0, 10_000.0, 1.0, 1.0, None)
+    assert row["spacing_m"] == [200.0, 500.0] and row["index"] == 1 and row["blend_km"] == 10.0
+    assert row["crs"] == "WGS 84 / UTM zone 29N" and row["epsg"] == 32629
 
 
 def test_a_bbox_reads_only_its_part_and_all_of_it(tmp_path):

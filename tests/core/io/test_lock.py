@@ -55,6 +55,12 @@ def test_a_lock_left_by_a_dead_run_is_taken_over(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_the_lock_file_holds_the_owner_alone(tmp_path):
+    (tmp_path / LOCK_NAME).write_text("999999999999\nleft by something else\n")
+    with output_lock(tmp_path) as path:
+        assert path.read_text() == f"{os.getpid()}\n"
+
+
 def test_a_directory_that_cannot_hold_the_lock_is_one_error(tmp_path):
     with pytest.raises(WriteError, match=f"cannot write to --where {tmp_path / 'missing'}"):
         with output_lock(tmp_path / "missing", flag="--where"):

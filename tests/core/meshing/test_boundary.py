@@ -56,6 +56,37 @@ def test_a_straight_coast_is_cut_into_unit_edges():
     assert bnd.polygon().area == pytest.approx(1e10)
 
 
+def test_a_run_gets_the_nearest_whole_number_of_edges():
+    """h = 9.4 km: the open south side (100 km, 10.64 h) gets 11 equal edges, not 10; the
+    coast's three sides (300 km, 31.9 h) 32, and the two corners their chords cut are put back
+    (the Hausdorff bound), 34; by hand."""
+    dom = _square_domain()
+    metric = Uniform(9_400.0)
+    bnd = discretise(dom, metric, 0.25)
+    assert (bnd.tags == OPEN).sum() == 11 and (bnd.tags == COAST).sum() == 34
+    L = segment_lengths(bnd.points[bnd.edges[:, 0]], bnd.points[bnd.edges[:, 1]], metric)
+    np.testing.assert_allclose(L[bnd.tags == OPEN], 100 / 9.4 / 11)
+
+
+def test_a_small_thin_island_is_still_a_polygon():
+    """An island 10 km × 100 m, its perimeter 0.67 h: one run, given at least 3 edges, so its
+    ring keeps an area; two chords along its long sides would be within the Hausdorff bound
+    (100 m off a 10 km chord) but enclose nothing."""
+    base = _square_domain()
+    proj = base.projector
+    x0, y0 = 540_000.0, 6_040_000.0
+    xy = np.array([(x0, y0), (x0, y0 + 100.0), (x0 + 10_000.0, y0 + 100.0), (x0 + 10_000.0, y0)])  # clockwise
+    lon, lat = proj.inverse(xy[:, 0], xy[:, 1])
+    island = Ring(np.column_stack([lon, lat]), xy, np.full(4, COAST, np.int8), 1e6)
+    dom = Domain(base.exterior, (island,), proj)
+    bnd = discretise(dom, Uniform(30_000.0), 0.25)
+    a, b = bnd.ring_offsets[1], bnd.ring_offsets[2]
+    assert b - a >= 3
+    ring = shapely.Polygon(bnd.points[bnd.edges[a:b, 0]])
+    assert ring.is_valid and ring.area > 0.3 * 1e6
+    assert bnd.polygon().is_valid
+
+
 def test_merging_drops_a_stub_only_within_the_bound():
     poly = np.array([[0.0, 0.0], [1000.0, 0.0], [1100.0, 0.0], [3000.0, 0.0], [3100.0, 300.0]])
     metric = Uniform(1000.0)

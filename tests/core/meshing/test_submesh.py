@@ -78,6 +78,12 @@ def test_two_halves_merge_back_into_the_mesh():
     # the triangles are the same sets of coordinates
     as_set = lambda p, t: {tuple(sorted(map(tuple, p[x].tolist()))) for x in t}  # noqa: E731
     assert as_set(out_pts, out_tri) == as_set(pts, tri)
+    # MMG2D gives required vertices back within round-off (~1e-9 relative), not bit for bit:
+    # they still take their ids
+    jitter = [dict(r, points=r["points"] * (1 + 1e-10)) for r in results]
+    out2 = merge(pts, np.empty((0, 3), np.int64), jitter, fixed)
+    assert len(out2[0]) == n and len(out2[1]) == len(tri)  # the shared nodes were matched
+    assert as_set(np.round(out2[0], 6), out2[1]) == as_set(pts, tri)
     # a result whose required vertex moved beyond round-off is refused
     bad = dict(results[0], points=results[0]["points"] + np.where(results[0]["points"][:, 0:1] == 5, 0.1, 0.0))
     with pytest.raises(MeshingError, match="moved a required boundary vertex"):

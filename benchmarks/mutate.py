@@ -76,6 +76,12 @@ class Mutant:
     tests: tuple[str, ...]
     group: str = "author"
 
+    def __post_init__(self) -> None:
+        if not (isinstance(self.tests, tuple) and all(isinstance(x, str) for x in self.tests)):
+            raise SystemExit(f"mutate.py: {self.id}: tests must be a tuple of paths, got {self.tests!r}")
+        if self.group not in SETS:
+            raise SystemExit(f"mutate.py: {self.id}: group must be one of {SETS}, got {self.group!r}")
+
     @property
     def module(self) -> str:
         """The module it mutates, as its path under ``meshviz/`` without ``.py``."""
@@ -663,13 +669,13 @@ SWEEP: tuple[Mutant, ...] = (
            "a killed run's private directory never removed", (t("test_atomic.py"), "tests/cli/test_cmd_signals.py"), "sweep"),
     Mutant("fort14-open-type", "meshviz/core/io/fort14.py",
            "IBTYPEE_OPEN = 0\n", "IBTYPEE_OPEN = 1\n",
-           "fort.14's open boundaries written IBTYPEE 1", (t("test_model_formats.py"), t("test_fort14.py")), "sweep"),
+           "fort.14's open boundaries written IBTYPEE 1", (t("test_model_formats.py"),), "sweep"),
     Mutant("gr3-flags-swapped", "meshviz/core/io/gr3.py",
            "LAND, ISLAND = 0, 1\n", "LAND, ISLAND = 1, 0\n",
-           "hgrid.gr3's land and island flags swapped", (t("test_model_formats.py"), t("test_gr3.py")), "sweep"),
+           "hgrid.gr3's land and island flags swapped", (t("test_model_formats.py"),), "sweep"),
     Mutant("vtu-wedge-type", "meshviz/core/io/vtu.py",
            '"hexahedron": 12, "wedge": 13, "pyramid": 14}', '"hexahedron": 12, "wedge": 14, "pyramid": 13}',
-           "VTK wedge and pyramid cell types swapped", (t("test_extrude.py"), "tests/cli/test_cmd_extrude.py", t("test_vtu.py")), "sweep"),
+           "VTK wedge and pyramid cell types swapped", (t("test_extrude.py"), "tests/cli/test_cmd_extrude.py", t("test_io.py")), "sweep"),
     Mutant("section-unsorted", "meshviz/core/extrude.py",
            "    order = np.argsort(tlo, kind=\"stable\")\n", "    order = np.arange(len(tlo))\n",
            "a section's quads not in order along it", (t("test_extrude.py"),), "sweep"),
@@ -736,19 +742,19 @@ SWEEP: tuple[Mutant, ...] = (
            "the ellipse ratio inverted", (t("test_tides_metric.py"), t("test_field.py")), "sweep"),
     Mutant("ugrid-tag-meanings", "meshviz/core/io/ugrid.py",
            '"flag_meanings": f"{TAG_NAMES[COAST]} {TAG_NAMES[OPEN]}",', '"flag_meanings": f"{TAG_NAMES[OPEN]} {TAG_NAMES[COAST]}",',
-           "UGRID tag meanings in the wrong order", (t("test_ugrid_client.py"), t("test_ugrid.py")), "sweep"),
+           "UGRID tag meanings in the wrong order", (t("test_ugrid_client.py"), t("test_io.py")), "sweep"),
     Mutant("ugrid-lon-lat-swapped", "meshviz/core/io/ugrid.py",
            '_var(ds, "mesh_node_lon", p.lonlat[:, 0], ("node",),', '_var(ds, "mesh_node_lon", p.lonlat[:, 1], ("node",),',
-           "mesh.nc's longitudes are the latitudes", (t("test_ugrid_client.py"), t("test_ugrid.py")), "sweep"),
+           "mesh.nc's longitudes are the latitudes", (t("test_ugrid_client.py"), t("test_io.py")), "sweep"),
     Mutant("msh-sea-group", "meshviz/core/io/msh.py",
            'self.text(f\'2 {SEA} "sea"\\n$EndPhysicalNames\\n\')', 'self.text(f\'2 {SEA + 1} "sea"\\n$EndPhysicalNames\\n\')',
-           "the sea's physical group named under another number", (t("test_io.py"), t("test_msh.py")), "sweep"),
+           "the sea's physical group named under another number", (t("test_io.py"),), "sweep"),
     Mutant("vtu-line-type", "meshviz/core/io/vtu.py",
            'VTK_CELL_TYPES = {"vertex": 1, "line": 3, "triangle": 5,', 'VTK_CELL_TYPES = {"vertex": 1, "line": 4, "triangle": 5,',
-           "boundary edges written as VTK polylines (4), not lines (3)", (t("test_io.py"), t("test_vtu.py")), "sweep"),
+           "boundary edges written as VTK polylines (4), not lines (3)", (t("test_io.py"),), "sweep"),
     Mutant("2dm-nodes-per-line", "meshviz/core/io/sms2dm.py",
            "                ids[-1] = -ids[-1]\n", "",
-           "2DM node strings never ended", (t("test_model_formats.py"), t("test_sms2dm.py")), "sweep"),
+           "2DM node strings never ended", (t("test_model_formats.py"),), "sweep"),
     Mutant("grd-open-total", "meshviz/core/io/grd.py",
            'f"{sum(len(nodes) for nodes, _ in strings)} = Total number of {kind} "',
            'f"{len(strings)} = Total number of {kind} "',

@@ -82,6 +82,14 @@ def test_data_and_attributes_reach_the_files(tmp_path, island_mesh):
     nc = write_mesh(tmp_path / "mesh.nc", mesh, node_data={"depth": depth}, face_data={"beta": beta},
                     attrs=attrs)
     with netCDF4.Dataset(nc) as ds:
+        # the lon/lat written are the points' own, by pyproj (not the mesh's stored copy)
+        import pyproj
+
+        lon, lat = pyproj.Transformer.from_crs(mesh.crs, 4326, always_xy=True).transform(
+            ds["mesh_node_x"][:], ds["mesh_node_y"][:])
+        np.testing.assert_allclose(ds["mesh_node_lon"][:], lon, atol=1e-9)
+        np.testing.assert_allclose(ds["mesh_node_lat"][:], lat, atol=1e-9)
+        assert ds["mesh_node_lon"].units == "degrees_east" and ds["mesh_node_lat"].units == "degrees_north"
         assert ds.title == "a test" and ds.parameters == '{"s": 0.05}'  # a dict stored as JSON
         assert ds["mesh_face_beta"].units == "one"  # the caller's key overrides the default
         assert ds["mesh_face_beta"].long_name.startswith("shape gauge beta")  # the rest stays

@@ -878,10 +878,12 @@ def locate(root: Path, m: Mutant) -> tuple[str | None, int]:
 
 
 def test_runs(m: Mutant, repo: Path, against: str) -> list[list[str]]:
-    """The pytest runs a mutant meets, in order (a later one only for a survivor)."""
+    """The pytest runs a mutant meets, in order (a later one only for a survivor); none when
+    ``listed`` finds none of its files (pytest given no path would run every test there is)."""
     listed = [x for x in m.tests if (repo / x).exists()]
     wide = listed + [w for w in WIDE if w not in listed]
-    return {"listed": [listed], "all": [wide], "listed+all": [listed, wide]}[against]
+    runs = {"listed": [listed], "all": [wide], "listed+all": [listed, wide]}[against]
+    return [r for r in runs if r]
 
 
 def rate(rows) -> tuple[int, int, float]:
@@ -948,9 +950,14 @@ def run_one(m: Mutant, repo: Path, a) -> dict:
     path = repo / where
     pristine = path.read_text(encoding="utf-8")
     path.write_text(pristine.replace(m.original, m.mutated), encoding="utf-8")
+    runs = test_runs(m, repo, a.against)
+    if not runs:
+        print(f"{m.id:<28} error     none of its test files exists", flush=True)
+        return {**row, "applied_in": where, "outcome": "error", "returncode": None, "seconds": 0.0,
+                "stage": "", "last": "no test file"}
     try:
         secs, stage = 0.0, ""
-        for stage_tests in test_runs(m, repo, a.against):
+        for stage_tests in runs:
             outcome, rc, s, last = pytest(repo, a.python, stage_tests, a.timeout, a.marker)
             secs += s
             stage = "listed" if stage_tests == [x for x in m.tests if (repo / x).exists()] else "all"

@@ -98,3 +98,38 @@ def test_a_cold_remesh_says_why_and_records_it(tidal):
     assert r.meshed.warm == {"cold": seen[0].data["cold"]}
     assert r.params == new
     r.mesh.validate()
+
+
+# ------------------------------------------------------------------ islands across a slider step
+
+COARSE16 = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=16000.0, h_star=16000.0,
+                                                                  h_max=30000.0))
+#: h_min 22 km: islands below 22² = 484 km² are dropped (the synthetic sea's one island is 459 km²)
+#: while the predicted size changes by −8 %: a warm remesh, not a cold one.
+COARSE22 = dataclasses.replace(COARSE16, metric=dataclasses.replace(COARSE16.metric, h_min=22000.0))
+
+
+def _island_covered(result) -> bool:
+    """Whether a triangle of the mesh covers the synthetic island's centre (5.5°W 55.5°N)."""
+    import numpy as np
+    import shapely
+
+    x, y = result.prepared.projector.forward(np.array([-5.5]), np.array([55.5]))
+    tri = shapely.polygons(result.mesh.points[result.mesh.triangles])
+    return bool(shapely.contains_xy(tri, x[0], y[0]).any())
+
+
+@pytest.mark.parametrize("old, new, dropped, added", [(COARSE16, COARSE22, 1, 0), (COARSE22, COARSE16, 0, 1)])
+def test_an_island_the_new_sea_drops_or_keeps_is_filled_or_cut_in(synthetic_bathymetry, old, new, dropped, added):
+    from meshviz.core.meshing.loops import boundary_loops
+
+    prepared = prepare(synthetic_bathymetry, old)
+    previous = drain(iter_run(prepared, old))
+    assert len(previous.domain.islands) == dropped  # the old sea has the island the new one drops
+    r = drain(iter_warm(previous, new))
+    assert "cold" not in r.meshed.warm
+    assert (r.meshed.warm["islands_dropped"], r.meshed.warm["islands_added"]) == (dropped, added)
+    assert len(r.domain.islands) == added
+    assert len(boundary_loops(r.mesh.boundary_edges)) == 1 + added
+    assert _island_covered(r) == (dropped == 1)
+    r.mesh.validate()

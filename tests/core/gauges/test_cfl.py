@@ -154,6 +154,8 @@ def test_shares_are_of_all_elements_and_lists_are_in_their_stated_order():
     assert reg["count"] == 2 and [g["elements"] for g in reg["largest"]] == [2, 1]
     assert reg["largest"][0]["dt_min_s"] == pytest.approx(want[6])
     assert reg["largest"][0]["bbox"] == pytest.approx([0.03, 0.04, 0.0, 0.01])
+    # its place: the mean of its triangles' centroids (0.0367, 0.0033) and (0.0333, 0.0067)
+    assert (reg["largest"][0]["lon"], reg["largest"][0]["lat"]) == pytest.approx((0.035, 0.005))
 
 
 def test_regions_split_where_elements_do_not_touch(island_mesh):

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
 import pytest
 import shapely
 
@@ -29,13 +30,22 @@ def laid(synthetic_bathymetry):
 
 
 def test_the_tiles_cover_the_sea_once(laid):
-    bnd, _, lay = laid
+    bnd, metric, lay = laid
     faces = [shapely.Polygon(lay.points[f[0]], [lay.points[r] for r in f[1:]])
              for tile in lay.tiles for f in tile]
     assert len(lay.tiles) == 4 and all(lay.tiles)
     sea = bnd.polygon()
     assert sum(f.area for f in faces) == pytest.approx(sea.area, rel=1e-9)
     assert shapely.union_all(faces).symmetric_difference(sea).area < 1e-6 * sea.area
+    # each tile's work is the density integral over the grid nodes in the sea and its box
+    g = metric.grid
+    X, Y = np.meshgrid(g.x, g.y)
+    wet = shapely.contains_xy(sea, X, Y)
+    dens = metric.density_on_grid()
+    for (x0, x1, y0, y1), work in zip(lay.boxes, lay.predicted):
+        inbox = wet & (X >= x0) & (X < x1) & (Y >= y0) & (Y < y1)
+        assert work == pytest.approx(dens[inbox].sum(), rel=1e-9)
+    assert lay.predicted.sum() == pytest.approx(dens[wet].sum(), rel=1e-9)
     # each face lies in its tile's box
     for tile, (x0, x1, y0, y1) in zip(lay.tiles, lay.boxes):
         for f in tile:

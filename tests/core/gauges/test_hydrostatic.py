@@ -44,6 +44,16 @@ def test_rx0_does_not_depend_on_the_vertex_order():
     np.testing.assert_allclose(hydrostatic.element_rx0(tri, d), pairs, rtol=1e-12)
 
 
+def test_an_element_exactly_at_s_is_within_it():
+    """HC ≤ s is the criterion (eq. 5 meets eq. 4 with equality): depths 90, 90, 120 m give
+    HC = 30 / 100 = 0.3 = s exactly, and 0.6 = 2s for 80, 80, 140."""
+    tri = np.array([[0, 1, 2], [3, 4, 5]])
+    depth = np.array([90.0, 90.0, 120.0, 80.0, 80.0, 140.0])
+    assert hydrostatic.element_hc(tri, depth).tolist() == [0.3, 0.6]
+    s = hydrostatic.summary(tri, depth, s=0.3, depth_min=10.0)
+    assert s["share_le_s"] == 0.5 and s["share_le_2s"] == 1.0
+
+
 def test_summary_floors_the_coast_and_bands_by_depth():
     tri = np.array([[0, 1, 2], [3, 4, 5]])
     depth = np.array([0.0, 10.0, 30.0, 1000.0, 1010.0, 1020.0])

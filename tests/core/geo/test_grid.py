@@ -99,8 +99,10 @@ def test_the_projected_grid_samples_d_its_gradient_and_the_jacobian(bathy):
     assert sub.shape[0] < g.shape[0] or sub.shape[1] < g.shape[1]
     np.testing.assert_allclose(sub.sample(np.column_stack([x, y]))[0], d, rtol=1e-13)
     # outside the grid: the nearest edge value
-    far = np.array([[g.x[0] - 1e5, g.y[0] - 1e5]])
-    assert g.sample(far)[0][0] == g.depth[0, 0]
+    far = np.array([[g.x[0] - 1e5, g.y[0] - 1e5], [g.x[-1] + 1e5, g.y[-1] + 1e5], [g.x[-1], g.y[-1]]])
+    d_far = g.sample(far)[0]
+    assert d_far[0] == g.depth[0, 0]
+    assert d_far[1] == pytest.approx(g.depth[-1, -1], rel=1e-5) and d_far[2] == pytest.approx(g.depth[-1, -1], rel=1e-5)
 
 
 def test_finest_spacing_is_east_west_at_the_latitude_farthest_from_the_equator(bathy):

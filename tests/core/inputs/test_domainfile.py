@@ -371,6 +371,23 @@ def test_a_domain_beyond_the_bathymetry_says_where(tmp_path, capsys):
     assert not (tmp_path / "o").exists()
 
 
+def test_a_domain_a_little_beyond_the_bathymetry_is_refused(tmp_path):
+    """0.02° past the grid's east edge (−2°), on a 8° wide domain: 0.25 % of it, still beyond."""
+    from meshviz.core.errors import BathymetryError
+    from meshviz.core.inputs.bathymetry import load
+    from meshviz.core.inputs.domainfile import load_domain
+
+    grid = load(_grid(tmp_path / "grid.nc"))
+    ring = [shapely.LinearRing([(-9.98, 55.0), (-1.98, 55.0), (-1.98, 58.0), (-9.98, 58.0)])]
+    d = load_domain(_write(tmp_path / "edge.shp", ring))
+    with pytest.raises(BathymetryError, match=r"does not cover the domain .*0\.2 % of it lies beyond "
+                                              r"the grid \(east\)"):
+        d.check_covered(grid)
+    inside = load_domain(_write(tmp_path / "in.shp", [shapely.LinearRing([(-9.9, 55.0), (-2.1, 55.0),
+                                                                          (-2.1, 58.0), (-9.9, 58.0)])]))
+    inside.check_covered(grid)  # within the grid: no error
+
+
 def test_domain_and_coastline_together_are_refused_before_loading(tmp_path, capsys):
     dom = _write(tmp_path / "d.shp", LINES, TAGS)
     assert main(["mesh", "--domain", str(dom), "--coastline", "gshhg", "--quiet",

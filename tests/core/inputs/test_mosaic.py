@@ -232,6 +232,18 @@ def test_a_sign_given_once_applies_to_every_source(tmp_path):
     assert float(np.nanmax(srcs[1].bathymetry.elevation)) == 30.0
 
 
+def test_a_source_too_narrow_one_way_is_said():
+    """A strip 1° long but 0.05° (5.5 km) high against a band of 10 km each side: it cannot win
+    anywhere outright north–south, though it could east–west."""
+    lon, lat = np.linspace(-0.5, 0.5, 101), np.linspace(-0.025, 0.025, 6)
+    strip = grid(plane, lon, lat, "strip")
+    with pytest.warns(UserWarning, match="too small to win"):
+        build_mosaic([BASE, strip], blend=10_000.0)
+    tall = grid(plane, lat, lon, "tall")  # the same, turned: narrow east–west
+    with pytest.warns(UserWarning, match="too small to win"):
+        build_mosaic([BASE, tall], blend=10_000.0)
+
+
 def test_bad_mosaics():
     with pytest.raises(ParameterError, match="blend"):
         build_mosaic([BASE, FINE], blend=-1.0)

@@ -98,6 +98,18 @@ def test_any_row_and_column_order_reads_the_same_plane(tmp_path, north_up, x_des
     np.testing.assert_allclose(got[inside], want[inside], atol=1e-6)
 
 
+def test_depths_in_km(tmp_path):
+    x, y = _axes(nx=21, ny=21)
+    X, Y = np.meshgrid(x, y)
+    path = write_survey(tmp_path / "kmz.nc", x, y, plane(X, Y))
+    with netCDF4.Dataset(path, "a") as ds:
+        ds["Band1"][:] = ds["Band1"][:] / 1000.0
+        ds["Band1"].units = "km"
+    b, _, _ = load_projected(path)
+    inside, got, want = _resampled_against_plane(b, x, y)
+    np.testing.assert_allclose(got[inside], want[inside], atol=1e-6)
+
+
 def test_heights_and_depths(tmp_path):
     x, y = _axes(nx=21, ny=21)
     X, Y = np.meshgrid(x, y)

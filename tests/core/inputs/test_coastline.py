@@ -159,15 +159,18 @@ def test_an_east_west_gap_is_measured_on_the_ellipsoid(tmp_path, bathy):
     assert _inside(coast.land, -5.95, 56.0) and not _inside(coast.land, -5.95, 57.0)
 
 
-def test_land_at_exactly_0_m_is_land(tmp_path):
-    """A grid whose land is a flat 0 m (a polder, a marsh): the lines' class with the 0 m nodes
-    is the land ("at or above 0 m"), the −20 m side the sea."""
+@pytest.mark.parametrize("land_east", [True, False])
+def test_land_at_exactly_0_m_is_land(tmp_path, land_east):
+    """A grid whose land is a flat 0 m (a polder, a marsh), east or west of a coast at 6°W: the
+    lines' class with the 0 m nodes is the land ("at or above 0 m"), the −20 m side the sea."""
     lon = np.arange(-10.0, -2.0 + 1e-9, 1 / 12)
     lat = np.arange(54.0, 59.0 + 1e-9, 1 / 12)
-    flat = Bathymetry(lon, lat, np.where(lon[None, :] < -6.0, -20.0, 0.0) * np.ones((lat.size, 1)),
+    sea_side = (lon < -6.0) if land_east else (lon > -6.0)
+    flat = Bathymetry(lon, lat, np.where(sea_side[None, :], -20.0, 0.0) * np.ones((lat.size, 1)),
                       "flat", "elevation")
     coast, _ = _land(_write(tmp_path / "c.geojson", [shapely.LineString([(-6.0, 54.0), (-6.0, 59.0)])]), flat)
-    assert _inside(coast.land, -4.0, 56.5) and not _inside(coast.land, -8.0, 56.5)
+    east, west = _inside(coast.land, -4.0, 56.5), _inside(coast.land, -8.0, 56.5)
+    assert (east, west) == ((True, False) if land_east else (False, True))
 
 
 def test_the_land_area_leaves_out_its_lakes(tmp_path, bathy):

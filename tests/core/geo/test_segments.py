@@ -60,6 +60,24 @@ def test_segment_table_lists_each_string_with_nodes_and_true_length(island_mesh)
     assert rows[0]["start"][1] > rows[0]["end"][1]  # north to south, water on the left
 
 
+def test_labels_name_only_the_segments_the_mesh_has(island_mesh):
+    """Every outer edge open, the island coast: the names are exactly the labels present, and
+    with no coast edge at all no coast name."""
+    import dataclasses
+
+    mesh, _ = island_mesh
+    e = mesh.boundary_edges
+    island = np.isin(e, [14, 15, 20, 21]).all(axis=1)
+    tags = np.where(island, COAST, OPEN).astype(np.int8)
+    lon, lat = mesh.lonlat[:, 0], mesh.lonlat[:, 1]
+    bbox = (lon.min(), lon.max(), lat.min(), lat.max())
+    m = label_boundary(dataclasses.replace(mesh, boundary_tags=tags), NO_FILE, bbox)
+    assert m.label_names == {1: "coast", 11: "open-west", 12: "open-south", 13: "open-east", 14: "open-north"}
+    # without the island's edges (labelling needs no triangles), nothing is coast
+    outer = dataclasses.replace(mesh, boundary_edges=e[~island], boundary_tags=tags[~island])
+    assert set(label_boundary(outer, NO_FILE, bbox).label_names) == {11, 12, 13, 14}
+
+
 def test_closed_strings_are_measured_round_their_whole_ring(island_mesh):
     """A closed basin: the mainland and the island are closed strings, their lengths the whole
     perimeter (20 km and 4 km in UTM at its central meridian: true length / k0 = 0.9996)."""

@@ -82,6 +82,7 @@ def test_islands_are_holes_largest_first_and_clockwise(sea):
 def test_small_islands_are_dropped_by_area_and_come_back(sea):
     _, dom = sea
     small_area = dom.islands[1].area
+    assert len(dom.with_min_island_area(small_area).islands) == 2  # "smaller than" drops: not equal
     fewer = dom.with_min_island_area(small_area * 1.01)
     assert len(fewer.islands) == 1 and fewer.dropped_islands == 1
     assert fewer.area == pytest.approx(dom.area + small_area)

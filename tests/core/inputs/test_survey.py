@@ -110,6 +110,39 @@ def test_depths_in_km(tmp_path):
     np.testing.assert_allclose(got[inside], want[inside], atol=1e-6)
 
 
+@pytest.mark.parametrize("how", ["axis", "standard_name", "name"])
+def test_the_axes_are_found_by_attribute_or_name(tmp_path, how):
+    """Coordinates called ``xc`` / ``yc`` known by their ``axis`` or ``standard_name``, or
+    named ``easting`` / ``northing``; the CRS by CF grid-mapping parameters instead of WKT."""
+    x, y = _axes(nx=15, ny=11)
+    X, Y = np.meshgrid(x, y)
+    names = ("easting", "northing") if how == "name" else ("xc", "yc")
+    path = tmp_path / "s.nc"
+    with netCDF4.Dataset(path, "w") as ds:
+        for (dim, values, axis, sn) in ((names[0], x, "X", "projection_x_coordinate"),
+                                        (names[1], y, "Y", "projection_y_coordinate")):
+            ds.createDimension(dim, values.size)
+            v = ds.createVariable(dim, "f8", (dim,))
+            v[:], v.units = values, "m"
+            if how == "axis":
+                v.axis = axis
+            elif how == "standard_name":
+                v.standard_name = sn
+        gm = ds.createVariable("crs", "i4")
+        gm.setncatts(UTM29.to_cf())  # no WKT: the CF parameters alone
+        for k in ("crs_wkt", "spatial_ref"):
+            if k in gm.ncattrs():
+                gm.delncattr(k)
+        band = ds.createVariable("depth", "f8", (names[1], names[0]))
+        band[:] = -plane(X, Y)
+        band.units, band.positive, band.grid_mapping = "m", "down", "crs"
+    assert is_projected(path)
+    b, crs, _ = load_projected(path)
+    assert crs.to_epsg() == 32629
+    inside, got, want = _resampled_against_plane(b, x, y)
+    np.testing.assert_allclose(got[inside], want[inside], atol=1e-6)
+
+
 def test_heights_and_depths(tmp_path):
     x, y = _axes(nx=21, ny=21)
     X, Y = np.meshgrid(x, y)

@@ -14,7 +14,14 @@ def test_sigma_levels():
     assert s[1] < 0.5  # refined towards the seabed (σ = 0)
 
 
-@pytest.mark.parametrize("bad", [{"levels": 0}, {"levels": True}, {"levels": 2.5},
+def test_the_documented_bounds_of_the_params_are_accepted():
+    ExtrudeParams(levels=1)
+    ExtrudeParams(levels=200, stretch=20.0)
+    ExtrudeParams(min_depth=1e-6)
+
+
+@pytest.mark.parametrize("bad", [{"levels": 0}, {"levels": 201}, {"levels": True}, {"levels": 2.5},
+                                 {"stretch": 20.5},
                                  {"stretch": -1.0}, {"min_depth": 0.0}, {"min_depth": float("nan")}])
 def test_params_refused(bad):
     with pytest.raises(ParameterError):

@@ -21,6 +21,13 @@ from meshviz.core.progress import drain
 from meshviz.core.remesh import iter_warm
 
 SIZES = {"h_min": 8000.0, "h_star": 8000.0, "h_max": 20000.0}  # small: a run of a few seconds
+COARSE16 = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=16000.0, h_star=16000.0,
+                                                                  h_max=30000.0))
+#: h_min 22 km: islands below 22² = 484 km² are dropped (the synthetic sea's one island is 459 km²)
+#: while the predicted size changes by −8 %: a warm remesh, not a cold one.
+COARSE22 = dataclasses.replace(COARSE16, metric=dataclasses.replace(COARSE16.metric, h_min=22000.0))
+
+
 
 
 @pytest.fixture(scope="module")
@@ -82,6 +89,13 @@ def test_another_tidal_file_or_constituent_means_a_cold_run(tidal, change, cold)
         assert "tidal file or constituent" in reason
 
 
+def test_tides_switched_on_after_a_run_without_them_mean_a_cold_run(synthetic_bathymetry, tidal):
+    _, path = tidal
+    previous = drain(iter_run(prepare(synthetic_bathymetry, COARSE16), COARSE16))
+    on = dataclasses.replace(COARSE16, tides=TideParams(path=path))
+    assert "tidal file or constituent" in is_cold(previous, on)
+
+
 def test_another_tidal_file_of_the_same_model_means_a_cold_run(tidal, tmp_path):
     previous, _ = tidal
     _, model = syn.channel_case()
@@ -101,13 +115,6 @@ def test_a_cold_remesh_says_why_and_records_it(tidal):
 
 
 # ------------------------------------------------------------------ islands across a slider step
-
-COARSE16 = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=16000.0, h_star=16000.0,
-                                                                  h_max=30000.0))
-#: h_min 22 km: islands below 22² = 484 km² are dropped (the synthetic sea's one island is 459 km²)
-#: while the predicted size changes by −8 %: a warm remesh, not a cold one.
-COARSE22 = dataclasses.replace(COARSE16, metric=dataclasses.replace(COARSE16.metric, h_min=22000.0))
-
 
 def _island_covered(result) -> bool:
     """Whether a triangle of the mesh covers the synthetic island's centre (5.5°W 55.5°N)."""

@@ -67,6 +67,7 @@ def test_two_triangles_by_hand():
     # Courant numbers at 30 s: 30/37.21 = 0.806 and 30/27.91 = 1.075
     np.testing.assert_allclose(steps.courant(30.0), 30.0 / expected, rtol=1e-12)
     np.testing.assert_array_equal(steps.exceeding(30.0), [1])
+    np.testing.assert_array_equal(steps.exceeding(steps.dt[1]), [])  # Courant exactly 1: stable
     np.testing.assert_array_equal(steps.exceeding(25.0), [])
 
 

@@ -52,6 +52,9 @@ def test_an_element_exactly_at_s_is_within_it():
     assert hydrostatic.element_hc(tri, depth).tolist() == [0.3, 0.6]
     s = hydrostatic.summary(tri, depth, s=0.3, depth_min=10.0)
     assert s["share_le_s"] == 0.5 and s["share_le_2s"] == 1.0
+    # bands are [lo, hi): a mean depth of exactly 100 m is in 100–200, not 50–100
+    band = {tuple(b["depth_m"]): b for b in s["bands"]}
+    assert band[(100.0, 200.0)]["elements"] == 2 and band[(50.0, 100.0)]["elements"] == 0
 
 
 def test_summary_floors_the_coast_and_bands_by_depth():

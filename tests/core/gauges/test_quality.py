@@ -100,4 +100,8 @@ def test_unit_band_is_one_over_root_two_to_root_two():
                         np.zeros((1, 3), np.int64))
     s = rep.summary()
     assert s["edges_in_unit_band"] == pytest.approx(3 / 7)
+    # the band is closed: edges exactly at its ends are in it
+    ends = np.array([1 / np.sqrt(2), np.sqrt(2)])
+    rep = QualityReport(np.ones(1), edge_gauge(ends), ends, np.zeros((2, 2), np.int64), np.zeros((1, 3), np.int64))
+    assert rep.summary()["edges_in_unit_band"] == 1.0
     assert s["edge_length"] == pytest.approx({"mean": lengths.mean(), "p50": 1.0, "max": 2.0})

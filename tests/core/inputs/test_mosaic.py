@@ -244,6 +244,26 @@ def test_a_source_too_narrow_one_way_is_said():
         build_mosaic([BASE, tall], blend=10_000.0)
 
 
+def test_a_later_source_smaller_than_the_domain_is_not_warned_about(tmp_path):
+    """A later source always covers less than the domain: no "reaches beyond the grid" for it,
+    while the first source is warned when the bbox reaches beyond it."""
+    import warnings
+
+    from meshviz.core.errors import MeshvizWarning
+    from meshviz.core.inputs.mosaic import load_sources
+    from tests.conftest import write_lonlat_grid
+
+    lon, lat = np.linspace(-8.0, -4.0, 9), np.linspace(55.0, 58.0, 7)
+    a = write_lonlat_grid(tmp_path / "a.nc", lon, lat, np.full((7, 9), -80.0))
+    b = write_lonlat_grid(tmp_path / "b.nc", lon[2:6], lat[2:5], np.full((3, 4), -30.0))
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        load_sources([a, b])
+    assert [w for w in seen if issubclass(w.category, MeshvizWarning)] == []
+    with pytest.warns(MeshvizWarning, match="reaches beyond the grid"):
+        load_sources([a, b], bbox=(-9.0, -4.0, 55.0, 58.0))
+
+
 def test_bad_mosaics():
     with pytest.raises(ParameterError, match="blend"):
         build_mosaic([BASE, FINE], blend=-1.0)

@@ -40,3 +40,20 @@ def test_a_failing_writer_is_the_error_and_nothing_is_left(tmp_path, island_mesh
     with pytest.raises(WriteError, match="depth"):
         write_many(tmp_path, mesh, ["nc", "fort14", "msh"], workers=2)
     assert not list(tmp_path.glob(".*.tmp")) and not (tmp_path / "fort.14").exists()
+
+
+def test_one_worker_or_one_format_writes_in_this_process(tmp_path, island_mesh, monkeypatch):
+    """No child process then: a write_mesh patched here sees every call."""
+    import meshviz.core.io as io
+
+    mesh, depth = island_mesh
+    real, calls = io.write_mesh, []
+
+    def recording(path, *a, **k):
+        calls.append(k.get("fmt"))
+        return real(path, *a, **k)
+
+    monkeypatch.setattr(io, "write_mesh", recording)
+    write_many(tmp_path, mesh, ["nc", "msh"], node_data={"depth": depth}, workers=1)
+    write_many(tmp_path, mesh, ["vtu"], node_data={"depth": depth}, workers=4)
+    assert calls == ["nc", "msh", "vtu"]

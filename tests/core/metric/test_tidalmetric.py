@@ -38,7 +38,9 @@ def test_r_is_the_fraction_of_the_axis_ratio_within_its_limits():
              (40.0, 1.0, False, 50.0, 1.0),      # no tide there
              (np.inf, 1.0, True, 50.0, 12.0),    # a rectilinear current: the cap
              (40.0, 1.0, True, 175.0, 10.0**0.5),  # half-way through the fade, in log r
-             (40.0, 1.0, True, 300.0, 1.0)]      # beyond the shelf
+             (40.0, 1.0, True, 300.0, 1.0),      # beyond the shelf
+             (4.4, 1.0, True, 50.0, 1.1),        # r exactly at the threshold: not below it
+             (40.0, 0.01, True, 50.0, 10.0)]     # exactly min_speed: not slower than it
     ratio, major, valid, depth, want = (np.array(c) for c in zip(*cases))
     want = np.where(want == 1.05, 1.0, want)
     field = SimpleNamespace(ratio=ratio, major=major, valid=valid.astype(bool))

@@ -28,8 +28,6 @@ COARSE16 = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric,
 COARSE22 = dataclasses.replace(COARSE16, metric=dataclasses.replace(COARSE16.metric, h_min=22000.0))
 
 
-
-
 @pytest.fixture(scope="module")
 def tidal(tmp_path_factory):
     """The synthetic channel case with two constituents, OTIS layout, and a finished run of it

@@ -85,3 +85,17 @@ def test_the_reports_figures_against_the_written_mesh(small):
     assert r["files"] == {"nc": str(out / "mesh.nc"), "report": str(out / "report.json")}
     json.dumps(r, allow_nan=False)  # strict JSON
     assert all(math.isfinite(v) for v in (c["sea_area_km2"], r["gauges"]["paper"]["beta"]["mean"]))
+
+
+def test_the_written_sizes_are_the_metrics_eq_3_to_7(small):
+    """mesh.nc's h_par is eq. 3 of its own depth, clipped (eq. 6); h_perp lies between h_par / cap
+    and h_par (eqs 5, 7 and the cap), and is shorter where the sea floor slopes."""
+    out, r = small
+    m = r["parameters"]["metric"]
+    with netCDF4.Dataset(out / "mesh.nc") as ds:
+        depth = ds["mesh_node_depth"][:].astype(float)
+        h_par, h_perp = ds["mesh_node_h_par"][:].astype(float), ds["mesh_node_h_perp"][:].astype(float)
+    want = np.clip(m["h_star"] * np.sqrt(np.maximum(depth, 0) / m["D_star"]), m["h_min"], m["h_max"])
+    np.testing.assert_allclose(h_par, want, rtol=1e-5)  # float32 in the file
+    assert (h_perp <= h_par * (1 + 1e-6)).all() and (h_perp >= h_par / m["max_anisotropy"] * (1 - 1e-6)).all()
+    assert (h_perp < 0.9 * h_par).sum() > 10

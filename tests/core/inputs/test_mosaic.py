@@ -217,6 +217,53 @@ def test_later_source_wins_where_the_base_has_no_data():
     np.testing.assert_allclose(b.weights.sum(axis=0)[:2], 1.0)
 
 
+def test_a_sign_given_once_applies_to_every_source(tmp_path):
+    """Two grids of depths (positive numbers, no attribute saying so) and --positive down given
+    once: both are read as depths, the sea below 0 m."""
+    from meshviz.core.inputs.mosaic import load_sources
+    from tests.conftest import write_lonlat_grid
+
+    lon, lat = np.linspace(-8.0, -4.0, 9), np.linspace(55.0, 58.0, 7)
+    a = write_lonlat_grid(tmp_path / "a.nc", lon, lat, np.full((7, 9), 80.0), name="depth")
+    b = write_lonlat_grid(tmp_path / "b.nc", lon[2:6], lat[2:5], np.full((3, 4), 30.0), name="depth")
+    srcs = load_sources([a, b], positives=["down"])
+    assert [float(np.nanmax(s.bathymetry.elevation)) for s in srcs] == [-80.0, -30.0]
+    srcs = load_sources([a, b], positives=["down", "up"])
+    assert float(np.nanmax(srcs[1].bathymetry.elevation)) == 30.0
+
+
+def test_a_source_too_narrow_one_way_is_said():
+    """A strip 1° long but 0.05° (5.5 km) high against a band of 10 km each side: it cannot win
+    anywhere outright north–south, though it could east–west."""
+    lon, lat = np.linspace(-0.5, 0.5, 101), np.linspace(-0.025, 0.025, 6)
+    strip = grid(plane, lon, lat, "strip")
+    with pytest.warns(UserWarning, match="too small to win"):
+        build_mosaic([BASE, strip], blend=10_000.0)
+    tall = grid(plane, lat, lon, "tall")  # the same, turned: narrow east–west
+    with pytest.warns(UserWarning, match="too small to win"):
+        build_mosaic([BASE, tall], blend=10_000.0)
+
+
+def test_a_later_source_smaller_than_the_domain_is_not_warned_about(tmp_path):
+    """A later source always covers less than the domain: no "reaches beyond the grid" for it,
+    while the first source is warned when the bbox reaches beyond it."""
+    import warnings
+
+    from meshviz.core.errors import MeshvizWarning
+    from meshviz.core.inputs.mosaic import load_sources
+    from tests.conftest import write_lonlat_grid
+
+    lon, lat = np.linspace(-8.0, -4.0, 9), np.linspace(55.0, 58.0, 7)
+    a = write_lonlat_grid(tmp_path / "a.nc", lon, lat, np.full((7, 9), -80.0))
+    b = write_lonlat_grid(tmp_path / "b.nc", lon[2:6], lat[2:5], np.full((3, 4), -30.0))
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        load_sources([a, b])
+    assert [w for w in seen if issubclass(w.category, MeshvizWarning)] == []
+    with pytest.warns(MeshvizWarning, match="reaches beyond the grid"):
+        load_sources([a, b], bbox=(-9.0, -4.0, 55.0, 58.0))
+
+
 def test_bad_mosaics():
     with pytest.raises(ParameterError, match="blend"):
         build_mosaic([BASE, FINE], blend=-1.0)

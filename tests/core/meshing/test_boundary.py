@@ -56,6 +56,37 @@ def test_a_straight_coast_is_cut_into_unit_edges():
     assert bnd.polygon().area == pytest.approx(1e10)
 
 
+def test_a_run_gets_the_nearest_whole_number_of_edges():
+    """h = 9.4 km: the open south side (100 km, 10.64 h) gets 11 equal edges, not 10; the
+    coast's three sides (300 km, 31.9 h) 32, and the two corners their chords cut are put back
+    (the Hausdorff bound), 34; by hand."""
+    dom = _square_domain()
+    metric = Uniform(9_400.0)
+    bnd = discretise(dom, metric, 0.25)
+    assert (bnd.tags == OPEN).sum() == 11 and (bnd.tags == COAST).sum() == 34
+    L = segment_lengths(bnd.points[bnd.edges[:, 0]], bnd.points[bnd.edges[:, 1]], metric)
+    np.testing.assert_allclose(L[bnd.tags == OPEN], 100 / 9.4 / 11)
+
+
+def test_a_small_thin_island_is_still_a_polygon():
+    """An island 10 km × 100 m, its perimeter 0.67 h: one run, given at least 3 edges, so its
+    ring keeps an area; two chords along its long sides would be within the Hausdorff bound
+    (100 m off a 10 km chord) but enclose nothing."""
+    base = _square_domain()
+    proj = base.projector
+    x0, y0 = 540_000.0, 6_040_000.0
+    xy = np.array([(x0, y0), (x0, y0 + 100.0), (x0 + 10_000.0, y0 + 100.0), (x0 + 10_000.0, y0)])  # clockwise
+    lon, lat = proj.inverse(xy[:, 0], xy[:, 1])
+    island = Ring(np.column_stack([lon, lat]), xy, np.full(4, COAST, np.int8), 1e6)
+    dom = Domain(base.exterior, (island,), proj)
+    bnd = discretise(dom, Uniform(30_000.0), 0.25)
+    a, b = bnd.ring_offsets[1], bnd.ring_offsets[2]
+    assert b - a >= 3
+    ring = shapely.Polygon(bnd.points[bnd.edges[a:b, 0]])
+    assert ring.is_valid and ring.area > 0.3 * 1e6
+    assert bnd.polygon().is_valid
+
+
 def test_merging_drops_a_stub_only_within_the_bound():
     poly = np.array([[0.0, 0.0], [1000.0, 0.0], [1100.0, 0.0], [3000.0, 0.0], [3100.0, 300.0]])
     metric = Uniform(1000.0)
@@ -69,6 +100,20 @@ def test_merging_drops_a_stub_only_within_the_bound():
     # the corner at (3000, 0) may not be cut: 300 m off a 3.1 km chord is within 0.25 of it,
     # but the merged edge would be longer than 1.3 in the metric
     assert 3.0 in out.tolist()
+
+
+def test_merging_never_makes_an_edge_longer_than_long():
+    """A straight run of edges 1, 0.1 and 0.45 (h = 1 km): the 0.1 stub is merged (a chord of
+    1.1), but merging the 0.45 one too would make a chord of 1.55 > LONG = 1.3 in the metric,
+    so it stays, though the line is straight (always within the Hausdorff bound)."""
+    from meshviz.core.meshing.boundary import LONG
+
+    poly = np.array([[0.0, 0.0], [1000.0, 0.0], [1100.0, 0.0], [1550.0, 0.0]])
+    metric = Uniform(1000.0)
+    out = _merged(poly, np.array([0.0, 1.0, 2.0, 3.0]), metric, 0.25)
+    lengths = np.diff(np.interp(out, np.arange(4), poly[:, 0])) / 1000.0
+    assert LONG == 1.3 and out[0] == 0.0 and out[-1] == 3.0
+    assert lengths.max() <= LONG and lengths == pytest.approx([1.1, 0.45])
 
 
 def test_opening_removes_a_spike_and_keeps_the_rest_exactly():

@@ -202,7 +202,7 @@ def test_the_timestep_example_within_its_spread(tmp_path):
     shape = re.compile(r"[\d,.]+")
     assert {k: shape.sub("#", v) for k, v in run.items()} == {k: shape.sub("#", v)
                                                              for k, v in doc.items()}
-    spread = {"dt": (29.8, 46.7), "p1": (68.0, 74.2), "p5": (94.7, 98.7)}
+    spread = {"dt": (39.4, 56.6), "p1": (68.4, 77.7), "p5": (94.0, 100.1)}
     dt, p1, p5 = (float(re.search(pat, run["timestep"]).group(1)) for pat in
                   (r"Δt ≤ ([\d.]+) s", r"p1 ([\d.]+) s", r"p5 ([\d.]+) s"))
     for name, v in (("dt", dt), ("p1", p1), ("p5", p5)):

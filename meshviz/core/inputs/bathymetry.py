@@ -31,7 +31,7 @@ from .ncfind import (
     find_coordinates,
     find_variable,
     open_dataset,
-    to_float,
+    read_grid,
     warn_if_radians,
 )
 from .units import metres_per
@@ -187,8 +187,7 @@ def load(path, bbox=None, *, variable: str | None = None,
         w = _open_window(ds, path, variable, window, bbox)
         check_source_size(w)
         sign, how = direction(w.var, path, positive)
-        values = _read_runs(w.var, path, w.lon_dim, w.lat_dim, w.lon_axis, w.lat_axis, w.rows,
-                            w.runs)
+        values = _read_runs(w, path)
         scale = metres_per(attr(w.var, "units")) or 1.0
         name = w.var.name
     lon_axis, lat_axis, rows, runs = w.lon_axis, w.lat_axis, w.rows, w.runs
@@ -602,26 +601,10 @@ class _Axis:
         return slice(n - hi, n - lo) if self.flipped else slice(lo, hi)
 
 
-_to_float = to_float
-
-
-def _read_runs(var, path, lon_dim: int, lat_dim: int, lon_axis: _Axis, lat_axis: _Axis,
-               rows: slice, runs) -> np.ndarray:
-    """Read ``rows`` × each lon run from disk; returns (ny, nx) float64 in increasing order."""
-    parts = []
-    for lo, hi, _ in runs:
-        index = [0] * var.ndim  # the extra dimensions have size 1
-        index[lat_dim] = lat_axis.file_slice(rows.start, rows.stop)
-        index[lon_dim] = lon_axis.file_slice(lo, hi)
-        try:
-            block = _to_float(var[tuple(index)])
-        except (OSError, RuntimeError, ValueError, IndexError) as exc:
-            raise ReadError(f"{path}: cannot read variable {var.name!r} ({exc})") from None
-        if lon_dim < lat_dim:
-            block = block.T
-        if lat_axis.flipped:
-            block = block[::-1]
-        if lon_axis.flipped:
-            block = block[:, ::-1]
-        parts.append(block)
-    return np.concatenate(parts, axis=1)
+def _read_runs(w: _OpenWindow, path) -> np.ndarray:
+    """Read the window's rows × each of its lon runs from disk; (ny, nx) float64 in increasing
+    order."""
+    y = (w.lat_dim, w.lat_axis.file_slice(w.rows.start, w.rows.stop), w.lat_axis.flipped)
+    return np.concatenate([read_grid(w.var, path, (w.lon_dim, w.lon_axis.file_slice(lo, hi),
+                                                   w.lon_axis.flipped), y)
+                           for lo, hi, _ in w.runs], axis=1)

@@ -341,21 +341,36 @@ def _line_loops(geoms, tags, path, snap_km=None, cell=None):
     Every meeting point must join exactly two line ends. Lines that cross are refused first,
     naming where (the ends they leave would be a wrong diagnosis).
     """
-    from scipy.spatial import cKDTree
+    lines, line_tags = _lines_of(geoms, tags, path)
+    _refuse_crossings(lines, path)
+    ends = np.array([[xy[0], xy[-1]] for xy in lines]).reshape(-1, 2)
+    node = _end_nodes(ends)
+    _refuse_forks(node, ends, path)
+    if snap_km is None:
+        snap_km = 0.0 if cell is None else default_snap_km(cell, float(np.mean(ends[:, 1])))
+    joins = _snapped(ends, node, lines, float(snap_km), path)
+    _refuse_loose_ends(node, ends, path)
+    return _walk_loops(lines, line_tags, node.reshape(-1, 2), path), joins
 
+
+def _refuse_crossings(lines, path) -> None:
+    """ReadError naming where lines cross (a boundary cannot cross itself)."""
     from .coastline import _crossings
 
-    lines, line_tags = _lines_of(geoms, tags, path)
     crossings = _crossings(np.array([shapely.LineString(xy) for xy in lines], dtype=object))
     if crossings:
         shown = "; ".join(f"{x:.5f}°E {y:.5f}°N" for x, y in crossings[:5])
         more = f" and {len(crossings) - 5} more places" if len(crossings) > 5 else ""
         raise ReadError(f"{path}: the domain's lines cross at {shown}{more}: a boundary cannot "
                         "cross itself; fix the file there")
-    ends = np.array([[xy[0], xy[-1]] for xy in lines]).reshape(-1, 2)
+
+
+def _end_nodes(ends: np.ndarray) -> np.ndarray:
+    """(2k,) int: the node of each line end (ends (2k, 2), line i's at 2i and 2i + 1), ends
+    within 1e-9 of their extent of each other sharing one (union of the close pairs)."""
+    from scipy.spatial import cKDTree
+
     extent = float(np.ptp(ends, axis=0).max()) or 1.0
-    tol = 1e-9 * extent
-    # cluster the ends: union of points within tol
     parent = np.arange(len(ends))
 
     def find(i):
@@ -364,28 +379,30 @@ def _line_loops(geoms, tags, path, snap_km=None, cell=None):
             i = parent[i]
         return i
 
-    for a, b in cKDTree(ends).query_pairs(tol):
+    for a, b in cKDTree(ends).query_pairs(1e-9 * extent):
         ra, rb = find(a), find(b)
         if ra != rb:
             parent[ra] = rb
-    node = np.array([find(i) for i in range(len(ends))])
-    _refuse_forks(node, ends, path)
-    if snap_km is None:
-        snap_km = 0.0 if cell is None else default_snap_km(cell, float(np.mean(ends[:, 1])))
-    joins = _snapped(ends, node, lines, float(snap_km), path)
-    for i in range(len(ends)):
-        node[i] = find(node[i])
-    node = node.reshape(-1, 2)
-    degree = np.bincount(node.ravel(), minlength=len(ends))
+    return np.array([find(i) for i in range(len(ends))])
+
+
+def _refuse_loose_ends(node: np.ndarray, ends: np.ndarray, path) -> None:
+    """ReadError at the first node that does not join exactly two line ends."""
+    degree = np.bincount(node, minlength=len(ends))
     bad = np.flatnonzero((degree != 0) & (degree != 2))
     if len(bad):
         i = int(bad[0])
-        x, y = ends[np.flatnonzero(node.ravel() == i)[0]]
+        x, y = ends[np.flatnonzero(node == i)[0]]
         what = ("a line ends there without meeting another" if degree[i] == 1
                 else f"{degree[i]} line ends meet there")
         more = f" (and at {len(bad) - 1} more points)" if len(bad) > 1 else ""
         raise ReadError(f"{path}: the domain's lines do not join end to end into closed loops "
                         f"at {x:.5f}°E {y:.5f}°N: {what}{more}")
+
+
+def _walk_loops(lines, line_tags, node: np.ndarray, path) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The closed loops, (ring (p, 2), segment tags (p,)) each: from each line not yet used,
+    on through the other line end at each node (``node`` (k, 2): line k's first and last)."""
     at_node: dict[int, list[tuple[int, int]]] = {}
     for k, (a, b) in enumerate(node):
         at_node.setdefault(int(a), []).append((k, 0))
@@ -415,7 +432,7 @@ def _line_loops(geoms, tags, path, snap_km=None, cell=None):
             raise ReadError(f"{path}: a domain loop at {xy[0, 0]:.5f}°E {xy[0, 1]:.5f}°N has "
                             "fewer than 3 points")
         loops.append((xy, np.concatenate(seg_tags)))
-    return loops, joins
+    return loops
 
 
 def _lines_of(geoms, tags, path) -> tuple[list, list]:

@@ -239,6 +239,45 @@ def to_float(data) -> np.ndarray:
     return np.ma.filled(np.ma.asanyarray(data).astype(np.float64), np.nan)
 
 
+def read_grid(var, path, x: tuple[int, slice, bool], y: tuple[int, slice, bool]) -> np.ndarray:
+    """Read a window of a 2-D grid variable from disk, in the normal order.
+
+    Parameters
+    ----------
+    var : netCDF4.Variable
+        The data variable; its dimensions other than x and y have size 1.
+    path : path
+        The file, for the error message.
+    x, y : (position, file slice, flipped)
+        Each axis: its dimension's position in ``var``, the slice of file indices to read, and
+        whether the file stores it decreasing.
+
+    Returns
+    -------
+    (ny, nx) float64
+        Rows along increasing y, columns along increasing x; NaN where the file has no value.
+
+    Raises
+    ------
+    ReadError
+        The data cannot be read.
+    """
+    (xdim, xslice, xflip), (ydim, yslice, yflip) = x, y
+    index: list = [0] * var.ndim  # the extra dimensions have size 1
+    index[xdim], index[ydim] = xslice, yslice
+    try:
+        block = to_float(var[tuple(index)])
+    except (OSError, RuntimeError, ValueError, IndexError) as exc:
+        raise ReadError(f"{path}: cannot read variable {var.name!r} ({exc})") from None
+    if xdim < ydim:
+        block = block.T
+    if yflip:
+        block = block[::-1]
+    if xflip:
+        block = block[:, ::-1]
+    return block
+
+
 def coordinate_values(coord, path: pathlib.Path, kind: str) -> np.ndarray:
     """Values of a lon (``kind`` "lon") or lat coordinate variable, float64 degrees (radians
     converted); ReadError for missing values or latitudes beyond ±90°."""

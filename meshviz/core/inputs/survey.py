@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import pathlib
+from dataclasses import dataclass
 
 import netCDF4
 import numpy as np
@@ -27,7 +28,7 @@ from ..errors import BathymetryError, ReadError, one_line
 from ..geo.projection import box_outline, radii_of_curvature
 from . import bathymetry as _bathy
 from .bathymetry import MAX_SOURCE_NODES, Bathymetry
-from .ncfind import attr, direction, find_variable, open_dataset, to_float
+from .ncfind import attr, direction, find_variable, open_dataset, read_grid
 from .units import metres_per
 
 __all__ = ["is_projected", "load_projected", "write_projected"]
@@ -148,77 +149,120 @@ def load_projected(path, bbox=None, *, variable: str | None = None,
     path = pathlib.Path(path)
     window = None if bbox is None else _bathy._check_bbox(bbox)
     with open_dataset(path) as ds:
-        var = find_variable(ds, path, variable)
-        coords = _coordinates(ds, var)
-        if len(coords) != 2:
-            raise ReadError(f"{path}: no 1-D x/y coordinates in metres for {var.name!r}")
-        crs = _crs(ds, var, path)
-        (xdim, xvar), (ydim, yvar) = coords["x"], coords["y"]
-        x, xflip = _axis(xvar[:], _length_scale(xvar), path, xvar.name)
-        y, yflip = _axis(yvar[:], _length_scale(yvar), path, yvar.name)
-        to_xy = pyproj.Transformer.from_crs(4326, crs, always_xy=True)
-        to_ll = pyproj.Transformer.from_crs(crs, 4326, always_xy=True)
-        dx, dy = float(np.median(np.diff(x))), float(np.median(np.diff(y)))
-        i0, i1, j0, j1 = 0, x.size, 0, y.size
-        if window is not None:
-            bx, by = to_xy.transform(*box_outline(window, 64))
-            i0 = max(int(np.searchsorted(x, np.nanmin(bx))) - 2, 0)
-            i1 = min(int(np.searchsorted(x, np.nanmax(bx))) + 2, x.size)
-            j0 = max(int(np.searchsorted(y, np.nanmin(by))) - 2, 0)
-            j1 = min(int(np.searchsorted(y, np.nanmax(by))) + 2, y.size)
-            if i1 - i0 < 2 or j1 - j0 < 2:
-                raise BathymetryError(f"{path}: the survey does not overlap the bbox "
-                                      f"{_bathy.format_bbox(window)}")
+        s = _open_survey(ds, path, variable)
+        to_xy = pyproj.Transformer.from_crs(4326, s.crs, always_xy=True)
+        i0, i1, j0, j1 = _survey_window(s, to_xy, window, path)
         _check_nodes(path, j1 - j0, i1 - i0, "the survey's grid holds")
-        index = [0] * var.ndim
-        n_x, n_y = x.size, y.size
-        index[xdim] = slice(n_x - i1, n_x - i0) if xflip else slice(i0, i1)
-        index[ydim] = slice(n_y - j1, n_y - j0) if yflip else slice(j0, j1)
-        try:
-            block = to_float(var[tuple(index)])
-        except (OSError, RuntimeError, ValueError, IndexError) as exc:
-            raise ReadError(f"{path}: cannot read variable {var.name!r} ({exc})") from None
-        if xdim < ydim:
-            block = block.T
-        if yflip:
-            block = block[::-1]
-        if xflip:
-            block = block[:, ::-1]
-        sign = -1.0 if direction(var, path, positive)[0] == "down" else 1.0
-        scale = metres_per(attr(var, "units")) or 1.0
-        name = var.name
-    x, y = x[i0:i1], y[j0:j1]
+        block = read_grid(s.var, path, (s.xdim, _file_slice(s.x.size, i0, i1, s.xflip), s.xflip),
+                          (s.ydim, _file_slice(s.y.size, j0, j1, s.yflip), s.yflip))
+        sign = -1.0 if direction(s.var, path, positive)[0] == "down" else 1.0
+        scale = metres_per(attr(s.var, "units")) or 1.0
+        name = s.var.name
+    x, y = s.x[i0:i1], s.y[j0:j1]
     elev = sign * scale * block + 0.0
     # fills are taken out before the resampling below would smear them into their neighbours
-    _bathy._implausible(path, name, block, elev, (x, y, "m"), min(abs(dx), abs(dy)))
+    _bathy._implausible(path, name, block, elev, (x, y, "m"), min(s.dx, s.dy))
     if np.isnan(elev).all():
         raise BathymetryError(f"{path}: variable {name!r} has only missing values over "
                               f"{_bathy.format_bbox(window)}")
-    # the footprint in lon/lat, cut to the bbox; the lon/lat spacing keeps the survey's metres
+    lon, lat = _lonlat_nodes((x, y), s.crs, min(s.dx, s.dy), window)
+    _check_nodes(path, lat.size, lon.size, f"the survey read onto lon/lat at its own "
+                 f"{min(s.dx, s.dy):.0f} m would hold")
+    out = _resample(elev, (x, y), (lon, lat), to_xy)
+    if np.isnan(out).all():
+        raise BathymetryError(f"{path}: no data of the survey falls inside the bbox "
+                              f"{_bathy.format_bbox(window)}")
+    return Bathymetry(lon, lat, out, str(path), name), s.crs, (s.dx, s.dy)
+
+
+@dataclass(frozen=True, eq=False)
+class _Survey:
+    """An open survey's data variable, its CRS and its x / y axes (metres, increasing)."""
+
+    var: object
+    crs: pyproj.CRS
+    xdim: int
+    x: np.ndarray
+    xflip: bool
+    ydim: int
+    y: np.ndarray
+    yflip: bool
+
+    @property
+    def dx(self) -> float:
+        """Median node spacing along x, metres (> 0)."""
+        return abs(float(np.median(np.diff(self.x))))
+
+    @property
+    def dy(self) -> float:
+        """Median node spacing along y, metres (> 0)."""
+        return abs(float(np.median(np.diff(self.y))))
+
+
+def _open_survey(ds, path, variable) -> _Survey:
+    """The data variable of an open file, its CRS and its x / y axes (only coordinates read)."""
+    var = find_variable(ds, path, variable)
+    coords = _coordinates(ds, var)
+    if len(coords) != 2:
+        raise ReadError(f"{path}: no 1-D x/y coordinates in metres for {var.name!r}")
+    crs = _crs(ds, var, path)
+    (xdim, xvar), (ydim, yvar) = coords["x"], coords["y"]
+    x, xflip = _axis(xvar[:], _length_scale(xvar), path, xvar.name)
+    y, yflip = _axis(yvar[:], _length_scale(yvar), path, yvar.name)
+    return _Survey(var, crs, xdim, x, xflip, ydim, y, yflip)
+
+
+def _survey_window(s: _Survey, to_xy, window, path) -> tuple[int, int, int, int]:
+    """(i0, i1, j0, j1): the node ranges along x and y over the bbox ``window`` (all of them
+    without one), two nodes wider on every side; BathymetryError when it misses the survey."""
+    if window is None:
+        return 0, s.x.size, 0, s.y.size
+    bx, by = to_xy.transform(*box_outline(window, 64))
+    i0 = max(int(np.searchsorted(s.x, np.nanmin(bx))) - 2, 0)
+    i1 = min(int(np.searchsorted(s.x, np.nanmax(bx))) + 2, s.x.size)
+    j0 = max(int(np.searchsorted(s.y, np.nanmin(by))) - 2, 0)
+    j1 = min(int(np.searchsorted(s.y, np.nanmax(by))) + 2, s.y.size)
+    if i1 - i0 < 2 or j1 - j0 < 2:
+        raise BathymetryError(f"{path}: the survey does not overlap the bbox "
+                              f"{_bathy.format_bbox(window)}")
+    return i0, i1, j0, j1
+
+
+def _file_slice(n: int, lo: int, hi: int, flipped: bool) -> slice:
+    """File indices of the increasing node range ``lo:hi`` of an axis of ``n`` nodes."""
+    return slice(n - hi, n - lo) if flipped else slice(lo, hi)
+
+
+def _lonlat_nodes(xy, crs: pyproj.CRS, step: float, window) -> tuple[np.ndarray, np.ndarray]:
+    """The lon/lat grid the survey is read onto: over its footprint (the box of ``xy``, metres
+    of ``crs``) cut to the bbox ``window``, at a spacing of ``step`` metres where the footprint
+    is nearest the equator. Returns (lon (nx,), lat (ny,)) degrees."""
+    x, y = xy
+    to_ll = pyproj.Transformer.from_crs(crs, 4326, always_xy=True)
     flon, flat = to_ll.transform(*box_outline((x[0], x[-1], y[0], y[-1]), 64))
     w, e, s, n = float(np.min(flon)), float(np.max(flon)), float(np.min(flat)), float(np.max(flat))
     if window is not None:
         w, e = max(w, window[0]), min(e, window[1])
         s, n = max(s, window[2]), min(n, window[3])
-    step = min(abs(dx), abs(dy))
     near_equator = 0.0 if s <= 0.0 <= n else min(abs(s), abs(n))
     m_rad, n_rad = radii_of_curvature(np.array([near_equator]))
     dlat = math.degrees(step / float(m_rad[0]))
     dlon = math.degrees(step / (float(n_rad[0]) * math.cos(math.radians(near_equator))))
     lon = w + dlon * np.arange(max(int(math.floor((e - w) / dlon)) + 1, 2))
     lat = s + dlat * np.arange(max(int(math.floor((n - s) / dlat)) + 1, 2))
-    _check_nodes(path, lat.size, lon.size, f"the survey read onto lon/lat at its own {step:.0f} m "
-                 "would hold")
-    LON, LAT = np.meshgrid(lon, lat)
-    px, py = to_xy.transform(LON, LAT)
+    return lon, lat
+
+
+def _resample(elev: np.ndarray, xy, lonlat, to_xy) -> np.ndarray:
+    """``elev`` (ny, nx) on the survey's axes ``xy`` (metres) bilinearly at the nodes of the
+    lon/lat axes ``lonlat``: (nlat, nlon), NaN outside the survey."""
     from scipy.interpolate import RegularGridInterpolator  # only when a survey is read
 
+    x, y = xy
+    LON, LAT = np.meshgrid(*lonlat)
+    px, py = to_xy.transform(LON, LAT)
     interp = RegularGridInterpolator((y, x), elev, bounds_error=False, fill_value=np.nan)
-    out = interp(np.stack([py.ravel(), px.ravel()], axis=-1)).reshape(LON.shape)
-    if np.isnan(out).all():
-        raise BathymetryError(f"{path}: no data of the survey falls inside the bbox "
-                              f"{_bathy.format_bbox(window)}")
-    return Bathymetry(lon, lat, out, str(path), name), crs, (abs(dx), abs(dy))
+    return interp(np.stack([py.ravel(), px.ravel()], axis=-1)).reshape(LON.shape)
 
 
 def write_projected(path, x: np.ndarray, y: np.ndarray, elevation: np.ndarray,

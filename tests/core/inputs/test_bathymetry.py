@@ -383,13 +383,14 @@ def test_only_the_window_is_read(tmp_path, grid_1deg, monkeypatch):
     lon, lat, values = grid_1deg
     path = write_grid(tmp_path / "g.nc", lon, lat, values)
     reads = []
-    real = bm._to_float
+    real = bm.read_grid
 
-    def spy(data):
-        reads.append(np.shape(data))
-        return real(data)
+    def spy(*args):
+        block = real(*args)
+        reads.append(block.shape)
+        return block
 
-    monkeypatch.setattr(bm, "_to_float", spy)
+    monkeypatch.setattr(bm, "read_grid", spy)
     load(path, (-20.0, 13.0, -5.0, 5.0))
     # the data only (the coordinates are read by ncfind): two slices either side of 0°E, 20 + 14
     # columns

@@ -265,6 +265,29 @@ def test_survey_in_utm_reads_onto_lonlat(tmp_path):
     assert (b.lon[1] - b.lon[0]) * DEG * n * math.cos(b.lat[0] * DEG) == pytest.approx(250.0, rel=1e-6)
 
 
+def test_survey_window_of_a_north_up_file_reads_the_right_rows(tmp_path):
+    """A bbox reads only part of a survey whose rows run north to south (as GDAL writes
+    them): the part read is still the plane it was written from."""
+    from meshviz.core.inputs.survey import load_projected
+
+    crs = pyproj.CRS.from_epsg(32629)
+    x, y = np.arange(640_000.0, 680_001.0, 500.0), np.arange(6_250_000.0, 6_290_001.0, 500.0)
+    X, Y = np.meshgrid(x, y)
+    z = -(100.0 + 0.001 * (X - x[0]) + 0.002 * (Y - y[0]))
+    path = tmp_path / "survey.nc"
+    write_survey(path, x, y, z, crs)
+    to_ll = pyproj.Transformer.from_crs(crs, 4326, always_xy=True)
+    (w, e), (s, n) = to_ll.transform([655_000.0, 670_000.0], [6_265_000.0, 6_280_000.0])
+    b, _, _ = load_projected(path, (w, e, s, n))
+    tol = 1e-9
+    assert b.bbox[0] >= w - tol and b.bbox[1] <= e + tol and b.bbox[2] >= s - tol and b.bbox[3] <= n + tol
+    LON, LAT = np.meshgrid(b.lon, b.lat)
+    px, py = pyproj.Transformer.from_crs(4326, crs, always_xy=True).transform(LON, LAT)
+    want = -(100.0 + 0.001 * (px - x[0]) + 0.002 * (py - y[0]))
+    assert np.isfinite(b.elevation).mean() > 0.9
+    np.testing.assert_allclose(b.elevation, want, atol=2e-4)
+
+
 def test_survey_without_crs_is_refused(tmp_path):
     from meshviz.core.inputs.survey import load_projected
 

@@ -29,10 +29,9 @@ from typing import Any
 import netCDF4
 import numpy as np
 
-from meshviz.core.errors import ReadError
 from meshviz.core.io.atomic import atomic_path
-from meshviz.core.io.netcdf import crs_attrs
-from meshviz.core.io.payload import Payload, one_line
+from meshviz.core.io.netcdf import crs_attrs, summarize_file
+from meshviz.core.io.payload import Payload
 
 TOPOLOGY = "mesh2d"
 #: The grid-mapping variable's name where the CRS is projected (Deltares' convention).
@@ -125,15 +124,7 @@ def _crs_attrs(p: Payload) -> dict[str, Any]:
 def summarize(path: Path) -> dict[str, Any]:
     """Summary of a D-Flow FM net file for :func:`meshviz.core.io.read_mesh`: the counts, the
     extents, the CRS, the bed level as depth (positive down)."""
-    try:
-        ds = netCDF4.Dataset(path, "r")
-    except OSError as exc:
-        raise ReadError(f"cannot read {path}: not a netCDF file ({one_line(exc)})") from exc
-    try:
-        ds.set_auto_mask(False)
-        return _summarize(path, ds)
-    finally:
-        ds.close()
+    return summarize_file(path, _summarize)
 
 
 def _summarize(path: Path, ds: netCDF4.Dataset) -> dict[str, Any]:

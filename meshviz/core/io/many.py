@@ -1,7 +1,7 @@
 """Write one mesh in several formats at once, the formats shared among a few processes.
 
-At the fine size the three default files cost 5–8 s of CPU each (zlib in HDF5, zlib in the VTU
-writer, text formatting for MSH), all bound to one core each. On Linux the writers run in
+Each file costs seconds of CPU at the fine size (zlib in HDF5, zlib in the VTU writer, text
+formatting; docs/performance.md), bound to one core each. On Linux the writers run in
 forked child processes (:func:`meshviz.core.executor.fork_map`), which see the mesh and its data
 without copying them, so the files are written in about the time of the largest one per core.
 Elsewhere, or for a single format, they are written one after the other in this process.
@@ -11,9 +11,9 @@ sees Ctrl-C, SIGTERM or SIGHUP (from a terminal or sent to the whole group); whe
 interrupted, terminated or a writer fails, the children are killed and reaped before the error
 propagates, so the caller can remove the directory with nothing still writing into it. If the
 caller dies outright (SIGKILL), Linux kills the children with it (``PR_SET_PDEATHSIG``): none
-goes on writing, none prints a traceback. (A ``multiprocessing.Pool`` did this before: a worker
-killed by a SIGTERM to the whole group while it held the pool's queue lock left
-``Pool.terminate`` waiting for that lock forever, in 1 of 12 tries.)
+goes on writing, none prints a traceback. (Not a ``multiprocessing.Pool``: a SIGTERM to the
+whole group can kill a worker holding the pool's queue lock, and ``Pool.terminate`` then waits
+for it forever; CHANGELOG.md.)
 """
 
 from __future__ import annotations
@@ -23,8 +23,8 @@ import signal
 import sys
 from pathlib import Path
 
-#: Relative cost of each format at equal size (measured: benchmarks/bench_io.py): the formats
-#: are dealt to the processes longest first, so that they finish together.
+#: Relative cost of each format at equal size, so that the formats dealt to the processes
+#: longest first finish together (docs/performance.md, "Constants and the measurements behind them").
 _COST = {"nc": 8, "vtu": 6, "msh": 5, "fort14": 5, "gr3": 5, "ll": 5, "2dm": 5, "msh-bin": 1,
          "dflowfm": 6, "mike": 4, "telemac": 1, "cli": 1, "fvcom": 4, "fvcom-dep": 2,
          "fvcom-obc": 1, "pli": 1}

@@ -1,17 +1,20 @@
-"""netCDF pieces the UGRID writers share (mesh.nc, the D-Flow FM net file): compressed
-variables, width dimensions, CF grid-mapping attributes, and where each boundary edge sits in
-the mesh's edge list."""
+"""netCDF pieces the UGRID writers and readers share (mesh.nc, the D-Flow FM net file):
+compressed variables, width dimensions, CF grid-mapping attributes, where each boundary edge
+sits in the mesh's edge list, and opening a file for its summary."""
 
 from __future__ import annotations
 
-from typing import Any
+from pathlib import Path
+from typing import Any, Callable
 
 import netCDF4
 import numpy as np
 import pyproj
 
-#: zlib level with the shuffle filter. At the fine size level 4 is 1.9 % smaller for 24 % more
-#: CPU, level 9 2.9 % smaller for 4.6 times the CPU (benchmarks/bench_io.py --compare).
+from meshviz.core.errors import ReadError, one_line
+
+#: zlib level with the shuffle filter: higher levels shrink the file little for much more CPU
+#: (docs/performance.md, "Constants and the measurements behind them").
 LEVEL = 1
 _WIDTH_NAMES = {1: "one", 2: "two", 3: "three", 4: "four", 5: "five", 6: "six"}
 
@@ -68,3 +71,17 @@ def boundary_edge_index(edges: np.ndarray, boundary: np.ndarray, n: int) -> np.n
     keys = edges[:, 0] * n + edges[:, 1]
     b = np.sort(boundary, axis=1)
     return np.searchsorted(keys, b[:, 0] * n + b[:, 1])
+
+
+def summarize_file(path: Path, summarize: Callable[[Path, netCDF4.Dataset], dict[str, Any]]) -> dict[str, Any]:
+    """``summarize(path, ds)`` of the netCDF file at ``path``, open for reading with masking
+    off (raw values) and closed after; ReadError when it is not a netCDF file."""
+    try:
+        ds = netCDF4.Dataset(path, "r")
+    except OSError as exc:
+        raise ReadError(f"cannot read {path}: not a netCDF file ({one_line(exc)})") from exc
+    try:
+        ds.set_auto_mask(False)
+        return summarize(path, ds)
+    finally:
+        ds.close()

@@ -11,7 +11,7 @@ bit-exactly, in the same precision (float64 as float64, float32 as float32):
   spacing, so the nearest D-decimal number reads back as the same float. The decimals come from
   the exact binary fraction by integer arithmetic (no rounding error), trailing zeros removed;
 - other values (rare: |x| < 65 m in metres, lon/lat) use numpy's shortest round-trip repr,
-  which costs about 0.8 µs a value.
+  one Python call a value, the slow path (docs/performance.md).
 
 Columns are joined by one space and rows end with a newline; padding never reaches the file.
 

@@ -44,8 +44,8 @@ import pyproj
 
 from meshviz.core.errors import ReadError
 from meshviz.core.io.atomic import atomic_path
-from meshviz.core.io.netcdf import boundary_edge_index, create_var, crs_attrs, width_dim
-from meshviz.core.io.payload import Payload, one_line, tag_name
+from meshviz.core.io.netcdf import boundary_edge_index, create_var, crs_attrs, summarize_file, width_dim
+from meshviz.core.io.payload import Payload, tag_name
 from meshviz.core.mesh import COAST, OPEN, TAG_NAMES
 
 TOPOLOGY = "mesh"
@@ -186,15 +186,7 @@ def _data_var(ds: netCDF4.Dataset, name: str, a: np.ndarray, location: str, attr
 
 def summarize(path: Path) -> dict[str, Any]:
     """Summary of a UGRID file for :func:`meshviz.core.io.read_mesh` (keys documented there)."""
-    try:
-        ds = netCDF4.Dataset(path, "r")
-    except OSError as exc:
-        raise ReadError(f"cannot read {path}: not a netCDF file ({one_line(exc)})") from exc
-    try:
-        ds.set_auto_mask(False)
-        return _summarize(path, ds)
-    finally:
-        ds.close()
+    return summarize_file(path, _summarize)
 
 
 def find_topology(path: Path, ds: netCDF4.Dataset) -> netCDF4.Variable:

@@ -58,8 +58,8 @@ VTK_TRIANGLE = VTK_CELL_TYPES["triangle"]
 #: Uncompressed bytes per zlib block (VTK's default is 32 KiB; larger blocks compress a little
 #: better and keep the block table short).
 BLOCK = 1 << 20
-#: zlib level: at the fine size level 6 is 0.4 % smaller for twice the CPU
-#: (benchmarks/bench_io.py --compare).
+#: zlib level: higher levels shrink the file little for much more CPU (docs/performance.md,
+#: "Constants and the measurements behind them").
 LEVEL = 1
 _VTK_TYPES = {
     "int8": "Int8", "uint8": "UInt8", "int16": "Int16", "uint16": "UInt16",

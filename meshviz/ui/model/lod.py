@@ -1,9 +1,9 @@
 """Level of detail for the mesh layers: full geometry for what is in view, else one texture.
 
-Software OpenGL (Mesa llvmpipe) draws about 1–3 million primitives a second, so a 4.35 M-triangle
-mesh cannot pan smoothly as geometry; a texture of the same picture pans at the speed of the
-bathymetry image. After every view change (debounced) and every new mesh, :func:`plan` decides
-per layer and per piece, on a worker thread:
+Software OpenGL (Mesa llvmpipe) cannot pan a fine mesh smoothly as geometry; a texture of the
+same picture pans at the speed of the bathymetry image (docs/performance.md, "Constants and the
+measurements behind them"). After every view change (debounced) and every new mesh, :func:`plan`
+decides per layer and per piece, on a worker thread:
 
 - **geometry** when at most ``budget`` cells have their centre in the view box grown by half a
   view on every side (panning that far shows nothing missing): the connectivity of those cells

@@ -92,9 +92,9 @@ class MapFrame(QtWidgets.QWidget):
 
     # -- the VTK view, made after the window is on screen ------------------------------------------
     def prefetch(self) -> None:
-        """Import pyvista / VTK on a thread (≈ 2–3 s, most of a window's start), so the window
-        can be on screen and the bathymetry loading meanwhile; :meth:`build_view` then only
-        creates the view."""
+        """Import pyvista / VTK on a thread (most of a window's start: docs/performance.md), so
+        the window can be on screen and the bathymetry loading meanwhile; :meth:`build_view` then
+        only creates the view."""
         if self._importer is None and self.plotter is None:
             self._importer = threading.Thread(target=_import_view, name="meshviz-import-vtk", daemon=True)
             self._importer.start()

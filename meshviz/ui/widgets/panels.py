@@ -339,9 +339,9 @@ class InfoPanel(QtWidgets.QLabel):
 class StatusLine(QtWidgets.QWidget):
     """One line of status text, red for an error, painted by itself.
 
-    A QLabel asks its window for a new layout whenever its text changes (QWidget.updateGeometry);
-    with the docks that cost 40–60 ms on the GUI thread per message, and a running mesh posts
-    one every half second. This widget only repaints.
+    A QLabel asks its window for a new layout whenever its text changes (QWidget.updateGeometry),
+    which with the docks is costly on the GUI thread (docs/performance.md), and a running mesh
+    posts a message every half second. This widget only repaints.
     """
 
     def __init__(self, parent=None):

@@ -15,6 +15,7 @@ import json
 import os
 import sys
 import time
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Sequence
 
@@ -22,7 +23,6 @@ from meshviz.core.errors import BudgetError, ParameterError, WriteError, one_lin
 from meshviz.core.geo.regions import REGIONS
 from meshviz.core.io import FORMATS
 from meshviz.core.outputs import MIN_OUTPUT_DEPTH
-from meshviz.core.params import PRESETS
 
 from . import domainflags as domain_flags
 from . import meshchecks
@@ -30,7 +30,6 @@ from .common import (
     ProgressLine,
     hgrad_type,
     interrupt_once,
-    km_type,
     list_type,
     positive_int,
     preset_default,
@@ -38,6 +37,7 @@ from .common import (
     warnings_as_lines,
 )
 from .domainflags import add_arguments as add_domain_arguments
+from .inputflags import add_source_arguments
 from .resolve import resolve_params
 from .summary import print_summary
 from .tideflags import add_arguments as add_tide_arguments
@@ -80,6 +80,31 @@ def _files(name: str) -> str:
     return " + ".join(FORMATS[n].filename for n in (name, *FORMATS[name].companions))
 
 
+#: The flags whose default is the preset's, as (flag, dest, metavar, what it is, the preset's
+#: value): section 2's metric (Table 1) and the sea's two size factors.
+METRIC_FLAGS = (
+    ("--D-star", "D_star", "M", "reference depth D* of eq. 3, m", lambda p: p.metric.D_star),
+    ("--h-star", "h_star", "KM", "target size h* at depth D* (eq. 3), km",
+     lambda p: p.metric.h_star / 1e3),
+    ("--s", "s", "S", "hydrostatic-consistency factor s of eq. 5, > 0, dimensionless",
+     lambda p: p.metric.s),
+    ("--h-min", "h_min", "KM", "smallest element size h_min of eq. 6, km",
+     lambda p: p.metric.h_min / 1e3),
+    ("--h-max", "h_max", "KM", "largest element size h_max of eq. 6, km",
+     lambda p: p.metric.h_max / 1e3),
+    ("--depth-min", "depth_min", "M", "safeguard: depth floor in the length scale of eq. 5, m",
+     lambda p: p.metric.depth_min),
+    ("--max-anisotropy", "max_anisotropy", "R", "safeguard: largest h_par/h_perp, ≥ 1, "
+     "dimensionless", lambda p: p.metric.max_anisotropy),
+)
+SEA_FLAGS = (
+    ("--island-area-factor", "island_area_factor", "F", "islands smaller than F·h_min² are "
+     "dropped, dimensionless", lambda p: p.domain.island_area_factor),
+    ("--channel-factor", "channel_factor", "F", "safeguard: sea channels and spikes narrower than "
+     "F·h_min are removed, dimensionless, 0 = keep all", lambda p: p.domain.channel_factor),
+)
+
+
 def add_parser(sub) -> None:
     m = sub.add_parser(
         "mesh", help="design a mesh and write mesh.nc, mesh.msh, mesh.vtu and report.json",
@@ -89,22 +114,29 @@ def add_parser(sub) -> None:
             "Defaults are shown for both presets as 'coarse / fine'."
         ),
     )
-    m.add_argument("--preset", choices=sorted(PRESETS), default=None,
-                   help="Table 1 column to start from (default: the 'preset' key of --params, "
-                        "else coarse)")
-    m.add_argument("--bathymetry", metavar="FILE", action="append", default=None,
-                   help="netCDF bathymetry/elevation grid on lon/lat, or on x/y metres of a "
-                        "projected CRS named by its grid_mapping (a local survey); repeatable: "
-                        "the first sets the domain and each later one wins where it has data "
-                        "(default: the bundled ETOPO-5 cut of the NW European shelf)")
-    m.add_argument("--blend", type=km_type, metavar="KM", default=None,
-                   help="width of the band over which a later --bathymetry fades in from its "
-                        "edge, km; 0 = a hard switch (default: 3 cells of the coarser grid)")
-    m.add_argument("--bbox", nargs=4, type=float, metavar=("W", "E", "S", "N"), default=None,
-                   help="region in degrees: west east south north (default: the whole grid)")
-    m.add_argument("--crs", default=None,
-                   help="projected CRS in metres, e.g. EPSG:32630 (default: UTM zone of the "
-                        "bbox centre)")
+    _add_input_arguments(m)
+    _add_preset_flags(m.add_argument_group("metric (section 2, Table 1)"), METRIC_FLAGS)
+    g = m.add_argument_group("sea (coastline from the 0 m isobath)")
+    _add_preset_flags(g, SEA_FLAGS)
+    g.add_argument("--grid-spacing", dest="grid_spacing", type=float, metavar="KM", default=None,
+                   help="spacing of the projected grid D and ∇D are sampled on, km (default: the "
+                        "bathymetry's finest node spacing; a fine grid over a large bbox needs a "
+                        "coarser one)")
+    _add_mesher_arguments(m.add_argument_group("mesher (MMG2D)"))
+    _add_report_arguments(m)
+    add_domain_arguments(m)
+    add_tide_arguments(m)
+    _add_parallel_arguments(m.add_argument_group("parallel meshing (tiles on Dask)"))
+    _add_output_arguments(m)
+    m.set_defaults(handler=cmd_mesh)
+
+
+def _add_input_arguments(m) -> None:
+    """The bathymetry (which files, their variable and sign, where) and the coastline."""
+    add_source_arguments(m, "netCDF bathymetry/elevation grid on lon/lat, or on x/y metres of a "
+                            "projected CRS named by its grid_mapping (a local survey); repeatable: "
+                            "the first sets the domain and each later one wins where it has data "
+                            "(default: the bundled ETOPO-5 cut of the NW European shelf)")
     m.add_argument("--variable", metavar="NAME", action="append", default=None,
                    help="the elevation or depth variable of the file (default: found by CF "
                         "standard_name, then by name, among variables whose units are a length); "
@@ -122,44 +154,18 @@ def add_parser(sub) -> None:
                    help="coastline line ends inside the bbox are joined to the nearest other "
                         "end (or the bbox edge) within KM; wider gaps are crossed by the "
                         "bathymetry's 0 m isobath, km (default: one cell of the bathymetry grid)")
-    g = m.add_argument_group("metric (section 2, Table 1)")
-    g.add_argument("--D-star", dest="D_star", type=float, metavar="M", default=None,
-                   help=f"reference depth D* of eq. 3, m (default: "
-                        f"{preset_default(lambda p: p.metric.D_star)})")
-    g.add_argument("--h-star", dest="h_star", type=float, metavar="KM", default=None,
-                   help=f"target size h* at depth D* (eq. 3), km (default: "
-                        f"{preset_default(lambda p: p.metric.h_star / 1e3)})")
-    g.add_argument("--s", dest="s", type=float, metavar="S", default=None,
-                   help=f"hydrostatic-consistency factor s of eq. 5, > 0, dimensionless "
-                        f"(default: {preset_default(lambda p: p.metric.s)})")
-    g.add_argument("--h-min", dest="h_min", type=float, metavar="KM", default=None,
-                   help=f"smallest element size h_min of eq. 6, km (default: "
-                        f"{preset_default(lambda p: p.metric.h_min / 1e3)})")
-    g.add_argument("--h-max", dest="h_max", type=float, metavar="KM", default=None,
-                   help=f"largest element size h_max of eq. 6, km (default: "
-                        f"{preset_default(lambda p: p.metric.h_max / 1e3)})")
-    g.add_argument("--depth-min", dest="depth_min", type=float, metavar="M", default=None,
-                   help=f"safeguard: depth floor in the length scale of eq. 5, m (default: "
-                        f"{preset_default(lambda p: p.metric.depth_min)})")
-    g.add_argument("--max-anisotropy", dest="max_anisotropy", type=float, metavar="R",
-                   default=None,
-                   help=f"safeguard: largest h_par/h_perp, ≥ 1, dimensionless (default: "
-                        f"{preset_default(lambda p: p.metric.max_anisotropy)})")
-    g = m.add_argument_group("sea (coastline from the 0 m isobath)")
-    g.add_argument("--island-area-factor", dest="island_area_factor", type=float, metavar="F",
-                   default=None,
-                   help=f"islands smaller than F·h_min² are dropped, dimensionless (default: "
-                        f"{preset_default(lambda p: p.domain.island_area_factor)})")
-    g.add_argument("--channel-factor", dest="channel_factor", type=float, metavar="F",
-                   default=None,
-                   help=f"safeguard: sea channels and spikes narrower than F·h_min are removed, "
-                        f"dimensionless, 0 = keep all (default: "
-                        f"{preset_default(lambda p: p.domain.channel_factor)})")
-    g.add_argument("--grid-spacing", dest="grid_spacing", type=float, metavar="KM", default=None,
-                   help="spacing of the projected grid D and ∇D are sampled on, km (default: the "
-                        "bathymetry's finest node spacing; a fine grid over a large bbox needs a "
-                        "coarser one)")
-    g = m.add_argument_group("mesher (MMG2D)")
+
+
+def _add_preset_flags(g, flags) -> None:
+    """One float flag per row of ``flags`` (as :data:`METRIC_FLAGS`), its default shown for
+    every preset."""
+    for flag, dest, metavar, what, getter in flags:
+        g.add_argument(flag, dest=dest, type=float, metavar=metavar, default=None,
+                       help=f"{what} (default: {preset_default(getter)})")
+
+
+def _add_mesher_arguments(g) -> None:
+    """MMG2D's gradation, passes and budget; the coast, the optimiser and the time step."""
     g.add_argument("--hgrad", type=hgrad_type, metavar="G|off", default=argparse.SUPPRESS,
                    help=f"metric gradation, > 1, or 'off' (default: "
                         f"{preset_default(lambda p: p.mesher.hgrad, lambda v: 'off' if v is None else f'{v:g}')})")
@@ -185,6 +191,10 @@ def add_parser(sub) -> None:
     g.add_argument("--courant", dest="courant", type=float, metavar="C", default=None,
                    help="the Courant number the model runs at, > 0, dimensionless: --min-dt's "
                         "floor and the report's time steps are at C (default: 1)")
+
+
+def _add_report_arguments(m) -> None:
+    """What the report measures beyond the defaults: a time step, more slope regions."""
     m.add_argument("--dt", type=seconds_type, metavar="S", default=None,
                    help="a model time step to check, s: the report and the summary add the share "
                         "of elements whose Courant number √(gD)·Δt / (shortest edge) exceeds 1, "
@@ -194,9 +204,10 @@ def add_parser(sub) -> None:
                    help="also report the realised anisotropy on the slope (depth 200–2500 m) of "
                         "this lon/lat box, degrees; repeatable (default regions: "
                         + ", ".join(r.name for r in REGIONS) + ")")
-    add_domain_arguments(m)
-    add_tide_arguments(m)
-    g = m.add_argument_group("parallel meshing (tiles on Dask)")
+
+
+def _add_parallel_arguments(g) -> None:
+    """Tiles on a local or an existing Dask cluster."""
     g.add_argument("--workers", type=positive_int, metavar="N", default=None,
                    help="worker processes of a local Dask cluster (default: the number of cores); "
                         "1 meshes serially without dask")
@@ -206,6 +217,10 @@ def add_parser(sub) -> None:
     g.add_argument("--tiles", type=positive_int, metavar="K", default=None,
                    help="mesh in K tiles; 1 = never tile (default: tiles of about 100 000 "
                         "predicted elements above 400 000 predicted, else one)")
+
+
+def _add_output_arguments(m) -> None:
+    """The parameter file, where and what to write, and the progress indicator."""
     m.add_argument("--params", metavar="FILE.toml", default=None,
                    help="TOML file with [metric] [domain] [mesher] tables in metres (the layout "
                         "of report.json's 'parameters'); overrides the preset, overridden by flags")
@@ -226,7 +241,6 @@ def add_parser(sub) -> None:
                         f"{MIN_OUTPUT_DEPTH:g})")
     m.add_argument("--quiet", action="store_true",
                    help="no progress indicator on stderr (the summary is still printed)")
-    m.set_defaults(handler=cmd_mesh)
 
 
 def _load_bathymetry(args, bbox=None):
@@ -310,16 +324,23 @@ def cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
         return _cmd_mesh(args, argv)
 
 
+#: What a run imports, loaded before its progress line starts: a Ctrl-C or a broken install
+#: meanwhile ends it with one line and nothing shown, and the load time is the reading's.
+RUN_MODULES = ("meshviz.core.gauges.report", "meshviz.core.geo.segments",
+               "meshviz.core.inputs.bathymetry", "meshviz.core.inputs.paramfile",
+               "meshviz.core.io.atomic", "meshviz.core.io.lock", "meshviz.core.io.many",
+               "meshviz.core.outputs", "meshviz.core.pipeline")
+
+
 def _cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
+    import importlib
+
+    for name in RUN_MODULES:
+        importlib.import_module(name)
     from meshviz.core.gauges.report import build_report
     from meshviz.core.geo.segments import segment_table
-    from meshviz.core.inputs.bathymetry import is_default_asset
-    from meshviz.core.inputs.paramfile import BARE_METRES
     from meshviz.core.io.atomic import staged_directory
     from meshviz.core.io.lock import output_lock
-    from meshviz.core.io.many import write_many
-    from meshviz.core.outputs import run_outputs
-    from meshviz.core.pipeline import prepare
 
     progress = ProgressLine(sys.stderr, enabled=not args.quiet)
     created = False
@@ -327,17 +348,7 @@ def _cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
     try:
         out = out_path(args.out)
         preset, params = resolve_params(args)
-        if params.domain.crs is not None:  # a bad CRS is found before anything is loaded
-            from meshviz.core.geo.projection import resolve_crs
-
-            resolve_crs(params.domain.crs, None)
-        if args.scheduler:  # an unreachable cluster is an error whatever the job's size
-            from meshviz.core.executor import check_scheduler
-
-            check_scheduler(args.scheduler)
-        coastline_path = _coastline_path(args.coastline)
-        domain_path = domain_flags.check(args, coastline_path)
-        meshchecks.check_options(args)
+        coastline_path, domain_path = _check_before_loading(args, params)
         created = check_out(out)
         # One run per --out at a time; released (and its file removed) however this ends.
         stack.enter_context(output_lock(out))
@@ -345,67 +356,24 @@ def _cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
         tiling = _tiling(args)
         t0 = time.perf_counter()
         progress.show("load")
-        domain = floor = None
-        if domain_path is not None:
-            from meshviz.core.inputs.mosaic import as_mosaic
-
-            if len(args.bathymetry or []) > 1:
-                raise ParameterError("--domain takes one --bathymetry: the floor it puts under the "
-                                     "drawn sea's land is defined for one grid")
-            domain = domain_flags.load(args, domain_path, _paths(args)[0])
-            meshchecks.check_sizes(_paths(args), args.bbox or domain.bbox, args.variable, params)
-            read_as_is = domain_flags.bathymetry_for(domain, args,
-                                                     lambda bbox: _load_bathymetry(args, bbox).base)
-            floored_grid, floored = domain.floored(read_as_is, params.metric.depth_min)
-            bathy = as_mosaic(floored_grid)
-            floor = {"grid_nodes": floored}
-        else:
-            meshchecks.check_sizes(_paths(args), args.bbox, args.variable, params)
-            bathy = _load_bathymetry(args)
-        coastline = (_load_coastline(coastline_path, bathy, args.coast_snap)
-                     if coastline_path else None)
+        inputs = _load_inputs(args, params, coastline_path, domain_path)
         t_load = time.perf_counter() - t0
         progress.show("prepare")
-        prepared = prepare(bathy, params, coastline=coastline, domain=domain)
-        try:
-            result = _run(prepared, params, progress, regions, tiling)
-        except BudgetError as exc:
-            if args.params:
-                raise BudgetError(f"{exc}; {BARE_METRES}") from None
-            raise
+        result = _mesh(args, inputs, params, progress, regions, tiling)
         mesh = result.mesh  # its boundary labelled by the pipeline (core.segments)
-        if floor is not None:
-            floor["mesh_nodes"] = domain_flags.dry_nodes(read_as_is, mesh.lonlat)
-        # MMG2D installs its own C signal handlers (SIGINT kills the process without any
-        # clean-up); give Ctrl-C back to Python before writing, so it unwinds and cleans up,
-        # and only once, so that a second Ctrl-C cannot cut that clean-up short.
+        floored = (None if inputs.domain is None
+                   else domain_flags.dry_nodes(inputs.read_as_is, mesh.lonlat))
+        # MMG2D's C SIGINT handler kills the process: Ctrl-C back to Python, once, for the clean-up
         interrupt_once()
         with staged_directory(out) as stage:
             tw = time.perf_counter()
-            outputs = run_outputs(result)
-            depths = _model_depths(outputs.node_data["depth"], args)
-            progress.show("write", vertices=mesh.n_vertices, elements=mesh.n_elements)
-            try:
-                write_many(stage, outputs, args.formats, min_depth=args.min_output_depth or None,
-                           on_tick=lambda s: progress.beat("write", s, vertices=mesh.n_vertices,
-                                                           elements=mesh.n_elements))
-            except (WriteError, OSError, RuntimeError) as exc:
-                full = meshchecks.disk_full(out, exc)  # "NetCDF: HDF error" says no more
-                if full is None:
-                    raise
-                raise WriteError(full) from None
-            files = {name: out / FORMATS[name].filename for name in args.formats}
+            files, depths = _write_files(stage, out, result, args, progress)
             t_write = time.perf_counter() - tw
-            report = build_report(
-                result, list(argv), {**files, "report": out / REPORT}, preset=preset,
-                requested_bbox=args.bbox,
-                bundled=len(bathy.sources) == 1 and is_default_asset(bathy.sources[0].path),
-                coastline=None if coastline_path is None else str(coastline_path), dt=args.dt,
+            report = build_report(result, replace(
+                _asked(args, argv, preset, inputs), paths={**files, "report": out / REPORT},
                 seconds={"load": t_load, "write": t_write, "total": time.perf_counter() - t0},
                 segments=segment_table(mesh), model_depths=depths,
-                domain_file=None if domain is None else _domain_record(domain, floor, params),
-                coastline_gaps=None if coastline is None else coastline.gaps,
-            )
+                domain_file=None if inputs.domain is None else _domain_record(inputs, floored, params)))
             _write_json(stage / REPORT, report)
         stack.close()
     except BaseException:
@@ -417,6 +385,125 @@ def _cmd_mesh(args: argparse.Namespace, argv: Sequence[str]) -> int:
         progress.close()
     print_summary(report, sys.stdout)
     return 0
+
+
+def _check_before_loading(args, params) -> tuple[Path | None, Path | None]:
+    """(coastline file, domain file): the flags checked that loading would refuse late."""
+    if params.domain.crs is not None:  # a bad CRS is found before anything is loaded
+        from meshviz.core.geo.projection import resolve_crs
+
+        resolve_crs(params.domain.crs, None)
+    if args.scheduler:  # an unreachable cluster is an error whatever the job's size
+        from meshviz.core.executor import check_scheduler
+
+        check_scheduler(args.scheduler)
+    coastline_path = _coastline_path(args.coastline)
+    domain_path = domain_flags.check(args, coastline_path)
+    meshchecks.check_options(args)
+    return coastline_path, domain_path
+
+
+@dataclass(frozen=True, eq=False)
+class _Inputs:
+    """What ``meshviz mesh`` read before meshing.
+
+    Attributes
+    ----------
+    bathy : Mosaic
+        The bathymetry meshed (floored inside a ``--domain`` where it has land or no data).
+    coastline : Coastline or None
+        The ``--coastline`` file's land.
+    coastline_path : Path or None
+    domain : DomainFile or None
+        The ``--domain`` file.
+    read_as_is : Bathymetry or None
+        With ``--domain``: the bathymetry as read, before the floor.
+    grid_nodes_floored : int
+        With ``--domain``: the grid nodes whose depth the floor gave.
+    """
+
+    bathy: object
+    coastline: object = None
+    coastline_path: Path | None = None
+    domain: object = None
+    read_as_is: object = None
+    grid_nodes_floored: int = 0
+
+
+def _load_inputs(args, params, coastline_path, domain_path) -> _Inputs:
+    """The bathymetry and the coastline, or the domain file and the bathymetry under it."""
+    if domain_path is not None:
+        return _load_domain(args, params, domain_path)
+    meshchecks.check_sizes(_paths(args), args.bbox, args.variable, params)
+    bathy = _load_bathymetry(args)
+    coastline = _load_coastline(coastline_path, bathy, args.coast_snap) if coastline_path else None
+    return _Inputs(bathy, coastline, coastline_path)
+
+
+def _load_domain(args, params, domain_path) -> _Inputs:
+    """The ``--domain`` file and the one bathymetry under it, floored at ``depth_min`` inside."""
+    from meshviz.core.inputs.mosaic import as_mosaic
+
+    if len(args.bathymetry or []) > 1:
+        raise ParameterError("--domain takes one --bathymetry: the floor it puts under the "
+                             "drawn sea's land is defined for one grid")
+    domain = domain_flags.load(args, domain_path, _paths(args)[0])
+    meshchecks.check_sizes(_paths(args), args.bbox or domain.bbox, args.variable, params)
+    read_as_is = domain_flags.bathymetry_for(domain, args,
+                                             lambda bbox: _load_bathymetry(args, bbox).base)
+    floored_grid, floored = domain.floored(read_as_is, params.metric.depth_min)
+    return _Inputs(as_mosaic(floored_grid), domain=domain, read_as_is=read_as_is,
+                   grid_nodes_floored=floored)
+
+
+def _mesh(args, inputs: _Inputs, params, progress: ProgressLine, regions, tiling):
+    """The RunResult of the inputs; a budget refused in a ``--params`` run says the file's
+    sizes are metres."""
+    from meshviz.core.inputs.paramfile import BARE_METRES
+    from meshviz.core.pipeline import prepare
+
+    prepared = prepare(inputs.bathy, params, coastline=inputs.coastline, domain=inputs.domain)
+    try:
+        return _run(prepared, params, progress, regions, tiling)
+    except BudgetError as exc:
+        if args.params:
+            raise BudgetError(f"{exc}; {BARE_METRES}") from None
+        raise
+
+
+def _write_files(stage: Path, out: Path, result, args, progress: ProgressLine) -> tuple[dict, dict | None]:
+    """Every ``--format`` of the run written into ``stage``: ({format: its path in ``out``},
+    what ``--min-output-depth`` did); a full disk is said so."""
+    from meshviz.core.io.many import write_many
+    from meshviz.core.outputs import run_outputs
+
+    mesh = result.mesh
+    outputs = run_outputs(result)
+    depths = _model_depths(outputs.node_data["depth"], args)
+    progress.show("write", vertices=mesh.n_vertices, elements=mesh.n_elements)
+    try:
+        write_many(stage, outputs, args.formats, min_depth=args.min_output_depth or None,
+                   on_tick=lambda s: progress.beat("write", s, vertices=mesh.n_vertices,
+                                                   elements=mesh.n_elements))
+    except (WriteError, OSError, RuntimeError) as exc:
+        full = meshchecks.disk_full(out, exc)  # "NetCDF: HDF error" says no more
+        if full is None:
+            raise
+        raise WriteError(full) from None
+    return {name: out / FORMATS[name].filename for name in args.formats}, depths
+
+
+def _asked(args, argv: Sequence[str], preset: str | None, inputs: _Inputs):
+    """The report's context as far as the run was asked for (what it wrote is added after)."""
+    from meshviz.core.gauges.report import ReportContext
+    from meshviz.core.inputs.bathymetry import is_default_asset
+
+    sources = inputs.bathy.sources
+    return ReportContext(
+        argv=tuple(argv), preset=preset, requested_bbox=args.bbox, dt=args.dt,
+        bundled=len(sources) == 1 and is_default_asset(sources[0].path),
+        coastline=None if inputs.coastline_path is None else str(inputs.coastline_path),
+        coastline_gaps=None if inputs.coastline is None else inputs.coastline.gaps)
 
 
 def _model_depths(depth, args) -> dict | None:
@@ -433,14 +520,16 @@ def _model_depths(depth, args) -> dict | None:
             "nodes_at_zero": int(np.count_nonzero(np.asarray(depth) == 0))}
 
 
-def _domain_record(domain, floor: dict, params) -> dict:
+def _domain_record(inputs: _Inputs, mesh_nodes_floored: int, params) -> dict:
+    """The report's ``domain``: the ``--domain`` file's tags and the nodes floored."""
+    domain = inputs.domain
     return {"file": domain.source, "tag_field": domain.tag_field,
             "open_tags": sorted(domain.open_tags), "tags": domain.names(),
             "features": domain.features, "islands": len(domain.islands),
             "joined_ends": [{"lon": x, "lat": y, "gap_km": km} for (x, y), km in domain.joins],
             "depth_floor_m": float(params.metric.depth_min),
-            "grid_nodes_floored": int(floor["grid_nodes"]),
-            "mesh_nodes_floored": int(floor["mesh_nodes"])}
+            "grid_nodes_floored": int(inputs.grid_nodes_floored),
+            "mesh_nodes_floored": int(mesh_nodes_floored)}
 
 
 def _coastline_path(text):

@@ -56,46 +56,40 @@ def _where(lon: float, lat: float) -> str:
     return f"{abs(lon):.2f}°{'W' if lon < 0 else 'E'} {abs(lat):.2f}°{'S' if lat < 0 else 'N'}"
 
 
+def _row(label: str, text: str) -> str:
+    """One line of the summary: the label in its column, then the text."""
+    return f"  {label:<10} {text}"
+
+
 def _cfl_lines(f: dict) -> list[str]:
     """The time step line (and, with --dt, the Courant line) from report["cfl"]."""
     if not f or f.get("dt_max_s") is None:
         return []
     e = f["element"]
-    lines = [f"  {'time step':<10} Δt ≤ {f['dt_max_s']:.1f} s at Courant 1: element "
-             f"{e['index']:,} at {_where(e['lon'], e['lat'])} (edge {e['shortest_edge_m'] / 1e3:.2f} "
-             f"km, D {e['depth_m']:.0f} m, r {e['anisotropy']:.1f}); p1 {f['p1_s']:.1f} s, p5 "
-             f"{f['p5_s']:.1f} s; {100 * f['near_limit_share']:.2f} % of elements within "
-             f"{f['near_limit_factor']:g} × Δt"]
+    lines = [_row("time step", f"Δt ≤ {f['dt_max_s']:.1f} s at Courant 1: element "
+                  f"{e['index']:,} at {_where(e['lon'], e['lat'])} (edge {e['shortest_edge_m'] / 1e3:.2f} "
+                  f"km, D {e['depth_m']:.0f} m, r {e['anisotropy']:.1f}); p1 {f['p1_s']:.1f} s, p5 "
+                  f"{f['p5_s']:.1f} s; {100 * f['near_limit_share']:.2f} % of elements within "
+                  f"{f['near_limit_factor']:g} × Δt")]
     b = f.get("metric_bound") or {}
     if b.get("bound_s") is not None:
-        lines.append(f"  {'metric':<10} its own bound Δt ≤ {b['bound_s']:.1f} s (h⊥ {b['h_perp_km']:.2f} km at D "
-                     f"{b['depth_m']:.0f} m, {_where(b['lon'], b['lat'])}): the mesh allows "
-                     f"{f['dt_max_over_bound']:.2f} × that and {f['dt_max_over_p1']:.2f} × its elements' p1")
+        lines.append(_row("metric", f"its own bound Δt ≤ {b['bound_s']:.1f} s (h⊥ {b['h_perp_km']:.2f} km at D "
+                          f"{b['depth_m']:.0f} m, {_where(b['lon'], b['lat'])}): the mesh allows "
+                          f"{f['dt_max_over_bound']:.2f} × that and {f['dt_max_over_p1']:.2f} × its elements' p1"))
     md = f.get("min_dt")
     if md:
-        lines.append(f"  {'min dt':<10} {md['asked_s']:g} s asked at Courant {md['courant']:g}: the mesh allows "
-                     f"{md['allowed_s']:.1f} s ({'met' if md['met'] else 'NOT met'}, within "
-                     f"{100 * md['tolerance']:g} %); the floored metric's bound "
-                     f"{md['mesher_metric_bound']['bound_s']:.1f} s")
+        lines.append(_row("min dt", f"{md['asked_s']:g} s asked at Courant {md['courant']:g}: the mesh allows "
+                          f"{md['allowed_s']:.1f} s ({'met' if md['met'] else 'NOT met'}, within "
+                          f"{100 * md['tolerance']:g} %); the floored metric's bound "
+                          f"{md['mesher_metric_bound']['bound_s']:.1f} s"))
     at = f.get("at_dt")
     if at:
         big = at["over_1_regions"]["largest"]
         where = (f" in {at['over_1_regions']['count']:,} regions, largest {big[0]['elements']:,} "
                  f"around {_where(big[0]['lon'], big[0]['lat'])}" if big else "")
-        lines.append(f"  {'at Δt':<10} {at['dt_s']:g} s: {100 * at['over_1_share']:.2f} % of elements "
-                     f"({at['over_1_count']:,}) have Courant > 1 (max {at['courant_max']:.2f}){where}")
+        lines.append(_row("at Δt", f"{at['dt_s']:g} s: {100 * at['over_1_share']:.2f} % of elements "
+                          f"({at['over_1_count']:,}) have Courant > 1 (max {at['courant_max']:.2f}){where}"))
     return lines
-
-
-def _timestep_lines(t: dict | None) -> list[str]:
-    """With --min-dt: where and how much the metric MMG2D was handed was raised."""
-    if not t:
-        return []
-    return [f"  {'raised':<10} h⊥ and h∥ floored at {t['min_dt_s']:g} s·√(gD)/{t['courant']:g} over "
-            f"{100 * t['area_share']:.1f} % of the sea ({t['area_km2']:,.0f} km², "
-            f"{100 * t['element_share']:.1f} % of elements), h⊥ × {t['h_perp_ratio_median']:.2f} median, "
-            f"× {t['h_perp_ratio_max']:.1f} at most; eq. 5 (HC ≤ s) asked over "
-            f"{100 * t['hc_le_s_before']:.1f} % of the sea before, {100 * t['hc_le_s_after']:.1f} % after"]
 
 
 def summary_lines(report: dict) -> list[str]:
@@ -122,10 +116,10 @@ def summary_lines(report: dict) -> list[str]:
         return "" if not r else f"   Table 1: {format(r['paper'], fmt)} ({_pct(r['rel_diff'])})"
 
     for key in ("vertices", "elements", "edges"):
-        lines.append(f"  {key:<10} {c[key]:>12,}{vs(key, ',')}")
-    lines.append(f"  {'boundary':<10} {c['boundary_edges']:>12,} edges ({c['boundary_edges_coast']:,} coast, "
-                 f"{c['boundary_edges_open']:,} open); islands {c['islands_kept']} kept, "
-                 f"{c['islands_dropped']} dropped; {c['water_bodies_dropped']} water bodies dropped")
+        lines.append(_row(key, f"{c[key]:>12,}{vs(key, ',')}"))
+    lines.append(_row("boundary", f"{c['boundary_edges']:>12,} edges ({c['boundary_edges_coast']:,} coast, "
+                      f"{c['boundary_edges_open']:,} open); islands {c['islands_kept']} kept, "
+                      f"{c['islands_dropped']} dropped; {c['water_bodies_dropped']} water bodies dropped"))
     gp = g["paper"]
     for key, sym in (("beta", "β"), ("gamma", "γ")):
         r = rows.get(key)
@@ -134,86 +128,128 @@ def summary_lines(report: dict) -> list[str]:
         handed = "the paper's ∩ the tidal metric" if label == "paper ∩ tidal" else label
         mesher = (f"  (against the mesher's, {handed}: {_num(g['mesher'][key]['mean'])})"
                   if g.get("mesher") else "")
-        lines.append(f"  {sym + ' (' + key + ')':<10} {_num(gp[key]['mean']):>12}{paper}{mesher}")
-    return lines + _detail_lines(report)
+        lines.append(_row(f"{sym} ({key})", f"{_num(gp[key]['mean']):>12}{paper}{mesher}"))
+    return lines + [line for section in _SECTIONS for line in section(report)]
 
 
-def _detail_lines(report: dict) -> list[str]:
-    """The summary after the counts and the means: quality, slope, tides, eq. 4, time step,
-    segments, domain, depths, prediction, area, sources, coastline, passes, files."""
-    c, g, inp = report["counts"], report["gauges"], report["input"]
-    gp = g["paper"]
-    lines = []
-    tides = report.get("tides")
-    lines.append(f"  {'quality':<10} against the paper's metric: {_worst_beta(gp['beta'])}, "
+def _quality(report: dict) -> list[str]:
+    gp = report["gauges"]["paper"]
+    return [_row("quality", f"against the paper's metric: {_worst_beta(gp['beta'])}, "
                  f"{gp['beta']['below_0.5']:,} elements with β < 0.5, "
-                 f"{100 * gp['edges_in_unit_band']:.1f} % of edges in [1/√2, √2]")
+                 f"{100 * gp['edges_in_unit_band']:.1f} % of edges in [1/√2, √2]")]
+
+
+def _slope(report: dict) -> list[str]:
     regions = [a for a in report.get("anisotropy", []) if a["mesh"].get("count")]
-    if regions:
-        lines.append(f"  {'slope':<10} h⊥ min km / r p99, mesh (metric): " + "; ".join(
-            f"{a['name']} {a['mesh']['h_perp_min_km']:.1f} / {a['mesh']['r_p99']:.1f} "
-            f"({a['metric']['h_perp_min_km']:.1f} / {a['metric']['r_p99']:.1f})"
-            if a["metric"].get("count") else
-            f"{a['name']} {a['mesh']['h_perp_min_km']:.1f} / {a['mesh']['r_p99']:.1f}"
-            for a in regions))
-    if tides:
-        lines.append(f"  {'tides':<10} {tides['constituent']} from {tides['format']}: tidal r median "
-                     f"{tides['anisotropy_median']:.2f}, max {tides['anisotropy_max']:.2f} on "
-                     f"{tides['grid_nodes_anisotropic']:,} grid nodes; fastest "
-                     f"{tides['major_axis_max_m_s']:.2f} m/s")
-    h = report.get("hydrostatic")
-    if h:
-        lines.append(f"  {'eq. 4':<10} HC ≤ s in {100 * h['share_le_s']:.1f} % of elements, ≤ 2s in "
-                     f"{100 * h['share_le_2s']:.1f} %; worst HC/s {h['hc_max'] / h['s']:.2f}; "
-                     f"rx0 max {h['rx0_max']:.2f}, p99 {h['rx0_p99']:.2f}")
-    lines.extend(_cfl_lines(report.get("cfl")))
-    lines.extend(_timestep_lines(report.get("timestep")))
-    o = report.get("orthogonality")
-    if o:
-        lines.append(f"  {'orthogonal':<10} D-Flow FM's |cos| of edge and circumcentre link: median {o['p50']:.3f}, "
-                     f"p99 {o['p99']:.2f}; {100 * o['above_guideline_share']:.1f} % of inner edges above "
-                     f"{o['guideline']:g}; {100 * o['obtuse_share']:.1f} % of triangles obtuse "
-                     f"(largest angle {o['largest_angle_deg']['max']:.0f}°)")
+    if not regions:
+        return []
+    return [_row("slope", "h⊥ min km / r p99, mesh (metric): " + "; ".join(
+        f"{a['name']} {a['mesh']['h_perp_min_km']:.1f} / {a['mesh']['r_p99']:.1f} "
+        f"({a['metric']['h_perp_min_km']:.1f} / {a['metric']['r_p99']:.1f})"
+        if a["metric"].get("count") else
+        f"{a['name']} {a['mesh']['h_perp_min_km']:.1f} / {a['mesh']['r_p99']:.1f}"
+        for a in regions))]
+
+
+def _section(key: str, label: str, text):
+    """The lines of the report's part ``key``: one, ``text`` of it under ``label``, when the
+    report has it, else none."""
+    def lines(report: dict) -> list[str]:
+        part = report.get(key)
+        return [_row(label, text(part))] if part else []
+
+    return lines
+
+
+def _tides_text(t: dict) -> str:
+    return (f"{t['constituent']} from {t['format']}: tidal r median {t['anisotropy_median']:.2f}, "
+            f"max {t['anisotropy_max']:.2f} on {t['grid_nodes_anisotropic']:,} grid nodes; fastest "
+            f"{t['major_axis_max_m_s']:.2f} m/s")
+
+
+def _hydrostatic_text(h: dict) -> str:
+    return (f"HC ≤ s in {100 * h['share_le_s']:.1f} % of elements, ≤ 2s in {100 * h['share_le_2s']:.1f} %; "
+            f"worst HC/s {h['hc_max'] / h['s']:.2f}; rx0 max {h['rx0_max']:.2f}, p99 {h['rx0_p99']:.2f}")
+
+
+def _raised_text(t: dict) -> str:
+    """With --min-dt: where and how much the metric MMG2D was handed was raised."""
+    return (f"h⊥ and h∥ floored at {t['min_dt_s']:g} s·√(gD)/{t['courant']:g} over "
+            f"{100 * t['area_share']:.1f} % of the sea ({t['area_km2']:,.0f} km², "
+            f"{100 * t['element_share']:.1f} % of elements), h⊥ × {t['h_perp_ratio_median']:.2f} median, "
+            f"× {t['h_perp_ratio_max']:.1f} at most; eq. 5 (HC ≤ s) asked over "
+            f"{100 * t['hc_le_s_before']:.1f} % of the sea before, {100 * t['hc_le_s_after']:.1f} % after")
+
+
+def _orthogonality_text(o: dict) -> str:
+    return (f"D-Flow FM's |cos| of edge and circumcentre link: median {o['p50']:.3f}, "
+            f"p99 {o['p99']:.2f}; {100 * o['above_guideline_share']:.1f} % of inner edges above "
+            f"{o['guideline']:g}; {100 * o['obtuse_share']:.1f} % of triangles obtuse "
+            f"(largest angle {o['largest_angle_deg']['max']:.0f}°)")
+
+
+def _segments(report: dict) -> list[str]:
     opens = report.get("open_segments")
-    if opens is not None:
-        lands = [r for r in report.get("segments") or [] if r["kind"] != "open"]
-        lines.append(f"  {'segments':<10} {len(opens)} open"
-                     + (": " + "; ".join(
-                         f"{o['name']} {o['nodes']:,} nodes, {o['length_km']:,.0f} km"
-                         + (f" in {o['strings']} strings" if o["strings"] > 1 else "")
-                         for o in opens) if opens else "")
-                     + f"; {len(lands)} land strings")
-    d = report.get("domain")
-    if d:
-        tags = ", ".join(f"{k} {v}" for k, v in d["tags"].items())
-        lines.append(f"  {'domain':<10} {Path(d['file']).name}: tags {tags}; "
-                     f"{d['mesh_nodes_floored']:,} nodes on the bathymetry's land or missing "
-                     f"data floored at {d['depth_floor_m']:g} m")
-    md = report.get("model_depths")
-    if md:
-        lines.append(f"  {'depths':<10} {', '.join(md['formats'])}: {md['nodes_raised']:,} nodes "
-                     f"raised to {md['min_output_depth_m']:g} m (--min-output-depth; "
-                     f"{md['nodes_at_zero']:,} were at 0 m)")
-    lines.append(f"  {'predicted':<10} {c['predicted_elements']:>12,} elements (density integral); "
-                 f"uniform {c['uniform_grid_h_km']:g} km grid: {c['uniform_grid_squares']:,} squares")
-    lines.append(f"  {'sea area':<10} {c['sea_area_km2']:>12,.0f} km²")
+    if opens is None:
+        return []
+    lands = [r for r in report.get("segments") or [] if r["kind"] != "open"]
+    return [_row("segments", f"{len(opens)} open"
+                 + (": " + "; ".join(
+                     f"{o['name']} {o['nodes']:,} nodes, {o['length_km']:,.0f} km"
+                     + (f" in {o['strings']} strings" if o["strings"] > 1 else "")
+                     for o in opens) if opens else "")
+                 + f"; {len(lands)} land strings")]
+
+
+def _domain_text(d: dict) -> str:
+    tags = ", ".join(f"{k} {v}" for k, v in d["tags"].items())
+    return (f"{Path(d['file']).name}: tags {tags}; {d['mesh_nodes_floored']:,} nodes on the "
+            f"bathymetry's land or missing data floored at {d['depth_floor_m']:g} m")
+
+
+def _depths_text(md: dict) -> str:
+    return (f"{', '.join(md['formats'])}: {md['nodes_raised']:,} nodes raised to "
+            f"{md['min_output_depth_m']:g} m (--min-output-depth; {md['nodes_at_zero']:,} were at 0 m)")
+
+
+def _sizes(report: dict) -> list[str]:
+    """The predicted size and section 4's uniform grid, the sea's area, each source's part."""
+    c, inp = report["counts"], report["input"]
+    lines = [_row("predicted", f"{c['predicted_elements']:>12,} elements (density integral); "
+                  f"uniform {c['uniform_grid_h_km']:g} km grid: {c['uniform_grid_squares']:,} squares"),
+             _row("sea area", f"{c['sea_area_km2']:>12,.0f} km²")]
     if len(inp.get("sources") or []) > 1:
-        lines.append(f"  {'sources':<10} " + "; ".join(
+        lines.append(_row("sources", "; ".join(
             f"{Path(src['path']).name} {_spacing(src)}: {src['sea_area_km2']:,.0f} km²"
-            for src in inp["sources"]))
+            for src in inp["sources"])))
+    return lines
+
+
+def _coastline(report: dict) -> list[str]:
     b = report["boundary"]
     fit = b.get("coast_fit") or {}
     off = (f"; {fit['off_isobath']} vertices off the isobath, up to {fit['off_isobath_max_m']:.0f} m"
            if fit.get("off_isobath") else "")
-    lines.append(f"  {'coastline':<10} max deviation {_num(b['max_deviation'])} × h "
-                 f"(bound {b['hausdorff']:g}){off}")
+    return [_row("coastline", f"max deviation {_num(b['max_deviation'])} × h (bound {b['hausdorff']:g}){off}")]
+
+
+def _passes(report: dict) -> list[str]:
     opt = report.get("optimised")
     opt = (f"; then {opt['flips']:,} edge flips and {opt['moves']:,} vertex moves in the integrated "
            f"metric ({report['timings']['mesh']['optimise']:.1f} s)" if opt else "")
-    lines.append(f"  {'passes':<10} {len(report['passes']):>12}   "
-                 f"time {report['timings'].get('total', 0):.1f} s{opt}")
-    lines.append(f"  {'files':<10} " + ", ".join(report["files"].values()))
-    return lines
+    return [_row("passes", f"{len(report['passes']):>12}   time {report['timings'].get('total', 0):.1f} s{opt}"),
+            _row("files", ", ".join(report["files"].values()))]
+
+
+#: The summary after the counts and the means, one function of the report per part, in order:
+#: quality, slope, tides, eq. 4, time step, raised, orthogonality, segments, domain, depths,
+#: sizes, coastline, passes and files.
+_SECTIONS = (_quality, _slope, _section("tides", "tides", _tides_text),
+             _section("hydrostatic", "eq. 4", _hydrostatic_text), lambda r: _cfl_lines(r.get("cfl")),
+             _section("timestep", "raised", _raised_text),
+             _section("orthogonality", "orthogonal", _orthogonality_text), _segments,
+             _section("domain", "domain", _domain_text), _section("model_depths", "depths", _depths_text),
+             _sizes, _coastline, _passes)
 
 
 def print_summary(report: dict, stream) -> None:

@@ -1,6 +1,7 @@
 """The run report (``report.json`` of ``meshviz mesh``), as a plain JSON-serialisable dict.
 
-:func:`build_report` is pure: it reads a :class:`~meshviz.core.pipeline.RunResult` and returns
+:func:`build_report` is pure: it reads a :class:`~meshviz.core.pipeline.RunResult` (and a
+:class:`ReportContext`: how the run was asked for, what it wrote) and returns
 nested dicts / lists of ``str``, ``int``, ``float``, ``bool`` and ``None`` only (no numpy types;
 NaN and ±inf become ``None`` so the output is strict JSON). The CLI writes it and the GUI can
 show the same figures.
@@ -16,10 +17,12 @@ import platform
 import shlex
 import sys
 from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from ..errors import ParameterError
 from ..mesh import COAST, OPEN
 from ..params import PRESETS, TABLE1
 from . import cfl, orthogonality
@@ -106,19 +109,21 @@ def _rel(ours: float | None, paper: float) -> float | None:
 
 
 def table1_comparison(preset: str | None, counts: dict, gauges: dict, params,
-                      whole_grid: bool = True, bundled: bool = True,
-                      coastline: str | None = None, domain: str | None = None) -> dict | None:
+                      context: ReportContext | None = None) -> dict | None:
     """Table 1's column for ``preset`` beside our figures, with relative differences (ours − paper) / paper.
 
     The comparison is Table 1's only for Table 1's run: the preset's parameters unchanged, on
     the bundled ETOPO-5 asset, over its whole grid, with its own 0 m coastline (no coastline
-    or domain file). Otherwise
+    or domain file), as ``context`` says the run was asked for (default: all of that). Otherwise
     ``comparable`` is False and ``not_comparable_because`` says why (the rows stay in the
     report for the record; the CLI does not print them). β and γ are the means against the
     paper's metric (``gauges["paper"]``).
     """
     if preset not in TABLE1:
         return None
+    c = context or ReportContext()
+    whole_grid = c.requested_bbox is None
+    domain = None if c.domain_file is None else c.domain_file.get("file")
     paper = TABLE1[preset]
     rows: dict[str, dict] = {}
     for key in ("vertices", "elements", "edges"):
@@ -128,15 +133,15 @@ def table1_comparison(preset: str | None, counts: dict, gauges: dict, params,
         rows[key] = {"paper": paper[key], "ours": ours, "rel_diff": _rel(ours, paper[key])}
     unchanged = params.to_dict() == PRESETS[preset].to_dict()
     because = [why for ok, why in ((unchanged, "parameters differ from the preset"),
-                                   (bundled, "bathymetry is not the bundled ETOPO-5 asset"),
+                                   (c.bundled, "bathymetry is not the bundled ETOPO-5 asset"),
                                    (whole_grid, "a sub-region (--bbox) was meshed"),
-                                   (coastline is None, "the coastline comes from a file"),
+                                   (c.coastline is None, "the coastline comes from a file"),
                                    (domain is None, "the domain comes from a file"))
                if not ok]
     return {
         "preset": preset,
         "whole_grid": whole_grid,
-        "bundled_asset": bundled,
+        "bundled_asset": c.bundled,
         "parameters_match_preset": unchanged,
         "comparable": not because,
         "not_comparable_because": because,
@@ -184,54 +189,82 @@ def _sources(result) -> list[dict]:
     return sources_table(result)
 
 
-def build_report(
-    result,
-    argv: Sequence[str] | None,
-    paths: Mapping[str, Any] | None,
-    *,
-    preset: str | None = None,
-    requested_bbox: Sequence[float] | None = None,
-    seconds: Mapping[str, Any] | None = None,
-    bundled: bool = True,
-    coastline: str | None = None,
-    dt: float | None = None,
-    segments: list | None = None,
-    model_depths: Mapping[str, Any] | None = None,
-    domain_file: Mapping[str, Any] | None = None,
-    coastline_gaps: Sequence | None = None,
-) -> dict:
+@dataclass(frozen=True)
+class ReportContext:
+    """What a report says beyond the :class:`~meshviz.core.pipeline.RunResult`: how the run was
+    asked for and what was written (the CLI's; the explorer's report has none of it).
+
+    Attributes
+    ----------
+    argv : tuple of str or None
+        The command line (without the program name); None when not run from the CLI.
+    paths : mapping of str to path, or None
+        Output files by kind, e.g. ``{"nc": ..., "msh": ..., "vtu": ..., "report": ...}``.
+    preset : str or None
+        Preset the parameters started from (Table 1 column to compare with). None: the preset
+        the parameters equal exactly, if any.
+    requested_bbox : (W, E, S, N) or None
+        The bbox asked for, degrees (None = the whole file); ``input.bbox`` is the grid's
+        actual extent.
+    seconds : mapping or None
+        Extra timings (e.g. the CLI's load and write times), merged into ``timings``.
+    bundled : bool
+        Whether the bathymetry is the bundled ETOPO-5 asset (Table 1's input).
+    coastline : str or None
+        The coastline file that cut the sea, if any.
+    dt : float or None
+        A model time step to check against the mesh's Courant limit, seconds (``cfl.at_dt``).
+    segments : list of dict or None
+        :func:`meshviz.core.geo.segments.segment_table` of the labelled mesh: the boundary's
+        node strings as the model formats write them.
+    model_depths : mapping or None
+        What ``--min-output-depth`` did to the model formats' depths (nodes raised, ...).
+    domain_file : mapping or None
+        The ``--domain`` file: its tags, and the nodes whose depth was floored.
+    coastline_gaps : sequence of :class:`~meshviz.core.inputs.coastline.Gap` or None
+        The coastline file's line ends inside the bbox and how each was closed.
+
+    Raises
+    ------
+    ParameterError
+        ``requested_bbox`` not four numbers, or ``dt`` not a time > 0.
+    """
+
+    argv: tuple[str, ...] | None = None
+    paths: Mapping[str, Any] | None = None
+    preset: str | None = None
+    requested_bbox: tuple[float, float, float, float] | None = None
+    seconds: Mapping[str, Any] | None = None
+    bundled: bool = True
+    coastline: str | None = None
+    dt: float | None = None
+    segments: list | None = None
+    model_depths: Mapping[str, Any] | None = None
+    domain_file: Mapping[str, Any] | None = None
+    coastline_gaps: Sequence | None = None
+
+    def __post_init__(self) -> None:
+        if self.argv is not None:
+            object.__setattr__(self, "argv", tuple(str(a) for a in self.argv))
+        if self.requested_bbox is not None:
+            box = tuple(float(v) for v in self.requested_bbox)
+            if len(box) != 4:
+                raise ParameterError(f"requested_bbox must be W E S N, got {self.requested_bbox!r}")
+            object.__setattr__(self, "requested_bbox", box)
+        if self.dt is not None and not (0 < self.dt < math.inf):
+            raise ParameterError(f"dt must be a time > 0 s, got {self.dt!r}")
+
+
+def build_report(result, context: ReportContext | None = None) -> dict:
     """The report of one finished run.
 
     Parameters
     ----------
     result : RunResult
         From :func:`~meshviz.core.pipeline.iter_run` / :func:`~meshviz.core.pipeline.run`.
-    argv : sequence of str or None
-        The command line (without the program name); None when not run from the CLI.
-    paths : mapping of str to path, or None
-        Output files by kind, e.g. ``{"nc": ..., "msh": ..., "vtu": ..., "report": ...}``.
-    preset : str, optional
-        Preset the parameters started from (Table 1 column to compare with). Default: the preset
-        the parameters equal exactly, if any.
-    requested_bbox : (W, E, S, N), optional
-        The bbox asked for (None = the whole file); ``input.bbox`` is the grid's actual extent.
-    seconds : mapping, optional
-        Extra timings (e.g. the CLI's load and write times), merged into ``timings``.
-    bundled : bool
-        Whether the bathymetry is the bundled ETOPO-5 asset (Table 1's input).
-    coastline : str, optional
-        The coastline file that cut the sea, if any.
-    dt : float, optional
-        A model time step to check against the mesh's Courant limit, seconds (``cfl.at_dt``).
-    segments : list of dict, optional
-        :func:`meshviz.core.geo.segments.segment_table` of the labelled mesh: the boundary's node
-        strings as the model formats write them.
-    model_depths : mapping, optional
-        What ``--min-output-depth`` did to the model formats' depths (nodes raised, ...).
-    domain_file : mapping, optional
-        The ``--domain`` file: its tags, and the nodes whose depth was floored.
-    coastline_gaps : sequence of :class:`~meshviz.core.inputs.coastline.Gap`, optional
-        The coastline file's line ends inside the bbox and how each was closed.
+    context : ReportContext, optional
+        How the run was asked for and what it wrote (default: nothing known, as in the
+        explorer).
 
     Returns
     -------
@@ -243,21 +276,57 @@ def build_report(
         metric's), ``hydrostatic`` (eq. 4 and rx0), ``table1``, ``boundary``, ``passes``,
         ``timings``, ``files``; ``segments`` (every node string: name, label, kind, nodes,
         length_km) and ``open_segments`` (per open label: strings, nodes, length_km) when
-        ``segments`` is given; ``model_depths``; ``domain``; ``input.coastline_gaps``.
+        the context has ``segments``; ``model_depths``; ``domain``; ``input.coastline_gaps``.
     """
+    c = context or ReportContext()
     params = result.params
-    mesh = result.mesh
-    domain = result.domain
-    prepared = result.prepared
-    bathy = prepared.bathymetry
-    grid = prepared.grid
-    crs = mesh.crs
-    preset = preset if preset is not None else matching_preset(params)
+    preset = c.preset if c.preset is not None else matching_preset(params)
+    counts = _counts(result)
+    # Headline: against the paper's metric; "mesher" only when MMG2D was handed something else
+    # (with the tides on: the paper's metric ∩ the tidal one).
+    gauges = {"paper": result.quality.summary(),
+              "mesher": None if result.quality_mesher is None else result.quality_mesher.summary()}
+    report = {
+        "report_version": REPORT_VERSION,
+        "versions": versions(),
+        "command": _command(c.argv),
+        "parameters": params.to_dict(),
+        "preset": preset,
+        "input": _input(result, c),
+        "counts": counts,
+        "gauges": gauges,
+        **_measures(result, c.dt),
+        "table1": table1_comparison(preset, counts, gauges, params, c),
+        "boundary": _boundary(result, params),
+        **_meshing(result),
+        "timings": {**result.seconds, **(dict(c.seconds) if c.seconds else {})},
+        "files": {} if c.paths is None else {k: str(v) for k, v in c.paths.items()},
+        # section 5: what the tidal file gave (None without --tides)
+        "tides": (result.mesher_metric.summary(result.prepared.sea_mask)
+                  if hasattr(result.mesher_metric, "tides") else None),
+        "segments": c.segments,
+        "open_segments": None if c.segments is None else open_segments(c.segments),
+        "model_depths": None if c.model_depths is None else dict(c.model_depths),
+        "domain": None if c.domain_file is None else dict(c.domain_file),
+    }
+    return plain(report)
 
+
+def _command(argv) -> dict | None:
+    """The command line as given and as one shell line, and the Python that ran it."""
+    if argv is None:
+        return None
+    return {"argv": list(argv), "line": shlex.join(["meshviz", *argv]), "python": sys.executable}
+
+
+def _counts(result) -> dict:
+    """Vertices, elements, edges, the boundary's edges, the sea's islands and water bodies, the
+    predicted size and section 4's uniform grid."""
+    mesh, domain, params = result.mesh, result.domain, result.params
     tags = np.asarray(mesh.boundary_tags)
     sea_area_km2 = float(domain.area) / 1e6
     h_min_km = params.metric.h_min / 1e3
-    counts = {
+    return {
         "vertices": mesh.n_vertices,
         "elements": mesh.n_elements,
         "edges": int(len(result.quality.edges)),
@@ -277,41 +346,38 @@ def build_report(
         "uniform_grid_squares": int(round(sea_area_km2 / h_min_km**2)),
         "uniform_grid_h_km": h_min_km,
     }
-    # Headline: against the paper's metric; "mesher" only when MMG2D was handed something else
-    # (with the tides on: the paper's metric ∩ the tidal one).
-    gauges = {"paper": result.quality.summary(),
-              "mesher": None if result.quality_mesher is None else result.quality_mesher.summary()}
-    report = {
-        "report_version": REPORT_VERSION,
-        "versions": versions(),
-        "command": None if argv is None else {
-            "argv": list(argv),
-            "line": shlex.join(["meshviz", *argv]),
-            "python": sys.executable,
-        },
-        "parameters": params.to_dict(),
-        "preset": preset,
-        "input": {
-            "bathymetry": bathy.source,
-            "variable": bathy.variable,
-            "coastline": coastline,
-            "bbox_requested": None if requested_bbox is None else [float(v) for v in requested_bbox],
-            "bbox": list(bathy.bbox),
-            "grid_shape": list(bathy.shape),
-            "grid_spacing_deg": [float((bathy.lon[-1] - bathy.lon[0]) / (bathy.shape[1] - 1)),
-                                 float((bathy.lat[-1] - bathy.lat[0]) / (bathy.shape[0] - 1))],
-            "crs": crs.name,
-            "crs_epsg": crs.to_epsg(),
-            "projected_grid_shape": list(grid.shape),
-            "projected_grid_spacing_m": [float(grid.dx), float(grid.dy)],
-            # each bathymetry, its resolution and the sea area it supplied (meshviz.core.inputs.mosaic)
-            "sources": _sources(result),
-            "coastline_gaps": None if coastline_gaps is None else [
-                {"at": list(g.start), "to": list(g.end), "km": g.km, "how": g.how}
-                for g in coastline_gaps],
-        },
-        "counts": counts,
-        "gauges": gauges,
+
+
+def _input(result, c: ReportContext) -> dict:
+    """The bathymetry read (file, variable, bbox, grids), the CRS, the sources and the
+    coastline file's gaps."""
+    bathy, grid, crs = result.prepared.bathymetry, result.prepared.grid, result.mesh.crs
+    return {
+        "bathymetry": bathy.source,
+        "variable": bathy.variable,
+        "coastline": c.coastline,
+        "bbox_requested": None if c.requested_bbox is None else list(c.requested_bbox),
+        "bbox": list(bathy.bbox),
+        "grid_shape": list(bathy.shape),
+        "grid_spacing_deg": [float((bathy.lon[-1] - bathy.lon[0]) / (bathy.shape[1] - 1)),
+                             float((bathy.lat[-1] - bathy.lat[0]) / (bathy.shape[0] - 1))],
+        "crs": crs.name,
+        "crs_epsg": crs.to_epsg(),
+        "projected_grid_shape": list(grid.shape),
+        "projected_grid_spacing_m": [float(grid.dx), float(grid.dy)],
+        # each bathymetry, its resolution and the sea area it supplied (meshviz.core.inputs.mosaic)
+        "sources": _sources(result),
+        "coastline_gaps": None if c.coastline_gaps is None else [
+            {"at": list(g.start), "to": list(g.end), "km": g.km, "how": g.how}
+            for g in c.coastline_gaps],
+    }
+
+
+def _measures(result, dt: float | None) -> dict:
+    """The mesh measured beyond β and γ: anisotropy on the slopes, eq. 4, the time step,
+    orthogonality and the --min-dt floor."""
+    mesh = result.mesh
+    return {
         "anisotropy": result.anisotropy,
         "hydrostatic": result.hydrostatic,
         "cfl": cfl.for_run(result, dt),
@@ -319,27 +385,19 @@ def build_report(
         "orthogonality": orthogonality.summary(mesh.points, mesh.triangles),
         # --min-dt: where and how much the metric MMG2D was handed was raised, None without
         "timestep": _timestep(result),
-        "table1": table1_comparison(preset, counts, gauges, params, requested_bbox is None,
-                                    bundled, coastline,
-                                    None if domain_file is None else domain_file.get("file")),
-        "boundary": _boundary(result, params),
+    }
+
+
+def _meshing(result) -> dict:
+    """How the mesh was made: the MMG2D passes, the optimiser, the tiles and their seams."""
+    return {
         "passes": list(result.meshed.passes),
         # flips and vertex moves after MMG2D (meshviz.core.meshing.optimise), None when switched off
         "optimised": result.meshed.optimised,
         "tiles": list(getattr(result.meshed, "tiles", [])),
         "tiling": dict(getattr(result.meshed, "tiling", {})),
         "seams": getattr(result, "seams", None) or {},
-        "timings": {**result.seconds, **(dict(seconds) if seconds else {})},
-        "files": {} if paths is None else {k: str(v) for k, v in paths.items()},
-        # section 5: what the tidal file gave (None without --tides)
-        "tides": (result.mesher_metric.summary(prepared.sea_mask)
-                  if hasattr(result.mesher_metric, "tides") else None),
-        "segments": segments,
-        "open_segments": None if segments is None else open_segments(segments),
-        "model_depths": None if model_depths is None else dict(model_depths),
-        "domain": None if domain_file is None else dict(domain_file),
     }
-    return plain(report)
 
 
 def open_segments(segments: list) -> list[dict]:

@@ -89,7 +89,7 @@ class CompareController:
             w.report_error("Save report", f"nothing kept as {name}")
             return False
         try:
-            report = build_report(g.result, None, None)
+            report = build_report(g.result)
             with atomic_path(path) as tmp:
                 tmp.write_text(json.dumps(report, indent=2, allow_nan=False))
         except (MeshvizError, OSError, ValueError) as exc:

@@ -43,9 +43,9 @@ def interactive(fine: bool):
 
     app = QtWidgets.QApplication.instance() or QtWidgets.QApplication([])
     from meshviz.core.params import FINE
-    from meshviz.ui.app import MainWindow
+    from meshviz.ui.app import MainWindow, WindowOptions
 
-    win = MainWindow(interactive_errors=False)
+    win = MainWindow(options=WindowOptions(interactive_errors=False))
     for dock in win.docks.values():
         dock.hide()
     win.resize(1200, 900)
@@ -98,9 +98,9 @@ def explorer():
     import meshviz.ui.qtcompat  # noqa: F401
 
     app = QtWidgets.QApplication.instance() or QtWidgets.QApplication([])
-    from meshviz.ui.app import MainWindow
+    from meshviz.ui.app import MainWindow, WindowOptions
 
-    win = MainWindow(interactive_errors=False)
+    win = MainWindow(options=WindowOptions(interactive_errors=False))
     win.resize(1400, 900)
     win.show()
     app.processEvents()

@@ -12,9 +12,9 @@ from typing import Sequence
 
 from meshviz.bookmarks import BOOKMARKS
 from meshviz.core.errors import MeshvizError, one_line
-from meshviz.core.params import PRESETS
 
 from .common import err, km_type, list_type, scale_type
+from .inputflags import add_source_arguments
 from .tideflags import add_arguments as add_tide_arguments
 from .tideflags import tide_params
 
@@ -23,19 +23,9 @@ def add_parser(sub) -> None:
     u = sub.add_parser("gui", help="open the interactive designer (needs meshviz[gui])",
                        description="Open the interactive mesh designer (PySide6; install with "
                                    "pip install 'meshviz[gui]').")
-    u.add_argument("--preset", choices=sorted(PRESETS), default=None,
-                   help="Table 1 column to start from (default: the 'preset' key of --params, "
-                        "else coarse)")
-    u.add_argument("--bathymetry", metavar="FILE", action="append", default=None,
-                   help="netCDF bathymetry; repeatable, as for meshviz mesh: the first sets the "
-                        "domain and each later one wins where it has data (default: the "
-                        "bundled ETOPO-5 cut)")
-    u.add_argument("--blend", type=km_type, metavar="KM", default=None,
-                   help="width of the band over which a later --bathymetry fades in from its "
-                        "edge, km; 0 = a hard switch (default: 3 cells of the coarser grid)")
-    u.add_argument("--bbox", nargs=4, type=float, metavar=("W", "E", "S", "N"), default=None,
-                   help="region in degrees (default: the whole grid)")
-    u.add_argument("--crs", default=None, help="projected CRS (default: UTM of the bbox centre)")
+    add_source_arguments(u, "netCDF bathymetry; repeatable, as for meshviz mesh: the first sets "
+                            "the domain and each later one wins where it has data (default: the "
+                            "bundled ETOPO-5 cut)")
     u.add_argument("--grid-spacing", dest="grid_spacing", type=km_type, metavar="KM", default=None,
                    help="spacing of the projected grid D and ∇D are sampled on, km (default: the "
                         "bathymetry's finest node spacing)")
@@ -100,22 +90,21 @@ def cmd_gui(args: argparse.Namespace, argv: Sequence[str]) -> int:
                            + ("install xvfb for headless --screenshot" if args.screenshot
                               else "run it on a desktop, or under xvfb-run with --screenshot"))
     try:
-        from meshviz.ui.launch import launch
+        from meshviz.ui.launch import LaunchOptions, launch
     except ImportError as exc:
         err(f"the GUI is not installed ({one_line(exc)}); install it with: pip install 'meshviz[gui]'")
         return 1
-    extra = {"tides": tide_params(args)} if args.tides else {}
-    # Qt's event loop runs Python only in callbacks: a Python SIGTERM / SIGHUP handler would
-    # raise inside one of them and be swallowed. The window ends as any program does.
+    tides = tide_params(args) if args.tides else None
+    # Qt runs Python only in its callbacks, where a SIGTERM / SIGHUP handler's exception is lost
     for s in (signal.SIGTERM, signal.SIGHUP):
         signal.signal(s, signal.SIG_DFL)
     bathymetry = args.bathymetry
     if bathymetry is not None and len(bathymetry) == 1:
         bathymetry = bathymetry[0]
-    return int(launch(
+    return int(launch(LaunchOptions(
         preset=args.preset, bathymetry=bathymetry, bbox=args.bbox, params_file=args.params,
         layers=args.layers, camera=args.camera, screenshot=args.screenshot, scale=args.scale,
-        crs=args.crs, coastline=args.coastline, caption=args.caption, view_bbox=args.view_bbox,
-        blend_km=args.blend, grid_spacing_km=args.grid_spacing, **extra,
-    ) or 0)
+        crs=args.crs, caption=args.caption, view_bbox=args.view_bbox, tides=tides,
+        coastline=args.coastline, blend_km=args.blend, grid_spacing_km=args.grid_spacing,
+    )) or 0)
 

@@ -12,7 +12,7 @@ and only its arrays come back; the GUI thread wraps them into VTK objects and re
 from __future__ import annotations
 
 import time
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 from qtpy import QtCore, QtWidgets
 
@@ -67,6 +67,47 @@ def parse_layers(layers) -> tuple[str, ...]:
     return layers
 
 
+@dataclass(frozen=True)
+class WindowOptions:
+    """What a :class:`MainWindow` opens first and how it behaves.
+
+    Attributes
+    ----------
+    bathymetry : path, sequence of paths, or None
+        netCDF bathymetry, or several blended in priority order (the first sets the domain);
+        None: the bundled ETOPO-5 cut.
+    bbox : (west, east, south, north) or None
+        Degrees: the part of the bathymetry loaded (the whole map); None: all of it.
+    layers : str, iterable of str, or None
+        The layers shown ("a,b" or names; validated into a tuple); None: :data:`DEFAULT_LAYERS`.
+    auto_mesh : bool
+        Mesh by itself once the bathymetry is loaded and after each parameter change.
+    interactive_errors : bool
+        Errors in a dialog; else in the status bar and :attr:`MainWindow.errors` only.
+    coastline : path or None
+        Land polygons or coastline lines cutting the sea (see :mod:`meshviz.core.inputs.coastline`).
+    blend_km : float or None
+        With several bathymetries: the band over which a later one fades in, km (None: 3 cells
+        of the coarser grid; 0: a hard switch).
+
+    Raises
+    ------
+    ParameterError
+        An unknown layer.
+    """
+
+    bathymetry: object = None
+    bbox: tuple | None = None
+    layers: tuple[str, ...] | str | None = None
+    auto_mesh: bool = True
+    interactive_errors: bool = True
+    coastline: object = None
+    blend_km: float | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "layers", parse_layers(self.layers))
+
+
 class MainWindow(FileActions, QtWidgets.QMainWindow):
     """Map view (pyvistaqt in a :class:`MapFrame`), parameter / layer / histogram / compare /
     element / tide docks, status bar with the cursor readout.
@@ -80,21 +121,20 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
     view_shown = QtCore.Signal(object)   # ViewResult (the sea in view meshed first) just drawn
     metric_shown = QtCore.Signal(float)  # seconds from a parameter change to its metric layers
 
-    def __init__(self, params: Params | None = None, bathymetry=None, bbox=None, layers=None,
-                 auto_mesh: bool = True, interactive_errors: bool = True, coastline=None,
-                 blend_km: float | None = None):
+    def __init__(self, params: Params | None = None, options: WindowOptions | None = None):
         super().__init__()
+        o = options or WindowOptions()
         memory.tune()  # RSS flat over remeshes (glibc: meshviz.ui.model.memory)
         self.setWindowTitle("meshviz")
         self.resize(1400, 900)
         self.params = params or PRESETS["coarse"]
-        self.bbox = bbox
-        self.coastline_path = None if coastline is None else str(coastline)
+        self.bbox = o.bbox
+        self.coastline_path = None if o.coastline is None else str(o.coastline)
         self.coastline = None  # the loaded Coastline (its land cuts the sea)
         self.bathymetry_path = None  # the first (base) of the sources shown
         self.bathymetry_paths: tuple[str, ...] = ()  # the sources shown, in priority order
         self.prepared = None
-        self.interactive_errors = interactive_errors
+        self.interactive_errors = o.interactive_errors
         self.errors: list[str] = []
         self.pieces: tuple = ()
         self.camera_name = "full"
@@ -106,9 +146,8 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         self.frame.prefetch()  # pyvista / VTK imported on a thread; the view is made once it is
         self._opened_early = None  # a bathymetry that was ready before the view
         self.layers = create_layers(None)
-        visible = parse_layers(layers)
         for name, layer in self.layers.items():
-            layer.visible = name in visible
+            layer.visible = name in o.layers
         self._colour_bar_room()
         self.tasks = TaskRunner(self)
         self.view_timer = single_shot(self, VIEW_SETTLE_MS, self._view_settled)
@@ -118,7 +157,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         self.statusBar().addWidget(self.status_label, 1)
 
         # the controllers, each with its docks and status-bar widgets (in this order)
-        self.metrics = MetricController(self, auto_mesh)  # (not "metric": a QPaintDevice virtual)
+        self.metrics = MetricController(self, o.auto_mesh)  # (not "metric": a QPaintDevice virtual)
         self.param_panel = self.metrics.panel
         self._build_layer_dock()
         self.hist_panel = HistogramPanel()
@@ -137,8 +176,8 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         self._build_menu()
         self.frame.provider = self.decorations
         # None: the bundled grid; several files: blended (meshviz gui --bathymetry A --bathymetry B)
-        self.loading.open(bathymetry, self.bbox, self.coastline_path,
-                          blend=None if blend_km is None else float(blend_km) * 1e3)
+        self.loading.open(o.bathymetry, self.bbox, self.coastline_path,
+                          blend=None if o.blend_km is None else float(o.blend_km) * 1e3)
         self.map_timer = QtCore.QTimer(self)
         self.map_timer.setInterval(30)
         self.map_timer.timeout.connect(lambda: self.frame.view_imported() and self.build_map())

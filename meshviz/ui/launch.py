@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import sys
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 from qtpy import QtWidgets
 
@@ -34,50 +34,98 @@ def _check_box(box, what: str):
     return box
 
 
-def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=None,
-           camera=None, screenshot=None, scale=1, crs=None, caption=False, view_bbox=None,
-           tides=None, coastline=None, blend_km=None, grid_spacing_km=None) -> int:
+@dataclass(frozen=True)
+class LaunchOptions:
+    """What ``meshviz gui`` opens, and the figure it renders headless.
+
+    Attributes
+    ----------
+    preset : {"coarse", "fine"} or None
+        Starting parameters (Table 1); ``params_file`` (TOML) overrides them. None: the file's
+        ``preset`` key, else coarse.
+    bathymetry, bbox, layers, coastline, blend_km
+        What the window opens and shows, as :class:`~meshviz.ui.app.WindowOptions` (several
+        bathymetries: each later one wins where it has data, :mod:`meshviz.core.inputs.mosaic`).
+    params_file : path or None
+        TOML with [metric] / [domain] / [mesher] sections (and optional ``preset``).
+    camera : str or None
+        Bookmark (:data:`meshviz.ui.cameras.BOOKMARKS`).
+    screenshot : path or None
+        Write a PNG of the map and return 0 without entering the event loop; waits for the mesh
+        first when ``layers`` include mesh, beta, gamma or ellipses.
+    scale : int
+        Screenshot magnification (1–8).
+    crs : str or None
+        Target CRS (overrides the parameters').
+    caption : bool
+        Add a caption line (layers, parameters, counts, β, γ) under the screenshot.
+    view_bbox : (west, east, south, north) or None
+        Degrees: mesh only this region ("Mesh this view"), not the whole map; with no
+        ``camera`` the view frames it.
+    tides : TideParams or None
+        Tidal file and parameters (section 5; overrides the parameters').
+    grid_spacing_km : float or None
+        Spacing of the projected grid, km (overrides the parameters'; None: theirs, else the
+        bathymetry's finest).
+
+    Raises
+    ------
+    ParameterError
+        An unknown preset, layer or camera; a scale not an integer in 1..8 for a screenshot; a
+        view box that is not W E S N; ``blend_km`` with one bathymetry.
+    """
+
+    preset: str | None = None
+    bathymetry: object = None
+    bbox: tuple | None = None
+    params_file: object = None
+    layers: tuple[str, ...] | str | None = None
+    camera: str | None = None
+    screenshot: object = None
+    scale: int = 1
+    crs: str | None = None
+    caption: bool = False
+    view_bbox: tuple | None = None
+    tides: object = None
+    coastline: object = None
+    blend_km: float | None = None
+    grid_spacing_km: float | None = None
+
+    def __post_init__(self) -> None:
+        from .app import parse_layers
+
+        if self.preset is not None and self.preset not in PRESETS:
+            raise ParameterError(f"unknown preset {self.preset!r} (known: {', '.join(PRESETS)})")
+        object.__setattr__(self, "layers", parse_layers(self.layers))
+        if self.camera is not None and self.camera not in BOOKMARKS:
+            raise ParameterError(f"unknown camera {self.camera!r} (known: {', '.join(BOOKMARKS)})")
+        if self.screenshot is not None and not (float(self.scale).is_integer() and 1 <= self.scale <= 8):
+            raise ParameterError(f"scale must be an integer in 1..8, got {self.scale!r}")
+        object.__setattr__(self, "view_bbox", _check_box(self.view_bbox, "the view box"))
+        several = isinstance(self.bathymetry, (list, tuple))
+        if self.blend_km is not None and not several:
+            raise ParameterError("--blend needs two or more --bathymetry files")
+        if several:
+            object.__setattr__(self, "bathymetry", tuple(str(p) for p in self.bathymetry))
+
+    @property
+    def headless(self) -> bool:
+        """A screenshot is rendered and the window closed, without the event loop."""
+        return self.screenshot is not None
+
+    @property
+    def needs_mesh(self) -> bool:
+        """A layer shown is drawn from a mesh."""
+        return bool(set(self.layers) & set(MESH_LAYERS))
+
+
+def launch(options: LaunchOptions | None = None) -> int:
     """Open the meshviz window, or render one screenshot of the map and return.
 
     Parameters
     ----------
-    preset : {"coarse", "fine"}, optional
-        Starting parameters (Table 1); ``params_file`` (TOML) overrides them. Default: the
-        file's ``preset`` key, else coarse.
-    bathymetry : path or sequence of paths, optional
-        netCDF bathymetry, or several blended in priority order (the first sets the domain,
-        each later one wins where it has data, :mod:`meshviz.core.inputs.mosaic`); default: the
-        bundled ETOPO-5 cut.
-    bbox : (west, east, south, north), optional
-        Degrees: the part of the bathymetry loaded (the whole map).
-    params_file : path, optional
-        TOML with [metric] / [domain] / [mesher] sections (and optional ``preset``).
-    layers : str or iterable of str, optional
-        Layers shown (comma-separated or a list); default bathymetry, mesh, boundary, graticule.
-    camera : str, optional
-        Bookmark (:data:`meshviz.ui.cameras.BOOKMARKS`).
-    screenshot : path, optional
-        Write a PNG of the map and return 0 without entering the event loop; waits for the mesh
-        first when ``layers`` include mesh, beta, gamma or ellipses.
-    scale : int
-        Screenshot magnification (1–4).
-    crs : str, optional
-        Target CRS (overrides the parameters').
-    caption : bool
-        Add a caption line (layers, parameters, counts, β, γ) under the screenshot.
-    view_bbox : (west, east, south, north), optional
-        Degrees: mesh only this region ("Mesh this view"), not the whole map; with no
-        ``camera`` the view frames it.
-    tides : TideParams, optional
-        Tidal file and parameters (section 5; overrides the parameters').
-    coastline : path, optional
-        Land polygons or coastline lines cutting the sea (see :mod:`meshviz.core.inputs.coastline`).
-    blend_km : float, optional
-        With several bathymetries: the band over which a later one fades in, km (None: 3 cells
-        of the coarser grid; 0: a hard switch).
-    grid_spacing_km : float, optional
-        Spacing of the projected grid, km (overrides the parameters'; None: theirs, else the
-        bathymetry's finest).
+    options : LaunchOptions, optional
+        What to open and show; default: the bundled grid at the coarse preset, in a window.
 
     Returns
     -------
@@ -87,41 +135,19 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
     Raises
     ------
     MeshvizError
-        Bad preset, parameters, layers, camera, box or bathymetry; in screenshot mode also a
-        failed mesh.
+        Bad parameters or bathymetry; in screenshot mode also a failed mesh.
     """
-    from .app import MainWindow, parse_layers
-    from .widgets.png import write_png
+    from .app import MainWindow, WindowOptions
 
-    if preset is not None and preset not in PRESETS:
-        raise ParameterError(f"unknown preset {preset!r} (known: {', '.join(PRESETS)})")
-    from .model.paramsio import load_params
-
-    params = load_params(params_file, preset) if params_file else PRESETS[preset or "coarse"]
-    if tides is not None:
-        params = replace(params, tides=tides)
-    if crs:
-        params = replace(params, domain=replace(params.domain, crs=crs))
-    if grid_spacing_km is not None:
-        params = replace(params, domain=replace(params.domain, grid_spacing=float(grid_spacing_km) * 1e3))
-    shown = parse_layers(layers)
-    if camera is not None and camera not in BOOKMARKS:
-        raise ParameterError(f"unknown camera {camera!r} (known: {', '.join(BOOKMARKS)})")
-    if screenshot is not None and not (float(scale).is_integer() and 1 <= scale <= 8):
-        raise ParameterError(f"scale must be an integer in 1..8, got {scale!r}")
-    view_bbox = _check_box(view_bbox, "the view box")
+    o = options or LaunchOptions()
+    params = _params(o)
     app = _application()
-    headless = screenshot is not None
-    needs_mesh = bool(set(shown) & set(MESH_LAYERS))
     # With a view box only the region is meshed: the whole map is not meshed by itself.
-    auto = (not headless or needs_mesh) and view_bbox is None
-    if blend_km is not None and not isinstance(bathymetry, (list, tuple)):
-        raise ParameterError("--blend needs two or more --bathymetry files")
-    if isinstance(bathymetry, (list, tuple)):
-        bathymetry = tuple(str(p) for p in bathymetry)
-    win = MainWindow(params, bathymetry, bbox, shown, auto_mesh=auto, interactive_errors=not headless,
-                     coastline=coastline, blend_km=blend_km)
-    if headless:  # the figure is the map alone: give it the room of the panels
+    auto = (not o.headless or o.needs_mesh) and o.view_bbox is None
+    win = MainWindow(params, WindowOptions(o.bathymetry, o.bbox, o.layers, auto_mesh=auto,
+                                           interactive_errors=not o.headless, coastline=o.coastline,
+                                           blend_km=o.blend_km))
+    if o.headless:  # the figure is the map alone: give it the room of the panels
         for dock in win.docks.values():
             dock.hide()
         win.resize(*HEADLESS_SIZE)
@@ -135,26 +161,49 @@ def launch(preset=None, bathymetry=None, bbox=None, params_file=None, layers=Non
         raise MeshvizError(error)
     if not win.isVisible():  # closed while it loaded
         return 0
-    _frame(win, camera, view_bbox)
-    if view_bbox is not None and (not headless or needs_mesh):
-        win.mesh_view(view_bbox)
-    if not headless:
+    _frame(win, o.camera, o.view_bbox)
+    if o.view_bbox is not None and (not o.headless or o.needs_mesh):
+        win.mesh_view(o.view_bbox)
+    if not o.headless:
         return app.exec()
     try:
-        if needs_mesh:
-            if view_bbox is None:
-                win.start_mesh()
-            win.wait_for_mesh()
-            if win.result is None:
-                raise MeshvizError(win.errors[-1] if win.errors else "meshing did not finish")
-        app.processEvents()
-        _frame(win, camera, view_bbox)
-        win.wait_idle()
-        write_png(screenshot, win.map_image(int(scale), caption=caption))
+        _screenshot(app, win, o)
     finally:
         win.close()
         app.processEvents()
     return 0
+
+
+def _params(o: LaunchOptions):
+    """The parameters to start from: the preset or the parameter file, then the options'
+    tides, CRS and grid spacing."""
+    from .model.paramsio import load_params
+
+    params = load_params(o.params_file, o.preset) if o.params_file else PRESETS[o.preset or "coarse"]
+    if o.tides is not None:
+        params = replace(params, tides=o.tides)
+    if o.crs:
+        params = replace(params, domain=replace(params.domain, crs=o.crs))
+    if o.grid_spacing_km is not None:
+        params = replace(params, domain=replace(params.domain, grid_spacing=float(o.grid_spacing_km) * 1e3))
+    return params
+
+
+def _screenshot(app, win, o: LaunchOptions) -> None:
+    """Wait for what the figure shows (the mesh, when a layer needs one), frame it and write
+    the PNG."""
+    from .widgets.png import write_png
+
+    if o.needs_mesh:
+        if o.view_bbox is None:
+            win.start_mesh()
+        win.wait_for_mesh()
+        if win.result is None:
+            raise MeshvizError(win.errors[-1] if win.errors else "meshing did not finish")
+    app.processEvents()
+    _frame(win, o.camera, o.view_bbox)
+    win.wait_idle()
+    write_png(o.screenshot, win.map_image(int(o.scale), caption=o.caption))
 
 
 def _frame(win, camera, view_bbox) -> None:

@@ -394,7 +394,8 @@ def test_gui_passes_options(capsys, monkeypatch):
 
     seen = {}
     mod = types.ModuleType("meshviz.ui.launch")
-    mod.launch = lambda **kw: seen.update(kw) or 0
+    mod.LaunchOptions = lambda **kw: kw  # the options as given, not validated here
+    mod.launch = lambda options: seen.update(options) or 0
     monkeypatch.setitem(sys.modules, "meshviz.ui.launch", mod)
     monkeypatch.setenv("QT_QPA_PLATFORM", "offscreen")
     rc = main(["gui", "--preset", "fine", "--bbox", "-8", "-4", "55", "58", "--crs", "EPSG:32630",
@@ -404,8 +405,8 @@ def test_gui_passes_options(capsys, monkeypatch):
     assert seen == {"preset": "fine", "bathymetry": None, "bbox": [-8.0, -4.0, 55.0, 58.0],
                     "params_file": None, "layers": ["metric", "mesh"], "camera": "north",
                     "screenshot": "a.png", "scale": 2, "crs": "EPSG:32630", "coastline": None,
-                    "caption": True, "view_bbox": [-6.0, -5.0, 56.0, 57.0], "blend_km": None,
-                    "grid_spacing_km": None}
+                    "caption": True, "view_bbox": [-6.0, -5.0, 56.0, 57.0], "tides": None,
+                    "blend_km": None, "grid_spacing_km": None}
     # several bathymetries, blended as meshviz mesh blends them, and the grid's spacing (issue 27)
     a, b = Path(__file__), Path(__file__).with_name("test_cmd_info.py")  # files that exist
     assert main(["gui", "--bathymetry", str(a), "--bathymetry", str(b), "--blend", "5",

@@ -23,9 +23,9 @@ def window(qapp, interactive_errors: bool = True, size=None):
     """A shown main window on the bundled asset (generator: closes it at the end)."""
     if os.environ.get("QT_QPA_PLATFORM") == "offscreen":
         pytest.skip("the VTK view is blank offscreen: run under xvfb-run")
-    from meshviz.ui.app import MainWindow
+    from meshviz.ui.app import MainWindow, WindowOptions
 
-    w = MainWindow(interactive_errors=interactive_errors)
+    w = MainWindow(options=WindowOptions(interactive_errors=interactive_errors))
     if size is not None:
         w.resize(*size)
     w.show()

@@ -14,9 +14,9 @@ def test_open_coastline_cuts_the_sea(qapp, tmp_path, monkeypatch):
 
     if os.environ.get("QT_QPA_PLATFORM") == "offscreen":
         pytest.skip("the VTK view is blank offscreen: run under xvfb-run")
-    from meshviz.ui.app import MainWindow
+    from meshviz.ui.app import MainWindow, WindowOptions
 
-    win = MainWindow(interactive_errors=False, auto_mesh=False)
+    win = MainWindow(options=WindowOptions(interactive_errors=False, auto_mesh=False))
     try:
         assert win.wait_loaded()
         etopo_area = win.prepared.sea.area

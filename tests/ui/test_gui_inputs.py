@@ -29,10 +29,10 @@ def _grid(path, hole=False):
 
 
 def _window(qapp, bathymetry, **kw):
-    from meshviz.ui.app import MainWindow
+    from meshviz.ui.app import MainWindow, WindowOptions
 
-    w = MainWindow(None, bathymetry, None, ["bathymetry"], auto_mesh=False,
-                   interactive_errors=False, **kw)
+    w = MainWindow(None, WindowOptions(bathymetry, None, ["bathymetry"], auto_mesh=False,
+                                       interactive_errors=False, **kw))
     w.show()
     return w
 

@@ -1,4 +1,4 @@
-"""Headless ``launch(..., screenshot=PATH)``."""
+"""Headless ``launch(LaunchOptions(..., screenshot=PATH))``."""
 
 import pytest
 
@@ -14,37 +14,37 @@ def _size(path):
 
 
 def test_launch_screenshot_no_mesh(qapp, tmp_path):
-    from meshviz.ui.launch import launch
+    from meshviz.ui.launch import LaunchOptions, launch
 
     out = tmp_path / "bathy.png"
-    assert launch(layers="bathymetry,boundary", camera="irish-sea", screenshot=out) == 0
+    assert launch(LaunchOptions(layers="bathymetry,boundary", camera="irish-sea", screenshot=out)) == 0
     w, h = _size(out)
     assert w > 200 and h > 200
     out2 = tmp_path / "bathy2.png"  # the same camera: the map has the same shape
-    assert launch(layers=["lengthscale", "boundary"], camera="irish-sea", screenshot=out2, scale=2) == 0
+    assert launch(LaunchOptions(layers=["lengthscale", "boundary"], camera="irish-sea", screenshot=out2, scale=2)) == 0
     w2, h2 = _size(out2)
     assert (w2, h2) == (2 * w, 2 * h)
 
 
 def test_launch_screenshot_with_mesh(qapp, tmp_path):
-    from meshviz.ui.launch import launch
+    from meshviz.ui.launch import LaunchOptions, launch
 
     out = tmp_path / "mesh.png"
-    assert launch(layers="beta,hc,boundary", camera="anton-dohrn", screenshot=out) == 0  # --layers hc
+    assert launch(LaunchOptions(layers="beta,hc,boundary", camera="anton-dohrn", screenshot=out)) == 0  # --layers hc
     w, h = _size(out)
     assert w > 200 and h > 200
 
 
 def test_launch_rejects_bad_arguments(qapp, tmp_path):
     from meshviz.core.errors import MeshvizError
-    from meshviz.ui.launch import launch
+    from meshviz.ui.launch import LaunchOptions, launch
 
     with pytest.raises(MeshvizError):
-        launch(layers="nope", screenshot=tmp_path / "x.png")
+        launch(LaunchOptions(layers="nope", screenshot=tmp_path / "x.png"))
     with pytest.raises(MeshvizError):
-        launch(camera="atlantis", screenshot=tmp_path / "x.png")
+        launch(LaunchOptions(camera="atlantis", screenshot=tmp_path / "x.png"))
     with pytest.raises(MeshvizError):
-        launch(preset="medium", screenshot=tmp_path / "x.png")
+        launch(LaunchOptions(preset="medium", screenshot=tmp_path / "x.png"))
 
 
 def test_the_window_is_up_before_the_bathymetry_is_read(qapp, tmp_path):
@@ -53,9 +53,9 @@ def test_the_window_is_up_before_the_bathymetry_is_read(qapp, tmp_path):
 
     if os.environ.get("QT_QPA_PLATFORM") == "offscreen":
         pytest.skip("the VTK view is blank offscreen: run under xvfb-run")
-    from meshviz.ui.app import MainWindow
+    from meshviz.ui.app import MainWindow, WindowOptions
 
-    win = MainWindow(interactive_errors=False, auto_mesh=False)
+    win = MainWindow(options=WindowOptions(interactive_errors=False, auto_mesh=False))
     try:
         win.show()
         qapp.processEvents()
@@ -72,10 +72,10 @@ def test_the_window_is_up_before_the_bathymetry_is_read(qapp, tmp_path):
 
 def test_a_bad_bathymetry_at_launch_is_one_error(qapp, tmp_path):
     from meshviz.core.errors import MeshvizError
-    from meshviz.ui.launch import launch
+    from meshviz.ui.launch import LaunchOptions, launch
 
     bad = tmp_path / "bad.nc"
     bad.write_text("not netcdf")
     with pytest.raises(MeshvizError, match="bad.nc"):
-        launch(bathymetry=bad, layers="bathymetry", screenshot=tmp_path / "x.png")
+        launch(LaunchOptions(bathymetry=bad, layers="bathymetry", screenshot=tmp_path / "x.png"))
     assert not (tmp_path / "x.png").exists()

@@ -15,14 +15,14 @@ pytestmark = pytest.mark.gui
 
 @pytest.fixture
 def window(qtbot, tmp_path):
-    from meshviz.ui.app import MainWindow
+    from meshviz.ui.app import MainWindow, WindowOptions
 
     bathy, model = syn.channel_case()
     path = tmp_path / "bathy.nc"
     syn.write_bathymetry(bathy, path)
     params = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, **syn.CHANNEL_CASE_SIZES))
-    w = MainWindow(params, bathymetry=path, layers="bathymetry,tides,ellipses", auto_mesh=False,
-                   interactive_errors=False)
+    w = MainWindow(params, WindowOptions(bathymetry=path, layers="bathymetry,tides,ellipses",
+                                         auto_mesh=False, interactive_errors=False))
     qtbot.addWidget(w)
     w.show()
     assert w.wait_idle()  # the metric is computed by a worker

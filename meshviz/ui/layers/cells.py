@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.geometry import gauges_of
-from ..model.lod import plan
+from ..model.lod import View, plan
 from ..model.raster import map_colours
 from ..widgets import colormaps
 from .base import COAST_COLOUR, DIM, OPEN_COLOUR, Z_FACES, Z_LINES, Z_TOP, Layer, Legend, rgba, same
@@ -80,9 +80,8 @@ def _image_actor(image: np.ndarray, box, z: float):
     return actor
 
 
-def _lod_job(post, kind, pieces, colour_fns, view_box, view_pixels, scale, width, key):
-    return key, [plan(kind, p, view_box, view_pixels, fn, scale, width=width)
-                 for p, fn in zip(pieces, colour_fns)]
+def _lod_job(post, kind, pieces, colour_fns, view: View, width, key):
+    return key, [plan(kind, p, view, fn, width=width) for p, fn in zip(pieces, colour_fns)]
 
 
 class CellsLayer(Layer):
@@ -119,8 +118,8 @@ class CellsLayer(Layer):
             return None
         fns = [self.cell_colours(p.geometry) for p in pieces]
         self.planned_view = scene.view_box
-        return _lod_job, (self.kind, pieces, fns, scene.view_box, tuple(scene.view_pixels),
-                          scene.scale, self.raster_width, key)
+        view = View(scene.view_box, tuple(scene.view_pixels), scene.scale)
+        return _lod_job, (self.kind, pieces, fns, view, self.raster_width, key)
 
     def apply(self, output) -> None:
         key, plans = output

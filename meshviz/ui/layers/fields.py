@@ -216,34 +216,43 @@ def metric_params(metric):
     return getattr(metric, "metric_params", None) or metric.params
 
 
-class HparLayer(GridLayer):
+class SizeLayer(GridLayer):
+    """One of the metric's element sizes on the grid (eq. 2's h∥ or h⊥), km, on the colour range
+    the metric allows it."""
+
+    default_cmap = "haline"
+    #: The size drawn: an attribute of the metric's ``sizes_on_grid``.
+    size = "h_par"
+
+    @classmethod
+    def values(cls, prepared, metric):
+        return getattr(metric.sizes_on_grid, cls.size) * KM
+
+    @classmethod
+    def smallest(cls, metric, h_min: float) -> float:
+        """The smallest value of this size the metric allows, m (``h_min``: eq. 6's)."""
+        return h_min
+
+    @classmethod
+    def clim(cls, v, prepared, metric):
+        lo, hi = metric.size_bounds
+        return (cls.smallest(metric, lo) * KM, hi * KM)
+
+
+class HparLayer(SizeLayer):
     name = "hpar"
     label = "h_par (km)"
-    default_cmap = "haline"
-
-    @classmethod
-    def values(cls, prepared, metric):
-        return metric.sizes_on_grid.h_par * KM
-
-    @classmethod
-    def clim(cls, v, prepared, metric):
-        lo, hi = metric.size_bounds
-        return (lo * KM, hi * KM)
+    size = "h_par"
 
 
-class HperpLayer(GridLayer):
+class HperpLayer(SizeLayer):
     name = "hperp"
     label = "h_perp (km)"
-    default_cmap = "haline"
+    size = "h_perp"
 
     @classmethod
-    def values(cls, prepared, metric):
-        return metric.sizes_on_grid.h_perp * KM
-
-    @classmethod
-    def clim(cls, v, prepared, metric):
-        lo, hi = metric.size_bounds
-        return (lo / metric_params(metric).max_anisotropy * KM, hi * KM)
+    def smallest(cls, metric, h_min: float) -> float:
+        return h_min / metric_params(metric).max_anisotropy
 
 
 class AnisotropyLayer(GridLayer):

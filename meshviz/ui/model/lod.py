@@ -57,6 +57,25 @@ class Plan:
     box: tuple | None = None
 
 
+@dataclass(frozen=True)
+class View:
+    """The map a plan is for.
+
+    Attributes
+    ----------
+    box : (x0, x1, y0, y1)
+        Visible box, km.
+    pixels : (w, h)
+        Size of the map view, pixels.
+    scale : float
+        Raster density relative to the screen (2 or 4 for a magnified export).
+    """
+
+    box: tuple
+    pixels: tuple
+    scale: float = 1.0
+
+
 def grown(box, margin: float = MARGIN, clip=None):
     """``box`` grown by ``margin`` of its size on every side, intersected with ``clip``."""
     x0, x1, y0, y1 = box
@@ -67,8 +86,7 @@ def grown(box, margin: float = MARGIN, clip=None):
     return g
 
 
-def plan(kind: str, piece, view_box, view_pixels, colours, scale: float = 1.0,
-         budget: int | None = None, width: int = 1) -> Plan:
+def plan(kind: str, piece, view: View, colours, budget: int | None = None, width: int = 1) -> Plan:
     """Plan one piece of a layer (worker thread).
 
     Parameters
@@ -76,14 +94,10 @@ def plan(kind: str, piece, view_box, view_pixels, colours, scale: float = 1.0,
     kind : "triangles", "edges" or "boundary"
         The cells the layer draws.
     piece : Piece
-    view_box : (x0, x1, y0, y1)
-        Visible box, km.
-    view_pixels : (w, h)
-        Size of the map view, pixels.
+    view : View
+        The visible box, the view's pixels and the raster density.
     colours : callable (cells (c,) int64) -> (c, 4) uint8
         RGBA of the given cells, for a raster.
-    scale : float
-        Raster density relative to the screen (2 or 4 for a magnified export).
     budget : int, optional
         Geometry cells at most (default :data:`BUDGET`\\[kind]).
     width : int
@@ -97,7 +111,7 @@ def plan(kind: str, piece, view_box, view_pixels, colours, scale: float = 1.0,
         return Plan("geometry", cells=cells, complete=True)
     centres = {"triangles": g.tri_centres, "edges": g.edge_centres,
                "boundary": g.boundary_centres}[kind][cells]
-    box = grown(view_box, MARGIN, g.extent)
+    box = grown(view.box, MARGIN, g.extent)
     if box[1] <= box[0] or box[3] <= box[2]:
         return Plan("geometry", cells=cells[:0])
     inside = ((centres[:, 0] >= box[0]) & (centres[:, 0] <= box[1])
@@ -105,10 +119,10 @@ def plan(kind: str, piece, view_box, view_pixels, colours, scale: float = 1.0,
     sel = cells[inside]
     if len(sel) <= budget:
         return Plan("geometry", cells=sel)
-    vx0, vx1, vy0, vy1 = view_box
-    w_px, h_px = view_pixels
-    ppk_x = scale * max(w_px, 1) / max(vx1 - vx0, 1e-12)  # pixels per km
-    ppk_y = scale * max(h_px, 1) / max(vy1 - vy0, 1e-12)
+    vx0, vx1, vy0, vy1 = view.box
+    w_px, h_px = view.pixels
+    ppk_x = view.scale * max(w_px, 1) / max(vx1 - vx0, 1e-12)  # pixels per km
+    ppk_y = view.scale * max(h_px, 1) / max(vy1 - vy0, 1e-12)
     shape = (int(min(MAX_SIDE, max(1, np.ceil((box[3] - box[2]) * ppk_y)))),
              int(min(MAX_SIDE, max(1, np.ceil((box[1] - box[0]) * ppk_x)))))
     rgba = colours(sel)

@@ -37,6 +37,22 @@ def write_lonlat_grid(path, lon, lat, elevation, name: str = "elevation", **attr
     return Path(path)
 
 
+def write_unwritten_grid(path, n: int, span: float) -> Path:
+    """A lon/lat grid of n × n nodes over ``span`` degrees from 6°W 55°N whose data were never
+    written (the file is a few kB whatever n): for the size checks made before reading."""
+    import netCDF4
+
+    with netCDF4.Dataset(path, "w") as ds:
+        for name, lo in (("lon", -6.0), ("lat", 55.0)):
+            ds.createDimension(name, n)
+            c = ds.createVariable(name, "f8", (name,))
+            c[:] = np.linspace(lo, lo + span, n)
+            c.units = "degrees_east" if name == "lon" else "degrees_north"
+        z = ds.createVariable("elevation", "f4", ("lat", "lon"), zlib=True, chunksizes=(500, 500))
+        z.units = "m"
+    return Path(path)
+
+
 @pytest.fixture(scope="session")
 def synthetic_bathymetry() -> Bathymetry:
     """A 4° × 3° box at 55°N: ocean to the west, a shelf, a coast to the east, one island.

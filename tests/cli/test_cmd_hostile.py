@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from meshviz.cli import build_parser, main
-from tests.conftest import write_lonlat_grid
+from tests.conftest import write_lonlat_grid, write_unwritten_grid
 
 ROOT = Path(__file__).resolve().parents[2]
 FAST = ["--h-min", "20", "--h-star", "20", "--h-max", "60", "--quiet"]
@@ -216,25 +216,12 @@ def test_a_dangling_link_as_out(tmp_path, capsys, loading_forbidden, grid):
 # ------------------------------------------------------------------------------ sizes
 
 
-def _unwritten(path, n, span):
-    """A grid of n × n nodes over span degrees whose data were never written (a few kB)."""
-    with netCDF4.Dataset(path, "w") as ds:
-        for name, lo in (("lon", -6.0), ("lat", 55.0)):
-            ds.createDimension(name, n)
-            c = ds.createVariable(name, "f8", (name,))
-            c[:] = np.linspace(lo, lo + span, n)
-            c.units = "degrees_east" if name == "lon" else "degrees_north"
-        z = ds.createVariable("elevation", "f4", ("lat", "lon"), zlib=True, chunksizes=(500, 500))
-        z.units = "m"
-    return path
-
-
 def test_big_grids_are_refused_before_they_are_read(tmp_path, capsys, loading_forbidden):
-    big = _unwritten(tmp_path / "big.nc", 10_000, 1.0)
+    big = write_unwritten_grid(tmp_path / "big.nc", 10_000, 1.0)
     assert main(["mesh", "--bathymetry", str(big), "--quiet", "--out", str(tmp_path / "o")]) == 1
     line = _one_error(capsys.readouterr().err)
     assert "holds 10,000 × 10,000 = 100,000,000 nodes" in line and "give a --bbox" in line
-    fine = _unwritten(tmp_path / "fine.nc", 6000, 3.0)
+    fine = write_unwritten_grid(tmp_path / "fine.nc", 6000, 3.0)
     assert main(["mesh", "--bathymetry", str(fine), "--quiet", "--out", str(tmp_path / "o")]) == 1
     line = _one_error(capsys.readouterr().err)
     assert re.search(r"the projected grid of [\d,]+ × [\d,]+ nodes at 0\.0295 km spacing is too "
@@ -245,7 +232,7 @@ def test_big_grids_are_refused_before_they_are_read(tmp_path, capsys, loading_fo
 def test_the_flag_named_fixes_it(tmp_path, capsys):
     """--grid-spacing 0.2: past the size check, the grid is read (its data were never written,
     so it is all missing: that is the next line)."""
-    fine = _unwritten(tmp_path / "fine.nc", 6000, 3.0)
+    fine = write_unwritten_grid(tmp_path / "fine.nc", 6000, 3.0)
     assert main(["mesh", "--bathymetry", str(fine), "--grid-spacing", "0.2", "--quiet",
                  "--out", str(tmp_path / "o")]) == 1
     assert "has only missing values" in _one_error(capsys.readouterr().err)

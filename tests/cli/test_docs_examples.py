@@ -14,13 +14,12 @@ import subprocess
 import sys
 from pathlib import Path
 
-import netCDF4
 import numpy as np
 import pytest
 import shapely
 
 from meshviz.cli import main
-from tests.conftest import write_lonlat_grid
+from tests.conftest import write_lonlat_grid, write_unwritten_grid
 
 ROOT = Path(__file__).resolve().parents[2]
 DOCS = ROOT / "docs"
@@ -49,17 +48,6 @@ def _lines(path, geoms, driver="ESRI Shapefile", tags=None):
     pyogrio.raw.write(str(path), shapely.to_wkb(g), field_data=data, fields=fields,
                       crs="EPSG:4326", driver=driver, geometry_type="LineString")
     return path
-
-
-def _unwritten(path, n, span):
-    with netCDF4.Dataset(path, "w") as ds:
-        for name, lo in (("lon", -6.0), ("lat", 55.0)):
-            ds.createDimension(name, n)
-            c = ds.createVariable(name, "f8", (name,))
-            c[:] = np.linspace(lo, lo + span, n)
-            c.units = "degrees_east" if name == "lon" else "degrees_north"
-        z = ds.createVariable("elevation", "f4", ("lat", "lon"), zlib=True, chunksizes=(500, 500))
-        z.units = "m"
 
 
 def _gis_domain(path, north_gap: float):
@@ -97,9 +85,9 @@ def _setups():
                   lambda: _lines(Path("wide.shp"), [shapely.LinearRing(
                       [(-9.0, 55.0), (-1.0, 55.0), (-1.0, 58.0), (-9.0, 58.0)])])),
         "big": ("cli.md", ["mesh", "--bathymetry", "big.nc", "--quiet", "--out", "o"],
-                lambda: _unwritten("big.nc", 10_000, 1.0)),
+                lambda: write_unwritten_grid("big.nc", 10_000, 1.0)),
         "fine": ("cli.md", ["mesh", "--bathymetry", "fine.nc", "--quiet", "--out", "o"],
-                 lambda: _unwritten("fine.nc", 6000, 3.0)),
+                 lambda: write_unwritten_grid("fine.nc", 6000, 3.0)),
         "floor": ("cli.md", ["mesh", "--min-output-depth", "1e9", "--out", "o"], None),
         "holes": ("cli.md", ["mesh", "--bathymetry", "holes.nc", *FAST, "--format", "nc",
                              "--out", "o"], lambda: _grid(Path("holes.nc"), hole=True)),

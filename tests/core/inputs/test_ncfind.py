@@ -17,7 +17,7 @@ import pytest
 from meshviz.core.errors import BathymetryError, MeshvizWarning, ReadError
 from meshviz.core.inputs import bathymetry as bm
 from meshviz.core.inputs.bathymetry import check_source_size, load, peek
-from tests.conftest import write_lonlat_grid
+from tests.conftest import write_lonlat_grid, write_unwritten_grid
 
 LON = np.arange(-20.0, 13.0 + 1e-9, 1 / 12)  # the paper's box at 5′
 LAT = np.arange(43.0, 63.0 + 1e-9, 1 / 12)
@@ -129,14 +129,7 @@ def test_a_bbox_between_nodes_is_not_outside_the_grid(tmp_path):
 def test_the_size_is_known_before_the_data_are_read(tmp_path, monkeypatch):
     """A 10 000 × 10 000 grid (its data never written: the file is a few hundred kB) is refused
     from its coordinates, naming what to give; the data are never read."""
-    path = tmp_path / "big.nc"
-    with netCDF4.Dataset(path, "w") as ds:
-        for name, lo in (("lon", -6.0), ("lat", 55.0)):
-            ds.createDimension(name, 10_000)
-            c = ds.createVariable(name, "f8", (name,))
-            c[:], c.units = np.linspace(lo, lo + 1.0, 10_000), f"degrees_{'east' if name == 'lon' else 'north'}"
-        z = ds.createVariable("elevation", "f4", ("lat", "lon"), zlib=True, chunksizes=(500, 500))
-        z.units = "m"
+    path = write_unwritten_grid(tmp_path / "big.nc", 10_000, 1.0)
     assert path.stat().st_size < 5e6
 
     def boom(*a, **k):

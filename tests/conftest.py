@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import socket
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -51,6 +54,50 @@ def write_unwritten_grid(path, n: int, span: float) -> Path:
         z = ds.createVariable("elevation", "f4", ("lat", "lon"), zlib=True, chunksizes=(500, 500))
         z.units = "m"
     return Path(path)
+
+
+#: The ``dask`` command of this Python's environment.
+DASK = str(Path(sys.executable).with_name("dask"))
+
+
+def free_port() -> int:
+    """A TCP port of 127.0.0.1 that nothing listens on."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@contextlib.contextmanager
+def dask_scheduler():
+    """A real ``dask scheduler`` on a free local port: yields (its process, its address) once it
+    answers (MeshvizError after 60 s), and kills it on the way out."""
+    from meshviz.core.errors import MeshvizError
+    from meshviz.core.executor import check_scheduler
+
+    port = free_port()
+    proc = subprocess.Popen([DASK, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    addr = f"tcp://127.0.0.1:{port}"
+    try:
+        t0 = time.monotonic()
+        while True:
+            try:
+                check_scheduler(addr, timeout=2)
+                break
+            except MeshvizError:
+                if time.monotonic() - t0 > 60:
+                    raise
+        yield proc, addr
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        proc.wait()
+
+
+def dask_worker(addr: str, env=None) -> subprocess.Popen:
+    """A real ``dask worker`` process (one thread, no nanny) joining the scheduler at ``addr``."""
+    return subprocess.Popen([DASK, "worker", addr, "--no-nanny", "--nthreads", "1", "--no-dashboard"],
+                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 
 
 @pytest.fixture(scope="session")

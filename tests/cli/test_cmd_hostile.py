@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from meshviz.cli import build_parser, main
-from tests.conftest import write_lonlat_grid, write_unwritten_grid
+from tests.conftest import dask_scheduler, dask_worker, write_lonlat_grid, write_unwritten_grid
 
 ROOT = Path(__file__).resolve().parents[2]
 FAST = ["--h-min", "20", "--h-star", "20", "--h-max", "60", "--quiet"]
@@ -394,52 +394,34 @@ def test_extrude_checks_its_out_before_working(tmp_path, capsys, monkeypatch, ru
 def test_a_lost_scheduler_is_one_line(tmp_path):
     """A real scheduler and worker; the scheduler killed once the first tiles run: exit 1 with
     one line naming it (no raw distributed log line, no "meshing cancelled"), nothing in --out."""
-    import socket
     import time
 
-    from meshviz.core.errors import MeshvizError
     from meshviz.core.executor import check_scheduler
 
-    dask = str(Path(sys.executable).with_name("dask"))
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    addr = f"tcp://127.0.0.1:{port}"
-    sched = subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port),
-                              "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    worker = None
-    try:
-        t0 = time.monotonic()
-        while True:
-            try:
-                check_scheduler(addr, timeout=2)
-                break
-            except MeshvizError:
-                assert time.monotonic() - t0 < 60, "the scheduler did not start"
-        worker = subprocess.Popen([dask, "worker", addr, "--no-nanny", "--nthreads", "1",
-                                   "--no-dashboard"], env=_env(),
-                                  stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        while check_scheduler(addr) < 1:
-            assert time.monotonic() - t0 < 120, "the worker did not connect"
-            time.sleep(0.5)
-        run = subprocess.Popen([sys.executable, "-m", "meshviz", "mesh", "--preset", "coarse",
-                                "--scheduler", addr, "--tiles", "8", "--out", str(tmp_path / "o")],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=_env(), text=True)
-        lines = []
-        for line in run.stderr:  # wait for the event: the tiles are running
-            lines.append(line)
-            if "tiles r1" in line:
-                break
-        sched.send_signal(signal.SIGKILL)
-        rest = run.stderr.read()
-        assert run.wait(timeout=300) == 1
-        errors = [ln for ln in rest.splitlines() if not ln.startswith("meshviz: tiles")]
-        assert errors == [f"meshviz: error: lost the Dask scheduler {addr}: the connection dropped "
-                          "and its tasks were cancelled (nothing was written); start the scheduler "
-                          "again, or mesh without --scheduler"], rest
-        assert not (tmp_path / "o").exists()
-    finally:
-        for p in (sched, worker):
-            if p is not None and p.poll() is None:
-                p.kill()
-                p.wait()
+    with dask_scheduler() as (sched, addr):
+        worker = dask_worker(addr, env=_env())
+        try:
+            t0 = time.monotonic()
+            while check_scheduler(addr) < 1:
+                assert time.monotonic() - t0 < 120, "the worker did not connect"
+                time.sleep(0.5)
+            run = subprocess.Popen([sys.executable, "-m", "meshviz", "mesh", "--preset", "coarse",
+                                    "--scheduler", addr, "--tiles", "8", "--out", str(tmp_path / "o")],
+                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=_env(), text=True)
+            lines = []
+            for line in run.stderr:  # wait for the event: the tiles are running
+                lines.append(line)
+                if "tiles r1" in line:
+                    break
+            sched.send_signal(signal.SIGKILL)
+            rest = run.stderr.read()
+            assert run.wait(timeout=300) == 1
+            errors = [ln for ln in rest.splitlines() if not ln.startswith("meshviz: tiles")]
+            assert errors == [f"meshviz: error: lost the Dask scheduler {addr}: the connection dropped "
+                              "and its tasks were cancelled (nothing was written); start the scheduler "
+                              "again, or mesh without --scheduler"], rest
+            assert not (tmp_path / "o").exists()
+        finally:
+            if worker.poll() is None:
+                worker.kill()
+            worker.wait()

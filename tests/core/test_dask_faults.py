@@ -5,7 +5,6 @@ comes back resumes it, and an unreachable scheduler is refused before anything i
 from __future__ import annotations
 
 import os
-import socket
 import subprocess
 import sys
 import time
@@ -15,41 +14,16 @@ import pytest
 
 from meshviz.core.errors import MeshvizError
 from meshviz.core.executor import DaskExecutor, Tick, check_scheduler
+from tests.conftest import dask_scheduler, dask_worker, free_port
 
 pytestmark = pytest.mark.slow
-DASK = str(Path(sys.executable).with_name("dask"))
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 @pytest.fixture
 def scheduler():
-    port = _free_port()
-    proc = subprocess.Popen([DASK, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    addr = f"tcp://127.0.0.1:{port}"
-    t0 = time.monotonic()
-    while True:
-        try:
-            check_scheduler(addr, timeout=2)
-            break
-        except MeshvizError:
-            if time.monotonic() - t0 > 60:
-                proc.kill()
-                raise
-    yield addr
-    proc.kill()
-    proc.wait()
-
-
-def _worker(addr):
-    return subprocess.Popen([DASK, "worker", addr, "--no-nanny", "--nthreads", "1", "--no-dashboard"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    with dask_scheduler() as (_, addr):
+        yield addr
 
 
 def _wait_workers(addr, n, timeout=60):
@@ -69,7 +43,7 @@ def _run(ex, tasks):
 
 
 def test_the_last_worker_lost_ends_the_run_with_one_error(scheduler):
-    w = _worker(scheduler)
+    w = dask_worker(scheduler)
     try:
         _wait_workers(scheduler, 1)
         ex = DaskExecutor(scheduler=scheduler, lost_after=3.0)
@@ -92,7 +66,7 @@ def test_the_last_worker_lost_ends_the_run_with_one_error(scheduler):
 
 
 def test_a_worker_that_comes_back_resumes_the_run(scheduler):
-    w = _worker(scheduler)
+    w = dask_worker(scheduler)
     try:
         _wait_workers(scheduler, 1)
         ex = DaskExecutor(scheduler=scheduler, lost_after=60.0)
@@ -103,7 +77,7 @@ def test_a_worker_that_comes_back_resumes_the_run(scheduler):
             if not restarted and time.monotonic() - t0 > 1.5:
                 w.kill()
                 w.wait()
-                w = _worker(scheduler)  # a new worker: the lost tasks go to it
+                w = dask_worker(scheduler)  # a new worker: the lost tasks go to it
                 restarted = True
             if not isinstance(item, Tick):
                 out[item[0]] = item[1]
@@ -115,7 +89,7 @@ def test_a_worker_that_comes_back_resumes_the_run(scheduler):
 
 
 def test_an_unreachable_scheduler_is_refused_before_loading(tmp_path):
-    addr = f"tcp://127.0.0.1:{_free_port()}"  # nothing listens there
+    addr = f"tcp://127.0.0.1:{free_port()}"  # nothing listens there
     with pytest.raises(MeshvizError, match="cannot reach the Dask scheduler"):
         check_scheduler(addr, timeout=2)
     out = tmp_path / "out"

@@ -53,8 +53,7 @@ def build_parser():
 
         def __init__(self, *args, **kwargs):
             super().__init__(*args, **kwargs)
-            # argparse's own pattern knows only -8 and -8.5: "--bbox -8. -4 55 58" would read
-            # "-8." as an option and say "expected 4 arguments"
+            # argparse's pattern knows only -8 and -8.5: "--bbox -8. -4 55 58" would take "-8." for a flag
             self._negative_number_matcher = NEGATIVE_NUMBER
 
         def error(self, message):

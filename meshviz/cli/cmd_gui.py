@@ -78,9 +78,7 @@ def _check(args) -> None:
 def cmd_gui(args: argparse.Namespace, argv: Sequence[str]) -> int:
     _check(args)
     if not os.environ.get("QT_QPA_PLATFORM") and not _has_display():
-        # Qt would abort the whole process (core dump) when no display is reachable. A headless
-        # --screenshot runs itself under a private virtual X server instead (Xvfb: the VTK view
-        # needs a real GL context, which QT_QPA_PLATFORM=offscreen does not give).
+        # Qt aborts (core dump) without a display: a --screenshot reruns under Xvfb (offscreen has no GL for VTK)
         xvfb = shutil.which("xvfb-run")
         if args.screenshot and xvfb and not os.environ.get("MESHVIZ_UNDER_XVFB"):
             env = dict(os.environ, MESHVIZ_UNDER_XVFB="1")

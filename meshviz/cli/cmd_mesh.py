@@ -571,8 +571,7 @@ def _tiling(args):
 
     from meshviz.core.meshing.tiling import TilingParams
 
-    # distributed logs a lost scheduler as a raw "distributed.client - ERROR" line; the run's
-    # own one-line error says it (meshviz.core.executor)
+    # the run's one-line error says a scheduler was lost, not distributed's raw ERROR log line
     logging.getLogger("distributed.client").setLevel(logging.CRITICAL)
 
     return TilingParams(tiles=args.tiles, workers=args.workers, scheduler=args.scheduler)

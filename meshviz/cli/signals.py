@@ -41,9 +41,7 @@ STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP)
 
 
 def _stop(signum, frame):
-    # One stop is enough: further ones (a terminal sends SIGINT to the whole process group,
-    # a service manager repeats SIGTERM) must not cut the clean-up short or surface as a
-    # traceback at interpreter shut-down.
+    # one stop is enough: a repeated one (the process group's SIGINT) must not cut the clean-up short
     for s in STOP_SIGNALS:
         signal.signal(s, signal.SIG_IGN)
     if signum == signal.SIGINT:

@@ -97,8 +97,7 @@ def summary_lines(report: dict) -> list[str]:
     c = report["counts"]
     g = report["gauges"]
     t1 = report.get("table1") or {}
-    # Table 1's percentages only for Table 1's run (preset, bundled asset, whole grid,
-    # parameters unchanged); otherwise say why they are not shown.
+    # Table 1's percentages for Table 1's run only; otherwise the first line says why not
     rows = t1.get("rows", {}) if t1.get("comparable") else {}
     inp = report["input"]
     epsg = f"EPSG:{inp['crs_epsg']}" if inp.get("crs_epsg") else "custom CRS"

@@ -169,8 +169,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         self.section = SectionController(self)
         self.loading = LoadController(self)
         self.tides = TidesController(self)  # section 5: tidal_fraction, open a tidal file
-        # the status bar keeps its height when Cancel and the progress bars come and go, so the
-        # map is not resized (and rendered again) at every start and end of a job
+        # a fixed height: Cancel and the progress bars coming and going would resize (render) the map
         bar = self.statusBar()
         bar.setFixedHeight(max(bar.sizeHint().height(), self.mesh.cancel_button.sizeHint().height() + 6))
         self._build_menu()
@@ -195,14 +194,11 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         if self.plotter is not None:
             return
         pl = self.frame.build_view()
-        # beyond the grid there is no data: drawn as the layers draw their no-data cells, so a
-        # map that fills its frame past the grid's edge reads as "no data", not as blank
+        # beyond the grid is no data: the layers' no-data colour, so the map past its edge is not blank
         pl.set_background(NODATA_COLOUR)
         pl.enable_parallel_projection()
         pl.enable_2d_style()
-        # translucent layers (a dimmed mesh) blended in drawing order: order-independent
-        # transparency cost a fifth more per frame with software OpenGL, for a plan view of
-        # layers at fixed heights that does not need it
+        # drawing order is enough for layers at fixed heights; OIT costs frames (docs/performance.md)
         pl.renderer.SetUseOIT(False)
         for layer in self.layers.values():
             layer.plotter = pl
@@ -468,8 +464,7 @@ class MainWindow(FileActions, QtWidgets.QMainWindow):
         return (cam.GetFocalPoint(), cam.GetParallelScale(), tuple(self.plotter.window_size))
 
     def _before_render(self, obj, event) -> None:
-        # the layers come after the camera (a camera set before the first data leaves VTK's
-        # default clipping range, 0.01–1000 m, which clips every layer: a blank map)
+        # a camera set before any data keeps VTK's default clipping range (0.01–1000 m): every layer clipped
         self.plotter.renderer.ResetCameraClippingRange()
         state = self._camera_state()
         if state != self._cam_state:

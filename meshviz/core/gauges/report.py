@@ -282,8 +282,7 @@ def build_report(result, context: ReportContext | None = None) -> dict:
     params = result.params
     preset = c.preset if c.preset is not None else matching_preset(params)
     counts = _counts(result)
-    # Headline: against the paper's metric; "mesher" only when MMG2D was handed something else
-    # (with the tides on: the paper's metric ∩ the tidal one).
+    # the headline is against the paper's metric; "mesher" only when MMG2D was handed another
     gauges = {"paper": result.quality.summary(),
               "mesher": None if result.quality_mesher is None else result.quality_mesher.summary()}
     report = {

@@ -463,9 +463,7 @@ def _check_bbox(bbox) -> tuple[float, float, float, float]:
     if not all(math.isfinite(v) for v in (west, east, south, north)):
         raise ParameterError(f"bbox must be finite numbers, got {format_bbox(bbox)}")
     if west > east and -180.0 <= east < west <= 180.0:
-        # The GIS convention for a box across the antimeridian (GeoJSON, GDAL): "175 -175" is
-        # 175°E to 175°W, i.e. 175..185. Taken so only for boxes narrower than a hemisphere, so
-        # that swapped edges ("13 -20") are still refused.
+        # GIS boxes across the antimeridian ("175 -175" = 175..185) if under a hemisphere: "13 -20" stays refused
         if east + 360.0 - west > 180.0:
             raise ParameterError(
                 f"bbox west ({west:g}°) is east of east ({east:g}°): a box across the "
@@ -570,8 +568,7 @@ class _Axis:
 
     @classmethod
     def from_file(cls, raw: np.ndarray, path, name: str, *, wrap: bool) -> _Axis:
-        # Decide the direction by the majority of steps, not the ends: a rolled longitude
-        # axis (350, 355, 0, 5, ...) ends lower than it starts but is ascending.
+        # by the majority of steps, not the ends: a rolled axis (350, 355, 0, 5, ...) is ascending
         steps = np.diff(raw)
         flipped = bool(np.count_nonzero(steps < 0) > np.count_nonzero(steps > 0))
         values = raw[::-1].copy() if flipped else raw.copy()

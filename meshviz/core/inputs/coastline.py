@@ -238,8 +238,7 @@ def land_from_lines(lines, region, bathymetry, where: str = "coastline",
     parts = shapely.get_parts(shapely.clip_by_rect(merged, w, s, e, n))
     parts = parts[(shapely.get_type_id(parts) == shapely.GeometryType.LINESTRING)
                   & ~shapely.is_empty(parts)]
-    # before any joining: the noded union that joins lines touching at a point would also
-    # split lines that cross, and the crossing would then be named as a line end
+    # before joining: the noded union joining touching lines would split crossing ones into false ends
     _refuse_crossings(parts, where)
     parts = _joined_where_ends_meet(parts, edge, tol)
     gaps = []

@@ -542,8 +542,7 @@ class Mosaic:
                     b = boxes[i]
                     b[0], b[1] = min(b[0], lon[sel].min()), max(b[1], lon[sel].max())
                     b[2], b[3] = min(b[2], lat[sel].min()), max(b[3], lat[sel].max())
-        # The later sources are measured on their own grids; the base supplied the rest of the
-        # sea's (polygon) area, so the areas add up to it exactly.
+        # the later sources measured on their own grids, the base the rest: the areas sum to the sea's
         area[0] = max(sea.area - area[1:].sum(), 0.0)
         share = area / sea.area
         w, e, s, n = self.bbox

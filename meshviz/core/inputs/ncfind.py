@@ -186,8 +186,7 @@ def coordinate_kind(var) -> str | None:
         return "lon"
     if units in _LAT_UNITS:
         return "lat"
-    # Units that are not some form of "degrees" or radians (e.g. metres of a projected grid)
-    # rule out geographic coordinates, whatever the name or axis says.
+    # units other than degrees or radians (a projected grid's metres) rule out lon/lat, whatever the name
     if units and not units.startswith(("deg", "°")) and units not in _RADIAN_UNITS:
         return None
     axis = attr(var, "axis").upper()

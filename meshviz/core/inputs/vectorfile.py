@@ -89,8 +89,7 @@ def read_vector(path, region=None, *, field: str | None = None, what: str = "coa
     if field is not None and field not in fields:
         raise ReadError(f"{path}: no attribute field {field!r} (fields: "
                         f"{', '.join(fields) or 'none'})")
-    # The bbox filter is in the layer's CRS and cannot wrap: only filter files in lon/lat
-    # (or without CRS) and regions within -180..180.
+    # the bbox filter is in the layer's CRS and cannot wrap: lon/lat (or no CRS) within ±180° only
     bbox = None
     if region is not None and lonlat and -180.0 <= region[0] and region[1] <= 180.0:
         w, e, s, n = (float(v) for v in region)

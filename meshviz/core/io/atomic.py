@@ -49,8 +49,7 @@ def atomic_path(path: str | os.PathLike) -> Iterator[Path]:
         raise WriteError(f"cannot write {path}: directory {parent} does not exist")
     if path.is_dir():
         raise WriteError(f"cannot write {path}: it is a directory")
-    # Not mkstemp: it creates the file with mode 0600, and the output should get the usual
-    # umask-derived permissions of a file the writer creates itself.
+    # not mkstemp: its mode 0600 would replace the umask's permissions of a file written directly
     tmp = parent / f".{path.name}.{secrets.token_hex(6)}.tmp"
     try:
         yield tmp

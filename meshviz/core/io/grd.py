@@ -122,8 +122,7 @@ def summarize(path: Path, geographic: bool, kind: str) -> dict:
     segments: dict[str, int] = {}
     any_open = any(s["kind"] == "open" for s in strings)
     for s in strings:
-        # fort.14 repeats the first node of a closed string; gr3 does not: its islands (flag
-        # 1), and a mainland without open boundary, are closed without it
+        # fort.14 repeats a closed string's first node; gr3's islands and open-less mainland close without it
         closed = not s["repeats_first"] and kind != "fort.14" and s["kind"] == "land" and (
             s["type"] == 1 or not any_open)
         edges = s["nodes"] if closed else s["nodes"] - 1

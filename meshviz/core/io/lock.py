@@ -39,8 +39,7 @@ def output_lock(out: str | os.PathLike, flag: str = "--out") -> Iterator[Path]:
     try:
         yield path
     finally:
-        # Unlink before unlocking: a run waiting on this inode then sees it gone and retries
-        # on a fresh file, instead of two runs each holding a lock on a different inode.
+        # unlink first: a run waiting on this inode sees it gone and retries, not locking another inode
         try:
             os.unlink(path)
         except OSError:

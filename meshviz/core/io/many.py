@@ -66,8 +66,7 @@ def write_many(directory: str | os.PathLike, outputs, formats, *, workers: int |
         return paths
     from meshviz.core.executor import fork_map
 
-    # deal the families of formats, longest first, to the least loaded of n processes: the
-    # formats of one family print the same columns, formatted once per process (io.textfmt)
+    # families longest first to the least loaded process: one family's columns are formatted once
     queues: list[list[str]] = [[] for _ in range(n)]
     load = [0.0] * n
     families: dict[str, list[str]] = {}

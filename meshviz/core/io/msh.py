@@ -92,8 +92,7 @@ class _Writer:
         self.elements()
         if "depth" in self.p.node_data and self.p.node_data["depth"].ndim == 1:
             self.node_data("depth", self.p.node_data["depth"])
-        # The WKT of pyproj is one line; keep it so in case a future pyproj pretty-prints. It
-        # may hold non-ASCII text (e.g. "°" in remarks), hence UTF-8.
+        # one line whatever pyproj prints; UTF-8 for its non-ASCII remarks ("°")
         wkt = " ".join(self.p.crs.to_wkt().split())
         self.text(f"$MeshvizCRS\n{wkt}\n$EndMeshvizCRS\n")
 

@@ -54,8 +54,7 @@ def create_var(ds: netCDF4.Dataset, name: str, a: np.ndarray, dims: tuple[str, .
                fill_value: Any = False) -> netCDF4.Variable:
     """A zlib-compressed variable holding ``a``; ``fill_value=False``: no _FillValue (every value
     written is real data; NaN stays NaN)."""
-    # Chunks along the first dimension of at most 2**20 rows: whole-variable chunks would make
-    # any partial read (e.g. `meshviz info`) decompress everything.
+    # chunks of ≤ 2**20 rows: with one chunk a partial read (meshviz info) would decompress everything
     chunks = [min(len(ds.dimensions[d]), 1 << 20) or 1 for d in dims[:1]]
     chunks += [len(ds.dimensions[d]) for d in dims[1:]]
     v = ds.createVariable(name, a.dtype, dims, fill_value=fill_value, zlib=True,

@@ -66,8 +66,7 @@ _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 _EDGES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 #: A boundary label's name: one word (CF flag_meanings are blank-separated words).
 _LABEL = re.compile(r"[A-Za-z0-9_.+@-]+\Z")
-# Names that would collide with what the writers store themselves (mesh_node_x, ..., the VTU
-# point arrays lon/lat, mesh_face_nodes and the VTU cell arrays boundary_tag, boundary_segment).
+# names a user's data cannot take: the writers store their own there (mesh_node_x, VTU's lon/lat, ...)
 _RESERVED_NODE = {"x", "y", "lon", "lat"}
 _RESERVED_FACE = {"nodes", "boundary_tag", "boundary_segment"}
 

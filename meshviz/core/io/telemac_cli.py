@@ -79,8 +79,7 @@ def summarize(path: Path) -> dict:
     counts of nodes and elements are None."""
     table = np.loadtxt(path, usecols=(0, 1, 2, 7, 11, 12), dtype=np.int64, ndmin=2)
     liquid = table[:, 0] != LAND_CODES[0]
-    # runs of consecutive liquid lines (a .cli does not say where one ring ends and the next
-    # begins, so a run across the start of a ring counts twice)
+    # runs of liquid lines (a .cli has no ring ends: a run across a ring's start counts twice)
     starts = np.flatnonzero(liquid & ~np.concatenate([[False], liquid[:-1]]))
     kinds = {tuple(r): int(c) for r, c in zip(*np.unique(table[:, :4], axis=0, return_counts=True))}
     return {

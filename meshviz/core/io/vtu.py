@@ -191,8 +191,7 @@ def _xml(f: IO[bytes], n: int, ncells: int, sections, offsets_of: dict[int, int]
     for section, items in sections:
         out.append(f"<{section}>\n")
         for name, a in items:
-            # NumberOfComponents only for 2-D arrays: 1 is VTK's default, and stating it makes
-            # meshio read 1-D arrays back as (n, 1).
+            # NumberOfComponents for 2-D arrays only: stating VTK's default 1 makes meshio read (n, 1)
             ncomp = "" if a.ndim == 1 else f' NumberOfComponents="{a.shape[1]}"'
             out.append(f'<DataArray type="{_VTK_TYPES[a.dtype.name]}" Name={quoteattr(name)}'
                        f'{ncomp} format="appended" offset="{offsets_of[i]}"/>\n')

@@ -42,8 +42,7 @@ class GraticuleLayer(Layer):
         inside = c is not None and c[0] <= w and e <= c[1] and c[2] <= s and n <= c[3]
         if step == self.step and inside and self._prepared is scene.prepared and self.actors:
             return
-        # the view grown by one view on every side (lines run across the whole view, beyond the
-        # data too, so that they meet its edges where they are labelled)
+        # the view grown by a view each way: lines cross the whole view, to its labelled edges
         dw, dn = e - w, n - s
         box = (max(-180.0, w - dw), min(180.0, e + dw), max(-89.0, s - dn), min(89.0, n + dn))
         self.lines = gr.lines(proj, box, step) if box[1] > box[0] and box[3] > box[2] else []

@@ -41,8 +41,7 @@ class HistogramWidget(QtWidgets.QWidget):
         self.current: np.ndarray | None = None
         self.previous: np.ndarray | None = None
         self.overlays: list[tuple[str, np.ndarray, QtGui.QColor]] = []
-        # four in the dock: at 120 px each the right docks made the window 1044 px tall, taller than
-        # the left docks (938 px) and a 1024 px screen
+        # small enough for four in the dock without the window outgrowing a 1024 px screen
         self.setMinimumSize(220, 92)
 
     def set_histogram(self, hist: np.ndarray, keep_previous: bool = True) -> None:
@@ -197,8 +196,7 @@ class HistogramPanel(QtWidgets.QWidget):
         self._set_stats(stats_text(geometry.result, self._head(), geometry))
 
     def _set_stats(self, text: str) -> None:
-        # a wrapped QLabel in a dock is laid out at its one-line height and clipped: ask for
-        # the height of its lines at the panel's width
+        # a wrapped QLabel in a dock gets one line's height (clipped): ask for its lines' at this width
         self.stats.setText(text)
         margins = self.layout().contentsMargins()
         width = self.width() - margins.left() - margins.right()

@@ -73,6 +73,7 @@ def dask_scheduler():
     answers (MeshvizError after 60 s), and kills it on the way out."""
     from meshviz.core.errors import MeshvizError
     from meshviz.core.executor import check_scheduler
+    from tests.machine import scaled
 
     port = free_port()
     proc = subprocess.Popen([DASK, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
@@ -85,7 +86,7 @@ def dask_scheduler():
                 check_scheduler(addr, timeout=2)
                 break
             except MeshvizError:
-                if time.monotonic() - t0 > 60:
+                if time.monotonic() - t0 > scaled(60):
                     raise
         yield proc, addr
     finally:
@@ -217,12 +218,14 @@ def coarse_job(tmp_path_factory):
     Returns (output directory, CompletedProcess, report dict). Shared by the CLI tests and the
     Table 1 reproduction, so the ~10 s job runs once.
     """
+    from tests.machine import scaled
+
     out = tmp_path_factory.mktemp("coarse") / "out"  # does not exist yet: must be created
     env = dict(os.environ)
     env["PYTHONPATH"] = str(ROOT) + os.pathsep + env.get("PYTHONPATH", "")
     proc = subprocess.run(
         [sys.executable, "-m", "meshviz", "mesh", "--preset", "coarse", "--out", str(out)],
-        capture_output=True, text=True, env=env, cwd=str(ROOT), timeout=600,
+        capture_output=True, text=True, env=env, cwd=str(ROOT), timeout=scaled(600),
     )
     assert proc.returncode == 0, proc.stderr
     report = json.loads((out / "report.json").read_text(encoding="utf-8"))

@@ -234,8 +234,9 @@ def _coastline(report: dict) -> list[str]:
 
 def _passes(report: dict) -> list[str]:
     opt = report.get("optimised")
-    opt = (f"; then {opt['flips']:,} edge flips and {opt['moves']:,} vertex moves in the integrated "
-           f"metric ({report['timings']['mesh']['optimise']:.1f} s)" if opt else "")
+    opt = (f"; then {opt['flips']:,} flips, {opt['moves'] + opt.get('length_moves', 0):,} moves, "
+           f"{opt.get('collapses', 0):,} collapses and {opt.get('splits', 0):,} splits in the "
+           f"integrated metric ({report['timings']['mesh']['optimise']:.1f} s)" if opt else "")
     return [_row("passes", f"{len(report['passes']):>12}   time {report['timings'].get('total', 0):.1f} s{opt}"),
             _row("files", ", ".join(report["files"].values()))]
 

@@ -20,7 +20,7 @@ def test_lengths(text, metres):
     assert length(text, "h_min") == metres
 
 
-@pytest.mark.parametrize("text", ["6 miles", "km", "six km", "6 km 3 m"])
+@pytest.mark.parametrize("text", ["6 leagues", "km", "six km", "6 km 3 m"])
 def test_a_length_with_no_known_unit_is_refused_naming_the_field(text):
     with pytest.raises(ParameterError, match="h_min must be a length such as 25000"):
         length(text, "h_min")

@@ -167,8 +167,9 @@ def island_mesh():
 
 ROOT = Path(__file__).resolve().parents[1]
 
-#: Fixtures that run Table 1's coarse mesh: a test using one is ``slow`` (docs/testing.md).
-SLOW_FIXTURES = {"coarse_job", "coarse_meshes"}
+#: Fixtures that run a coarse mesh (Table 1's, or a GUI window's first mesh): a test using one is
+#: ``slow`` (docs/testing.md).
+SLOW_FIXTURES = {"coarse_job", "coarse_meshes", "win", "fwin"}
 
 
 def pytest_collection_modifyitems(config, items):

@@ -229,6 +229,7 @@ def test_big_grids_are_refused_before_they_are_read(tmp_path, capsys, loading_fo
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.slow  # reads a 6000 × 6000 grid
 def test_the_flag_named_fixes_it(tmp_path, capsys):
     """--grid-spacing 0.2: past the size check, the grid is read (its data were never written,
     so it is all missing: that is the next line)."""
@@ -290,6 +291,7 @@ def runs(tmp_path_factory, grid):
     return out
 
 
+@pytest.mark.slow  # the module's six CLI runs (runs)
 @pytest.mark.parametrize("name", ["utf8", "ascii", "ascii-strict", "latin1", "full", "closed"])
 def test_the_summary_never_stops_a_finished_run(runs, name):
     """Whatever stdout is, the run exits 0 with every file written and no traceback."""
@@ -302,6 +304,7 @@ def test_the_summary_never_stops_a_finished_run(runs, name):
         (runs["utf8"][1] / "report.json").read_text(encoding="utf-8"))["counts"]["elements"]
 
 
+@pytest.mark.slow  # the module's six CLI runs (runs)
 def test_the_summary_in_ascii(runs):
     """ASCII spellings where the encoding has no letter: "beta", "gamma", "h-perp", "<="; the
     numbers the same as in UTF-8."""
@@ -320,6 +323,7 @@ def test_the_summary_in_ascii(runs):
     assert "β" not in runs["latin1"][0].stdout.decode("latin-1")  # latin-1 has no β either
 
 
+@pytest.mark.slow  # the module's six CLI runs (runs)
 def test_a_full_or_closed_stdout_is_one_warning(runs):
     for name, why in (("full", "No space left on device"), ("closed", "it is closed")):
         err = runs[name][0].stderr.decode().strip().splitlines()
@@ -342,6 +346,7 @@ def test_a_reader_that_goes_away(tmp_path, grid):
 # ------------------------------------------------------------------------------ info, extrude
 
 
+@pytest.mark.slow  # the module's six CLI runs (runs)
 def test_info_refuses_faces_past_the_nodes(tmp_path, capsys, runs):
     import shutil
 
@@ -369,6 +374,7 @@ def face_text(path, k) -> str:
         return ", ".join(str(int(v)) for v in ds["mesh_face_nodes"][k])
 
 
+@pytest.mark.slow  # the module's six CLI runs (runs)
 def test_extrude_checks_its_out_before_working(tmp_path, capsys, monkeypatch, runs):
     import meshviz.core.extrude as ex
 

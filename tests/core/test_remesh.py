@@ -134,6 +134,8 @@ def test_an_island_the_new_sea_drops_or_keeps_is_filled_or_cut_in(synthetic_bath
     r = drain(iter_warm(previous, new))
     assert "cold" not in r.meshed.warm
     assert (r.meshed.warm["islands_dropped"], r.meshed.warm["islands_added"]) == (dropped, added)
+    # the record names the parameters it started from (the old run's), not the new ones
+    assert r.meshed.warm["from"] == {k: getattr(old.metric, k) for k in ("D_star", "h_star", "s", "h_min", "h_max")}
     assert len(r.domain.islands) == added
     assert len(boundary_loops(r.mesh.boundary_edges)) == 1 + added
     assert _island_covered(r) == (dropped == 1)

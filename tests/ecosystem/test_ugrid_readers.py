@@ -50,6 +50,7 @@ def test_xugrid_reads_lonlat_wgs84_depth_and_boundary(written):
     assert counted == per_segment
 
 
+@pytest.mark.slow  # uxarray's first import compiles its numba kernels
 def test_uxarray_reads_lonlat_and_true_areas(written):
     """uxarray takes the node coordinates as lon/lat on a sphere: its face areas (unit sphere,
     times R²) must match the ellipsoidal areas pyproj's Geod computes, to well under 1 %."""

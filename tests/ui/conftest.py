@@ -25,13 +25,19 @@ def ms(seconds: float) -> int:
     return int(1000 * scaled(seconds))
 
 
-def window(qapp, interactive_errors: bool = True, size=None):
-    """A shown main window on the bundled asset (generator: closes it at the end)."""
+#: The west of the British Isles (Celtic Sea, Irish Sea, Hebrides and their slope): a quarter of
+#: the whole sea's coarse mesh, for the tests of the loop that do not need the whole sea.
+WEST_BRITAIN = (-12.0, -2.0, 50.0, 59.0)
+
+
+def window(qapp, interactive_errors: bool = True, size=None, bbox=None):
+    """A shown main window on the bundled asset, or on its part ``bbox`` (W, E, S, N degrees)
+    (generator: closes it at the end)."""
     if os.environ.get("QT_QPA_PLATFORM") == "offscreen":
         pytest.skip("the VTK view is blank offscreen: run under xvfb-run")
     from meshviz.ui.app import MainWindow, WindowOptions
 
-    w = MainWindow(options=WindowOptions(interactive_errors=interactive_errors))
+    w = MainWindow(options=WindowOptions(interactive_errors=interactive_errors, bbox=bbox))
     if size is not None:
         w.resize(*size)
     w.show()

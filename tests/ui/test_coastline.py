@@ -9,6 +9,7 @@ pytestmark = pytest.mark.gui
 GSHHG = Path(__file__).resolve().parents[2] / "assets" / "gshhg_h_nw_europe.gmt"
 
 
+@pytest.mark.slow  # a mesh of the sea cut by GSHHG
 def test_open_coastline_cuts_the_sea(qapp, tmp_path, monkeypatch):
     import os
 

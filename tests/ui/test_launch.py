@@ -26,6 +26,7 @@ def test_launch_screenshot_no_mesh(qapp, tmp_path):
     assert (w2, h2) == (2 * w, 2 * h)
 
 
+@pytest.mark.slow  # a coarse mesh of the whole sea
 def test_launch_screenshot_with_mesh(qapp, tmp_path):
     from meshviz.ui.launch import LaunchOptions, launch
 

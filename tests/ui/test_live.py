@@ -14,9 +14,15 @@ from qtpy import QtCore, QtWidgets
 from meshviz.core.errors import Cancelled
 from meshviz.core.params import COARSE, FINE
 
-from .conftest import wait_idle
+from .conftest import WEST_BRITAIN, wait_idle, window
 
 pytestmark = pytest.mark.gui
+
+
+@pytest.fixture(scope="module")
+def win(qapp):
+    """The loop does not need the whole sea: a quarter of its coarse mesh per run."""
+    yield from window(qapp, bbox=WEST_BRITAIN)
 
 
 def _current(win):

@@ -68,6 +68,7 @@ def test_a_bad_tidal_file_is_reported_and_nothing_changes(window, tmp_path):
     assert w.metric_field is before and w.prepared is prepared
 
 
+@pytest.mark.slow  # a mesh with tides
 def test_mesh_with_tides_in_the_worker(window, qtbot):
     w, fes = window
     assert w.tides.open(fes)

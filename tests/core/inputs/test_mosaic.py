@@ -376,6 +376,7 @@ def real(tmp_path_factory, asset):
     return survey, runs, (x, y, elev + bump)
 
 
+@pytest.mark.slow  # a real run with a survey (real)
 def test_real_run_lists_sources_and_areas(real):
     survey, runs, _ = real
     _, r = runs["two"]
@@ -392,6 +393,7 @@ def test_real_run_lists_sources_and_areas(real):
     assert len(one) == 1 and one[0]["sea_share"] == 1.0
 
 
+@pytest.mark.slow  # a real run with a survey (real)
 def test_real_run_keeps_the_survey_detail(real):
     survey, runs, (x, y, elev) = real
     from scipy.interpolate import RegularGridInterpolator
@@ -421,6 +423,7 @@ def test_real_run_keeps_the_survey_detail(real):
     assert near("two") > near("one") + 3
 
 
+@pytest.mark.slow  # a real run with a survey (real)
 def test_real_run_info_names_the_sources(real, capsys):
     _, runs, _ = real
     out, _ = runs["two"]

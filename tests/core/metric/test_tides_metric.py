@@ -68,6 +68,7 @@ def _lonlat(result, xy):
     return result.prepared.projector.inverse(xy[:, 0], xy[:, 1])
 
 
+@pytest.mark.slow  # two runs, with and without tides (runs)
 def test_r_is_the_fraction_of_the_axis_ratio_and_follows_the_major_axis(runs):
     r = runs["tides"]
     m = r.mesher_metric  # the tidal one: paper ∩ tidal
@@ -88,6 +89,7 @@ def test_r_is_the_fraction_of_the_axis_ratio_and_follows_the_major_axis(runs):
     assert m.tensor_at(xy[2:]) == pytest.approx(tb, rel=1e-12)
 
 
+@pytest.mark.slow  # two runs, with and without tides (runs)
 def test_with_tides_mmg2d_gets_the_intersection_and_the_headline_stays_the_papers(runs):
     from meshviz.core.metric.paper import MetricField
     from meshviz.core.metric.tides.tidalmetric import TidalMetric
@@ -138,6 +140,7 @@ def _true_long_axis(result, sel):
     return d, element_sizes(mesh.points, mesh.triangles[sel], jac)[2], c
 
 
+@pytest.mark.slow  # two runs, with and without tides (runs)
 def test_elements_follow_the_major_axis_where_r_is_at_least_2(runs):
     r = runs["tides"]
     mesh = r.mesh
@@ -159,6 +162,7 @@ def _region_counts(result, lon_lat_test):
     return int(lon_lat_test(lon, lat).sum())
 
 
+@pytest.mark.slow  # two runs, with and without tides (runs)
 def test_rotary_and_deep_regions_are_unchanged(runs):
     b, t = runs["bathymetry"], runs["tides"]
     rotary = lambda lon, lat: (lat > syn.ROTARY_LAT + 0.3) & (lon > syn.SLOPE_LON[1] + 0.3)  # noqa: E731

@@ -202,6 +202,26 @@ def _never_free(rounds) -> tuple[set, set]:
     return cut, cut - freed
 
 
+def _edges_from(points, triangles, seeds) -> int:
+    """The largest, over the triangles, of the fewest edges from one of their vertices to a
+    vertex at one of the coordinates ``seeds`` (a breadth-first search on the triangles' edges)."""
+    index = {tuple(p): k for k, p in enumerate(points.tolist())}
+    dist = np.full(len(points), np.inf)
+    front = [index[s] for s in seeds if s in index]
+    dist[front] = 0
+    nbr = [set() for _ in points]
+    for a, b, c in triangles.tolist():
+        nbr[a] |= {b, c}
+        nbr[b] |= {a, c}
+        nbr[c] |= {a, b}
+    d = 0
+    while front:
+        d += 1
+        front = [v for u in front for v in nbr[u] if dist[v] == np.inf]
+        dist[front] = d
+    return int(dist[triangles].min(axis=1).max())
+
+
 def test_round_three_frees_the_cut_vertices_round_two_kept(setup, monkeypatch):
     """Round 2's pieces are made small (split into 4 however few elements the bands hold), so
     their boundaries cross the round-1 cuts and keep some cut vertices fixed; round 3 must then
@@ -227,6 +247,10 @@ def test_round_three_frees_the_cut_vertices_round_two_kept(setup, monkeypatch):
     assert len(cut) > 20 and len(kept_after_two) > 0  # round 2 really left some fixed
     _, never = _never_free(ex.rounds)
     assert never == set()
+    # round 3's discs are two element layers around the kept vertices: every triangle of a disc
+    # has a vertex at most one edge from one of them, and some have none closer (by hand, a BFS)
+    far = [_edges_from(t["points"], t["triangles"], kept_after_two) for t in ex.rounds[2][1]]
+    assert max(far) == 1
     assert out.summary["cut_vertices_never_free"] == 0
     assert {r["round"] for r in out.tiles} == {1, 2, 3}
     mesh = finished_mesh(domain, out.mesh)

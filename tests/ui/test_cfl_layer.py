@@ -13,9 +13,15 @@ import pyproj
 import pytest
 from scipy.interpolate import RegularGridInterpolator
 
-from .conftest import make_current, wait_idle
+from .conftest import WEST_BRITAIN, make_current, wait_idle, window
 
 pytestmark = pytest.mark.gui
+
+
+@pytest.fixture(scope="module")
+def win(qapp):
+    """Δt_e is per element: a quarter of the whole sea's elements check it as well."""
+    yield from window(qapp, bbox=WEST_BRITAIN)
 
 #: Pure cyan-ish outline colour, as 8-bit RGB, and how far a pixel may be from it.
 CYAN = np.array([0, 230, 255])

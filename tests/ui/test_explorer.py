@@ -9,10 +9,17 @@ from qtpy import QtWidgets
 
 from meshviz.core.params import COARSE
 
-from .conftest import make_current, wait_idle, wait_mesh
+from .conftest import WEST_BRITAIN, make_current, ms, wait_idle, wait_mesh, window
 from .synthetic import structured_result
 
 pytestmark = pytest.mark.gui
+
+
+@pytest.fixture(scope="module")
+def win(qapp):
+    """The map's decorations, exports, A/B and parameter files do not need the whole sea; the
+    cameras used here (Hebrides, Irish Sea) lie inside the west of Britain."""
+    yield from window(qapp, bbox=WEST_BRITAIN)
 
 
 @pytest.fixture()
@@ -336,13 +343,16 @@ def test_view_region_and_reopening_a_bathymetry(win, qtbot):
     bw, be, bs, bn = BOOKMARKS["hebrides"]
     assert w <= bw and e >= be and s <= bs and n >= bn  # the visible region covers the bookmark
     old = win.prepared
-    win.open_bathymetry(default_asset_path(), bbox=(-12.0, 0.0, 48.0, 60.0))  # in the background
-    qtbot.waitUntil(lambda: win.prepared is not old, timeout=30_000)
+    win.open_bathymetry(default_asset_path(), bbox=(-10.0, -4.0, 54.0, 59.0))  # in the background
+    qtbot.waitUntil(lambda: win.prepared is not old, timeout=ms(30.0))
     wait_mesh(qtbot, win)
-    assert win.prepared.bathymetry.bbox[0] >= -12.0 and win.prepared.bathymetry.bbox[1] <= 0.0
+    assert win.prepared.bathymetry.bbox[0] >= -10.0 and win.prepared.bathymetry.bbox[1] <= -4.0
     ny, nx = win.prepared.grid.shape
     assert win.layers["bathymetry"].scalars().shape == (ny * nx,)
     assert win.result.prepared is win.prepared
+    # no bbox: the window's own region again (the whole file for a window opened without one)
     win.open_bathymetry(default_asset_path(), bbox=None)
-    qtbot.waitUntil(lambda: win.prepared.bathymetry.bbox[0] < -19.0, timeout=30_000)
+    qtbot.waitUntil(lambda: win.prepared.bathymetry.bbox[0] < WEST_BRITAIN[0] + 0.5, timeout=ms(30.0))
     wait_mesh(qtbot, win)
+    w, e, s, n = win.prepared.bathymetry.bbox
+    assert e <= WEST_BRITAIN[1] + 0.5 and n <= WEST_BRITAIN[3] + 0.5

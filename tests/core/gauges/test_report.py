@@ -15,7 +15,7 @@ import pyproj
 import pytest
 
 from meshviz.cli import main
-from meshviz.core.gauges.report import matching_preset, open_segments, plain, table1_comparison
+from meshviz.core.gauges.report import ReportContext, matching_preset, open_segments, plain, table1_comparison
 from meshviz.core.params import COARSE, FINE, TABLE1
 
 
@@ -35,7 +35,8 @@ def test_table_1_beside_ours_by_hand():
     for key, ours in (("vertices", 29_000), ("beta", 0.85), ("gamma", 0.86)):
         assert t["rows"][key]["rel_diff"] == pytest.approx((ours - paper[key]) / paper[key])
     assert t["comparable"] and t["not_comparable_because"] == []
-    t = table1_comparison("fine", counts, gauges, COARSE, whole_grid=False, coastline="gshhg")
+    t = table1_comparison("fine", counts, gauges, COARSE,
+                          ReportContext(requested_bbox=(-8.0, -4.0, 55.0, 58.0), coastline="gshhg"))
     assert not t["comparable"] and t["not_comparable_because"] == [
         "parameters differ from the preset", "a sub-region (--bbox) was meshed", "the coastline comes from a file"]
     assert table1_comparison(None, counts, gauges, COARSE) is None

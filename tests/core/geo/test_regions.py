@@ -21,13 +21,14 @@ def test_the_regions_lie_in_the_papers_domain_on_the_slope():
         assert r.depth == (200.0, 2500.0)
 
 
-@pytest.mark.parametrize("bbox, depth, needle", [((-8, -10, 55, 56), (200, 2500), "W < E"),
-                                                 ((-10, -8, 56, 55), (200, 2500), "S < N"),
-                                                 ((-10, -8, 55, 95), (200, 2500), "S < N"),
-                                                 ((-10, -8, 55, 56), (300, 200), "0 ≤ lo < hi"),
-                                                 ((-10, -8, 55, 56), (-1, 200), "0 ≤ lo < hi")])
+@pytest.mark.parametrize("bbox, depth, needle", [
+    ((-8, -10, 55, 56), (200, 2500), "W < E, .*got W -8° E -10° S 55° N 56°"),
+    ((-10, -8, 56, 55), (200, 2500), "S < N, .*got W -10° E -8° S 56° N 55°"),
+    ((-10, -8, 55, 95), (200, 2500), "latitudes within ±90°, .*got W -10° E -8° S 55° N 95°"),
+    ((-10, -8, 55, 56), (300, 200), "0 ≤ shallowest < deepest, in m, got 300 to 200 m"),
+    ((-10, -8, 55, 56), (-1, 200), "0 ≤ shallowest < deepest, in m, got -1 to 200 m")])
 def test_bad_regions_are_refused_by_name(bbox, depth, needle):
-    with pytest.raises(ParameterError, match=f"region 'x'.*{needle}"):
+    with pytest.raises(ParameterError, match=f"^region x: .*{needle}"):
         Region("x", bbox, depth)
 
 

@@ -19,6 +19,8 @@ The isobath and its measures are :mod:`meshviz.core.meshing.isobath`; which coas
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import shapely
 
@@ -124,15 +126,61 @@ def _owners(triangles: np.ndarray, edges: np.ndarray, n: int) -> dict[tuple[int,
 _BUSY = "busy"
 
 
-def _patch_split(points, triangles, t, a, b, p, pid, busy):
-    """Insert ``p`` (id ``pid``) on boundary edge a → b of triangle ``t`` by re-triangulating a
-    patch around ``t`` (constrained Delaunay of its outline with p on it): first ``t`` and its
-    edge neighbours, then every triangle at its third vertex, then at any of its vertices.
+@dataclass(frozen=True, eq=False)
+class _Insertion:
+    """Vertex ``p`` (2,) (id ``pid``) to insert on the boundary edge a → b of triangle ``t``,
+    a → b in the triangle's (ccw) orientation."""
+
+    t: int
+    a: int
+    b: int
+    p: np.ndarray
+    pid: int
+
+
+@dataclass(frozen=True, eq=False)
+class _Bound:
+    """What a coast edge is measured against: the ``isobath``, the bound ``hausdorff`` × edge
+    length, and ``tol`` (m): how far off the isobath a vertex may lie and still count as on it."""
+
+    isobath: Isobath
+    hausdorff: float
+    tol: float
+
+
+@dataclass(frozen=True, eq=False)
+class _Round:
+    """One round's splits: the new vertices (k, 2), triangles and coast edges, the triangle and
+    edge ids they replace, and the edges (vertex pairs) no insertion could fix."""
+
+    points: list
+    triangles: list
+    edges: list
+    dropped_triangles: set
+    dropped_edges: set
+    refused: set
+
+    def applied(self, points, triangles, edges, tags):
+        """(points, triangles, edges, tags) with this round's splits made."""
+        points = np.vstack([points, self.points])
+        keep_t = np.setdiff1d(np.arange(len(triangles)), list(self.dropped_triangles))
+        triangles = np.vstack([triangles[keep_t], np.asarray(self.triangles, triangles.dtype)])
+        keep_e = np.setdiff1d(np.arange(len(edges)), list(self.dropped_edges))
+        edges = np.vstack([edges[keep_e], np.asarray(self.edges, edges.dtype)])
+        tags = np.concatenate([tags[keep_e], np.full(len(self.edges), COAST, tags.dtype)])
+        return points, triangles, edges, tags
+
+
+def _patch_split(points, triangles, ins: _Insertion, busy):
+    """Insert ``ins.p`` on boundary edge a → b of triangle ``ins.t`` by re-triangulating a
+    patch around it (constrained Delaunay of its outline with p on it): first the triangle and
+    its edge neighbours, then every triangle at its third vertex, then at any of its vertices.
 
     Returns (replaced triangle ids, new triangles); :data:`_BUSY` when the patch overlaps
     triangles already changed this round (``busy``: retry next round); None when no patch can
     take p validly.
     """
+    t, a, b = ins.t, ins.a, ins.b
     c = int(next(x for x in triangles[t].tolist() if x not in (a, b)))
     touches = [(triangles == v).any(axis=1) for v in (a, b, c)]
     edge_nb = (touches[1] & touches[2]) | (touches[2] & touches[0])
@@ -140,16 +188,17 @@ def _patch_split(points, triangles, t, a, b, p, pid, busy):
         patch = sorted(set(np.flatnonzero(sel).tolist()) | {t})
         if busy.intersection(patch):
             return _BUSY
-        out = _retriangulated(points, triangles[patch], a, b, p, pid)
+        out = _retriangulated(points, triangles[patch], ins)
         if out is not None:
             return patch, out
     return None
 
 
-def _retriangulated(points, tris, a, b, p, pid):
-    """The triangles ``tris`` (ccw) re-triangulated with ``p`` inserted on their outline edge
-    a → b, or None if their outline is not one simple loop through a → b or the result would
-    not be valid."""
+def _retriangulated(points, tris, ins: _Insertion):
+    """The triangles ``tris`` (ccw) re-triangulated with ``ins.p`` inserted on their outline
+    edge a → b, or None if their outline is not one simple loop through a → b or the result
+    would not be valid."""
+    a, b = ins.a, ins.b
     count: dict[tuple[int, int], int] = {}
     directed = []
     for q in tris.tolist():
@@ -167,8 +216,8 @@ def _retriangulated(points, tris, a, b, p, pid):
         v = nxt.get(v)
     if v != a or len(loop) != len(nxt):
         return None  # more than one loop (a hole in the patch)
-    ids = [a, pid] + loop[1:]
-    xy = np.vstack([points[a], p, points[loop[1:]]])
+    ids = [a, ins.pid] + loop[1:]
+    xy = np.vstack([points[a], ins.p, points[loop[1:]]])
     poly = shapely.Polygon(xy)
     if not poly.is_valid:
         return None
@@ -199,76 +248,101 @@ def close_coast(points: np.ndarray, triangles: np.ndarray, edges: np.ndarray, ta
     points, triangles, edges, tags = points.copy(), triangles.copy(), edges.copy(), tags.copy()
     split = 0
     refused: set[tuple[int, int]] = set()  # edges (vertex pairs) no candidate could split
-    tol = 1e-6 * (1.0 + np.abs(points).max())
+    bound = _Bound(isobath, hausdorff, 1e-6 * (1.0 + np.abs(points).max()))
     for _ in range(rounds):
-        coast = np.flatnonzero(tags == COAST)
-        _, ring, u, dist = isobath.nearest(points[edges[coast].ravel()])
-        ring, u = ring.reshape(-1, 2), u.reshape(-1, 2)
-        on = (dist.reshape(-1, 2) < tol).all(axis=1) & (ring[:, 0] == ring[:, 1])
-        todo = []
-        e2 = edges[coast[on]]
-        dev, _ = isobath.chord_deviation(ring[on, 0], u[on, 0], u[on, 1], points[e2[:, 0]], points[e2[:, 1]])
-        for k in np.flatnonzero(on)[dev > hausdorff]:
-            e = coast[k]
-            a, b = edges[e]
-            if (min(a, b), max(a, b)) in refused:
-                continue
-            d, idx = isobath.span_deviation(int(ring[k, 0]), u[k, 0], u[k, 1], points[a], points[b])
-            # candidates: the farthest source vertex first (one Douglas–Peucker step), then the
-            # others from the middle of the span outwards
-            far = int(np.argmax(d))
-            mid = np.argsort(np.abs(np.arange(len(idx)) - 0.5 * (len(idx) - 1)), kind="stable")
-            todo.append((e, int(ring[k, 0]), [int(idx[far])] + [int(idx[i]) for i in mid if i != far]))
+        todo = _straying(points, edges, tags, bound, refused)
         if not todo:
             break
-        owner = _owners(triangles, edges[[e for e, _, _ in todo]], len(points))
-        new_pts, new_tris, new_edges, dropped_t, dropped_e = [], [], [], set(), set()
-        for e, r, candidates in todo:
-            a, b = (int(x) for x in edges[e])
-            t = owner[(min(a, b), max(a, b))]
-            if t in dropped_t:
-                continue  # its triangle is split already this round; next round
-            tri = triangles[t].tolist()
-            c = next(x for x in tri if x not in (a, b))
-            i = tri.index(a)
-            a_, b_ = (a, b) if tri[(i + 1) % 3] == b else (b, a)  # keep the orientation
-            pid = len(points) + len(new_pts)
-            for v in candidates:  # the first whose split inverts nothing
-                p = isobath.rings[r][v]
-                trial = np.vstack([points[[a_, b_, c]], p])
-                if (_area(trial, np.array([[0, 3, 2], [3, 1, 2]])) > 0).all():
-                    patch = ([t], [[a_, pid, c], [pid, b_, c]])
-                    break
-            else:
-                # No candidate fits inside the one triangle: re-triangulate it with its
-                # neighbours around the farthest vertex instead.
-                p = isobath.rings[r][candidates[0]]
-                patch = _patch_split(points, triangles, t, a_, b_, p, pid, dropped_t)
-                if patch is _BUSY:
-                    continue  # next round
-                if patch is None:
-                    refused.add((min(a, b), max(a, b)))
-                    continue
-            new_pts.append(p)
-            dropped_t.update(patch[0])
-            new_tris += patch[1]
-            new_edges += [[a, pid], [pid, b]]
-            dropped_e.add(e)
-            split += 1
-        if not new_pts:
+        step = _split_round(points, triangles, edges, todo, isobath)
+        refused |= step.refused
+        if not step.points:
             break
-        points = np.vstack([points, new_pts])
-        keep_t = np.setdiff1d(np.arange(len(triangles)), list(dropped_t))
-        triangles = np.vstack([triangles[keep_t], np.asarray(new_tris, triangles.dtype)])
-        keep_e = np.setdiff1d(np.arange(len(edges)), list(dropped_e))
-        edges = np.vstack([edges[keep_e], np.asarray(new_edges, edges.dtype)])
-        tags = np.concatenate([tags[keep_e], np.full(len(new_edges), COAST, tags.dtype)])
-    # Vertices left in no triangle (interior vertices of re-triangulated patches) go.
-    used = np.zeros(len(points), bool)
-    used[triangles.ravel()] = True
-    if not used.all():
-        new_id = np.cumsum(used) - 1
-        points, triangles, edges = points[used], new_id[triangles], new_id[edges]
+        split += len(step.points)
+        points, triangles, edges, tags = step.applied(points, triangles, edges, tags)
+    points, triangles, edges = _without_unused(points, triangles, edges)
     fig = {"split": split, "refused": len(refused), "vertices": len(points),
            "elements": len(triangles), **deviation(points, edges, tags, isobath)}
     return points, triangles, edges, tags, fig
+
+
+def _straying(points, edges, tags, bound: _Bound, refused) -> list[tuple[int, int, list[int]]]:
+    """The coast edges on one ring that stray beyond the bound, except the ``refused`` vertex
+    pairs, as (edge id, ring, candidate source vertices of that ring): the farthest first (one
+    Douglas–Peucker step), then the others from the middle of the span outwards."""
+    isobath = bound.isobath
+    coast = np.flatnonzero(tags == COAST)
+    _, ring, u, dist = isobath.nearest(points[edges[coast].ravel()])
+    ring, u = ring.reshape(-1, 2), u.reshape(-1, 2)
+    on = (dist.reshape(-1, 2) < bound.tol).all(axis=1) & (ring[:, 0] == ring[:, 1])
+    todo = []
+    e2 = edges[coast[on]]
+    dev, _ = isobath.chord_deviation(ring[on, 0], u[on, 0], u[on, 1], points[e2[:, 0]], points[e2[:, 1]])
+    for k in np.flatnonzero(on)[dev > bound.hausdorff]:
+        e = coast[k]
+        a, b = edges[e]
+        if (min(a, b), max(a, b)) in refused:
+            continue
+        d, idx = isobath.span_deviation(int(ring[k, 0]), u[k, 0], u[k, 1], points[a], points[b])
+        far = int(np.argmax(d))
+        mid = np.argsort(np.abs(np.arange(len(idx)) - 0.5 * (len(idx) - 1)), kind="stable")
+        todo.append((e, int(ring[k, 0]), [int(idx[far])] + [int(idx[i]) for i in mid if i != far]))
+    return todo
+
+
+def _split_round(points, triangles, edges, todo, isobath: Isobath) -> _Round:
+    """One insertion on each edge of ``todo`` (as :func:`_straying` gives them) whose triangle
+    no earlier insertion of this round has changed."""
+    owner = _owners(triangles, edges[[e for e, _, _ in todo]], len(points))
+    new_pts, new_tris, new_edges, dropped_t, dropped_e = [], [], [], set(), set()
+    refused: set[tuple[int, int]] = set()
+    for e, r, candidates in todo:
+        a, b = (int(x) for x in edges[e])
+        t = owner[(min(a, b), max(a, b))]
+        if t in dropped_t:
+            continue  # its triangle is split already this round; next round
+        tri = triangles[t].tolist()
+        c = next(x for x in tri if x not in (a, b))
+        i = tri.index(a)
+        a_, b_ = (a, b) if tri[(i + 1) % 3] == b else (b, a)  # keep the orientation
+        pid = len(points) + len(new_pts)
+        p = _inside(points[[a_, b_, c]], isobath.rings[r], candidates)
+        if p is not None:
+            patch = ([t], [[a_, pid, c], [pid, b_, c]])
+        else:
+            # No candidate fits inside the one triangle: re-triangulate it with its
+            # neighbours around the farthest vertex instead.
+            p = isobath.rings[r][candidates[0]]
+            patch = _patch_split(points, triangles, _Insertion(t, a_, b_, p, pid), dropped_t)
+            if patch is _BUSY:
+                continue  # next round
+            if patch is None:
+                refused.add((min(a, b), max(a, b)))
+                continue
+        new_pts.append(p)
+        dropped_t.update(patch[0])
+        new_tris += patch[1]
+        new_edges += [[a, pid], [pid, b]]
+        dropped_e.add(e)
+    return _Round(new_pts, new_tris, new_edges, dropped_t, dropped_e, refused)
+
+
+def _inside(corners: np.ndarray, ring: np.ndarray, candidates: list[int]):
+    """The first of the ring's ``candidates`` whose insertion on edge a → b of the triangle
+    ``corners`` (a, b, c) (3, 2) splits it into two ccw triangles, or None."""
+    for v in candidates:
+        p = ring[v]
+        trial = np.vstack([corners, p])
+        if (_area(trial, np.array([[0, 3, 2], [3, 1, 2]])) > 0).all():
+            return p
+    return None
+
+
+def _without_unused(points, triangles, edges):
+    """(points, triangles, edges) without the vertices left in no triangle (interior vertices
+    of re-triangulated patches), renumbered."""
+    used = np.zeros(len(points), bool)
+    used[triangles.ravel()] = True
+    if used.all():
+        return points, triangles, edges
+    new_id = np.cumsum(used) - 1
+    return points[used], new_id[triangles], new_id[edges]

@@ -38,31 +38,14 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))  # tests.machine, run from anywhere
+
+# the yardstick's problem, written once
+from tests.machine import metric as _metric
+from tests.machine import square as _square
 
 
 # ------------------------------------------------------------------ the yardstick (same problem)
-def _square(n):
-    x = np.linspace(0, 1, n)
-    X, Y = np.meshgrid(x, x)
-    P = np.column_stack([X.ravel(), Y.ravel()])
-    i = np.arange(n - 1)
-    I, J = np.meshgrid(i, i)
-    a = (J * n + I).ravel()
-    b, c = a + 1, a + n
-    d = c + 1
-    return P, np.vstack([np.column_stack([a, b, d]), np.column_stack([a, d, c])]).astype(np.int32)
-
-
-def _metric(P, h0):
-    x, y = P[:, 0], P[:, 1]
-    band = np.exp(-((x - 0.5 - 0.1 * np.sin(6 * y)) / 0.05) ** 2)
-    hpar, hperp = h0 + 0 * x, h0 / (1 + 4 * band)
-    th = np.arctan(0.6 * np.cos(6 * y))
-    vx, vy = -np.sin(th), np.cos(th)
-    l1, l2 = 1 / hpar**2, 1 / hperp**2
-    return np.column_stack([l1 * vx * vx + l2 * vy * vy, (l1 - l2) * vx * vy, l1 * vy * vy + l2 * vx * vx])
-
-
 def _mmg(P, T, M):
     import mmgpy
 

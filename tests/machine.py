@@ -27,7 +27,8 @@ EVERY = 60.0
 _state = {"factor": 1.0, "at": -1e9}
 
 
-def _square(n: int):
+def square(n: int):
+    """The unit square's (n², 2) grid nodes and its (2(n−1)², 3) int32 triangles."""
     x = np.linspace(0.0, 1.0, n)
     X, Y = np.meshgrid(x, x)
     pts = np.column_stack([X.ravel(), Y.ravel()])
@@ -38,7 +39,8 @@ def _square(n: int):
     return pts, tri.astype(np.int32)
 
 
-def _metric(pts: np.ndarray, h0: float) -> np.ndarray:
+def metric(pts: np.ndarray, h0: float) -> np.ndarray:
+    """The yardstick's (n, 3) anisotropic tensor at ``pts``: size ``h0``, h0/5 across a wavy band."""
     x, y = pts[:, 0], pts[:, 1]
     band = np.exp(-(((x - 0.5 - 0.1 * np.sin(6 * y)) / 0.05) ** 2))
     h_par, h_perp = h0 + 0 * x, h0 / (1 + 4 * band)
@@ -54,12 +56,12 @@ def yardstick(h0: float = 0.02, repeat: int = 3) -> float:
 
     times = []
     for _ in range(repeat):
-        pts, tri = _square(40)
+        pts, tri = square(40)
         m = mmgpy.MmgMesh2D()
         m.set_mesh_size(vertices=len(pts), triangles=len(tri), edges=0)
         m.set_vertices(np.ascontiguousarray(pts, np.float64))
         m.set_triangles(np.ascontiguousarray(tri, np.int32))
-        m["tensor"] = np.ascontiguousarray(_metric(pts, h0), np.float64)
+        m["tensor"] = np.ascontiguousarray(metric(pts, h0), np.float64)
         t0 = time.perf_counter()
         m.remesh(verbose=-1, hgrad=-1.0)
         times.append(time.perf_counter() - t0)

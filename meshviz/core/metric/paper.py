@@ -25,8 +25,9 @@ from .tensors import from_sizes
 
 
 @dataclass(frozen=True, eq=False)
-class MetricSample:
-    """The metric and the quantities behind it at a set of points (any leading shape ``S``).
+class MetricSizes:
+    """The sizes of the metric at a set of points (any leading shape ``S``), without its tensor:
+    what the maps of h∥, h⊥, r and ‖∇D/D‖⁻¹ and the density integral need.
 
     Attributes
     ----------
@@ -36,19 +37,12 @@ class MetricSample:
         ‖∇D / D‖⁻¹ with D floored at ``depth_min``, true metres (inf where ∇D = 0). Fig. 3.
     h_par, h_perp : S float64
         Target sizes along and across isobaths, true metres (eqs 6, 7 + the cap).
-    direction : S + (2,) float64
-        Unit privileged direction along the isobaths (normal to ∇D, section 2.3), in projected
-        coordinates; the image of (−1, 0), west, where ∇D = 0 (the metric is isotropic there).
-    tensor : S + (3,) float64
-        [m11, m12, m22] of eq. (2) in projected coordinates, m⁻².
     """
 
     depth: np.ndarray
     lengthscale: np.ndarray
     h_par: np.ndarray
     h_perp: np.ndarray
-    direction: np.ndarray
-    tensor: np.ndarray
 
     @property
     def anisotropy(self) -> np.ndarray:
@@ -57,20 +51,21 @@ class MetricSample:
 
 
 @dataclass(frozen=True, eq=False)
-class MetricSizes:
-    """The sizes of the metric at a set of points, without its tensor (what the maps of h∥, h⊥,
-    r and ‖∇D/D‖⁻¹ and the density integral need): the fields of :class:`MetricSample` of the
-    same names."""
+class MetricSample(MetricSizes):
+    """The metric and the quantities behind it at a set of points: the sizes of
+    :class:`MetricSizes`, its direction and its tensor.
 
-    depth: np.ndarray
-    lengthscale: np.ndarray
-    h_par: np.ndarray
-    h_perp: np.ndarray
+    Attributes
+    ----------
+    direction : S + (2,) float64
+        Unit privileged direction along the isobaths (normal to ∇D, section 2.3), in projected
+        coordinates; the image of (−1, 0), west, where ∇D = 0 (the metric is isotropic there).
+    tensor : S + (3,) float64
+        [m11, m12, m22] of eq. (2) in projected coordinates, m⁻².
+    """
 
-    @property
-    def anisotropy(self) -> np.ndarray:
-        """r = h_par / h_perp ≥ 1."""
-        return self.h_par / self.h_perp
+    direction: np.ndarray
+    tensor: np.ndarray
 
 
 @runtime_checkable
@@ -96,7 +91,7 @@ class Metric(Protocol):
     def size_bounds(self) -> tuple[float, float]: ...
 
     @property
-    def sizes_on_grid(self) -> "MetricSizes | MetricSample":
+    def sizes_on_grid(self) -> MetricSizes:
         """h∥, h⊥, r, the depth and the length scale at every node of ``grid`` (ny, nx)."""
 
     def at(self, xy: np.ndarray) -> "MetricSample":

@@ -254,11 +254,9 @@ def test_depth_positive_down_from_file_attributes(tmp_path, small_grid, attrs):
 def test_positive_down_on_a_positive_up_file_is_refused(tmp_path, small_grid, attrs):
     lon, lat, values = small_grid
     path = write_grid(tmp_path / "up.nc", lon, lat, values, var_attrs={"units": "m", **attrs})
-    with pytest.raises(BathymetryError) as exc_info:
-        load(path, positive="down")
-    _assert_one_line_naming(exc_info, "up.nc")
+    message = _refused(BathymetryError, "up.nc", path, positive="down")
     said = (attrs.get("positive") or attrs["standard_name"]).lower()  # CF: case-insensitive
-    assert f'"{said}"' in str(exc_info.value).lower() and "positive up" in str(exc_info.value)
+    assert f'"{said}"' in message.lower() and "positive up" in message
 
 
 def test_non_length_units_are_refused(tmp_path, small_grid):
@@ -271,10 +269,7 @@ def test_non_length_units_are_refused(tmp_path, small_grid):
 
     path = write_grid(tmp_path / "ocean.nc", lon, lat, values / 100.0, var="temperature",
                       var_attrs={"units": "degC"}, extra=add_sst)
-    with pytest.raises(ReadError) as exc_info:
-        load(path)
-    _assert_one_line_naming(exc_info, "ocean.nc")
-    msg = str(exc_info.value)
+    msg = _refused(ReadError, "ocean.nc", path)
     assert "--variable NAME" in msg and "temperature is in 'degC'" in msg and "sst is in 'K'" in msg
     with pytest.raises(ReadError, match=r"'sst' is in 'K', not a length"):
         load(path, variable="sst")
@@ -507,32 +502,31 @@ def test_describe_all_nan():
 # errors: class and a one-line message naming the file
 
 
-def _assert_one_line_naming(exc_info, name: str) -> None:
+def _refused(error, name: str, *args, **kwargs) -> str:
+    """``load(*args, **kwargs)``'s message, checked to be one line of class ``error`` naming
+    ``name``."""
+    with pytest.raises(error) as exc_info:
+        load(*args, **kwargs)
     message = str(exc_info.value)
     assert name in message
     assert "\n" not in message
+    return message
 
 
 def test_missing_file(tmp_path):
-    with pytest.raises(ReadError) as exc_info:
-        load(tmp_path / "nowhere.nc")
-    _assert_one_line_naming(exc_info, "nowhere.nc")
-    assert "not found" in str(exc_info.value)
+    message = _refused(ReadError, "nowhere.nc", tmp_path / "nowhere.nc")
+    assert "not found" in message
 
 
 def test_directory_is_not_a_file(tmp_path):
-    with pytest.raises(ReadError) as exc_info:
-        load(tmp_path)
-    _assert_one_line_naming(exc_info, str(tmp_path))
+    _refused(ReadError, str(tmp_path), tmp_path)
 
 
 def test_text_file_is_not_netcdf(tmp_path):
     path = tmp_path / "notes.txt"
     path.write_text("lon lat z\n0 0 -10\n")
-    with pytest.raises(ReadError) as exc_info:
-        load(path)
-    _assert_one_line_naming(exc_info, "notes.txt")
-    assert "netCDF" in str(exc_info.value)
+    message = _refused(ReadError, "notes.txt", path)
+    assert "netCDF" in message
 
 
 def test_no_elevation_variable_lists_variables(tmp_path, small_grid):
@@ -542,10 +536,8 @@ def test_no_elevation_variable_lists_variables(tmp_path, small_grid):
         ds.createVariable("v_wind", "f4", ("lat", "lon"))[:] = values
 
     path = write_grid(tmp_path / "winds.nc", lon, lat, values, var="u_wind", extra=add_other)
-    with pytest.raises(ReadError) as exc_info:
-        load(path)
-    _assert_one_line_naming(exc_info, "winds.nc")
-    assert "u_wind" in str(exc_info.value) and "v_wind" in str(exc_info.value)
+    message = _refused(ReadError, "winds.nc", path)
+    assert "u_wind" in message and "v_wind" in message
 
 
 def test_only_1d_variables(tmp_path):
@@ -572,10 +564,8 @@ def test_no_lon_lat_coordinates(tmp_path):
         ds.createDimension("row", 3)
         ds.createDimension("col", 4)
         ds.createVariable("elevation", "f4", ("row", "col"))[:] = np.zeros((3, 4))
-    with pytest.raises(ReadError) as exc_info:
-        load(path)
-    _assert_one_line_naming(exc_info, "nocoords.nc")
-    assert "lon/lat" in str(exc_info.value)
+    message = _refused(ReadError, "nocoords.nc", path)
+    assert "lon/lat" in message
 
 
 def test_extra_dimension_of_size_more_than_one(tmp_path, small_grid):
@@ -603,9 +593,7 @@ def test_non_monotonic_coordinate(tmp_path, small_grid):
 def test_bbox_outside_grid(tmp_path, small_grid):
     lon, lat, values = small_grid
     path = write_grid(tmp_path / "regional.nc", lon, lat, values)
-    with pytest.raises(BathymetryError) as exc_info:
-        load(path, (20.0, 30.0, 40.0, 45.0))
-    _assert_one_line_naming(exc_info, "regional.nc")
+    _refused(BathymetryError, "regional.nc", path, (20.0, 30.0, 40.0, 45.0))
     with pytest.raises(BathymetryError, match="regional.nc"):
         load(path, (-5.0, 5.0, 50.0, 60.0))
 
@@ -646,9 +634,7 @@ def test_all_nan_window(tmp_path, small_grid):
     values = values.copy()
     values[:, :10] = np.nan  # the western half is missing
     path = write_grid(tmp_path / "holes.nc", lon, lat, values, fill_value=-9999.0)
-    with pytest.raises(BathymetryError) as exc_info:
-        load(path, (-5.0, -1.0, 40.0, 45.0))
-    _assert_one_line_naming(exc_info, "holes.nc")
+    _refused(BathymetryError, "holes.nc", path, (-5.0, -1.0, 40.0, 45.0))
     assert load(path, (-5.0, 5.0, 40.0, 45.0)).shape == (21, 21)  # partly missing is fine
 
 

@@ -17,6 +17,8 @@ X0, Y0, SIDE = 500_000.0, 6_000_000.0, 100_000.0
 
 
 class Uniform:
+    """An isotropic metric of size h (m) everywhere."""
+
     def __init__(self, h):
         self.h = h
         self.grid = SimpleNamespace(dx=1e9, dy=1e9)

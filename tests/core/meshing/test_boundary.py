@@ -1,6 +1,5 @@
 """The coastline's discretisation (boundary.py) and the sea's opening (Domain.opened)."""
 
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -12,20 +11,8 @@ from meshviz.core.mesh import COAST, OPEN
 from meshviz.core.meshing.boundary import SHORT, _deviation, _merged, discretise
 from meshviz.core.metric.paper import segment_lengths
 from meshviz.core.params import COARSE
+from tests.core.meshing._wavy_sea import Uniform
 from tests.independent import coast_deviation
-
-
-class Uniform:
-    """An isotropic metric of size h (m) everywhere."""
-
-    def __init__(self, h):
-        self.h = h
-        self.grid = SimpleNamespace(dx=1e9, dy=1e9)
-
-    def tensor_at(self, xy):
-        t = np.zeros((len(xy), 3))
-        t[:, 0] = t[:, 2] = 1.0 / self.h**2
-        return t
 
 
 def _square_domain(side=100_000.0, spike=None):

@@ -19,6 +19,9 @@ from meshviz.core.io.atomic import atomic_path
 from ..model.paramsio import load_params, save_params
 from ..widgets.png import qimage_array, write_png
 
+#: The open dialog's filter for bathymetry grids.
+NETCDF_FILTER = "netCDF (*.nc *.nc4 *.grd);;All files (*)"
+
 
 def export_filter() -> str:
     """The save dialog's filter: one entry per format of the core's registry, by its suffixes."""
@@ -33,30 +36,25 @@ class FileActions:
     """File menu actions (mixed into MainWindow)."""
 
     # -- bathymetry and parameters -----------------------------------------------------------------
-    def _ask_open_bathymetry(self):
-        path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Open bathymetry", "",
-                                                        "netCDF (*.nc *.nc4 *.grd);;All files (*)")
+    def _ask_open(self, title: str, file_filter: str, then) -> None:
+        """Ask for a file to open; ``then(path)`` when one is chosen."""
+        path, _ = QtWidgets.QFileDialog.getOpenFileName(self, title, "", file_filter)
         if path:
-            self.open_bathymetry(path)
+            then(path)
+
+    def _ask_open_bathymetry(self):
+        self._ask_open("Open bathymetry", NETCDF_FILTER, self.open_bathymetry)
 
     def _ask_add_bathymetry(self):
-        path, _ = QtWidgets.QFileDialog.getOpenFileName(
-            self, "Add bathymetry (wins where it has data)", "",
-            "netCDF (*.nc *.nc4 *.grd);;All files (*)")
-        if path:
-            self.add_bathymetry(path)
+        self._ask_open("Add bathymetry (wins where it has data)", NETCDF_FILTER, self.add_bathymetry)
 
     def _ask_open_coastline(self):
-        path, _ = QtWidgets.QFileDialog.getOpenFileName(
-            self, "Open coastline (land polygons or coastline lines, lon/lat)", "",
-            "Vector files (*.shp *.gpkg *.geojson *.json *.gmt);;All files (*)")
-        if path:
-            self.open_coastline(path)
+        self._ask_open("Open coastline (land polygons or coastline lines, lon/lat)",
+                       "Vector files (*.shp *.gpkg *.geojson *.json *.gmt);;All files (*)",
+                       self.open_coastline)
 
     def _ask_load_params(self):
-        path, _ = QtWidgets.QFileDialog.getOpenFileName(self, "Load parameters", "", "TOML (*.toml)")
-        if path:
-            self.load_params_file(path)
+        self._ask_open("Load parameters", "TOML (*.toml)", self.load_params_file)
 
     def load_params_file(self, path) -> bool:
         """Read a parameter file (the core's reader) and apply it; False, with a dialog, when the

@@ -151,8 +151,8 @@ def edge_index(triangles: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     t = triangles
     m = len(t)
     e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-    # 1-D keys, sorted, then deduplicated: numpy 2.4's np.unique hashes integer arrays, an
-    # order of magnitude slower than this sort on a fine mesh.
+    # 1-D keys, sorted, then deduplicated: np.unique hashes integer arrays, much slower than
+    # this sort (docs/performance.md, "Constants and the measurements behind them").
     key = e.min(axis=1) * n + e.max(axis=1)
     order = np.argsort(key, kind="stable")
     ks = key[order]

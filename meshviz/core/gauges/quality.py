@@ -35,8 +35,8 @@ def iter_edge_lengths(mesh: Mesh, metric: Metric, edges: np.ndarray | None = Non
     yields the seconds elapsed every 0.5 s while forked processes measure (heartbeats).
 
     Any :class:`Metric` is sampled through ``tensor_at`` in chunks of ``chunk`` edges (small
-    enough for the temporaries to stay in cache: 3× faster than 500 k-edge chunks, measured on
-    fine), the chunks spread over ``workers`` forked processes (default: the cores) from
+    enough for the temporaries to stay in cache: docs/performance.md, "Constants and the
+    measurements behind them"), the chunks spread over ``workers`` forked processes (default: the cores) from
     :data:`PARALLEL_EDGES` edges.
     """
     import os

@@ -341,7 +341,7 @@ def _counts(result) -> dict:
         "predicted_elements": int(result.predicted_elements),
         "predicted_vs_actual": (mesh.n_elements / result.predicted_elements
                                 if result.predicted_elements else None),
-        # Section 4: a uniform grid of h_min squares over the sea (12.4 M for the fine case).
+        # Section 4: a uniform grid of h_min squares over the sea (the paper's 12.4 M for fine).
         "uniform_grid_squares": int(round(sea_area_km2 / h_min_km**2)),
         "uniform_grid_h_km": h_min_km,
     }

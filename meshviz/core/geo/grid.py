@@ -46,7 +46,7 @@ def bilinear(axes: tuple[np.ndarray, np.ndarray], values: np.ndarray, pts: np.nd
 
     The points must lie inside the axes' range (callers clip). A NaN at any of a cell's four
     corners makes the result NaN there (as scipy's RegularGridInterpolator does); this numpy
-    version keeps scipy.interpolate (≈ 1 s of imports) out of every run.
+    version keeps scipy.interpolate's slow import out of every run (docs/performance.md).
     """
     y, x = axes
     py, px = pts[:, 0], pts[:, 1]
@@ -63,8 +63,8 @@ def bilinear(axes: tuple[np.ndarray, np.ndarray], values: np.ndarray, pts: np.nd
 
 def _subsampled(fn, lon: np.ndarray, lat: np.ndarray, step: int = 8) -> np.ndarray:
     """``fn(lon, lat)`` → S + (c,) on every ``step``-th node of the (ny, nx) arrays, interpolated
-    bilinearly to all nodes. For fields that vary on the scale of the projection (the Jacobian:
-    for UTM by 1e-4 over 100 km), measured within 4e-6 of the full evaluation, at 1/64 the cost."""
+    bilinearly to all nodes, at 1/step² the cost. For fields that vary on the scale of the
+    projection (the Jacobian: for UTM by 1e-4 over 100 km); its error: docs/performance.md."""
     ny, nx = lon.shape
     jj = np.unique(np.r_[np.arange(0, ny, step), ny - 1])
     ii = np.unique(np.r_[np.arange(0, nx, step), nx - 1])

@@ -262,10 +262,10 @@ def _water(bathy: Bathymetry, land) -> list:
     gen = contourpy.contour_generator(
         bathy.lon, bathy.lat, z, fill_type=contourpy.FillType.OuterOffset, name="serial"
     )
-    # Contour at +1 mm, not 0: ETOPO-style integer grids have many nodes exactly at 0 m (397 in the
-    # asset), where a level-0 contour passes through the node and rings touch (pinch points the
-    # mesher cannot use). +1 mm counts 0 m nodes as water; that choice gives 26 islands ≥ 36 km²
-    # and 45 in all, the hole counts implied by Euler's formula on Table 1 (−1 mm gives 31 / 68).
+    # Contour at +1 mm, not 0: ETOPO-style integer grids have many nodes exactly at 0 m, where a
+    # level-0 contour passes through the node and rings touch (pinch points the mesher cannot
+    # use). +1 mm counts 0 m nodes as water, which gives the island counts Euler's formula
+    # implies on Table 1 (docs/performance.md, "Constants and the measurements behind them").
     polys, offsets = gen.filled(-1e12, _ISOBATH)
     # Snap the tiny bbox tolerance away and clean touching rings (saddles of marching squares).
     geoms = [shapely.Polygon(p[o[0]:o[1]], [p[a:b] for a, b in zip(o[1:-1], o[2:])]) for p, o in zip(polys, offsets)]

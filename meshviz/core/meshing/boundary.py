@@ -84,7 +84,7 @@ def _split(poly: np.ndarray, u: np.ndarray, chords: np.ndarray, arg: np.ndarray 
     """Insert, in each chord of ``chords``, its farthest source vertex (or its mid-parameter).
 
     The farthest vertex (one Douglas–Peucker step) removes the deviation with the fewest new
-    points; halving chords instead was tried and left more short coast edges (measured).
+    points; halving chords instead leaves more short coast edges.
     ``arg`` is :func:`_deviation`'s farthest vertex per chord, when the caller has it.
     """
     if arg is None:

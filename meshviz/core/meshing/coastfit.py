@@ -1,11 +1,11 @@
 """Keep a remeshed coastline on the 0 m isobath, within the Hausdorff bound: the mesh surgery.
 
 MMG2D places the coast's vertices best when it may move them (the coast edges not required,
-its Hausdorff parameter bounding how far the boundary may stray): on coarse it cuts the
-elements with β < 0.5 (against the paper's metric) that touch the coast from 783 to 283 in
-MMG2D's mesh, and from 326 to 158 after the optimiser (:mod:`meshviz.core.meshing.optimise`). But
-MMG2D moves the boundary relative to its *input* polyline, pass after pass, and cuts corners in
-narrow straits. So after every pass each coast vertex is put back on the source isobath
+its Hausdorff parameter bounding how far the boundary may stray): fewer poorly shaped elements
+touch the coast, in MMG2D's mesh and after the optimiser (:mod:`meshviz.core.meshing.optimise`;
+docs/performance.md, "Constants and the measurements behind them"). But MMG2D moves the
+boundary relative to its *input* polyline, pass after pass, and cuts corners in narrow
+straits. So after every pass each coast vertex is put back on the source isobath
 (:func:`snap_coast`: the nearest point of its own ring; interior vertices of elements the move
 inverts are relaxed, and a move that still inverts one is undone), and every coast edge is
 checked against the source vertices it spans: where one strays more than

@@ -43,8 +43,8 @@ class CoastPins:
                   factor: float = 1.0, gap: int = 4) -> int:
         """Pin coast edges closer than ``factor`` × their length to another boundary edge more
         than ``gap`` edges away along the boundary (the far shore of a neck, a strait or an
-        inlet's mouth). Returns how many were pinned. On coarse: 130 of 3 351, and no pass has
-        to be run again (without: the Jade Bight, once per run)."""
+        inlet's mouth). Returns how many were pinned (how many on coarse, and what it saves:
+        docs/performance.md, "Constants and the measurements behind them")."""
         pos = np.full(len(points), -1)
         loop_of = np.full(len(points), -1)
         size = []

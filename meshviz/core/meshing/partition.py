@@ -35,8 +35,8 @@ def bisect(xy: np.ndarray, w: np.ndarray, k: int, box, tol: float = 0.005, cost=
     box : (x0, x1, y0, y1)
     tol : float
         Each split may move within ±tol of its weight fraction to a cheaper cut. The errors
-        compound over the log2(k) levels: ±2 % gave tiles within −17 %…+15 % of the mean for
-        54 tiles on fine, so the window is kept small.
+        compound over the log2(k) levels, so the window is kept small (docs/performance.md,
+        "Constants and the measurements behind them").
     cost : (n,) float or None
         Per point, the predicted edges a cut through it crosses (√ density); the split minimises
         the sum over the points nearest the cut line.

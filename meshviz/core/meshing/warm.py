@@ -15,7 +15,8 @@ explorer shows the new values after the first pass, long before the last.
 
 What it saves is the boundary discretisation and the seeding pass, and the coast keeps its
 place where nothing changed; the full passes, most of a run's time, it needs as a cold run does
-(one full pass fewer left γ 0.005 low on coarse).
+(with fewer, γ falls short of a cold run's: docs/performance.md, "Constants and the measurements
+behind them").
 
 The domain depends on h_min (islands smaller than ``island_area_factor · h_min²`` are dropped,
 channels narrower than ``channel_factor · h_min`` closed). When h_min moves, islands the new

@@ -119,12 +119,12 @@ def segment_lengths(a: np.ndarray, b: np.ndarray, metric: Metric) -> np.ndarray:
     """Metric length ∫ √(dx·g·dx) of straight segments a → b, (s, 2) each → (s,), eq. (9).
 
     The metric is bilinear inside each cell of ``metric.grid`` and kinks across cell lines, so
-    one Gauss rule over a long edge misses what it crosses (on coarse, 3 points over the whole
-    edge are 4 % off at p99 and 41 % at worst). The rule here is composite: each segment is cut
-    into pieces no longer than one grid spacing and 3-point Gauss–Legendre is applied on each,
-    the metric evaluated from the bathymetry at every point. Pieces of 1/2, 1/4 and 1/8 of a
-    cell change the coarse β and γ by < 1e-4. Cost: 3 metric samples per piece (one piece for
-    edges shorter than a cell, as almost all of the fine preset's are).
+    one Gauss rule over a long edge misses what it crosses. The rule here is composite: each
+    segment is cut into pieces no longer than one grid spacing and 3-point Gauss–Legendre is
+    applied on each, the metric evaluated from the bathymetry at every point; shorter pieces
+    do not change the gauges (both errors: docs/performance.md, "Constants and the measurements
+    behind them"). Cost: 3 metric samples per piece (one piece for edges shorter than a cell,
+    as almost all of the fine preset's are).
     """
     e = b - a
     # one grid spacing where the segment's midpoint is (finer inside a bathymetry patch of a

@@ -11,7 +11,7 @@ class TriangleLocator:
     def __init__(self, points: np.ndarray, triangles: np.ndarray):
         self.points = points
         self.triangles = triangles
-        from scipy.spatial import cKDTree  # here, on the worker that builds it: 1–2 s of import
+        from scipy.spatial import cKDTree  # here, on the worker that builds it: a slow import
 
         self.centroids = points[triangles].mean(axis=1)
         self.tree = cKDTree(self.centroids)

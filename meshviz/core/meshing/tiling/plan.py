@@ -58,9 +58,9 @@ class TilingParams:
                 raise ParameterError(f"{name} must be a positive integer, got {v!r}")
 
 
-#: The fewest predicted elements a tile may hold: a smaller one is a few triangles across, and
-#: cutting it costs more than meshing it (``--tiles 4096`` on a small bbox gave tiles of no
-#: area that MMG2D refused). A larger ``tiles`` is lowered to fit, with a warning.
+#: The fewest predicted elements a tile may hold: a smaller one is a few triangles across,
+#: cutting it costs more than meshing it, and a tile of no area is refused by MMG2D. A larger
+#: ``tiles`` is lowered to fit, with a warning.
 MIN_TILE_ELEMENTS = 500
 
 

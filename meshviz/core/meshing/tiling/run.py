@@ -187,8 +187,8 @@ def _pass_totals(passes: list) -> list[dict]:
     return [out[k] for k in sorted(out)]
 
 
-#: Full-pass equivalents a tile costs (a cheap seed and a cheap pass ≈ 1/7 of a full pass each,
-#: two full passes), for the ETA before the first tile has finished.
+#: Full-pass equivalents a tile costs (a cheap seed and a cheap pass 1 / ``mmg.FULL_COST`` of a
+#: full pass each, two full passes), for the ETA before the first tile has finished.
 TILE_PASSES = 2.3
 
 

@@ -275,10 +275,11 @@ def _patch_islands(old, new, mesh: Mesh, replaced: np.ndarray, metric, hausdorff
 
     parts = shapely.get_parts(shapely.union_all(shapely.polygons(mesh.points[mesh.triangles[replaced]])))
     filled = shapely.union_all([shapely.Polygon(p.exterior) for p in parts])
-    near_old = [shapely.Polygon(r.xy) for r in old.islands if filled.intersects(shapely.Polygon(r.xy))]
-    near_new = [r for r in new.islands if filled.intersects(shapely.Polygon(r.xy))]
-    dropped = [a for a in near_old if not matched(a, [shapely.Polygon(r.xy) for r in near_new])]
-    added = [r for r in near_new if not matched(shapely.Polygon(r.xy), near_old)]
+    olds, news = [shapely.Polygon(r.xy) for r in old.islands], [shapely.Polygon(r.xy) for r in new.islands]
+    # matched against every island of the other sea: the ring of one that stays may be simplified
+    # another way at the new h_min and so reach the patch in one sea only
+    dropped = [a for a in olds if filled.intersects(a) and not matched(a, news)]
+    added = [r for r, a in zip(new.islands, news) if filled.intersects(a) and not matched(a, olds)]
     if not all(filled.contains(a) for a in dropped) or not all(filled.contains(shapely.Polygon(r.xy)) for r in added):
         raise MeshingError("an island that changes with these values reaches the edge of the view's patch")
     rings = tuple(discretise_ring(Ring(np.zeros_like(r.xy), r.xy, np.full(len(r.xy), COAST, np.int8), 0.0),

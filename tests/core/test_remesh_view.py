@@ -132,8 +132,15 @@ def test_other_domain_parameters_do_not_go_first(coarse_prepared, base):
         drain(iter_view_first(base, other, _box(coarse_prepared, "irish-sea")))
 
 
-@pytest.mark.parametrize("h_min", [5000.0, 9000.0])
-def test_islands_that_come_or_go_with_h_min_are_those_of_a_cold_run(coarse_prepared, base, h_min):
+#: The north channel as an explorer at 1600 × 1000 frames it (a narrower map than the camera's box):
+#: an island that stays at h_min 7.2 km (its ring simplified another way) reaches this patch in the
+#: old sea only, which must not make the view fall back to the whole sea.
+NORTH_CHANNEL_IN_A_WINDOW = (234389.4, 424083.9, 6000140.4, 6219721.7)
+
+
+@pytest.mark.parametrize("where, h_min", [("hebrides", 5000.0), ("hebrides", 9000.0),
+                                          (NORTH_CHANNEL_IN_A_WINDOW, 7200.0)])
+def test_islands_that_come_or_go_with_h_min_are_those_of_a_cold_run(coarse_prepared, base, where, h_min):
     """h_min decides which islands the sea keeps (island_area_factor · h_min²): the view must
     hold the same islands as a cold run of the new values there — the old sea's holes filled,
     the new sea's islands cut in — counted by shapely on each mesh's own boundary loops."""
@@ -141,7 +148,7 @@ def test_islands_that_come_or_go_with_h_min_are_those_of_a_cold_run(coarse_prepa
 
     params = dataclasses.replace(COARSE, metric=dataclasses.replace(COARSE.metric, h_min=h_min))
     cold = drain(iter_run(coarse_prepared, params))
-    box = _box(coarse_prepared, "hebrides")
+    box = _box(coarse_prepared, where) if isinstance(where, str) else where
     view = drain(iter_view_first(base, params, box))
 
     def islands_in_view(mesh):

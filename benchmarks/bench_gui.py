@@ -25,6 +25,9 @@ Prints, side by side in one run:
 - ``--big``: a structured synthetic mesh of 1.71 M and of 4.35 M triangles (Table 1's fine size and
   the fine preset's) panned at the full view (drawn as a texture) and zoomed to the Hebrides
   (geometry of the cells in view), wireframe and β faces;
+- ``--view-first``: the view-first table (benchmarks/bench_viewfirst.py): per named camera and
+  slider step, the seconds to the mesh of the new values covering the view and to the whole sea,
+  as multiples of the yardstick and of a cold run;
 - ``--region``: "Mesh this view" with the fine parameters over the Irish Sea camera (wall time);
 - ``--close``: closing the window 15 s into a fine mesh: time until every job thread has ended.
 """
@@ -189,8 +192,8 @@ def live_steps(app, win, steps: int):
             now = time.perf_counter()
             if first is None and g is not None and g.result.params.metric == target:
                 first = now - t0
-            if (first is not None and not win.runner.busy and not win.debounce.isActive()
-                    and not win.tasks.busy() and win.mesh.pass_geometry is None
+            if (first is not None and not win.runner.busy and not win.mesh.view_runner.busy
+                    and not win.debounce.isActive() and not win.tasks.busy() and win.mesh.pass_geometry is None
                     and win.result.params.metric == target):
                 break
             if now - t0 > 600:
@@ -260,6 +263,18 @@ def main():
           f"{len(rows) + 1} meshes (MMG2D children aside)")
     win.param_panel.set_params(replace(win.params.metric, s=0.3, h_min=6000.0, D_star=25.0))
     win.wait_for_mesh()
+
+    if "--view-first" in sys.argv:  # the view-first table (benchmarks/bench_viewfirst.py's steps)
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        from bench_viewfirst import idle as all_idle
+        from bench_viewfirst import per_camera, print_table, pump
+
+        pump(app, lambda: all_idle(win))
+        vf = per_camera(app, win, ["hebridean-slope", "anton-dohrn", "north-channel", "irish-sea"],
+                        ["s", "h_min", "D_star"])
+        print_table(vf, yard[0])
+        win.set_camera("full")
+        pump(app, lambda: all_idle(win))
     win.param_panel.auto.setChecked(False)
     for layer in ("hpar", "hperp", "lengthscale"):
         win.set_layer_visible(layer, True)

@@ -163,6 +163,37 @@ def drag(app, win, field: str = "s", seconds: float = 6.0, every: float = 0.05):
             "spans": spans_all}
 
 
+def per_camera(app, win, cameras, steps) -> list[dict]:
+    """:func:`step` for each camera and slider step, printed as they come (the window's first
+    mesh already shown)."""
+    from meshviz.core import COARSE, default_asset_path, load, prepare
+
+    prepared = prepare(load(default_asset_path()), COARSE)
+    rows = []
+    for cam in cameras:
+        win.set_camera(cam)
+        pump(app, lambda: idle(win))
+        for field in steps:
+            r = step(app, win, field, STEPS[field], prepared)
+            r.update(camera=cam, field=field)
+            rows.append(r)
+            print(f"{cam:16s} {field}×{STEPS[field]:g}: view {r['view_s']:.2f} s, sea {r['sea_s']:.2f} s, "
+                  f"cold {r['cold_s']:.2f} s; in view n {r['n_view']}/{r['n_final']} "
+                  f"β {r['beta_view']:.3f}/{r['beta_final']:.3f} ({r['kind']})", flush=True)
+    return rows
+
+
+def print_table(rows, yard: float) -> None:
+    """The view-first table: per camera and step, the view's time as a multiple of the yardstick
+    ``yard`` (s) and the whole sea's over a cold run of the same values."""
+    print("| camera | step | view s | view × yardstick | sea / cold | in view: elements view/final | β view/final |")
+    print("|---|---|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['camera']} | {r['field']} ×{STEPS[r['field']]:g} | {r['view_s']:.2f} | {r['view_s'] / yard:.2f} | "
+              f"{r['sea_s'] / r['cold_s']:.2f} | {r['n_view']}/{r['n_final']} | "
+              f"{r['beta_view']:.3f}/{r['beta_final']:.3f} |")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--cameras", default="hebridean-slope,anton-dohrn,north-channel,irish-sea")
@@ -171,7 +202,6 @@ def main():
     from qtpy import QtWidgets
 
     import meshviz.ui.qtcompat  # noqa: F401
-    from meshviz.core import COARSE, default_asset_path, load, prepare
     from meshviz.ui.app import MainWindow
 
     print(stamp(), flush=True)
@@ -183,19 +213,16 @@ def main():
     t0 = time.perf_counter()
     win.wait_loaded()
     pump(app, lambda: win.result is not None and idle(win))
-    print(f"first mesh at start: {time.perf_counter() - t0:.2f} s", flush=True)
-    prepared = prepare(load(default_asset_path()), COARSE)
-    rows = []
-    for cam in args.cameras.split(","):
-        win.set_camera(cam)
-        pump(app, lambda: idle(win))
-        for field in args.steps.split(","):
-            r = step(app, win, field, STEPS[field], prepared)
-            r.update(camera=cam, field=field)
-            rows.append(r)
-            print(f"{cam:16s} {field}×{STEPS[field]:g}: view {r['view_s']:.2f} s, sea {r['sea_s']:.2f} s, "
-                  f"cold {r['cold_s']:.2f} s; in view n {r['n_view']}/{r['n_final']} "
-                  f"β {r['beta_view']:.3f}/{r['beta_final']:.3f} ({r['kind']})", flush=True)
+    t_first = time.perf_counter() - t0
+    from meshviz.core import COARSE, default_asset_path, load, prepare
+    from meshviz.core.pipeline import iter_run
+    from meshviz.core.progress import drain
+
+    t1 = time.perf_counter()
+    drain(iter_run(prepare(load(default_asset_path()), COARSE), COARSE))
+    print(f"first mesh at start: {t_first:.2f} s; a cold coarse run (load, prepare, mesh, gauges) in "
+          f"this process: {time.perf_counter() - t1:.2f} s", flush=True)
+    rows = per_camera(app, win, args.cameras.split(","), args.steps.split(","))
     win.set_camera("hebridean-slope")
     pump(app, lambda: idle(win))
     d = drag(app, win)
@@ -205,12 +232,7 @@ def main():
     yard1 = yardstick()
     yard = 0.5 * (yard0 + yard1)
     print(f"\nyardstick {yard0:.3f} / {yard1:.3f} s (start / end)")
-    print("| camera | step | view s | view × yardstick | sea / cold | in view: elements view/final | β view/final |")
-    print("|---|---|---|---|---|---|---|")
-    for r in rows:
-        print(f"| {r['camera']} | {r['field']} ×{STEPS[r['field']]:g} | {r['view_s']:.2f} | {r['view_s'] / yard:.2f} | "
-              f"{r['sea_s'] / r['cold_s']:.2f} | {r['n_view']}/{r['n_final']} | "
-              f"{r['beta_view']:.3f}/{r['beta_final']:.3f} |")
+    print_table(rows, yard)
     win.close()
 
 

@@ -194,12 +194,16 @@ class ProgressLine:
             self.show(f"tiles r{rnd}", step=int(p.step), total=p.total, unit="tile",
                       elements=p.elements or None, note=note)
             return
-        passes = p.stage in ("remesh", "done")
-        note = ""
+        rounds = p.stage == "optimise" and not beat
+        if rounds and not self._beat_due():
+            return  # the optimiser's rounds come several a second: in a log, a line every BEAT_EVERY s
+        passes = p.stage in ("remesh", "done") or rounds
+        note = p.message if rounds else ""
         if beat:
             note = f"running {p.running:.0f} s" + (f", ~{p.left:.0f} s left" if p.left else "")
         self.show(p.stage, step=int(p.step) if passes else None, total=p.total if passes else None,
-                  vertices=p.vertices, elements=p.elements or None, note=note)
+                  vertices=p.vertices, elements=p.elements or None, note=note,
+                  unit="round" if rounds else "pass")
 
     def beat(self, stage: str, seconds: float, **counts) -> None:
         """A heartbeat of a long step that yields no Progress (the writers): a line every

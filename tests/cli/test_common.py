@@ -102,3 +102,30 @@ def test_heartbeats_in_a_log_are_throttled(monkeypatch):
     # a landed pass is always shown
     line.progress(Progress("remesh", 2, 4, 10, 20, 0.0, ""))
     assert len(log.getvalue().splitlines()) == 3
+
+
+def test_the_optimisers_rounds_in_a_log_are_one_line_per_beat_with_their_counts(monkeypatch):
+    clock = [100.0]
+    monkeypatch.setattr(common.time, "perf_counter", lambda: clock[0])
+    log = io.StringIO()
+    line = ProgressLine(log)
+    for k in range(1, 31):  # thirty rounds within a second
+        line.progress(Progress("optimise", k, 30, 10, 20, 0.0, f"{k} edge flips"))
+        clock[0] += 0.03
+    rows = log.getvalue().splitlines()
+    assert rows == [rows[0]] and "round 1/30" in rows[0] and rows[0].endswith("1 edge flips")
+    clock[0] += ProgressLine.BEAT_EVERY
+    line.progress(Progress("optimise", 31, 40, 10, 20, 0.0, "31 edge flips"))
+    assert len(log.getvalue().splitlines()) == 2 and "round 31/40" in log.getvalue()
+
+
+def test_the_optimisers_rounds_on_a_terminal_rewrite_one_line():
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    out = Tty()
+    line = ProgressLine(out)
+    for k in range(1, 6):
+        line.progress(Progress("optimise", k, 5, 10, 20, 0.0, f"{k} edge flips"))
+    assert out.getvalue().count("\r") == 5 and "\n" not in out.getvalue() and "round 5/5" in out.getvalue()

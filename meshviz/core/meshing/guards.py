@@ -73,12 +73,10 @@ def keeps_anisotropy(new: tuple, old: tuple, metric: Metric, at_vertices: bool =
     return (r <= np.maximum(R_SLACK * want_r, r_old)) & (h >= np.minimum(H_SLACK * want_h, h_old))
 
 
-def old_anisotropy(a: np.ndarray, b: np.ndarray, c: np.ndarray, metric: Metric, group: np.ndarray,
-                   groups: int) -> tuple[np.ndarray, np.ndarray]:
-    """The largest realised r and smallest h⊥ over the triangles (a, b, c) replaced together,
-    triangle i belonging to replacement ``group[i]`` of ``groups``: ``old`` for
-    :func:`keeps_anisotropy`, (groups,) each."""
-    r, h, _, _ = anisotropy(a, b, c, metric)
+def old_anisotropy(r: np.ndarray, h: np.ndarray, group: np.ndarray, groups: int) -> tuple[np.ndarray, np.ndarray]:
+    """The largest realised r and smallest h⊥ (``r``, ``h``: :func:`anisotropy`'s, (k,) each)
+    over the triangles replaced together, triangle i belonging to replacement ``group[i]`` of
+    ``groups``: ``old`` for :func:`keeps_anisotropy`, (groups,) each."""
     r_max = np.full(groups, -np.inf)
     h_min = np.full(groups, np.inf)
     np.maximum.at(r_max, group, r)

@@ -39,16 +39,14 @@ from collections.abc import Generator
 
 import numpy as np
 
-from ..gauges.quality import shape_gauge
 from ..mesh import Mesh, signed_areas
 from ..metric.paper import Metric, segment_lengths
 from ..metric.tensors import quadratic_form
 from ..progress import Heartbeat, Progress
 from .guards import H_SLACK, R_SLACK  # noqa: F401 (the guard's slacks, named here too)
-from .guards import anisotropy as _anisotropy
 from .guards import keeps_anisotropy as _keeps_anisotropy
 from .guards import midpoint_lengths as _midpoint_lengths
-from .workmesh import WorkMesh, disjoint, keys_of, partner
+from .workmesh import WorkMesh, beta_of, disjoint, keys_of, member
 
 #: Elements with β below this in the integrated metric are worked on.
 BELOW = 0.6
@@ -82,14 +80,16 @@ def _flip_round(s: WorkMesh) -> int:
     if not len(i):
         return 0
     ab = segment_lengths(P[a[i]], P[b[i]], s.metric)
-    b1 = shape_gauge(np.column_stack([s.length(a[i], p[i]), s.length(p[i], b[i]), ab]))
-    b2 = shape_gauge(np.column_stack([s.length(b[i], q[i]), s.length(q[i], a[i]), ab]))
+    ee, L = s.ee, s.L
+    lqa, lap = L[ee[t1[i], (k1[i] + 1) % 3]], L[ee[t1[i], (k1[i] + 2) % 3]]
+    lpb, lbq = L[ee[t2[i], (k2[i] + 1) % 3]], L[ee[t2[i], (k2[i] + 2) % 3]]
+    b1 = beta_of(lap, lpb, ab)
+    b2 = beta_of(lbq, lqa, ab)
     gain = np.minimum(b1, b2) - old[i]
     good = gain > MIN_GAIN
     i, gain, ab = i[good], gain[good], ab[good]
     if len(i):
-        o1 = _anisotropy(P[p[i]], P[q[i]], P[a[i]], s.metric)
-        o2 = _anisotropy(P[q[i]], P[p[i]], P[b[i]], s.metric)
+        o1, o2 = s.sizes(t1[i]), s.sizes(t2[i])
         old = (np.maximum(o1[0], o2[0]), np.minimum(o1[1], o2[1]))
         keep = (_keeps_anisotropy((P[a[i]], P[p[i]], P[b[i]]), old, s.metric)
                 & _keeps_anisotropy((P[b[i]], P[q[i]], P[a[i]]), old, s.metric))
@@ -101,9 +101,7 @@ def _flip_round(s: WorkMesh) -> int:
     # two flips of disjoint pairs could still make the same new edge: keep the first of each
     first = np.sort(np.unique(nk[pick], return_index=True)[1])
     pick, ab = pick[first], ab[first]
-    t[t1[pick]] = np.column_stack([a[pick], p[pick], b[pick]])
-    t[t2[pick]] = np.column_stack([b[pick], q[pick], a[pick]])
-    s.rewired(np.concatenate([t1[pick], t2[pick]]), dict(zip(nk[pick].tolist(), ab.tolist())))
+    s.flipped(t1[pick], k1[pick], t2[pick], k2[pick], ab)
     return len(pick)
 
 
@@ -119,9 +117,9 @@ def _move_round(s: WorkMesh) -> int:
     if not len(cand):
         return 0
     # star rows: (candidate vertex, one of its triangles) with the opposite edge (u, w)
-    tri_i, v, u, w, first, cnt = s.rows(cand)
+    star = s.star(cand)
+    tri_i, v, u, w, first, cnt, mate = star.tri, star.v, star.u, star.w, star.first, star.cnt, star.mate
     verts = cand
-    mate = partner(v, u, w, s.n)
     # target 1: mean apex of the metric-equilateral triangle on each opposite edge
     mid = 0.5 * (P[u] + P[w])
     g = M.tensor_at(mid)  # (r, 3) [m11, m12, m22]
@@ -143,11 +141,11 @@ def _move_round(s: WorkMesh) -> int:
     Uu = np.tile(P[u], (k, 1))
     Ww = np.tile(P[w], (k, 1))
     pos_ok = (signed_areas(cu, Uu, Ww) > 0).reshape(k, -1)
-    luw = s.length(u, w)
+    luw = s.L[star.uw]
     # choose each vertex's target on lengths from one metric sample per new edge (a sixth of
     # the cost of the integrated rule), then judge the chosen one with the integrated lengths
     lvu = _midpoint_lengths(cu, Uu, M).reshape(k, -1)
-    quick = shape_gauge(np.column_stack([lvu.ravel(), np.tile(luw, k), lvu[:, mate].ravel()])).reshape(k, -1)
+    quick = beta_of(lvu.ravel(), np.tile(luw, k), lvu[:, mate].ravel()).reshape(k, -1)
     # Each vertex takes its best target (by the worst quick β of its triangles) among those
     # that keep every triangle positive and within the anisotropy guard. The guard costs a
     # metric sample and an implied metric per triangle, so it is asked only of each vertex's
@@ -156,14 +154,14 @@ def _move_round(s: WorkMesh) -> int:
     score = np.minimum.reduceat(np.where(pos_ok, quick, -1.0), first, axis=1)  # (k, nv)
     score[~np.logical_and.reduceat(pos_ok, first, axis=1)] = -1.0
     ranked = np.argsort(-score, axis=0, kind="stable")  # (k, nv) targets, best first
-    old = _anisotropy(P[v], P[u], P[w], M)[:2]  # each row's triangle: its r and h⊥
+    old = s.sizes(tri_i)[:2]  # each row's triangle: its r and h⊥
     best = np.full(len(verts), -1, np.int64)
     for rank in range(k):
         undecided = np.flatnonzero((best < 0) & (score[ranked[rank], np.arange(len(verts))] > -1.0))
         if not len(undecided):
             break
         cand_t = ranked[rank, undecided]
-        rows = np.flatnonzero(np.isin(row_vertex, undecided))
+        rows = np.flatnonzero(member(row_vertex, undecided, len(verts)))
         pick_t = np.zeros(len(verts), np.int64)
         pick_t[undecided] = cand_t
         cr = targets[pick_t[row_vertex[rows]], row_vertex[rows]]
@@ -178,7 +176,7 @@ def _move_round(s: WorkMesh) -> int:
     lv = np.zeros(len(v))
     some = np.flatnonzero(valid)
     lv[some] = segment_lengths(cb[some], P[u[some]], M)
-    b = shape_gauge(np.column_stack([lv, luw, lv[mate]]))
+    b = beta_of(lv, luw, lv[mate])
     ball = np.minimum.reduceat(np.where(valid, b, -1.0), first)
     gain = ball - worst[verts]
     good = np.flatnonzero(gain > MIN_GAIN)
@@ -191,7 +189,8 @@ def _move_round(s: WorkMesh) -> int:
         owners[j][has] = tri_i[first[good[has]] + j]
     pick = good[disjoint(np.argsort(-gain[good], kind="stable"), owners, len(s.t))]
     P[verts[pick]] = targets[best[pick], pick]
-    s.moved(verts[pick])
+    rows = np.flatnonzero(member(row_vertex, pick, len(verts)))
+    s.moved(verts[pick], (star.vu[rows], lv[rows]))  # each edge of a moved vertex is some row's v–u
     return len(pick)
 
 
@@ -274,12 +273,12 @@ def _cfl_rounds(s: WorkMesh, counts: dict):
 def _iter_work(points: np.ndarray, triangles: np.ndarray, piece: np.ndarray, metric: Metric):
     """Every stage (module docstring) inside ``piece`` (element indices); its rim vertices stay
     and its rim edges are not touched. Yields (round, total, counts) after every round; returns
-    (local vertex ids (l,), the piece's points (l + j, 2): its vertices, then j new ones, its
-    triangles (r, 3) in those local ids, counts). ``counts`` has the changes of each kind and
-    the CPU seconds of each stage."""
+    (``piece``, local vertex ids (l,), the piece's points (l + j, 2): its vertices, then j new
+    ones, its triangles (k, 3) in those local ids, counts). ``counts`` has the changes of each
+    kind and the CPU seconds of each stage."""
     clock = time.process_time
     c0 = clock()
-    local, sub_t = np.unique(triangles[piece], return_inverse=True)
+    local, sub_t = np.unique(triangles[piece].ravel(), return_inverse=True)
     s = WorkMesh(points[local], sub_t.reshape(-1, 3), metric)
     counts = {"flips": 0, "moves": 0, "collapses": 0, "splits": 0, "length_moves": 0,
               "cpu": {"lengths_measured": clock() - c0, "flips_and_moves": 0.0, "refine": 0.0,
@@ -294,7 +293,7 @@ def _iter_work(points: np.ndarray, triangles: np.ndarray, piece: np.ndarray, met
             done += 1
             yield done, total, counts
         counts["cpu"][key] += clock() - c
-    return local, s.p, s.t, counts
+    return piece, local, s.p, s.t, counts
 
 
 def _work(points, triangles, piece, metric):
@@ -321,12 +320,13 @@ class _Assembly:
     def n(self) -> int:
         return len(self.points)
 
-    def take(self, pieces: list[np.ndarray], outs: list) -> None:
-        """Put back the pieces (element indices into the current triangles) as worked on."""
+    def take(self, outs: list) -> None:
+        """Put back the regions worked on (:func:`_iter_work`'s values: the region's element
+        indices into the current triangles first)."""
         keep = np.ones(len(self.triangles), bool)
         new_tris, new_pts = [], []
         n = self.n
-        for piece, (local, p, t, counts) in zip(pieces, outs):
+        for piece, local, p, t, counts in outs:
             keep[piece] = False
             ids = np.concatenate([local, n + np.arange(len(p) - len(local))])
             self.points[local] = p[:len(local)]
@@ -351,14 +351,18 @@ def _pieces_of(points: np.ndarray, triangles: np.ndarray) -> list[np.ndarray]:
     return [np.flatnonzero(labels == g) for g in range(PARTS)]
 
 
-def _seam(triangles: np.ndarray, n: int, parts: list[np.ndarray], sizes: list[int]) -> np.ndarray:
-    """Elements within :data:`SEAM_LAYERS` of the vertices the worked parts share (the parts'
-    triangles are the last ``sizes`` rows of ``triangles``, in order)."""
+def _shared(triangles: np.ndarray, n: int, parts: list[np.ndarray]) -> np.ndarray:
+    """The vertices of more than one part (element indices): the parts' common rim, which
+    stays while the parts are worked on."""
+    seen = [np.bincount(triangles[part].ravel(), minlength=n) > 0 for part in parts]
+    return np.flatnonzero(np.sum(seen, axis=0) > 1)
+
+
+def _seam(triangles: np.ndarray, n: int, shared: np.ndarray) -> np.ndarray:
+    """Elements within :data:`SEAM_LAYERS` of the vertices ``shared`` (ids kept through the
+    parts' work: new vertices are appended)."""
     from .submesh import layers_from
 
-    ends = np.cumsum([len(triangles) - sum(sizes)] + sizes)
-    seen = [np.bincount(triangles[a:b].ravel(), minlength=n) > 0 for a, b in zip(ends[:-1], ends[1:])]
-    shared = np.flatnonzero(np.sum(seen, axis=0) > 1)
     if not len(shared):
         return np.empty(0, np.int64)
     return np.flatnonzero(layers_from(triangles, n, shared, SEAM_LAYERS))
@@ -394,9 +398,9 @@ def iter_optimise(mesh: Mesh, metric: Metric, projector,
             yield Heartbeat("optimise", 0, 1, n_v, n_e, time.perf_counter() - t0,
                             f"flips, moves, splits and collapses in {PARTS} parts: {tick.seconds:.0f} s",
                             running=tick.seconds)
-        work.take(parts, outs)
-        sizes = [len(o[2]) for o in outs]
-        pieces = [_seam(work.triangles, work.n, parts, sizes)]
+        shared = _shared(mesh.triangles, n_v, parts)
+        work.take(outs)
+        pieces = [_seam(work.triangles, work.n, shared)]
         pieces = [p for p in pieces if len(p)]
     else:
         pieces = parts
@@ -406,7 +410,7 @@ def iter_optimise(mesh: Mesh, metric: Metric, projector,
             try:
                 rnd, total, counts = next(gen)
             except StopIteration as stop:
-                work.take([piece], [stop.value])
+                work.take([stop.value])
                 break
             c = {k: work.counts[k] + counts[k] for k in work.counts}
             yield Progress("optimise", rnd, total, n_v, n_e, time.perf_counter() - t0,

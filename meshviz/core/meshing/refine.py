@@ -26,12 +26,11 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from ..gauges.quality import shape_gauge
 from ..mesh import signed_areas
 from ..metric.paper import segment_lengths
 from ..metric.tensors import quadratic_form
 from .guards import keeps_anisotropy, old_anisotropy
-from .workmesh import WorkMesh, disjoint, keys_of, partner
+from .workmesh import WorkMesh, beta_of, disjoint, keys_of, member
 
 #: An edge shorter than this in the metric, at a poor element, is collapsed.
 SHORT = 0.5
@@ -66,8 +65,9 @@ def collapse_round(s: WorkMesh, below: float, gain_min: float) -> int:
     cand = np.flatnonzero((worst < below) & ~s.boundary & touched)
     if not len(cand):
         return 0
-    tri, v, u, w, first, cnt = s.rows(cand)
-    luv = s.length(v, u)
+    star = s.star(cand)
+    u, first, cnt = star.u, star.first, star.cnt
+    luv = s.L[star.vu]
     arg = _shortest(luv, first, cnt)
     keep = luv[arg] < SHORT
     cand, target = cand[keep], u[arg[keep]]
@@ -110,14 +110,21 @@ def cfl_round(s: WorkMesh, min_dt: float, courant: float, below: float) -> int:
 
 def time_steps(s: WorkMesh, courant: float):
     """Δt_e (s) of every triangle of ``s`` at Courant number ``courant`` and its shortest edge's
-    two vertices (m, 2): true lengths from the projected ones and the grid's scale at their
-    midpoints, depths of the vertices from the grid."""
+    two vertices (m, 2): :func:`element_time_steps`."""
+    return element_time_steps(s.p, s.t, s.metric, courant)
+
+
+def element_time_steps(P: np.ndarray, t: np.ndarray, metric, courant: float):
+    """Δt_e (s) of triangles ``t`` (m, 3) of points ``P`` (n, 2) at Courant number ``courant``
+    and each one's shortest edge's two vertices (m, 2): true lengths from the projected ones
+    and the grid's scale at their midpoints, depths of the vertices from the grid."""
     from ..metric.timestep import G
 
-    P, t = s.p, s.t
-    depth = np.maximum(s.metric.grid.sample(P)[0], 0.0)
+    used = np.unique(t.ravel())
+    depth = np.zeros(len(P))
+    depth[used] = np.maximum(metric.grid.sample(P[used])[0], 0.0)
     ends = np.stack([t, np.roll(t, -1, axis=1)], axis=-1)  # (m, 3, 2) edges v_i → v_i+1
-    lengths = _true_lengths(s, P[ends[..., 0]].reshape(-1, 2), P[ends[..., 1]].reshape(-1, 2)).reshape(-1, 3)
+    lengths = _true_lengths(metric, P[ends[..., 0]].reshape(-1, 2), P[ends[..., 1]].reshape(-1, 2)).reshape(-1, 3)
     k = np.argmin(lengths, axis=1)
     deep = depth[t].max(axis=1)
     with np.errstate(divide="ignore"):
@@ -126,9 +133,10 @@ def time_steps(s: WorkMesh, courant: float):
     return dt, ends[np.arange(len(t)), k]
 
 
-def _true_lengths(s: WorkMesh, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """True lengths (m) of segments a → b (projected), by the grid's scale at their midpoints."""
-    scale = s.metric.grid.sample_field(s.metric.grid.scale[..., None], 0.5 * (a + b))[:, 0]
+def _true_lengths(metric, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """True lengths (m) of segments a → b (projected), by ``metric``'s grid's scale at their
+    midpoints."""
+    scale = metric.grid.sample_field(metric.grid.scale[..., None], 0.5 * (a + b))[:, 0]
     return np.hypot(*(b - a).T) / scale
 
 
@@ -140,7 +148,8 @@ def _collapse(s: WorkMesh, cand: np.ndarray, target: np.ndarray, gain_of, dt_of:
     the collapse's ``new_worst`` β and ``new_dt``, returning (len(cand),) gains) is positive and the anisotropy guard
     passes (with ``guard``); those sharing no triangle together. ``dt_of``: the Courant number
     when ``gain_of`` reads the new triangles' time steps. Returns the number made."""
-    tri, v, u, w, first, cnt = s.rows(cand)
+    star = s.star(cand)
+    tri, v, u, w, first, cnt = star.tri, star.v, star.u, star.w, star.first, star.cnt
     grp = np.repeat(np.arange(len(cand)), cnt)
     tgt = target[grp]
     gone = (u == tgt) | (w == tgt)  # the two triangles holding v–target
@@ -168,10 +177,9 @@ def _collapse(s: WorkMesh, cand: np.ndarray, target: np.ndarray, gain_of, dt_of:
     on_common = ok_v[grp] & ((stays & ~new_edge) | (gone & (u != tgt)))
     l_tu[on_common] = s.length(tgt[on_common], u[on_common])
     # target–w of a row is target–u of the row whose u is this row's w
-    mate = partner(v, u, w, s.n)
+    mate = star.mate
     b_new = np.full(len(v), np.inf)
-    b_new[need] = shape_gauge(np.column_stack([l_tu[need], s.length(u[need], w[need]),
-                                               l_tu[mate[need]]]))
+    b_new[need] = beta_of(l_tu[need], s.L[star.uw[need]], l_tu[mate[need]])
     c = SimpleNamespace()
     c.cand, c.tri, c.first, c.stays = cand, tri, first, stays
     c.new_worst = np.minimum.reduceat(b_new, first)
@@ -182,8 +190,8 @@ def _collapse(s: WorkMesh, cand: np.ndarray, target: np.ndarray, gain_of, dt_of:
     if not len(good):
         return 0
     if guard:
-        old = old_anisotropy(P[v], P[u], P[w], s.metric, grp, len(cand))
-        rows = np.flatnonzero(np.isin(grp, good) & stays)
+        old = old_anisotropy(*s.sizes(tri)[:2], grp, len(cand))
+        rows = np.flatnonzero(member(grp, good, len(cand)) & stays)
         keeps = keeps_anisotropy((P[tgt[rows]], P[u[rows]], P[w[rows]]),
                                  (old[0][grp[rows]], old[1][grp[rows]]), s.metric, at_vertices=True)
         passed = np.ones(len(cand), bool)
@@ -193,7 +201,7 @@ def _collapse(s: WorkMesh, cand: np.ndarray, target: np.ndarray, gain_of, dt_of:
         return 0
     owners = [o[good] for o in _owners(tri, first, cnt)]
     pick = good[disjoint(np.argsort(-gain[good], kind="stable"), owners, len(s.t))]
-    chosen = np.isin(grp, pick)
+    chosen = member(grp, pick, len(cand))
     drop = np.zeros(len(s.t), bool)
     drop[tri[chosen]] = True
     sel = chosen & stays
@@ -209,7 +217,7 @@ def _new_time_steps(s: WorkMesh, a: np.ndarray, b: np.ndarray, c: np.ndarray, co
 
     P = s.p
     depth = np.maximum(s.metric.grid.sample(P[np.concatenate([a, b, c])])[0], 0.0).reshape(3, -1)
-    lengths = np.stack([_true_lengths(s, P[x], P[y]) for x, y in ((a, b), (b, c), (c, a))])
+    lengths = np.stack([_true_lengths(s.metric, P[x], P[y]) for x, y in ((a, b), (b, c), (c, a))])
     deep = depth.max(axis=0)
     with np.errstate(divide="ignore"):
         return np.where(deep > 0, courant * lengths.min(axis=0) / np.sqrt(G * np.maximum(deep, 1e-300)), np.inf)
@@ -233,15 +241,16 @@ def split_round(s: WorkMesh, below: float, gain_min: float) -> int:
     m = _half_point(P[p], P[q], s.metric)
     lpm, lmq = segment_lengths(P[p], m, s.metric), segment_lengths(m, P[q], s.metric)
     lam, lbm = segment_lengths(P[a], m, s.metric), segment_lengths(P[b], m, s.metric)
-    lpa, laq, lqb, lbp = s.length(p, a), s.length(a, q), s.length(q, b), s.length(b, p)
-    worst_new = np.minimum.reduce([shape_gauge(np.column_stack(x)) for x in (
+    ee, L = s.ee, s.L
+    lpa, laq = L[ee[t1, (k1 + 2) % 3]], L[ee[t1, (k1 + 1) % 3]]
+    lqb, lbp = L[ee[t2, (k2 + 2) % 3]], L[ee[t2, (k2 + 1) % 3]]
+    worst_new = np.minimum.reduce([beta_of(*x) for x in (
         (lpm, lam, lpa), (lmq, laq, lam), (lmq, lbm, lqb), (lpm, lbp, lbm))])
     gain = worst_new - np.minimum(beta[t1], beta[t2])
     g = np.flatnonzero(gain > gain_min)
     if not len(g):
         return 0
-    old = old_anisotropy(np.concatenate([P[p[g]], P[q[g]]]), np.concatenate([P[q[g]], P[p[g]]]),
-                         np.concatenate([P[a[g]], P[b[g]]]), s.metric, np.tile(np.arange(len(g)), 2), len(g))
+    old = old_anisotropy(*s.sizes(np.concatenate([t1[g], t2[g]]))[:2], np.tile(np.arange(len(g)), 2), len(g))
     ok = np.ones(len(g), bool)
     for tri in ((P[p[g]], m[g], P[a[g]]), (m[g], P[q[g]], P[a[g]]), (P[q[g]], m[g], P[b[g]]),
                 (m[g], P[p[g]], P[b[g]])):

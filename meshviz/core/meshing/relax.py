@@ -15,12 +15,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..gauges.quality import shape_gauge
 from ..mesh import signed_areas
 from ..metric.paper import segment_lengths
 from ..metric.tensors import quadratic_form
 from .guards import keeps_anisotropy, old_anisotropy
-from .workmesh import WorkMesh, disjoint, keys_of, partner
+from .workmesh import WorkMesh, beta_of, disjoint, member
 
 #: Smallest fall of Σ|b − 1| over a vertex's edges for a move to count.
 GAIN = 1e-3
@@ -32,8 +31,8 @@ STEPS = (1.0, 0.5)
 
 def relax_round(s: WorkMesh, floor: float) -> int:
     """One round of moves for the edge lengths over the interior vertices with a triangle
-    changed since the last round; ``floor``: a star whose worst β is below it may not fall
-    (the β the shape moves work from). Returns the number of vertices moved.
+    changed since the last round; ``floor``: a star whose worst β is below it may not fall (the
+    β the shape moves work from). Returns the number of vertices moved.
 
     The step and the vertices to move are chosen on estimated lengths (each integrated length
     scaled by the change of its one-sample length), then every chosen move is checked with the
@@ -43,23 +42,24 @@ def relax_round(s: WorkMesh, floor: float) -> int:
     cand = np.flatnonzero(touched & ~s.boundary & s.used())
     if not len(cand):
         return 0
-    tri, v, u, w, first, cnt = s.rows(cand)
+    star = s.star(cand)
+    tri, v, u, w, first, cnt, mate = star.tri, star.v, star.u, star.w, star.first, star.cnt, star.mate
     P, M = s.p, s.metric
     grp = np.repeat(np.arange(len(cand)), cnt)
-    mate = partner(v, u, w, s.n)
-    luv, luw = s.length(v, u), s.length(u, w)
-    ideal = P[u] + (P[v] - P[u]) / luv[:, None]
+    luv, luw = s.L[star.vu], s.L[star.uw]
+    Pu, Pw, Pv = P[u], P[w], P[v]
+    ideal = Pu + (Pv - Pu) / luv[:, None]
     here = P[cand]
     target = np.add.reduceat(ideal, first, axis=0) / cnt[:, None]
     err_old = np.add.reduceat(np.abs(luv - 1.0), first)
-    worst_old = np.minimum.reduceat(shape_gauge(np.column_stack([luv, luw, luv[mate]])), first)
+    worst_old = np.minimum.reduceat(beta_of(luv, luw, luv[mate]), first)
     # the estimate: each edge's length scaled by the change of its length in the mean of its
     # two end tensors (the metric sampled once per vertex position, not per edge)
     t_u = s.tensor(u)
-    q_old = np.sqrt(quadratic_form(0.5 * (s.tensor(v) + t_u), P[v] - P[u]))
+    q_old = np.sqrt(quadratic_form(0.5 * (s.tensor(v) + t_u), Pv - Pu))
 
     def judged(lv):  # Σ|b − 1| and the worst β of each star with v's edges of lengths lv
-        b = shape_gauge(np.column_stack([lv, luw, lv[mate]]))
+        b = beta_of(lv, luw, lv[mate])
         return np.add.reduceat(np.abs(lv - 1.0), first), np.minimum.reduceat(b, first)
 
     def fits(err, worst):
@@ -68,10 +68,11 @@ def relax_round(s: WorkMesh, floor: float) -> int:
 
     best, best_err = np.full(len(cand), -1), err_old.copy()
     for k, f in enumerate(STEPS):
-        c = (here + f * (target - here))[grp]
-        pos = np.logical_and.reduceat(signed_areas(c, P[u], P[w]) > 0, first)
-        t_c = M.tensor_at(here + f * (target - here))[grp]
-        err, worst = judged(luv * np.sqrt(quadratic_form(0.5 * (t_c + t_u), c - P[u])) / q_old)
+        at = here + f * (target - here)
+        c = at[grp]
+        pos = np.logical_and.reduceat(signed_areas(c, Pu, Pw) > 0, first)
+        t_c = M.tensor_at(at)[grp]
+        err, worst = judged(luv * np.sqrt(quadratic_form(0.5 * (t_c + t_u), c - Pu)) / q_old)
         better = pos & fits(err, worst) & (err < best_err)
         best[better], best_err[better] = k, err[better]
     good = np.flatnonzero(best >= 0)
@@ -82,26 +83,26 @@ def relax_round(s: WorkMesh, floor: float) -> int:
         has = cnt[good] > j
         col[has] = tri[first[good[has]] + j]
     pick = good[disjoint(np.argsort(-(err_old - best_err)[good], kind="stable"), owners, len(s.t))]
-    passed_over = np.setdiff1d(good, pick)
+    passed_over = good[~member(good, pick, len(cand))]
     new_pos = here + np.asarray(STEPS)[np.maximum(best, 0)][:, None] * (target - here)
     # the chosen moves, checked with the integrated lengths and the anisotropy guard
-    rows = np.flatnonzero(np.isin(grp, pick))
+    rows = np.flatnonzero(member(grp, pick, len(cand)))
     lv = luv.copy()
-    lv[rows] = segment_lengths(new_pos[grp[rows]], P[u[rows]], M)
+    lv[rows] = segment_lengths(new_pos[grp[rows]], Pu[rows], M)
     err, worst = judged(lv)
     ok = np.zeros(len(cand), bool)
     ok[pick] = fits(err, worst)[pick]
     rows = rows[ok[grp[rows]]]
-    old = old_anisotropy(P[v[rows]], P[u[rows]], P[w[rows]], M, grp[rows], len(cand))
-    guard = keeps_anisotropy((new_pos[grp[rows]], P[u[rows]], P[w[rows]]),
+    old = old_anisotropy(*s.sizes(tri[rows])[:2], grp[rows], len(cand))
+    guard = keeps_anisotropy((new_pos[grp[rows]], Pu[rows], Pw[rows]),
                              (old[0][grp[rows]], old[1][grp[rows]]), M)
     np.logical_and.at(ok, grp[rows], guard)
     moved = np.flatnonzero(ok)
     if len(passed_over):  # examined, but a neighbour took the turn: try them again
-        s.stale["length"][tri[np.isin(grp, passed_over)]] = True
+        s.stale["length"][tri[member(grp, passed_over, len(cand))]] = True
     if not len(moved):
         return 0
     P[cand[moved]] = new_pos[moved]
     rows = rows[ok[grp[rows]]]
-    s.moved(cand[moved], (keys_of(v[rows], u[rows], s.n), lv[rows]))
+    s.moved(cand[moved], (star.vu[rows], lv[rows]))
     return len(moved)

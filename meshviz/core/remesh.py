@@ -52,7 +52,12 @@ def iter_warm(previous, params: Params, cancel: Callable[[], bool] | None = None
 
     def cold(reason):
         yield ColdStart("warm", 0, 0, 0, 0, runner.elapsed(), f"meshing from scratch: {reason}", reason=reason)
-        result = yield from iter_run(prepared, params, cancel, regions, tiling)
+        prep, old, new = prepared, previous.params.tides, params.tides
+        if new.enabled and (old.path, old.format, old.constituent) != (new.path, new.format, new.constituent):
+            from .metric.tides.prepare import with_tides
+
+            prep = with_tides(prepared, new)  # the previous run's tides were read for another file
+        result = yield from iter_run(prep, params, cancel, regions, tiling)
         return dataclasses.replace(result, meshed=dataclasses.replace(result.meshed, warm={"cold": reason}))
 
     reason = cold_reason(previous, params)
@@ -167,16 +172,20 @@ def view_reason(previous, params: Params) -> str | None:
 
 
 def iter_view_first(previous, params: Params, view_box_m, cancel: Callable[[], bool] | None = None,
-                    margin: float = VIEW_MARGIN) -> Generator[Progress, None, ViewResult]:
+                    margin: float = VIEW_MARGIN, inline: bool = False) -> Generator[Progress, None, ViewResult]:
     """Mesh the part of the sea in ``view_box_m`` (x0, x1, y0, y1 projected metres) to
     ``params`` first: the patch of ``previous.mesh`` (a RunResult) around the view
     (:func:`view_patch`), meshed as a cold run meshes the sea against its frozen rim
     (:func:`~meshviz.core.meshing.patch.iter_patch`), then the optimiser's flips and moves, then
-    its gauges. Yields Progress (stage "view"), returns the :class:`ViewResult`. Raises
-    :class:`~meshviz.core.errors.MeshingError` when the view cannot go first (:func:`view_reason`,
-    no patch, an island the patch cannot take); the caller then remeshes the whole sea.
+    its gauges. ``inline`` runs its MMG2D passes in this process (for a caller that is itself a
+    killable child: no fork per pass). Yields Progress (stage "view"), returns the
+    :class:`ViewResult`. Raises :class:`~meshviz.core.errors.MeshingError` when the view cannot
+    go first (:func:`view_reason`, no patch, an island the patch cannot take); the caller then
+    remeshes the whole sea.
     """
-    runner = Runner(cancel=cancel, stage="view", split=False)
+    from .executor import run_inline
+
+    runner = Runner(run_inline if inline else None, cancel, stage="view", split=False)
     reason = view_reason(previous, params)
     replaced = view_patch(previous, view_box_m, margin) if reason is None else None
     if replaced is None:
@@ -187,6 +196,7 @@ def iter_view_first(previous, params: Params, view_box_m, cancel: Callable[[], b
     base = previous.mesh
     islands = PatchIslands()
     if aims.domain is not previous.domain:
+        replaced = _around_changed_islands(previous.domain, aims.domain, base, replaced)
         islands = _patch_islands(previous.domain, aims.domain, base, replaced, aims.mesher_metric,
                                  params.mesher.hausdorff)
     patch = yield from iter_patch(base, replaced, aims.mesher_metric, params.mesher, isobath, runner, islands)
@@ -223,6 +233,36 @@ def patch_mesh(arrays: MeshArrays, domain) -> Mesh:
     lon, lat = domain.projector.inverse(pts[:, 0], pts[:, 1])
     return Mesh(pts, ccw(pts, arrays.triangles).astype(np.int64), np.asarray(arrays.edges, np.int64),
                 np.asarray(arrays.tags, np.int8), domain.crs, np.column_stack([lon, lat]))
+
+
+def _changed(old, new) -> list:
+    """The island polygons one of the two seas has and the other lacks."""
+    from .meshing.warm import matched
+
+    a = [shapely.Polygon(r.xy) for r in old.islands]
+    b = [shapely.Polygon(r.xy) for r in new.islands]
+    return [p for p in a if not matched(p, b)] + [p for p in b if not matched(p, a)]
+
+
+def _around_changed_islands(old, new, mesh: Mesh, replaced: np.ndarray, rounds: int = 3) -> np.ndarray:
+    """``replaced`` grown to hold whole every island that changes and reaches it: the elements
+    within one local element size of such an island join the patch (at most ``rounds`` times)."""
+    changed = _changed(old, new)
+    if not changed:
+        return replaced
+    tris = shapely.polygons(mesh.points[mesh.triangles])
+    for _ in range(rounds):
+        parts = shapely.get_parts(shapely.union_all(tris[replaced]))
+        filled = shapely.union_all([shapely.Polygon(p.exterior) for p in parts])
+        crossing = [p for p in changed if filled.intersects(p) and not filled.contains(p)]
+        if not crossing:
+            break
+        grow = np.zeros(len(replaced), bool)
+        for p in crossing:
+            reach = p.buffer(np.sqrt(max(p.area, 1.0)) + 2.0 * float(np.sqrt(np.median(mesh.areas()))))
+            grow |= shapely.intersects(tris, reach)
+        replaced = replaced | grow
+    return replaced
 
 
 def _patch_islands(old, new, mesh: Mesh, replaced: np.ndarray, metric, hausdorff: float) -> PatchIslands:

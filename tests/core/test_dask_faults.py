@@ -5,7 +5,6 @@ comes back resumes it, and an unreachable scheduler is refused before anything i
 from __future__ import annotations
 
 import os
-import socket
 import subprocess
 import sys
 import time
@@ -15,44 +14,21 @@ import pytest
 
 from meshviz.core.errors import MeshvizError
 from meshviz.core.executor import DaskExecutor, Tick, check_scheduler
+from tests.conftest import dask_scheduler, dask_worker, free_port
+from tests.machine import scaled
 
 pytestmark = pytest.mark.slow
-DASK = str(Path(sys.executable).with_name("dask"))
 ROOT = Path(__file__).resolve().parents[2]
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 @pytest.fixture
 def scheduler():
-    port = _free_port()
-    proc = subprocess.Popen([DASK, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    addr = f"tcp://127.0.0.1:{port}"
-    t0 = time.monotonic()
-    while True:
-        try:
-            check_scheduler(addr, timeout=2)
-            break
-        except MeshvizError:
-            if time.monotonic() - t0 > 60:
-                proc.kill()
-                raise
-    yield addr
-    proc.kill()
-    proc.wait()
-
-
-def _worker(addr):
-    return subprocess.Popen([DASK, "worker", addr, "--no-nanny", "--nthreads", "1", "--no-dashboard"],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    with dask_scheduler() as (_, addr):
+        yield addr
 
 
 def _wait_workers(addr, n, timeout=60):
+    timeout = scaled(timeout)
     t0 = time.monotonic()
     while check_scheduler(addr) < n:
         assert time.monotonic() - t0 < timeout, "the worker did not connect"
@@ -69,7 +45,7 @@ def _run(ex, tasks):
 
 
 def test_the_last_worker_lost_ends_the_run_with_one_error(scheduler):
-    w = _worker(scheduler)
+    w = dask_worker(scheduler)
     try:
         _wait_workers(scheduler, 1)
         ex = DaskExecutor(scheduler=scheduler, lost_after=3.0)
@@ -81,10 +57,10 @@ def test_the_last_worker_lost_ends_the_run_with_one_error(scheduler):
                 if not killed and time.monotonic() - t0 > 2.0:
                     w.kill()
                     killed = True
-                if time.monotonic() - t0 > 25.0:  # without the check it would wait forever
+                if time.monotonic() - t0 > scaled(25.0):  # without the check it would wait forever
                     break
         # killed at ≈ 2 s, no worker for 3 s, the client's view refreshed every 2 s
-        assert time.monotonic() - t0 < 20.0
+        assert time.monotonic() - t0 < scaled(20.0)
         ex.close()
     finally:
         w.kill()
@@ -92,7 +68,7 @@ def test_the_last_worker_lost_ends_the_run_with_one_error(scheduler):
 
 
 def test_a_worker_that_comes_back_resumes_the_run(scheduler):
-    w = _worker(scheduler)
+    w = dask_worker(scheduler)
     try:
         _wait_workers(scheduler, 1)
         ex = DaskExecutor(scheduler=scheduler, lost_after=60.0)
@@ -103,7 +79,7 @@ def test_a_worker_that_comes_back_resumes_the_run(scheduler):
             if not restarted and time.monotonic() - t0 > 1.5:
                 w.kill()
                 w.wait()
-                w = _worker(scheduler)  # a new worker: the lost tasks go to it
+                w = dask_worker(scheduler)  # a new worker: the lost tasks go to it
                 restarted = True
             if not isinstance(item, Tick):
                 out[item[0]] = item[1]
@@ -115,14 +91,14 @@ def test_a_worker_that_comes_back_resumes_the_run(scheduler):
 
 
 def test_an_unreachable_scheduler_is_refused_before_loading(tmp_path):
-    addr = f"tcp://127.0.0.1:{_free_port()}"  # nothing listens there
+    addr = f"tcp://127.0.0.1:{free_port()}"  # nothing listens there
     with pytest.raises(MeshvizError, match="cannot reach the Dask scheduler"):
         check_scheduler(addr, timeout=2)
     out = tmp_path / "out"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     # coarse does not tile: the address must be refused all the same
     p = subprocess.run([sys.executable, "-m", "meshviz", "mesh", "--preset", "coarse", "--scheduler", addr,
-                        "--out", str(out)], capture_output=True, text=True, env=env, timeout=300)
+                        "--out", str(out)], capture_output=True, text=True, env=env, timeout=scaled(300))
     assert p.returncode == 1
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("meshviz: error: cannot reach the Dask scheduler")

@@ -58,8 +58,8 @@ VTK_TRIANGLE = VTK_CELL_TYPES["triangle"]
 #: Uncompressed bytes per zlib block (VTK's default is 32 KiB; larger blocks compress a little
 #: better and keep the block table short).
 BLOCK = 1 << 20
-#: zlib level: at the fine size level 6 is 0.4 % smaller for twice the CPU
-#: (benchmarks/bench_io.py --compare).
+#: zlib level: higher levels shrink the file little for much more CPU (docs/performance.md,
+#: "Constants and the measurements behind them").
 LEVEL = 1
 _VTK_TYPES = {
     "int8": "Int8", "uint8": "UInt8", "int16": "Int16", "uint16": "UInt16",
@@ -191,8 +191,7 @@ def _xml(f: IO[bytes], n: int, ncells: int, sections, offsets_of: dict[int, int]
     for section, items in sections:
         out.append(f"<{section}>\n")
         for name, a in items:
-            # NumberOfComponents only for 2-D arrays: 1 is VTK's default, and stating it makes
-            # meshio read 1-D arrays back as (n, 1).
+            # NumberOfComponents for 2-D arrays only: stating VTK's default 1 makes meshio read (n, 1)
             ncomp = "" if a.ndim == 1 else f' NumberOfComponents="{a.shape[1]}"'
             out.append(f'<DataArray type="{_VTK_TYPES[a.dtype.name]}" Name={quoteattr(name)}'
                        f'{ncomp} format="appended" offset="{offsets_of[i]}"/>\n')

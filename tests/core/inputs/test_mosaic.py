@@ -217,6 +217,53 @@ def test_later_source_wins_where_the_base_has_no_data():
     np.testing.assert_allclose(b.weights.sum(axis=0)[:2], 1.0)
 
 
+def test_a_sign_given_once_applies_to_every_source(tmp_path):
+    """Two grids of depths (positive numbers, no attribute saying so) and --positive down given
+    once: both are read as depths, the sea below 0 m."""
+    from meshviz.core.inputs.mosaic import load_sources
+    from tests.conftest import write_lonlat_grid
+
+    lon, lat = np.linspace(-8.0, -4.0, 9), np.linspace(55.0, 58.0, 7)
+    a = write_lonlat_grid(tmp_path / "a.nc", lon, lat, np.full((7, 9), 80.0), name="depth")
+    b = write_lonlat_grid(tmp_path / "b.nc", lon[2:6], lat[2:5], np.full((3, 4), 30.0), name="depth")
+    srcs = load_sources([a, b], positives=["down"])
+    assert [float(np.nanmax(s.bathymetry.elevation)) for s in srcs] == [-80.0, -30.0]
+    srcs = load_sources([a, b], positives=["down", "up"])
+    assert float(np.nanmax(srcs[1].bathymetry.elevation)) == 30.0
+
+
+def test_a_source_too_narrow_one_way_is_said():
+    """A strip 1° long but 0.05° (5.5 km) high against a band of 10 km each side: it cannot win
+    anywhere outright north–south, though it could east–west."""
+    lon, lat = np.linspace(-0.5, 0.5, 101), np.linspace(-0.025, 0.025, 6)
+    strip = grid(plane, lon, lat, "strip")
+    with pytest.warns(UserWarning, match="too small to win"):
+        build_mosaic([BASE, strip], blend=10_000.0)
+    tall = grid(plane, lat, lon, "tall")  # the same, turned: narrow east–west
+    with pytest.warns(UserWarning, match="too small to win"):
+        build_mosaic([BASE, tall], blend=10_000.0)
+
+
+def test_a_later_source_smaller_than_the_domain_is_not_warned_about(tmp_path):
+    """A later source always covers less than the domain: no "reaches beyond the grid" for it,
+    while the first source is warned when the bbox reaches beyond it."""
+    import warnings
+
+    from meshviz.core.errors import MeshvizWarning
+    from meshviz.core.inputs.mosaic import load_sources
+    from tests.conftest import write_lonlat_grid
+
+    lon, lat = np.linspace(-8.0, -4.0, 9), np.linspace(55.0, 58.0, 7)
+    a = write_lonlat_grid(tmp_path / "a.nc", lon, lat, np.full((7, 9), -80.0))
+    b = write_lonlat_grid(tmp_path / "b.nc", lon[2:6], lat[2:5], np.full((3, 4), -30.0))
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        load_sources([a, b])
+    assert [w for w in seen if issubclass(w.category, MeshvizWarning)] == []
+    with pytest.warns(MeshvizWarning, match="reaches beyond the grid"):
+        load_sources([a, b], bbox=(-9.0, -4.0, 55.0, 58.0))
+
+
 def test_bad_mosaics():
     with pytest.raises(ParameterError, match="blend"):
         build_mosaic([BASE, FINE], blend=-1.0)
@@ -263,6 +310,29 @@ def test_survey_in_utm_reads_onto_lonlat(tmp_path):
     m, n = radii(b.lat[0])
     assert (b.lat[1] - b.lat[0]) * DEG * m == pytest.approx(250.0, rel=1e-6)
     assert (b.lon[1] - b.lon[0]) * DEG * n * math.cos(b.lat[0] * DEG) == pytest.approx(250.0, rel=1e-6)
+
+
+def test_survey_window_of_a_north_up_file_reads_the_right_rows(tmp_path):
+    """A bbox reads only part of a survey whose rows run north to south (as GDAL writes
+    them): the part read is still the plane it was written from."""
+    from meshviz.core.inputs.survey import load_projected
+
+    crs = pyproj.CRS.from_epsg(32629)
+    x, y = np.arange(640_000.0, 680_001.0, 500.0), np.arange(6_250_000.0, 6_290_001.0, 500.0)
+    X, Y = np.meshgrid(x, y)
+    z = -(100.0 + 0.001 * (X - x[0]) + 0.002 * (Y - y[0]))
+    path = tmp_path / "survey.nc"
+    write_survey(path, x, y, z, crs)
+    to_ll = pyproj.Transformer.from_crs(crs, 4326, always_xy=True)
+    (w, e), (s, n) = to_ll.transform([655_000.0, 670_000.0], [6_265_000.0, 6_280_000.0])
+    b, _, _ = load_projected(path, (w, e, s, n))
+    tol = 1e-9
+    assert b.bbox[0] >= w - tol and b.bbox[1] <= e + tol and b.bbox[2] >= s - tol and b.bbox[3] <= n + tol
+    LON, LAT = np.meshgrid(b.lon, b.lat)
+    px, py = pyproj.Transformer.from_crs(4326, crs, always_xy=True).transform(LON, LAT)
+    want = -(100.0 + 0.001 * (px - x[0]) + 0.002 * (py - y[0]))
+    assert np.isfinite(b.elevation).mean() > 0.9
+    np.testing.assert_allclose(b.elevation, want, atol=2e-4)
 
 
 def test_survey_without_crs_is_refused(tmp_path):

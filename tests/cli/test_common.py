@@ -23,7 +23,7 @@ from meshviz.cli.common import (
     seconds_type,
     warn,
 )
-from meshviz.core.progress import Progress
+from meshviz.core.progress import Heartbeat, Progress
 
 
 @pytest.mark.parametrize("fn, text, value", [
@@ -91,7 +91,7 @@ def test_heartbeats_in_a_log_are_throttled(monkeypatch):
     monkeypatch.setattr(common.time, "perf_counter", lambda: clock[0])
     log = io.StringIO()
     line = ProgressLine(log)
-    beat = Progress("remesh", 1, 4, 10, 20, 0.0, "", data={"heartbeat": 3.0, "eta": 10.0})
+    beat = Heartbeat("remesh", 1, 4, 10, 20, 0.0, "", running=3.0, left=7.0)
     line.progress(beat)
     clock[0] += ProgressLine.BEAT_EVERY - 0.1
     line.progress(beat)  # too soon: not shown

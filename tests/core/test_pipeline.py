@@ -12,7 +12,7 @@ import pytest
 from meshviz.core.errors import BudgetError
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import check_budget, iter_run, prepare
-from meshviz.core.progress import drain
+from meshviz.core.progress import Heartbeat, drain
 
 PARAMS = dataclasses.replace(COARSE, metric=dataclasses.replace(
     COARSE.metric, h_min=8000.0, h_star=8000.0, h_max=20000.0))
@@ -58,7 +58,7 @@ def test_the_prediction_is_the_density_integral_and_the_budget_holds(prepared):
 def test_a_runs_stages_in_order(prepared):
     seen = []
     r = drain(iter_run(prepared, PARAMS), seen.append)
-    stages = [p.stage for p in seen if not p.heartbeat]
+    stages = [p.stage for p in seen if not isinstance(p, Heartbeat)]
     order = [s for k, s in enumerate(stages) if s not in stages[:k]]
     assert order.index("remesh") < order.index("quality")
     assert r.params == PARAMS and r.prepared is prepared

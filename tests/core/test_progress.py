@@ -6,18 +6,18 @@ from __future__ import annotations
 
 import pytest
 
-from meshviz.core.progress import Eta, Progress, drain
+from meshviz.core.progress import Eta, Heartbeat, Progress, drain
 
 
 def test_drain_returns_the_value_and_shows_every_event():
     def gen():
         yield Progress("seed", 0, 3, 10, 20, 0.1)
-        yield Progress("remesh", 1, 3, 11, 21, 0.2, data={"heartbeat": 0.5})
+        yield Heartbeat("remesh", 1, 3, 11, 21, 0.2, running=0.5)
         return "result"
 
     seen = []
     assert drain(gen(), seen.append) == "result"
-    assert [p.stage for p in seen] == ["seed", "remesh"] and [p.heartbeat for p in seen] == [False, True]
+    assert [p.stage for p in seen] == ["seed", "remesh"] and [isinstance(p, Heartbeat) for p in seen] == [False, True]
     assert drain(gen()) == "result"
 
 

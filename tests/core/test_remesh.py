@@ -17,7 +17,7 @@ import pytest
 import tests.synthetic_tides as syn
 from meshviz.core.params import COARSE, TideParams
 from meshviz.core.pipeline import iter_run, prepare
-from meshviz.core.progress import drain
+from meshviz.core.progress import ColdStart, drain
 from meshviz.core.remesh import iter_warm
 
 SIZES = {"h_min": 8000.0, "h_star": 8000.0, "h_max": 20000.0}  # small: a run of a few seconds
@@ -51,7 +51,7 @@ def first_event(previous, params):
 
 def is_cold(previous, params) -> str | None:
     event = first_event(previous, params)
-    reason = (event.data or {}).get("cold") if isinstance(event.data, dict) else None
+    reason = event.reason if isinstance(event, ColdStart) else None
     assert (reason is not None) == ("meshing from scratch" in event.message)
     return reason
 
@@ -107,7 +107,7 @@ def test_a_cold_remesh_says_why_and_records_it(tidal):
     new = dataclasses.replace(previous.params, tides=dataclasses.replace(previous.params.tides, constituent="s2"))
     seen = []
     r = drain(iter_warm(previous, new), seen.append)
-    assert r.meshed.warm == {"cold": seen[0].data["cold"]}
+    assert isinstance(seen[0], ColdStart) and r.meshed.warm == {"cold": seen[0].reason}
     assert r.params == new
     r.mesh.validate()
 

@@ -11,7 +11,7 @@ import pytest
 
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import iter_run, prepare
-from meshviz.core.progress import drain
+from meshviz.core.progress import Heartbeat, drain
 
 PARAMS = dataclasses.replace(COARSE, metric=dataclasses.replace(
     COARSE.metric, h_min=8000.0, h_star=8000.0, h_max=20000.0))
@@ -26,7 +26,7 @@ def _run(prepared, **mesher):
     params = dataclasses.replace(PARAMS, mesher=dataclasses.replace(PARAMS.mesher, **mesher))
     seen = []
     r = drain(iter_run(prepared, params), seen.append)
-    landed = [p for p in seen if p.stage == "remesh" and not p.heartbeat]
+    landed = [p for p in seen if p.stage == "remesh" and not isinstance(p, Heartbeat)]
     return r, landed, params
 
 

@@ -21,7 +21,7 @@ from scipy.spatial import cKDTree
 from meshviz.core.meshing.tiling.plan import TilingParams
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import iter_run, prepare
-from meshviz.core.progress import drain
+from meshviz.core.progress import TileDone, drain
 
 PARAMS = dataclasses.replace(COARSE, metric=dataclasses.replace(
     COARSE.metric, h_min=4000.0, h_star=4000.0, h_max=20000.0))
@@ -67,14 +67,14 @@ def tiled(synthetic_bathymetry):
     events = []
     result = drain(iter_run(prepared, PARAMS, tiling=TilingParams(tiles=3, workers=1, band_layers=3)),
                    events.append)
-    tiles = [p for p in events if p.stage == "tile" and isinstance(p.data, dict) and "triangles" in p.data]
+    tiles = [p for p in events if isinstance(p, TileDone)]
     return result, tiles
 
 
 def test_round_two_remeshes_the_elements_within_band_layers_of_the_cuts(tiled):
     result, tiles = tiled
-    first = [(p.data["points"], p.data["triangles"]) for p in tiles if p.data["round"] == 1]
-    second = [(p.data["points"], p.data["triangles"]) for p in tiles if p.data["round"] == 2]
+    first = [(p.points, p.triangles) for p in tiles if p.round == 1]
+    second = [(p.points, p.triangles) for p in tiles if p.round == 2]
     assert len(first) == 3 and second
     pts, tri, shared = _joined(first)
     e = np.sort(np.concatenate([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]]), axis=1)

@@ -11,6 +11,7 @@ import pytest
 from meshviz.core.errors import WriteError
 from meshviz.core.io import FORMATS
 from meshviz.core.io.many import write_many
+from meshviz.core.outputs import Outputs
 
 FORMATS_ASKED = ["vtu", "fort14", "nc", "2dm", "msh", "gr3"]
 
@@ -20,9 +21,9 @@ def test_forked_writers_write_what_one_process_writes(tmp_path, island_mesh):
     one, two = tmp_path / "one", tmp_path / "two"
     one.mkdir()
     two.mkdir()
-    a = write_many(one, mesh, FORMATS_ASKED, node_data={"depth": depth}, workers=1)
+    a = write_many(one, Outputs(mesh, {"depth": depth}), FORMATS_ASKED, workers=1)
     ticks = []
-    b = write_many(two, mesh, FORMATS_ASKED, node_data={"depth": depth}, workers=3, on_tick=ticks.append)
+    b = write_many(two, Outputs(mesh, {"depth": depth}), FORMATS_ASKED, workers=3, on_tick=ticks.append)
     assert list(a) == list(b) == FORMATS_ASKED
     assert all(p.parent == one and p.name == FORMATS[n].filename for n, p in a.items())
     for name in FORMATS_ASKED:
@@ -38,7 +39,7 @@ def test_forked_writers_write_what_one_process_writes(tmp_path, island_mesh):
 def test_a_failing_writer_is_the_error_and_nothing_is_left(tmp_path, island_mesh):
     mesh, _ = island_mesh  # no depth: fort.14 cannot be written
     with pytest.raises(WriteError, match="depth"):
-        write_many(tmp_path, mesh, ["nc", "fort14", "msh"], workers=2)
+        write_many(tmp_path, Outputs(mesh), ["nc", "fort14", "msh"], workers=2)
     assert not list(tmp_path.glob(".*.tmp")) and not (tmp_path / "fort.14").exists()
 
 
@@ -54,6 +55,6 @@ def test_one_worker_or_one_format_writes_in_this_process(tmp_path, island_mesh, 
         return real(path, *a, **k)
 
     monkeypatch.setattr(io, "write_mesh", recording)
-    write_many(tmp_path, mesh, ["nc", "msh"], node_data={"depth": depth}, workers=1)
-    write_many(tmp_path, mesh, ["vtu"], node_data={"depth": depth}, workers=4)
+    write_many(tmp_path, Outputs(mesh, {"depth": depth}), ["nc", "msh"], workers=1)
+    write_many(tmp_path, Outputs(mesh, {"depth": depth}), ["vtu"], workers=4)
     assert calls == ["nc", "msh", "vtu"]

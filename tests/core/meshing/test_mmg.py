@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import shapely
 
-from meshviz.core.mesh import COAST, edge_index, signed_areas
+from meshviz.core.mesh import COAST, MeshArrays, edge_index, signed_areas
 from meshviz.core.meshing.boundary import discretise
 from meshviz.core.meshing.mmg import ccw, initial_triangulation, mmg_pass, mmg_rate
 from tests.core.meshing._wavy_sea import Uniform, domain
@@ -38,9 +38,10 @@ def test_a_pass_in_a_uniform_metric():
     bnd = discretise(domain(), Uniform(h), 0.25)
     pts, tri = initial_triangulation(bnd)
     iso = Uniform(h).tensor_at(pts)
-    p, t, e, g = mmg_pass(pts, tri, bnd.edges, bnd.tags, iso)
+    m = mmg_pass(MeshArrays(pts, tri, bnd.edges, bnd.tags), iso)
     for _ in range(2):  # the metric is constant: passes only improve the sampling
-        p, t, e, g = mmg_pass(p, t, e, g, Uniform(h).tensor_at(p))
+        m = mmg_pass(m, Uniform(h).tensor_at(m.points))
+    p, t, e, g = m.points, m.triangles, m.edges, m.tags
     # every boundary edge required: the same boundary vertices, bit for bit, and tags kept
     bset = {tuple(x) for x in bnd.points.tolist()}
     got = {tuple(x) for x in p[np.unique(e)].tolist()}

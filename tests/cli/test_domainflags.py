@@ -23,12 +23,14 @@ def test_tag_lists():
 
 
 def _args(**kw):
-    return SimpleNamespace(**{"domain": None, "tag_field": None, "open_tags": None, "bbox": None, **kw})
+    return SimpleNamespace(**{"domain": None, "tag_field": None, "open_tags": None, "domain_snap": None, "bbox": None,
+                              **kw})
 
 
 def test_the_companion_flags_are_checked_first(tmp_path):
-    with pytest.raises(ParameterError, match="--tag-field and --open-tags go with --domain FILE"):
-        check(_args(tag_field="PhysID"), None)
+    for companion in ({"tag_field": "PhysID"}, {"open_tags": [100]}, {"domain_snap": 2.0}):
+        with pytest.raises(ParameterError, match="--tag-field, --open-tags and --domain-snap go with --domain FILE"):
+            check(_args(**companion), None)
     assert check(_args(), None) is None
     with pytest.raises(ParameterError, match="cannot be combined"):
         check(_args(domain="d.shp"), "coast.shp")

@@ -18,7 +18,7 @@ import numpy as np
 
 from meshviz.core.errors import BathymetryError, MeshvizWarning, ReadError
 
-from .units import KNOWN, metres_per
+from .units import KNOWN, hint, metres_per
 
 #: Data-variable names tried in order (case-insensitive) when no variable is named.
 DATA_NAMES = (
@@ -117,7 +117,7 @@ def find_variable(ds, path: pathlib.Path, name: str | None):
             raise ReadError(f"{path}: variable {name!r} is {var.ndim}-D, expected a 2-D grid")
         if not is_length(var):
             raise ReadError(f"{path}: variable {name!r} is in {attr(var, 'units')!r}, not a "
-                            f"length ({KNOWN}): it cannot be an elevation or a depth")
+                            f"length ({KNOWN}){hint(attr(var, 'units'))}: it cannot be an elevation or a depth")
         return var
     found, refused = [], []
     for prefix, group in _groups(ds):

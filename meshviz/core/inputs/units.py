@@ -5,7 +5,8 @@ eastings and northings (``units = "km"``), a parameter file's lengths (``h_min =
 Spellings follow UDUNITS and CF (``m``, ``metre``, ``meters``, ``km``, ``ft``, ``feet``,
 ``US_survey_foot``, ``fathom``, ``nautical_mile``, ...), case-insensitive, with ``_`` or ``-``
 for blanks. ``nm`` is *not* a nautical mile: UDUNITS reads it as a nanometre, so it is refused
-rather than guessed (write ``nmi``).
+rather than guessed (write ``nmi``). A bare ``mile`` is refused too: at sea it often means the
+nautical mile, on land the statute mile (write ``nmi``, or ``mi`` / ``statute mile``).
 """
 
 from __future__ import annotations
@@ -30,10 +31,10 @@ METRES_PER: dict[str, float] = {
     **dict.fromkeys(("fathom", "fathoms", "fath"), 6 * _FOOT),
     **dict.fromkeys(("nmi", "nautical mile", "nautical miles", "international nautical mile"),
                     1852.0),
-    **dict.fromkeys(("mi", "mile", "miles", "statute mile", "statute miles"), 1609.344),
+    **dict.fromkeys(("mi", "statute mile", "statute miles"), 1609.344),
 }
 #: The spellings a message lists as examples.
-KNOWN = "m, km, cm, mm, ft, US survey foot, fathom, nmi (nautical mile), mi"
+KNOWN = "m, km, cm, mm, ft, US survey foot, fathom, nmi (nautical mile), mi (statute mile)"
 
 
 def unit_phrase(text: str) -> str:
@@ -58,6 +59,9 @@ def metres_per(text: str) -> float | None:
 
 def hint(text: str) -> str:
     """A word on a unit that is refused because it is ambiguous ("" for others)."""
-    if unit_phrase(text) in ("nm", "nms"):
+    phrase = unit_phrase(text)
+    if phrase in ("nm", "nms"):
         return " (nm is a nanometre in UDUNITS: write nmi for nautical miles)"
+    if phrase in ("mile", "miles"):
+        return " (a mile is nautical at sea and statute on land: write nmi or mi)"
     return ""

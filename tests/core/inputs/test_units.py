@@ -28,7 +28,7 @@ DEFINITIONS = {
     "ft": 0.3048, "feet": 0.3048, "foot": 0.3048, "international_foot": 0.3048,
     "US_survey_foot": 1200.0 / 3937.0, "US survey feet": 1200.0 / 3937.0,
     "fathom": 6 * 0.3048, "fathoms": 6 * 0.3048, "nmi": 1852.0, "nautical_mile": 1852.0,
-    "nautical miles": 1852.0, "mi": 1609.344,
+    "nautical miles": 1852.0, "mi": 1760 * 0.9144, "statute miles": 1760 * 0.9144,
 }
 
 
@@ -53,6 +53,18 @@ def test_nm_is_not_guessed_to_be_a_nautical_mile():
     assert metres_per("nm") is None
     with pytest.raises(ParameterError, match="nm is a nanometre in UDUNITS: write nmi"):
         length("3 nm", "h_min")
+
+
+def test_a_bare_mile_is_not_guessed_to_be_statute_or_nautical(tmp_path):
+    from meshviz.core.inputs.paramfile import length
+
+    for text in ("6 mile", "6 miles", "6 Miles"):
+        with pytest.raises(ParameterError, match="a mile is nautical at sea and statute on land: write nmi or mi"):
+            length(text, "h_min")
+    assert metres_per("miles") is None
+    path = write_lonlat_grid(tmp_path / "g.nc", LON, LAT, Z_M / 1852.0, units="miles", positive="up")
+    with pytest.raises(ReadError, match="'miles', not a length .*write nmi or mi"):
+        load(path, variable="elevation")
 
 
 @pytest.mark.parametrize("text, metres", [

@@ -315,7 +315,9 @@ def test_a_failed_warm_remesh_is_retried_cold(win, qtbot, monkeypatch):
     monkeypatch.setattr(meshmod, "warm_job", broken)
     n_errors = len(win.errors)
     win.param_panel.set_value("D_star", 30.0)
-    qtbot.waitUntil(lambda: win.mesh.last_start == ("full", "cold"), timeout=120_000)
+    # the failure, not last_start: the window's first mesh already left last_start ("full", "cold")
+    qtbot.waitUntil(lambda: win.mesh.warm_failure is not None, timeout=120_000)
+    assert win.mesh.last_start == ("full", "cold")
     assert win.mesh.warm_failure.startswith("MeshingError: non-conforming mesh")
     wait_current(qtbot, win)
     assert len(win.errors) == n_errors  # no dialog: the cold run of the same values landed

@@ -89,6 +89,13 @@ def test_the_region_table_in_true_km_against_geodesic_sizes(synthetic_bathymetry
     assert row["metric"]["count"] == g.sum()
     assert row["metric"]["h_perp_p5_km"] == pytest.approx(np.percentile(metric.on_grid.h_perp[g], 5) / 1e3)
     assert row["metric"]["h_perp_min_km"] == pytest.approx(metric.on_grid.h_perp[g].min() / 1e3)
+    # a depth band [lo, hi) of the box's own nodes: the metric's side counts those nodes only
+    depth = prep.grid.depth
+    lo, hi = (float(v) for v in np.percentile(depth[g & (depth > 0)], [25, 75]))
+    (band,) = region_table(mesh, metric, [Region("band", box, (lo, hi))])
+    in_band = g & (depth >= lo) & (depth < hi)
+    assert 0 < band["metric"]["count"] == in_band.sum() < g.sum()
+    assert band["metric"]["h_perp_min_km"] == pytest.approx(metric.on_grid.h_perp[in_band].min() / 1e3)
 
 
 def test_the_slope_of_fig2_is_meshed_with_its_metric_anisotropy(synthetic_bathymetry):

@@ -85,3 +85,17 @@ def test_shares_within_s_and_2s_by_hand():
     s = hydrostatic.summary(tri, depth, s=0.3, depth_min=25.0)
     assert s["share_le_s"] == pytest.approx(1 / 3) and s["share_le_2s"] == pytest.approx(2 / 3)
     assert s["hc_p99"] == pytest.approx(np.percentile(hc, 99))
+
+
+def test_rx0_p99_over_elements_by_hand():
+    """100 separate elements with depths 100, 100, 100 + 2k m (k = 0 … 99): rx0 by hand is
+    2k / (200 + 2k) (their worst edge), HC is 2k / (100 + 2k/3); the report's p99 is rx0's."""
+    k = np.arange(100.0)
+    depth = np.column_stack([np.full(100, 100.0), np.full(100, 100.0), 100.0 + 2 * k]).ravel()
+    tri = np.arange(300).reshape(100, 3)
+    rx0 = 2 * k / (200 + 2 * k)
+    s = hydrostatic.summary(tri, depth, s=0.3, depth_min=25.0)
+    assert s["rx0_p99"] == pytest.approx(np.percentile(rx0, 99))
+    assert s["rx0_max"] == pytest.approx(rx0.max())
+    band = {tuple(b["depth_m"]): b for b in s["bands"]}[(100.0, 200.0)]  # mean depths 100–166 m
+    assert band["elements"] == 100 and band["rx0_p99"] == pytest.approx(np.percentile(rx0, 99))

@@ -74,7 +74,8 @@ def edge_keys(e: np.ndarray, n: int) -> np.ndarray:
 def sub_mesh(points, triangles, bkeys: dict, elements: np.ndarray):
     """The sub-mesh of ``elements``: local points, triangles, boundary edges and tags, and the
     global ids of the local points. Edges on the global boundary keep their tag (``bkeys``: key →
-    tag); the others are INTERFACE."""
+    tag); the others are INTERFACE. Each boundary edge runs as in its triangle: with triangles
+    counter-clockwise, the sub-mesh lies on its left."""
     n = len(points)
     t = triangles[elements]
     ids, local = np.unique(t, return_inverse=True)

@@ -452,3 +452,13 @@ def test_cli_source_options(tmp_path, capsys, asset):
     assert "far.nc has no data inside the domain" in err and len(err.strip().splitlines()) == 1
     for name in "abc":
         assert not (tmp_path / name).exists()
+
+
+def test_a_cell_diagonal_off_the_equator_against_a_geodesic():
+    """A 0.1° × 0.05° grid at 55–58°N: its widest cell (at 55°N) has the diagonal pyproj's
+    geodesic gives from (0°, 55°N) to (0.1°E, 55.05°N), not the equator's."""
+    from meshviz.core.inputs.mosaic import Source
+
+    b = grid(plane, np.linspace(0.0, 3.0, 31), np.linspace(55.0, 58.0, 61), "north")
+    _, _, d = pyproj.Geod(ellps="WGS84").inv(0.0, 55.0, 0.1, 55.05)
+    assert Source(b).diagonal_m == pytest.approx(d, rel=5e-3)

@@ -61,6 +61,9 @@ def test_a_failed_or_interrupted_write_keeps_the_old_file(tmp_path, exc, raised)
             tmp.write_text("half")
             raise exc
     assert target.read_text() == "old" and _leftovers(tmp_path) == []
+    assert type(info.value) is raised  # a MeshvizError of the writer's own goes out in its own words
+    if raised is MeshvizError:
+        assert str(info.value) == "its own words"
     if raised is WriteError:  # the message names the file, never the temporary one
         assert str(info.value).startswith(f"cannot write {target}: ") and ".tmp" not in str(info.value)
 

@@ -60,6 +60,10 @@ def test_sub_mesh_keeps_the_outer_tags_and_marks_the_cut():
     want = np.select([mid[:, 0] == 4.0, mid[:, 0] == 0.0], [INTERFACE, OPEN], COAST)
     np.testing.assert_array_equal(ltag, want)
     assert (ltag == INTERFACE).sum() == NY and (ltag == OPEN).sum() == NY
+    # each edge runs as in its counter-clockwise triangle: the sub-mesh on its left (cross product)
+    inner = 0.5 * (lp[le[:, 0]] + lp[le[:, 1]]) + 0.01 * np.column_stack(
+        [-(lp[le[:, 1], 1] - lp[le[:, 0], 1]), lp[le[:, 1], 0] - lp[le[:, 0], 0]])
+    assert ((inner[:, 0] > 0) & (inner[:, 0] < 4) & (inner[:, 1] > 0) & (inner[:, 1] < NY)).all()
 
 
 def test_two_halves_merge_back_into_the_mesh():

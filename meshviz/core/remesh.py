@@ -196,8 +196,11 @@ def iter_view_first(previous, params: Params, view_box_m, cancel: Callable[[], b
     base = previous.mesh
     islands = PatchIslands()
     if aims.domain is not previous.domain:
-        replaced = _around_changed_islands(previous.domain, aims.domain, base, replaced)
-        islands = _patch_islands(previous.domain, aims.domain, base, replaced, aims.mesher_metric,
+        from .meshing.warm import island_changes
+
+        changes = island_changes(previous.domain, aims.domain)
+        replaced = _around_changed_islands(changes, base, replaced)
+        islands = _patch_islands(changes, aims.domain, base, replaced, aims.mesher_metric,
                                  params.mesher.hausdorff)
     patch = yield from iter_patch(base, replaced, aims.mesher_metric, params.mesher, isobath, runner, islands)
     mesh = patch_mesh(patch.mesh, aims.domain)
@@ -235,25 +238,22 @@ def patch_mesh(arrays: MeshArrays, domain) -> Mesh:
                 np.asarray(arrays.tags, np.int8), domain.crs, np.column_stack([lon, lat]))
 
 
-def _changed(old, new) -> list:
-    """The island polygons one of the two seas has and the other lacks."""
-    from .meshing.warm import matched
-
-    a = [shapely.Polygon(r.xy) for r in old.islands]
-    b = [shapely.Polygon(r.xy) for r in new.islands]
-    return [p for p in a if not matched(p, b)] + [p for p in b if not matched(p, a)]
+def _filled(triangles) -> shapely.Geometry:
+    """The union of the triangle polygons ``triangles`` with its holes filled: the patch's outline."""
+    parts = shapely.get_parts(shapely.union_all(triangles))
+    return shapely.union_all([shapely.Polygon(p.exterior) for p in parts])
 
 
-def _around_changed_islands(old, new, mesh: Mesh, replaced: np.ndarray, rounds: int = 3) -> np.ndarray:
-    """``replaced`` grown to hold whole every island that changes and reaches it: the elements
-    within one local element size of such an island join the patch (at most ``rounds`` times)."""
-    changed = _changed(old, new)
+def _around_changed_islands(changes, mesh: Mesh, replaced: np.ndarray, rounds: int = 3) -> np.ndarray:
+    """``replaced`` grown to hold whole every island that changes (``changes``, an
+    :class:`~meshviz.core.meshing.warm.IslandChanges`) and reaches it: the elements within one
+    local element size of such an island join the patch (at most ``rounds`` times)."""
+    changed = [changes.old[i] for i in changes.gone] + [changes.new[j] for j in changes.added]
     if not changed:
         return replaced
     tris = shapely.polygons(mesh.points[mesh.triangles])
     for _ in range(rounds):
-        parts = shapely.get_parts(shapely.union_all(tris[replaced]))
-        filled = shapely.union_all([shapely.Polygon(p.exterior) for p in parts])
+        filled = _filled(tris[replaced])
         crossing = [p for p in changed if filled.intersects(p) and not filled.contains(p)]
         if not crossing:
             break
@@ -265,23 +265,20 @@ def _around_changed_islands(old, new, mesh: Mesh, replaced: np.ndarray, rounds: 
     return replaced
 
 
-def _patch_islands(old, new, mesh: Mesh, replaced: np.ndarray, metric, hausdorff: float) -> PatchIslands:
-    """The islands the new sea ``new`` drops or adds against ``old`` inside the patch, those
-    added discretised to ``metric`` within the Hausdorff bound; MeshingError when one that
-    changes reaches the patch's edge (it cannot be filled or cut in there)."""
+def _patch_islands(changes, new, mesh: Mesh, replaced: np.ndarray, metric, hausdorff: float) -> PatchIslands:
+    """The islands the new sea ``new`` drops or adds (``changes``) inside the patch, those added
+    discretised to ``metric`` within the Hausdorff bound; MeshingError when one that changes
+    reaches the patch's edge (it cannot be filled or cut in there)."""
     from .geo.sea import Ring
     from .meshing.boundary import discretise_ring
-    from .meshing.warm import matched
 
-    parts = shapely.get_parts(shapely.union_all(shapely.polygons(mesh.points[mesh.triangles[replaced]])))
-    filled = shapely.union_all([shapely.Polygon(p.exterior) for p in parts])
-    olds, news = [shapely.Polygon(r.xy) for r in old.islands], [shapely.Polygon(r.xy) for r in new.islands]
-    # matched against every island of the other sea: the ring of one that stays may be simplified
-    # another way at the new h_min and so reach the patch in one sea only
-    dropped = [a for a in olds if filled.intersects(a) and not matched(a, news)]
-    added = [r for r, a in zip(new.islands, news) if filled.intersects(a) and not matched(a, olds)]
-    if not all(filled.contains(a) for a in dropped) or not all(filled.contains(shapely.Polygon(r.xy)) for r in added):
+    filled = _filled(shapely.polygons(mesh.points[mesh.triangles[replaced]]))
+    # matched against every island of the other sea (island_changes): the ring of one that stays
+    # may be simplified another way at the new h_min and so reach the patch in one sea only
+    dropped = [changes.old[i] for i in changes.gone if filled.intersects(changes.old[i])]
+    added = [j for j in changes.added if filled.intersects(changes.new[j])]
+    if not all(filled.contains(a) for a in dropped) or not all(filled.contains(changes.new[j]) for j in added):
         raise MeshingError("an island that changes with these values reaches the edge of the view's patch")
     rings = tuple(discretise_ring(Ring(np.zeros_like(r.xy), r.xy, np.full(len(r.xy), COAST, np.int8), 0.0),
-                                  metric, hausdorff) for r in added)
+                                  metric, hausdorff) for r in (new.islands[j] for j in added))
     return PatchIslands(tuple(dropped), rings)

@@ -180,13 +180,32 @@ def matched(a: shapely.Polygon, pool: list) -> bool:
     return any(p.contains(rep) or a.contains(shapely.point_on_surface(p)) for p in pool)
 
 
+@dataclass(frozen=True, eq=False)
+class IslandChanges:
+    """The islands two seas do not share, matched by overlap of their rings (:func:`matched`).
+
+    ``old`` and ``new`` are the polygons of the two domains' islands, in their order; ``gone``
+    indexes the old ones the new sea lacks, ``added`` the new ones the old sea lacks."""
+
+    old: list
+    new: list
+    gone: list
+    added: list
+
+
+def island_changes(old_domain, new_domain) -> IslandChanges:
+    """The :class:`IslandChanges` from ``old_domain``'s islands to ``new_domain``'s."""
+    old = [shapely.Polygon(r.xy) for r in old_domain.islands]
+    new = [shapely.Polygon(r.xy) for r in new_domain.islands]
+    return IslandChanges(old, new, [i for i, a in enumerate(old) if not matched(a, new)],
+                         [j for j, b in enumerate(new) if not matched(b, old)])
+
+
 def adjust_islands(mesh: MeshArrays, old_domain, new_domain, metric, hausdorff: float) -> Islands:
     """Fill the islands ``new_domain`` drops and cut in those it adds (the ``metric`` and the
     Hausdorff bound discretise the added rings). Islands are matched by overlap of their rings."""
-    old = [shapely.Polygon(r.xy) for r in old_domain.islands]
-    new = [shapely.Polygon(r.xy) for r in new_domain.islands]
-    gone = [i for i, a in enumerate(old) if not matched(a, new)]
-    added = [j for j, b in enumerate(new) if not matched(b, old)]
+    changes = island_changes(old_domain, new_domain)
+    old, gone, added = changes.old, changes.gone, changes.added
     fresh = np.zeros(mesh.n_elements, bool)  # the triangles made here
     if gone:
         loops, polys = _loop_polygons(mesh.points, mesh.edges)

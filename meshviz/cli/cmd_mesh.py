@@ -181,8 +181,9 @@ def _add_mesher_arguments(g) -> None:
                    help="keep the coast at its first discretisation (required edges) instead of "
                         "letting MMG2D move it within the Hausdorff bound (default: moved)")
     g.add_argument("--no-optimise", dest="optimise", action="store_false", default=None,
-                   help="leave MMG2D's mesh as it is, without the edge flips and interior vertex "
-                        "moves where β < 0.6 in the integrated metric (default: optimised)")
+                   help="leave MMG2D's mesh as it is, without the edge flips, interior vertex "
+                        "moves, splits and collapses where β < 0.6 in the integrated metric and the "
+                        "moves for the edge lengths (default: optimised)")
     g.add_argument("--min-dt", dest="min_dt", type=float, metavar="S", default=None,
                    help="a time step the mesh must allow, s: before meshing, the sizes of the "
                         "metric MMG2D is handed are raised to at least S·√(gD)/C (the gauges stay "

@@ -1,4 +1,6 @@
-"""Local optimisation in the integrated metric after MMG2D: edge flips, then vertex moves.
+"""Local optimisation in the integrated metric after MMG2D: edge flips and vertex moves, then
+collapses and splits, moves for the edge lengths, flips and moves again, and (with a time step
+asked) collapses of the edges too short for it.
 
 MMG2D knows the metric only at its vertices and interpolates it along an edge, while the
 gauges of eqs (8)–(10) integrate the metric of the bathymetry along each edge
@@ -22,6 +24,12 @@ elements with r > 12 instead of 7).
    of the apexes of the unit equilateral triangles, in the metric, on the edges opposite it, and
    the centroid of its neighbours. It is moved to the one that raises the worst β of its
    elements most, if it does. Vertices that share no element move together.
+3. **Collapses and splits** where no flip or move helps (:mod:`meshviz.core.meshing.refine`).
+4. **Moves for the edge lengths** towards unit length in the integrated metric, for γ (eq. 10;
+   :mod:`meshviz.core.meshing.relax`), then vertex moves again, each with the flips it makes
+   worth it.
+5. **With ``min_dt``** (:mod:`meshviz.core.metric.timestep`): the shortest edges of the elements
+   that do not allow it collapsed (:func:`~meshviz.core.meshing.refine.cfl_round`).
 
 Boundary edges and boundary vertices are never touched: the coast stays on its isobath within
 the Hausdorff bound of :mod:`meshviz.core.meshing.isobath`, the open boundary on the bbox, and after a

@@ -266,12 +266,11 @@ def main():
 
     if "--view-first" in sys.argv:  # the view-first table (benchmarks/bench_viewfirst.py's steps)
         sys.path.insert(0, str(Path(__file__).resolve().parent))
+        from bench_viewfirst import CAMERAS, STEPS, per_camera, print_table, pump
         from bench_viewfirst import idle as all_idle
-        from bench_viewfirst import per_camera, print_table, pump
 
         pump(app, lambda: all_idle(win))
-        vf = per_camera(app, win, ["hebridean-slope", "anton-dohrn", "north-channel", "irish-sea"],
-                        ["s", "h_min", "D_star"])
+        vf = per_camera(app, win, CAMERAS, list(STEPS))
         print_table(vf, yard[0])
         win.set_camera("full")
         pump(app, lambda: all_idle(win))

@@ -39,6 +39,8 @@ os.environ.setdefault("QT_API", "pyside6")
 import numpy as np  # noqa: E402
 
 STEPS = {"s": 0.8, "h_min": 1.2, "D_star": 0.8}
+#: The named cameras of the view-first table (the issue's four).
+CAMERAS = ("hebridean-slope", "anton-dohrn", "north-channel", "irish-sea")
 DISPLAY = {"s": 1.0, "h_min": 1e-3, "D_star": 1.0}  # the panel's units (km for sizes)
 
 
@@ -196,8 +198,8 @@ def print_table(rows, yard: float) -> None:
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--cameras", default="hebridean-slope,anton-dohrn,north-channel,irish-sea")
-    ap.add_argument("--steps", default="s,h_min,D_star")
+    ap.add_argument("--cameras", default=",".join(CAMERAS))
+    ap.add_argument("--steps", default=",".join(STEPS))
     args = ap.parse_args()
     from qtpy import QtWidgets
 

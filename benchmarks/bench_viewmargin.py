@@ -19,7 +19,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from bench_viewfirst import in_view, stamp, yardstick  # noqa: E402
+from bench_viewfirst import CAMERAS, in_view, stamp, yardstick  # noqa: E402
 
 
 def _gamma_in(mesh, q, sel):
@@ -35,7 +35,7 @@ def _gamma_in(mesh, q, sel):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--margins", default="0.1,0.2,0.3,0.5")
-    ap.add_argument("--cameras", default="hebridean-slope,anton-dohrn,north-channel,irish-sea")
+    ap.add_argument("--cameras", default=",".join(CAMERAS))
     args = ap.parse_args()
     from meshviz.core import COARSE, default_asset_path, load, prepare
     from meshviz.core.pipeline import iter_run

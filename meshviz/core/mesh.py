@@ -147,14 +147,15 @@ def signed_areas(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
 def edge_index(triangles: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     """Unique edges (e, 2) of triangles (m, 3) over ``n`` vertices, each ``[i, j]`` with i < j,
     sorted by i·n + j, and the (m, 3) index into them of each triangle's edges (v0 v1),
-    (v1 v2), (v2 v0); from one sort of the 3m half-edges."""
+    (v1 v2), (v2 v0); from one sort of the 3m half-edges (unstable: equal keys get one id in
+    any order, so the arrays are those of a stable sort)."""
     t = triangles
     m = len(t)
     e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
     # 1-D keys, sorted, then deduplicated: np.unique hashes integer arrays, much slower than
     # this sort (docs/performance.md, "Constants and the measurements behind them").
     key = e.min(axis=1) * n + e.max(axis=1)
-    order = np.argsort(key, kind="stable")
+    order = np.argsort(key, kind="quicksort")
     ks = key[order]
     first = np.concatenate([[True], ks[1:] != ks[:-1]])
     index = np.empty(3 * m, np.int64)

@@ -21,6 +21,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..mesh import edge_index
 from ..metric.paper import Metric, segment_lengths
 
 #: The operations that keep a stale flag per triangle.
@@ -66,24 +67,6 @@ def order_of(values: np.ndarray) -> np.ndarray:
     (value, position): the same order, several times faster than numpy's stable sort."""
     k = len(values)
     return np.argsort(values.astype(np.int64) * max(k, 1) + np.arange(k), kind="quicksort")
-
-
-def edge_table(triangles: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`~meshviz.core.mesh.edge_index` of ``triangles`` (m, 3) over ``n`` vertices: unique
-    edges (e, 2), i < j, sorted by i·n + j, and the (m, 3) index of each triangle's edges
-    (v0 v1), (v1 v2), (v2 v0). Equal keys need no stable order here, so an unstable sort
-    gives the same arrays."""
-    t = triangles
-    m = len(t)
-    e = np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-    key = e.min(axis=1) * n + e.max(axis=1)
-    order = np.argsort(key, kind="quicksort")
-    ks = key[order]
-    first = np.concatenate([[True], ks[1:] != ks[:-1]])[:len(ks)]
-    index = np.empty(3 * m, np.int64)
-    index[order] = np.cumsum(first) - 1
-    uniq = ks[first]
-    return np.column_stack([uniq // n, uniq % n]), index.reshape(3, m).T
 
 
 def disjoint(order: np.ndarray, owners: list[np.ndarray], m: int) -> np.ndarray:
@@ -173,7 +156,7 @@ class WorkMesh:
     # --- lookups ------------------------------------------------------------------------------
 
     def _index(self) -> None:
-        self.edges, self.ee = edge_table(self.t, self.n)
+        self.edges, self.ee = edge_index(self.t, self.n)
         self.keys = self.edges[:, 0] * self.n + self.edges[:, 1]
         self._count = np.bincount(self.ee.ravel(), minlength=len(self.edges))
         self._pairs = self._incidence = None

@@ -16,13 +16,14 @@ from meshviz.core.gauges.quality import HIST_BINS
 from meshviz.core.metric.paper import MetricField
 from meshviz.core.params import COARSE
 
-from .conftest import settle, window
+from .conftest import WEST_BRITAIN, settle, window
 
 pytestmark = pytest.mark.gui
 
 SEEDS = (11, 12, 13)
 ACTIONS = 45
-SMALL_BOXES = ((-9.0, -5.0, 55.5, 58.0), (-6.0, -3.0, 53.0, 55.0), (2.0, 6.0, 53.0, 56.0))
+#: Boxes inside WEST_BRITAIN for "Mesh this view".
+SMALL_BOXES = ((-9.0, -5.0, 55.5, 58.0), (-6.0, -3.0, 53.0, 55.0), (-11.0, -8.0, 51.0, 54.0))
 PARAM_FILES = (
     "[metric]\nh_min = 7000.0\n",
     "metric = 5\n",
@@ -98,7 +99,8 @@ def _panel_shows_params(win):
 
 @pytest.fixture(scope="module")
 def fwin(qapp):
-    yield from window(qapp, interactive_errors=False, size=(1100, 800))
+    """The invariants hold for any sea: the west of Britain, a quarter of the whole sea's cost."""
+    yield from window(qapp, interactive_errors=False, size=(1100, 800), bbox=WEST_BRITAIN)
 
 
 @pytest.mark.parametrize("seed", SEEDS)

@@ -14,9 +14,42 @@ import pytest
 from meshviz.core.remesh import ViewResult
 from meshviz.ui.cameras import view_box
 
-from .conftest import make_current, wait_idle
+from .conftest import WEST_BRITAIN, make_current, wait_idle, window
 
 pytestmark = pytest.mark.gui
+
+
+@pytest.fixture(scope="module")
+def win(qapp):
+    """The west of Britain: a sea many times its views (north-channel, hebridean-slope lie
+    inside it), a quarter of the whole sea's cost for every whole-sea run."""
+    yield from window(qapp, bbox=WEST_BRITAIN)
+
+
+@pytest.fixture()
+def held_sea(monkeypatch):
+    """A gate (an Event, open at first) the whole sea's job waits at before it meshes: a test
+    closes it before a step, so which lands first does not depend on the machine's speed (on
+    this sea the whole sea may take no longer than a view; benchmarks/bench_viewfirst.py
+    measures the times)."""
+    import threading
+
+    import meshviz.ui.controllers.remesh as meshmod
+    from meshviz.core.errors import Cancelled
+    from meshviz.core.pipeline import iter_run
+
+    gate = threading.Event()
+    gate.set()
+
+    def held_cold(prepared, params, tiling, cancel):
+        while not gate.wait(0.05):
+            if cancel():
+                raise Cancelled("meshing cancelled")
+        return (yield from iter_run(prepared, params, cancel, tiling=tiling))
+
+    monkeypatch.setattr(meshmod, "cold_job", held_cold)
+    yield gate
+    gate.set()
 
 
 def _in_view(mesh, box):
@@ -36,7 +69,7 @@ def _idle(win) -> bool:
     return not (m.runner.busy or m.view_runner.busy or m.debounce.isActive() or m.pending or win.tasks.busy())
 
 
-def test_a_step_shows_the_view_first_then_the_whole_sea(win, qtbot):
+def test_a_step_shows_the_view_first_then_the_whole_sea(win, qtbot, held_sea):
     make_current(qtbot, win)
     win.set_camera("north-channel")
     wait_idle(qtbot, win)
@@ -44,6 +77,7 @@ def test_a_step_shows_the_view_first_then_the_whole_sea(win, qtbot):
     seen = []
     win.view_shown.connect(seen.append)
     old = win.param_panel.params
+    held_sea.clear()
     try:
         win.param_panel.set_value("s", 0.24)
         target = win.param_panel.params
@@ -52,14 +86,16 @@ def test_a_step_shows_the_view_first_then_the_whole_sea(win, qtbot):
         view = seen[0]
         assert isinstance(view, ViewResult) and view.params.metric == target
         assert _spans(view.meshed.mesh, box)
-        if win.result is view:  # still shown (the whole sea may have landed already)
-            text, kind = win.mesh.banner()
-            assert text.startswith("view mesh of the current parameters") and kind == "stale"
-            assert win.hist_panel.beta.note == "view mesh, current parameters"
-            assert win.hist_panel.stats.text().startswith("view mesh, current parameters")
-            assert "view mesh of the current parameters" in win.hist_panel.stale.text()
-            # the patch in colour, the rest of the previous mesh dimmed around it
-            assert [p.dim for p in win.pieces] == [True, False]
+        # shown at once, the whole sea held: the labels say what it is
+        text, kind = win.mesh.banner()
+        assert text.startswith("view mesh of the current parameters") and kind == "stale"
+        assert win.hist_panel.beta.note == "view mesh, current parameters"
+        assert win.hist_panel.stats.text().startswith("view mesh, current parameters")
+        assert "view mesh of the current parameters" in win.hist_panel.stale.text()
+        # the patch in colour, the rest of the previous mesh dimmed around it
+        assert [p.dim for p in win.pieces] == [True, False]
+        assert win.result is view and win.mesh.runner.busy  # the whole sea is being meshed meanwhile
+        held_sea.set()
         # then the whole sea of the new values, and nothing left running
         qtbot.waitUntil(lambda: _idle(win) and win.result is win.full_geometry.result
                         and win.result.params.metric == target, timeout=300_000)
@@ -124,28 +160,14 @@ def test_at_the_full_extent_the_whole_sea_goes_at_once(win, qtbot):
     assert np.isfinite(win.result.quality.beta).all()
 
 
-def test_a_pan_while_the_whole_sea_is_meshed_meshes_the_new_view_first(win, qtbot, monkeypatch):
-    import threading
-
-    import meshviz.ui.controllers.remesh as meshmod
-    from meshviz.core.errors import Cancelled
-    from meshviz.core.pipeline import iter_run
-
-    gate = threading.Event()
-
-    def held_cold(prepared, params, tiling, cancel):  # the whole sea waits for the test's gate
-        while not gate.wait(0.05):
-            if cancel():
-                raise Cancelled("meshing cancelled")
-        return (yield from iter_run(prepared, params, cancel, tiling=tiling))
-
+def test_a_pan_while_the_whole_sea_is_meshed_meshes_the_new_view_first(win, qtbot, held_sea):
     make_current(qtbot, win)
-    win.set_camera("irish-sea")
+    win.set_camera("hebridean-slope")
     wait_idle(qtbot, win)
-    monkeypatch.setattr(meshmod, "cold_job", held_cold)
     seen = []
     win.view_shown.connect(seen.append)
     old = win.param_panel.params
+    held_sea.clear()
     try:
         win.param_panel.set_value("h_min", 7.0)
         qtbot.waitUntil(lambda: bool(seen) and win.mesh.runner.busy, timeout=300_000)
@@ -157,11 +179,11 @@ def test_a_pan_while_the_whole_sea_is_meshed_meshes_the_new_view_first(win, qtbo
         v = next(v for v in seen if tuple(v.view_box) == tuple(box))
         assert v.params.metric == win.param_panel.params and _spans(v.meshed.mesh, box)
         assert win.result is v and win.mesh.runner.busy  # shown before the whole sea
-        gate.set()
+        held_sea.set()
         qtbot.waitUntil(lambda: _idle(win) and win.result is win.full_geometry.result
                         and win.result.params.metric == win.param_panel.params, timeout=300_000)
     finally:
-        gate.set()
+        held_sea.set()
         win.view_shown.disconnect(seen.append)
         win.param_panel.set_params(old)
         make_current(qtbot, win)

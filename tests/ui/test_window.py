@@ -9,9 +9,16 @@ from meshviz.ui.controllers.remesh import DEBOUNCE_MS
 from meshviz.ui.layers import LAYER_NAMES
 from meshviz.ui.widgets.panels import KNOBS
 
-from .conftest import make_current, wait_idle, wait_mesh
+from .conftest import WEST_BRITAIN, make_current, wait_idle, wait_mesh, window
 
 pytestmark = pytest.mark.gui
+
+
+@pytest.fixture(scope="module")
+def win(qapp):
+    """The bundled asset cut to the west of Britain (a quarter of the whole sea's elements):
+    nothing here needs the whole sea, which tests/ui/test_launch.py opens as a user does."""
+    yield from window(qapp, bbox=WEST_BRITAIN)
 
 # Slider → the grid layer that must change when it moves
 KNOB_LAYER = {"D_star": "hpar", "h_star": "hpar", "s": "hperp", "h_min": "hpar",
@@ -132,13 +139,15 @@ def test_cancel_mid_run_and_stale_result(win, qtbot):
                         or "triangulation" in win.status_label.text()
                         or "pass" in win.status_label.text(), timeout=30_000)
         assert win.cancel_button.isVisible()
+        at_click = win.result  # the mesh before, or a pass of this job that landed already
         qtbot.mouseClick(win.cancel_button, QtCore.Qt.LeftButton)
         assert not win.runner.busy
         assert "cancelled" in win.status_label.text()
-        # the cancelled job ends within one pass; its result must never be shown
+        # the cancelled job ends within one pass; nothing it makes after the click is shown
         assert win.runner.wait(60_000)
         qtbot.wait(200)
-        assert shown == [] and win.result is old
+        assert shown == [] and win.result is at_click
+        assert at_click is old or at_click.params.metric == COARSE.metric
         # a new request supersedes a running one (generation counter)
         gen_a = win.start_mesh()
         qtbot.wait(100)

@@ -560,6 +560,9 @@ class MeshController:
             self.view_pending = False
         if self.runner.busy:
             self.runner.cancel()
+            # a pass that landed just before is not drawn after the click: the map stays as the
+            # user saw it (the pass is still kept as the next warm start)
+            self.window.tasks.cancel("pass")
             if not quiet:
                 self.window.status("meshing cancelled")
         self.update_stale()

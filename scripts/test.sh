@@ -27,4 +27,6 @@ fi
 .venv/bin/ruff check .
 
 # GUI tests need a real X server: under QT_QPA_PLATFORM=offscreen the VTK view is blank.
-exec xvfb-run -a -s "-screen 0 1280x1024x24" .venv/bin/python -m pytest "$@"
+# Two workers, one file on each at a time (a GUI module's window, the coarse mesh made once:
+# tests/conftest.py): most tests wait on a single-threaded MMG2D child or on a window's events.
+exec xvfb-run -a -s "-screen 0 1280x1024x24" .venv/bin/python -m pytest -n 2 --dist loadgroup "$@"

@@ -172,10 +172,24 @@ ROOT = Path(__file__).resolve().parents[1]
 SLOW_FIXTURES = {"coarse_job", "coarse_meshes", "win", "fwin"}
 
 
+#: The session fixtures that run Table 1's coarse mesh: every file using one runs on the same
+#: pytest-xdist worker, so the mesh is made once (scripts/test.sh runs ``-n 2 --dist loadgroup``).
+COARSE_FIXTURES = {"coarse_job", "coarse_meshes"}
+
+
 def pytest_collection_modifyitems(config, items):
+    coarse_files = set()
     for item in items:
-        if SLOW_FIXTURES & set(getattr(item, "fixturenames", ())):
+        names = set(getattr(item, "fixturenames", ()))
+        if SLOW_FIXTURES & names:
             item.add_marker(pytest.mark.slow)
+        if COARSE_FIXTURES & names:
+            coarse_files.add(item.path)
+    # A whole file goes to one worker (its module fixtures, such as a GUI window, made once);
+    # the files sharing the coarse mesh go together.
+    for item in items:
+        group = "coarse" if item.path in coarse_files else str(item.path.relative_to(ROOT))
+        item.add_marker(pytest.mark.xdist_group(group))
 
 
 @pytest.fixture(scope="session")

@@ -60,10 +60,11 @@ def keeps_anisotropy(new: tuple, old: tuple, metric: Metric, at_vertices: bool =
     with slivers thinner across the slope than any h⊥ asked there. Elongation alone is not
     enough: a move can shrink a triangle in both directions, r kept, h⊥ far below the metric's.
 
-    ``new`` is (a, b, c), (k, 2) each; returns (k,) bool. With ``at_vertices`` the metric's r
-    and h⊥ are its largest r and smallest h⊥ over the centroid and the three vertices: for a
-    split or a collapse, whose new triangles are made to resolve a metric that changes within
-    the old ones."""
+    ``new`` is (a, b, c), (k, 2) each; returns (k,) bool. With ``at_vertices`` (every flip,
+    move, split and collapse of the optimiser) the metric's r and h⊥ are its largest r and
+    smallest h⊥ over the centroid and the three vertices: where the metric changes within a
+    triangle (a slope passing through it), its centroid alone may lie beside what it must
+    resolve."""
     r, h, want_r, want_h = anisotropy(*new, metric)
     if at_vertices:
         for corner in new:

@@ -11,10 +11,13 @@ triangle inequality (β ≈ 0, eq. 8). This pass takes the elements with β < :d
 integrated metric and improves them with the lengths the gauges use:
 
 A change must also keep the anisotropy: no new triangle may be more elongated (its realised r,
-:mod:`meshviz.core.gauges.anisotropy`) than 1.2 × the metric's r at its centroid or than what it
-replaces. Without that guard a change can make a triangle whose integrated edge lengths look
-right while it is thinner across the slope than any h⊥ asked there (on coarse: 43 slope
-elements with r > 12 instead of 7).
+:mod:`meshviz.core.gauges.anisotropy`) than 1.2 × the largest r the metric asks at its centroid
+and its three corners, nor thinner than 0.8 × the smallest h⊥ asked there, unless what it
+replaces already was (:mod:`meshviz.core.meshing.guards`). The corners count because where a
+slope passes through a triangle its centroid may lie on the shelf beside it. Without that
+guard a change can make a triangle whose integrated edge lengths look right while it is
+thinner across the slope than any h⊥ asked there (on coarse: 43 slope elements with r > 12
+instead of 7).
 
 1. **Edge flips.** An interior edge is replaced by the other diagonal of its two triangles when
    that raises the smaller β of the pair (and both new triangles are positive and the new
@@ -99,8 +102,8 @@ def _flip_round(s: WorkMesh) -> int:
     if len(i):
         o1, o2 = s.sizes(t1[i]), s.sizes(t2[i])
         old = (np.maximum(o1[0], o2[0]), np.minimum(o1[1], o2[1]))
-        keep = (_keeps_anisotropy((P[a[i]], P[p[i]], P[b[i]]), old, s.metric)
-                & _keeps_anisotropy((P[b[i]], P[q[i]], P[a[i]]), old, s.metric))
+        keep = (_keeps_anisotropy((P[a[i]], P[p[i]], P[b[i]]), old, s.metric, at_vertices=True)
+                & _keeps_anisotropy((P[b[i]], P[q[i]], P[a[i]]), old, s.metric, at_vertices=True))
         i, gain, ab = i[keep], gain[keep], ab[keep]
     if not len(i):
         return 0
@@ -173,7 +176,8 @@ def _move_round(s: WorkMesh) -> int:
         pick_t = np.zeros(len(verts), np.int64)
         pick_t[undecided] = cand_t
         cr = targets[pick_t[row_vertex[rows]], row_vertex[rows]]
-        guard = _keeps_anisotropy((cr, P[u[rows]], P[w[rows]]), (old[0][rows], old[1][rows]), M)
+        guard = _keeps_anisotropy((cr, P[u[rows]], P[w[rows]]), (old[0][rows], old[1][rows]), M,
+                                  at_vertices=True)
         passed = np.ones(len(verts), bool)
         np.logical_and.at(passed, row_vertex[rows], guard)
         best[undecided[passed[undecided]]] = cand_t[passed[undecided]]

@@ -95,7 +95,7 @@ def relax_round(s: WorkMesh, floor: float) -> int:
     rows = rows[ok[grp[rows]]]
     old = old_anisotropy(*s.sizes(tri[rows])[:2], grp[rows], len(cand))
     guard = keeps_anisotropy((new_pos[grp[rows]], Pu[rows], Pw[rows]),
-                             (old[0][grp[rows]], old[1][grp[rows]]), M)
+                             (old[0][grp[rows]], old[1][grp[rows]]), M, at_vertices=True)
     np.logical_and.at(ok, grp[rows], guard)
     moved = np.flatnonzero(ok)
     if len(passed_over):  # examined, but a neighbour took the turn: try them again

@@ -26,7 +26,7 @@ class IsotropicMetric:
         return np.tile([1 / 9, 0.0, 1 / 9], (len(xy), 1))
 
     def at(self, xy):
-        return SimpleNamespace(anisotropy=np.ones(len(xy)), h_perp=np.full(len(xy), 3.0))
+        return SimpleNamespace(anisotropy=np.ones(len(xy)), h_par=np.full(len(xy), 3.0), h_perp=np.full(len(xy), 3.0))
 
 
 class Identity:
@@ -167,3 +167,21 @@ def test_the_guard_bounds_by_hand(monkeypatch):
     assert ok.tolist() == [True, False, True, False, False]
     h_new[4] = 600.0  # ≥ the old 500 m, though < 0.8 × 1000
     assert opt.keeps_anisotropy((None, None, None), (r_old, h_old), metric=None)[4]
+
+
+def test_the_guard_takes_the_metric_of_the_corners_by_hand(monkeypatch):
+    """With ``at_vertices`` (every flip, move, split and collapse), the guard's r and h⊥ are the
+    metric's largest r and smallest h⊥ over the centroid and the three corners (hand-made values:
+    r 2, h⊥ 1000 m at the centroid; one corner r 5, h⊥ 400 m): r may reach 1.2 × 5 = 6, h⊥ fall
+    to 0.8 × 400 = 320 m, and no further."""
+    import meshviz.core.meshing.guards as opt
+
+    r_new = np.array([5.9, 6.1, 3.0, 3.0])
+    h_new = np.array([900.0, 900.0, 330.0, 310.0])
+    monkeypatch.setattr(opt, "anisotropy", lambda *a: (r_new, h_new, np.full(4, 2.0), np.full(4, 1000.0)))
+    corners = iter([(np.full(4, 2000.0), np.full(4, 1000.0)), (np.full(4, 2000.0), np.full(4, 400.0)),
+                    (np.full(4, 1000.0), np.full(4, 1000.0))])
+    monkeypatch.setattr(opt, "_sizes", lambda xy, metric: next(corners))
+    old = (np.ones(4), np.full(4, 2000.0))
+    ok = opt.keeps_anisotropy((None, None, None), old, metric=None, at_vertices=True)
+    assert ok.tolist() == [True, False, True, False]

@@ -149,8 +149,9 @@ def slope_slivers(mesh, metric) -> dict:
 def test_flips_and_moves_buy_no_beta_with_slivers(coarse_meshes, asset):
     """The same MMG2D mesh before and after the flips and moves: β rises and poor elements
     fall (what the optimisation is for), while the slope's slivers do not grow in number, and no
-    region's anisotropy goes beyond both the metric's and MMG2D's (measured: elongated 212 → 159,
-    r > 12: 10 → 4, thin 158 → 132; with the guard off 294, 38 and 203)."""
+    region's anisotropy goes beyond both the metric's and MMG2D's (measured: elongated 205 → 173,
+    r > 12: 11 → 5, thin 184 → 126; with the guard off 271, 38 and 176; with the guard at the
+    centroid alone 124, 3 and 130)."""
     from meshviz.core.gauges.quality import assess
 
     cm = coarse_meshes

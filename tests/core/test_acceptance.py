@@ -149,9 +149,10 @@ def slope_slivers(mesh, metric) -> dict:
 def test_flips_and_moves_buy_no_beta_with_slivers(coarse_meshes, asset):
     """The same MMG2D mesh before and after the flips and moves: β rises and poor elements
     fall (what the optimisation is for), while the slope's slivers do not grow in number, and no
-    region's anisotropy goes beyond both the metric's and MMG2D's (measured: elongated 205 → 173,
-    r > 12: 11 → 5, thin 184 → 126; with the guard off 271, 38 and 176; with the guard at the
-    centroid alone 124, 3 and 130)."""
+    region's anisotropy goes beyond both the metric's and MMG2D's (measured: elongated 205 → 144,
+    r > 12: 11 → 2, thin 184 → 135; with the guard off 271, 38 and 176; with the guard at the
+    centroid alone 124, 3 and 130, with the corners' largest r for flips and moves too 173, 5 and
+    126, but more elongated than MMG2D's on 2 of 10 last-bit changes of the metric)."""
     from meshviz.core.gauges.quality import assess
 
     cm = coarse_meshes

@@ -53,23 +53,31 @@ def midpoint_lengths(a: np.ndarray, b: np.ndarray, metric: Metric) -> np.ndarray
     return np.sqrt(quadratic_form(metric.tensor_at(0.5 * (a + b)), b - a))
 
 
-def keeps_anisotropy(new: tuple, old: tuple, metric: Metric, at_vertices: bool = False) -> np.ndarray:
-    """A new triangle may be no more elongated than the metric asks at its centroid (with
-    :data:`R_SLACK`), and no thinner (with :data:`H_SLACK`), unless the triangle(s) it replaces
-    already were (``old``: their largest r and smallest h⊥, (k,) each): a change must not buy β
-    with slivers thinner across the slope than any h⊥ asked there. Elongation alone is not
-    enough: a move can shrink a triangle in both directions, r kept, h⊥ far below the metric's.
+#: How :func:`keeps_anisotropy` reads the metric at a new triangle's vertices beside its centroid.
+CENTROID, MEAN, EXTREME = "centroid", "mean", "extreme"
 
-    ``new`` is (a, b, c), (k, 2) each; returns (k,) bool. With ``at_vertices`` (every flip,
-    move, split and collapse of the optimiser) the metric's r and h⊥ are its largest r and
-    smallest h⊥ over the centroid and the three vertices: where the metric changes within a
-    triangle (a slope passing through it), its centroid alone may lie beside what it must
-    resolve."""
+
+def keeps_anisotropy(new: tuple, old: tuple, metric: Metric, at: str = CENTROID) -> np.ndarray:
+    """A new triangle may be no more elongated than the metric asks (with :data:`R_SLACK`), and
+    no thinner (with :data:`H_SLACK`), unless the triangle(s) it replaces already were (``old``:
+    their largest r and smallest h⊥, (k,) each): a change must not buy β with slivers thinner
+    across the slope than any h⊥ asked there. Elongation alone is not enough: a move can shrink
+    a triangle in both directions, r kept, h⊥ far below the metric's.
+
+    ``new`` is (a, b, c), (k, 2) each; returns (k,) bool. What the metric asks is read at the
+    centroid (``at`` :data:`CENTROID`) or, where the metric changes within a triangle (a slope
+    passing through it, its centroid beside it), at the centroid and the three vertices: with
+    :data:`MEAN` (flips and moves) the mean of their r and the smallest of their h⊥; with
+    :data:`EXTREME` (splits and collapses, whose new triangles are made to resolve that change)
+    the largest r and the smallest h⊥."""
     r, h, want_r, want_h = anisotropy(*new, metric)
-    if at_vertices:
+    if at != CENTROID:
+        rs = [want_r]
         for corner in new:
             par, perp = _sizes(corner, metric)
-            want_r, want_h = np.maximum(want_r, par / perp), np.minimum(want_h, perp)
+            rs.append(par / perp)
+            want_h = np.minimum(want_h, perp)
+        want_r = np.mean(rs, axis=0) if at == MEAN else np.max(rs, axis=0)
     r_old, h_old = old
     return (r <= np.maximum(R_SLACK * want_r, r_old)) & (h >= np.minimum(H_SLACK * want_h, h_old))
 

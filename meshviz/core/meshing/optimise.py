@@ -11,9 +11,9 @@ triangle inequality (β ≈ 0, eq. 8). This pass takes the elements with β < :d
 integrated metric and improves them with the lengths the gauges use:
 
 A change must also keep the anisotropy: no new triangle may be more elongated (its realised r,
-:mod:`meshviz.core.gauges.anisotropy`) than 1.2 × the largest r the metric asks at its centroid
-and its three corners, nor thinner than 0.8 × the smallest h⊥ asked there, unless what it
-replaces already was (:mod:`meshviz.core.meshing.guards`). The corners count because where a
+:mod:`meshviz.core.gauges.anisotropy`) than 1.2 × the mean of the r the metric asks at its
+centroid and its three corners, nor thinner than 0.8 × the smallest h⊥ asked there, unless what
+it replaces already was (:mod:`meshviz.core.meshing.guards`). The corners count because where a
 slope passes through a triangle its centroid may lie on the shelf beside it. Without that
 guard a change can make a triangle whose integrated edge lengths look right while it is
 thinner across the slope than any h⊥ asked there (on coarse: 43 slope elements with r > 12
@@ -54,7 +54,7 @@ from ..mesh import Mesh, signed_areas
 from ..metric.paper import Metric, segment_lengths
 from ..metric.tensors import quadratic_form
 from ..progress import Heartbeat, Progress
-from .guards import H_SLACK, R_SLACK  # noqa: F401 (the guard's slacks, named here too)
+from .guards import H_SLACK, MEAN, R_SLACK  # noqa: F401 (the guard's slacks, named here too)
 from .guards import keeps_anisotropy as _keeps_anisotropy
 from .guards import midpoint_lengths as _midpoint_lengths
 from .workmesh import WorkMesh, beta_of, disjoint, keys_of, member
@@ -102,8 +102,8 @@ def _flip_round(s: WorkMesh) -> int:
     if len(i):
         o1, o2 = s.sizes(t1[i]), s.sizes(t2[i])
         old = (np.maximum(o1[0], o2[0]), np.minimum(o1[1], o2[1]))
-        keep = (_keeps_anisotropy((P[a[i]], P[p[i]], P[b[i]]), old, s.metric, at_vertices=True)
-                & _keeps_anisotropy((P[b[i]], P[q[i]], P[a[i]]), old, s.metric, at_vertices=True))
+        keep = (_keeps_anisotropy((P[a[i]], P[p[i]], P[b[i]]), old, s.metric, at=MEAN)
+                & _keeps_anisotropy((P[b[i]], P[q[i]], P[a[i]]), old, s.metric, at=MEAN))
         i, gain, ab = i[keep], gain[keep], ab[keep]
     if not len(i):
         return 0
@@ -176,8 +176,7 @@ def _move_round(s: WorkMesh) -> int:
         pick_t = np.zeros(len(verts), np.int64)
         pick_t[undecided] = cand_t
         cr = targets[pick_t[row_vertex[rows]], row_vertex[rows]]
-        guard = _keeps_anisotropy((cr, P[u[rows]], P[w[rows]]), (old[0][rows], old[1][rows]), M,
-                                  at_vertices=True)
+        guard = _keeps_anisotropy((cr, P[u[rows]], P[w[rows]]), (old[0][rows], old[1][rows]), M, at=MEAN)
         passed = np.ones(len(verts), bool)
         np.logical_and.at(passed, row_vertex[rows], guard)
         best[undecided[passed[undecided]]] = cand_t[passed[undecided]]

@@ -29,7 +29,7 @@ import numpy as np
 from ..mesh import signed_areas
 from ..metric.paper import segment_lengths
 from ..metric.tensors import quadratic_form
-from .guards import keeps_anisotropy, old_anisotropy
+from .guards import EXTREME, keeps_anisotropy, old_anisotropy
 from .workmesh import WorkMesh, beta_of, disjoint, keys_of, member
 
 #: An edge shorter than this in the metric, at a poor element, is collapsed.
@@ -193,7 +193,7 @@ def _collapse(s: WorkMesh, cand: np.ndarray, target: np.ndarray, gain_of, dt_of:
         old = old_anisotropy(*s.sizes(tri)[:2], grp, len(cand))
         rows = np.flatnonzero(member(grp, good, len(cand)) & stays)
         keeps = keeps_anisotropy((P[tgt[rows]], P[u[rows]], P[w[rows]]),
-                                 (old[0][grp[rows]], old[1][grp[rows]]), s.metric, at_vertices=True)
+                                 (old[0][grp[rows]], old[1][grp[rows]]), s.metric, at=EXTREME)
         passed = np.ones(len(cand), bool)
         np.logical_and.at(passed, grp[rows], keeps)
         good = good[passed[good]]
@@ -254,7 +254,7 @@ def split_round(s: WorkMesh, below: float, gain_min: float) -> int:
     ok = np.ones(len(g), bool)
     for tri in ((P[p[g]], m[g], P[a[g]]), (m[g], P[q[g]], P[a[g]]), (P[q[g]], m[g], P[b[g]]),
                 (m[g], P[p[g]], P[b[g]])):
-        ok &= keeps_anisotropy(tri, old, s.metric, at_vertices=True)
+        ok &= keeps_anisotropy(tri, old, s.metric, at=EXTREME)
     good = g[ok]
     if not len(good):
         return 0

@@ -18,7 +18,7 @@ import numpy as np
 from ..mesh import signed_areas
 from ..metric.paper import segment_lengths
 from ..metric.tensors import quadratic_form
-from .guards import keeps_anisotropy, old_anisotropy
+from .guards import MEAN, keeps_anisotropy, old_anisotropy
 from .workmesh import WorkMesh, beta_of, disjoint, member
 
 #: Smallest fall of Σ|b − 1| over a vertex's edges for a move to count.
@@ -95,7 +95,7 @@ def relax_round(s: WorkMesh, floor: float) -> int:
     rows = rows[ok[grp[rows]]]
     old = old_anisotropy(*s.sizes(tri[rows])[:2], grp[rows], len(cand))
     guard = keeps_anisotropy((new_pos[grp[rows]], Pu[rows], Pw[rows]),
-                             (old[0][grp[rows]], old[1][grp[rows]]), M, at_vertices=True)
+                             (old[0][grp[rows]], old[1][grp[rows]]), M, at=MEAN)
     np.logical_and.at(ok, grp[rows], guard)
     moved = np.flatnonzero(ok)
     if len(passed_over):  # examined, but a neighbour took the turn: try them again

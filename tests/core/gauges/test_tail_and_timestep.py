@@ -80,7 +80,7 @@ def test_worst_beta(coarse):
     assert coarse[3].min() >= 0.3
 
 
-@pytest.mark.xfail(strict=True, reason="about 0.36 % of the elements have β < 0.5 on coarse")
+@pytest.mark.xfail(strict=True, reason="about 0.45 % of the elements have β < 0.5 on coarse")
 def test_tail_share(coarse):
     assert (coarse[3] < 0.5).mean() <= 0.002
 
@@ -93,7 +93,7 @@ def test_tail_is_half_the_landed_code_s(coarse):
     assert (beta < 0.3).sum() <= 70
 
 
-@pytest.mark.xfail(strict=True, reason="γ is 0.868 on coarse (Table 1: 0.87)")
+@pytest.mark.xfail(strict=True, reason="γ is 0.866 on coarse (Table 1: 0.87)")
 def test_gamma(coarse):
     lengths = coarse[4]
     assert coarse[1]["gauges"]["paper"]["gamma"]["mean"] >= 0.87

@@ -170,18 +170,22 @@ def test_the_guard_bounds_by_hand(monkeypatch):
 
 
 def test_the_guard_takes_the_metric_of_the_corners_by_hand(monkeypatch):
-    """With ``at_vertices`` (every flip, move, split and collapse), the guard's r and h⊥ are the
-    metric's largest r and smallest h⊥ over the centroid and the three corners (hand-made values:
-    r 2, h⊥ 1000 m at the centroid; one corner r 5, h⊥ 400 m): r may reach 1.2 × 5 = 6, h⊥ fall
-    to 0.8 × 400 = 320 m, and no further."""
+    """Read at the corners too (hand-made values: r 2, h⊥ 1000 m at the centroid; corners r 2, 5
+    and 1, the second with h⊥ 400 m), h⊥ may fall to 0.8 × 400 = 320 m and no further; r may
+    reach 1.2 × their mean 2.5 = 3 (MEAN: flips and moves) or 1.2 × their largest 5 = 6
+    (EXTREME: splits and collapses), and no further."""
     import meshviz.core.meshing.guards as opt
 
-    r_new = np.array([5.9, 6.1, 3.0, 3.0])
-    h_new = np.array([900.0, 900.0, 330.0, 310.0])
-    monkeypatch.setattr(opt, "anisotropy", lambda *a: (r_new, h_new, np.full(4, 2.0), np.full(4, 1000.0)))
-    corners = iter([(np.full(4, 2000.0), np.full(4, 1000.0)), (np.full(4, 2000.0), np.full(4, 400.0)),
-                    (np.full(4, 1000.0), np.full(4, 1000.0))])
-    monkeypatch.setattr(opt, "_sizes", lambda xy, metric: next(corners))
-    old = (np.ones(4), np.full(4, 2000.0))
-    ok = opt.keeps_anisotropy((None, None, None), old, metric=None, at_vertices=True)
-    assert ok.tolist() == [True, False, True, False]
+    r_new = np.array([2.9, 3.1, 5.9, 6.1, 2.0, 2.0])
+    h_new = np.array([900.0, 900.0, 900.0, 900.0, 330.0, 310.0])
+    monkeypatch.setattr(opt, "anisotropy", lambda *a: (r_new, h_new, np.full(6, 2.0), np.full(6, 1000.0)))
+    sizes = [(np.full(6, 2000.0), np.full(6, 1000.0)), (np.full(6, 2000.0), np.full(6, 400.0)),
+             (np.full(6, 1000.0), np.full(6, 1000.0))]
+    old = (np.ones(6), np.full(6, 2000.0))
+    got = {}
+    for at in (opt.MEAN, opt.EXTREME):
+        corners = iter(sizes)
+        monkeypatch.setattr(opt, "_sizes", lambda xy, metric: next(corners))
+        got[at] = opt.keeps_anisotropy((None, None, None), old, metric=None, at=at).tolist()
+    assert got[opt.MEAN] == [True, False, False, False, True, False]
+    assert got[opt.EXTREME] == [True, True, True, False, True, False]

@@ -26,7 +26,7 @@ class IsotropicMetric:
         return np.tile([1 / 9, 0.0, 1 / 9], (len(xy), 1))
 
     def at(self, xy):
-        return SimpleNamespace(anisotropy=np.ones(len(xy)), h_perp=np.full(len(xy), 3.0))
+        return SimpleNamespace(anisotropy=np.ones(len(xy)), h_par=np.full(len(xy), 3.0), h_perp=np.full(len(xy), 3.0))
 
 
 class Identity:
@@ -167,3 +167,25 @@ def test_the_guard_bounds_by_hand(monkeypatch):
     assert ok.tolist() == [True, False, True, False, False]
     h_new[4] = 600.0  # ≥ the old 500 m, though < 0.8 × 1000
     assert opt.keeps_anisotropy((None, None, None), (r_old, h_old), metric=None)[4]
+
+
+def test_the_guard_takes_the_metric_of_the_corners_by_hand(monkeypatch):
+    """Read at the corners too (hand-made values: r 2, h⊥ 1000 m at the centroid; corners r 2, 5
+    and 1, the second with h⊥ 400 m), h⊥ may fall to 0.8 × 400 = 320 m and no further; r may
+    reach 1.2 × their mean 2.5 = 3 (MEAN: flips and moves) or 1.2 × their largest 5 = 6
+    (EXTREME: splits and collapses), and no further."""
+    import meshviz.core.meshing.guards as opt
+
+    r_new = np.array([2.9, 3.1, 5.9, 6.1, 2.0, 2.0])
+    h_new = np.array([900.0, 900.0, 900.0, 900.0, 330.0, 310.0])
+    monkeypatch.setattr(opt, "anisotropy", lambda *a: (r_new, h_new, np.full(6, 2.0), np.full(6, 1000.0)))
+    sizes = [(np.full(6, 2000.0), np.full(6, 1000.0)), (np.full(6, 2000.0), np.full(6, 400.0)),
+             (np.full(6, 1000.0), np.full(6, 1000.0))]
+    old = (np.ones(6), np.full(6, 2000.0))
+    got = {}
+    for at in (opt.MEAN, opt.EXTREME):
+        corners = iter(sizes)
+        monkeypatch.setattr(opt, "_sizes", lambda xy, metric: next(corners))
+        got[at] = opt.keeps_anisotropy((None, None, None), old, metric=None, at=at).tolist()
+    assert got[opt.MEAN] == [True, False, False, False, True, False]
+    assert got[opt.EXTREME] == [True, True, True, False, True, False]

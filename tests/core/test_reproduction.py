@@ -38,9 +38,9 @@ def test_coarse_counts_of_table1(report):
 def test_coarse_gauges_against_the_paper_metric(report):
     g = report["gauges"]["paper"]
     assert g["beta"]["mean"] >= TABLE1["coarse"]["beta"]  # 0.83; measured 0.856
-    # Table 1's γ = 0.87 is not reached: 0.854 measured (docs/reproducing-table1.md)
+    # Table 1's γ = 0.87 is not reached: 0.866 measured (docs/reproducing-table1.md)
     assert g["gamma"]["mean"] >= 0.85
-    assert g["edges_in_unit_band"] >= 0.935  # measured 0.942
+    assert g["edges_in_unit_band"] >= 0.935  # measured 0.952
     # measured 194–253 (0.35–0.46 %) over ten last-bit changes of the metric; MMG2D's mesh
     # alone has ≈ 1 200 (2.2 %), and with the optimiser's guard at the centroid alone 246–329
     # (0.44–0.59 %, 0.57 % on this machine): the corners' metric in the guard

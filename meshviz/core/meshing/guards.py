@@ -70,6 +70,8 @@ def keeps_anisotropy(new: tuple, old: tuple, metric: Metric, at: str = CENTROID)
     :data:`MEAN` (flips and moves) the mean of their r and the smallest of their h⊥; with
     :data:`EXTREME` (splits and collapses, whose new triangles are made to resolve that change)
     the largest r and the smallest h⊥."""
+    if at not in (CENTROID, MEAN, EXTREME):
+        raise ValueError(f"keeps_anisotropy: at={at!r} is not one of {CENTROID!r}, {MEAN!r}, {EXTREME!r}")
     r, h, want_r, want_h = anisotropy(*new, metric)
     if at != CENTROID:
         rs = [want_r]

@@ -167,14 +167,12 @@ def island_mesh():
 
 ROOT = Path(__file__).resolve().parents[1]
 
-#: Fixtures that run a coarse mesh (Table 1's, or a GUI window's first mesh): a test using one is
-#: ``slow`` (docs/testing.md).
-SLOW_FIXTURES = {"coarse_job", "coarse_meshes", "win", "fwin"}
-
-
 #: The session fixtures that run Table 1's coarse mesh: every file using one runs on the same
 #: pytest-xdist worker, so the mesh is made once (scripts/test.sh runs ``-n 2 --dist loadgroup``).
 COARSE_FIXTURES = {"coarse_job", "coarse_meshes"}
+#: Fixtures that run a coarse mesh (Table 1's, or a GUI window's first mesh): a test using one is
+#: ``slow`` (docs/testing.md).
+SLOW_FIXTURES = COARSE_FIXTURES | {"win", "fwin"}
 
 
 def pytest_collection_modifyitems(config, items):

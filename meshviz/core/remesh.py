@@ -199,9 +199,9 @@ def iter_view_first(previous, params: Params, view_box_m, cancel: Callable[[], b
         from .meshing.warm import island_changes
 
         changes = island_changes(previous.domain, aims.domain)
-        replaced = _around_changed_islands(changes, base, replaced)
-        islands = _patch_islands(changes, aims.domain, base, replaced, aims.mesher_metric,
-                                 params.mesher.hausdorff)
+        if changes.gone or changes.added:
+            replaced, outline = _around_changed_islands(changes, base, replaced)
+            islands = _patch_islands(changes, aims.domain, outline, aims.mesher_metric, params.mesher.hausdorff)
     patch = yield from iter_patch(base, replaced, aims.mesher_metric, params.mesher, isobath, runner, islands)
     mesh = patch_mesh(patch.mesh, aims.domain)
     optimised = None
@@ -244,16 +244,15 @@ def _filled(triangles) -> shapely.Geometry:
     return shapely.union_all([shapely.Polygon(p.exterior) for p in parts])
 
 
-def _around_changed_islands(changes, mesh: Mesh, replaced: np.ndarray, rounds: int = 3) -> np.ndarray:
+def _around_changed_islands(changes, mesh: Mesh, replaced: np.ndarray, rounds: int = 3):
     """``replaced`` grown to hold whole every island that changes (``changes``, an
     :class:`~meshviz.core.meshing.warm.IslandChanges`) and reaches it: the elements within one
-    local element size of such an island join the patch (at most ``rounds`` times)."""
+    local element size of such an island join the patch (at most ``rounds`` times). Returns the
+    grown ``replaced`` and its outline (:func:`_filled`)."""
     changed = [changes.old[i] for i in changes.gone] + [changes.new[j] for j in changes.added]
-    if not changed:
-        return replaced
     tris = shapely.polygons(mesh.points[mesh.triangles])
+    filled = _filled(tris[replaced])
     for _ in range(rounds):
-        filled = _filled(tris[replaced])
         crossing = [p for p in changed if filled.intersects(p) and not filled.contains(p)]
         if not crossing:
             break
@@ -262,17 +261,17 @@ def _around_changed_islands(changes, mesh: Mesh, replaced: np.ndarray, rounds: i
             reach = p.buffer(np.sqrt(max(p.area, 1.0)) + 2.0 * float(np.sqrt(np.median(mesh.areas()))))
             grow |= shapely.intersects(tris, reach)
         replaced = replaced | grow
-    return replaced
+        filled = _filled(tris[replaced])
+    return replaced, filled
 
 
-def _patch_islands(changes, new, mesh: Mesh, replaced: np.ndarray, metric, hausdorff: float) -> PatchIslands:
-    """The islands the new sea ``new`` drops or adds (``changes``) inside the patch, those added
-    discretised to ``metric`` within the Hausdorff bound; MeshingError when one that changes
-    reaches the patch's edge (it cannot be filled or cut in there)."""
+def _patch_islands(changes, new, filled, metric, hausdorff: float) -> PatchIslands:
+    """The islands the new sea ``new`` drops or adds (``changes``) inside the patch whose outline
+    is ``filled``, those added discretised to ``metric`` within the Hausdorff bound; MeshingError
+    when one that changes reaches the patch's edge (it cannot be filled or cut in there)."""
     from .geo.sea import Ring
     from .meshing.boundary import discretise_ring
 
-    filled = _filled(shapely.polygons(mesh.points[mesh.triangles[replaced]]))
     # matched against every island of the other sea (island_changes): the ring of one that stays
     # may be simplified another way at the new h_min and so reach the patch in one sea only
     dropped = [changes.old[i] for i in changes.gone if filled.intersects(changes.old[i])]

@@ -108,6 +108,7 @@ TILING = (t("test_tiling.py"),)
 IO = (t("test_model_formats.py"), t("test_ugrid_client.py"), t("test_io.py"), t("test_nodestrings.py"))
 INPUT = (t("test_bathymetry.py"), t("test_params.py"), "tests/cli/test_cmd_inputs.py")
 REPORT = (t("test_acceptance.py"), t("test_reproduction.py"))
+SEARCH = (t("test_search.py"),)
 
 #: Written by the author of the tests.
 AUTHOR: tuple[Mutant, ...] = (
@@ -300,6 +301,25 @@ AUTHOR: tuple[Mutant, ...] = (
            '**dict.fromkeys(("km", "kilometre", "kilometres", "kilometer", "kilometers"), 1e3),',
            '**dict.fromkeys(("km", "kilometre", "kilometres", "kilometer", "kilometers"), 1e2),',
            '"6 km" in a parameter file read as 600 m', (*INPUT, t("test_paramfile.py"))),
+    # ---- the searched moves for the tail ------------------------------------------------------
+    Mutant("search-off", "meshviz/core/meshing/search.py",
+           "good = np.flatnonzero(best_score > worst[cand] + gain_min)",
+           "good = np.flatnonzero(best_score > worst[cand] + 1e9)",
+           "no searched move ever made", SEARCH),
+    Mutant("search-unguarded", "meshviz/core/meshing/search.py",
+           "keep = keeps_anisotropy((c, Pu[rows], Pw[rows]), (old[0][rows], old[1][rows]), M, at=MEAN)",
+           "keep = np.ones(len(rows), bool)",
+           "searched moves past the anisotropy guard", SEARCH),
+    Mutant("search-boundary", "meshviz/core/meshing/search.py",
+           "cand = np.flatnonzero((worst < TAIL) & ~s.boundary & touched)",
+           "cand = np.flatnonzero((worst < TAIL) & touched)",
+           "boundary vertices searched off the coast", SEARCH),
+    Mutant("search-not-narrowed", "meshviz/core/meshing/search.py",
+           "centre, half = best_pos.copy(), half / 3.0", "centre, half = best_pos.copy(), half",
+           "the grid never narrowed around the best", SEARCH),
+    Mutant("search-any-triangle", "meshviz/core/meshing/search.py",
+           "b = np.where(pos, b, -1.0)", "b = np.where(pos | True, b, -1.0)",
+           "positions that invert a triangle taken", SEARCH),
 )
 
 #: The kinds of bug a reviewer found that every test passed, one mutant each.

@@ -1,6 +1,6 @@
 """Local optimisation in the integrated metric after MMG2D: edge flips and vertex moves, then
-collapses and splits, moves for the edge lengths, flips and moves again, and (with a time step
-asked) collapses of the edges too short for it.
+collapses and splits, moves for the edge lengths, flips and moves again, searched moves for the
+worst elements, and (with a time step asked) collapses of the edges too short for it.
 
 MMG2D knows the metric only at its vertices and interpolates it along an edge, while the
 gauges of eqs (8)–(10) integrate the metric of the bathymetry along each edge
@@ -31,7 +31,10 @@ instead of 7).
 4. **Moves for the edge lengths** towards unit length in the integrated metric, for γ (eq. 10;
    :mod:`meshviz.core.meshing.relax`), then vertex moves again, each with the flips it makes
    worth it.
-5. **With ``min_dt``** (:mod:`meshviz.core.metric.timestep`): the shortest edges of the elements
+5. **Searched moves for the tail**: each interior vertex of an element with β < 0.5 tried on
+   a grid of positions over its star, the grid narrowed around the best
+   (:mod:`meshviz.core.meshing.search`), each round with the flips it makes worth it.
+6. **With ``min_dt``** (:mod:`meshviz.core.metric.timestep`): the shortest edges of the elements
    that do not allow it collapsed (:func:`~meshviz.core.meshing.refine.cfl_round`).
 
 Boundary edges and boundary vertices are never touched: the coast stays on its isobath within
@@ -215,9 +218,12 @@ SEAM_LAYERS = 3
 #: Rounds of splits and collapses, and of moves for the edge lengths.
 REFINE_ROUNDS = 6
 RELAX_ROUNDS = 3
+#: Rounds of searched moves for the tail (:mod:`meshviz.core.meshing.search`).
+SEARCH_ROUNDS = 10
 #: The stages of one piece, with their rounds at most (for progress).
 STAGES = (("flips", FLIP_ROUNDS), ("moves", MOVE_ROUNDS), ("refine", REFINE_ROUNDS),
-          ("lengths", RELAX_ROUNDS), ("moves", MOVE_ROUNDS), ("time step", REFINE_ROUNDS))
+          ("lengths", RELAX_ROUNDS), ("moves", MOVE_ROUNDS), ("search", SEARCH_ROUNDS),
+          ("time step", REFINE_ROUNDS))
 
 
 def _shape_rounds(s: WorkMesh, counts: dict, flips_first: bool):
@@ -265,6 +271,20 @@ def _relax_rounds(s: WorkMesh, counts: dict):
             break
 
 
+def _search_rounds(s: WorkMesh, counts: dict):
+    """Searched moves for the tail (:mod:`meshviz.core.meshing.search`), each followed by the
+    flips it makes worth it; counted with the moves."""
+    from .search import search_round
+
+    for _ in range(SEARCH_ROUNDS):
+        k = search_round(s, MIN_GAIN)
+        counts["moves"] += k
+        counts["flips"] += _flip_round(s) if k else 0
+        yield
+        if not k:
+            break
+
+
 def _cfl_rounds(s: WorkMesh, counts: dict):
     """With a time step asked (``metric.min_dt``, :mod:`meshviz.core.metric.timestep`): the
     shortest edges of the elements that do not allow it collapsed (:func:`~meshviz.core.meshing.refine.cfl_round`)."""
@@ -293,12 +313,13 @@ def _iter_work(points: np.ndarray, triangles: np.ndarray, piece: np.ndarray, met
     s = WorkMesh(points[local], sub_t.reshape(-1, 3), metric)
     counts = {"flips": 0, "moves": 0, "collapses": 0, "splits": 0, "length_moves": 0,
               "cpu": {"lengths_measured": clock() - c0, "flips_and_moves": 0.0, "refine": 0.0,
-                      "length_moves": 0.0}}
+                      "length_moves": 0.0, "search": 0.0}}
     total = sum(k for _, k in STAGES)
     done = 0
     for stage, key in ((_shape_rounds(s, counts, True), "flips_and_moves"),
                        (_refine_rounds(s, counts), "refine"), (_relax_rounds(s, counts), "length_moves"),
-                       (_shape_rounds(s, counts, False), "flips_and_moves"), (_cfl_rounds(s, counts), "refine")):
+                       (_shape_rounds(s, counts, False), "flips_and_moves"), (_search_rounds(s, counts), "search"),
+                       (_cfl_rounds(s, counts), "refine")):
         c = clock()
         for _ in stage:
             done += 1

@@ -70,8 +70,8 @@ def search_round(s: WorkMesh, gain_min: float) -> int:
     offsets = _grid()
     for _ in range(LEVELS):
         at = centre[None] + offsets[:, None] * half[None]  # (k, nv, 2)
-        score, lengths = _scores(at, row, first, Pu, Pw, luw, mate, M)
-        _take_guarded(at, score, best_pos, best_score, row, first, Pu, Pw, old, M)
+        score = _scores(at, row, first, Pu, Pw, luw, mate, M)
+        _take_guarded(at, score, best_pos, best_score, row, Pu, Pw, old, M)
         centre, half = best_pos.copy(), half / 3.0
     good = np.flatnonzero(best_score > worst[cand] + gain_min)
     if not len(good):
@@ -90,7 +90,7 @@ def search_round(s: WorkMesh, gain_min: float) -> int:
 
 def _scores(at, row, first, Pu, Pw, luw, mate, M):
     """The worst β of each vertex's star with the vertex at each of positions ``at`` (k, nv, 2):
-    (k, nv), −1 where a triangle is not positive; and the new edges' lengths (k, rows)."""
+    (k, nv), −1 where a triangle is not positive."""
     k = len(at)
     c = at[:, row].reshape(-1, 2)
     Uu, Ww = np.tile(Pu, (k, 1)), np.tile(Pw, (k, 1))
@@ -98,10 +98,10 @@ def _scores(at, row, first, Pu, Pw, luw, mate, M):
     lvu = segment_lengths(c, Uu, M).reshape(k, -1)
     b = beta_of(lvu, np.broadcast_to(luw, lvu.shape), lvu[:, mate])
     b = np.where(pos, b, -1.0)
-    return np.minimum.reduceat(b, first, axis=1), lvu
+    return np.minimum.reduceat(b, first, axis=1)
 
 
-def _take_guarded(at, score, best_pos, best_score, row, first, Pu, Pw, old, M) -> None:
+def _take_guarded(at, score, best_pos, best_score, row, Pu, Pw, old, M) -> None:
     """Each vertex's best position at this level that beats its best so far and passes the
     anisotropy guard, into ``best_pos`` and ``best_score`` (in place). The guard is asked of
     each vertex's best remaining position only, then of the next where that fails."""

@@ -7,7 +7,6 @@ import pytest
 from meshviz.core.meshing import search
 from meshviz.core.meshing.search import TAIL, search_round
 from meshviz.core.meshing.workmesh import WorkMesh
-
 from tests.core.meshing.test_refine import Isotropic, beta_by_hand, fan
 
 #: An irregular ring of six vertices (radii 3.0–3.9, h = 3): no position of the centre vertex

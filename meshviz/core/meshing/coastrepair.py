@@ -26,7 +26,7 @@ from ..gauges.quality import shape_gauge
 from ..mesh import COAST, signed_areas
 from ..metric.paper import Metric, segment_lengths
 from .isobath import Isobath, deviation
-from .workmesh import WorkMesh, disjoint
+from .workmesh import WorkMesh, disjoint, star_owners
 
 #: A coast vertex with an edge shorter than this in the metric is merged, where it may be.
 SHORT = 0.5
@@ -129,10 +129,7 @@ def _merge_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.nda
     good = np.flatnonzero(best_gain > GAIN)
     if not len(good):
         return np.empty(0, np.int64), []
-    owners = [np.full(len(good), -1, np.int64) for _ in range(int(cnt.max()))]
-    for j, col in enumerate(owners):
-        has = cnt[good] > j
-        col[has] = tri[first[good[has]] + j]
+    owners = star_owners(tri, first, cnt, good)
     # merges that share no triangle are apart along the coast too: their links stay apart
     pick = np.sort(good[disjoint(np.argsort(-best_gain[good], kind="stable"), owners, len(s.t))])
     side = best_side[pick]

@@ -60,7 +60,7 @@ from ..progress import Heartbeat, Progress
 from .guards import H_SLACK, MEAN, R_SLACK  # noqa: F401 (the guard's slacks, named here too)
 from .guards import keeps_anisotropy as _keeps_anisotropy
 from .guards import midpoint_lengths as _midpoint_lengths
-from .workmesh import WorkMesh, beta_of, disjoint, keys_of, member
+from .workmesh import WorkMesh, beta_of, disjoint, keys_of, member, star_owners
 
 #: Elements with β below this in the integrated metric are worked on.
 BELOW = 0.6
@@ -197,10 +197,7 @@ def _move_round(s: WorkMesh) -> int:
     if not len(good):
         return 0
     # vertices that share no triangle move together: mark each good vertex's triangles
-    owners = [np.full(len(good), -1, np.int64) for _ in range(int(cnt.max()))]
-    for j in range(int(cnt.max())):
-        has = cnt[good] > j
-        owners[j][has] = tri_i[first[good[has]] + j]
+    owners = star_owners(tri_i, first, cnt, good)
     pick = good[disjoint(np.argsort(-gain[good], kind="stable"), owners, len(s.t))]
     P[verts[pick]] = targets[best[pick], pick]
     rows = np.flatnonzero(member(row_vertex, pick, len(verts)))

@@ -30,22 +30,12 @@ from ..mesh import signed_areas
 from ..metric.paper import segment_lengths
 from ..metric.tensors import quadratic_form
 from .guards import EXTREME, keeps_anisotropy, old_anisotropy
-from .workmesh import WorkMesh, beta_of, disjoint, keys_of, member
+from .workmesh import WorkMesh, beta_of, disjoint, keys_of, member, star_owners
 
 #: An edge shorter than this in the metric, at a poor element, is collapsed.
 SHORT = 0.5
 #: An interior edge longer than this in the metric, at a poor element, is split.
 LONG = 1.5
-
-
-def _owners(tri: np.ndarray, first: np.ndarray, cnt: np.ndarray) -> list[np.ndarray]:
-    """Each group's triangle ids as one (groups,) array per slot (-1 for none), for
-    :func:`disjoint`; groups are the star rows ``first[g]:first[g] + cnt[g]``."""
-    out = [np.full(len(first), -1, np.int64) for _ in range(int(cnt.max(initial=0)))]
-    for j, col in enumerate(out):
-        has = cnt > j
-        col[has] = tri[first[has] + j]
-    return out
 
 
 def _shortest(values: np.ndarray, first: np.ndarray, cnt: np.ndarray) -> np.ndarray:
@@ -199,7 +189,7 @@ def _collapse(s: WorkMesh, cand: np.ndarray, target: np.ndarray, gain_of, dt_of:
         good = good[passed[good]]
     if not len(good):
         return 0
-    owners = [o[good] for o in _owners(tri, first, cnt)]
+    owners = star_owners(tri, first, cnt, good)
     pick = good[disjoint(np.argsort(-gain[good], kind="stable"), owners, len(s.t))]
     chosen = member(grp, pick, len(cand))
     drop = np.zeros(len(s.t), bool)

@@ -19,7 +19,7 @@ from ..mesh import signed_areas
 from ..metric.paper import segment_lengths
 from ..metric.tensors import quadratic_form
 from .guards import MEAN, keeps_anisotropy, old_anisotropy
-from .workmesh import WorkMesh, beta_of, disjoint, member
+from .workmesh import WorkMesh, beta_of, disjoint, member, star_owners
 
 #: Smallest fall of Σ|b − 1| over a vertex's edges for a move to count.
 GAIN = 1e-3
@@ -78,10 +78,7 @@ def relax_round(s: WorkMesh, floor: float) -> int:
     good = np.flatnonzero(best >= 0)
     if not len(good):
         return 0
-    owners = [np.full(len(good), -1, np.int64) for _ in range(int(cnt.max()))]
-    for j, col in enumerate(owners):
-        has = cnt[good] > j
-        col[has] = tri[first[good[has]] + j]
+    owners = star_owners(tri, first, cnt, good)
     pick = good[disjoint(np.argsort(-(err_old - best_err)[good], kind="stable"), owners, len(s.t))]
     passed_over = good[~member(good, pick, len(cand))]
     new_pos = here + np.asarray(STEPS)[np.maximum(best, 0)][:, None] * (target - here)

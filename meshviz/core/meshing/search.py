@@ -25,7 +25,7 @@ import numpy as np
 from ..mesh import signed_areas
 from ..metric.paper import segment_lengths
 from .guards import MEAN, keeps_anisotropy
-from .workmesh import WorkMesh, beta_of, disjoint, member
+from .workmesh import WorkMesh, beta_of, disjoint, member, star_owners
 
 #: Elements with β below this are searched around.
 TAIL = 0.5
@@ -76,10 +76,7 @@ def search_round(s: WorkMesh, gain_min: float) -> int:
     good = np.flatnonzero(best_score > worst[cand] + gain_min)
     if not len(good):
         return 0
-    owners = [np.full(len(good), -1, np.int64) for _ in range(int(cnt.max()))]
-    for j, col in enumerate(owners):
-        has = cnt[good] > j
-        col[has] = tri[first[good[has]] + j]
+    owners = star_owners(tri, first, cnt, good)
     gain = best_score[good] - worst[cand[good]]
     pick = good[disjoint(np.argsort(-gain, kind="stable"), owners, len(s.t))]
     P[cand[pick]] = best_pos[pick]

@@ -69,6 +69,17 @@ def order_of(values: np.ndarray) -> np.ndarray:
     return np.argsort(values.astype(np.int64) * max(k, 1) + np.arange(k), kind="quicksort")
 
 
+def star_owners(tri: np.ndarray, first: np.ndarray, cnt: np.ndarray, stars: np.ndarray) -> list[np.ndarray]:
+    """The triangles of each of ``stars`` (indices into ``first`` and ``cnt``: star g's rows are
+    ``first[g]:first[g] + cnt[g]`` of ``tri``), one (len(stars),) array per slot, -1 for none:
+    the ``owners`` of :func:`disjoint`."""
+    out = [np.full(len(stars), -1, np.int64) for _ in range(int(cnt[stars].max(initial=0)))]
+    for j, col in enumerate(out):
+        has = cnt[stars] > j
+        col[has] = tri[first[stars[has]] + j]
+    return out
+
+
 def disjoint(order: np.ndarray, owners: list[np.ndarray], m: int) -> np.ndarray:
     """Greedy: of the candidates in ``order`` (best first), those whose triangles (``owners``:
     one (k,) array per triangle slot, -1 for none) no earlier pick has taken; in ``order``.

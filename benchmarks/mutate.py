@@ -307,7 +307,7 @@ AUTHOR: tuple[Mutant, ...] = (
            "good = np.flatnonzero(best_score > worst[cand] + 1e9)",
            "no searched move ever made", SEARCH),
     Mutant("search-unguarded", "meshviz/core/meshing/search.py",
-           "keep = keeps_anisotropy((c, Pu[rows], Pw[rows]), (old[0][rows], old[1][rows]), M, at=MEAN)",
+           "keep = keeps_anisotropy((at[kk[pair], vv[pair]], Pu[rows], Pw[rows]), (old[0][rows], old[1][rows]), M, at=MEAN)",
            "keep = np.ones(len(rows), bool)",
            "searched moves past the anisotropy guard", SEARCH),
     Mutant("search-boundary", "meshviz/core/meshing/search.py",

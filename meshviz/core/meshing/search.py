@@ -71,7 +71,7 @@ def search_round(s: WorkMesh, gain_min: float) -> int:
     for _ in range(LEVELS):
         at = centre[None] + offsets[:, None] * half[None]  # (k, nv, 2)
         score = _scores(at, row, first, Pu, Pw, luw, mate, M)
-        _take_guarded(at, score, best_pos, best_score, row, Pu, Pw, old, M)
+        _take_guarded(at, score, best_pos, best_score, row, first, cnt, Pu, Pw, old, M)
         centre, half = best_pos.copy(), half / 3.0
     good = np.flatnonzero(best_score > worst[cand] + gain_min)
     if not len(good):
@@ -98,26 +98,23 @@ def _scores(at, row, first, Pu, Pw, luw, mate, M):
     return np.minimum.reduceat(b, first, axis=1)
 
 
-def _take_guarded(at, score, best_pos, best_score, row, Pu, Pw, old, M) -> None:
+def _take_guarded(at, score, best_pos, best_score, row, first, cnt, Pu, Pw, old, M) -> None:
     """Each vertex's best position at this level that beats its best so far and passes the
-    anisotropy guard, into ``best_pos`` and ``best_score`` (in place). The guard is asked of
-    each vertex's best remaining position only, then of the next where that fails."""
-    nv = len(best_pos)
-    ranked = np.argsort(-score, axis=0, kind="stable")  # (k, nv)
-    open_ = np.ones(nv, bool)
-    for rank in range(len(at)):
-        pick = ranked[rank]
-        s_here = score[pick, np.arange(nv)]
-        open_ &= s_here > best_score
-        todo = np.flatnonzero(open_)
-        if not len(todo):
-            return
-        rows = np.flatnonzero(member(row, todo, nv))
-        c = at[pick[row[rows]], row[rows]]
-        keep = keeps_anisotropy((c, Pu[rows], Pw[rows]), (old[0][rows], old[1][rows]), M, at=MEAN)
-        passed = np.ones(nv, bool)
-        np.logical_and.at(passed, row[rows], keep)
-        won = todo[passed[todo]]
-        best_pos[won] = at[pick[won], won]
-        best_score[won] = s_here[won]
-        open_[won] = False
+    anisotropy guard, into ``best_pos`` and ``best_score`` (in place). The guard is asked in one
+    call, of every position that beats its vertex's best."""
+    kk, vv = np.nonzero(score > best_score[None])
+    if not len(kk):
+        return
+    n = cnt[vv]
+    pair = np.repeat(np.arange(len(kk)), n)
+    starts = np.concatenate([[0], np.cumsum(n)[:-1]])
+    rows = np.repeat(first[vv], n) + np.arange(len(pair)) - np.repeat(starts, n)
+    keep = keeps_anisotropy((at[kk[pair], vv[pair]], Pu[rows], Pw[rows]), (old[0][rows], old[1][rows]), M, at=MEAN)
+    passed = np.logical_and.reduceat(keep, starts)
+    masked = np.full(score.shape, -np.inf)
+    masked[kk[passed], vv[passed]] = score[kk[passed], vv[passed]]
+    pick = np.argmax(masked, axis=0)
+    top = masked[pick, np.arange(len(best_score))]
+    won = np.flatnonzero(top > best_score)
+    best_pos[won] = at[pick[won], won]
+    best_score[won] = top[won]

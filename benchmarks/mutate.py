@@ -320,6 +320,13 @@ AUTHOR: tuple[Mutant, ...] = (
     Mutant("search-any-triangle", "meshviz/core/meshing/search.py",
            "b = np.where(pos, b, -1.0)", "b = np.where(pos | True, b, -1.0)",
            "positions that invert a triangle taken", SEARCH),
+    Mutant("search-flag-ignored", "meshviz/core/meshing/optimise.py",
+           'stages += [(_search_rounds(s, counts), "search")] if search else []',
+           'stages += [(_search_rounds(s, counts), "search")]',
+           "search=False does not leave the searched moves out", (t("test_optimise.py"),)),
+    Mutant("view-searches", "meshviz/core/remesh.py",
+           "search=False)", "search=True)",
+           "the view-first preview runs the searched moves", (t("test_remesh_view.py"),)),
 )
 
 #: The kinds of bug a reviewer found that every test passed, one mutant each.

@@ -206,7 +206,9 @@ def iter_view_first(previous, params: Params, view_box_m, cancel: Callable[[], b
     mesh = patch_mesh(patch.mesh, aims.domain)
     optimised = None
     if params.mesher.optimise:
-        mesh, optimised = yield from iter_optimise(mesh, aims.mesher_metric, prepared.projector, runner.t0)
+        # a preview: without the searched moves, which the whole sea that replaces it has
+        mesh, optimised = yield from iter_optimise(mesh, aims.mesher_metric, prepared.projector, runner.t0,
+                                                   search=False)
     mesh.validate(patch=True)
     yield Measuring("view", len(patch.passes), len(patch.passes), mesh.n_vertices, mesh.n_elements,
                     runner.elapsed(), "measuring the view's gauges", mesh=mesh)

@@ -298,12 +298,12 @@ def _cfl_rounds(s: WorkMesh, counts: dict):
             break
 
 
-def _iter_work(points: np.ndarray, triangles: np.ndarray, piece: np.ndarray, metric: Metric):
+def _iter_work(points: np.ndarray, triangles: np.ndarray, piece: np.ndarray, metric: Metric, search: bool = True):
     """Every stage (module docstring) inside ``piece`` (element indices); its rim vertices stay
     and its rim edges are not touched. Yields (round, total, counts) after every round; returns
     (``piece``, local vertex ids (l,), the piece's points (l + j, 2): its vertices, then j new
     ones, its triangles (k, 3) in those local ids, counts). ``counts`` has the changes of each
-    kind and the CPU seconds of each stage."""
+    kind and the CPU seconds of each stage. ``search``: with the searched moves (stage 5)."""
     clock = time.process_time
     c0 = clock()
     local, sub_t = np.unique(triangles[piece].ravel(), return_inverse=True)
@@ -313,10 +313,10 @@ def _iter_work(points: np.ndarray, triangles: np.ndarray, piece: np.ndarray, met
                       "length_moves": 0.0, "search": 0.0}}
     total = sum(k for _, k in STAGES)
     done = 0
-    for stage, key in ((_shape_rounds(s, counts, True), "flips_and_moves"),
-                       (_refine_rounds(s, counts), "refine"), (_relax_rounds(s, counts), "length_moves"),
-                       (_shape_rounds(s, counts, False), "flips_and_moves"), (_search_rounds(s, counts), "search"),
-                       (_cfl_rounds(s, counts), "refine")):
+    stages = [(_shape_rounds(s, counts, True), "flips_and_moves"), (_refine_rounds(s, counts), "refine"),
+              (_relax_rounds(s, counts), "length_moves"), (_shape_rounds(s, counts, False), "flips_and_moves")]
+    stages += [(_search_rounds(s, counts), "search")] if search else []
+    for stage, key in stages + [(_cfl_rounds(s, counts), "refine")]:
         c = clock()
         for _ in stage:
             done += 1
@@ -325,9 +325,9 @@ def _iter_work(points: np.ndarray, triangles: np.ndarray, piece: np.ndarray, met
     return piece, local, s.p, s.t, counts
 
 
-def _work(points, triangles, piece, metric):
+def _work(points, triangles, piece, metric, search=True):
     """:func:`_iter_work` to the end (in a forked child for one part)."""
-    gen = _iter_work(points, triangles, piece, metric)
+    gen = _iter_work(points, triangles, piece, metric, search)
     while True:
         try:
             next(gen)
@@ -397,8 +397,8 @@ def _seam(triangles: np.ndarray, n: int, shared: np.ndarray) -> np.ndarray:
     return np.flatnonzero(layers_from(triangles, n, shared, SEAM_LAYERS))
 
 
-def iter_optimise(mesh: Mesh, metric: Metric, projector,
-                  t0: float | None = None) -> Generator[Progress, None, tuple[Mesh, dict]]:
+def iter_optimise(mesh: Mesh, metric: Metric, projector, t0: float | None = None,
+                  search: bool = True) -> Generator[Progress, None, tuple[Mesh, dict]]:
     """Flips, vertex moves, splits, collapses and moves for the edge lengths, where β <
     :data:`BELOW` in ``metric`` (the lengths everywhere); yields Progress.
 
@@ -408,7 +408,10 @@ def iter_optimise(mesh: Mesh, metric: Metric, projector,
     boundary edges and tags (renumbered), its interior vertices possibly moved, added or
     removed; ``info`` has ``flips``, ``moves``, ``splits``, ``collapses``, ``length_moves``,
     ``vertices_moved``, ``vertices_added``, ``vertices_removed`` and ``cpu_seconds`` per stage.
-    ``mesh`` is not modified.
+    ``mesh`` is not modified. ``search=False`` leaves out the searched moves for the tail
+    (:mod:`meshviz.core.meshing.search`): the explorer's view-first preview does, because the
+    whole sea replaces it seconds later and its latency is what the user waits for (the search
+    took 0.05–0.38 CPU s of a named camera's patch on coarse, up to 70 % of its optimiser).
     """
     from ..executor import fork_map
 
@@ -417,7 +420,7 @@ def iter_optimise(mesh: Mesh, metric: Metric, projector,
     parts = _pieces_of(mesh.points, mesh.triangles)
     n_v, n_e = mesh.n_vertices, mesh.n_elements
     if len(parts) > 1:
-        gen = fork_map(_work, [(mesh.points, mesh.triangles, part, metric) for part in parts])
+        gen = fork_map(_work, [(mesh.points, mesh.triangles, part, metric, search) for part in parts])
         while True:
             try:
                 tick = next(gen)
@@ -434,7 +437,7 @@ def iter_optimise(mesh: Mesh, metric: Metric, projector,
     else:
         pieces = parts
     for piece in pieces:
-        gen = _iter_work(work.points, work.triangles, piece, metric)
+        gen = _iter_work(work.points, work.triangles, piece, metric, search)
         while True:
             try:
                 rnd, total, counts = next(gen)

@@ -96,3 +96,4 @@ def test_a_move_must_gain_more_than_asked(gain):
     best, _ = brute_force_best(61)
     assert 0.5 < best < 0.9
     assert search_round(s, gain if gain < 0.5 else best) == (1 if gain < 0.5 else 0)
+

@@ -400,7 +400,8 @@ def _seam(triangles: np.ndarray, n: int, shared: np.ndarray) -> np.ndarray:
 def iter_optimise(mesh: Mesh, metric: Metric, projector, t0: float | None = None,
                   search: bool = True) -> Generator[Progress, None, tuple[Mesh, dict]]:
     """Flips, vertex moves, splits, collapses and moves for the edge lengths, where β <
-    :data:`BELOW` in ``metric`` (the lengths everywhere); yields Progress.
+    :data:`BELOW` in ``metric`` (the lengths everywhere), then searched moves where β < 0.5;
+    yields Progress.
 
     A big mesh is worked on in :data:`PARTS` parts at once, then along their seams
     (:data:`SPLIT_ABOVE`). ``projector`` (:class:`~meshviz.core.geo.projection.Projector`)

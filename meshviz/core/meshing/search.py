@@ -9,8 +9,8 @@ position of one vertex that lifts the worst β of its star above 0.3, within the
 guard (:mod:`meshviz.core.meshing.guards`).
 
 Each interior vertex of an element with β < :data:`TAIL` is tried at :data:`GRID` ×
-:data:`GRID` positions spread over its star's bounding box, then on a grid a third as wide
-around the best so far, :data:`LEVELS` times. A position is judged as the gauges judge: the
+:data:`GRID` positions spread over its star's bounding box, then on grids each a third as wide
+as the last around the best so far, :data:`LEVELS` grids in all. A position is judged as the gauges judge: the
 worst β (eq. 8) of the vertex's triangles from their integrated edge lengths (eq. 9). The best
 position whose triangles are all positive and pass the guard (at :data:`~meshviz.core.meshing.guards.MEAN`,
 as the other moves) is taken when it raises that worst β by more than ``gain_min``. Vertices

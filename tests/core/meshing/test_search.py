@@ -2,7 +2,6 @@
 in a metric of known size, against a brute-force search written apart from the code."""
 
 import numpy as np
-import pytest
 
 from meshviz.core.meshing import search
 from meshviz.core.meshing.search import TAIL, search_round
@@ -86,14 +85,12 @@ def test_a_position_the_guard_refuses_is_not_taken(monkeypatch):
     np.testing.assert_array_equal(s.p, pts)
 
 
-@pytest.mark.parametrize("gain", [1e-3, 0.5])
-def test_a_move_must_gain_more_than_asked(gain):
+def test_a_move_must_gain_more_than_asked():
     """From worst β 0.02 the best position reaches 0.88 (the brute-force search): a move is
     made for a gain of 0.001, and not when a gain of 0.88 is asked."""
     start = 0.92 * RING[0] + [0.0, 0.3]
-    pts = star_at(start)
-    s = WorkMesh(pts, fan(pts), Isotropic())
     best, _ = brute_force_best(61)
     assert 0.5 < best < 0.9
-    assert search_round(s, gain if gain < 0.5 else best) == (1 if gain < 0.5 else 0)
-
+    for gain, moved in ((1e-3, 1), (best, 0)):
+        pts = star_at(start)
+        assert search_round(WorkMesh(pts, fan(pts), Isotropic()), gain) == moved

@@ -123,11 +123,7 @@ def _move_round(s: WorkMesh) -> int:
     """One round of vertex moves (module docstring, 2.) over the poor vertices with a triangle
     changed since the last round; returns the number moved."""
     P, M = s.p, s.metric
-    worst = s.worst()
-    touched = s.touched("move")
-    s.seen("move")
-    cand = np.flatnonzero((worst < BELOW) & ~s.boundary)
-    cand = cand[touched[cand]]
+    cand, worst = s.poor_vertices("move", BELOW)
     if not len(cand):
         return 0
     # star rows: (candidate vertex, one of its triangles) with the opposite edge (u, w)

@@ -49,10 +49,7 @@ def collapse_round(s: WorkMesh, below: float, gain_min: float) -> int:
     """Collapse the short edges of poor interior vertices (module docstring, 1.); returns the
     number made. ``below``: the β under which an element is poor; ``gain_min``: the smallest
     gain in the worst β of the elements changed."""
-    worst = s.worst()
-    touched = s.touched("collapse")
-    s.seen("collapse")
-    cand = np.flatnonzero((worst < below) & ~s.boundary & touched)
+    cand, worst = s.poor_vertices("collapse", below)
     if not len(cand):
         return 0
     star = s.star(cand)

@@ -46,10 +46,7 @@ def search_round(s: WorkMesh, gain_min: float) -> int:
     """One round of searched moves (module docstring) over the interior vertices of elements
     with β < :data:`TAIL` that have a triangle changed since the last round; returns the
     number of vertices moved."""
-    worst = s.worst()
-    touched = s.touched("search")
-    s.seen("search")
-    cand = np.flatnonzero((worst < TAIL) & ~s.boundary & touched)
+    cand, worst = s.poor_vertices("search", TAIL)
     if not len(cand):
         return 0
     star = s.star(cand)

@@ -271,6 +271,15 @@ class WorkMesh:
         """``op`` has examined everything: clear its stale flags."""
         self.stale[op][:] = False
 
+    def poor_vertices(self, op: str, below: float) -> tuple[np.ndarray, np.ndarray]:
+        """What ``op`` works on next: the interior vertices (sorted) with an element of β <
+        ``below`` and a triangle changed since ``op`` last looked, and the worst β of every
+        vertex (n,) (:meth:`worst`); ``op``'s stale flags are cleared (:meth:`seen`)."""
+        worst = self.worst()
+        touched = self.touched(op)
+        self.seen(op)
+        return np.flatnonzero((worst < below) & ~self.boundary & touched), worst
+
     def tensor(self, verts: np.ndarray) -> np.ndarray:
         """The metric's projected tensor at ``verts`` (k,) (k, 3), sampled once per position."""
         miss = verts[np.isnan(self._tensor[verts, 0])]

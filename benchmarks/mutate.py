@@ -109,6 +109,7 @@ IO = (t("test_model_formats.py"), t("test_ugrid_client.py"), t("test_io.py"), t(
 INPUT = (t("test_bathymetry.py"), t("test_params.py"), "tests/cli/test_cmd_inputs.py")
 REPORT = (t("test_acceptance.py"), t("test_reproduction.py"))
 SEARCH = (t("test_search.py"),)
+SLIDE = (t("test_coastslide.py"), t("test_coastrepair.py"))
 
 #: Written by the author of the tests.
 AUTHOR: tuple[Mutant, ...] = (
@@ -301,6 +302,26 @@ AUTHOR: tuple[Mutant, ...] = (
            '**dict.fromkeys(("km", "kilometre", "kilometres", "kilometer", "kilometers"), 1e3),',
            '**dict.fromkeys(("km", "kilometre", "kilometres", "kilometer", "kilometers"), 1e2),',
            '"6 km" in a parameter file read as 600 m', (*INPUT, t("test_paramfile.py"))),
+    # ---- the coast slides --------------------------------------------------------------------
+    Mutant("slide-off", "meshviz/core/meshing/coastslide.py",
+           "good = np.flatnonzero(~np.isnan(best_f))",
+           "good = np.flatnonzero(np.isnan(best_f) & False)",
+           "no coast vertex ever slid", SLIDE),
+    Mutant("slide-unbounded", "meshviz/core/meshing/coastslide.py",
+           "fine = within_bound(isobath, P[t[ci]], c2, hausdorff) & within_bound(isobath, c2, P[o[ci]], hausdorff)",
+           "fine = np.ones(len(ci), bool)",
+           "slides past the Hausdorff bound", (*SLIDE, t("test_acceptance.py"))),
+    Mutant("slide-off-isobath", "meshviz/core/meshing/coastslide.py",
+           "P[cand[pick]] = _places(isobath, ring[pick], start[pick] + best_f[pick] * span[pick])",
+           "P[cand[pick]] = _places(isobath, ring[pick], start[pick] + best_f[pick] * span[pick]) + 1e-3 * np.abs(P[cand[pick]]).max()",
+           "a slid vertex left just off the isobath", (*SLIDE, t("test_acceptance.py"))),
+    Mutant("slide-unguarded", "meshviz/core/meshing/coastslide.py",
+           "fine[j] &= _guarded(c2[j], ci[j], first, cnt, P[u], P[w], old, M)",
+           "fine[j] &= True",
+           "slides past the anisotropy guard", SLIDE),
+    Mutant("slide-not-refined", "meshviz/core/meshing/coastslide.py",
+           "LEVELS = 2", "LEVELS = 1",
+           "only the first, coarse level of places", SLIDE),
     # ---- the searched moves for the tail ------------------------------------------------------
     Mutant("search-off", "meshviz/core/meshing/search.py",
            "good = np.flatnonzero(best_score > worst[cand] + gain_min)",

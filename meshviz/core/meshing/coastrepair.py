@@ -20,12 +20,13 @@ made together, in rounds, until none is left.
 from __future__ import annotations
 
 import numpy as np
-import shapely
 
 from ..gauges.quality import shape_gauge
 from ..mesh import COAST, signed_areas
 from ..metric.paper import Metric, segment_lengths
-from .isobath import Isobath, deviation
+from .coastslide import ROUNDS as SLIDE_ROUNDS
+from .coastslide import slide_round
+from .isobath import Isobath, crosses_boundary, deviation, within_bound
 from .workmesh import WorkMesh, disjoint, star_owners
 
 #: A coast vertex with an edge shorter than this in the metric is merged, where it may be.
@@ -49,34 +50,6 @@ def _coast_links(edges: np.ndarray, tags: np.ndarray, n: int):
     other = np.zeros(n, bool)
     other[edges[tags != COAST].ravel()] = True
     return nb, (deg == 2) & ~other
-
-
-def _within_bound(isobath: Isobath, a: np.ndarray, b: np.ndarray, hausdorff: float) -> np.ndarray:
-    """(k,) bool: chords a → b ((k, 2) each), both ends on one ring of the isobath, that stay
-    within ``hausdorff`` × their length of the isobath they span."""
-    tol = 1e-6 * (1.0 + np.abs(np.vstack([a, b])).max(initial=0.0))
-    _, ring, u, dist = isobath.nearest(np.vstack([a, b]))
-    k = len(a)
-    on = (dist[:k] < tol) & (dist[k:] < tol) & (ring[:k] == ring[k:])
-    ok = np.zeros(k, bool)
-    if on.any():
-        i = np.flatnonzero(on)
-        dev, _ = isobath.chord_deviation(ring[i], u[i], u[k + i], a[i], b[i])
-        ok[i] = dev <= hausdorff
-    return ok
-
-
-def _crossing(points: np.ndarray, edges: np.ndarray, a: np.ndarray, b: np.ndarray,
-              ends: np.ndarray) -> np.ndarray:
-    """(k,) bool: new chords a → b that meet a boundary edge other than those at their ends
-    (``ends`` (k, 3): the chord's vertices and the vertex it replaces)."""
-    lines = shapely.linestrings(np.stack([points[edges[:, 0]], points[edges[:, 1]]], axis=1))
-    new = shapely.linestrings(np.stack([a, b], axis=1))
-    i, j = shapely.STRtree(lines).query(new, predicate="intersects")
-    mine = (edges[j][:, :, None] == ends[i][:, None, :]).any(axis=(1, 2))
-    out = np.zeros(len(a), bool)
-    out[i[~mine]] = True
-    return out
 
 
 def _merge_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.ndarray,
@@ -110,12 +83,12 @@ def _merge_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.nda
             new_edge = stays & (x != T) & (x != third[grp])
             ok[new_edge] &= s.find(T[new_edge], x[new_edge]) < 0
         valid = np.logical_and.reduceat(ok, first) & (np.add.reduceat(gone.astype(np.int64), first) == 1)
-        valid &= _within_bound(isobath, P[tgt], P[oth], hausdorff)
+        valid &= within_bound(isobath, P[tgt], P[oth], hausdorff)
         # the coast edge made must be new: an island of three coast vertices would fold shut
         valid &= s.find(tgt, oth) < 0
         if valid.any():
             ends = np.column_stack([tgt, oth, cand])
-            valid[valid] &= ~_crossing(P, edges, P[tgt[valid]], P[oth[valid]], ends[valid])
+            valid[valid] &= ~crosses_boundary(P, edges, P[tgt[valid]], P[oth[valid]], ends[valid])
         need = stays & valid[grp]
         lt = np.zeros(len(v))
         lt[need] = segment_lengths(P[T[need]], P[u[need]], s.metric)
@@ -161,7 +134,7 @@ def repair_coast(points: np.ndarray, triangles: np.ndarray, edges: np.ndarray, t
     n = len(points)
     nb, movable = _coast_links(edges, tags, n)
     if not movable.any():  # no coast that may change (a tile of open sea)
-        return points, triangles, edges, tags, {"merged": 0, **deviation(points, edges, tags, isobath)}
+        return points, triangles, edges, tags, {"merged": 0, "slid": 0, **deviation(points, edges, tags, isobath)}
     # the coastal band: the triangles of every coast vertex that may go, and one ring more
     hit = np.zeros(n, bool)
     hit[np.flatnonzero(movable)] = True
@@ -184,10 +157,16 @@ def repair_coast(points: np.ndarray, triangles: np.ndarray, edges: np.ndarray, t
             nb[o, nb[o] == c] = t
             nb[c] = -1
             movable[c] = False
+    slid = np.zeros(n, bool)  # where a merge would break the bound, along the isobath instead
+    for _ in range(SLIDE_ROUNDS):
+        moved = slide_round(s, nb, movable, edges, isobath, hausdorff, SHORT, GAIN)
+        if not len(moved):
+            break
+        slid[moved] = True
     tri = np.vstack([triangles[~band], s.t])
     used = np.zeros(n, bool)
     used[tri.ravel()] = True
     new_id = np.cumsum(used) - 1
-    pts, tri, edges = points[used], new_id[tri], new_id[edges]
-    fig = {"merged": len(removed), **deviation(pts, edges, tags, isobath)}
+    pts, tri, edges = s.p[used], new_id[tri], new_id[edges]
+    fig = {"merged": len(removed), "slid": int(slid.sum()), **deviation(pts, edges, tags, isobath)}
     return pts, tri, edges, tags, fig

@@ -125,6 +125,34 @@ class Isobath:
         return chord_ratio(self._vertices[0][g], np.asarray(chord_a, float), np.asarray(chord_b, float)), idx
 
 
+def within_bound(isobath: Isobath, a: np.ndarray, b: np.ndarray, hausdorff: float) -> np.ndarray:
+    """(k,) bool: chords a → b ((k, 2) each), both ends on one ring of the isobath, that stay
+    within ``hausdorff`` × their length of the isobath they span."""
+    tol = 1e-6 * (1.0 + np.abs(np.vstack([a, b])).max(initial=0.0))
+    _, ring, u, dist = isobath.nearest(np.vstack([a, b]))
+    k = len(a)
+    on = (dist[:k] < tol) & (dist[k:] < tol) & (ring[:k] == ring[k:])
+    ok = np.zeros(k, bool)
+    if on.any():
+        i = np.flatnonzero(on)
+        dev, _ = isobath.chord_deviation(ring[i], u[i], u[k + i], a[i], b[i])
+        ok[i] = dev <= hausdorff
+    return ok
+
+
+def crosses_boundary(points: np.ndarray, edges: np.ndarray, a: np.ndarray, b: np.ndarray,
+              ends: np.ndarray) -> np.ndarray:
+    """(k,) bool: new chords a → b that meet a boundary edge other than those at their ends
+    (``ends`` (k, 3): the chord's vertices and the vertex it replaces)."""
+    lines = shapely.linestrings(np.stack([points[edges[:, 0]], points[edges[:, 1]]], axis=1))
+    new = shapely.linestrings(np.stack([a, b], axis=1))
+    i, j = shapely.STRtree(lines).query(new, predicate="intersects")
+    mine = (edges[j][:, :, None] == ends[i][:, None, :]).any(axis=(1, 2))
+    out = np.zeros(len(a), bool)
+    out[i[~mine]] = True
+    return out
+
+
 def deviation(points: np.ndarray, edges: np.ndarray, tags: np.ndarray, isobath: Isobath) -> dict:
     """How far the mesh coast strays from the isobath, relative to the local edge length.
 

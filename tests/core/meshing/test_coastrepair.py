@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from meshviz.core.mesh import COAST, signed_areas
-from meshviz.core.meshing.coastrepair import _within_bound, repair_coast
-from meshviz.core.meshing.isobath import Isobath
+from meshviz.core.meshing.coastrepair import repair_coast
+from meshviz.core.meshing.isobath import Isobath, within_bound
 from meshviz.core.meshing.mesher import iter_mesh
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import prepare
@@ -28,7 +28,7 @@ def sea(synthetic_bathymetry):
 
 
 def test_the_bound_is_the_independent_measure(sea):
-    """For chords between points of one isobath ring, _within_bound says what shapely's
+    """For chords between points of one isobath ring, within_bound says what shapely's
     measure (tests/independent.py) says: the spanned isobath within 0.25 × the chord."""
     domain, _, _ = sea
     iso = Isobath(domain)
@@ -40,7 +40,7 @@ def test_the_bound_is_the_independent_measure(sea):
         a.append(ring[i])
         b.append(ring[j])
     a, b = np.vstack(a), np.vstack(b)
-    ours = _within_bound(iso, a, b, 0.25)
+    ours = within_bound(iso, a, b, 0.25)
     pts = np.vstack([a, b])
     edges = np.column_stack([np.arange(300), 300 + np.arange(300)])
     dev, off = coast_deviation(pts, edges, np.full(300, COAST), [r.xy for r in domain.rings])

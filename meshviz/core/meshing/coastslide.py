@@ -1,0 +1,169 @@
+"""Coast vertices slid along the isobath, where merging them would break the Hausdorff bound.
+
+The merges of :mod:`meshviz.core.meshing.coastrepair` remove a coast vertex too close to a
+neighbour only where the chord that replaces its two coast edges stays within the bound. At a
+narrow feature (a spit, an inlet's mouth, a fjord's corner: the Jade Bight, the Kerry
+peninsulas, the Gironde on coarse) it does not, and the vertex stays 0.1–0.3 h⊥ from its
+neighbour, its elements slivers (β 0.03–0.3) that set an explicit model's time step.
+
+Such a vertex c need not go: it may move along the isobath it lies on, between its two coast
+neighbours t and o. Each coast vertex that may move (on two coast edges and no other boundary
+edge) whose triangles hold an element with β < :data:`BELOW` or an edge shorter than
+:data:`~meshviz.core.meshing.coastrepair.SHORT` in the metric is tried at :data:`PLACES` places
+spread evenly (in the ring's vertex parameter) over the isobath from t to o through c, then at
+as many again within one spacing of the best. A place is taken when
+
+- the two new coast edges t → c' and c' → o stay within ``hausdorff`` × their length of the
+  isobath they span (:func:`~meshviz.core.meshing.isobath.deviation`'s measure) and cross no
+  other boundary edge;
+- every triangle of c is positive at c' and their angles at c' sum to less than a turn;
+- every triangle passes the anisotropy guard (:mod:`meshviz.core.meshing.guards`, at
+  :data:`~meshviz.core.meshing.guards.MEAN`, as the vertex moves);
+- the worst β (eq. 8, integrated lengths of eq. 9) of c's triangles rises by more than
+  :data:`~meshviz.core.meshing.coastrepair.GAIN`.
+
+c stays on the isobath, so the coast keeps its fit; the triangulation is unchanged. Slides that
+share no triangle are made together, in rounds.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..mesh import signed_areas
+from ..metric.paper import segment_lengths
+from .guards import MEAN, keeps_anisotropy
+from .isobath import Isobath, crosses_boundary, within_bound
+from .workmesh import WorkMesh, beta_of, disjoint, star_owners
+
+#: Coast vertices with an element of β below this (or a short edge) are tried.
+BELOW = 0.5
+#: Places tried per level along the isobath between the two coast neighbours.
+PLACES = 32
+#: Levels: evenly over the arc, then within one spacing of the best.
+LEVELS = 2
+ROUNDS = 6
+
+
+def _arcs(isobath: Isobath, P: np.ndarray, t: np.ndarray, c: np.ndarray, o: np.ndarray):
+    """The isobath from t through c to o, for k vertices at once: (ok (k,), ring (k,), start
+    param (k,), signed span (k,)): the param of a place at fraction f is start + f·span (mod the
+    ring's vertex count). ``ok`` is False where the three are not on one ring (to round-off)."""
+    k = len(c)
+    tol = 1e-6 * (1.0 + np.abs(P).max(initial=0.0))
+    _, ring, u, dist = isobath.nearest(np.vstack([P[t], P[c], P[o]]))
+    ring, u, dist = ring.reshape(3, k), u.reshape(3, k), dist.reshape(3, k)
+    ok = (dist < tol).all(axis=0) & (ring[0] == ring[1]) & (ring[1] == ring[2])
+    n = np.array([len(r) - 1 for r in isobath.rings])[ring[1]]
+    d1, d2 = (u[1] - u[0]) % n, (u[2] - u[1]) % n
+    fwd = d1 + d2
+    back = 2 * n - fwd  # the other way round: (n − d1) + (n − d2)
+    span = np.where(fwd <= back, fwd, -back)
+    ok &= (np.abs(span) < n) & (span != 0)
+    return ok, ring[1], u[0], span
+
+
+def _places(isobath: Isobath, ring: np.ndarray, param: np.ndarray) -> np.ndarray:
+    """Points of rings ``ring`` at float vertex params ``param`` (same shape, any), shape + (2,)."""
+    rings = isobath.rings
+    n = np.array([len(r) - 1 for r in rings])
+    offs = np.concatenate([[0], np.cumsum(n + 1)])
+    flat = np.vstack(rings)
+    p = param % n[ring]
+    i = np.minimum(np.floor(p).astype(np.int64), n[ring] - 1)
+    f = (p - i)[..., None]
+    a = flat[offs[ring] + i]
+    return a + f * (flat[offs[ring] + i + 1] - a)
+
+
+def slide_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.ndarray,
+                isobath: Isobath, hausdorff: float, short: float, gain_min: float) -> int:
+    """One round of slides (module docstring) over the coast vertices that may move (``nb``,
+    ``movable``: :func:`~meshviz.core.meshing.coastrepair._coast_links`'s) with a triangle
+    changed since the last round; returns the vertices moved. ``edges``: the boundary edges."""
+    worst = s.worst()
+    near = np.zeros(s.n, bool)
+    near[s.edges[s.L < short].ravel()] = True
+    cand = np.flatnonzero(movable & ((worst < BELOW) | near) & s.touched("slide"))
+    s.seen("slide")
+    if not len(cand):
+        return cand
+    P, M = s.p, s.metric
+    t, o = nb[cand, 0], nb[cand, 1]
+    ok, ring, start, span = _arcs(isobath, P, t, cand, o)
+    cand, t, o, ring, start, span = cand[ok], t[ok], o[ok], ring[ok], start[ok], span[ok]
+    if not len(cand):
+        return cand
+    tri, _, u, w, first, cnt = s.rows(cand)
+    row = np.repeat(np.arange(len(cand)), cnt)
+    luw = s.length(u, w)
+    old = s.sizes(tri)[:2]
+    best_f = np.full(len(cand), np.nan)
+    best = np.minimum.reduceat(s.beta()[tri], first)
+    base = best.copy()
+    lo, width = np.zeros(len(cand)), np.ones(len(cand))
+    for _ in range(LEVELS):
+        f = lo[:, None] + width[:, None] * (np.arange(PLACES) + 0.5)[None] / PLACES  # (nc, k)
+        f = np.clip(f, 1e-3, 1 - 1e-3)
+        at = _places(isobath, np.broadcast_to(ring[:, None], f.shape), start[:, None] + f * span[:, None])
+        score = _fan_scores(at, row, first, P[u], P[w], luw, M)
+        ci, ki = np.nonzero(score > best[:, None] + gain_min)
+        if len(ci):
+            c2 = at[ci, ki]
+            fine = within_bound(isobath, P[t[ci]], c2, hausdorff) & within_bound(isobath, c2, P[o[ci]], hausdorff)
+            ends = np.column_stack([t[ci], o[ci], cand[ci]])
+            for a, b in ((P[t[ci]], c2), (c2, P[o[ci]])):
+                j = np.flatnonzero(fine)
+                fine[j] &= ~crosses_boundary(P, edges, a[j], b[j], ends[j])
+            j = np.flatnonzero(fine)
+            fine[j] &= _guarded(c2[j], ci[j], first, cnt, P[u], P[w], old, M)
+            masked = np.full(score.shape, -np.inf)
+            masked[ci[fine], ki[fine]] = score[ci[fine], ki[fine]]
+            pick = np.argmax(masked, axis=1)
+            top = masked[np.arange(len(cand)), pick]
+            won = np.flatnonzero(top > best)
+            best[won], best_f[won] = top[won], f[won, pick[won]]
+        # the next level: one spacing either side of the best place so far
+        here = np.where(np.isnan(best_f), lo + 0.5 * width, best_f)
+        width = 2.0 * width / PLACES
+        lo = here - 0.5 * width
+    good = np.flatnonzero(~np.isnan(best_f))
+    if not len(good):
+        return np.empty(0, np.int64)
+    owners = star_owners(tri, first, cnt, good)
+    gain = best[good] - base[good]
+    pick = good[disjoint(np.argsort(-gain, kind="stable"), owners, len(s.t))]
+    P[cand[pick]] = _places(isobath, ring[pick], start[pick] + best_f[pick] * span[pick])
+    s.moved(cand[pick])
+    return cand[pick]
+
+
+def _fan_scores(at, row, first, Pu, Pw, luw, M):
+    """The worst β of each vertex's triangles with the vertex at ``at`` (nc, k, 2): (nc, k), −1
+    where a triangle is not positive or the angles at the vertex sum to a turn or more."""
+    nc, k = at.shape[:2]
+    c = at[row]  # (r, k, 2)
+    U = np.broadcast_to(Pu[:, None], c.shape)
+    W = np.broadcast_to(Pw[:, None], c.shape)
+    cu, uu, ww = c.reshape(-1, 2), U.reshape(-1, 2), W.reshape(-1, 2)
+    pos = (signed_areas(cu, uu, ww) > 0).reshape(-1, k)
+    a, b = uu - cu, ww - cu
+    ang = np.arctan2(a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0], (a * b).sum(axis=1)).reshape(-1, k)
+    lcu = segment_lengths(cu, uu, M).reshape(-1, k)
+    lcw = segment_lengths(cu, ww, M).reshape(-1, k)
+    beta = np.where(pos, beta_of(lcu, np.broadcast_to(luw[:, None], lcu.shape), lcw), -1.0)
+    score = np.minimum.reduceat(beta, first, axis=0)
+    turn = np.add.reduceat(np.where(pos, ang, 0.0), first, axis=0)
+    return np.where(turn < 2 * np.pi - 1e-9, score, -1.0)
+
+
+def _guarded(c2, ci, first, cnt, Pu, Pw, old, M) -> np.ndarray:
+    """(len(ci),) bool: every triangle of vertex ``ci`` at place ``c2`` passes the guard."""
+    if not len(ci):
+        return np.zeros(0, bool)
+    n = cnt[ci]
+    starts = np.concatenate([[0], np.cumsum(n)[:-1]]).astype(np.int64)
+    pair = np.repeat(np.arange(len(ci)), n)
+    rows = np.repeat(first[ci], n) + np.arange(n.sum()) - np.repeat(starts, n)
+    keep = keeps_anisotropy((c2[pair], Pu[rows], Pw[rows]), (old[0][rows], old[1][rows]), M, at=MEAN)
+    return np.logical_and.reduceat(keep, starts)

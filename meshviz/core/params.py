@@ -175,8 +175,11 @@ class MesherParams:
     move_coast : bool
         Let MMG2D move the coast's vertices (within ``hausdorff`` × h_min of its input), putting
         them back on the 0 m isobath and splitting the edges that stray beyond the bound after
-        every pass (:mod:`meshviz.core.meshing.coastfit`); no pass with the coast fixed follows. False
-        freezes the coast at its first discretisation (required edges throughout).
+        every pass (:mod:`meshviz.core.meshing.coastfit`); no pass with the coast fixed follows.
+        After the passes, coast vertices closer than the metric allows are merged
+        (:mod:`~meshviz.core.meshing.coastrepair`) or slid along the isobath
+        (:mod:`~meshviz.core.meshing.coastslide`) within the bound. False freezes the coast at
+        its first discretisation (required edges throughout).
     optimise : bool
         After MMG2D, flip edges and move interior vertices where β < 0.6 in the metric MMG2D was
         handed, integrated along the edges as the gauges do (:mod:`meshviz.core.meshing.optimise`); the

@@ -83,7 +83,8 @@ def test_the_view_is_the_mesh_a_cold_run_makes_there(coarse_prepared, base, cold
 def test_the_patch_fits_back_by_its_frozen_rim(coarse_prepared, base):
     box = _box(coarse_prepared, "hebridean-slope")
     view = drain(iter_view_first(base, NEW, box))
-    assert view.meshed.optimised["cpu_seconds"]["search"] == 0.0  # a preview: no searched moves
+    for stage in ("tail_collapses", "search"):  # a preview: no tail collapses, no searched moves
+        assert view.meshed.optimised["cpu_seconds"][stage] == 0.0
     m = view.mesh
     m.validate(patch=True)  # conforming, positive, its boundary exactly its tagged edges
     rim = m.boundary_edges[m.boundary_tags == INTERFACE]

@@ -1,6 +1,6 @@
 """Local optimisation in the integrated metric after MMG2D: edge flips and vertex moves, then
-collapses and splits, moves for the edge lengths, flips and moves again, searched moves for the
-worst elements, and (with a time step asked) collapses of the edges too short for it.
+collapses and splits, moves for the edge lengths, flips and moves again, collapses and searched
+moves for the worst elements, and (with a time step asked) collapses of the edges too short for it.
 
 MMG2D knows the metric only at its vertices and interpolates it along an edge, while the
 gauges of eqs (8)–(10) integrate the metric of the bathymetry along each edge
@@ -31,9 +31,11 @@ instead of 7).
 4. **Moves for the edge lengths** towards unit length in the integrated metric, for γ (eq. 10;
    :mod:`meshviz.core.meshing.relax`), then vertex moves again, each with the flips it makes
    worth it.
-5. **Searched moves for the tail**: each interior vertex of an element with β < 0.5 tried on
-   a grid of positions over its star, the grid narrowed around the best
-   (:mod:`meshviz.core.meshing.search`), each round with the flips it makes worth it.
+5. **The tail**: each interior vertex of an element with β < 0.5 joined to one of the
+   element's other vertices where that lifts its star
+   (:func:`~meshviz.core.meshing.refine.tail_collapse_round`), then tried on a grid of
+   positions over its star, the grid narrowed around the best (:mod:`meshviz.core.meshing.search`),
+   each round with the flips it makes worth it.
 6. **With ``min_dt``** (:mod:`meshviz.core.metric.timestep`): the shortest edges of the elements
    that do not allow it collapsed (:func:`~meshviz.core.meshing.refine.cfl_round`).
 
@@ -213,9 +215,11 @@ REFINE_ROUNDS = 6
 RELAX_ROUNDS = 3
 #: Rounds of searched moves for the tail (:mod:`meshviz.core.meshing.search`).
 SEARCH_ROUNDS = 10
+#: Rounds of tail collapses, the element's two other vertices in turn.
+TAIL_ROUNDS = 6
 #: The stages of one piece, with their rounds at most (for progress).
 STAGES = (("flips", FLIP_ROUNDS), ("moves", MOVE_ROUNDS), ("refine", REFINE_ROUNDS),
-          ("lengths", RELAX_ROUNDS), ("moves", MOVE_ROUNDS), ("search", SEARCH_ROUNDS),
+          ("lengths", RELAX_ROUNDS), ("moves", MOVE_ROUNDS), ("tail", TAIL_ROUNDS), ("search", SEARCH_ROUNDS),
           ("time step", REFINE_ROUNDS))
 
 
@@ -264,6 +268,23 @@ def _relax_rounds(s: WorkMesh, counts: dict):
             break
 
 
+def _tail_rounds(s: WorkMesh, counts: dict):
+    """Tail collapses (:func:`~meshviz.core.meshing.refine.tail_collapse_round`), the element's
+    next vertex and the one after in turn, each round with the flips it makes worth it; until
+    two rounds in a row make none."""
+    from .refine import tail_collapse_round
+
+    idle = 0
+    for r in range(TAIL_ROUNDS):
+        k = tail_collapse_round(s, MIN_GAIN, r % 2)
+        counts["collapses"] += k
+        counts["flips"] += _flip_round(s) if k else 0
+        yield
+        idle = 0 if k else idle + 1
+        if idle == 2:
+            break
+
+
 def _search_rounds(s: WorkMesh, counts: dict):
     """Searched moves for the tail (:mod:`meshviz.core.meshing.search`), each followed by the
     flips it makes worth it; counted with the moves."""
@@ -299,19 +320,20 @@ def _iter_work(points: np.ndarray, triangles: np.ndarray, piece: np.ndarray, met
     and its rim edges are not touched. Yields (round, total, counts) after every round; returns
     (``piece``, local vertex ids (l,), the piece's points (l + j, 2): its vertices, then j new
     ones, its triangles (k, 3) in those local ids, counts). ``counts`` has the changes of each
-    kind and the CPU seconds of each stage. ``search``: with the searched moves (stage 5)."""
+    kind and the CPU seconds of each stage. ``search``: with the tail (stage 5: the tail
+    collapses and the searched moves)."""
     clock = time.process_time
     c0 = clock()
     local, sub_t = np.unique(triangles[piece].ravel(), return_inverse=True)
     s = WorkMesh(points[local], sub_t.reshape(-1, 3), metric)
     counts = {"flips": 0, "moves": 0, "collapses": 0, "splits": 0, "length_moves": 0,
               "cpu": {"lengths_measured": clock() - c0, "flips_and_moves": 0.0, "refine": 0.0,
-                      "length_moves": 0.0, "search": 0.0}}
+                      "length_moves": 0.0, "tail_collapses": 0.0, "search": 0.0}}
     total = sum(k for _, k in STAGES)
     done = 0
     stages = [(_shape_rounds(s, counts, True), "flips_and_moves"), (_refine_rounds(s, counts), "refine"),
               (_relax_rounds(s, counts), "length_moves"), (_shape_rounds(s, counts, False), "flips_and_moves")]
-    stages += [(_search_rounds(s, counts), "search")] if search else []
+    stages += [(_tail_rounds(s, counts), "tail_collapses"), (_search_rounds(s, counts), "search")] if search else []
     for stage, key in stages + [(_cfl_rounds(s, counts), "refine")]:
         c = clock()
         for _ in stage:
@@ -396,8 +418,8 @@ def _seam(triangles: np.ndarray, n: int, shared: np.ndarray) -> np.ndarray:
 def iter_optimise(mesh: Mesh, metric: Metric, projector, t0: float | None = None,
                   search: bool = True) -> Generator[Progress, None, tuple[Mesh, dict]]:
     """Flips, vertex moves, splits, collapses and moves for the edge lengths, where β <
-    :data:`BELOW` in ``metric`` (the lengths everywhere), then searched moves where β < 0.5;
-    yields Progress.
+    :data:`BELOW` in ``metric`` (the lengths everywhere), then tail collapses and searched moves
+    where β < 0.5; yields Progress.
 
     A big mesh is worked on in :data:`PARTS` parts at once, then along their seams
     (:data:`SPLIT_ABOVE`). ``projector`` (:class:`~meshviz.core.geo.projection.Projector`)
@@ -405,8 +427,8 @@ def iter_optimise(mesh: Mesh, metric: Metric, projector, t0: float | None = None
     boundary edges and tags (renumbered), its interior vertices possibly moved, added or
     removed; ``info`` has ``flips``, ``moves``, ``splits``, ``collapses``, ``length_moves``,
     ``vertices_moved``, ``vertices_added``, ``vertices_removed`` and ``cpu_seconds`` per stage.
-    ``mesh`` is not modified. ``search=False`` leaves out the searched moves for the tail
-    (:mod:`meshviz.core.meshing.search`): the explorer's view-first preview does, because the
+    ``mesh`` is not modified. ``search=False`` leaves out the tail (the tail collapses and the
+    searched moves, :mod:`meshviz.core.meshing.search`): the explorer's view-first preview does, because the
     whole sea replaces it seconds later and its latency is what the user waits for (the search
     took 0.05–0.38 CPU s of a named camera's patch on coarse, up to 70 % of its optimiser).
     """

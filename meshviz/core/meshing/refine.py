@@ -15,6 +15,12 @@ every new triangle positive, within the anisotropy guard of :mod:`meshviz.core.m
    already (the star would fold).
 2. **Split.** An interior edge of a poor element longer than :data:`LONG` in the metric gets a
    vertex where its metric length is halved, its two triangles becoming four.
+3. **Tail collapse** (:func:`tail_collapse_round`). An interior vertex of an element with β <
+   :data:`TAIL` is joined to one of the element's two other vertices whatever the length of
+   their edge, where the worst β of its star rises and no edge it makes is longer than
+   :data:`TAIL_LONG`. A vertex inside a triangle of three vertices no move can help (its
+   three triangles have β 0.46 at best in a uniform metric, the outer one 1): on coarse, of the
+   worst elements left after every other stage, a third are lifted this way.
 
 Boundary vertices and edges are never touched (the coast keeps its fit to the isobath, and a
 region's rim stays). Operations that share no triangle are made together.
@@ -36,6 +42,10 @@ from .workmesh import WorkMesh, beta_of, disjoint, keys_of, member, star_owners
 SHORT = 0.5
 #: An interior edge longer than this in the metric, at a poor element, is split.
 LONG = 1.5
+#: Elements with β below this have their interior vertices joined to the element's others.
+TAIL = 0.5
+#: No edge a tail collapse makes may be longer than this in the metric.
+TAIL_LONG = 2.0
 
 
 def _shortest(values: np.ndarray, first: np.ndarray, cnt: np.ndarray) -> np.ndarray:
@@ -170,6 +180,7 @@ def _collapse(s: WorkMesh, cand: np.ndarray, target: np.ndarray, gain_of, dt_of:
     c = SimpleNamespace()
     c.cand, c.tri, c.first, c.stays = cand, tri, first, stays
     c.new_worst = np.minimum.reduceat(b_new, first)
+    c.longest = np.maximum.reduceat(np.where(need & new_edge, l_tu, 0.0), first)  # of the edges made
     if dt_of is not None:
         c.new_dt = _new_time_steps(s, tgt, u, w, dt_of)
     gain = np.where(ok_v, gain_of(c), -np.inf)
@@ -208,6 +219,27 @@ def _new_time_steps(s: WorkMesh, a: np.ndarray, b: np.ndarray, c: np.ndarray, co
     deep = depth.max(axis=0)
     with np.errstate(divide="ignore"):
         return np.where(deep > 0, courant * lengths.min(axis=0) / np.sqrt(G * np.maximum(deep, 1e-300)), np.inf)
+
+
+def tail_collapse_round(s: WorkMesh, gain_min: float, side: int) -> int:
+    """Tail collapses (module docstring, 3.): each interior vertex of an element with β <
+    :data:`TAIL` joined to the element's next vertex (``side`` 0) or the one after (1), the
+    first such element of each vertex; returns the number made. ``gain_min``: the smallest gain
+    in the worst β of the vertex's star."""
+    poor = s.t[s.beta() < TAIL]
+    v = np.concatenate([poor[:, i] for i in range(3)])
+    u = np.concatenate([poor[:, (i + 1 + side) % 3] for i in range(3)])
+    inner = ~s.boundary[v]
+    v, first = np.unique(v[inner], return_index=True)
+    if not len(v):
+        return 0
+    u = u[inner][first]
+    old = s.worst()[v]
+
+    def gain_of(c):
+        return np.where(c.longest <= TAIL_LONG, c.new_worst - old - gain_min, -np.inf)
+
+    return _collapse(s, v, u, gain_of)
 
 
 def split_round(s: WorkMesh, below: float, gain_min: float) -> int:

@@ -115,15 +115,15 @@ def _short_and_thin(coarse):
     return edge / h_perp, h_long / h_short
 
 
-@pytest.mark.xfail(strict=True, reason="about 15 elements at coastal necks and land spikes narrower "
-                   "than 0.3 h⊥ (the Jade Bight, the Gironde, fjord mouths): no mesh change within "
-                   "the Hausdorff bound removes them (docs/method.md)")
+@pytest.mark.xfail(strict=True, reason="5–11 elements at coastal necks and land spikes narrower "
+                   "than 0.3 h⊥ (the Jade Bight, Kerry, the Gironde, fjord mouths): neither a merge "
+                   "nor a slide within the Hausdorff bound removes them (docs/method.md)")
 def test_no_edge_shorter_than_a_third_of_h_perp(coarse):
     ratio, _ = _short_and_thin(coarse)
     assert (ratio < 0.3).sum() == 0
 
 
-@pytest.mark.xfail(strict=True, reason="a few coastal slivers of the same features, r 30–50")
+@pytest.mark.xfail(strict=True, reason="2–6 coastal slivers of the same features, r 23–50")
 def test_no_aspect_above_twice_the_cap(coarse):
     _, r = _short_and_thin(coarse)
     assert (r > 2 * COARSE.metric.max_anisotropy).sum() == 0

@@ -119,3 +119,4 @@ def test_the_repaired_coast_is_a_valid_boundary_on_coarse(coarse_prepared, h_min
     tagged = np.sort(mesh.boundary_edges.min(1) * n + mesh.boundary_edges.max(1))
     np.testing.assert_array_equal(tagged, key[count == 1])  # each boundary edge once, no other
     assert meshed.coast_fit["merged"] > 0
+    assert meshed.coast_fit["slid"] > 0  # where merging would break the bound (coastslide)

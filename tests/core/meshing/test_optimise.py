@@ -125,16 +125,17 @@ def test_poor_elements_are_repaired_and_the_boundary_and_anisotropy_kept(jittere
 
 
 def test_the_searched_moves_shrink_the_tail_unless_left_out(jittered):
-    """The same shaken mesh, optimised with and without the searched moves for the tail
-    (meshviz.core.meshing.search; the explorer's view-first preview leaves them out): with them,
-    fewer elements with β < 0.5 and no worse a worst β; without, no time spent on them."""
+    """The same shaken mesh, optimised with and without the tail (its collapses and the searched
+    moves of meshviz.core.meshing.search; the explorer's view-first preview leaves them out):
+    with it, fewer elements with β < 0.5 and no worse a worst β; without, no time spent on it."""
     prep, metric, mesh = jittered
     on, info_on = drain(iter_optimise(mesh, metric, prep.projector))
     off, info_off = drain(iter_optimise(mesh, metric, prep.projector, search=False))
     b_on, b_off = assess(on, metric).beta, assess(off, metric).beta
     assert (b_on < 0.5).sum() < (b_off < 0.5).sum()
     assert b_on.min() >= b_off.min()
-    assert info_on["cpu_seconds"]["search"] > 0.0 and info_off["cpu_seconds"]["search"] == 0.0
+    for stage in ("tail_collapses", "search"):
+        assert info_on["cpu_seconds"][stage] > 0.0 and info_off["cpu_seconds"][stage] == 0.0
 
 
 def test_the_pipeline_optimises_by_default_and_reports_it(jittered, synthetic_bathymetry):

@@ -1,5 +1,5 @@
-"""Splits, collapses, moves for the edge lengths and the time-step collapses after MMG2D
-(meshviz.core.meshing.refine, relax), on hand-made meshes in a metric of known sizes."""
+"""Splits, collapses, tail collapses, moves for the edge lengths and the time-step collapses after
+MMG2D (meshviz.core.meshing.refine, relax), on hand-made meshes in a metric of known sizes."""
 
 import dataclasses
 from types import SimpleNamespace
@@ -9,7 +9,8 @@ import pytest
 
 from meshviz.core.gauges.quality import shape_gauge
 from meshviz.core.mesh import signed_areas
-from meshviz.core.meshing.refine import cfl_round, collapse_round, split_round, time_steps
+from meshviz.core.meshing import refine
+from meshviz.core.meshing.refine import cfl_round, collapse_round, split_round, tail_collapse_round, time_steps
 from meshviz.core.meshing.relax import relax_round
 from meshviz.core.meshing.workmesh import WorkMesh
 
@@ -79,6 +80,52 @@ def test_a_vertex_next_to_another_is_collapsed():
     assert collapse_round(s, 0.6, 1e-3) == 1
     assert not s.used()[7] and len(s.t) == 6
     np.testing.assert_allclose(beta_by_hand(s.p, s.t), 1.0, atol=1e-9)
+
+
+def test_a_vertex_inside_a_triangle_is_joined_to_a_corner():
+    """A vertex at the centre of an equilateral triangle of side 3 (h = 3): its three triangles
+    have β 0.464 by hand, the best any position gives them (the centre, by symmetry), and its
+    edges are 0.577 long, too long for a collapse. The tail collapse joins it to a corner: one
+    triangle, β 1 by hand, the corners where they were."""
+    corners = np.array([[0.0, 0.0], [3.0, 0.0], [1.5, 1.5 * np.sqrt(3.0)]])
+    pts = np.vstack([corners, corners.mean(axis=0)])
+    tri = np.array([[0, 1, 3], [1, 2, 3], [2, 0, 3]])
+    assert beta_by_hand(pts, tri) == pytest.approx([0.4641] * 3, abs=1e-4)
+    assert collapse_round(WorkMesh(pts, tri, Isotropic(3.0)), 0.6, 1e-3) == 0
+    s = WorkMesh(pts, tri, Isotropic(3.0))
+    assert tail_collapse_round(s, 1e-3, 0) == 1
+    assert len(s.t) == 1 and set(s.t[0]) == {0, 1, 2}
+    assert beta_by_hand(s.p, s.t) == pytest.approx([1.0], abs=1e-9)
+    np.testing.assert_array_equal(s.p[:3], corners)
+
+
+def test_a_tail_collapse_that_would_make_an_edge_too_long_is_refused(monkeypatch):
+    """A vertex 0.3 from a side of a square (β of that sliver 0.11 by hand, h = 3): joined to a
+    corner, the square's two triangles are right-isosceles (β 0.717) with a new diagonal √2 × the
+    side. With the side 3 (diagonal 1.41 in the metric) it is made; with the side 4.8 (2.26)
+    it is refused, and made once TAIL_LONG is 3: the bound on the edge made is what refuses."""
+    def square(side):
+        pts = np.array([[0.0, 0.0], [side, 0.0], [side, side], [0.0, side], [side / 2, 0.3]])
+        return pts, np.array([[0, 1, 4], [1, 2, 4], [2, 3, 4], [3, 0, 4]])
+
+    pts, tri = square(4.8)
+    assert beta_by_hand(pts, tri).min() < 0.3
+    assert tail_collapse_round(WorkMesh(*square(3.0), Isotropic(3.0)), 1e-3, 0) == 1
+    assert tail_collapse_round(WorkMesh(pts, tri, Isotropic(3.0)), 1e-3, 0) == 0
+    monkeypatch.setattr(refine, "TAIL_LONG", 3.0)
+    s = WorkMesh(pts, tri, Isotropic(3.0))
+    assert tail_collapse_round(s, 1e-3, 0) == 1
+    assert len(s.t) == 2 and beta_by_hand(s.p, s.t).min() == pytest.approx(0.7174, abs=1e-4)
+
+
+def test_a_poor_element_on_the_boundary_keeps_its_boundary_vertices():
+    """A sliver of three boundary vertices: no tail collapse (they stay)."""
+    pts = np.array([[0.0, 0.0], [6.0, 0.0], [3.0, 0.4]])
+    tri = np.array([[0, 1, 2]])
+    assert beta_by_hand(pts, tri)[0] < 0.3
+    s = WorkMesh(pts, tri, Isotropic(3.0))
+    assert tail_collapse_round(s, 1e-3, 0) == 0 and tail_collapse_round(s, 1e-3, 1) == 0
+    np.testing.assert_array_equal(s.t, tri)
 
 
 def test_moves_for_the_edge_lengths():

@@ -134,15 +134,15 @@ def test_islands_are_filled_and_cut_in(base, prepared):
 def test_a_change_inside_mmg2ds_tolerance_band_is_acted_on(prepared, base):
     """D* ×1.2 shortens h∥ by 9 % between the clips, inside MMG2D's [1/√2, √2] band: without the
     coarsening pass the warm mesh kept the old density (measured here: 6 % fewer elements than a
-    cold run of the new values, γ −0.011); with it, within 4 % and 0.007 (the moves for the edge
-    lengths after MMG2D raise the cold mesh's γ a little more than the warm one's: 0.006 apart,
-    where the flips and moves alone left 0.004)."""
+    cold run of the new values, γ −0.011); with it, within 5 % and 0.01. Both figures move with
+    the last bit of the metric: over ten last-bit changes the warm mesh had 1.5–4.3 % fewer
+    elements and γ 0.002–0.0095 lower (1.6–3.3 % and 0.004–0.008 with the tail collapses)."""
     new = dataclasses.replace(PARAMS, metric=dataclasses.replace(PARAMS.metric, D_star=1.2 * PARAMS.metric.D_star))
     cold = drain(iter_run(prepared, new))
     warm = drain(iter_warm(base, new))
     assert cold.mesh.n_elements > 1.05 * base.mesh.n_elements  # the change asks for more
-    assert abs(warm.mesh.n_elements / cold.mesh.n_elements - 1.0) < 0.04
-    assert abs(warm.quality.gamma.mean() - cold.quality.gamma.mean()) < 0.007
+    assert abs(warm.mesh.n_elements / cold.mesh.n_elements - 1.0) < 0.05
+    assert abs(warm.quality.gamma.mean() - cold.quality.gamma.mean()) < 0.01
 
 
 def test_the_gauges_heartbeats_are_not_taken_for_the_finished_mesh(prepared, base, monkeypatch):

@@ -229,7 +229,10 @@ def _coastline(report: dict) -> list[str]:
     fit = b.get("coast_fit") or {}
     off = (f"; {fit['off_isobath']} vertices off the isobath, up to {fit['off_isobath_max_m']:.0f} m"
            if fit.get("off_isobath") else "")
-    return [_row("coastline", f"max deviation {_num(b['max_deviation'])} × h (bound {b['hausdorff']:g}){off}")]
+    # the coast repair after the passes: vertices closer than the metric allows
+    repaired = (f"; {fit.get('merged', 0):,} coast vertices merged, {fit.get('slid', 0):,} slid along it"
+                if fit.get("merged") or fit.get("slid") else "")
+    return [_row("coastline", f"max deviation {_num(b['max_deviation'])} × h (bound {b['hausdorff']:g}){repaired}{off}")]
 
 
 def _passes(report: dict) -> list[str]:

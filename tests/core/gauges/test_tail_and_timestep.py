@@ -115,7 +115,7 @@ def _short_and_thin(coarse):
     return edge / h_perp, h_long / h_short
 
 
-@pytest.mark.xfail(strict=True, reason="5–11 elements at coastal necks and land spikes narrower "
+@pytest.mark.xfail(strict=True, reason="5–15 elements at coastal necks and land spikes narrower "
                    "than 0.3 h⊥ (the Jade Bight, Kerry, the Gironde, fjord mouths): neither a merge "
                    "nor a slide within the Hausdorff bound removes them (docs/method.md)")
 def test_no_edge_shorter_than_a_third_of_h_perp(coarse):

@@ -232,7 +232,8 @@ def _coastline(report: dict) -> list[str]:
     # the coast repair after the passes: vertices closer than the metric allows
     repaired = (f"; {fit.get('merged', 0):,} coast vertices merged, {fit.get('slid', 0):,} slid along it"
                 if fit.get("merged") or fit.get("slid") else "")
-    return [_row("coastline", f"max deviation {_num(b['max_deviation'])} × h (bound {b['hausdorff']:g}){repaired}{off}")]
+    dev = f"max deviation {_num(b['max_deviation'])} × h (bound {b['hausdorff']:g})"
+    return [_row("coastline", f"{dev}{repaired}{off}")]
 
 
 def _passes(report: dict) -> list[str]:

@@ -99,7 +99,7 @@ def test_tail_is_half_the_landed_code_s(coarse):
     assert (beta < 0.3).sum() <= 70
 
 
-@pytest.mark.xfail(strict=True, reason="γ is 0.866 on coarse (Table 1: 0.87)")
+@pytest.mark.xfail(strict=True, reason="γ is 0.865 on coarse (Table 1: 0.87)")
 def test_gamma(coarse):
     lengths = coarse[4]
     assert coarse[1]["gauges"]["paper"]["gamma"]["mean"] >= 0.87

@@ -86,7 +86,7 @@ def test_worst_beta(coarse):
 
 def test_tail_share(coarse):
     """The issue's target is 0.2 % of the elements with β < 0.5; over ten last-bit changes of
-    the metric on coarse it was 0.13–0.20 % here (docs/reproducing-table1.md). The bound has room for
+    the metric on coarse it was 0.06–0.14 % here (docs/reproducing-table1.md). The bound has room for
     another machine's mesh; the landed code had 1.05 %."""
     assert (coarse[3] < 0.5).mean() <= 0.0025
 

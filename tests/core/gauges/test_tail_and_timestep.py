@@ -85,10 +85,10 @@ def test_worst_beta(coarse):
 
 
 def test_tail_share(coarse):
-    """The issue's target is 0.2 % of the elements with β < 0.5; over ten last-bit changes of
-    the metric on coarse it was 0.06–0.14 % here (docs/reproducing-table1.md). The bound has room for
-    another machine's mesh; the landed code had 1.05 %."""
-    assert (coarse[3] < 0.5).mean() <= 0.0025
+    """The issue's target, 0.2 % of the elements with β < 0.5: over the defaults and ten
+    last-bit changes of the metric on coarse it was 0.06–0.14 % here (docs/testing.md, "The
+    spread to quote"); the landed code had 1.05 %."""
+    assert (coarse[3] < 0.5).mean() <= 0.002
 
 
 def test_tail_is_half_the_landed_code_s(coarse):

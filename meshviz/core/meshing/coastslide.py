@@ -77,7 +77,7 @@ def _places(isobath: Isobath, ring: np.ndarray, param: np.ndarray) -> np.ndarray
 
 
 def slide_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.ndarray,
-                isobath: Isobath, hausdorff: float, short: float, gain_min: float) -> int:
+                isobath: Isobath, hausdorff: float, short: float, gain_min: float) -> np.ndarray:
     """One round of slides (module docstring) over the coast vertices that may move (``nb``,
     ``movable``: :func:`~meshviz.core.meshing.coastrepair._coast_links`'s) with a triangle
     changed since the last round; returns the vertices moved. ``edges``: the boundary edges."""
@@ -141,7 +141,7 @@ def slide_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.ndar
 def _fan_scores(at, row, first, Pu, Pw, luw, M):
     """The worst β of each vertex's triangles with the vertex at ``at`` (nc, k, 2): (nc, k), −1
     where a triangle is not positive or the angles at the vertex sum to a turn or more."""
-    nc, k = at.shape[:2]
+    k = at.shape[1]
     c = at[row]  # (r, k, 2)
     U = np.broadcast_to(Pu[:, None], c.shape)
     W = np.broadcast_to(Pw[:, None], c.shape)

@@ -141,7 +141,7 @@ def within_bound(isobath: Isobath, a: np.ndarray, b: np.ndarray, hausdorff: floa
 
 
 def crosses_boundary(points: np.ndarray, edges: np.ndarray, a: np.ndarray, b: np.ndarray,
-              ends: np.ndarray) -> np.ndarray:
+                     ends: np.ndarray) -> np.ndarray:
     """(k,) bool: new chords a → b that meet a boundary edge other than those at their ends
     (``ends`` (k, 3): the chord's vertices and the vertex it replaces)."""
     lines = shapely.linestrings(np.stack([points[edges[:, 0]], points[edges[:, 1]]], axis=1))

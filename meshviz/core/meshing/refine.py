@@ -19,8 +19,9 @@ every new triangle positive, within the anisotropy guard of :mod:`meshviz.core.m
    :data:`TAIL` is joined to one of the element's two other vertices whatever the length of
    their edge, where the worst β of its star rises and no edge it makes is longer than
    :data:`TAIL_LONG`. A vertex inside a triangle of three vertices no move can help (its
-   three triangles have β 0.46 at best in a uniform metric, the outer one 1): on coarse, of the
-   worst elements left after every other stage, a third are lifted this way.
+   three triangles have β 0.46 at best in a uniform metric, the outer one 1). On coarse the
+   tail collapses take the elements with β < 0.5 from 79 to 59 on average over ten last-bit
+   changes of the metric.
 
 Boundary vertices and edges are never touched (the coast keeps its fit to the isobath, and a
 region's rim stays). Operations that share no triangle are made together.

@@ -69,8 +69,8 @@ def coarse(coarse_job, coarse_prepared):
 def test_the_beta_measured_apart_is_the_report_s(coarse):
     """The mean to 2e-3; the count below 0.5 between the counts below 0.49 and 0.51 measured
     here. The two rules differ by up to 0.04 in single elements (the grid's kinks within a
-    piece), and the optimiser leaves elements just above 0.5 in its own rule: on coarse 53, 61
-    (the report) and 103 (its figure 66 below 0.5), so a tolerance in the count would not do."""
+    piece), and the optimiser leaves elements just above 0.5 in its own rule: on coarse 40, 45
+    (the report) and 82, so a tolerance in the count would not do."""
     _, report, _, beta, lengths, _ = coarse
     g = report["gauges"]["paper"]
     assert g["beta"]["mean"] == pytest.approx(beta.mean(), abs=2e-3)

@@ -55,10 +55,7 @@ def _coast_links(edges: np.ndarray, tags: np.ndarray, n: int):
 def _merge_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.ndarray,
                  isobath: Isobath, hausdorff: float) -> tuple[np.ndarray, list]:
     """One round of merges; returns the removed vertices and the (t, o) coast edges made."""
-    short = np.zeros(s.n, bool)
-    e_short = s.L < SHORT
-    short[s.edges[e_short].ravel()] = True
-    cand = np.flatnonzero(movable & short & s.touched("collapse"))
+    cand = np.flatnonzero(movable & s.on_short_edge(SHORT) & s.touched("collapse"))
     s.seen("collapse")
     if not len(cand):
         return np.empty(0, np.int64), []

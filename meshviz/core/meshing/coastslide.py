@@ -32,7 +32,7 @@ import numpy as np
 
 from ..mesh import signed_areas
 from ..metric.paper import segment_lengths
-from .guards import MEAN, keeps_anisotropy
+from .guards import star_keeps_anisotropy
 from .isobath import Isobath, crosses_boundary, within_bound
 from .workmesh import WorkMesh, beta_of, disjoint, star_owners
 
@@ -54,7 +54,7 @@ def _arcs(isobath: Isobath, P: np.ndarray, t: np.ndarray, c: np.ndarray, o: np.n
     _, ring, u, dist = isobath.nearest(np.vstack([P[t], P[c], P[o]]))
     ring, u, dist = ring.reshape(3, k), u.reshape(3, k), dist.reshape(3, k)
     ok = (dist < tol).all(axis=0) & (ring[0] == ring[1]) & (ring[1] == ring[2])
-    n = np.array([len(r) - 1 for r in isobath.rings])[ring[1]]
+    n = isobath.ring_sizes[ring[1]]
     d1, d2 = (u[1] - u[0]) % n, (u[2] - u[1]) % n
     fwd = d1 + d2
     back = 2 * n - fwd  # the other way round: (n − d1) + (n − d2)
@@ -63,28 +63,12 @@ def _arcs(isobath: Isobath, P: np.ndarray, t: np.ndarray, c: np.ndarray, o: np.n
     return ok, ring[1], u[0], span
 
 
-def _places(isobath: Isobath, ring: np.ndarray, param: np.ndarray) -> np.ndarray:
-    """Points of rings ``ring`` at float vertex params ``param`` (same shape, any), shape + (2,)."""
-    rings = isobath.rings
-    n = np.array([len(r) - 1 for r in rings])
-    offs = np.concatenate([[0], np.cumsum(n + 1)])
-    flat = np.vstack(rings)
-    p = param % n[ring]
-    i = np.minimum(np.floor(p).astype(np.int64), n[ring] - 1)
-    f = (p - i)[..., None]
-    a = flat[offs[ring] + i]
-    return a + f * (flat[offs[ring] + i + 1] - a)
-
-
 def slide_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.ndarray,
                 isobath: Isobath, hausdorff: float, short: float, gain_min: float) -> np.ndarray:
     """One round of slides (module docstring) over the coast vertices that may move (``nb``,
     ``movable``: :func:`~meshviz.core.meshing.coastrepair._coast_links`'s) with a triangle
     changed since the last round; returns the vertices moved. ``edges``: the boundary edges."""
-    worst = s.worst()
-    near = np.zeros(s.n, bool)
-    near[s.edges[s.L < short].ravel()] = True
-    cand = np.flatnonzero(movable & ((worst < BELOW) | near) & s.touched("slide"))
+    cand = np.flatnonzero(movable & ((s.worst() < BELOW) | s.on_short_edge(short)) & s.touched("slide"))
     s.seen("slide")
     if not len(cand):
         return cand
@@ -105,7 +89,7 @@ def slide_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.ndar
     for _ in range(LEVELS):
         f = lo[:, None] + width[:, None] * (np.arange(PLACES) + 0.5)[None] / PLACES  # (nc, k)
         f = np.clip(f, 1e-3, 1 - 1e-3)
-        at = _places(isobath, np.broadcast_to(ring[:, None], f.shape), start[:, None] + f * span[:, None])
+        at = isobath.point_at(np.broadcast_to(ring[:, None], f.shape), start[:, None] + f * span[:, None])
         score = _fan_scores(at, row, first, P[u], P[w], luw, M)
         ci, ki = np.nonzero(score > best[:, None] + gain_min)
         if len(ci):
@@ -116,7 +100,7 @@ def slide_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.ndar
                 j = np.flatnonzero(fine)
                 fine[j] &= ~crosses_boundary(P, edges, a[j], b[j], ends[j])
             j = np.flatnonzero(fine)
-            fine[j] &= _guarded(c2[j], ci[j], first, cnt, P[u], P[w], old, M)
+            fine[j] &= star_keeps_anisotropy(c2[j], ci[j], first, cnt, P[u], P[w], old, M)
             masked = np.full(score.shape, -np.inf)
             masked[ci[fine], ki[fine]] = score[ci[fine], ki[fine]]
             pick = np.argmax(masked, axis=1)
@@ -133,7 +117,7 @@ def slide_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.ndar
     owners = star_owners(tri, first, cnt, good)
     gain = best[good] - base[good]
     pick = good[disjoint(np.argsort(-gain, kind="stable"), owners, len(s.t))]
-    P[cand[pick]] = _places(isobath, ring[pick], start[pick] + best_f[pick] * span[pick])
+    P[cand[pick]] = isobath.point_at(ring[pick], start[pick] + best_f[pick] * span[pick])
     s.moved(cand[pick])
     return cand[pick]
 
@@ -155,15 +139,3 @@ def _fan_scores(at, row, first, Pu, Pw, luw, M):
     score = np.minimum.reduceat(beta, first, axis=0)
     turn = np.add.reduceat(np.where(pos, ang, 0.0), first, axis=0)
     return np.where(turn < 2 * np.pi - 1e-9, score, -1.0)
-
-
-def _guarded(c2, ci, first, cnt, Pu, Pw, old, M) -> np.ndarray:
-    """(len(ci),) bool: every triangle of vertex ``ci`` at place ``c2`` passes the guard."""
-    if not len(ci):
-        return np.zeros(0, bool)
-    n = cnt[ci]
-    starts = np.concatenate([[0], np.cumsum(n)[:-1]]).astype(np.int64)
-    pair = np.repeat(np.arange(len(ci)), n)
-    rows = np.repeat(first[ci], n) + np.arange(n.sum()) - np.repeat(starts, n)
-    keep = keeps_anisotropy((c2[pair], Pu[rows], Pw[rows]), (old[0][rows], old[1][rows]), M, at=MEAN)
-    return np.logical_and.reduceat(keep, starts)

@@ -84,6 +84,22 @@ def keeps_anisotropy(new: tuple, old: tuple, metric: Metric, at: str = CENTROID)
     return (r <= np.maximum(R_SLACK * want_r, r_old)) & (h >= np.minimum(H_SLACK * want_h, h_old))
 
 
+def star_keeps_anisotropy(places: np.ndarray, group: np.ndarray, first: np.ndarray, cnt: np.ndarray,
+                          Pu: np.ndarray, Pw: np.ndarray, old: tuple, metric: Metric) -> np.ndarray:
+    """(k,) bool: trial i puts the vertex of star group ``group[i]`` at ``places[i]`` ((k, 2));
+    it passes when every triangle (place, u, w) of that group's rows (``first[g]`` to
+    ``first[g] + cnt[g]`` of ``Pu``, ``Pw`` and ``old``, the rows' own realised r and h⊥) keeps
+    the anisotropy (:func:`keeps_anisotropy` at :data:`MEAN`, as the vertex moves do)."""
+    if not len(group):
+        return np.zeros(0, bool)
+    n = cnt[group]
+    starts = np.concatenate([[0], np.cumsum(n)[:-1]]).astype(np.int64)
+    pair = np.repeat(np.arange(len(group)), n)
+    rows = np.repeat(first[group], n) + np.arange(len(pair)) - np.repeat(starts, n)
+    keep = keeps_anisotropy((places[pair], Pu[rows], Pw[rows]), (old[0][rows], old[1][rows]), metric, at=MEAN)
+    return np.logical_and.reduceat(keep, starts)
+
+
 def old_anisotropy(r: np.ndarray, h: np.ndarray, group: np.ndarray, groups: int) -> tuple[np.ndarray, np.ndarray]:
     """The largest realised r and smallest h⊥ (``r``, ``h``: :func:`anisotropy`'s, (k,) each)
     over the triangles replaced together, triangle i belonging to replacement ``group[i]`` of

@@ -68,6 +68,21 @@ class Isobath:
         starts = np.concatenate([[0], np.cumsum([len(r) - 1 for r in self.rings])])
         return np.vstack([r[:-1] for r in self.rings]), starts
 
+    @cached_property
+    def ring_sizes(self) -> np.ndarray:
+        """Source vertices of each ring (r,), the period of :meth:`nearest`'s ``param``."""
+        return np.diff(self._vertices[1])
+
+    def point_at(self, ring: np.ndarray, param: np.ndarray) -> np.ndarray:
+        """The points of rings ``ring`` at float vertex params ``param`` (same shape, any; taken
+        modulo the ring's size, as :meth:`nearest` returns them), shape + (2,)."""
+        verts, starts = self._vertices
+        n = self.ring_sizes[ring]
+        p = param % n
+        i = np.minimum(np.floor(p).astype(np.int64), n - 1)
+        a = verts[starts[ring] + i]
+        return a + (p - i)[..., None] * (verts[starts[ring] + (i + 1) % n] - a)
+
     def nearest(self, xy: np.ndarray, ring: np.ndarray | None = None):
         """Nearest isobath point of each point (n, 2): (xy (n, 2), ring (n,), param (n,), dist).
 

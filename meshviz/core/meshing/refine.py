@@ -16,10 +16,11 @@ every new triangle positive, within the anisotropy guard of :mod:`meshviz.core.m
 2. **Split.** An interior edge of a poor element longer than :data:`LONG` in the metric gets a
    vertex where its metric length is halved, its two triangles becoming four.
 3. **Tail collapse** (:func:`tail_collapse_round`). An interior vertex of an element with β <
-   :data:`TAIL` is joined to one of the element's two other vertices whatever the length of
-   their edge, where the worst β of its star rises and no edge it makes is longer than
-   :data:`TAIL_LONG`. A vertex inside a triangle of three vertices no move can help (its
-   three triangles have β 0.46 at best in a uniform metric, the outer one 1). On coarse the
+   :data:`~meshviz.core.meshing.search.TAIL` is joined to one of the element's two other
+   vertices whatever the length of their edge, where the worst β of its star rises and no
+   edge it makes is longer than :data:`TAIL_LONG`. A vertex inside a triangle of three
+   vertices no move can help (its three triangles have β 0.46 at best in a uniform metric,
+   the outer one 1). On coarse the
    tail collapses take the elements with β < 0.5 from 79 to 59 on average over ten last-bit
    changes of the metric.
 
@@ -37,14 +38,13 @@ from ..mesh import signed_areas
 from ..metric.paper import segment_lengths
 from ..metric.tensors import quadratic_form
 from .guards import EXTREME, keeps_anisotropy, old_anisotropy
+from .search import TAIL  # the tail the searched moves work on: one bound for both
 from .workmesh import WorkMesh, beta_of, disjoint, keys_of, member, star_owners
 
 #: An edge shorter than this in the metric, at a poor element, is collapsed.
 SHORT = 0.5
 #: An interior edge longer than this in the metric, at a poor element, is split.
 LONG = 1.5
-#: Elements with β below this have their interior vertices joined to the element's others.
-TAIL = 0.5
 #: No edge a tail collapse makes may be longer than this in the metric.
 TAIL_LONG = 2.0
 
@@ -224,7 +224,7 @@ def _new_time_steps(s: WorkMesh, a: np.ndarray, b: np.ndarray, c: np.ndarray, co
 
 def tail_collapse_round(s: WorkMesh, gain_min: float, side: int) -> int:
     """Tail collapses (module docstring, 3.): each interior vertex of an element with β <
-    :data:`TAIL` joined to the element's next vertex (``side`` 0) or the one after (1), the
+    :data:`~meshviz.core.meshing.search.TAIL` joined to the element's next vertex (``side`` 0) or the one after (1), the
     first such element of each vertex; returns the number made. ``gain_min``: the smallest gain
     in the worst β of the vertex's star."""
     poor = s.t[s.beta() < TAIL]

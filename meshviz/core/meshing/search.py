@@ -24,7 +24,7 @@ import numpy as np
 
 from ..mesh import signed_areas
 from ..metric.paper import segment_lengths
-from .guards import MEAN, keeps_anisotropy
+from .guards import star_keeps_anisotropy
 from .workmesh import WorkMesh, beta_of, disjoint, member, star_owners
 
 #: Elements with β below this are searched around.
@@ -102,12 +102,7 @@ def _take_guarded(at, score, best_pos, best_score, row, first, cnt, Pu, Pw, old,
     kk, vv = np.nonzero(score > best_score[None])
     if not len(kk):
         return
-    n = cnt[vv]
-    pair = np.repeat(np.arange(len(kk)), n)
-    starts = np.concatenate([[0], np.cumsum(n)[:-1]])
-    rows = np.repeat(first[vv], n) + np.arange(len(pair)) - np.repeat(starts, n)
-    keep = keeps_anisotropy((at[kk[pair], vv[pair]], Pu[rows], Pw[rows]), (old[0][rows], old[1][rows]), M, at=MEAN)
-    passed = np.logical_and.reduceat(keep, starts)
+    passed = star_keeps_anisotropy(at[kk, vv], vv, first, cnt, Pu, Pw, old, M)
     masked = np.full(score.shape, -np.inf)
     masked[kk[passed], vv[passed]] = score[kk[passed], vv[passed]]
     pick = np.argmax(masked, axis=0)

@@ -207,6 +207,12 @@ class WorkMesh:
             out[used] = np.minimum.reduceat(self.beta()[tri], start[:-1][used])
         return out
 
+    def on_short_edge(self, below: float) -> np.ndarray:
+        """(n,) bool: vertices of an edge shorter than ``below`` in the metric."""
+        out = np.zeros(self.n, bool)
+        out[self.edges[self.L < below].ravel()] = True
+        return out
+
     def interior_count(self) -> np.ndarray:
         """(e,) triangles per edge (1 on the boundary or the rim, 2 inside)."""
         return self._count

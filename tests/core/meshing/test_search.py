@@ -3,7 +3,7 @@ in a metric of known size, against a brute-force search written apart from the c
 
 import numpy as np
 
-from meshviz.core.meshing import search
+from meshviz.core.meshing import guards
 from meshviz.core.meshing.search import TAIL, search_round
 from meshviz.core.meshing.workmesh import WorkMesh
 from tests.core.meshing.test_refine import Isotropic, beta_by_hand, fan
@@ -77,7 +77,8 @@ def test_good_stars_and_boundary_vertices_stay():
 def test_a_position_the_guard_refuses_is_not_taken(monkeypatch):
     """With the anisotropy guard refusing every new triangle, the poor star of the first test
     is left as it is: β is never bought past the guard."""
-    monkeypatch.setattr(search, "keeps_anisotropy", lambda new, old, metric, at: np.zeros(len(new[0]), bool))
+    # the guard of a star's trial places (guards.star_keeps_anisotropy) asks this for each triangle
+    monkeypatch.setattr(guards, "keeps_anisotropy", lambda new, old, metric, at: np.zeros(len(new[0]), bool))
     start = 0.92 * RING[0] + [0.0, 0.3]
     pts = star_at(start)
     s = WorkMesh(pts, fan(pts), Isotropic())

@@ -1,11 +1,12 @@
-"""Every coarse figure docs/reproducing-table1.md quotes, regenerated from one run, stamped.
+"""Every figure docs/reproducing-table1.md quotes, regenerated from one run, stamped.
 
 Usage::
 
-    .venv/bin/python benchmarks/figures.py [--no-tiled] [--tiles 8] [--json figures.json]
+    .venv/bin/python benchmarks/figures.py [--preset coarse|fine] [--no-tiled] [--tiles 8] [--json figures.json]
 
-Runs Table 1's coarse column on the bundled asset in process, as ``meshviz mesh --preset
-coarse`` does (one MMG2D mesh, then the flips and moves; both are measured, so the
+Runs Table 1's coarse column (or with ``--preset fine`` its fine column, in one piece as
+``meshviz mesh --preset fine --tiles 1`` meshes it) on the bundled asset in process, as
+``meshviz mesh --preset coarse`` does (one MMG2D mesh, then the flips and moves; both are measured, so the
 "MMG2D's mesh / after flips and moves" columns come from the same MMG2D mesh), and a tiled
 run of the same input (8 tiles on one worker), and prints:
 
@@ -21,7 +22,8 @@ run of the same input (8 tiles on one worker), and prints:
 
 Each block is stamped with the CPU model, cores, numpy's SIMD dispatch (MMG2D's mesh depends
 on the last bits of the metric: see docs/testing.md, "Figures that depend on the machine"),
-the date and the commit. Wall time on a quiet 2-core machine: about a minute.
+the date and the commit. Wall time on a quiet 2-core machine: about a minute (fine, without
+the tiled run: about half an hour and 10 GB).
 """
 
 from __future__ import annotations
@@ -44,7 +46,7 @@ from meshviz.core.inputs.bathymetry import default_asset_path, load
 from meshviz.core.meshing.mesher import iter_mesh
 from meshviz.core.meshing.optimise import iter_optimise
 from meshviz.core.meshing.tiling import TilingParams, seam_gauges
-from meshviz.core.params import COARSE, TABLE1
+from meshviz.core.params import COARSE, FINE, TABLE1
 from meshviz.core.pipeline import prepare
 from meshviz.core.progress import drain
 
@@ -131,22 +133,22 @@ def tiled(prepared, params, tiles: int, one: dict) -> dict:
             "tiling": meshed.tiling}
 
 
-def fmt_table1(r: dict, prepared) -> list[str]:
+def fmt_table1(r: dict, prepared, name: str, params) -> list[str]:
     o = r["opt"]
     b, gm = o["beta"], o["gamma"]
-    t = TABLE1["coarse"]
+    t = TABLE1[name]
     fit = r["meshed"].coast_fit or {}
     dom = r["domain"]
     return [
-        "Table 1, coarse (Table 1 / meshviz):",
+        f"Table 1, {name} (Table 1 / meshviz):",
         *(f"  {k:<9} {t[k]:>7,} / {o[k]:>7,} ({o[k] / t[k] - 1:+.1%})" for k in ("vertices", "elements", "edges")),
         f"  beta      {t['beta']} / {b['mean']:.3f};  gamma {t['gamma']} / {gm['mean']:.3f} (median {gm['p50']:.3f})",
         f"  worst beta {b['min']:.3f}; p1 / p5 / median {b['p1']:.2f} / {b['p5']:.2f} / {b['p50']:.2f}",
         f"  beta < 0.5: {o['beta_below']['0.5']:,} ({o['beta_below']['0.5'] / o['elements']:.1%}); "
         f"edges in [1/√2, √2]: {o['band']:.1%}",
         f"  islands {len(dom.islands)}; sea area {dom.area / 1e12:.3f}·10⁶ km²; uniform squares of side h_min "
-        f"{dom.area / COARSE.metric.h_min ** 2:,.0f}; predicted {r['predicted']:,} elements",
-        f"  coast: max deviation {fit.get('max_deviation', float('nan')):.3f} / {COARSE.mesher.hausdorff} "
+        f"{dom.area / params.metric.h_min ** 2:,.0f}; predicted {r['predicted']:,} elements",
+        f"  coast: max deviation {fit.get('max_deviation', float('nan')):.3f} / {params.mesher.hausdorff} "
         f"(off the isobath: {fit.get('off_isobath', '?')})",
     ]
 
@@ -220,6 +222,7 @@ def plain(x):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--preset", choices=("coarse", "fine"), default="coarse", help="Table 1's column")
     ap.add_argument("--no-tiled", action="store_true", help="skip the tiled run")
     ap.add_argument("--tiles", type=int, default=8)
     ap.add_argument("--json", type=Path, help="write every figure here")
@@ -230,14 +233,15 @@ def main(argv=None) -> int:
           f"{' (NPY_DISABLE_CPU_FEATURES=' + info['simd']['disabled_by_env'] + ')' if info['simd'].get('disabled_by_env') else ''}; "
           f"mmgpy {info['mmgpy']}; load {info['load_average'][0]}", flush=True)
     t0 = time.perf_counter()
-    prepared = prepare(load(default_asset_path()), COARSE)
-    one = one_tile(prepared, COARSE)
-    lines = fmt_table1(one, prepared) + fmt_optimise(one) + fmt_regions(one["opt"], "after flips and moves")
+    params = {"coarse": COARSE, "fine": FINE}[a.preset]
+    prepared = prepare(load(default_asset_path()), params)
+    one = one_tile(prepared, params)
+    lines = fmt_table1(one, prepared, a.preset, params) + fmt_optimise(one) + fmt_regions(one["opt"], "after flips and moves")
     lines += fmt_regions(one["mmg"], "MMG2D's mesh (--no-optimise)") + fmt_hydro(one["opt"]["hydrostatic"])
     out = {"machine": info, "one_tile": {k: one[k] for k in ("mmg", "opt", "work", "seconds", "predicted")},
            "coast_fit": one["meshed"].coast_fit}
     if not a.no_tiled:
-        t = tiled(prepared, COARSE, a.tiles, one)
+        t = tiled(prepared, params, a.tiles, one)
         lines += fmt_tiled(t, one)
         out["tiled"] = {k: t[k] for k in ("tiles", "gauges", "seams", "one_tile_control", "work", "tiling")}
     print("\n".join(lines))

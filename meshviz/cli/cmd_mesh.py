@@ -169,6 +169,12 @@ def _add_mesher_arguments(g) -> None:
     g.add_argument("--hgrad", type=hgrad_type, metavar="G|off", default=argparse.SUPPRESS,
                    help=f"metric gradation, > 1, or 'off' (default: "
                         f"{preset_default(lambda p: p.mesher.hgrad, lambda v: 'off' if v is None else f'{v:g}')})")
+    g.add_argument("--along-factor", dest="along_factor", type=float, metavar="F", default=None,
+                   help="MMG2D is handed h∥ ÷ F where the metric is anisotropic, ≥ 1, dimensionless "
+                        "(it reads the metric at the vertices and makes edges along curving "
+                        "isobaths longer than eq. 9 measures; 1 hands it the metric itself; the "
+                        f"optimiser and the gauges use the metric as asked) (default: "
+                        f"{preset_default(lambda p: p.mesher.along_factor)})")
     g.add_argument("--max-passes", dest="max_passes", type=positive_int, metavar="N",
                    default=None,
                    help=f"remeshing passes at most, 1..20 (default: "

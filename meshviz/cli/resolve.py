@@ -28,6 +28,7 @@ FLAGS = {
     "channel_factor": ("domain", "channel_factor", 1.0, "--channel-factor", ""),
     "grid_spacing": ("domain", "grid_spacing", 1e3, "--grid-spacing", "km"),
     "hgrad": ("mesher", "hgrad", 1.0, "--hgrad", ""),
+    "along_factor": ("mesher", "along_factor", 1.0, "--along-factor", ""),
     "move_coast": ("mesher", "move_coast", None, "--fixed-coast", ""),
     "optimise": ("mesher", "optimise", None, "--no-optimise", ""),
     "max_passes": ("mesher", "max_passes", 1, "--max-passes", ""),

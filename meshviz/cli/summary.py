@@ -241,7 +241,11 @@ def _passes(report: dict) -> list[str]:
     opt = (f"; then {opt['flips']:,} flips, {opt['moves'] + opt.get('length_moves', 0):,} moves, "
            f"{opt.get('collapses', 0):,} collapses and {opt.get('splits', 0):,} splits in the "
            f"integrated metric ({report['timings']['mesh']['optimise']:.1f} s)" if opt else "")
-    return [_row("passes", f"{len(report['passes']):>12}   time {report['timings'].get('total', 0):.1f} s{opt}"),
+    # what MMG2D was handed beyond the metric itself (the gauges stay against the paper's)
+    along = report.get("parameters", {}).get("mesher", {}).get("along_factor", 1.0)
+    handed = f" (MMG2D handed h∥ ÷ {along:g} where anisotropic)" if along != 1.0 else ""
+    total = report["timings"].get("total", 0)
+    return [_row("passes", f"{len(report['passes']):>12}{handed}   time {total:.1f} s{opt}"),
             _row("files", ", ".join(report["files"].values()))]
 
 

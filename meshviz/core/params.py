@@ -163,6 +163,14 @@ class MesherParams:
     hgrad : float or None
         **Safeguard**: MMG2D's metric gradation (ratio of sizes of neighbouring edges); None
         switches gradation off so the mesh follows the paper's metric as given.
+    along_factor : float
+        **Correction**, dimensionless, ≥ 1: MMG2D is handed h∥ ÷ ``along_factor`` where the
+        metric is anisotropic (never below h⊥; h⊥ and the direction as the metric asks). MMG2D
+        reads the metric at the vertices only; along a curving isobath an edge of length h∥
+        spans a metric that turns within it, and eq. 9 measures it longer than MMG2D does (on
+        coarse with 1: median 1.07 on the edges where r > 3, 1.02 elsewhere). The optimiser and
+        every gauge use the metric as asked. 1 hands MMG2D the metric itself
+        (docs/parameters.md, "What the mesher is handed").
     max_passes : int
         Remeshing passes at most (metric re-evaluated from the bathymetry at each pass).
     tolerance : float
@@ -195,6 +203,7 @@ class MesherParams:
     """
 
     hgrad: float | None = None
+    along_factor: float = 1.03
     max_passes: int = 4
     tolerance: float = 0.01
     hausdorff: float = 0.25
@@ -213,6 +222,7 @@ class MesherParams:
                 _number("hgrad", self.hgrad, low=1.0)
             except FieldError as exc:
                 raise FieldError("hgrad", 'must be a number > 1 or "off"', exc.value) from None
+        _number("along_factor", self.along_factor, low=1.0, low_open=False)
         _integer("max_passes", self.max_passes, 1, 20)
         _positive("tolerance", self.tolerance)
         _positive("hausdorff", self.hausdorff)

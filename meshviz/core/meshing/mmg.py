@@ -12,6 +12,7 @@ import shapely
 
 from ..errors import MeshingError
 from ..mesh import MeshArrays, signed_areas
+from ..metric.tensors import from_sizes, sizes
 from .boundary import Boundary
 
 #: MMG2D options of a cheap pass: splits and collapses only, no edge swaps and no vertex moves.
@@ -66,6 +67,18 @@ def ccw(points: np.ndarray, tri: np.ndarray) -> np.ndarray:
     flip = d < 0
     tri[flip] = tri[flip][:, [0, 2, 1]]
     return tri
+
+
+def handed(tensor: np.ndarray, along_factor: float) -> np.ndarray:
+    """The tensor MMG2D is handed: ``tensor`` (n, 3) [m11, m12, m22] with its long axis's size
+    divided by ``along_factor`` (never below the short one), the short size and the axes kept
+    (:attr:`~meshviz.core.params.MesherParams.along_factor`); (n, 3) C-contiguous. An isotropic
+    tensor is unchanged."""
+    tensor = np.asarray(tensor, np.float64)
+    if along_factor == 1.0:
+        return np.ascontiguousarray(tensor)
+    h_long, h_short, direction = sizes(tensor)
+    return np.ascontiguousarray(from_sizes(direction, np.maximum(h_long / along_factor, h_short), h_short))
 
 
 def mmg_pass(mesh: MeshArrays, tensor: np.ndarray, hgrad: float | None = None, hausd: float | None = None,

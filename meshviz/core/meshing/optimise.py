@@ -210,9 +210,11 @@ SPLIT_ABOVE = 8_000
 PARTS = 2
 #: Element layers around the parts' shared vertices worked on after the parts.
 SEAM_LAYERS = 3
-#: Rounds of splits and collapses, and of moves for the edge lengths.
+#: Rounds of splits and collapses.
 REFINE_ROUNDS = 6
-RELAX_ROUNDS = 3
+#: Rounds of moves for the edge lengths: on coarse over ten last-bit changes of the metric, 5
+#: rounds raised γ by 0.0011 on 3 (8 by 0.0017), for about 0.4 CPU s each (CHANGELOG, round 6).
+RELAX_ROUNDS = 5
 #: Rounds of searched moves for the tail (:mod:`meshviz.core.meshing.search`).
 SEARCH_ROUNDS = 10
 #: Rounds of tail collapses, the element's two other vertices in turn.

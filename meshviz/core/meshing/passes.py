@@ -37,7 +37,7 @@ from .coastfit import close_coast, snap_coast
 from .coastpins import CoastPins
 from .coastrepair import repair_coast
 from .isobath import Isobath, violations
-from .mmg import CHEAP, FULL_COST, mmg_pass, mmg_rate
+from .mmg import CHEAP, FULL_COST, handed, mmg_pass, mmg_rate
 
 #: Density of the seeding pass relative to the predicted final density (the cheapest that
 #: changes neither the mesh size nor the gauges: docs/performance.md, "The pass loop").
@@ -314,7 +314,7 @@ def iter_passes(mesh: MeshArrays, metric: Metric, params: MesherParams, runner: 
         full = not (cheap_first and k == 1 and p.max_passes > 1)
         step = PassStep(k, None if full else CHEAP, eta if full else eta / FULL_COST, f"pass {k}")
         ts = time.perf_counter()
-        tensor = metric.tensor_at(mesh.points)
+        tensor = handed(metric.tensor_at(mesh.points), p.along_factor)
         te = time.perf_counter()
         split = runner.split and full and not runner.inline and mesh.n_elements >= SPLIT_ABOVE
         if split:

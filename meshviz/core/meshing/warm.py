@@ -51,7 +51,7 @@ from ..params import MesherParams, Params
 from ..progress import MeshLanded, PassLanded, Progress, relay
 from .coastpins import CoastPins
 from .loops import boundary_loops
-from .mmg import CHEAP, constrained_delaunay
+from .mmg import CHEAP, constrained_delaunay, handed
 from .passes import CoastFit, PassContext, PassResult, PassStep, Runner, iter_free_coast_pass, iter_mmg, iter_passes
 
 #: Largest factor by which the predicted element count may change for a warm remesh.
@@ -247,7 +247,7 @@ def iter_adapt(mesh: MeshArrays, changed: np.ndarray, metric, params: MesherPara
     pass, full ones until the count settles); returns the
     :class:`~meshviz.core.meshing.passes.PassResult`."""
     p = params
-    tensor = metric.tensor_at(mesh.points)
+    tensor = handed(metric.tensor_at(mesh.points), p.along_factor)
     tensor[changed] /= COARSEN ** 2
     what = "coarsening where the metric changed"
     yield Progress(runner.stage, 0, p.max_passes, mesh.n_vertices, mesh.n_elements, runner.elapsed(),

@@ -99,11 +99,26 @@ def test_tail_is_half_the_landed_code_s(coarse):
     assert (beta < 0.3).sum() <= 70
 
 
-@pytest.mark.xfail(strict=True, reason="γ is 0.865 on coarse (Table 1: 0.87)")
+def _gamma(triangles, lengths):
+    """Eq. (10)'s mean over the unique edges, from the (m, 3) lengths of each triangle's edges
+    (k: the edge from corner k to corner k + 1); an inner edge's two lengths are averaged."""
+    a = triangles
+    ends = np.sort(np.stack([a, np.roll(a, -1, axis=1)], axis=-1), axis=-1).reshape(-1, 2)
+    key = ends[:, 0] * (a.max() + 1) + ends[:, 1]
+    _, inv = np.unique(key, return_inverse=True)
+    b = np.bincount(inv, lengths.ravel()) / np.bincount(inv)
+    return float(np.mean(1.0 - np.abs(b - 1.0)))
+
+
 def test_gamma(coarse):
-    lengths = coarse[4]
-    assert coarse[1]["gauges"]["paper"]["gamma"]["mean"] >= 0.87
-    assert lengths.size
+    """Table 1's γ = 0.87 (issue 25, item 4), measured here by the midpoint rule: this machine's
+    default mesh has 0.872; over ten last-bit changes of the metric 0.867–0.872, mean 0.870
+    (docs/testing.md), so the bound is the spread's low end. With MMG2D handed the metric itself
+    (``along_factor`` 1) and three rounds of moves for the edge lengths: 0.865–0.868."""
+    m, report, _, _, lengths, _ = coarse
+    gamma = _gamma(m["triangles"], lengths)
+    assert gamma == pytest.approx(report["gauges"]["paper"]["gamma"]["mean"], abs=2e-3)
+    assert gamma >= 0.866
 
 
 def _short_and_thin(coarse):

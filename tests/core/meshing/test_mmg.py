@@ -2,7 +2,9 @@
 starts from covers the boundary polygon exactly (shapely), with no vertex added; a pass with
 every boundary edge required keeps them bit for bit and its triangles counter-clockwise; in a
 uniform isotropic metric of size h its edges come out near unit length and its count near the
-density integral's (4/√3) A / h²."""
+density integral's (4/√3) A / h². What MMG2D is handed (``handed``): the long axis's size
+divided by ``along_factor``, from eigenvectors and eigenvalues built by hand, and the pass loop
+hands exactly that."""
 
 from __future__ import annotations
 
@@ -11,9 +13,68 @@ import pytest
 import shapely
 
 from meshviz.core.mesh import COAST, MeshArrays, edge_index, signed_areas
+from meshviz.core.meshing import passes
 from meshviz.core.meshing.boundary import discretise
-from meshviz.core.meshing.mmg import ccw, initial_triangulation, mmg_pass, mmg_rate
+from meshviz.core.meshing.mmg import ccw, handed, initial_triangulation, mmg_pass, mmg_rate
+from meshviz.core.params import MesherParams
+from meshviz.core.progress import drain
 from tests.core.meshing._wavy_sea import Uniform, domain
+
+
+def _spd(theta, h_long, h_short):
+    """[m11, m12, m22] of R(θ) diag(1/h_long², 1/h_short²) R(θ)ᵀ, by matrix products."""
+    out = []
+    for t, a, b in zip(np.atleast_1d(theta), np.atleast_1d(h_long), np.atleast_1d(h_short)):
+        R = np.array([[np.cos(t), -np.sin(t)], [np.sin(t), np.cos(t)]])
+        M = R @ np.diag([1 / a**2, 1 / b**2]) @ R.T
+        out.append([M[0, 0], M[0, 1], M[1, 1]])
+    return np.array(out)
+
+
+def test_handed_divides_the_long_size_only():
+    rng = np.random.default_rng(7)
+    theta = rng.uniform(-np.pi, np.pi, 40)
+    h_short = rng.uniform(1e3, 5e3, 40)
+    r = np.concatenate([rng.uniform(1.5, 12.0, 37), [1.0, 1.01, 1.02]])  # isotropic, r < the factor
+    t = handed(_spd(theta, r * h_short, h_short), 1.03)
+    assert t.flags.c_contiguous and t.dtype == np.float64
+    for k in range(40):
+        w, v = np.linalg.eigh(np.array([[t[k, 0], t[k, 1]], [t[k, 1], t[k, 2]]]))
+        h_long, h_sh = 1 / np.sqrt(w[0]), 1 / np.sqrt(w[1])
+        assert h_sh == pytest.approx(h_short[k], rel=1e-9)  # h⊥ as asked
+        assert h_long == pytest.approx(max(r[k] * h_short[k] / 1.03, h_short[k]), rel=1e-9)
+        if r[k] > 1.1:  # the long axis along θ, as asked
+            assert abs(v[:, 0] @ [np.cos(theta[k]), np.sin(theta[k])]) == pytest.approx(1.0, abs=1e-9)
+    same = _spd(theta, r * h_short, h_short)
+    assert np.array_equal(handed(same, 1.0), same)
+
+
+class _Anisotropic(Uniform):
+    """h∥ = 3 h along x, h⊥ = h along y, everywhere."""
+
+    def tensor_at(self, xy):
+        return np.tile(_spd(0.0, 3 * self.h, self.h)[0], (len(xy), 1))
+
+
+def test_the_pass_loop_hands_mmg2d_the_shortened_metric(monkeypatch):
+    h = 5_000.0
+    bnd = discretise(domain(), Uniform(h), 0.25)
+    pts, tri = initial_triangulation(bnd)
+    seen = []
+    real = passes.iter_one_pass
+
+    def recording(mesh, tensor, ctx, step):
+        seen.append((mesh.n_vertices, np.array(tensor)))
+        return (yield from real(mesh, tensor, ctx, step))
+
+    monkeypatch.setattr(passes, "iter_one_pass", recording)
+    metric = _Anisotropic(h)
+    drain(passes.iter_passes(MeshArrays(pts, tri, bnd.edges, bnd.tags), metric,
+                             MesherParams(along_factor=1.5, max_passes=2, tolerance=1e-9), passes.Runner()))
+    assert len(seen) == 2
+    want = _spd(0.0, 2 * h, h)[0]  # 3h / 1.5 along x, h across
+    for n, tensor in seen:
+        assert tensor.shape == (n, 3) and np.allclose(tensor, want, rtol=1e-9, atol=0)
 
 
 def test_the_initial_triangulation_covers_the_boundary_polygon():

@@ -119,3 +119,33 @@ def test_the_rate_model_falls_with_size():
     assert mmg_rate(46e3) == pytest.approx(50e3)
     assert mmg_rate(3e6) < mmg_rate(754e3) < mmg_rate(192e3) < mmg_rate(46e3)
     assert mmg_rate(0) == mmg_rate(1.0)
+
+
+def test_the_warm_coarsening_pass_hands_mmg2d_the_shortened_metric(monkeypatch):
+    """The warm remesh's first pass (sizes × COARSEN where the metric changed) starts from the
+    same shortened tensor as the pass loop."""
+    from meshviz.core.meshing import warm
+
+    h = 5_000.0
+    bnd = discretise(domain(), Uniform(h), 0.25)
+    pts, tri = initial_triangulation(bnd)
+    mesh = MeshArrays(pts, tri, bnd.edges, bnd.tags)
+    seen = []
+
+    def recording(m, tensor, ctx, step):
+        seen.append(np.array(tensor))
+        return m
+        yield
+
+    def no_passes(m, *args, **kw):
+        return m
+        yield
+
+    monkeypatch.setattr(warm, "iter_mmg", recording)
+    monkeypatch.setattr(warm, "iter_passes", no_passes)
+    changed = np.arange(len(pts)) % 2 == 0
+    drain(warm.iter_adapt(mesh, changed, _Anisotropic(h), MesherParams(along_factor=1.5), passes.Runner()))
+    (tensor,) = seen
+    want = _spd(0.0, 2 * h, h)[0]
+    assert np.allclose(tensor[~changed], want, rtol=1e-9, atol=0)
+    assert np.allclose(tensor[changed], want / warm.COARSEN**2, rtol=1e-9, atol=0)

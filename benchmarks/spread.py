@@ -19,7 +19,9 @@ projected grid) and the mesh (a SHA-1 of points and triangles), under:
    last bit, as a different libm, PROJ build or SIMD kernel makes. The spread of the figures
    over these runs is the spread to expect between machines.
 
-Prints one line per run (counts, β, γ, poor elements, flips / moves, Hebridean h⊥ min, HC max,
+Prints one line per run (counts, β, γ, poor elements: β < 0.5, < 0.3 and the worst β; elements
+with an edge under 0.3 × the smallest h⊥ asked at their vertices and with an aspect above 20;
+flips / moves, Hebridean h⊥ min, HC max,
 rx0 max, the two hashes) and the spread, stamped with the machine, date and commit.
 """
 
@@ -77,8 +79,23 @@ def one_run(ulps: int, record: str | None) -> dict:
     regions = [a for a in r.anisotropy if a["name"] != "anton-dohrn-seamount" and a["mesh"].get("count")]
     r_over = max(a["mesh"]["r_p99"] / a["metric"]["r_p99"] for a in regions)
     h_under = min(a["mesh"]["h_perp_min_km"] / a["metric"]["h_perp_min_km"] for a in regions)
+    # issue 25's tail figures: worst β, elements with an edge under 0.3 × the smallest h⊥ asked
+    # at their vertices (pyproj's geodesic lengths), Euclidean aspect above 20 (true metres)
+    import pyproj
+
+    from meshviz.core.gauges.anisotropy import element_sizes
+
+    t = m.triangles
+    a, b = t.ravel(), np.roll(t, -1, axis=1).ravel()
+    ll = m.lonlat
+    edge = pyproj.Geod(ellps="WGS84").inv(ll[a, 0], ll[a, 1], ll[b, 0], ll[b, 1])[2].reshape(-1, 3)
+    short = edge.min(axis=1) < 0.3 * metric.at(m.points).h_perp[t].min(axis=1)
+    aspect = element_sizes(m.points, t, g.sample(m.points[t].mean(axis=1))[2])[2]
+    beta = r.quality.beta
     return {"vertices": m.n_vertices, "elements": m.n_elements, "edges": len(r.quality.edges),
             "beta": q["beta"]["mean"], "gamma": q["gamma"]["mean"], "beta_below_0.5": q["beta"]["below_0.5"],
+            "worst_beta": float(beta.min()), "beta_below_0.3": int((beta < 0.3).sum()),
+            "short_edge_elements": int(short.sum()), "aspect_above_20": int((aspect > 20).sum()),
             "flips": r.meshed.optimised["flips"], "moves": r.meshed.optimised["moves"],
             "hebridean_h_perp_min_km": heb["h_perp_min_km"], "hebridean_r_p99": heb["r_p99"],
             "hc_max": r.hydrostatic["hc_max"], "rx0_max": r.hydrostatic["rx0_max"],
@@ -108,7 +125,8 @@ def child(argv: list[str], env: dict | None = None) -> dict:
     return json.loads(out.strip().splitlines()[-1])
 
 
-FIGURES = ("vertices", "elements", "edges", "beta", "gamma", "beta_below_0.5", "flips", "moves",
+FIGURES = ("vertices", "elements", "edges", "beta", "gamma", "beta_below_0.5", "beta_below_0.3", "worst_beta",
+           "short_edge_elements", "aspect_above_20", "flips", "moves",
            "hebridean_h_perp_min_km", "hebridean_r_p99", "hc_max", "rx0_max",
            "worst_r_p99_over_metric", "worst_h_perp_min_over_metric", "coast_max_deviation")
 
@@ -147,7 +165,9 @@ def main(argv=None) -> int:
         r = child(argv, env)
         rows.append({"run": label, **r})
         print(f"  {label:<34} {r['vertices']:,} / {r['elements']:,} / {r['edges']:,}  beta {r['beta']:.4f}  "
-              f"gamma {r['gamma']:.4f}  <0.5 {r['beta_below_0.5']}  flips/moves {r['flips']}/{r['moves']}  "
+              f"gamma {r['gamma']:.4f}  <0.5 {r['beta_below_0.5']}  <0.3 {r['beta_below_0.3']}  "
+              f"worst {r['worst_beta']:.3f}  short {r['short_edge_elements']}  r>20 {r['aspect_above_20']}  "
+              f"flips/moves {r['flips']}/{r['moves']}  "
               f"Heb h⊥ {r['hebridean_h_perp_min_km']:.2f} km r99 {r['hebridean_r_p99']:.1f}  "
               f"HC max {r['hc_max']:.2f}  rx0 max {r['rx0_max']:.2f}  regions r99/metric ≤ "
               f"{r['worst_r_p99_over_metric']:.2f}, h⊥min/metric ≥ {r['worst_h_perp_min_over_metric']:.2f}  "
@@ -163,7 +183,7 @@ def main(argv=None) -> int:
     print(f"spread over the defaults and {len(pert) - 1} last-bit perturbations of the metric:")
     for f in FIGURES:
         v = [r[f] for r in pert]
-        fmt = "{:,.0f}" if isinstance(v[0], int) else "{:.3f}"
+        fmt = "{:,.0f}" if isinstance(v[0], int) else "{:.4f}"
         print(f"  {f:<24} {fmt.format(min(v))} – {fmt.format(max(v))}")
     if a.json:
         a.json.write_text(json.dumps({"machine": info, "runs": rows, "mmg_repeat": mmg}, indent=1))

@@ -94,8 +94,9 @@ def test_slope_anisotropy_is_kept_and_not_exceeded(file_table, name):
     Hebridean slope, last-bit changes of the metric up to 1.22 ×) and as elongated (r p99 ≥
     0.6 × the metric's). Not exceeded: no more elongated (r p99 ≤ 1.2 × the metric's) and no
     thinner (h⊥ ≥ 0.8 × the metric's h⊥ min, but for at most 2 of MMG2D's single slivers, none
-    below 0.4 ×: see H_UNDER). Measured here: r p99 ≤ 1.17 ×, h⊥ min ≥ 0.84 ×; over last-bit
-    changes of the metric ≤ 1.17 × and ≥ 0.49 ×."""
+    below 0.4 ×: see H_UNDER). Measured here (bee4be4): r p99 ≤ 1.08 ×, h⊥ min ≥ 0.81 ×; over
+    last-bit changes of the metric (benchmarks/spread.py, the report's measure) ≤ 1.14 × and
+    ≥ 0.72 ×."""
     t = file_table[name]
     assert len(t["h"]) >= 80
     h_min, want_h = t["h"].min(), t["metric_h"].min()

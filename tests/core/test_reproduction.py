@@ -30,21 +30,22 @@ def test_sea_area_islands_and_open_boundary(coarse_prepared):
 def test_coarse_counts_of_table1(report):
     c = report["counts"]
     for key in ("vertices", "elements", "edges"):
-        assert abs(c[key] / TABLE1["coarse"][key] - 1) <= 0.05, key  # measured: within 0.5 %
+        # measured +2.5 % in elements (Table 1's 55 209; 55 791–56 765 over last-bit changes)
+        assert abs(c[key] / TABLE1["coarse"][key] - 1) <= 0.05, key
     # Euler: V − E + F = 1 − holes for a connected planar mesh
     assert c["vertices"] - c["edges"] + c["elements"] == 1 - c["islands_kept"]
 
 
 def test_coarse_gauges_against_the_paper_metric(report):
     g = report["gauges"]["paper"]
-    assert g["beta"]["mean"] >= TABLE1["coarse"]["beta"]  # 0.83; measured 0.856
-    # Table 1's γ = 0.87 is not reached: 0.866 measured (docs/reproducing-table1.md)
+    assert g["beta"]["mean"] >= TABLE1["coarse"]["beta"]  # 0.83; measured 0.864
+    # Table 1's γ = 0.87: 0.8673–0.8723 over last-bit changes (test_tail_and_timestep's
+    # test_gamma holds it from outside at 0.866)
     assert g["gamma"]["mean"] >= 0.85
-    assert g["edges_in_unit_band"] >= 0.935  # measured 0.952
-    # measured 194–253 (0.35–0.46 %) over ten last-bit changes of the metric; MMG2D's mesh
-    # alone has ≈ 1 200 (2.2 %), and with the optimiser's guard at the centroid alone 246–329
-    # (0.44–0.59 %, 0.57 % on this machine): the corners' metric in the guard
-    # (meshviz.core.meshing.guards) counts
+    assert g["edges_in_unit_band"] >= 0.935  # measured 0.955
+    # measured 36–77 (0.06–0.14 %) over ten last-bit changes of the metric; MMG2D's mesh
+    # alone has ≈ 1 200 (2.2 %); with the optimiser's guard at the centroid alone (an older
+    # optimiser) 246–329: the corners' metric in the guard (meshviz.core.meshing.guards) counts
     assert g["beta"]["below_0.5"] < 0.005 * report["counts"]["elements"]
     assert report["optimised"]["flips"] > 100 and report["optimised"]["moves"] > 500
 

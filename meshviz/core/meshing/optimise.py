@@ -212,8 +212,9 @@ PARTS = 2
 SEAM_LAYERS = 3
 #: Rounds of splits and collapses.
 REFINE_ROUNDS = 6
-#: Rounds of moves for the edge lengths: on coarse over ten last-bit changes of the metric, 5
-#: rounds raised γ by 0.0011 on 3 (8 by 0.0017), for about 0.4 CPU s each (CHANGELOG, round 6).
+#: Rounds of moves for the edge lengths: 5 raised coarse's γ by 0.0011 over 3 (the mean of ten
+#: last-bit changes of the metric; 8: 0.0017) at no measurable cost (bench_optimise.py on one
+#: MMG2D mesh: 4.02 CPU s against 4.10; the later stages have less to do). CHANGELOG, round 6.
 RELAX_ROUNDS = 5
 #: Rounds of searched moves for the tail (:mod:`meshviz.core.meshing.search`).
 SEARCH_ROUNDS = 10

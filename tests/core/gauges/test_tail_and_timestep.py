@@ -78,8 +78,9 @@ def test_the_beta_measured_apart_is_the_report_s(coarse):
     assert g["beta"]["mean"] >= 0.85  # issue 25: β ≥ 0.85 with Table 1's γ
 
 
-@pytest.mark.xfail(strict=True, reason="worst β is 0 on coarse: elements across a slope whose metric "
-                   "turns within them, and slivers at coastal features narrower than h (docs/method.md)")
+@pytest.mark.xfail(strict=True, reason="worst β 0–0.019 on coarse: slivers at coastal features narrower "
+                   "than h (Kerry, fjord mouths), and elements across a slope whose metric turns within "
+                   "them (docs/reproducing-table1.md)")
 def test_worst_beta(coarse):
     assert coarse[3].min() >= 0.3
 
@@ -130,15 +131,15 @@ def _short_and_thin(coarse):
     return edge / h_perp, h_long / h_short
 
 
-@pytest.mark.xfail(strict=True, reason="5–15 elements at coastal necks and land spikes narrower "
-                   "than 0.3 h⊥ (the Jade Bight, Kerry, the Gironde, fjord mouths): neither a merge "
-                   "nor a slide within the Hausdorff bound removes them (docs/method.md)")
+@pytest.mark.xfail(strict=True, reason="6–9 elements at coastal necks and land spikes narrower "
+                   "than 0.3 h⊥ (the Jade Bight, the Gironde, the Schlei, Kerry, fjord mouths): neither "
+                   "a merge nor a slide within the Hausdorff bound removes them (docs/method.md)")
 def test_no_edge_shorter_than_a_third_of_h_perp(coarse):
     ratio, _ = _short_and_thin(coarse)
     assert (ratio < 0.3).sum() == 0
 
 
-@pytest.mark.xfail(strict=True, reason="2–6 coastal slivers of the same features, r 23–50")
+@pytest.mark.xfail(strict=True, reason="2–5 coastal slivers of the same features, r 22–85")
 def test_no_aspect_above_twice_the_cap(coarse):
     _, r = _short_and_thin(coarse)
     assert (r > 2 * COARSE.metric.max_anisotropy).sum() == 0

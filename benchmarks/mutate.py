@@ -225,7 +225,7 @@ AUTHOR: tuple[Mutant, ...] = (
     Mutant("close-coast-2h", "meshviz/core/meshing/coastfit.py",
            "for k in np.flatnonzero(on)[dev > bound.hausdorff]:",
            "for k in np.flatnonzero(on)[dev > 2 * bound.hausdorff]:",
-           "the moving coast repaired only beyond twice the bound", COAST),
+           "the moving coast repaired only beyond twice the bound", COAST + (t("test_coastfit.py"),)),
     Mutant("snap-forgotten", "meshviz/core/meshing/coastfit.py",
            "    out[movable] = q\n", "",
            "coast vertices never put back on the isobath", COAST),

@@ -26,7 +26,9 @@ Each variant runs ten times, under last-bit changes of the metric (MMG2D's mesh 
 docs/testing.md), and prints the means (elements against the default's, β, γ with its range,
 β < 0.5 / < 0.3, edges in [1/√2, √2]), the range over the slope regions of the realised h⊥ min
 and r p99 over the metric's, and how many region-runs fall outside the acceptance bounds of
-tests/core/test_acceptance.py on those two figures (its sliver count is not checked here),
+tests/core/test_acceptance.py on those two figures (its sliver count is not checked here), the
+median eq. 9 length of MMG2D's edges where the metric is anisotropic (r > 3 at both ends) and
+elsewhere, and the final mesh's γ over each (ranges over the runs),
 stamped with the machine, the date and the commit. Wall time on a quiet 2-core machine: about
 fifteen minutes (``--ulps 0``: one run each, under two).
 """
@@ -194,6 +196,19 @@ def _perturbed() -> None:
         cls.tensor_at = lambda self, xy: np.ascontiguousarray(self.at(xy).tensor * PERTURB[0], dtype=np.float64)
 
 
+def by_anisotropy(mesh, metric) -> dict:
+    """Eq. 9's edge lengths split by where the metric is anisotropic (r > 3 at both ends of the
+    edge) and elsewhere: the median length and γ (eq. 10) of each."""
+    from meshviz.core.gauges.quality import edge_lengths
+
+    e = mesh.edges()
+    b = edge_lengths(mesh, metric, e)
+    an = (metric.at(mesh.points).anisotropy[e] > 3).all(axis=1)
+    return {f"{name}_{what}": float(f(b[sel]))
+            for name, sel in (("anisotropic", an), ("elsewhere", ~an))
+            for what, f in (("median", np.median), ("gamma", lambda x: np.mean(1 - np.abs(x - 1))))}
+
+
 def run_one(prepared, params, cond: tuple | None, k: int) -> dict:
     aims = targets(prepared, params)
     kind = {"erode": Eroded, "look": Looked, "scale": Scaled}
@@ -218,7 +233,8 @@ def run_one(prepared, params, cond: tuple | None, k: int) -> dict:
                                   "ok": h <= H_LOST and r >= R_LOST and r <= R_OVER and h >= H_UNDER}
     return {"elements": res.mesh.n_elements, "beta": s["beta"]["mean"], "gamma": s["gamma"]["mean"],
             "beta_below_0.5": int((q.beta < 0.5).sum()), "beta_below_0.3": int((q.beta < 0.3).sum()),
-            "band": s["edges_in_unit_band"], "regions": regions, "seconds": time.perf_counter() - t0}
+            "band": s["edges_in_unit_band"], "regions": regions, "seconds": time.perf_counter() - t0,
+            "mmg2d": by_anisotropy(meshed.mesh, aims.metric), "final": by_anisotropy(res.mesh, aims.metric)}
 
 
 def _line(name: str, runs: list[dict], base: float) -> str:
@@ -232,11 +248,17 @@ def _line(name: str, runs: list[dict], base: float) -> str:
     h = [x["h_min_ratio"] for r in runs for x in r["regions"].values()]
     rr = [x["r_p99_ratio"] for r in runs for x in r["regions"].values()]
     off = sum(not x["ok"] for r in runs for x in r["regions"].values())
+    def split(which, key):
+        v = [r[which][key] for r in runs]
+        return f"{min(v):.3f}–{max(v):.3f}"
+
     return (f"{name:<19} {mean('elements'):>7,.0f} ({mean('elements') / base - 1:+.1%})  β {mean('beta'):.4f}  "
             f"γ {mean('gamma'):.4f} ({span('gamma', '{:.4f}')})  β<0.5 {mean('beta_below_0.5'):5.1f}  "
             f"<0.3 {mean('beta_below_0.3'):4.1f}  band {mean('band'):.1%}  slope h⊥ min ÷ metric "
             f"{min(h):.2f}–{max(h):.2f}, r p99 ÷ metric {min(rr):.2f}–{max(rr):.2f}, "
-            f"regions out of bounds {off} of {len(h)}")
+            f"regions out of bounds {off} of {len(h)}; median eq. 9 length of MMG2D's edges where r > 3 "
+            f"{split('mmg2d', 'anisotropic_median')}, elsewhere {split('mmg2d', 'elsewhere_median')}; "
+            f"final γ there {split('final', 'anisotropic_gamma')}, elsewhere {split('final', 'elsewhere_gamma')}")
 
 
 def main(argv=None) -> int:

@@ -4,7 +4,7 @@ every boundary edge required keeps them bit for bit and its triangles counter-cl
 uniform isotropic metric of size h its edges come out near unit length and its count near the
 density integral's (4/√3) A / h². What MMG2D is handed (``handed``): the long axis's size
 divided by ``along_factor``, from eigenvectors and eigenvalues built by hand, and the pass loop
-hands exactly that."""
+and the warm coarsening pass hand exactly that."""
 
 from __future__ import annotations
 

@@ -33,21 +33,9 @@ sys.path.insert(0, str(ROOT))
 from benchmarks.figures import machine  # noqa: E402
 from meshviz.core.gauges.anisotropy import element_sizes  # noqa: E402
 from meshviz.core.gauges.quality import shape_gauge  # noqa: E402
+from tests.machine import square  # noqa: E402  (the yardstick's unit square, two triangles a cell)
 
 THETA = 0.5  # rad, the direction of h∥
-
-
-def square(n: int):
-    """The unit square as an n × n grid of nodes, two triangles per cell."""
-    x = np.linspace(0.0, 1.0, n)
-    X, Y = np.meshgrid(x, x)
-    P = np.column_stack([X.ravel(), Y.ravel()])
-    i = np.arange(n - 1)
-    I, J = np.meshgrid(i, i)
-    a = (J * n + I).ravel()
-    b, c = a + 1, a + n
-    d = c + 1
-    return P, np.vstack([np.column_stack([a, b, d]), np.column_stack([a, d, c])]).astype(np.int32)
 
 
 def tensor(h_par: float, h_perp: float) -> np.ndarray:

@@ -110,6 +110,7 @@ INPUT = (t("test_bathymetry.py"), t("test_params.py"), "tests/cli/test_cmd_input
 REPORT = (t("test_acceptance.py"), t("test_reproduction.py"))
 SEARCH = (t("test_search.py"),)
 SLIDE = (t("test_coastslide.py"), t("test_coastrepair.py"))
+SHIFT = (t("test_coastshift.py"), t("test_coastrepair.py"))
 
 #: Written by the author of the tests.
 AUTHOR: tuple[Mutant, ...] = (
@@ -322,6 +323,39 @@ AUTHOR: tuple[Mutant, ...] = (
     Mutant("slide-not-refined", "meshviz/core/meshing/coastslide.py",
            "LEVELS = 2", "LEVELS = 1",
            "only the first, coarse level of places", SLIDE),
+    # ---- the coast shifts off the isobath, and the bound that measures them -------------------
+    Mutant("shift-off", "meshviz/core/meshing/coastshift.py",
+           "good = np.flatnonzero(~np.isnan(best_at[:, 0]))",
+           "good = np.flatnonzero(np.isnan(best_at[:, 0]) & False)",
+           "no coast vertex ever moved off the isobath", (*SHIFT, t("test_acceptance.py"))),
+    Mutant("shift-unbounded", "meshviz/core/meshing/coastshift.py",
+           "fine &= within_bound(isobath, P[t[ci]], c2, hausdorff) & within_bound(isobath, c2, P[o[ci]], hausdorff)",
+           "fine &= True",
+           "shifts past the Hausdorff bound", (*SHIFT, t("test_acceptance.py"))),
+    Mutant("shift-off-arc", "meshviz/core/meshing/coastshift.py",
+           "fine = _on_arc(isobath, c2, ring[ci], start[ci], span[ci])",
+           "fine = np.ones(len(ci), bool)",
+           "places nearest another part of the ring taken", SHIFT),
+    Mutant("shift-arc-any", "meshviz/core/meshing/coastshift.py",
+           "return (r == ring) & (ahead <= np.abs(span))", "return r == ring",
+           "any place on the ring counted on the arc", SHIFT),
+    Mutant("shift-unguarded", "meshviz/core/meshing/coastshift.py",
+           "fine[j] &= star_keeps_anisotropy(c2[j], ci[j], first, cnt, P[u], P[w], old, M)",
+           "fine[j] &= True",
+           "shifts past the anisotropy guard", SHIFT),
+    Mutant("shift-no-gain", "meshviz/core/meshing/coastshift.py",
+           "best = base + MIN_GAIN", "best = base + 1e-9",
+           "shifts for any gain, however small", SHIFT),
+    Mutant("shift-not-refined", "meshviz/core/meshing/coastshift.py",
+           "if level == 0:", "if level == 5:",
+           "only the first, coarse level of places", SHIFT),
+    Mutant("bound-ends-ignored", "meshviz/core/meshing/isobath.py",
+           "out[same] = np.maximum(dev, np.maximum(dist[same], dist[k + same]) / length)",
+           "out[same] = dev",
+           "a coast vertex's own distance from the isobath not counted", (*SHIFT, t("test_acceptance.py"))),
+    Mutant("bound-any-ring", "meshviz/core/meshing/isobath.py",
+           "same = np.flatnonzero(ring[:k] == ring[k:])", "same = np.arange(k)",
+           "chords between two rings measured on one", (*SHIFT, t("test_isobath.py"))),
     # ---- the searched moves for the tail ------------------------------------------------------
     Mutant("search-off", "meshviz/core/meshing/search.py",
            "good = np.flatnonzero(best_score > worst[cand] + gain_min)",

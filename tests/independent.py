@@ -2,7 +2,9 @@
 enforces it (PREAMBLE: "a function that enforces a bound must not be the one that measures it").
 
 - :func:`coast_deviation`: the Hausdorff bound of the coast, with shapely distances and line
-  positions, not :mod:`meshviz.core.meshing.coastfit`.
+  positions, not :mod:`meshviz.core.meshing.isobath`; :func:`moved_off_hausdorff`: where a coast
+  vertex was moved off the isobath, shapely's Hausdorff distance between the coast and the
+  isobath near it.
 - :func:`true_element_sizes`: each element's realised h∥, h⊥ in true metres from pyproj's
   geodesics and a singular value decomposition, not :mod:`meshviz.core.gauges.anisotropy`'s implied
   metric and Jacobian.
@@ -15,6 +17,7 @@ import netCDF4
 import numpy as np
 import pyproj
 import shapely
+import shapely.ops
 
 GEOD = pyproj.Geod(ellps="WGS84")
 COAST, OPEN = 1, 2  # the UGRID flag values the docs give (docs/formats.md)
@@ -23,7 +26,8 @@ COAST, OPEN = 1, 2  # the UGRID flag values the docs give (docs/formats.md)
 def coast_deviation(points: np.ndarray, edges: np.ndarray, tags: np.ndarray, rings: list[np.ndarray],
                     on_tol: float = 1e-3) -> tuple[np.ndarray, int]:
     """Per coast edge, the largest distance from a vertex of the isobath it spans to its chord,
-    divided by the chord's length; and how many coast-edge ends are not on any isobath ring.
+    and of either end from the isobath, divided by the chord's length; and how many coast
+    vertices are not on any isobath ring.
 
     Parameters
     ----------
@@ -32,34 +36,70 @@ def coast_deviation(points: np.ndarray, edges: np.ndarray, tags: np.ndarray, rin
     on_tol : float
         A vertex is on a ring when within this many metres of it.
 
-    The span of a chord is the shorter of the two arcs of its ring between its ends.
+    The span of a chord is the shorter of the two arcs of its ring between its ends' nearest
+    points (shapely's projections). An edge whose ends lie nearest to two different rings is
+    given inf: it is not measured, and so cannot pass.
     """
     lines = [shapely.LinearRing(r) for r in rings]
     coast = edges[np.asarray(tags) == COAST]
     ends = shapely.points(points[coast.ravel()])
     dist = np.stack([shapely.distance(ends, ln) for ln in lines])  # (rings, 2k)
     ring_of = dist.argmin(axis=0).reshape(-1, 2)
-    on = (dist.min(axis=0) < on_tol).reshape(-1, 2)
-    ok = on.all(axis=1) & (ring_of[:, 0] == ring_of[:, 1])
-    out = np.zeros(len(coast))
+    near = dist.min(axis=0).reshape(-1, 2)
+    out = np.full(len(coast), np.inf)
     cum = []
     for r in rings:
         closed = np.vstack([r, r[:1]])
         cum.append(np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(closed, axis=0).T))]))
-    for k in np.flatnonzero(ok):
+    for k in np.flatnonzero(ring_of[:, 0] == ring_of[:, 1]):
         r = ring_of[k, 0]
         ring, c, total = rings[r], cum[r][:-1], cum[r][-1]
         a, b = points[coast[k, 0]], points[coast[k, 1]]
+        length = np.hypot(*(b - a))
+        out[k] = near[k].max() / length
         pa = shapely.line_locate_point(lines[r], shapely.Point(a))
         pb = shapely.line_locate_point(lines[r], shapely.Point(b))
         lo, hi = min(pa, pb), max(pa, pb)
         inner = (c > lo) & (c < hi) if hi - lo <= total - (hi - lo) else (c > hi) | (c < lo)
-        if not inner.any():
-            continue
-        chord = shapely.LineString([a, b])
-        d = shapely.distance(shapely.points(ring[inner]), chord)
-        out[k] = d.max() / np.hypot(*(b - a))
-    return out, int((~on).sum())
+        if inner.any():
+            d = shapely.distance(shapely.points(ring[inner]), shapely.LineString([a, b]))
+            out[k] = max(out[k], d.max() / length)
+    return out, int(len(np.unique(coast[near >= on_tol])))
+
+
+def moved_off_hausdorff(points: np.ndarray, edges: np.ndarray, tags: np.ndarray, rings: list[np.ndarray],
+                        on_tol: float = 1e-3) -> np.ndarray:
+    """For each coast vertex v off the isobath, with coast neighbours t and o: the symmetric
+    Hausdorff distance (shapely's, each segment densified 50-fold) between the coast
+    t → v → o and the isobath between t's and o's nearest points (the arc of their ring that
+    holds v's nearest point), divided by the longer of the two edges, (q,). A second method for
+    the bound of a coast moved off the isobath: whole curves compared, not chords against the
+    vertices they span."""
+    lines = [shapely.LineString(np.vstack([r, r[:1]])) for r in rings]
+    coast = edges[np.asarray(tags) == COAST]
+    nbr: dict[int, list[int]] = {}
+    for a, b in coast.tolist():
+        nbr.setdefault(a, []).append(b)
+        nbr.setdefault(b, []).append(a)
+    verts = np.array(sorted(nbr))
+    dist = np.stack([shapely.distance(shapely.points(points[verts]), ln) for ln in lines]).min(axis=0)
+    out = []
+    for v in verts[dist >= on_tol].tolist():
+        t, o = nbr[v]
+        pts = points[[t, v, o]]
+        r = int(np.argmin([ln.distance(shapely.Point(pts[1])) for ln in lines]))
+        line, total = lines[r], lines[r].length
+        d0, dv, d1 = (line.project(shapely.Point(p)) for p in pts)
+        lo, hi = min(d0, d1), max(d0, d1)
+        if lo <= dv <= hi:
+            arc = shapely.ops.substring(line, lo, hi)
+        else:  # the way round through v passes the ring's start
+            a, b = shapely.ops.substring(line, hi, total), shapely.ops.substring(line, 0.0, lo)
+            arc = shapely.LineString(np.vstack([np.asarray(a.coords), np.asarray(b.coords)]))
+        edge = np.hypot(*np.diff(pts, axis=0).T)
+        h = shapely.hausdorff_distance(shapely.LineString(pts), arc, densify=0.02)
+        out.append(h / edge.max())
+    return np.array(out)
 
 
 def true_element_sizes(lonlat: np.ndarray, triangles: np.ndarray):

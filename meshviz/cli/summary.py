@@ -229,9 +229,11 @@ def _coastline(report: dict) -> list[str]:
     fit = b.get("coast_fit") or {}
     off = (f"; {fit['off_isobath']} vertices off the isobath, up to {fit['off_isobath_max_m']:.0f} m"
            if fit.get("off_isobath") else "")
-    # the coast repair after the passes: vertices closer than the metric allows
-    repaired = (f"; {fit.get('merged', 0):,} coast vertices merged, {fit.get('slid', 0):,} slid along it"
-                if fit.get("merged") or fit.get("slid") else "")
+    # the coast repair after the passes: vertices closer than the metric allows, or in slivers
+    steps = (("merged", "coast vertices merged"), ("slid", "slid along the isobath"),
+             ("shifted", "moved off it within the bound"))
+    done = [f"{fit[k]:,} {what}" for k, what in steps if fit.get(k)]
+    repaired = "; " + ", ".join(done) if done else ""
     dev = f"max deviation {_num(b['max_deviation'])} × h (bound {b['hausdorff']:g})"
     return [_row("coastline", f"{dev}{repaired}{off}")]
 

@@ -43,7 +43,9 @@ def report():
                 "p1_s": 20.0, "p5_s": 30.0, "near_limit_share": 0.0123, "near_limit_factor": 1.2,
                 "at_dt": {"dt_s": 15.0, "over_1_share": 0.0045, "over_1_count": 250, "courant_max": 1.2156,
                           "over_1_regions": {"count": 3, "largest": [{"elements": 200, "lon": -9.5, "lat": 57.2}]}}},
-        "boundary": {"max_deviation": 0.249, "hausdorff": 0.25, "coast_fit": {"merged": 26, "slid": 1_141}},
+        "boundary": {"max_deviation": 0.249, "hausdorff": 0.25,
+                     "coast_fit": {"merged": 26, "slid": 1_141, "shifted": 88, "off_isobath": 88,
+                                   "off_isobath_max_m": 1951.2}},
         "passes": [1, 2, 3, 4],
         "timings": {"total": 11.06},
         "files": {"nc": "mesh.nc", "msh": "mesh.msh"},
@@ -67,5 +69,6 @@ def test_every_line_in_its_unit():
     assert "etopo.nc 5.1 × 9.3 km: 2,518,000 km²; survey.nc 200 × 500 m in WGS 84 / UTM zone 29N: 2,000 km²" \
         in lines["sources"]
     assert lines["sea"].split()[2] == "2,520,000"
-    assert "max deviation 0.249 × h (bound 0.25); 26 coast vertices merged, 1,141 slid along it" in lines["coastline"]
+    assert ("max deviation 0.249 × h (bound 0.25); 26 coast vertices merged, 1,141 slid along the isobath, "
+            "88 moved off it within the bound; 88 vertices off the isobath, up to 1951 m") in lines["coastline"]
     assert lines["files"].endswith("mesh.nc, mesh.msh")

@@ -16,7 +16,7 @@ from scipy.interpolate import RegularGridInterpolator
 
 from meshviz.core.gauges.anisotropy import REGIONS
 from meshviz.core.params import COARSE
-from tests.independent import coast_deviation, read_ugrid, true_element_sizes
+from tests.independent import coast_deviation, moved_off_hausdorff, read_ugrid, true_element_sizes
 
 #: The paper (section 4): h⊥ "about 3 km at the shelf break", r "about 10" at most.
 R_OVER = 1.2    # region r p99 at most 1.2 × the metric's own r p99
@@ -40,14 +40,22 @@ def rings_of(domain):
 
 def test_coarse_coast_is_within_the_hausdorff_bound(coarse_file, coarse_job, coarse_prepared):
     """Every coast edge of the written mesh spans the isobath within 0.25 × its length, measured
-    with shapely against the sea's 0 m rings; the report's figure is that measure."""
+    with shapely against the sea's 0 m rings; the report's figure is that measure. Every coast
+    vertex lies on the isobath but those moved off it to mend a sliver (coastshift), and where
+    one was, the coast beside it is within the bound by a second measure too: shapely's
+    Hausdorff distance between the two coast edges and the isobath they replace."""
     m = coarse_file
-    dev, off = coast_deviation(m["points"], m["boundary"], m["tags"],
-                               rings_of(coarse_prepared.domain(COARSE.metric)))
-    assert off == 0  # every coast vertex lies on the isobath (the moving coast is put back)
+    rings = rings_of(coarse_prepared.domain(COARSE.metric))
+    dev, off = coast_deviation(m["points"], m["boundary"], m["tags"], rings)
     assert dev.max() <= COARSE.mesher.hausdorff * (1 + 1e-9)
     assert dev.max() > 0.5 * COARSE.mesher.hausdorff  # the bound is worked to, not idle
     report = coarse_job[2]["boundary"]
+    fit = report["coast_fit"]
+    coast_vertices = len(np.unique(m["boundary"][m["tags"] == 1]))
+    assert off == fit["off_isobath"] == fit["shifted"]  # the moving coast is otherwise put back
+    assert 0 < off < 0.02 * coast_vertices  # measured: 22 of 3 131 on this machine
+    moved = moved_off_hausdorff(m["points"], m["boundary"], m["tags"], rings)
+    assert len(moved) == off and moved.max() <= COARSE.mesher.hausdorff * (1 + 1e-9)
     assert report["within_bound"] is True
     assert report["max_deviation"] == pytest.approx(dev.max(), rel=1e-6)
 

@@ -155,11 +155,11 @@ def _boundary(result, params) -> dict:
     fit = result.meshed.coast_fit
     first = float(result.meshed.boundary.max_deviation)
     dev = first if fit is None else float(fit["max_deviation"])
-    off = 0 if fit is None else int(fit["off_isobath"])
     return {
         "max_deviation": dev,
         "hausdorff": float(params.mesher.hausdorff),
-        "within_bound": bool(dev <= params.mesher.hausdorff + 1e-12 and off == 0),
+        # the measure counts a vertex off the isobath by its distance (isobath.bound_ratio)
+        "within_bound": bool(dev <= params.mesher.hausdorff + 1e-12),
         "first_discretisation_max_deviation": first,
         "discrete_boundary_edges": int(len(result.meshed.boundary.edges)),
         "coast_fit": fit,

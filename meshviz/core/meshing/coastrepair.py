@@ -15,6 +15,10 @@ other boundary edge, every new triangle must be positive and the mesh must not f
 twice to one vertex), and the worst β (eq. 8, integrated lengths) of the elements changed must
 rise. Vertices shared with an open or interface edge never go. Merges that share no triangle are
 made together, in rounds, until none is left.
+
+Where a merge would break the bound, the vertex slides along the isobath instead
+(:mod:`meshviz.core.meshing.coastslide`); where no place on the isobath mends a sliver below
+β 0.3, it moves off it within the bound (:mod:`meshviz.core.meshing.coastshift`).
 """
 
 from __future__ import annotations
@@ -24,6 +28,8 @@ import numpy as np
 from ..gauges.quality import shape_gauge
 from ..mesh import COAST, signed_areas
 from ..metric.paper import Metric, segment_lengths
+from .coastshift import ROUNDS as SHIFT_ROUNDS
+from .coastshift import shift_round
 from .coastslide import ROUNDS as SLIDE_ROUNDS
 from .coastslide import slide_round
 from .isobath import Isobath, crosses_boundary, deviation, within_bound
@@ -126,12 +132,13 @@ def repair_coast(points: np.ndarray, triangles: np.ndarray, edges: np.ndarray, t
     """Merge coast vertices closer than the metric allows (module docstring).
 
     Returns (points, triangles, edges, tags, figures): the mesh without the merged vertices, and
-    ``merged`` (vertices removed) with :func:`~meshviz.core.meshing.isobath.deviation` of the
-    result."""
+    ``merged`` (vertices removed), ``slid`` (along the isobath), ``shifted`` (off it, within the
+    bound) with :func:`~meshviz.core.meshing.isobath.deviation` of the result."""
     n = len(points)
     nb, movable = _coast_links(edges, tags, n)
     if not movable.any():  # no coast that may change (a tile of open sea)
-        return points, triangles, edges, tags, {"merged": 0, "slid": 0, **deviation(points, edges, tags, isobath)}
+        none = {"merged": 0, "slid": 0, "shifted": 0}
+        return points, triangles, edges, tags, {**none, **deviation(points, edges, tags, isobath)}
     # the coastal band: the triangles of every coast vertex that may go, and one ring more
     hit = np.zeros(n, bool)
     hit[np.flatnonzero(movable)] = True
@@ -160,10 +167,17 @@ def repair_coast(points: np.ndarray, triangles: np.ndarray, edges: np.ndarray, t
         if not len(moved):
             break
         slid[moved] = True
+    shifted = np.zeros(n, bool)  # where no place on the isobath helps, off it within the bound
+    for _ in range(SHIFT_ROUNDS):
+        moved = shift_round(s, nb, movable, edges, isobath, hausdorff)
+        if not len(moved):
+            break
+        shifted[moved] = True
     tri = np.vstack([triangles[~band], s.t])
     used = np.zeros(n, bool)
     used[tri.ravel()] = True
     new_id = np.cumsum(used) - 1
     pts, tri, edges = s.p[used], new_id[tri], new_id[edges]
-    fig = {"merged": len(removed), "slid": int(slid.sum()), **deviation(pts, edges, tags, isobath)}
+    fig = {"merged": len(removed), "slid": int(slid.sum()), "shifted": int(shifted.sum()),
+           **deviation(pts, edges, tags, isobath)}
     return pts, tri, edges, tags, fig

@@ -45,12 +45,13 @@ LEVELS = 2
 ROUNDS = 6
 
 
-def _arcs(isobath: Isobath, P: np.ndarray, t: np.ndarray, c: np.ndarray, o: np.ndarray):
+def arcs(isobath: Isobath, P: np.ndarray, t: np.ndarray, c: np.ndarray, o: np.ndarray, on: bool = True):
     """The isobath from t through c to o, for k vertices at once: (ok (k,), ring (k,), start
     param (k,), signed span (k,)): the param of a place at fraction f is start + f·span (mod the
-    ring's vertex count). ``ok`` is False where the three are not on one ring (to round-off)."""
+    ring's vertex count). ``ok`` is False where the three are not on one ring (to round-off);
+    with ``on`` False, the three's nearest isobath points stand for them (vertices moved off it)."""
     k = len(c)
-    tol = 1e-6 * (1.0 + np.abs(P).max(initial=0.0))
+    tol = 1e-6 * (1.0 + np.abs(P).max(initial=0.0)) if on else np.inf
     _, ring, u, dist = isobath.nearest(np.vstack([P[t], P[c], P[o]]))
     ring, u, dist = ring.reshape(3, k), u.reshape(3, k), dist.reshape(3, k)
     ok = (dist < tol).all(axis=0) & (ring[0] == ring[1]) & (ring[1] == ring[2])
@@ -74,7 +75,7 @@ def slide_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.ndar
         return cand
     P, M = s.p, s.metric
     t, o = nb[cand, 0], nb[cand, 1]
-    ok, ring, start, span = _arcs(isobath, P, t, cand, o)
+    ok, ring, start, span = arcs(isobath, P, t, cand, o)
     cand, t, o, ring, start, span = cand[ok], t[ok], o[ok], ring[ok], start[ok], span[ok]
     if not len(cand):
         return cand
@@ -90,7 +91,7 @@ def slide_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.ndar
         f = lo[:, None] + width[:, None] * (np.arange(PLACES) + 0.5)[None] / PLACES  # (nc, k)
         f = np.clip(f, 1e-3, 1 - 1e-3)
         at = isobath.point_at(np.broadcast_to(ring[:, None], f.shape), start[:, None] + f * span[:, None])
-        score = _fan_scores(at, row, first, P[u], P[w], luw, M)
+        score = fan_scores(at, row, first, P[u], P[w], luw, M)
         ci, ki = np.nonzero(score > best[:, None] + gain_min)
         if len(ci):
             c2 = at[ci, ki]
@@ -122,7 +123,7 @@ def slide_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.ndar
     return cand[pick]
 
 
-def _fan_scores(at, row, first, Pu, Pw, luw, M):
+def fan_scores(at, row, first, Pu, Pw, luw, M):
     """The worst β of each vertex's triangles with the vertex at ``at`` (nc, k, 2): (nc, k), −1
     where a triangle is not positive or the angles at the vertex sum to a turn or more."""
     k = at.shape[1]

@@ -6,7 +6,8 @@ point of a vertex, the source vertices a coast edge spans. :func:`deviation` mea
 coast against the Hausdorff bound (the report's ``boundary.max_deviation``) and
 :func:`violations` lists the edges beyond it. The measure is the first discretisation's
 (:mod:`meshviz.core.meshing.boundary`): the largest distance of a spanned source vertex from the
-edge's chord, divided by the chord's length.
+edge's chord, divided by the chord's length; where a coast vertex was moved off the isobath
+(:mod:`meshviz.core.meshing.coastshift`), its own distance from it counts too (:func:`bound_ratio`).
 """
 
 from __future__ import annotations
@@ -140,19 +141,30 @@ class Isobath:
         return chord_ratio(self._vertices[0][g], np.asarray(chord_a, float), np.asarray(chord_b, float)), idx
 
 
-def within_bound(isobath: Isobath, a: np.ndarray, b: np.ndarray, hausdorff: float) -> np.ndarray:
-    """(k,) bool: chords a → b ((k, 2) each), both ends on one ring of the isobath, that stay
-    within ``hausdorff`` × their length of the isobath they span."""
-    tol = 1e-6 * (1.0 + np.abs(np.vstack([a, b])).max(initial=0.0))
-    _, ring, u, dist = isobath.nearest(np.vstack([a, b]))
+def bound_ratio(isobath: Isobath, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The Hausdorff bound's measure of chords a → b ((k, 2) each), (k,): the largest distance
+    of a source vertex it spans from the chord, and of either end from the isobath, divided by
+    the chord's length; inf where the two ends lie nearest to two different rings.
+
+    An end on the isobath adds nothing (its distance is round-off), so for a coast of vertices on
+    the isobath this is the first discretisation's measure. An end moved off it
+    (:mod:`meshviz.core.meshing.coastshift`) spans the source vertices from its nearest isobath
+    point, and its own distance counts: the chord strays at least that far.
+    """
     k = len(a)
-    on = (dist[:k] < tol) & (dist[k:] < tol) & (ring[:k] == ring[k:])
-    ok = np.zeros(k, bool)
-    if on.any():
-        i = np.flatnonzero(on)
-        dev, _ = isobath.chord_deviation(ring[i], u[i], u[k + i], a[i], b[i])
-        ok[i] = dev <= hausdorff
-    return ok
+    _, ring, u, dist = isobath.nearest(np.vstack([a, b]))
+    out = np.full(k, np.inf)
+    same = np.flatnonzero(ring[:k] == ring[k:])
+    if len(same):
+        dev, _ = isobath.chord_deviation(ring[same], u[same], u[k + same], a[same], b[same])
+        length = np.maximum(np.hypot(*(b[same] - a[same]).T), 1e-300)
+        out[same] = np.maximum(dev, np.maximum(dist[same], dist[k + same]) / length)
+    return out
+
+
+def within_bound(isobath: Isobath, a: np.ndarray, b: np.ndarray, hausdorff: float) -> np.ndarray:
+    """(k,) bool: chords a → b ((k, 2) each) whose :func:`bound_ratio` is within ``hausdorff``."""
+    return bound_ratio(isobath, a, b) <= hausdorff
 
 
 def crosses_boundary(points: np.ndarray, edges: np.ndarray, a: np.ndarray, b: np.ndarray,
@@ -171,23 +183,23 @@ def crosses_boundary(points: np.ndarray, edges: np.ndarray, a: np.ndarray, b: np
 def deviation(points: np.ndarray, edges: np.ndarray, tags: np.ndarray, isobath: Isobath) -> dict:
     """How far the mesh coast strays from the isobath, relative to the local edge length.
 
-    ``max_deviation``: over the coast edges whose ends lie on one ring of the isobath, the
-    largest distance from a source vertex between them to their chord, divided by the chord's
-    length (the Hausdorff bound's measure, as for the first discretisation); ``off_isobath``:
-    coast vertices not on the isobath (moves refused because they would invert an element) and
-    their largest distance, m, and its ratio to the vertex's longer coast edge.
+    ``max_deviation``: over the coast edges whose ends lie nearest to one ring of the isobath,
+    the largest :func:`bound_ratio` (the Hausdorff bound's measure, as for the first
+    discretisation, with the distance of an end moved off the isobath counted too);
+    ``off_isobath``: coast vertices not on the isobath (moved off it within the bound, or moves
+    back refused because they would invert an element), their largest distance, m, and its ratio
+    to the vertex's longer coast edge.
     """
     coast = np.flatnonzero(tags == COAST)
     tol = 1e-6 * (1.0 + np.abs(points).max())
-    _, ring, u, dist = isobath.nearest(points[edges[coast].ravel()])
-    ring, u, dist = ring.reshape(-1, 2), u.reshape(-1, 2), dist.reshape(-1, 2)
-    length = np.hypot(*(points[edges[coast, 1]] - points[edges[coast, 0]]).T)
+    e = edges[coast]
+    _, _, _, dist = isobath.nearest(points[e.ravel()])
+    dist = dist.reshape(-1, 2)
+    length = np.hypot(*(points[e[:, 1]] - points[e[:, 0]]).T)
     off_ratio = (dist / length[:, None]).max(initial=0.0)
-    on = (dist < tol).all(axis=1) & (ring[:, 0] == ring[:, 1])
-    e = edges[coast[on]]
-    dev, _ = isobath.chord_deviation(ring[on, 0], u[on, 0], u[on, 1], points[e[:, 0]], points[e[:, 1]])
-    worst = float(dev.max(initial=0.0))
-    off = np.unique(edges[coast][dist >= tol])
+    dev = bound_ratio(isobath, points[e[:, 0]], points[e[:, 1]])
+    worst = float(dev[np.isfinite(dev)].max(initial=0.0))
+    off = np.unique(e[dist >= tol])
     return {"max_deviation": worst, "off_isobath": int(len(off)),
             "off_isobath_max_m": float(dist.max(initial=0.0)), "off_isobath_max_ratio": float(off_ratio)}
 

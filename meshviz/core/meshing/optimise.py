@@ -39,8 +39,9 @@ instead of 7).
 6. **With ``min_dt``** (:mod:`meshviz.core.metric.timestep`): the shortest edges of the elements
    that do not allow it collapsed (:func:`~meshviz.core.meshing.refine.cfl_round`).
 
-Boundary edges and boundary vertices are never touched: the coast stays on its isobath within
-the Hausdorff bound of :mod:`meshviz.core.meshing.isobath`, the open boundary on the bbox, and after a
+Boundary edges and boundary vertices are never touched: the coast stays within the Hausdorff
+bound of its isobath (:mod:`meshviz.core.meshing.isobath`; on it, but for the vertices
+:mod:`meshviz.core.meshing.coastshift` moved off), the open boundary on the bbox, and after a
 tiled merge the former cuts are interior and may change like any edge. Every step keeps all
 triangles positive and never lowers the worst β of the elements it changes. The metric handed
 in is the one MMG2D was handed (the paper's, or with the tides paper ∩ tidal); the gauges stay

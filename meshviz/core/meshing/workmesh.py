@@ -25,7 +25,7 @@ from ..mesh import edge_index
 from ..metric.paper import Metric, segment_lengths
 
 #: The operations that keep a stale flag per triangle.
-OPERATIONS = ("flip", "move", "split", "collapse", "length", "search", "cfl", "slide")
+OPERATIONS = ("flip", "move", "split", "collapse", "length", "search", "cfl", "slide", "shift")
 
 
 def beta_of(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:

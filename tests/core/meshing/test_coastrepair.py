@@ -8,7 +8,7 @@ import pytest
 
 from meshviz.core.mesh import COAST, signed_areas
 from meshviz.core.meshing.coastrepair import repair_coast
-from meshviz.core.meshing.isobath import Isobath, within_bound
+from meshviz.core.meshing.isobath import Isobath, bound_ratio, within_bound
 from meshviz.core.meshing.mesher import iter_mesh
 from meshviz.core.params import COARSE
 from meshviz.core.pipeline import prepare
@@ -49,6 +49,34 @@ def test_the_bound_is_the_independent_measure(sea):
     assert 20 < ours.sum() < 280  # both answers occur
 
 
+def test_the_bound_of_chords_with_ends_off_the_isobath_is_the_independent_measure(sea):
+    """Chords whose ends were moved off the isobath (up to 0.3 × the chord, as coastshift's
+    vertices are): bound_ratio is shapely's measure (tests/independent.py), the ends' own
+    distances counted, to round-off, but where the shorter way round the ring differs by vertex
+    count (ours) and by length (shapely's) — seen on one chord in 200, both far beyond the bound
+    — and both measures always take the same side of the bound."""
+    domain, _, _ = sea
+    iso = Isobath(domain)
+    rng = np.random.default_rng(12)
+    ring = iso.rings[0][:-1]
+    i = rng.integers(0, len(ring), 200)
+    j = (i + rng.integers(2, max(3, len(ring) // 4), 200)) % len(ring)
+    a, b = ring[i], ring[j]
+    length = np.hypot(*(b - a).T)[:, None]
+    a = a + rng.uniform(-0.3, 0.3, (200, 2)) * length / np.sqrt(2)
+    b = b + rng.uniform(-0.3, 0.3, (200, 2)) * length / np.sqrt(2)
+    ours = bound_ratio(iso, a, b)
+    edges = np.column_stack([np.arange(200), 200 + np.arange(200)])
+    dev, off = coast_deviation(np.vstack([a, b]), edges, np.full(200, COAST), [r.xy for r in domain.rings])
+    assert off > 300
+    same = np.isfinite(dev)
+    assert same.sum() > 150
+    agree = np.isclose(ours[same], dev[same], rtol=1e-6, atol=1e-9)
+    assert agree.mean() > 0.98
+    np.testing.assert_array_equal(ours[same] <= 0.25, dev[same] <= 0.25)
+    assert (ours > 0.25).any() and (ours <= 0.25).any()
+
+
 def test_a_coast_vertex_next_to_another_is_merged(sea):
     """A coast vertex put on the isobath 1 % of a coast edge from its end (as the coast fit's
     splits make them) is merged away; the coast stays on the isobath within the bound, by
@@ -79,7 +107,9 @@ def test_a_coast_vertex_next_to_another_is_merged(sea):
     shortest = np.hypot(*(out_p[ce[:, 1]] - out_p[ce[:, 0]]).T).min()
     assert shortest > 0.05 * length.max()
     dev, off = coast_deviation(out_p, out_e, out_g, [r.xy for r in domain.rings])
-    assert off == 0 and dev.max() <= 0.25 * (1 + 1e-9)
+    # vertices off the isobath are those the shifts moved (coastshift, here and in iter_mesh's
+    # own repair), within the bound
+    assert off == fig["off_isobath"] and dev.max() <= 0.25 * (1 + 1e-9)
     assert fig["max_deviation"] == pytest.approx(dev.max(), rel=1e-6)
     m = dataclasses.replace(mesh, points=out_p, triangles=out_t, boundary_edges=out_e, boundary_tags=out_g,
                             lonlat=np.zeros((len(out_p), 2)))

@@ -65,17 +65,18 @@ def test_island_is_a_hole_and_boundary_stays_on_the_isobath(result):
     band = PARAMS.mesher.hausdorff * PARAMS.metric.h_min
     island = shapely.Polygon(domain.islands[0].xy).buffer(-band)
     assert not shapely.contains_xy(island, c[:, 0], c[:, 1]).any()
-    # the coast was moved by MMG2D, then put back: its vertices lie on the 0 m isobath polyline
+    # the coast was moved by MMG2D, then put back: its vertices lie on the 0 m isobath polyline,
+    # but those the coast repair moved off it where no place on it mends a sliver (coastshift)
     fit = r.meshed.coast_fit
-    assert fit["off_isobath"] == 0
     bv = np.unique(m.boundary_edges)
     rings = shapely.MultiLineString([np.vstack([rg.xy, rg.xy[:1]]) for rg in domain.rings])
     d = shapely.distance(shapely.points(m.points[bv]), rings)
-    assert d.max() < 1e-3
+    assert (d >= 1e-3).sum() == fit["off_isobath"] == fit["shifted"]
+    assert fit["off_isobath"] < 0.05 * len(bv)
     # and every coast edge stays within hausdorff × its length of the isobath it spans,
     # measured apart from coastfit (shapely), and the figure reported is that measure
     dev, off = coast_deviation(m.points, m.boundary_edges, m.boundary_tags, [rg.xy for rg in domain.rings])
-    assert off == 0
+    assert off == fit["off_isobath"]
     assert dev.max() <= PARAMS.mesher.hausdorff * (1 + 1e-9)
     assert fit["max_deviation"] == pytest.approx(dev.max(), rel=1e-6, abs=1e-12)
     assert r.meshed.boundary.max_deviation <= PARAMS.mesher.hausdorff  # the first discretisation

@@ -77,6 +77,19 @@ def test_the_bound_of_chords_with_ends_off_the_isobath_is_the_independent_measur
     assert (ours > 0.25).any() and (ours <= 0.25).any()
 
 
+def test_a_chord_between_two_rings_is_never_within_the_bound(sea):
+    """A chord from the mainland's coast to the island's (or a vertex moved off the isobath
+    nearer another ring than its neighbour's) spans no isobath the bound can measure: inf,
+    refused, however short. The same chords along one ring are measured (finite)."""
+    domain, _, _ = sea
+    iso = Isobath(domain)
+    main, island = iso.rings[0][:-1], iso.rings[-1][:-1]
+    a = main[np.argsort(np.hypot(*(main - island.mean(axis=0)).T))[:5]]  # the mainland nearest the island
+    b = island[np.argsort(np.hypot(*(island[:, None] - a[None]).T).min(axis=1))[:5]]
+    assert np.isinf(bound_ratio(iso, a, b)).all() and not within_bound(iso, a, b, 1e9).any()
+    assert np.isfinite(bound_ratio(iso, a, np.roll(a, 1, axis=0))).all()
+
+
 def test_a_coast_vertex_next_to_another_is_merged(sea):
     """A coast vertex put on the isobath 1 % of a coast edge from its end (as the coast fit's
     splits make them) is merged away; the coast stays on the isobath within the bound, by

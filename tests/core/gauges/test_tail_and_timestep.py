@@ -78,9 +78,10 @@ def test_the_beta_measured_apart_is_the_report_s(coarse):
     assert g["beta"]["mean"] >= 0.85  # issue 25: β ≥ 0.85 with Table 1's γ
 
 
-@pytest.mark.xfail(strict=True, reason="worst β 0–0.019 on coarse: slivers at coastal features narrower "
-                   "than h (Kerry, fjord mouths), and elements across a slope whose metric turns within "
-                   "them (docs/reproducing-table1.md)")
+@pytest.mark.xfail(strict=True, reason="worst β 0–0.218 on coarse: four slivers at a fjord's head "
+                   "beside a coast edge MMG2D coarsened (0.22–0.29) on this machine's default; elements "
+                   "across narrow bands of fine metric (β 0) on the last-bit changes "
+                   "(docs/reproducing-table1.md)")
 def test_worst_beta(coarse):
     assert coarse[3].min() >= 0.3
 
@@ -131,26 +132,30 @@ def _short_and_thin(coarse):
     return edge / h_perp, h_long / h_short
 
 
-@pytest.mark.xfail(strict=True, reason="6–9 elements at coastal necks and land spikes narrower "
-                   "than 0.3 h⊥ (the Jade Bight, the Gironde, the Schlei, Kerry, fjord mouths): neither "
-                   "a merge nor a slide within the Hausdorff bound removes them (docs/method.md)")
+@pytest.mark.xfail(strict=True, reason="2–7 elements at coastal necks narrower than 0.3 h⊥ (the "
+                   "Gironde here, other necks on other meshes): no merge, slide or shift within the "
+                   "Hausdorff bound removes them (docs/method.md)")
 def test_no_edge_shorter_than_a_third_of_h_perp(coarse):
     ratio, _ = _short_and_thin(coarse)
     assert (ratio < 0.3).sum() == 0
 
 
-@pytest.mark.xfail(strict=True, reason="2–5 coastal slivers of the same features, r 22–85")
-def test_no_aspect_above_twice_the_cap(coarse):
+def test_at_most_three_elements_with_an_aspect_above_twice_the_cap(coarse):
+    """Issue 25 asks for none. Over the defaults and ten last-bit changes of the metric there
+    were 0–3 such elements (none in 8 of 11 meshes; docs/testing.md): coastal slivers at a
+    fjord's head (6.3°E 60.4°N) and at 1.91°W 43.40°N. An expected failure would pass on a
+    machine whose mesh has none, so this is the spread's top; before this round's coast shifts
+    it was 2–5."""
     _, r = _short_and_thin(coarse)
-    assert (r > 2 * COARSE.metric.max_anisotropy).sum() == 0
+    assert (r > 2 * COARSE.metric.max_anisotropy).sum() <= 3
 
 
-def test_short_edges_and_slivers_fewer_than_the_landed_code_s(coarse):
+def test_short_edges_fewer_than_the_landed_code_s(coarse):
     """The landed code had 33 elements with an edge under 0.3 h⊥ (4 under 0.1 h⊥, the shortest
-    0.008 h⊥: a 49 m edge) and 8 with r > 20 on coarse."""
-    ratio, r = _short_and_thin(coarse)
-    assert (ratio < 0.3).sum() <= 20 and ratio.min() >= 0.05
-    assert (r > 2 * COARSE.metric.max_anisotropy).sum() <= 5
+    0.008 h⊥: a 49 m edge) on coarse; before this round's coast shifts 6–9 over the spread,
+    now 2–7."""
+    ratio, _ = _short_and_thin(coarse)
+    assert (ratio < 0.3).sum() <= 8 and ratio.min() >= 0.05
 
 
 def test_the_time_step_is_the_metric_s(coarse, coarse_prepared):

@@ -35,10 +35,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .coastslide import arcs, fan_scores
-from .guards import star_keeps_anisotropy
-from .isobath import Isobath, crosses_boundary, within_bound
-from .workmesh import WorkMesh, disjoint, star_owners
+from .coastslide import Fan, apart, arcs, best_places, fan_scores
+from .isobath import Isobath
+from .workmesh import WorkMesh
 
 #: Coast vertices with an element of β below this (issue 25's bound for the worst element) are
 #: tried. At 0.5 (the paper's worst) four to five times as many vertices leave the isobath on
@@ -103,40 +102,27 @@ def shift_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.ndar
     tri, _, u, w, first, cnt = s.rows(cand)
     row = np.repeat(np.arange(len(cand)), cnt)
     luw = s.length(u, w)
-    old = s.sizes(tri)[:2]
+    fan = Fan(cand, t, o, tri, first, cnt, u, w, s.sizes(tri)[:2])
     base = np.minimum.reduceat(s.beta()[tri], first)
     best = base + MIN_GAIN
     best_at = np.full((len(cand), 2), np.nan)
     reach = REACH * np.maximum(np.hypot(*(P[t] - P[cand]).T), np.hypot(*(P[o] - P[cand]).T))
+
+    def on_arc(ci, c2):
+        return _on_arc(isobath, c2, ring[ci], start[ci], span[ci])
+
     at = _places(P, cand, reach)
     for level in range(2):
         score = fan_scores(at, row, first, P[u], P[w], luw, M)
-        ci, ki = np.nonzero(score > best[:, None])
-        if len(ci):
-            c2 = at[ci, ki]
-            fine = _on_arc(isobath, c2, ring[ci], start[ci], span[ci])
-            fine &= within_bound(isobath, P[t[ci]], c2, hausdorff) & within_bound(isobath, c2, P[o[ci]], hausdorff)
-            ends = np.column_stack([t[ci], o[ci], cand[ci]])
-            for a, b in ((P[t[ci]], c2), (c2, P[o[ci]])):
-                j = np.flatnonzero(fine)
-                fine[j] &= ~crosses_boundary(P, edges, a[j], b[j], ends[j])
-            j = np.flatnonzero(fine)
-            fine[j] &= star_keeps_anisotropy(c2[j], ci[j], first, cnt, P[u], P[w], old, M)
-            masked = np.full(score.shape, -np.inf)
-            masked[ci[fine], ki[fine]] = score[ci[fine], ki[fine]]
-            pick = np.argmax(masked, axis=1)
-            top = masked[np.arange(len(cand)), pick]
-            won = np.flatnonzero(top > best)
-            best[won], best_at[won] = top[won], at[won, pick[won]]
+        top, pick = best_places(s, fan, at, score, best, edges, isobath, hausdorff, allowed=on_arc)
+        won = np.flatnonzero(top > best)
+        best[won], best_at[won] = top[won], at[won, pick[won]]
         if level == 0:
             centre = np.where(np.isnan(best_at), P[cand], best_at)
             at = _square(centre, reach / RADII)
-    good = np.flatnonzero(~np.isnan(best_at[:, 0]))
-    if not len(good):
-        return np.empty(0, np.int64)
-    owners = star_owners(tri, first, cnt, good)
-    gain = best[good] - base[good]
-    pick = good[disjoint(np.argsort(-gain, kind="stable"), owners, len(s.t))]
+    pick = apart(s, tri, first, cnt, np.flatnonzero(~np.isnan(best_at[:, 0])), best - base)
+    if not len(pick):
+        return pick
     P[cand[pick]] = best_at[pick]
     s.moved(cand[pick])
     return cand[pick]

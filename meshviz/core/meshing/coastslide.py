@@ -28,6 +28,8 @@ share no triangle are made together, in rounds.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..mesh import signed_areas
@@ -82,7 +84,7 @@ def slide_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.ndar
     tri, _, u, w, first, cnt = s.rows(cand)
     row = np.repeat(np.arange(len(cand)), cnt)
     luw = s.length(u, w)
-    old = s.sizes(tri)[:2]
+    fan = Fan(cand, t, o, tri, first, cnt, u, w, s.sizes(tri)[:2])
     best_f = np.full(len(cand), np.nan)
     best = np.minimum.reduceat(s.beta()[tri], first)
     base = best.copy()
@@ -92,35 +94,75 @@ def slide_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.ndar
         f = np.clip(f, 1e-3, 1 - 1e-3)
         at = isobath.point_at(np.broadcast_to(ring[:, None], f.shape), start[:, None] + f * span[:, None])
         score = fan_scores(at, row, first, P[u], P[w], luw, M)
-        ci, ki = np.nonzero(score > best[:, None] + gain_min)
-        if len(ci):
-            c2 = at[ci, ki]
-            fine = within_bound(isobath, P[t[ci]], c2, hausdorff) & within_bound(isobath, c2, P[o[ci]], hausdorff)
-            ends = np.column_stack([t[ci], o[ci], cand[ci]])
-            for a, b in ((P[t[ci]], c2), (c2, P[o[ci]])):
-                j = np.flatnonzero(fine)
-                fine[j] &= ~crosses_boundary(P, edges, a[j], b[j], ends[j])
-            j = np.flatnonzero(fine)
-            fine[j] &= star_keeps_anisotropy(c2[j], ci[j], first, cnt, P[u], P[w], old, M)
-            masked = np.full(score.shape, -np.inf)
-            masked[ci[fine], ki[fine]] = score[ci[fine], ki[fine]]
-            pick = np.argmax(masked, axis=1)
-            top = masked[np.arange(len(cand)), pick]
-            won = np.flatnonzero(top > best)
-            best[won], best_f[won] = top[won], f[won, pick[won]]
+        top, pick = best_places(s, fan, at, score, best + gain_min, edges, isobath, hausdorff)
+        won = np.flatnonzero(top > best)
+        best[won], best_f[won] = top[won], f[won, pick[won]]
         # the next level: one spacing either side of the best place so far
         here = np.where(np.isnan(best_f), lo + 0.5 * width, best_f)
         width = 2.0 * width / PLACES
         lo = here - 0.5 * width
-    good = np.flatnonzero(~np.isnan(best_f))
-    if not len(good):
-        return np.empty(0, np.int64)
-    owners = star_owners(tri, first, cnt, good)
-    gain = best[good] - base[good]
-    pick = good[disjoint(np.argsort(-gain, kind="stable"), owners, len(s.t))]
+    pick = apart(s, tri, first, cnt, np.flatnonzero(~np.isnan(best_f)), best - base)
+    if not len(pick):
+        return pick
     P[cand[pick]] = isobath.point_at(ring[pick], start[pick] + best_f[pick] * span[pick])
     s.moved(cand[pick])
     return cand[pick]
+
+
+@dataclass(frozen=True)
+class Fan:
+    """The coast vertices tried in a round and their triangles: ``cand`` (nc,), their coast
+    neighbours ``t``, ``o`` (nc,), and their star rows (``tri``, ``first``, ``cnt``, ``u``, ``w``:
+    :meth:`~meshviz.core.meshing.workmesh.WorkMesh.rows`'s) with each row's own realised r and
+    h⊥ (``old``), for the anisotropy guard."""
+
+    cand: np.ndarray
+    t: np.ndarray
+    o: np.ndarray
+    tri: np.ndarray
+    first: np.ndarray
+    cnt: np.ndarray
+    u: np.ndarray
+    w: np.ndarray
+    old: tuple
+
+
+def best_places(s: WorkMesh, fan: Fan, at: np.ndarray, score: np.ndarray, floor: np.ndarray,
+                edges: np.ndarray, isobath: Isobath, hausdorff: float, allowed=None):
+    """The best place of each vertex among ``at`` (nc, k, 2), scored ``score`` (nc, k)
+    (:func:`fan_scores`), that beats ``floor`` (nc,) and may be taken: both new coast edges
+    t → c' and c' → o within the bound, crossing no other boundary edge, every triangle through
+    the anisotropy guard, and ``allowed(vertex rows, places)`` where given (a further test of
+    the caller's). Returns (its score (nc,), −inf where none; its index in ``at`` (nc,)).
+    Shared by the slides along the isobath and the shifts off it
+    (:mod:`meshviz.core.meshing.coastshift`)."""
+    P, M = s.p, s.metric
+    t, o = fan.t, fan.o
+    masked = np.full(score.shape, -np.inf)
+    ci, ki = np.nonzero(score > floor[:, None])
+    if len(ci):
+        c2 = at[ci, ki]
+        fine = np.ones(len(ci), bool) if allowed is None else allowed(ci, c2)
+        fine &= within_bound(isobath, P[t[ci]], c2, hausdorff) & within_bound(isobath, c2, P[o[ci]], hausdorff)
+        ends = np.column_stack([t[ci], o[ci], fan.cand[ci]])
+        for a, b in ((P[t[ci]], c2), (c2, P[o[ci]])):
+            j = np.flatnonzero(fine)
+            fine[j] &= ~crosses_boundary(P, edges, a[j], b[j], ends[j])
+        j = np.flatnonzero(fine)
+        fine[j] &= star_keeps_anisotropy(c2[j], ci[j], fan.first, fan.cnt, P[fan.u], P[fan.w], fan.old, M)
+        masked[ci[fine], ki[fine]] = score[ci[fine], ki[fine]]
+    pick = np.argmax(masked, axis=1)
+    return masked[np.arange(len(masked)), pick], pick
+
+
+def apart(s: WorkMesh, tri: np.ndarray, first: np.ndarray, cnt: np.ndarray, good: np.ndarray,
+          gain: np.ndarray) -> np.ndarray:
+    """Of the vertices ``good`` (indices into a round's candidates, whose star rows are ``tri``,
+    ``first``, ``cnt``), those that share no triangle, the largest ``gain`` (per candidate) first."""
+    if not len(good):
+        return good
+    owners = star_owners(tri, first, cnt, good)
+    return good[disjoint(np.argsort(-gain[good], kind="stable"), owners, len(s.t))]
 
 
 def fan_scores(at, row, first, Pu, Pw, luw, M):

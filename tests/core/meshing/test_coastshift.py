@@ -123,14 +123,17 @@ def test_a_place_nearest_to_another_part_of_the_ring_is_not_on_the_arc():
 
 def test_a_shift_refused_by_the_guard_or_off_the_arc_is_not_made(monkeypatch):
     """The peninsula's shift, with the anisotropy guard (guards.star_keeps_anisotropy, tested in
-    test_coastslide and test_optimise) or the arc test refusing every place: c stays at the tip.
-    What is checked is that their verdicts are applied, not the verdicts themselves."""
+    test_coastslide and test_optimise; called by coastslide.best_places, which the slides and
+    the shifts share) or the arc test refusing every place: c stays at the tip. What is checked
+    is that their verdicts are applied, not the verdicts themselves."""
     import meshviz.core.meshing.coastshift as shift_module
+    import meshviz.core.meshing.coastslide as slide_module
 
-    for name, refuse in (("star_keeps_anisotropy", lambda places, *a: np.zeros(len(places), bool)),
-                         ("_on_arc", lambda iso, xy, *a: np.zeros(len(xy), bool))):
+    for module, name, refuse in (
+            (slide_module, "star_keeps_anisotropy", lambda places, *a: np.zeros(len(places), bool)),
+            (shift_module, "_on_arc", lambda iso, xy, *a: np.zeros(len(xy), bool))):
         with monkeypatch.context() as m:
-            m.setattr(shift_module, name, refuse)
+            m.setattr(module, name, refuse)
             s, rounds = shift(isobath(SPIKE), TIP)
             assert rounds == 0, name
             np.testing.assert_array_equal(s.p, TIP)

@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .coastslide import Fan, apart, arcs, best_places, fan_scores
+from .coastslide import apart, best_places, fan_scores, fans
 from .isobath import Isobath
 from .workmesh import WorkMesh
 
@@ -94,15 +94,10 @@ def shift_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.ndar
     if not len(cand):
         return cand
     P, M = s.p, s.metric
-    t, o = nb[cand, 0], nb[cand, 1]
-    ok, ring, start, span = arcs(isobath, P, t, cand, o, on=False)
-    cand, t, o, ring, start, span = cand[ok], t[ok], o[ok], ring[ok], start[ok], span[ok]
-    if not len(cand):
-        return cand
-    tri, _, u, w, first, cnt = s.rows(cand)
-    row = np.repeat(np.arange(len(cand)), cnt)
-    luw = s.length(u, w)
-    fan = Fan(cand, t, o, tri, first, cnt, u, w, s.sizes(tri)[:2])
+    fan, ring, start, span = fans(s, nb, cand, isobath, on=False)
+    if fan is None:
+        return np.empty(0, np.int64)
+    cand, t, o, tri, first, cnt = fan.cand, fan.t, fan.o, fan.tri, fan.first, fan.cnt
     base = np.minimum.reduceat(s.beta()[tri], first)
     best = base + MIN_GAIN
     best_at = np.full((len(cand), 2), np.nan)
@@ -113,7 +108,7 @@ def shift_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.ndar
 
     at = _places(P, cand, reach)
     for level in range(2):
-        score = fan_scores(at, row, first, P[u], P[w], luw, M)
+        score = fan_scores(at, fan.row, first, P[fan.u], P[fan.w], fan.luw, M)
         top, pick = best_places(s, fan, at, score, best, edges, isobath, hausdorff, allowed=on_arc)
         won = np.flatnonzero(top > best)
         best[won], best_at[won] = top[won], at[won, pick[won]]

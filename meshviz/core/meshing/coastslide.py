@@ -76,15 +76,10 @@ def slide_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.ndar
     if not len(cand):
         return cand
     P, M = s.p, s.metric
-    t, o = nb[cand, 0], nb[cand, 1]
-    ok, ring, start, span = arcs(isobath, P, t, cand, o)
-    cand, t, o, ring, start, span = cand[ok], t[ok], o[ok], ring[ok], start[ok], span[ok]
-    if not len(cand):
-        return cand
-    tri, _, u, w, first, cnt = s.rows(cand)
-    row = np.repeat(np.arange(len(cand)), cnt)
-    luw = s.length(u, w)
-    fan = Fan(cand, t, o, tri, first, cnt, u, w, s.sizes(tri)[:2])
+    fan, ring, start, span = fans(s, nb, cand, isobath)
+    if fan is None:
+        return np.empty(0, np.int64)
+    cand, tri, first, cnt = fan.cand, fan.tri, fan.first, fan.cnt
     best_f = np.full(len(cand), np.nan)
     best = np.minimum.reduceat(s.beta()[tri], first)
     base = best.copy()
@@ -93,7 +88,7 @@ def slide_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.ndar
         f = lo[:, None] + width[:, None] * (np.arange(PLACES) + 0.5)[None] / PLACES  # (nc, k)
         f = np.clip(f, 1e-3, 1 - 1e-3)
         at = isobath.point_at(np.broadcast_to(ring[:, None], f.shape), start[:, None] + f * span[:, None])
-        score = fan_scores(at, row, first, P[u], P[w], luw, M)
+        score = fan_scores(at, fan.row, first, P[fan.u], P[fan.w], fan.luw, M)
         top, pick = best_places(s, fan, at, score, best + gain_min, edges, isobath, hausdorff)
         won = np.flatnonzero(top > best)
         best[won], best_f[won] = top[won], f[won, pick[won]]
@@ -109,12 +104,12 @@ def slide_round(s: WorkMesh, nb: np.ndarray, movable: np.ndarray, edges: np.ndar
     return cand[pick]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Fan:
     """The coast vertices tried in a round and their triangles: ``cand`` (nc,), their coast
     neighbours ``t``, ``o`` (nc,), and their star rows (``tri``, ``first``, ``cnt``, ``u``, ``w``:
     :meth:`~meshviz.core.meshing.workmesh.WorkMesh.rows`'s) with each row's own realised r and
-    h⊥ (``old``), for the anisotropy guard."""
+    h⊥ (``old``), for the anisotropy guard, its vertex and its edge u–w's length."""
 
     cand: np.ndarray
     t: np.ndarray
@@ -125,6 +120,24 @@ class Fan:
     u: np.ndarray
     w: np.ndarray
     old: tuple
+    #: each star row's vertex (its index in ``cand``) and the length of its edge u–w (eq. 9)
+    row: np.ndarray
+    luw: np.ndarray
+
+
+def fans(s: WorkMesh, nb: np.ndarray, cand: np.ndarray, isobath: Isobath, on: bool = True):
+    """The :class:`Fan` of the vertices ``cand`` whose coast neighbours (``nb``) and they lie on
+    one ring (:func:`arcs`, ``on`` as there), with their arcs: (fan, ring, start, span); fan is
+    None where no vertex is left."""
+    t, o = nb[cand, 0], nb[cand, 1]
+    ok, ring, start, span = arcs(isobath, s.p, t, cand, o, on=on)
+    cand, t, o = cand[ok], t[ok], o[ok]
+    if not len(cand):
+        return None, None, None, None
+    tri, _, u, w, first, cnt = s.rows(cand)
+    fan = Fan(cand, t, o, tri, first, cnt, u, w, s.sizes(tri)[:2],
+              np.repeat(np.arange(len(cand)), cnt), s.length(u, w))
+    return fan, ring[ok], start[ok], span[ok]
 
 
 def best_places(s: WorkMesh, fan: Fan, at: np.ndarray, score: np.ndarray, floor: np.ndarray,

@@ -227,13 +227,16 @@ def _sizes(report: dict) -> list[str]:
 def _coastline(report: dict) -> list[str]:
     b = report["boundary"]
     fit = b.get("coast_fit") or {}
-    off = (f"; {fit['off_isobath']} vertices off the isobath, up to {fit['off_isobath_max_m']:.0f} m"
-           if fit.get("off_isobath") else "")
-    # the coast repair after the passes: vertices closer than the metric allows, or in slivers
     steps = (("merged", "coast vertices merged"), ("slid", "slid along the isobath"),
              ("shifted", "moved off it within the bound"))
+    # the coast repair after the passes: vertices closer than the metric allows, or in slivers
     done = [f"{fit[k]:,} {what}" for k, what in steps if fit.get(k)]
+    off, far = fit.get("off_isobath", 0), fit.get("off_isobath_max_m", 0.0)
+    if off and off == fit.get("shifted"):  # every vertex off the isobath is one moved on purpose
+        done[-1] += f" (up to {far:.0f} m)"
+        off = 0
     repaired = "; " + ", ".join(done) if done else ""
+    off = f"; {off} vertices off the isobath, up to {far:.0f} m" if off else ""
     dev = f"max deviation {_num(b['max_deviation'])} × h (bound {b['hausdorff']:g})"
     return [_row("coastline", f"{dev}{repaired}{off}")]
 

@@ -69,6 +69,18 @@ def test_every_line_in_its_unit():
     assert "etopo.nc 5.1 × 9.3 km: 2,518,000 km²; survey.nc 200 × 500 m in WGS 84 / UTM zone 29N: 2,000 km²" \
         in lines["sources"]
     assert lines["sea"].split()[2] == "2,520,000"
-    assert ("max deviation 0.249 × h (bound 0.25); 26 coast vertices merged, 1,141 slid along the isobath, "
-            "88 moved off it within the bound; 88 vertices off the isobath, up to 1951 m") in lines["coastline"]
+    assert lines["coastline"].endswith("max deviation 0.249 × h (bound 0.25); 26 coast vertices merged, "
+                                       "1,141 slid along the isobath, 88 moved off it within the bound (up to 1951 m)")
     assert lines["files"].endswith("mesh.nc, mesh.msh")
+
+
+def test_vertices_off_the_isobath_that_no_shift_moved_are_said_apart():
+    """Moves back onto the isobath refused (the coast fit's), beside the shifts: the count and
+    distance are printed on their own, not folded into the shifts'."""
+    r = report()
+    r["boundary"]["coast_fit"] = {"merged": 2, "shifted": 3, "off_isobath": 5, "off_isobath_max_m": 812.4}
+    out = io.StringIO()
+    print_summary(r, out)
+    line = next(ln for ln in out.getvalue().splitlines() if ln.split()[:1] == ["coastline"])
+    assert line.endswith("2 coast vertices merged, 3 moved off it within the bound; "
+                         "5 vertices off the isobath, up to 812 m")

@@ -167,10 +167,22 @@ def test_rotary_and_deep_regions_are_unchanged(runs):
     b, t = runs["bathymetry"], runs["tides"]
     rotary = lambda lon, lat: (lat > syn.ROTARY_LAT + 0.3) & (lon > syn.SLOPE_LON[1] + 0.3)  # noqa: E731
     deep = lambda lon, lat: lon < syn.SLOPE_LON[0] - 0.1  # noqa: E731
+    g = t.mesher_metric.grid
+    X, Y = np.meshgrid(g.x, g.y)
+    nodes = np.column_stack([X.ravel(), Y.ravel()])
+    lon, lat = _lonlat(t, nodes)
     for region in (rotary, deep):
+        # the metric there is the bathymetry's, to the last bit (tidal r = 1 or deep water)
+        at = nodes[region(lon, lat)]
+        assert len(at) > 50
+        np.testing.assert_array_equal(t.mesher_metric.tensor_at(at), b.mesher_metric.tensor_at(at))
+        # and so the mesh, within the meshing's own spread: the channel next door doubles the
+        # elements and moves the region's border. Measured (scratch, last-bit changes of the
+        # metric, k = 0..5 ulps): without tides 1 179-1 190 rotary and 1 748-1 768 deep
+        # elements, with them 1 154 and 1 743 (2.1-3.0 % and 0.3-1.4 % apart)
         nb, nt = _region_counts(b, region), _region_counts(t, region)
         assert nb > 80
-        assert abs(nt - nb) <= 0.02 * nb, (nb, nt)
+        assert abs(nt - nb) <= 0.04 * nb, (nb, nt)
     assert t.mesh.n_elements > 1.5 * b.mesh.n_elements  # the channel did change
 
     def slope_anisotropy(result):

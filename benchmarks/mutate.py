@@ -111,6 +111,7 @@ REPORT = (t("test_acceptance.py"), t("test_reproduction.py"))
 SEARCH = (t("test_search.py"),)
 SLIDE = (t("test_coastslide.py"), t("test_coastrepair.py"))
 SHIFT = (t("test_coastshift.py"), t("test_coastrepair.py"))
+REWORK = (t("test_rework.py"),)
 
 #: Written by the author of the tests.
 AUTHOR: tuple[Mutant, ...] = (
@@ -349,6 +350,19 @@ AUTHOR: tuple[Mutant, ...] = (
     Mutant("bound-any-ring", "meshviz/core/meshing/isobath.py",
            "same = np.flatnonzero(ring[:k] == ring[k:])", "same = np.arange(k)",
            "chords between two rings measured on one", (*SHIFT, t("test_isobath.py"))),
+    # ---- the patches around the poor elements, meshed again ----------------------------------
+    Mutant("rework-no-gain", "meshviz/core/meshing/rework.py",
+           "if best is None or best.worst < before + MIN_GAIN:", "if best is None:",
+           "a patch kept whatever its worst β", REWORK),
+    Mutant("rework-thin-patch", "meshviz/core/meshing/rework.py",
+           "np.unique(mesh.triangles[seeds]), LAYERS))", "np.unique(mesh.triangles[seeds]), LAYERS - 1))",
+           "one layer fewer around a poor element than said", REWORK),
+    Mutant("rework-worse-try", "meshviz/core/meshing/rework.py",
+           "(best is None or tried.worst > best.worst)", "(best is None or tried.worst < best.worst)",
+           "the worse of the coast-free and coast-held tries kept", (*REWORK, t("test_acceptance.py"))),
+    Mutant("rework-shifts-uncounted", "meshviz/core/meshing/rework.py",
+           'info["shifted_new"] += int(best.fit.get("shifted", 0))', "pass",
+           "a patch's own coast shifts left out of the report's count", (*REWORK, t("test_acceptance.py"))),
     # ---- the searched moves for the tail ------------------------------------------------------
     Mutant("search-off", "meshviz/core/meshing/search.py",
            "good = np.flatnonzero(best_score > worst[cand] + gain_min)",

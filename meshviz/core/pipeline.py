@@ -26,8 +26,10 @@ from .geo.polar import is_polar
 from .geo.projection import Projector
 from .geo.sea import Domain, extract_domain
 from .inputs.bathymetry import Bathymetry
+from .meshing.isobath import Isobath, deviation
 from .meshing.mesher import MeshResult, iter_mesh
 from .meshing.optimise import iter_optimise
+from .meshing.rework import iter_rework
 from .metric.paper import Metric, MetricField
 from .metric.timestep import with_time_step
 from .params import MetricParams, Params, TideParams
@@ -296,10 +298,19 @@ def _optimised(prepared: Prepared, params: Params, aims: Targets, meshed: MeshRe
         return meshed
     t = time.perf_counter()
     mesh, info = yield from iter_optimise(meshed.mesh, aims.mesher_metric, prepared.projector, t0)
+    # where no local change mends an element, its patch meshed again (meshing/rework.py)
+    isobath = Isobath(aims.domain) if params.mesher.move_coast and meshed.coast_fit else None
+    mesh, rework = yield from iter_rework(mesh, aims.mesher_metric, params.mesher, prepared.projector, isobath)
+    info["rework"] = rework
+    coast_fit = meshed.coast_fit
+    if rework["coast_free"]:  # the coast moved in a patch: its figures are the final mesh's
+        coast_fit = {**coast_fit, **deviation(mesh.points, mesh.boundary_edges, mesh.boundary_tags, isobath),
+                     "shifted": coast_fit.get("shifted", 0) - rework["shifted_gone"] + rework["shifted_new"],
+                     "vertices": mesh.n_vertices, "elements": mesh.n_elements}
     # flips and moves keep every triangle positive by construction; checked again here,
     # since every mesh meshviz returns or writes is validated
     mesh.validate()
-    return dataclasses.replace(meshed, mesh=mesh, optimised=info,
+    return dataclasses.replace(meshed, mesh=mesh, optimised=info, coast_fit=coast_fit,
                                seconds={**meshed.seconds, "optimise": time.perf_counter() - t})
 
 

@@ -176,13 +176,13 @@ def merged(mesh: Mesh, patch: Patch) -> MeshArrays:
            "tags": patch.mesh.tags}
     pts, tri, remap, _, bed, btg = merge(mesh.points, mesh.triangles[keep], [res], [patch.rim], match=(INTERFACE,))
     # the old boundary edges of kept elements stay (each boundary edge has one element)
-    old = _edge_owner_kept(mesh, keep)
+    old = edge_owner_kept(mesh, keep)
     edges = np.vstack([remap[mesh.boundary_edges[old]], bed])
     tags = np.concatenate([mesh.boundary_tags[old], btg]).astype(np.int8)
     return MeshArrays(pts, tri, edges, tags)
 
 
-def _edge_owner_kept(mesh: Mesh, keep: np.ndarray) -> np.ndarray:
+def edge_owner_kept(mesh: Mesh, keep: np.ndarray) -> np.ndarray:
     """(k,) bool: each boundary edge of ``mesh`` belongs to a kept element."""
     n = mesh.n_vertices
     t = mesh.triangles[keep]

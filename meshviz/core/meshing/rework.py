@@ -1,0 +1,186 @@
+"""Patches around the elements the optimiser left poor, meshed again by MMG2D and optimised again.
+
+The optimiser (:mod:`meshviz.core.meshing.optimise`) changes one vertex or one edge at a time.
+Where MMG2D's mesh spans a metric that narrows or turns within an element (a canyon on the
+slope, a sound between islands: on coarse, Capbreton 1.7°W 43.5°N, Avilés 5.9°W 43.7°N, the
+Inner Sound 6.0°W 57.5°N, the Norwegian Trench 8.3°E 58.2°N), one edge crosses the narrow band
+and is 2–3.5 long in the metric while the other two are about 1: eq. 8 gives β = 0, and no
+flip, move, split or collapse mends it (one or two new vertices anywhere on the long edge
+leave a triangle at β 0; the anisotropy guard refuses the rest). MMG2D itself had that region
+in every pass of the loop.
+
+So a patch around each element below :data:`BELOW` (:data:`LAYERS` element layers around its
+vertices) is meshed again as a cold run meshes the sea: its interior vertices dropped, its
+outline triangulated, seeded and put through the pass loop against its frozen rim
+(:func:`~meshviz.core.meshing.patch.iter_patch`; the coast stays where it is, required), then
+optimised (flips, moves and the tail, against the same rim). A fresh start meets the band
+with other vertices. A patch is kept only where the worst β of its elements (rim elements
+included) is higher than that of the elements it replaces by :data:`MIN_GAIN`, measured in the
+metric the optimiser uses; otherwise the old elements stay. The patches are vertex-disjoint,
+each meshed against the mesh as it was, and the kept ones merged at once
+(:func:`~meshviz.core.meshing.submesh.merge`).
+
+The gauges are measured afterwards as for any mesh, against the paper's metric.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Generator
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..errors import MeshingError
+from ..gauges.quality import assess
+from ..mesh import COAST, INTERFACE, Mesh, MeshArrays
+from ..params import MesherParams
+from ..progress import Progress
+from .mmg import ccw
+from .optimise import iter_optimise
+from .patch import edge_owner_kept, iter_patch
+from .submesh import components, layers_from, merge
+
+#: Elements with β (eq. 8) below this, after the optimiser, seed a patch (issue 25's bound).
+BELOW = 0.3
+#: Element layers around a seed element's vertices that its patch replaces. Three gave
+#: Capbreton's patch 65 elements on coarse; the patch's rim keeps the old sizes out of the band.
+LAYERS = 3
+#: A patch is kept where its worst β beats the old one's by at least this.
+MIN_GAIN = 0.02
+
+
+def seeds_and_patches(mesh: Mesh, beta: np.ndarray) -> list[np.ndarray]:
+    """The patches around the elements with ``beta`` (m,) < :data:`BELOW`: a list of (m,) bool,
+    vertex-disjoint (their union's connected components), in the order of their first element."""
+    seeds = np.flatnonzero(beta < BELOW)
+    if not len(seeds):
+        return []
+    hit = np.flatnonzero(layers_from(mesh.triangles, mesh.n_vertices, np.unique(mesh.triangles[seeds]), LAYERS))
+    lab = components(mesh.triangles, hit)  # numbered by their lowest element
+    out = []
+    for c in range(int(lab.max()) + 1):
+        m = np.zeros(mesh.n_elements, bool)
+        m[hit[lab == c]] = True
+        out.append(m)
+    return out
+
+
+def iter_rework(mesh: Mesh, metric, params: MesherParams, projector, isobath=None
+                ) -> Generator[Progress, None, tuple[Mesh, dict]]:
+    """``mesh`` with the patches around its elements below :data:`BELOW` in ``metric`` meshed
+    again where that lifts their worst β (module docstring); yields the patches' Progress.
+    With ``isobath`` (the moving coast) a patch's coast is first tried free within the bound.
+
+    Returns (mesh, info): ``mesh`` unchanged when no patch is kept; ``info`` has ``patches``
+    (tried), ``kept``, ``coast_free`` (kept with the coast moved), ``elements_replaced`` and
+    ``elements_new`` (of the kept patches), ``worst_before`` / ``worst_after`` (the worst β of
+    each kept patch, in ``metric``), and ``shifted_gone`` / ``shifted_new``: the coast vertices
+    off the isobath (:mod:`meshviz.core.meshing.coastshift`) the kept patches took away and
+    the ones their own coast fit moved off it.
+    """
+    beta = assess(mesh, metric).beta
+    patches = seeds_and_patches(mesh, beta)
+    info = {"patches": len(patches), "kept": 0, "coast_free": 0, "elements_replaced": 0, "elements_new": 0,
+            "worst_before": [], "worst_after": [], "shifted_gone": 0, "shifted_new": 0}
+    off = _off_isobath(mesh, isobath) if isobath is not None and patches else None
+    kept = []
+    for replaced in patches:
+        before = float(beta[replaced].min())
+        best = None
+        # the coast free within its bound first, then held where that did not reach BELOW:
+        # MMG2D's answer to a band depends on where it starts, and each wins somewhere (coarse:
+        # held at Capbreton, free in the Wadden Sea)
+        for coast in ((isobath, None) if isobath is not None else (None,)):
+            tried = yield from _tried(mesh, replaced, metric, params, projector, coast)
+            if tried is not None and (best is None or tried.worst > best.worst):
+                best = tried
+            if best is not None and best.worst >= BELOW:
+                break  # the bound is met: no second try
+        if best is None or best.worst < before + MIN_GAIN:
+            continue
+        kept.append((replaced, best.mesh, best.rim))
+        info["worst_before"].append(round(before, 4))
+        info["worst_after"].append(round(best.worst, 4))
+        info["elements_replaced"] += int(replaced.sum())
+        info["elements_new"] += best.mesh.n_elements
+        if best.fit is not None:  # the coast moved: the old vertices off the isobath in it are gone
+            info["coast_free"] += 1
+            info["shifted_gone"] += int(off[np.unique(mesh.triangles[replaced])].sum())
+            info["shifted_new"] += int(best.fit.get("shifted", 0))
+    info["kept"] = len(kept)
+    if not kept:
+        return mesh, info
+    return _merged(mesh, kept, projector), info
+
+
+@dataclass(frozen=True, eq=False)
+class _Try:
+    worst: float       # the worst β of the patch's elements, in the optimiser's metric
+    mesh: Mesh         # the patch, its rim edges INTERFACE
+    rim: np.ndarray    # the original mesh's ids of its rim nodes
+    fit: dict | None   # its coast fit (None: the coast held)
+
+
+def _tried(mesh: Mesh, replaced: np.ndarray, metric, params: MesherParams, projector, isobath):
+    """One patch meshed again (and optimised) with its coast on ``isobath`` or held (None), as
+    a :class:`_Try`; None when its outline cannot be triangulated as it is, or when its coast
+    fit left a vertex off the isobath that it did not move off on purpose (a rim vertex the
+    pass loop had moved: the count of those would no longer add up)."""
+    try:
+        patch = yield from iter_patch(mesh, replaced, metric, params, isobath)
+    except MeshingError:
+        return None
+    fit = patch.coast_fit
+    if fit is not None and fit.get("off_isobath", 0) != fit.get("shifted", 0):
+        return None
+    pm = _as_mesh(patch.mesh, mesh, projector)
+    if params.optimise:
+        pm, _ = yield from iter_optimise(pm, metric, projector)
+    return _Try(float(assess(pm, metric).beta.min()), pm, patch.rim, fit)
+
+
+def _off_isobath(mesh: Mesh, isobath) -> np.ndarray:
+    """(n,) bool: the coast vertices off ``isobath``, as :func:`~meshviz.core.meshing.isobath.deviation`
+    counts them."""
+    coast = np.unique(mesh.boundary_edges[mesh.boundary_tags == COAST])
+    out = np.zeros(mesh.n_vertices, bool)
+    if len(coast):
+        dist = isobath.nearest(mesh.points[coast])[3]
+        out[coast] = dist >= 1e-6 * (1.0 + np.abs(mesh.points).max())
+    return out
+
+
+def _as_mesh(arrays: MeshArrays, like: Mesh, projector) -> Mesh:
+    """A patch's arrays as a :class:`Mesh` in ``like``'s CRS (counter-clockwise, lon/lat), its
+    rim edges INTERFACE."""
+    pts = arrays.points
+    lon, lat = projector.inverse(pts[:, 0], pts[:, 1])
+    return Mesh(pts, ccw(pts, arrays.triangles).astype(np.int64), np.asarray(arrays.edges, np.int64),
+                np.asarray(arrays.tags, np.int8), like.crs, np.column_stack([lon, lat]))
+
+
+def _merged(mesh: Mesh, kept: list, projector) -> Mesh:
+    """``mesh`` with each kept patch (replaced (m,) bool, patch Mesh, rim ids) in place of the
+    elements it replaces, merged by the rim nodes; validated."""
+    gone = np.logical_or.reduce([r for r, _, _ in kept])
+    results = [{"points": p.points, "triangles": p.triangles, "edges": p.boundary_edges, "tags": p.boundary_tags}
+               for _, p, _ in kept]
+    pts, tri, remap, used, bed, btg = merge(mesh.points, mesh.triangles[~gone], results,
+                                            [rim for _, _, rim in kept], match=(INTERFACE,))
+    old = edge_owner_kept(mesh, ~gone)
+    lonlat = np.column_stack(projector.inverse(pts[:, 0], pts[:, 1]))
+    n_old = int(used[:mesh.n_vertices].sum())
+    lonlat[:n_old] = mesh.lonlat[used[:mesh.n_vertices]]  # the kept vertices keep theirs, bit for bit
+    edges = np.vstack([remap[mesh.boundary_edges[old]], bed])
+    labels = None
+    if mesh.boundary_labels is not None:
+        # the patches keep the boundary edges they hold (required in their passes): each takes
+        # the label of the old edge it is, found by its midpoint
+        mid = mesh.points[mesh.boundary_edges].mean(axis=1)
+        j = cKDTree(mid).query(pts[bed].mean(axis=1))[1] if len(bed) else np.empty(0, np.int64)
+        labels = np.concatenate([mesh.boundary_labels[old], mesh.boundary_labels[j]])
+    out = Mesh(pts, tri, edges, np.concatenate([mesh.boundary_tags[old], btg]).astype(np.int8), mesh.crs,
+               lonlat, labels, mesh.label_names)
+    out.validate()
+    return out

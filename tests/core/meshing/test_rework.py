@@ -1,0 +1,89 @@
+"""Patches around the elements the optimiser left poor, meshed again (meshviz.core.meshing.rework):
+on Table 1's coarse mesh as the optimiser leaves it, each claim measured here apart: β by the
+midpoint rule, areas by the shoelace formula, the untouched elements by their coordinates."""
+
+import numpy as np
+import pytest
+
+from meshviz.core.meshing import rework
+from meshviz.core.meshing.rework import BELOW, LAYERS, iter_rework, seeds_and_patches
+from meshviz.core.params import COARSE
+from meshviz.core.progress import drain
+from tests.core.gauges.test_tail_and_timestep import _beta
+
+
+def _areas(points, tri):
+    p = points[tri]
+    return 0.5 * ((p[:, 1, 0] - p[:, 0, 0]) * (p[:, 2, 1] - p[:, 0, 1])
+                  - (p[:, 1, 1] - p[:, 0, 1]) * (p[:, 2, 0] - p[:, 0, 0]))
+
+
+def _keys(points, tri):
+    """Each triangle as the sorted tuple of its corners' coordinates, a list in element order."""
+    return [tuple(sorted(map(tuple, points[t].tolist()))) for t in tri]
+
+
+@pytest.fixture(scope="module")
+def reworked(coarse_meshes):
+    """The optimiser's coarse mesh, its patches meshed again with the coast held (no isobath)."""
+    c = coarse_meshes
+    out, info = drain(iter_rework(c.optimised, c.metric, COARSE.mesher, c.prepared.projector))
+    return c, out, info
+
+
+def test_patches_hold_the_poor_elements_and_their_layers_and_share_no_vertex(coarse_meshes):
+    mesh, metric = coarse_meshes.optimised, coarse_meshes.metric
+    beta, _ = _beta(mesh.points, mesh.triangles, metric)
+    patches = seeds_and_patches(mesh, beta)
+    poor = np.flatnonzero(beta < BELOW)
+    assert len(poor) >= 1  # on every coarse mesh measured (docs/testing.md's spread): 1-11
+    union = np.logical_or.reduce(patches)
+    assert union[poor].all()
+    # LAYERS rings of elements around a poor element's corners, by a breadth-first walk here
+    near = set(mesh.triangles[poor].ravel().tolist())
+    for _ in range(LAYERS - 1):
+        hit = np.isin(mesh.triangles, list(near)).any(axis=1)
+        near |= set(mesh.triangles[hit].ravel().tolist())
+    want = np.isin(mesh.triangles, list(near)).any(axis=1)
+    np.testing.assert_array_equal(union, want)
+    corners = [set(mesh.triangles[p].ravel().tolist()) for p in patches]
+    for i in range(len(corners)):
+        for j in range(i + 1, len(corners)):
+            assert not corners[i] & corners[j]
+
+
+def test_a_kept_patch_lifts_its_worst_element_and_leaves_the_rest_alone(reworked):
+    c, out, info = reworked
+    mesh, metric = c.optimised, c.metric
+    out.validate()
+    assert info["kept"] >= 1 and info["coast_free"] == 0
+    before, _ = _beta(mesh.points, mesh.triangles, metric)
+    after, _ = _beta(out.points, out.triangles, metric)
+    # the elements outside the kept patches are the old ones, coordinates and all
+    old, new = _keys(mesh.points, mesh.triangles), _keys(out.points, out.triangles)
+    old_set, new_set = set(old), set(new)
+    gone = np.array([k not in new_set for k in old])
+    made = np.array([k not in old_set for k in new])
+    assert gone.sum() <= info["elements_replaced"] and made.sum() <= info["elements_new"]
+    assert (~gone).sum() >= mesh.n_elements - info["elements_replaced"]
+    # the sea's area is the same to round-off, and no element is inverted
+    assert _areas(out.points, out.triangles).min() > 0
+    assert _areas(out.points, out.triangles).sum() == pytest.approx(_areas(mesh.points, mesh.triangles).sum(),
+                                                                    rel=1e-12)
+    # the coast held: the same boundary edges, by their end coordinates
+    def ends(m):
+        return {tuple(sorted(map(tuple, m.points[e].tolist()))) for e in m.boundary_edges}
+    assert ends(out) == ends(mesh)
+    # the gain, measured here: the replaced elements' worst against the new ones'
+    assert after[made].min() > before[gone].min() + 0.5 * rework.MIN_GAIN  # the rules differ by ≤ 0.04
+    assert (after < BELOW).sum() < (before < BELOW).sum()
+    # the vertex and element counts barely move (a patch is meshed to the same metric)
+    assert abs(out.n_elements - mesh.n_elements) <= 0.002 * mesh.n_elements
+
+
+def test_a_patch_that_does_not_gain_is_not_kept(coarse_meshes, monkeypatch):
+    c = coarse_meshes
+    monkeypatch.setattr(rework, "MIN_GAIN", 2.0)  # β ≤ 1: no patch can gain 2
+    out, info = drain(iter_rework(c.optimised, c.metric, COARSE.mesher, c.prepared.projector))
+    assert info["patches"] >= 1 and info["kept"] == 0
+    assert out is c.optimised

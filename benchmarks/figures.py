@@ -44,10 +44,9 @@ from meshviz.core.gauges.anisotropy import element_sizes, region_table
 from meshviz.core.gauges.quality import assess
 from meshviz.core.inputs.bathymetry import default_asset_path, load
 from meshviz.core.meshing.mesher import iter_mesh
-from meshviz.core.meshing.optimise import iter_optimise
 from meshviz.core.meshing.tiling import TilingParams, seam_gauges
 from meshviz.core.params import COARSE, FINE, TABLE1
-from meshviz.core.pipeline import prepare
+from meshviz.core.pipeline import iter_optimised, prepare, targets
 from meshviz.core.progress import drain
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -108,9 +107,11 @@ def one_tile(prepared, params) -> dict:
     t0 = time.perf_counter()
     meshed = drain(iter_mesh(domain, metric, params.mesher))
     t1 = time.perf_counter()
-    opt, info = drain(iter_optimise(meshed.mesh, metric, prepared.projector))
+    # the optimiser and the patches meshed again, as meshviz mesh runs them
+    final = drain(iter_optimised(prepared, params, targets(prepared, params), meshed))
+    opt, info = final.mesh, final.optimised
     t2 = time.perf_counter()
-    return {"metric": metric, "domain": domain, "meshed": meshed, "optimised_mesh": opt,
+    return {"metric": metric, "domain": domain, "meshed": final, "optimised_mesh": opt,
             "mmg": gauges(meshed.mesh, metric, prepared, params),
             "opt": gauges(opt, metric, prepared, params), "work": info,
             "seconds": {"mmg2d": t1 - t0, "optimise": t2 - t1},
@@ -123,7 +124,8 @@ def tiled(prepared, params, tiles: int, one: dict) -> dict:
 
     meshed = drain(iter_tiled_mesh(one["domain"], metric, params.mesher, TilingParams(tiles=tiles, workers=1),
                                    tiles))
-    opt, info = drain(iter_optimise(meshed.mesh, metric, prepared.projector))
+    final = drain(iter_optimised(prepared, params, targets(prepared, params), meshed))
+    opt, info = final.mesh, final.optimised
     g = gauges(opt, metric, prepared, params)
     q = g.pop("_quality")
     seams = seam_gauges(opt, metric, q.beta, q.gamma, q.edges, meshed.cuts)
@@ -166,6 +168,11 @@ def fmt_optimise(r: dict) -> list[str]:
     w = r["work"]
     rows.append(f"  work: {w['flips']:,} flips, {w['moves']:,} moves of {w['vertices_moved']:,} vertices; "
                 f"{r['seconds']['optimise']:.1f} s (MMG2D and its passes {r['seconds']['mmg2d']:.1f} s)")
+    rw = w.get("rework") or {}
+    rows.append(f"  patches meshed again around elements below beta 0.3: {rw.get('patches', 0)} tried, "
+                f"{rw.get('kept', 0)} kept ({rw.get('coast_free', 0)} with the coast moved), "
+                f"{rw.get('elements_replaced', 0)} elements -> {rw.get('elements_new', 0)}; their worst beta "
+                + ", ".join(f"{a:.3f} -> {b:.3f}" for a, b in zip(rw.get("worst_before", []), rw.get("worst_after", []))))
     return ["After MMG2D, flips and vertex moves:", *rows]
 
 

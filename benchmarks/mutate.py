@@ -359,7 +359,7 @@ AUTHOR: tuple[Mutant, ...] = (
            "one layer fewer around a poor element than said", REWORK),
     Mutant("rework-worse-try", "meshviz/core/meshing/rework.py",
            "(best is None or tried.worst > best.worst)", "(best is None or tried.worst < best.worst)",
-           "the worse of the coast-free and coast-held tries kept", (*REWORK, t("test_acceptance.py"))),
+           "the worse of the coast-free and coast-held tries kept", (*REWORK, t("test_tail_and_timestep.py"))),
     Mutant("rework-shifts-uncounted", "meshviz/core/meshing/rework.py",
            'info["shifted_new"] += int(best.fit.get("shifted", 0))', "pass",
            "a patch's own coast shifts left out of the report's count", (*REWORK, t("test_acceptance.py"))),

@@ -241,11 +241,25 @@ def _coastline(report: dict) -> list[str]:
     return [_row("coastline", f"{dev}{repaired}{off}")]
 
 
+def _rework_text(rw: dict | None) -> str:
+    """The patches meshed again around the optimiser's worst elements (meshing/rework.py)."""
+    if not rw or not rw.get("patches"):
+        return ""
+    n = rw["patches"]
+    what = f", {n} patch{'es' if n != 1 else ''} around elements below β 0.3 meshed again"
+    if not rw["kept"]:
+        return f"{what}, none kept"
+    free = f", the coast moved in {rw['coast_free']}" if rw.get("coast_free") else ""
+    return (f"{what} ({rw['kept']} kept{free}: their worst β {min(rw['worst_before']):.2f} → "
+            f"{min(rw['worst_after']):.2f})")
+
+
 def _passes(report: dict) -> list[str]:
     opt = report.get("optimised")
     opt = (f"; then {opt['flips']:,} flips, {opt['moves'] + opt.get('length_moves', 0):,} moves, "
            f"{opt.get('collapses', 0):,} collapses and {opt.get('splits', 0):,} splits in the "
-           f"integrated metric ({report['timings']['mesh']['optimise']:.1f} s)" if opt else "")
+           f"integrated metric{_rework_text(opt.get('rework'))} ({report['timings']['mesh']['optimise']:.1f} s)"
+           if opt else "")
     # what MMG2D was handed beyond the metric itself (the gauges stay against the paper's)
     along = report.get("parameters", {}).get("mesher", {}).get("along_factor", 1.0)
     handed = f" (MMG2D handed h∥ ÷ {along:g} where anisotropic)" if along != 1.0 else ""

@@ -292,8 +292,11 @@ def check_budget(predicted: int, params: Params) -> None:
         )
 
 
-def _optimised(prepared: Prepared, params: Params, aims: Targets, meshed: MeshResult, t0: float):
-    """The optimiser's flips and moves on ``meshed`` (when asked), validated again."""
+def iter_optimised(prepared: Prepared, params: Params, aims: Targets, meshed: MeshResult, t0: float | None = None):
+    """The optimiser on ``meshed`` (when asked), then the patches around its worst elements meshed
+    again (:mod:`meshviz.core.meshing.rework`), validated again; yields Progress, returns the
+    MeshResult with the final mesh, ``optimised`` (its counts, ``rework`` among them) and the
+    coast fit of the final mesh."""
     if not params.mesher.optimise:
         return meshed
     t = time.perf_counter()
@@ -322,7 +325,7 @@ def iter_finish(prepared: Prepared, params: Params, aims: Targets, meshed: MeshR
     cold run (:func:`iter_run`) and the warm one (:func:`meshviz.core.remesh.iter_warm`) end
     here. Yields a :class:`Measuring` with the finished mesh before the gauges, then heartbeats."""
     t0 = time.perf_counter() if t0 is None else t0
-    meshed = yield from _optimised(prepared, params, aims, meshed, t0)
+    meshed = yield from iter_optimised(prepared, params, aims, meshed, t0)
     # every boundary edge named: coast, open-west/south/east/north, or a domain file's tag
     from .geo.segments import label_boundary
 

@@ -84,3 +84,21 @@ def test_vertices_off_the_isobath_that_no_shift_moved_are_said_apart():
     line = next(ln for ln in out.getvalue().splitlines() if ln.split()[:1] == ["coastline"])
     assert line.endswith("2 coast vertices merged, 3 moved off it within the bound; "
                          "5 vertices off the isobath, up to 812 m")
+
+
+def test_the_patches_meshed_again_are_said_on_the_passes_line():
+    r = report()
+    r["timings"]["mesh"] = {"optimise": 5.72}
+    r["optimised"] = {"flips": 1_200, "moves": 3_000, "length_moves": 400, "collapses": 30, "splits": 12,
+                      "rework": {"patches": 3, "kept": 2, "coast_free": 1, "worst_before": [0.0, 0.2916],
+                                 "worst_after": [0.5022, 0.3376]}}
+    out = io.StringIO()
+    print_summary(r, out)
+    line = next(ln for ln in out.getvalue().splitlines() if ln.split()[:1] == ["passes"])
+    assert line.endswith("then 1,200 flips, 3,400 moves, 30 collapses and 12 splits in the integrated metric, "
+                         "3 patches around elements below β 0.3 meshed again (2 kept, the coast moved in 1: "
+                         "their worst β 0.00 → 0.34) (5.7 s)")
+    r["optimised"]["rework"] = {"patches": 1, "kept": 0, "coast_free": 0, "worst_before": [], "worst_after": []}
+    out = io.StringIO()
+    print_summary(r, out)
+    assert "1 patch around elements below β 0.3 meshed again, none kept (5.7 s)" in out.getvalue()

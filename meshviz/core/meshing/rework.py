@@ -25,6 +25,7 @@ The gauges are measured afterwards as for any mesh, against the paper's metric.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Generator
 from dataclasses import dataclass
 
@@ -32,12 +33,14 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..errors import MeshingError
+from ..executor import call, run_inline
 from ..gauges.quality import assess
 from ..mesh import COAST, INTERFACE, Mesh, MeshArrays
 from ..params import MesherParams
-from ..progress import Progress
+from ..progress import Heartbeat, Progress, drain, relay
 from .mmg import ccw
 from .optimise import iter_optimise
+from .passes import Runner
 from .patch import edge_owner_kept, iter_patch
 from .submesh import components, layers_from, merge
 
@@ -79,11 +82,35 @@ def iter_rework(mesh: Mesh, metric, params: MesherParams, projector, isobath=Non
     off the isobath (:mod:`meshviz.core.meshing.coastshift`) the kept patches took away and
     the ones their own coast fit moved off it.
     """
+    t0 = time.perf_counter()
     beta = assess(mesh, metric).beta
     patches = seeds_and_patches(mesh, beta)
-    info = {"patches": len(patches), "kept": 0, "coast_free": 0, "elements_replaced": 0, "elements_new": 0,
+    if not patches:
+        return mesh, _info(0)
+    # every patch in one killable child, its MMG2D passes inline there: a patch of ~100
+    # elements takes milliseconds a pass, a fork per pass (two tries, five passes) far longer
+    gen = call(_reworked, (mesh, beta, patches, metric, params, projector, isobath))
+
+    def beat(tick):
+        return Heartbeat("optimise", 0, 1, mesh.n_vertices, mesh.n_elements, time.perf_counter() - t0,
+                         f"{len(patches)} patches around elements below β {BELOW} meshed again: "
+                         f"{tick.seconds:.0f} s", running=tick.seconds)
+
+    out, info = yield from relay(gen, beat)
+    return (mesh if out is None else out), info  # the very mesh when no patch is kept
+
+
+def _info(patches: int) -> dict:
+    return {"patches": patches, "kept": 0, "coast_free": 0, "elements_replaced": 0, "elements_new": 0,
             "worst_before": [], "worst_after": [], "shifted_gone": 0, "shifted_new": 0}
-    off = _off_isobath(mesh, isobath) if isobath is not None and patches else None
+
+
+def _reworked(mesh: Mesh, beta: np.ndarray, patches: list, metric, params: MesherParams, projector,
+              isobath) -> tuple[Mesh, dict]:
+    """:func:`iter_rework`'s work, in this process (a child): each patch tried, the kept ones
+    merged; (the merged mesh, or None when no patch is kept, and the info)."""
+    info = _info(len(patches))
+    off = _off_isobath(mesh, isobath) if isobath is not None else None
     kept = []
     for replaced in patches:
         before = float(beta[replaced].min())
@@ -92,7 +119,7 @@ def iter_rework(mesh: Mesh, metric, params: MesherParams, projector, isobath=Non
         # MMG2D's answer to a band depends on where it starts, and each wins somewhere (coarse:
         # held at Capbreton, free in the Wadden Sea)
         for coast in ((isobath, None) if isobath is not None else (None,)):
-            tried = yield from _tried(mesh, replaced, metric, params, projector, coast)
+            tried = drain(_tried(mesh, replaced, metric, params, projector, coast))
             if tried is not None and (best is None or tried.worst > best.worst):
                 best = tried
             if best is not None and best.worst >= BELOW:
@@ -109,9 +136,7 @@ def iter_rework(mesh: Mesh, metric, params: MesherParams, projector, isobath=Non
             info["shifted_gone"] += int(off[np.unique(mesh.triangles[replaced])].sum())
             info["shifted_new"] += int(best.fit.get("shifted", 0))
     info["kept"] = len(kept)
-    if not kept:
-        return mesh, info
-    return _merged(mesh, kept, projector), info
+    return (_merged(mesh, kept, projector) if kept else None), info
 
 
 @dataclass(frozen=True, eq=False)
@@ -128,7 +153,7 @@ def _tried(mesh: Mesh, replaced: np.ndarray, metric, params: MesherParams, proje
     fit left a vertex off the isobath that it did not move off on purpose (a rim vertex the
     pass loop had moved: the count of those would no longer add up)."""
     try:
-        patch = yield from iter_patch(mesh, replaced, metric, params, isobath)
+        patch = yield from iter_patch(mesh, replaced, metric, params, isobath, Runner(run_inline, split=False))
     except MeshingError:
         return None
     fit = patch.coast_fit

@@ -35,7 +35,8 @@ instead of 7).
    element's other vertices where that lifts its star
    (:func:`~meshviz.core.meshing.refine.tail_collapse_round`), then tried on a grid of
    positions over its star, the grid narrowed around the best (:mod:`meshviz.core.meshing.search`),
-   each round with the flips it makes worth it.
+   each round with the flips it makes worth it; then the moves for the edge lengths and the
+   vertex moves of 4. once more, for the edges the tail changed.
 6. **With ``min_dt``** (:mod:`meshviz.core.metric.timestep`): the shortest edges of the elements
    that do not allow it collapsed (:func:`~meshviz.core.meshing.refine.cfl_round`).
 
@@ -224,7 +225,7 @@ TAIL_ROUNDS = 6
 #: The stages of one piece, with their rounds at most (for progress).
 STAGES = (("flips", FLIP_ROUNDS), ("moves", MOVE_ROUNDS), ("refine", REFINE_ROUNDS),
           ("lengths", RELAX_ROUNDS), ("moves", MOVE_ROUNDS), ("tail", TAIL_ROUNDS), ("search", SEARCH_ROUNDS),
-          ("time step", REFINE_ROUNDS))
+          ("lengths", RELAX_ROUNDS), ("moves", MOVE_ROUNDS), ("time step", REFINE_ROUNDS))
 
 
 def _shape_rounds(s: WorkMesh, counts: dict, flips_first: bool):
@@ -337,7 +338,11 @@ def _iter_work(points: np.ndarray, triangles: np.ndarray, piece: np.ndarray, met
     done = 0
     stages = [(_shape_rounds(s, counts, True), "flips_and_moves"), (_refine_rounds(s, counts), "refine"),
               (_relax_rounds(s, counts), "length_moves"), (_shape_rounds(s, counts, False), "flips_and_moves")]
-    stages += [(_tail_rounds(s, counts), "tail_collapses"), (_search_rounds(s, counts), "search")] if search else []
+    if search:
+        # the tail's collapses and searched moves leave edges the moves for the lengths had not
+        # seen: once more after them (coarse, three last-bit changes: γ +0.0014–0.0017, β +0.001)
+        stages += [(_tail_rounds(s, counts), "tail_collapses"), (_search_rounds(s, counts), "search"),
+                   (_relax_rounds(s, counts), "length_moves"), (_shape_rounds(s, counts, False), "flips_and_moves")]
     for stage, key in stages + [(_cfl_rounds(s, counts), "refine")]:
         c = clock()
         for _ in stage:

@@ -363,6 +363,9 @@ AUTHOR: tuple[Mutant, ...] = (
     Mutant("rework-shifts-uncounted", "meshviz/core/meshing/rework.py",
            'info["shifted_new"] += int(best.fit.get("shifted", 0))', "pass",
            "a patch's own coast shifts left out of the report's count", (*REWORK, t("test_acceptance.py"))),
+    Mutant("rework-counts-unsaid", "meshviz/core/meshing/rework.py",
+           'info["vertices_added"] = out.n_vertices - mesh.n_vertices', 'info["vertices_added"] = 0',
+           "the patches' net vertex change left out of the report", (*REWORK, t("test_cmd_mesh.py"))),
     # ---- the searched moves for the tail ------------------------------------------------------
     Mutant("search-off", "meshviz/core/meshing/search.py",
            "good = np.flatnonzero(best_score > worst[cand] + gain_min)",

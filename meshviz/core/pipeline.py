@@ -306,10 +306,11 @@ def iter_optimised(prepared: Prepared, params: Params, aims: Targets, meshed: Me
     mesh, rework = yield from iter_rework(mesh, aims.mesher_metric, params.mesher, prepared.projector, isobath)
     info["rework"] = rework
     coast_fit = meshed.coast_fit
-    if rework["coast_free"]:  # the coast moved in a patch: its figures are the final mesh's
+    if rework["coast_free"]:
+        # the coast moved in a patch: its deviation and shifts are the final mesh's; its counts
+        # stay those after the coast fit (the optimiser's and the patches' changes are theirs)
         coast_fit = {**coast_fit, **deviation(mesh.points, mesh.boundary_edges, mesh.boundary_tags, isobath),
-                     "shifted": coast_fit.get("shifted", 0) - rework["shifted_gone"] + rework["shifted_new"],
-                     "vertices": mesh.n_vertices, "elements": mesh.n_elements}
+                     "shifted": coast_fit.get("shifted", 0) - rework["shifted_gone"] + rework["shifted_new"]}
     # flips and moves keep every triangle positive by construction; checked again here,
     # since every mesh meshviz returns or writes is validated
     mesh.validate()

@@ -102,11 +102,16 @@ def test_coarse_report_structure(coarse):
     assert {"split", "refused", "max_deviation", "off_isobath"} <= set(b["coast_fit"])
     assert r["passes"] and all({"pass", "vertices", "elements"} <= set(p) for p in r["passes"])
     # after the last pass the coast fit inserts isobath vertices and merges pins; then the
-    # optimiser adds and removes interior vertices only, each changing the triangles by two (Euler)
+    # optimiser adds and removes interior vertices only, each changing the triangles by two
+    # (Euler), and the patches meshed again change both by what they say
     fit, opt = b["coast_fit"], r["optimised"]
+    rw = opt["rework"]
     assert opt["region_elements"] == fit["elements"]
     dv = opt["vertices_added"] - opt["vertices_removed"]
-    assert c["vertices"] == fit["vertices"] + dv and c["elements"] == fit["elements"] + 2 * dv
+    assert c["vertices"] == fit["vertices"] + dv + rw["vertices_added"]
+    assert c["elements"] == fit["elements"] + 2 * dv + rw["elements_added"]
+    # a patch with its coast held is a disc meshed again inside a fixed rim: two triangles a vertex
+    assert rw["coast_free"] or rw["elements_added"] == 2 * rw["vertices_added"]
     assert b["within_bound"]
     assert r["timings"]["total"] > 0 and "load" in r["timings"] and "write" in r["timings"]
     assert {Path(p).name for p in r["files"].values()} == set(MESH_FILES)

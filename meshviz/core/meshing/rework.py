@@ -78,9 +78,10 @@ def iter_rework(mesh: Mesh, metric, params: MesherParams, projector, isobath=Non
     Returns (mesh, info): ``mesh`` unchanged when no patch is kept; ``info`` has ``patches``
     (tried), ``kept``, ``coast_free`` (kept with the coast moved), ``elements_replaced`` and
     ``elements_new`` (of the kept patches), ``worst_before`` / ``worst_after`` (the worst β of
-    each kept patch, in ``metric``), and ``shifted_gone`` / ``shifted_new``: the coast vertices
-    off the isobath (:mod:`meshviz.core.meshing.coastshift`) the kept patches took away and
-    the ones their own coast fit moved off it.
+    each kept patch, in ``metric``), ``vertices_added`` / ``elements_added`` (the mesh's net
+    change, negative when it lost some), and ``shifted_gone`` / ``shifted_new``: the coast
+    vertices off the isobath (:mod:`meshviz.core.meshing.coastshift`) the kept patches took
+    away and the ones their own coast fit moved off it.
     """
     t0 = time.perf_counter()
     beta = assess(mesh, metric).beta
@@ -102,7 +103,8 @@ def iter_rework(mesh: Mesh, metric, params: MesherParams, projector, isobath=Non
 
 def _info(patches: int) -> dict:
     return {"patches": patches, "kept": 0, "coast_free": 0, "elements_replaced": 0, "elements_new": 0,
-            "worst_before": [], "worst_after": [], "shifted_gone": 0, "shifted_new": 0}
+            "worst_before": [], "worst_after": [], "vertices_added": 0, "elements_added": 0,
+            "shifted_gone": 0, "shifted_new": 0}
 
 
 def _reworked(mesh: Mesh, beta: np.ndarray, patches: list, metric, params: MesherParams, projector,
@@ -136,7 +138,12 @@ def _reworked(mesh: Mesh, beta: np.ndarray, patches: list, metric, params: Meshe
             info["shifted_gone"] += int(off[np.unique(mesh.triangles[replaced])].sum())
             info["shifted_new"] += int(best.fit.get("shifted", 0))
     info["kept"] = len(kept)
-    return (_merged(mesh, kept, projector) if kept else None), info
+    if not kept:
+        return None, info
+    out = _merged(mesh, kept, projector)
+    info["vertices_added"] = out.n_vertices - mesh.n_vertices
+    info["elements_added"] = out.n_elements - mesh.n_elements
+    return out, info
 
 
 @dataclass(frozen=True, eq=False)

@@ -1,6 +1,10 @@
 """Patches around the elements the optimiser left poor, meshed again (meshviz.core.meshing.rework):
-on Table 1's coarse mesh as the optimiser leaves it, each claim measured here apart: β by the
-midpoint rule, areas by the shoelace formula, the untouched elements by their coordinates."""
+on Table 1's coarse mesh as the optimiser leaves it (with a hand-made sliver pair in the deep
+sea, since which poor elements a machine's own mesh holds, and whether they can be mended,
+moves with the last bit of its metric), each claim measured here apart: β by the midpoint
+rule, areas by the shoelace formula, the untouched elements by their coordinates."""
+
+import dataclasses
 
 import numpy as np
 import pytest
@@ -23,12 +27,41 @@ def _keys(points, tri):
     return [tuple(sorted(map(tuple, points[t].tolist()))) for t in tri]
 
 
+def _damaged(c):
+    """The optimiser's coarse mesh with one deep-sea vertex pushed 85 % of the way to a
+    neighbour: a hand-made sliver pair (β < BELOW) where the metric is smooth, so that a patch
+    to mend is there whatever this machine's own mesh holds. (mesh, the damaged elements)."""
+    mesh, metric = c.optimised, c.metric
+    beta, _ = _beta(mesh.points, mesh.triangles, metric)
+    depth = c.prepared.grid.sample(mesh.points)[0]
+    boundary = np.zeros(mesh.n_vertices, bool)
+    boundary[mesh.boundary_edges.ravel()] = True
+    for v in np.argsort(-np.nan_to_num(depth)):
+        star = np.flatnonzero((mesh.triangles == v).any(axis=1))
+        if boundary[v] or beta[star].min() < 0.7:
+            continue
+        for w in np.setdiff1d(mesh.triangles[star], [v]):
+            pts = mesh.points.copy()
+            pts[v] += 0.85 * (pts[w] - pts[v])
+            if _areas(pts, mesh.triangles[star]).min() <= 0:
+                continue
+            lonlat = mesh.lonlat.copy()
+            lonlat[v] = np.ravel(c.prepared.projector.inverse(pts[v:v + 1, 0], pts[v:v + 1, 1]))
+            out = dataclasses.replace(mesh, points=pts, lonlat=lonlat)
+            hit = star[(mesh.triangles[star] == w).any(axis=1)]
+            b, _ = _beta(out.points, out.triangles[hit], metric)
+            if b.max() < BELOW:
+                return out, hit
+    raise AssertionError("no deep-sea vertex to damage")
+
+
 @pytest.fixture(scope="module")
 def reworked(coarse_meshes):
-    """The optimiser's coarse mesh, its patches meshed again with the coast held (no isobath)."""
+    """The damaged mesh (:func:`_damaged`), its patches meshed again with the coast held (no isobath)."""
     c = coarse_meshes
-    out, info = drain(iter_rework(c.optimised, c.metric, COARSE.mesher, c.prepared.projector))
-    return c, out, info
+    mesh, hit = _damaged(c)
+    out, info = drain(iter_rework(mesh, c.metric, COARSE.mesher, c.prepared.projector))
+    return c, mesh, hit, out, info
 
 
 def test_patches_hold_the_poor_elements_and_their_layers_and_share_no_vertex(coarse_meshes):
@@ -53,8 +86,8 @@ def test_patches_hold_the_poor_elements_and_their_layers_and_share_no_vertex(coa
 
 
 def test_a_kept_patch_lifts_its_worst_element_and_leaves_the_rest_alone(reworked):
-    c, out, info = reworked
-    mesh, metric = c.optimised, c.metric
+    c, mesh, hit, out, info = reworked
+    metric = c.metric
     out.validate()
     assert info["kept"] >= 1 and info["coast_free"] == 0
     before, _ = _beta(mesh.points, mesh.triangles, metric)
@@ -77,6 +110,10 @@ def test_a_kept_patch_lifts_its_worst_element_and_leaves_the_rest_alone(reworked
     # the gain, measured here: the replaced elements' worst against the new ones'
     assert after[made].min() > before[gone].min() + 0.5 * rework.MIN_GAIN  # the rules differ by ≤ 0.04
     assert (after < BELOW).sum() < (before < BELOW).sum()
+    assert gone[hit].all()  # the hand-made slivers are mended
+    # the net counts it reports are the mesh's, and a disc inside a fixed rim has two triangles a vertex
+    assert out.n_vertices - mesh.n_vertices == info["vertices_added"]
+    assert out.n_elements - mesh.n_elements == info["elements_added"] == 2 * info["vertices_added"]
     # the vertex and element counts barely move (a patch is meshed to the same metric)
     assert abs(out.n_elements - mesh.n_elements) <= 0.002 * mesh.n_elements
 

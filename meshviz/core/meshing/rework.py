@@ -114,29 +114,17 @@ def _reworked(mesh: Mesh, beta: np.ndarray, patches: list, metric, params: Meshe
     info = _info(len(patches))
     off = _off_isobath(mesh, isobath) if isobath is not None else None
     kept = []
+    # the coast free within its bound first, then held where that did not reach BELOW: MMG2D's
+    # answer to a band depends on where it starts, and each wins somewhere (coarse: held at
+    # Capbreton, free in the Wadden Sea)
+    coasts = (isobath, None) if isobath is not None else (None,)
     for replaced in patches:
         before = float(beta[replaced].min())
-        best = None
-        # the coast free within its bound first, then held where that did not reach BELOW:
-        # MMG2D's answer to a band depends on where it starts, and each wins somewhere (coarse:
-        # held at Capbreton, free in the Wadden Sea)
-        for coast in ((isobath, None) if isobath is not None else (None,)):
-            tried = drain(_tried(mesh, replaced, metric, params, projector, coast))
-            if tried is not None and (best is None or tried.worst > best.worst):
-                best = tried
-            if best is not None and best.worst >= BELOW:
-                break  # the bound is met: no second try
+        best = best_try(drain(_tried(mesh, replaced, metric, params, projector, coast)) for coast in coasts)
         if best is None or best.worst < before + MIN_GAIN:
             continue
         kept.append((replaced, best.mesh, best.rim))
-        info["worst_before"].append(round(before, 4))
-        info["worst_after"].append(round(best.worst, 4))
-        info["elements_replaced"] += int(replaced.sum())
-        info["elements_new"] += best.mesh.n_elements
-        if best.fit is not None:  # the coast moved: the old vertices off the isobath in it are gone
-            info["coast_free"] += 1
-            info["shifted_gone"] += int(off[np.unique(mesh.triangles[replaced])].sum())
-            info["shifted_new"] += int(best.fit.get("shifted", 0))
+        tally(info, before, best, mesh.triangles[replaced], off)
     info["kept"] = len(kept)
     if not kept:
         return None, info
@@ -144,6 +132,33 @@ def _reworked(mesh: Mesh, beta: np.ndarray, patches: list, metric, params: Meshe
     info["vertices_added"] = out.n_vertices - mesh.n_vertices
     info["elements_added"] = out.n_elements - mesh.n_elements
     return out, info
+
+
+def best_try(tries):
+    """The try with the highest worst β among ``tries`` (an iterable of :class:`_Try` or None,
+    drawn one at a time), no more drawn once one reaches :data:`BELOW`; None when all are None."""
+    best = None
+    for tried in tries:
+        if tried is not None and (best is None or tried.worst > best.worst):
+            best = tried
+        if best is not None and best.worst >= BELOW:
+            break  # the bound is met: no further try
+    return best
+
+
+def tally(info: dict, before: float, best, replaced: np.ndarray, off: np.ndarray | None) -> None:
+    """Count a kept patch (``best``, a :class:`_Try`) into ``info``: its worst β ``before`` and
+    after, the elements it replaces (``replaced``: their (k, 3) vertex ids) and its own, and,
+    when its coast moved (``best.fit`` not None), the old coast vertices off the isobath among
+    the replaced ones' (``off``: (n,) bool) as gone and the ones its own fit moved off as new."""
+    info["worst_before"].append(round(before, 4))
+    info["worst_after"].append(round(best.worst, 4))
+    info["elements_replaced"] += len(replaced)
+    info["elements_new"] += best.mesh.n_elements
+    if best.fit is not None:
+        info["coast_free"] += 1
+        info["shifted_gone"] += int(off[np.unique(replaced)].sum())
+        info["shifted_new"] += int(best.fit.get("shifted", 0))
 
 
 @dataclass(frozen=True, eq=False)

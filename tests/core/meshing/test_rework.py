@@ -5,6 +5,7 @@ moves with the last bit of its metric), each claim measured here apart: β by th
 rule, areas by the shoelace formula, the untouched elements by their coordinates."""
 
 import dataclasses
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -124,3 +125,41 @@ def test_a_patch_that_does_not_gain_is_not_kept(coarse_meshes, monkeypatch):
     out, info = drain(iter_rework(c.optimised, c.metric, COARSE.mesher, c.prepared.projector))
     assert info["patches"] >= 1 and info["kept"] == 0
     assert out is c.optimised
+
+
+def _try(worst, fit=None, n=4):
+    return SimpleNamespace(worst=worst, fit=fit, mesh=SimpleNamespace(n_elements=n))
+
+
+@pytest.mark.parametrize("worsts, drawn, best", [
+    ((0.10, 0.25), 2, 0.25),   # neither reaches BELOW: both drawn, the better kept
+    ((0.25, 0.10), 2, 0.25),
+    ((0.35, 0.50), 1, 0.35),   # the first reaches BELOW: the second is never made
+    ((None, 0.20), 2, 0.20),   # a try that could not be triangulated is passed over
+    ((0.20, None), 2, 0.20),
+    ((None, None), 2, None),
+])
+def test_the_better_try_is_kept_and_none_made_past_the_bound(worsts, drawn, best):
+    made = []
+
+    def tries():
+        for w in worsts:
+            made.append(w)
+            yield None if w is None else _try(w)
+
+    got = rework.best_try(tries())
+    assert len(made) == drawn
+    assert (got is None) if best is None else (got.worst == best)
+
+
+def test_a_kept_patch_is_counted_with_its_coast_shifts():
+    """Two triangles by hand, vertex 2 off the isobath: a patch with its coast moved takes it
+    away and brings its own fit's shifts; one with the coast held counts neither."""
+    tri = np.array([[0, 1, 2], [1, 3, 2]])
+    off = np.array([False, False, True, False])
+    info = rework._info(2)
+    rework.tally(info, 0.1, _try(0.4, fit={"shifted": 3}, n=5), tri, off)
+    rework.tally(info, 0.2, _try(0.5, n=6), tri[:1], off)
+    assert info["worst_before"] == [0.1, 0.2] and info["worst_after"] == [0.4, 0.5]
+    assert info["elements_replaced"] == 3 and info["elements_new"] == 11
+    assert info["coast_free"] == 1 and info["shifted_gone"] == 1 and info["shifted_new"] == 3

@@ -38,6 +38,7 @@ from ..gauges.quality import assess
 from ..mesh import COAST, INTERFACE, Mesh, MeshArrays
 from ..params import MesherParams
 from ..progress import Heartbeat, Progress, drain, relay
+from .guards import EXTREME, anisotropy, keeps_anisotropy
 from .mmg import ccw
 from .optimise import iter_optimise
 from .passes import Runner
@@ -104,7 +105,7 @@ def iter_rework(mesh: Mesh, metric, params: MesherParams, projector, isobath=Non
 def _info(patches: int) -> dict:
     return {"patches": patches, "kept": 0, "coast_free": 0, "elements_replaced": 0, "elements_new": 0,
             "worst_before": [], "worst_after": [], "vertices_added": 0, "elements_added": 0,
-            "shifted_gone": 0, "shifted_new": 0}
+            "shifted_gone": 0, "shifted_new": 0, "refused_anisotropy": 0}
 
 
 def _reworked(mesh: Mesh, beta: np.ndarray, patches: list, metric, params: MesherParams, projector,
@@ -120,7 +121,8 @@ def _reworked(mesh: Mesh, beta: np.ndarray, patches: list, metric, params: Meshe
     coasts = (isobath, None) if isobath is not None else (None,)
     for replaced in patches:
         before = float(beta[replaced].min())
-        best = best_try(drain(_tried(mesh, replaced, metric, params, projector, coast)) for coast in coasts)
+        best = best_try(_guarded(drain(_tried(mesh, replaced, metric, params, projector, coast)), info)
+                        for coast in coasts)
         if best is None or best.worst < before + MIN_GAIN:
             continue
         kept.append((replaced, best.mesh, best.rim))
@@ -132,6 +134,14 @@ def _reworked(mesh: Mesh, beta: np.ndarray, patches: list, metric, params: Meshe
     info["vertices_added"] = out.n_vertices - mesh.n_vertices
     info["elements_added"] = out.n_elements - mesh.n_elements
     return out, info
+
+
+def _guarded(tried, info: dict):
+    """``tried``, or None (counted in ``info["refused_anisotropy"]``) when it thins or stretches the slope."""
+    if tried is not None and not tried.keeps:
+        info["refused_anisotropy"] += 1
+        return None
+    return tried
 
 
 def best_try(tries):
@@ -167,6 +177,7 @@ class _Try:
     mesh: Mesh         # the patch, its rim edges INTERFACE
     rim: np.ndarray    # the original mesh's ids of its rim nodes
     fit: dict | None   # its coast fit (None: the coast held)
+    keeps: bool        # its elements keep the slope's anisotropy (:func:`keeps_slope`)
 
 
 def _tried(mesh: Mesh, replaced: np.ndarray, metric, params: MesherParams, projector, isobath):
@@ -184,7 +195,21 @@ def _tried(mesh: Mesh, replaced: np.ndarray, metric, params: MesherParams, proje
     pm = _as_mesh(patch.mesh, mesh, projector)
     if params.optimise:
         pm, _ = yield from iter_optimise(pm, metric, projector)
-    return _Try(float(assess(pm, metric).beta.min()), pm, patch.rim, fit)
+    return _Try(float(assess(pm, metric).beta.min()), pm, patch.rim, fit,
+                keeps_slope(pm.points[pm.triangles], mesh.points[mesh.triangles[replaced]], metric))
+
+
+def keeps_slope(new: np.ndarray, old: np.ndarray, metric) -> bool:
+    """Whether every new triangle (``new``: (k, 3, 2) corners, projected metres) keeps the
+    anisotropy as the optimiser's splits and collapses must (:func:`~meshviz.core.meshing.guards.keeps_anisotropy`
+    at its vertices' extremes): no thinner across the slope than :data:`~meshviz.core.meshing.guards.H_SLACK`
+    × the smallest h⊥ the metric asks there, nor more elongated than :data:`~meshviz.core.meshing.guards.R_SLACK`
+    × its r, unless the triangles it replaces (``old``: (j, 3, 2)) already were at their worst.
+    A fresh MMG2D patch can cross a canyon with an element thinner than any the metric asks."""
+    r, h, _, _ = anisotropy(old[:, 0], old[:, 1], old[:, 2], metric)
+    k = len(new)
+    return bool(keeps_anisotropy((new[:, 0], new[:, 1], new[:, 2]), (np.full(k, r.max()), np.full(k, h.min())),
+                                 metric, at=EXTREME).all())
 
 
 def _off_isobath(mesh: Mesh, isobath) -> np.ndarray:

@@ -50,17 +50,22 @@ BELOW = 0.3
 #: Element layers around a seed element's vertices that its patch replaces. Three gave
 #: Capbreton's patch 65 elements on coarse; the patch's rim keeps the old sizes out of the band.
 LAYERS = 3
+#: Element layers of the second round, around what the first leaves below :data:`BELOW`: a
+#: larger patch gives MMG2D another start where the first try made none better or none that
+#: keeps the slope's anisotropy (:func:`keeps_slope`).
+LAYERS_AGAIN = 5
 #: A patch is kept where its worst β beats the old one's by at least this.
 MIN_GAIN = 0.02
 
 
-def seeds_and_patches(mesh: Mesh, beta: np.ndarray) -> list[np.ndarray]:
-    """The patches around the elements with ``beta`` (m,) < :data:`BELOW`: a list of (m,) bool,
-    vertex-disjoint (their union's connected components), in the order of their first element."""
+def seeds_and_patches(mesh: Mesh, beta: np.ndarray, layers: int = LAYERS) -> list[np.ndarray]:
+    """The patches of ``layers`` element layers around the elements with ``beta`` (m,) <
+    :data:`BELOW`: a list of (m,) bool, vertex-disjoint (their union's connected components), in
+    the order of their first element."""
     seeds = np.flatnonzero(beta < BELOW)
     if not len(seeds):
         return []
-    hit = np.flatnonzero(layers_from(mesh.triangles, mesh.n_vertices, np.unique(mesh.triangles[seeds]), LAYERS))
+    hit = np.flatnonzero(layers_from(mesh.triangles, mesh.n_vertices, np.unique(mesh.triangles[seeds]), layers))
     lab = components(mesh.triangles, hit)  # numbered by their lowest element
     out = []
     for c in range(int(lab.max()) + 1):
@@ -110,9 +115,30 @@ def _info(patches: int) -> dict:
 
 def _reworked(mesh: Mesh, beta: np.ndarray, patches: list, metric, params: MesherParams, projector,
               isobath) -> tuple[Mesh, dict]:
-    """:func:`iter_rework`'s work, in this process (a child): each patch tried, the kept ones
-    merged; (the merged mesh, or None when no patch is kept, and the info)."""
-    info = _info(len(patches))
+    """:func:`iter_rework`'s work, in this process (a child): two rounds, the ``patches`` of
+    :data:`LAYERS` layers, then larger ones (:data:`LAYERS_AGAIN`) around what is still below
+    :data:`BELOW`; each patch tried, the kept ones merged; (the merged mesh, or None when no
+    patch is kept, and the info)."""
+    info = _info(0)
+    start = mesh
+    for layers in (LAYERS, LAYERS_AGAIN):
+        if layers != LAYERS:
+            patches = seeds_and_patches(mesh, beta, layers)
+        info["patches"] += len(patches)
+        if patches:
+            mesh, beta = _round(mesh, beta, patches, metric, params, projector, isobath, info)
+    if mesh is start:
+        return None, info
+    info["vertices_added"] = mesh.n_vertices - start.n_vertices
+    info["elements_added"] = mesh.n_elements - start.n_elements
+    return mesh, info
+
+
+def _round(mesh: Mesh, beta: np.ndarray, patches: list, metric, params: MesherParams, projector, isobath,
+           info: dict) -> tuple[Mesh, np.ndarray]:
+    """One round of :func:`_reworked`: ``patches`` tried on ``mesh`` (its elements' ``beta``),
+    counted into ``info``; the merged mesh and its elements' β (``mesh`` and ``beta`` themselves
+    when none is kept)."""
     off = _off_isobath(mesh, isobath) if isobath is not None else None
     kept = []
     # the coast free within its bound first, then held where that did not reach BELOW: MMG2D's
@@ -125,15 +151,15 @@ def _reworked(mesh: Mesh, beta: np.ndarray, patches: list, metric, params: Meshe
                         for coast in coasts)
         if best is None or best.worst < before + MIN_GAIN:
             continue
-        kept.append((replaced, best.mesh, best.rim))
+        kept.append((replaced, best))
         tally(info, before, best, mesh.triangles[replaced], off)
-    info["kept"] = len(kept)
+    info["kept"] += len(kept)
     if not kept:
-        return None, info
-    out = _merged(mesh, kept, projector)
-    info["vertices_added"] = out.n_vertices - mesh.n_vertices
-    info["elements_added"] = out.n_elements - mesh.n_elements
-    return out, info
+        return mesh, beta
+    gone = np.logical_or.reduce([r for r, _ in kept])
+    # merge keeps the old elements first, in order, then each patch's (submesh.merge)
+    return (_merged(mesh, [(r, t.mesh, t.rim) for r, t in kept], projector),
+            np.concatenate([beta[~gone], *[t.beta for _, t in kept]]))
 
 
 def _guarded(tried, info: dict):
@@ -177,6 +203,7 @@ class _Try:
     mesh: Mesh         # the patch, its rim edges INTERFACE
     rim: np.ndarray    # the original mesh's ids of its rim nodes
     fit: dict | None   # its coast fit (None: the coast held)
+    beta: np.ndarray   # (k,) its elements' β
     keeps: bool        # its elements keep the slope's anisotropy (:func:`keeps_slope`)
 
 
@@ -195,7 +222,8 @@ def _tried(mesh: Mesh, replaced: np.ndarray, metric, params: MesherParams, proje
     pm = _as_mesh(patch.mesh, mesh, projector)
     if params.optimise:
         pm, _ = yield from iter_optimise(pm, metric, projector)
-    return _Try(float(assess(pm, metric).beta.min()), pm, patch.rim, fit,
+    beta = assess(pm, metric).beta
+    return _Try(float(beta.min()), pm, patch.rim, fit, beta,
                 keeps_slope(pm.points[pm.triangles], mesh.points[mesh.triangles[replaced]], metric))
 
 

@@ -65,6 +65,16 @@ def reworked(coarse_meshes):
     return c, mesh, hit, out, info
 
 
+def _rings(tri, elements, layers):
+    """(m,) bool: ``layers`` rings of elements around the corners of ``elements``, by a
+    breadth-first walk written here."""
+    near = set(tri[elements].ravel().tolist())
+    for _ in range(layers - 1):
+        hit = np.isin(tri, list(near)).any(axis=1)
+        near |= set(tri[hit].ravel().tolist())
+    return np.isin(tri, list(near)).any(axis=1)
+
+
 def test_patches_hold_the_poor_elements_and_their_layers_and_share_no_vertex(coarse_meshes):
     mesh, metric = coarse_meshes.optimised, coarse_meshes.metric
     beta, _ = _beta(mesh.points, mesh.triangles, metric)
@@ -73,13 +83,7 @@ def test_patches_hold_the_poor_elements_and_their_layers_and_share_no_vertex(coa
     assert len(poor) >= 1  # on every coarse mesh measured (docs/testing.md's spread): 1-11
     union = np.logical_or.reduce(patches)
     assert union[poor].all()
-    # LAYERS rings of elements around a poor element's corners, by a breadth-first walk here
-    near = set(mesh.triangles[poor].ravel().tolist())
-    for _ in range(LAYERS - 1):
-        hit = np.isin(mesh.triangles, list(near)).any(axis=1)
-        near |= set(mesh.triangles[hit].ravel().tolist())
-    want = np.isin(mesh.triangles, list(near)).any(axis=1)
-    np.testing.assert_array_equal(union, want)
+    np.testing.assert_array_equal(union, _rings(mesh.triangles, poor, LAYERS))
     corners = [set(mesh.triangles[p].ravel().tolist()) for p in patches]
     for i in range(len(corners)):
         for j in range(i + 1, len(corners)):
@@ -127,8 +131,8 @@ def test_a_patch_that_does_not_gain_is_not_kept(coarse_meshes, monkeypatch):
     assert out is c.optimised
 
 
-def _try(worst, fit=None, n=4):
-    return SimpleNamespace(worst=worst, fit=fit, mesh=SimpleNamespace(n_elements=n))
+def _try(worst, fit=None, n=4, keeps=True):
+    return SimpleNamespace(worst=worst, fit=fit, mesh=SimpleNamespace(n_elements=n), keeps=keeps)
 
 
 @pytest.mark.parametrize("worsts, drawn, best", [
@@ -152,6 +156,14 @@ def test_the_better_try_is_kept_and_none_made_past_the_bound(worsts, drawn, best
     assert (got is None) if best is None else (got.worst == best)
 
 
+def test_a_try_that_thins_the_slope_is_passed_over_and_counted():
+    info = rework._info(1)
+    assert rework._guarded(_try(0.9, keeps=False), info) is None and info["refused_anisotropy"] == 1
+    fair = _try(0.4)
+    assert rework._guarded(fair, info) is fair and rework._guarded(None, info) is None
+    assert info["refused_anisotropy"] == 1
+
+
 def test_a_kept_patch_is_counted_with_its_coast_shifts():
     """Two triangles by hand, vertex 2 off the isobath: a patch with its coast moved takes it
     away and brings its own fit's shifts; one with the coast held counts neither."""
@@ -163,3 +175,50 @@ def test_a_kept_patch_is_counted_with_its_coast_shifts():
     assert info["worst_before"] == [0.1, 0.2] and info["worst_after"] == [0.4, 0.5]
     assert info["elements_replaced"] == 3 and info["elements_new"] == 11
     assert info["coast_free"] == 1 and info["shifted_gone"] == 1 and info["shifted_new"] == 3
+
+
+def _unit_triangle(metric, xy, axes=(1.0, 1.0)):
+    """(1, 3, 2): a triangle equilateral in ``metric`` at ``xy`` (its edges unit there, so its
+    sizes are the metric's), scaled by ``axes`` along the metric's two principal directions."""
+    m11, m12, m22 = metric.tensor_at(np.array([xy]))[0]
+    w, v = np.linalg.eigh(np.array([[m11, m12], [m12, m22]]))
+    unit = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, np.sqrt(3) / 2]]) - [0.5, np.sqrt(3) / 6]
+    corners = xy + (unit * np.asarray(axes)) @ np.diag(1 / np.sqrt(w)) @ v.T
+    return corners[None]
+
+
+def test_a_patch_may_not_thin_or_stretch_the_sea_beyond_the_optimisers_guard(coarse_meshes):
+    """By construction, in the abyssal Bay of Biscay (8°W 45°N, 4.8 km deep, the metric isotropic
+    and smooth): a triangle equilateral in the metric keeps; one shrunk to 0.6 across both axes
+    (0.6 × h⊥, below the guard's 0.8) and one stretched 1.6 × along one (r 1.6, above its
+    1.2) are refused, unless a triangle it replaces already was as thin or as long."""
+    c = coarse_meshes
+    metric = c.metric
+    x, y = c.prepared.projector.forward(np.array([-8.0]), np.array([45.0]))
+    xy = np.array([x[0], y[0]])
+    assert metric.at(xy[None]).anisotropy[0] < 1.05
+    fair = _unit_triangle(metric, xy)
+    thin = _unit_triangle(metric, xy, (0.6, 0.6))
+    long = _unit_triangle(metric, xy, (1.6, 1.0))
+    assert rework.keeps_slope(fair, fair, metric)
+    assert not rework.keeps_slope(thin, fair, metric)
+    assert not rework.keeps_slope(long, fair, metric)
+    assert rework.keeps_slope(thin, np.vstack([fair, thin]), metric)
+    assert rework.keeps_slope(long, np.vstack([long, fair]), metric)
+    assert not rework.keeps_slope(np.vstack([fair, thin]), long, metric)  # r was worse, h⊥ was not
+
+
+def test_a_patch_the_first_round_cannot_keep_is_tried_larger(coarse_meshes, monkeypatch):
+    """The hand-made sliver pair with every try of :data:`LAYERS` rings refused (the guard told
+    to refuse any patch no larger than those rings): the second round meshes the
+    :data:`~meshviz.core.meshing.rework.LAYERS_AGAIN` rings around it, counted by a walk here."""
+    c = coarse_meshes
+    mesh, hit = _damaged(c)
+    small, large = _rings(mesh.triangles, hit, LAYERS), _rings(mesh.triangles, hit, rework.LAYERS_AGAIN)
+    assert large.sum() > small.sum()
+    monkeypatch.setattr(rework, "keeps_slope", lambda new, old, metric: len(old) > small.sum())
+    out, info = drain(iter_rework(mesh, c.metric, COARSE.mesher, c.prepared.projector))
+    assert info["refused_anisotropy"] >= 1 and info["kept"] >= 1
+    new_set = set(_keys(out.points, out.triangles))
+    gone = np.array([k not in new_set for k in _keys(mesh.points, mesh.triangles)])
+    assert gone[large].all()  # the whole larger patch meshed again, the slivers with it

@@ -364,7 +364,7 @@ AUTHOR: tuple[Mutant, ...] = (
            'info["shifted_new"] += int(best.fit.get("shifted", 0))', "pass",
            "a patch's own coast shifts left out of the report's count", (*REWORK, t("test_acceptance.py"))),
     Mutant("rework-counts-unsaid", "meshviz/core/meshing/rework.py",
-           'info["vertices_added"] = out.n_vertices - mesh.n_vertices', 'info["vertices_added"] = 0',
+           'info["vertices_added"] = mesh.n_vertices - start.n_vertices', 'info["vertices_added"] = 0',
            "the patches' net vertex change left out of the report", (*REWORK, t("test_cmd_mesh.py"))),
     Mutant("rework-one-round", "meshviz/core/meshing/rework.py",
            "for layers in (LAYERS, LAYERS_AGAIN):", "for layers in (LAYERS,):",

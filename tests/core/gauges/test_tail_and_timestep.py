@@ -80,12 +80,13 @@ def test_the_beta_measured_apart_is_the_report_s(coarse):
 
 def test_worst_beta(coarse):
     """Issue 25 asks for 0.3. With the patches around the optimiser's worst elements meshed
-    again (meshing/rework.py) this machine's default has 0.325 (0 without them: the Capbreton
-    canyon); over the defaults and ten last-bit changes of the metric 0.131–0.325, 0.3 reached
-    on 5 of 11 (docs/testing.md, "The spread to quote"). What stays below 0.3 is at coastal necks
-    narrower than the metric allows (the Jade Bight's 0.7 km edges, Kerry's tip), which no
-    patch mends within the Hausdorff bound; so the bound here is the spread's low end, and
-    no element at 0 (before: on every perturbed mesh)."""
+    again (meshing/rework.py) this machine's default has 0.301 (0.218 before them; 0 without
+    them on the X86_V3 host: the Capbreton canyon); over the defaults and ten last-bit changes of
+    the metric 0.186–0.364, 0.3 reached on 9 of 11 (on the X86_V3 host, before the patches' guard
+    and second round, 0.131–0.325; docs/testing.md, "The spread to quote"). What stays below
+    0.3 is at coastal necks narrower than the metric allows (the Jade Bight's 0.7 km edges,
+    Kerry's tip), which no patch mends within the Hausdorff bound; so the bound here is below
+    the spread's low end, and no element at 0 (before the patches: on every perturbed mesh)."""
     assert coarse[3].min() >= 0.12
 
 
@@ -117,9 +118,11 @@ def _gamma(triangles, lengths):
 
 def test_gamma(coarse):
     """Table 1's γ = 0.87 (issue 25, item 4), measured here by the midpoint rule: this machine's
-    default mesh has 0.872; over ten last-bit changes of the metric 0.867–0.872, mean 0.870
-    (docs/testing.md), so the bound is the spread's low end. With MMG2D handed the metric itself
-    (``along_factor`` 1) and three rounds of moves for the edge lengths: 0.865–0.868."""
+    default mesh has 0.873; over ten last-bit changes of the metric 0.869–0.874, mean 0.872, 9 of
+    11 at or above 0.87 (docs/testing.md; 0.867–0.872 on the X86_V3 host before the moves for
+    the lengths ran again after the tail), so the bound is below the spread's low end. With
+    MMG2D handed the metric itself (``along_factor`` 1) and three rounds of moves for the edge
+    lengths: 0.865–0.868."""
     m, report, _, _, lengths, _ = coarse
     gamma = _gamma(m["triangles"], lengths)
     assert gamma == pytest.approx(report["gauges"]["paper"]["gamma"]["mean"], abs=2e-3)

@@ -250,8 +250,10 @@ def _rework_text(rw: dict | None) -> str:
     if not rw["kept"]:
         return f"{what}, none kept"
     free = f", the coast moved in {rw['coast_free']}" if rw.get("coast_free") else ""
-    return (f"{what} ({rw['kept']} kept{free}: their worst β {min(rw['worst_before']):.2f} → "
-            f"{min(rw['worst_after']):.2f})")
+    refused = (f", {rw['refused_anisotropy']} tr{'ies' if rw['refused_anisotropy'] != 1 else 'y'} refused for "
+               "the slope's anisotropy" if rw.get("refused_anisotropy") else "")
+    after = rw.get("worst_made", min(rw["worst_after"]))
+    return f"{what} ({rw['kept']} kept{free}{refused}: their worst β {min(rw['worst_before']):.2f} → {after:.2f})"
 
 
 def _passes(report: dict) -> list[str]:

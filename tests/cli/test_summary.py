@@ -102,3 +102,10 @@ def test_the_patches_meshed_again_are_said_on_the_passes_line():
     out = io.StringIO()
     print_summary(r, out)
     assert "1 patch around elements below β 0.3 meshed again, none kept (5.7 s)" in out.getvalue()
+    # a second round's patch replaced what the first made: the worst left is said, and the refusals
+    r["optimised"]["rework"] = {"patches": 4, "kept": 3, "coast_free": 0, "worst_before": [0.0, 0.12, 0.25],
+                                "worst_after": [0.25, 0.31, 0.41], "worst_made": 0.31, "refused_anisotropy": 2}
+    out = io.StringIO()
+    print_summary(r, out)
+    assert ("4 patches around elements below β 0.3 meshed again (3 kept, 2 tries refused for the slope's "
+            "anisotropy: their worst β 0.00 → 0.31) (5.7 s)") in out.getvalue()

@@ -16,9 +16,11 @@ outline triangulated, seeded and put through the pass loop against its frozen ri
 optimised (flips, moves and the tail, against the same rim). A fresh start meets the band
 with other vertices. A patch is kept only where the worst β of its elements (rim elements
 included) is higher than that of the elements it replaces by :data:`MIN_GAIN`, measured in the
-metric the optimiser uses; otherwise the old elements stay. The patches are vertex-disjoint,
-each meshed against the mesh as it was, and the kept ones merged at once
-(:func:`~meshviz.core.meshing.submesh.merge`).
+metric the optimiser uses, and where its elements keep the slope's anisotropy as the
+optimiser's own changes must (:func:`keeps_slope`); otherwise the old elements stay. The
+patches are vertex-disjoint, each meshed against the mesh as it was, and the kept ones merged
+at once (:func:`~meshviz.core.meshing.submesh.merge`). What is still below :data:`BELOW` then
+gets a second round of larger patches (:data:`LAYERS_AGAIN`).
 
 The gauges are measured afterwards as for any mesh, against the paper's metric.
 """
@@ -85,9 +87,11 @@ def iter_rework(mesh: Mesh, metric, params: MesherParams, projector, isobath=Non
     (tried), ``kept``, ``coast_free`` (kept with the coast moved), ``elements_replaced`` and
     ``elements_new`` (of the kept patches), ``worst_before`` / ``worst_after`` (the worst β of
     each kept patch, in ``metric``), ``vertices_added`` / ``elements_added`` (the mesh's net
-    change, negative when it lost some), and ``shifted_gone`` / ``shifted_new``: the coast
-    vertices off the isobath (:mod:`meshviz.core.meshing.coastshift`) the kept patches took
-    away and the ones their own coast fit moved off it.
+    change, negative when it lost some), ``refused_anisotropy`` (tries refused by
+    :func:`keeps_slope`), and ``shifted_gone`` / ``shifted_new``: the coast vertices off the
+    isobath (:mod:`meshviz.core.meshing.coastshift`) the kept patches took away and the ones
+    their own coast fit moved off it. The counts are over both rounds; ``worst_made`` (when a
+    patch is kept) is the worst β of the kept patches' elements left in the returned mesh.
     """
     t0 = time.perf_counter()
     beta = assess(mesh, metric).beta
@@ -121,24 +125,27 @@ def _reworked(mesh: Mesh, beta: np.ndarray, patches: list, metric, params: Meshe
     patch is kept, and the info)."""
     info = _info(0)
     start = mesh
+    made = np.zeros(len(beta), bool)  # the elements the kept patches made, in the current mesh
     for layers in (LAYERS, LAYERS_AGAIN):
         if layers != LAYERS:
             patches = seeds_and_patches(mesh, beta, layers)
         info["patches"] += len(patches)
         if patches:
-            mesh, beta = _round(mesh, beta, patches, metric, params, projector, isobath, info)
+            mesh, beta, made = _round(mesh, beta, made, patches, metric, params, projector, isobath, info)
     if mesh is start:
         return None, info
+    # a second round may replace what the first made: the worst of what is left
+    info["worst_made"] = round(float(beta[made].min()), 4)
     info["vertices_added"] = mesh.n_vertices - start.n_vertices
     info["elements_added"] = mesh.n_elements - start.n_elements
     return mesh, info
 
 
-def _round(mesh: Mesh, beta: np.ndarray, patches: list, metric, params: MesherParams, projector, isobath,
-           info: dict) -> tuple[Mesh, np.ndarray]:
-    """One round of :func:`_reworked`: ``patches`` tried on ``mesh`` (its elements' ``beta``),
-    counted into ``info``; the merged mesh and its elements' β (``mesh`` and ``beta`` themselves
-    when none is kept)."""
+def _round(mesh: Mesh, beta: np.ndarray, made: np.ndarray, patches: list, metric, params: MesherParams,
+           projector, isobath, info: dict) -> tuple[Mesh, np.ndarray, np.ndarray]:
+    """One round of :func:`_reworked`: ``patches`` tried on ``mesh`` (its elements' ``beta``
+    and ``made``, (m,) each), counted into ``info``; the merged mesh, its elements' β and which
+    of them the patches made (the three unchanged when none is kept)."""
     off = _off_isobath(mesh, isobath) if isobath is not None else None
     kept = []
     # the coast free within its bound first, then held where that did not reach BELOW: MMG2D's
@@ -155,11 +162,12 @@ def _round(mesh: Mesh, beta: np.ndarray, patches: list, metric, params: MesherPa
         tally(info, before, best, mesh.triangles[replaced], off)
     info["kept"] += len(kept)
     if not kept:
-        return mesh, beta
+        return mesh, beta, made
     gone = np.logical_or.reduce([r for r, _ in kept])
     # merge keeps the old elements first, in order, then each patch's (submesh.merge)
     return (_merged(mesh, [(r, t.mesh, t.rim) for r, t in kept], projector),
-            np.concatenate([beta[~gone], *[t.beta for _, t in kept]]))
+            np.concatenate([beta[~gone], *[t.beta for _, t in kept]]),
+            np.concatenate([made[~gone], np.ones(sum(t.mesh.n_elements for _, t in kept), bool)]))
 
 
 def _guarded(tried, info: dict):

@@ -219,6 +219,9 @@ def test_a_patch_the_first_round_cannot_keep_is_tried_larger(coarse_meshes, monk
     monkeypatch.setattr(rework, "keeps_slope", lambda new, old, metric: len(old) > small.sum())
     out, info = drain(iter_rework(mesh, c.metric, COARSE.mesher, c.prepared.projector))
     assert info["refused_anisotropy"] >= 1 and info["kept"] >= 1
-    new_set = set(_keys(out.points, out.triangles))
+    new_set, old_set = set(_keys(out.points, out.triangles)), set(_keys(mesh.points, mesh.triangles))
     gone = np.array([k not in new_set for k in _keys(mesh.points, mesh.triangles)])
     assert gone[large].all()  # the whole larger patch meshed again, the slivers with it
+    made = np.array([k not in old_set for k in _keys(out.points, out.triangles)])
+    after, _ = _beta(out.points, out.triangles, c.metric)
+    assert info["worst_made"] == pytest.approx(after[made].min(), abs=0.04)  # the two rules differ by ≤ 0.04

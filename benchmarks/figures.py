@@ -169,10 +169,12 @@ def fmt_optimise(r: dict) -> list[str]:
     rows.append(f"  work: {w['flips']:,} flips, {w['moves']:,} moves of {w['vertices_moved']:,} vertices; "
                 f"{r['seconds']['optimise']:.1f} s (MMG2D and its passes {r['seconds']['mmg2d']:.1f} s)")
     rw = w.get("rework") or {}
+    pairs = ", ".join(f"{a:.3f} -> {b:.3f}" for a, b in zip(rw.get("worst_before", []), rw.get("worst_after", [])))
     rows.append(f"  patches meshed again around elements below beta 0.3: {rw.get('patches', 0)} tried, "
                 f"{rw.get('kept', 0)} kept ({rw.get('coast_free', 0)} with the coast moved), "
-                f"{rw.get('elements_replaced', 0)} elements -> {rw.get('elements_new', 0)}; their worst beta "
-                + ", ".join(f"{a:.3f} -> {b:.3f}" for a, b in zip(rw.get("worst_before", []), rw.get("worst_after", []))))
+                f"{rw.get('refused_anisotropy', 0)} tries refused for the slope's anisotropy"
+                + (f"; {rw['elements_replaced']} elements -> {rw['elements_new']}, their worst beta {pairs}"
+                   if rw.get("kept") else ""))
     return ["After MMG2D, flips and vertex moves:", *rows]
 
 

@@ -168,18 +168,27 @@ def _predicted(metric, points: np.ndarray, triangles: np.ndarray) -> float:
 
 
 def merged(mesh: Mesh, patch: Patch) -> MeshArrays:
-    """``mesh`` with the patch in place of the elements it replaces: the kept elements and their
-    boundary edges, the patch's elements and its coast and open edges, nodes renumbered
-    (:func:`~meshviz.core.meshing.submesh.merge`)."""
-    keep = ~patch.replaced
+    """``mesh`` with the patch in place of the elements it replaces (:func:`merge_patches`)."""
     res = {"points": patch.mesh.points, "triangles": patch.mesh.triangles, "edges": patch.mesh.edges,
            "tags": patch.mesh.tags}
-    pts, tri, remap, _, bed, btg = merge(mesh.points, mesh.triangles[keep], [res], [patch.rim], match=(INTERFACE,))
+    return merge_patches(mesh, [(patch.replaced, res, patch.rim)])[0]
+
+
+def merge_patches(mesh: Mesh, patches: list) -> tuple[MeshArrays, np.ndarray, np.ndarray]:
+    """``mesh`` with each patch ``(replaced (m,) bool, {"points", "triangles", "edges", "tags"},
+    rim ids)`` in place of the elements it replaces: the kept elements and their boundary edges,
+    then the patches' elements and their coast and open edges, nodes renumbered
+    (:func:`~meshviz.core.meshing.submesh.merge`). Returns (the arrays, ``used`` (n,) bool: the
+    old nodes kept, numbered first in their order, ``old`` (k,) bool: the old boundary edges
+    kept, first among the edges in their order)."""
+    keep = ~np.logical_or.reduce([r for r, _, _ in patches])
+    pts, tri, remap, used, bed, btg = merge(mesh.points, mesh.triangles[keep], [p for _, p, _ in patches],
+                                            [rim for _, _, rim in patches], match=(INTERFACE,))
     # the old boundary edges of kept elements stay (each boundary edge has one element)
     old = edge_owner_kept(mesh, keep)
     edges = np.vstack([remap[mesh.boundary_edges[old]], bed])
     tags = np.concatenate([mesh.boundary_tags[old], btg]).astype(np.int8)
-    return MeshArrays(pts, tri, edges, tags)
+    return MeshArrays(pts, tri, edges, tags), used[:mesh.n_vertices], old
 
 
 def edge_owner_kept(mesh: Mesh, keep: np.ndarray) -> np.ndarray:

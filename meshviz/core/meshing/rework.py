@@ -37,15 +37,15 @@ from scipy.spatial import cKDTree
 from ..errors import MeshingError
 from ..executor import call, run_inline
 from ..gauges.quality import assess
-from ..mesh import COAST, INTERFACE, Mesh, MeshArrays
+from ..mesh import COAST, Mesh, MeshArrays
 from ..params import MesherParams
 from ..progress import Heartbeat, Progress, drain, relay
 from .guards import EXTREME, anisotropy, keeps_anisotropy
 from .mmg import ccw
 from .optimise import iter_optimise
 from .passes import Runner
-from .patch import edge_owner_kept, iter_patch
-from .submesh import components, layers_from, merge
+from .patch import iter_patch, merge_patches
+from .submesh import components, layers_from
 
 #: Elements with β (eq. 8) below this, after the optimiser, seed a patch (issue 25's bound).
 BELOW = 0.3
@@ -97,7 +97,7 @@ def iter_rework(mesh: Mesh, metric, params: MesherParams, projector, isobath=Non
     beta = assess(mesh, metric).beta
     patches = seeds_and_patches(mesh, beta)
     if not patches:
-        return mesh, _info(0)
+        return mesh, _info()
     # every patch in one killable child, its MMG2D passes inline there: a patch of ~100
     # elements takes milliseconds a pass, a fork per pass (two tries, five passes) far longer
     gen = call(_reworked, (mesh, beta, patches, metric, params, projector, isobath))
@@ -111,8 +111,8 @@ def iter_rework(mesh: Mesh, metric, params: MesherParams, projector, isobath=Non
     return (mesh if out is None else out), info  # the very mesh when no patch is kept
 
 
-def _info(patches: int) -> dict:
-    return {"patches": patches, "kept": 0, "coast_free": 0, "elements_replaced": 0, "elements_new": 0,
+def _info() -> dict:
+    return {"patches": 0, "kept": 0, "coast_free": 0, "elements_replaced": 0, "elements_new": 0,
             "worst_before": [], "worst_after": [], "vertices_added": 0, "elements_added": 0,
             "shifted_gone": 0, "shifted_new": 0, "refused_anisotropy": 0}
 
@@ -123,7 +123,7 @@ def _reworked(mesh: Mesh, beta: np.ndarray, patches: list, metric, params: Meshe
     :data:`LAYERS` layers, then larger ones (:data:`LAYERS_AGAIN`) around what is still below
     :data:`BELOW`; each patch tried, the kept ones merged; (the merged mesh, or None when no
     patch is kept, and the info)."""
-    info = _info(0)
+    info = _info()
     start = mesh
     made = np.zeros(len(beta), bool)  # the elements the kept patches made, in the current mesh
     for layers in (LAYERS, LAYERS_AGAIN):
@@ -270,25 +270,22 @@ def _as_mesh(arrays: MeshArrays, like: Mesh, projector) -> Mesh:
 
 def _merged(mesh: Mesh, kept: list, projector) -> Mesh:
     """``mesh`` with each kept patch (replaced (m,) bool, patch Mesh, rim ids) in place of the
-    elements it replaces, merged by the rim nodes; validated."""
-    gone = np.logical_or.reduce([r for r, _, _ in kept])
-    results = [{"points": p.points, "triangles": p.triangles, "edges": p.boundary_edges, "tags": p.boundary_tags}
-               for _, p, _ in kept]
-    pts, tri, remap, used, bed, btg = merge(mesh.points, mesh.triangles[~gone], results,
-                                            [rim for _, _, rim in kept], match=(INTERFACE,))
-    old = edge_owner_kept(mesh, ~gone)
+    elements it replaces, merged by the rim nodes (:func:`~meshviz.core.meshing.patch.merge_patches`);
+    validated."""
+    arrays, used, old = merge_patches(mesh, [(r, {"points": p.points, "triangles": p.triangles,
+                                                  "edges": p.boundary_edges, "tags": p.boundary_tags}, rim)
+                                             for r, p, rim in kept])
+    pts = arrays.points
     lonlat = np.column_stack(projector.inverse(pts[:, 0], pts[:, 1]))
-    n_old = int(used[:mesh.n_vertices].sum())
-    lonlat[:n_old] = mesh.lonlat[used[:mesh.n_vertices]]  # the kept vertices keep theirs, bit for bit
-    edges = np.vstack([remap[mesh.boundary_edges[old]], bed])
+    lonlat[:int(used.sum())] = mesh.lonlat[used]  # the kept vertices keep theirs, bit for bit
     labels = None
     if mesh.boundary_labels is not None:
         # the patches keep the boundary edges they hold (required in their passes): each takes
         # the label of the old edge it is, found by its midpoint
+        bed = arrays.edges[int(old.sum()):]
         mid = mesh.points[mesh.boundary_edges].mean(axis=1)
         j = cKDTree(mid).query(pts[bed].mean(axis=1))[1] if len(bed) else np.empty(0, np.int64)
         labels = np.concatenate([mesh.boundary_labels[old], mesh.boundary_labels[j]])
-    out = Mesh(pts, tri, edges, np.concatenate([mesh.boundary_tags[old], btg]).astype(np.int8), mesh.crs,
-               lonlat, labels, mesh.label_names)
+    out = Mesh(pts, arrays.triangles, arrays.edges, arrays.tags, mesh.crs, lonlat, labels, mesh.label_names)
     out.validate()
     return out

@@ -157,7 +157,7 @@ def test_the_better_try_is_kept_and_none_made_past_the_bound(worsts, drawn, best
 
 
 def test_a_try_that_thins_the_slope_is_passed_over_and_counted():
-    info = rework._info(1)
+    info = rework._info()
     assert rework._guarded(_try(0.9, keeps=False), info) is None and info["refused_anisotropy"] == 1
     fair = _try(0.4)
     assert rework._guarded(fair, info) is fair and rework._guarded(None, info) is None
@@ -169,7 +169,7 @@ def test_a_kept_patch_is_counted_with_its_coast_shifts():
     away and brings its own fit's shifts; one with the coast held counts neither."""
     tri = np.array([[0, 1, 2], [1, 3, 2]])
     off = np.array([False, False, True, False])
-    info = rework._info(2)
+    info = rework._info()
     rework.tally(info, 0.1, _try(0.4, fit={"shifted": 3}, n=5), tri, off)
     rework.tally(info, 0.2, _try(0.5, n=6), tri[:1], off)
     assert info["worst_before"] == [0.1, 0.2] and info["worst_after"] == [0.4, 0.5]
